@@ -1,0 +1,194 @@
+//! The corpus manifest (`glsl/programs.toml`): which vertex and fragment
+//! shaders form a program, what lighting model each implements, and what the
+//! tool is expected to find where the notes' own listing is defective.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::diag::{Diagnostic, Location};
+use crate::source::SourceFile;
+use crate::Stage;
+
+pub const MANIFEST_NAME: &str = "programs.toml";
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    #[serde(rename = "program", default)]
+    pub programs: Vec<ProgramSpec>,
+    /// Directory the manifest was read from (shader paths are relative to it).
+    #[serde(skip)]
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProgramSpec {
+    pub name: String,
+    /// Section of the course notes the program comes from.
+    pub section: String,
+    pub title: String,
+    pub vertex: String,
+    pub fragment: String,
+    pub model: LightingModel,
+    /// Fragment input (`normalV`, or `Data.normal` for a block member) to the
+    /// vertex output it reads, where the names differ.
+    #[serde(default)]
+    pub varyings: BTreeMap<String, String>,
+    /// A known defect of the listing, reported as expected.
+    #[serde(default)]
+    pub expect: Option<Expectation>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LightKind {
+    Directional,
+    Point,
+    Spot,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Shading {
+    /// Lighting per vertex, colours interpolated.
+    Gouraud,
+    /// Lighting per fragment from interpolated vectors.
+    Phong,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Term {
+    Diffuse,
+    Ambient,
+    Specular,
+}
+
+/// How the ambient term enters the colour (section 3.1 of the notes).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "form", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Ambient {
+    None,
+    /// `I * Kd + Ka`
+    Additive,
+    /// `max(I * Kd, Ka)`
+    Floor,
+    /// `(I + k) * Kd`
+    ScaledAdditive { factor: f64 },
+    /// `max(I * Kd, k * Kd)`
+    ScaledFloor { factor: f64 },
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightingModel {
+    pub light: LightKind,
+    pub shading: Shading,
+    pub terms: Vec<Term>,
+    pub ambient: Ambient,
+    /// Shininess written in the shader itself (the spotlight's `pow(x, 100)`).
+    #[serde(default)]
+    pub fixed_shininess: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expectation {
+    /// The stage whose translation must fail.
+    pub file: String,
+    pub line: usize,
+    /// Diagnostic code expected there (e.g. `naga::validation`).
+    pub code: String,
+    pub reason: String,
+}
+
+impl Manifest {
+    /// Reads a manifest. Errors name the file, the line and the field path.
+    pub fn load(path: &Path) -> Result<Manifest, Diagnostic> {
+        let src = SourceFile::read(path).map_err(|e| Diagnostic::error("manifest::io", e, Location::file(path.display().to_string())))?;
+        Self::parse(&src)
+    }
+
+    pub fn parse(src: &SourceFile) -> Result<Manifest, Diagnostic> {
+        let mut m: Manifest = parse_toml(src, "manifest::parse")?;
+        m.dir = src.path.parent().map(Path::to_path_buf).unwrap_or_default();
+        m.check(src)?;
+        Ok(m)
+    }
+
+    fn check(&self, src: &SourceFile) -> Result<(), Diagnostic> {
+        let err = |msg: String| Diagnostic::error("manifest::invalid", msg, Location::file(src.name()));
+        let mut seen = std::collections::BTreeSet::new();
+        for p in &self.programs {
+            if !seen.insert(&p.name) {
+                return Err(err(format!("program `{}` is declared twice", p.name)));
+            }
+            for (file, stage) in [(&p.vertex, Stage::Vertex), (&p.fragment, Stage::Fragment)] {
+                let path = self.dir.join(file);
+                if !path.is_file() {
+                    return Err(err(format!("program `{}`: {} shader `{}` does not exist", p.name, stage.name(), path.display())));
+                }
+                if Stage::from_path(&path) != Some(stage) {
+                    return Err(err(format!("program `{}`: `{file}` is not a {} shader (.vert/.frag)", p.name, stage.name())));
+                }
+            }
+            if let Some(e) = &p.expect {
+                if e.file != p.vertex && e.file != p.fragment {
+                    return Err(err(format!("program `{}`: expectation names `{}`, which is not one of its shaders", p.name, e.file)));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads `dir/programs.toml` if there is one.
+    pub fn find(dir: &Path) -> Result<Option<Manifest>, Diagnostic> {
+        let path = dir.join(MANIFEST_NAME);
+        if path.is_file() {
+            Self::load(&path).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    pub fn program(&self, name: &str) -> Option<&ProgramSpec> {
+        self.programs.iter().find(|p| p.name == name)
+    }
+
+    /// The first program that uses a shader file (by file name).
+    pub fn program_of(&self, file: &str) -> Option<&ProgramSpec> {
+        self.programs.iter().find(|p| p.vertex == file || p.fragment == file)
+    }
+
+    /// The known defect of a shader, if a program records one.
+    pub fn expectation_for(&self, file: &str) -> Option<&Expectation> {
+        self.programs.iter().filter_map(|p| p.expect.as_ref()).find(|e| e.file == file)
+    }
+
+    pub fn path(&self, file: &str) -> PathBuf {
+        self.dir.join(file)
+    }
+}
+
+/// Deserialises TOML with the line and the field path of the first error.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(src: &SourceFile, code: &'static str) -> Result<T, Diagnostic> {
+    let de = toml::Deserializer::new(&src.text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let range = inner.span().unwrap_or(0..0);
+        let mut msg = inner.message().to_string();
+        if path != "." && !path.is_empty() {
+            msg = format!("{path}: {msg}");
+        }
+        let loc = if range.is_empty() && src.text.is_empty() {
+            Location::file(src.name())
+        } else {
+            Location::new(src, range)
+        };
+        Diagnostic::error(code, msg, loc)
+    })
+}

@@ -1,0 +1,214 @@
+//! Diagnostics: plain data that every stage returns, rendered once at the edge.
+//!
+//! A diagnostic always names a file and a line of the *original* source.
+
+use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label};
+use codespan_reporting::files::SimpleFiles;
+use codespan_reporting::term;
+use serde::Serialize;
+use std::ops::Range;
+
+use crate::source::SourceFile;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Note,
+    Warning,
+    Error,
+}
+
+/// A place in an original source file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Location {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    /// Byte range in the file (for rendering the excerpt).
+    #[serde(skip)]
+    pub range: Range<usize>,
+}
+
+impl Location {
+    pub fn new(src: &SourceFile, range: Range<usize>) -> Self {
+        let (line, column) = src.line_col(range.start);
+        Self {
+            file: src.name(),
+            line,
+            column,
+            range,
+        }
+    }
+
+    /// A location with no excerpt (a whole file, or a file that could not be read).
+    pub fn file(file: impl Into<String>) -> Self {
+        Self {
+            file: file.into(),
+            line: 0,
+            column: 0,
+            range: 0..0,
+        }
+    }
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.line == 0 {
+            write!(f, "{}", self.file)
+        } else {
+            write!(f, "{}:{}:{}", self.file, self.line, self.column)
+        }
+    }
+}
+
+/// A secondary place that explains the primary one.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Related {
+    pub location: Location,
+    pub message: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    /// Short stable identifier of the check that raised it (e.g. `port::unsupported`).
+    pub code: &'static str,
+    pub message: String,
+    pub location: Location,
+    /// Text attached to the primary label.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub label: String,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub related: Vec<Related>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    pub fn new(
+        severity: Severity,
+        code: &'static str,
+        message: impl Into<String>,
+        location: Location,
+    ) -> Self {
+        Self {
+            severity,
+            code,
+            message: message.into(),
+            location,
+            label: String::new(),
+            related: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    pub fn error(code: &'static str, message: impl Into<String>, location: Location) -> Self {
+        Self::new(Severity::Error, code, message, location)
+    }
+
+    pub fn warning(code: &'static str, message: impl Into<String>, location: Location) -> Self {
+        Self::new(Severity::Warning, code, message, location)
+    }
+
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    pub fn with_related(mut self, location: Location, message: impl Into<String>) -> Self {
+        self.related.push(Related {
+            location,
+            message: message.into(),
+        });
+        self
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// Renders diagnostics as a person reads them in a terminal (no colour: the
+/// output is also what snapshots record). `sources` supplies the excerpts.
+pub fn render(diags: &[Diagnostic], sources: &[&SourceFile]) -> String {
+    let mut files = SimpleFiles::new();
+    let ids: Vec<(String, usize)> = sources
+        .iter()
+        .map(|s| (s.name(), files.add(s.name(), s.text.clone())))
+        .collect();
+    let id_of = |name: &str| ids.iter().find(|(n, _)| n == name).map(|(_, id)| *id);
+    let mut out = String::new();
+    for d in diags {
+        match id_of(&d.location.file).filter(|_| d.location.line > 0) {
+            Some(id) => {
+                let cs = to_codespan(d, id, &id_of);
+                // Rendering into memory cannot fail for files we registered;
+                // fall back to the plain form if it ever does.
+                match term::emit_into_string(&term::Config::default(), &files, &cs) {
+                    Ok(s) => out.push_str(&s),
+                    Err(_) => out.push_str(&render_plain(d)),
+                }
+            }
+            None => out.push_str(&render_plain(d)),
+        }
+    }
+    out
+}
+
+fn severity_word(s: Severity) -> &'static str {
+    match s {
+        Severity::Note => "note",
+        Severity::Warning => "warning",
+        Severity::Error => "error",
+    }
+}
+
+/// One-line form, for diagnostics without an excerpt.
+pub fn render_plain(d: &Diagnostic) -> String {
+    let mut s = format!(
+        "{}[{}]: {}\n  --> {}\n",
+        severity_word(d.severity),
+        d.code,
+        d.message,
+        d.location
+    );
+    for r in &d.related {
+        s.push_str(&format!("  --> {}: {}\n", r.location, r.message));
+    }
+    for n in &d.notes {
+        s.push_str(&format!("  = {n}\n"));
+    }
+    s.push('\n');
+    s
+}
+
+fn to_codespan(
+    d: &Diagnostic,
+    id: usize,
+    id_of: &dyn Fn(&str) -> Option<usize>,
+) -> CsDiagnostic<usize> {
+    let sev = match d.severity {
+        Severity::Note => codespan_reporting::diagnostic::Severity::Note,
+        Severity::Warning => codespan_reporting::diagnostic::Severity::Warning,
+        Severity::Error => codespan_reporting::diagnostic::Severity::Error,
+    };
+    let mut labels = vec![Label::primary(id, d.location.range.clone()).with_message(&d.label)];
+    let mut notes = d.notes.clone();
+    for r in &d.related {
+        match id_of(&r.location.file).filter(|_| r.location.line > 0) {
+            Some(rid) => labels
+                .push(Label::secondary(rid, r.location.range.clone()).with_message(&r.message)),
+            None => notes.push(format!("{}: {}", r.location, r.message)),
+        }
+    }
+    CsDiagnostic::new(sev)
+        .with_code(d.code)
+        .with_message(&d.message)
+        .with_labels(labels)
+        .with_notes(notes)
+}

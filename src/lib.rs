@@ -1,0 +1,54 @@
+//! shadercheck: port legacy GLSL to WGSL and SPIR-V with naga, check its
+//! uniform layouts, and prove the port right on a real GPU.
+//!
+//! The data flow, one module per stage:
+//! [`port`] (legacy GLSL -> GLSL 450 + source map) -> [`translate`] (naga:
+//! parse, validate, WGSL/SPIR-V out, WGSL round trip). [`corpus`] reads the
+//! manifest that pairs shaders into programs; [`diag`] and [`source`] carry
+//! diagnostics back to the file and line the user wrote.
+
+pub mod cli;
+pub mod corpus;
+pub mod diag;
+pub mod jobs;
+pub mod report;
+pub mod port;
+pub mod source;
+pub mod translate;
+pub mod types;
+
+use serde::Serialize;
+use std::path::Path;
+
+/// A pipeline stage of the corpus.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Vertex,
+    Fragment,
+}
+
+impl Stage {
+    /// The stage a file's extension names (`.vert`, `.frag`, and the common `.vs`/`.fs`).
+    pub fn from_path(path: &Path) -> Option<Stage> {
+        match path.extension()?.to_str()? {
+            "vert" | "vs" | "vsh" => Some(Stage::Vertex),
+            "frag" | "fs" | "fsh" => Some(Stage::Fragment),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Vertex => "vertex",
+            Stage::Fragment => "fragment",
+        }
+    }
+
+    pub fn naga(self) -> naga::ShaderStage {
+        match self {
+            Stage::Vertex => naga::ShaderStage::Vertex,
+            Stage::Fragment => naga::ShaderStage::Fragment,
+        }
+    }
+}

@@ -1,0 +1,710 @@
+//! Reads a legacy GLSL syntax tree into plain declarations the port can rewrite.
+//!
+//! Nothing here edits text: the scan only records what is declared where
+//! (with byte ranges of the original source) and what cannot be ported.
+
+use std::collections::BTreeSet;
+use std::ops::Range;
+
+use glsl_lang::ast::{self, NodeContent};
+use glsl_lang::visitor::{Host, Visit, Visitor};
+
+use crate::diag::{Diagnostic, Location};
+use crate::source::SourceFile;
+use crate::types::{GlslType, Scalar};
+use crate::Stage;
+
+/// Byte range of a syntax node; nodes built by the parser always carry one.
+pub fn span<T: NodeContent>(node: &ast::Node<T>) -> Range<usize> {
+    node.span
+        .map(|s| usize::from(s.start().offset)..usize::from(s.end().offset))
+        .unwrap_or(0..0)
+}
+
+/// The layout a uniform block declares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Packing {
+    Std140,
+    /// `shared` or `packed` (or nothing): implementation-defined in GL;
+    /// treated as std140 with a warning.
+    Shared,
+}
+
+#[derive(Debug, Clone)]
+pub struct Member {
+    pub name: String,
+    pub ty: GlslType,
+    /// The member's identifier.
+    pub name_range: Range<usize>,
+    /// The whole member declaration (`vec3 normal;`).
+    pub decl_range: Range<usize>,
+    /// Interpolation/auxiliary qualifiers written on the member (`flat`).
+    pub qualifiers: Vec<String>,
+}
+
+#[derive(Debug, Clone)]
+pub struct UniformBlock {
+    pub name: String,
+    pub instance: Option<String>,
+    pub packing: Packing,
+    pub binding: Option<u32>,
+    pub members: Vec<Member>,
+    /// The block's qualifier (`layout (std140) uniform`).
+    pub qualifier_range: Range<usize>,
+    pub range: Range<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    In,
+    Out,
+}
+
+#[derive(Debug, Clone)]
+pub struct IoVar {
+    pub name: String,
+    pub ty: GlslType,
+    pub direction: Direction,
+    pub location: Option<u32>,
+    /// Interpolation and auxiliary qualifiers kept as written (`flat`, `centroid`).
+    pub qualifiers: Vec<String>,
+    /// The storage keyword (`in`, `attribute`, `varying`) as written.
+    pub keyword: String,
+    pub keyword_range: Range<usize>,
+    pub range: Range<usize>,
+}
+
+#[derive(Debug, Clone)]
+pub struct IoBlock {
+    pub name: String,
+    pub instance: Option<String>,
+    pub direction: Direction,
+    pub qualifiers: Vec<String>,
+    pub members: Vec<Member>,
+    pub qualifier_range: Range<usize>,
+    pub range: Range<usize>,
+}
+
+#[derive(Debug, Clone)]
+pub struct LooseUniform {
+    pub name: String,
+    pub ty: GlslType,
+    pub has_initializer: bool,
+    /// The whole declaration statement, including its `;`.
+    pub range: Range<usize>,
+    pub name_range: Range<usize>,
+}
+
+/// A name used in a function body.
+#[derive(Debug, Clone)]
+pub enum Use {
+    /// `base.member`, with the range of the whole expression and of `member`.
+    Member {
+        base: String,
+        member: String,
+        range: Range<usize>,
+        member_range: Range<usize>,
+    },
+    /// `name`
+    Var { name: String, range: Range<usize> },
+    /// `name[index]` with a constant index (for `gl_FragData[i]`).
+    Indexed {
+        name: String,
+        index: Option<u32>,
+        range: Range<usize>,
+    },
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Scanned {
+    pub version: Option<(u16, Range<usize>)>,
+    /// Where generated global declarations go: after `#version` and `#extension`s.
+    pub prelude_end: usize,
+    pub uniform_blocks: Vec<UniformBlock>,
+    pub loose_uniforms: Vec<LooseUniform>,
+    pub io_vars: Vec<IoVar>,
+    pub io_blocks: Vec<IoBlock>,
+    /// Every name declared at global scope (variables, functions, structs, instances).
+    pub globals: BTreeSet<String>,
+    pub uses: Vec<Use>,
+    pub errors: Vec<Diagnostic>,
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Parses `src` with glsl-lang and scans it. A syntax error is returned as
+/// the only diagnostic, at its place in the original file.
+pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> {
+    use glsl_lang::parse::DefaultParse;
+    let tu = ast::TranslationUnit::parse(src.text.as_str()).map_err(|e| {
+        let r = e.pos();
+        let range = usize::from(r.start())..usize::from(r.end());
+        vec![Diagnostic::error(
+            "port::syntax",
+            format!("syntax error: {}", e.inner()),
+            Location::new(src, range),
+        )]
+    })?;
+    let mut s = Scanner {
+        src,
+        stage,
+        out: Scanned::default(),
+    };
+    for decl in &tu.0 {
+        s.external(decl);
+    }
+    let mut uses = UseCollector::default();
+    for decl in &tu.0 {
+        if let ast::ExternalDeclarationData::FunctionDefinition(f) = &decl.content {
+            f.visit(&mut uses);
+        }
+    }
+    s.out.uses = uses.uses;
+    Ok(s.out)
+}
+
+struct Scanner<'a> {
+    src: &'a SourceFile,
+    stage: Stage,
+    out: Scanned,
+}
+
+impl Scanner<'_> {
+    fn loc(&self, range: Range<usize>) -> Location {
+        Location::new(self.src, range)
+    }
+
+    fn unsupported(&mut self, range: Range<usize>, what: impl Into<String>, hint: &str) {
+        let mut d = Diagnostic::error("port::unsupported", what, self.loc(range));
+        if !hint.is_empty() {
+            d = d.with_note(hint);
+        }
+        self.out.errors.push(d);
+    }
+
+    fn external(&mut self, decl: &ast::ExternalDeclaration) {
+        let range = span(decl);
+        match &decl.content {
+            ast::ExternalDeclarationData::Preprocessor(pp) => self.preprocessor(pp, range),
+            ast::ExternalDeclarationData::FunctionDefinition(f) => {
+                self.out
+                    .globals
+                    .insert(f.prototype.name.0.to_string());
+            }
+            ast::ExternalDeclarationData::Declaration(d) => self.declaration(d, range),
+        }
+    }
+
+    fn preprocessor(&mut self, pp: &ast::Preprocessor, range: Range<usize>) {
+        use ast::PreprocessorData as P;
+        match &pp.content {
+            P::Version(v) => {
+                self.out.version = Some((v.version, range.clone()));
+                self.out.prelude_end = range.end;
+            }
+            P::Extension(_) | P::Pragma(_) => self.out.prelude_end = range.end,
+            P::Include(_) => self.unsupported(
+                range,
+                "`#include` is not part of GLSL and cannot be ported",
+                "inline the included file (naga has no include mechanism)",
+            ),
+            _ => self.unsupported(
+                range,
+                "preprocessor macros and conditionals are not supported by the port",
+                "expand them before porting (e.g. with `glslangValidator -E`)",
+            ),
+        }
+    }
+
+    fn declaration(&mut self, d: &ast::Declaration, range: Range<usize>) {
+        match &d.content {
+            ast::DeclarationData::Block(b) => self.block(b, range),
+            ast::DeclarationData::InitDeclaratorList(list) => self.init_list(list, range),
+            ast::DeclarationData::FunctionPrototype(p) => {
+                self.out.globals.insert(p.name.0.to_string());
+            }
+            _ => {}
+        }
+    }
+
+    fn block(&mut self, b: &ast::Block, range: Range<usize>) {
+        let q = Qualifiers::read(&b.qualifier);
+        let members = self.members(&b.fields);
+        let instance = b.identifier.as_ref().map(|i| i.ident.0.to_string());
+        if let Some(arr) = b.identifier.as_ref().and_then(|i| i.array_spec.as_ref()) {
+            self.unsupported(
+                span(arr),
+                format!("arrays of block `{}` are not supported by the port", b.name.0),
+                "",
+            );
+        }
+        if let Some(i) = &instance {
+            self.out.globals.insert(i.clone());
+        }
+        let qualifier_range = span(&b.qualifier);
+        match q.storage.as_deref() {
+            Some("uniform") => {
+                self.check_uniform_layout(&q, &members, qualifier_range.clone(), &b.name.0);
+                if instance.is_none() {
+                    self.out.globals.extend(members.iter().map(|m| m.name.clone()));
+                }
+                self.out.uniform_blocks.push(UniformBlock {
+                    name: b.name.0.to_string(),
+                    instance,
+                    packing: if q.layout.iter().any(|l| l == "std140") {
+                        Packing::Std140
+                    } else {
+                        Packing::Shared
+                    },
+                    binding: q.binding,
+                    members,
+                    qualifier_range,
+                    range,
+                });
+            }
+            Some(dir @ ("in" | "out")) => {
+                let direction = if dir == "in" {
+                    Direction::In
+                } else {
+                    Direction::Out
+                };
+                self.check_io_direction(direction, range.clone(), &b.name.0);
+                self.out.io_blocks.push(IoBlock {
+                    name: b.name.0.to_string(),
+                    instance,
+                    direction,
+                    qualifiers: q.interpolation,
+                    members,
+                    qualifier_range,
+                    range,
+                });
+            }
+            other => self.unsupported(
+                qualifier_range,
+                format!(
+                    "`{}` blocks are not supported by the port",
+                    other.unwrap_or("unqualified")
+                ),
+                "only uniform blocks and in/out interface blocks are ported",
+            ),
+        }
+    }
+
+    fn check_io_direction(&mut self, dir: Direction, range: Range<usize>, name: &str) {
+        let ok = matches!(
+            (self.stage, dir),
+            (Stage::Vertex, Direction::Out) | (Stage::Fragment, Direction::In)
+        );
+        if !ok {
+            self.unsupported(
+                range,
+                format!("interface block `{name}` cannot be an {dir:?} block of a {} shader", self.stage.name()),
+                "",
+            );
+        }
+    }
+
+    /// The checks of a uniform block that naga or WGSL cannot represent.
+    fn check_uniform_layout(&mut self, q: &Qualifiers, members: &[Member], range: Range<usize>, name: &str) {
+        for l in &q.layout {
+            match l.as_str() {
+                "std140" | "column_major" | "binding" | "set" => {}
+                "row_major" => self.unsupported(
+                    range.clone(),
+                    format!("`row_major` on block `{name}`: naga and WGSL only have column-major matrices"),
+                    "transpose the matrices in the application and drop `row_major`",
+                ),
+                "shared" | "packed" => self.out.warnings.push(
+                    Diagnostic::warning(
+                        "port::packing",
+                        format!("block `{name}` is `{l}`; it is ported as std140"),
+                        self.loc(range.clone()),
+                    )
+                    .with_note("a `shared`/`packed` layout is chosen by the GL driver: the application must query offsets; std140 is the layout it can rely on"),
+                ),
+                other => self.unsupported(
+                    range.clone(),
+                    format!("layout qualifier `{other}` on uniform block `{name}` is not supported"),
+                    "",
+                ),
+            }
+        }
+        if !q.layout.iter().any(|l| l == "std140" || l == "shared" || l == "packed") {
+            self.out.warnings.push(
+                Diagnostic::warning(
+                    "port::packing",
+                    format!("block `{name}` declares no layout (GL's default is `shared`); it is ported as std140"),
+                    self.loc(range.clone()),
+                ),
+            );
+        }
+        for m in members {
+            self.out.errors.extend(std140_member_errors(self.src, m));
+        }
+    }
+
+    fn members(&mut self, fields: &[ast::StructFieldSpecifier]) -> Vec<Member> {
+        let mut out = Vec::new();
+        for f in fields {
+            let qualifiers = f
+                .qualifier
+                .as_ref()
+                .map(|q| Qualifiers::read(q).all)
+                .unwrap_or_default();
+            for id in &f.identifiers {
+                let Some(ty) = self.ty(&f.ty, id.array_spec.as_ref()) else {
+                    continue;
+                };
+                out.push(Member {
+                    name: id.ident.0.to_string(),
+                    ty,
+                    name_range: span(&id.ident),
+                    decl_range: span(f),
+                    qualifiers: qualifiers.clone(),
+                });
+            }
+        }
+        out
+    }
+
+    fn init_list(&mut self, list: &ast::InitDeclaratorList, range: Range<usize>) {
+        let head = &list.head;
+        let q = head
+            .ty
+            .qualifier
+            .as_ref()
+            .map(Qualifiers::read)
+            .unwrap_or_default();
+        let names: Vec<(&ast::Identifier, Option<&ast::ArraySpecifier>, bool)> = head
+            .name
+            .iter()
+            .map(|n| (n, head.array_specifier.as_ref(), head.initializer.is_some()))
+            .chain(
+                list.tail
+                    .iter()
+                    .map(|t| (&t.ident.ident, t.ident.array_spec.as_ref(), t.initializer.is_some())),
+            )
+            .collect();
+        if let ast::TypeSpecifierNonArrayData::Struct(s) = &head.ty.ty.ty.content {
+            if let Some(n) = &s.name {
+                self.out.globals.insert(n.0.to_string());
+            }
+        }
+        for (ident, arr, init) in names {
+            let name = ident.0.to_string();
+            self.out.globals.insert(name.clone());
+            let Some(ty) = self.ty(&head.ty.ty, arr) else {
+                continue;
+            };
+            match q.storage.as_deref() {
+                Some("uniform") => {
+                    if ty.is_opaque() {
+                        self.unsupported(
+                            range.clone(),
+                            format!("opaque uniform `{name}` of type `{ty}` is not supported by the port yet"),
+                            "naga's GLSL front end needs separate `texture2D` and `sampler` uniforms with explicit bindings",
+                        );
+                        continue;
+                    }
+                    self.out.loose_uniforms.push(LooseUniform {
+                        name,
+                        ty,
+                        has_initializer: init,
+                        range: range.clone(),
+                        name_range: span(ident),
+                    });
+                }
+                Some(kw @ ("in" | "out" | "attribute" | "varying")) => {
+                    let direction = match (kw, self.stage) {
+                        ("in" | "attribute", _) | ("varying", Stage::Fragment) => Direction::In,
+                        _ => Direction::Out,
+                    };
+                    if kw == "attribute" && self.stage != Stage::Vertex {
+                        self.unsupported(range.clone(), "`attribute` is only valid in a vertex shader", "");
+                    }
+                    self.out.io_vars.push(IoVar {
+                        name,
+                        ty,
+                        direction,
+                        location: q.location,
+                        qualifiers: q.interpolation.clone(),
+                        keyword: kw.to_string(),
+                        keyword_range: q.storage_range.clone(),
+                        range: range.clone(),
+                    });
+                }
+                _ => {}
+            }
+        }
+        if q.storage.as_deref() == Some("uniform") && q.layout.iter().any(|l| l != "location") && !q.layout.is_empty() {
+            self.out.warnings.push(Diagnostic::warning(
+                "port::layout",
+                "layout qualifiers on a loose uniform are dropped when it is gathered into a block",
+                self.loc(range),
+            ));
+        }
+    }
+
+    /// The GLSL type of a declarator; reports types the port cannot size.
+    fn ty(&mut self, spec: &ast::TypeSpecifier, declarator_array: Option<&ast::ArraySpecifier>) -> Option<GlslType> {
+        let mut t = match self.non_array(&spec.ty) {
+            Ok(t) => t,
+            Err(msg) => {
+                self.unsupported(span(spec), msg, "");
+                return None;
+            }
+        };
+        // `float[2] a[3]` is an array of 3 arrays of 2: the declarator's
+        // dimensions are outermost.
+        for arr in [spec.array_specifier.as_ref(), declarator_array].into_iter().flatten().collect::<Vec<_>>().into_iter().rev() {
+            for dim in arr.dimensions.iter().rev() {
+                let len = match &dim.content {
+                    ast::ArraySpecifierDimensionData::Unsized => None,
+                    ast::ArraySpecifierDimensionData::ExplicitlySized(e) => match &e.content {
+                        ast::ExprData::IntConst(n) if *n > 0 => Some(*n as u32),
+                        ast::ExprData::UIntConst(n) if *n > 0 => Some(*n),
+                        _ => {
+                            self.unsupported(span(dim), "array sizes must be integer literals for the port", "");
+                            return None;
+                        }
+                    },
+                };
+                t = GlslType::Array { element: Box::new(t), len };
+            }
+        }
+        Some(t)
+    }
+
+    fn non_array(&mut self, t: &ast::TypeSpecifierNonArray) -> Result<GlslType, String> {
+        use ast::TypeSpecifierNonArrayData as T;
+        use Scalar::*;
+        let v = GlslType::vector;
+        let m = GlslType::matrix;
+        Ok(match &t.content {
+            T::Float => GlslType::scalar(Float),
+            T::Double => GlslType::scalar(Double),
+            T::Int => GlslType::scalar(Int),
+            T::UInt => GlslType::scalar(Uint),
+            T::Bool => GlslType::scalar(Bool),
+            T::Vec2 => v(Float, 2),
+            T::Vec3 => v(Float, 3),
+            T::Vec4 => v(Float, 4),
+            T::DVec2 => v(Double, 2),
+            T::DVec3 => v(Double, 3),
+            T::DVec4 => v(Double, 4),
+            T::IVec2 => v(Int, 2),
+            T::IVec3 => v(Int, 3),
+            T::IVec4 => v(Int, 4),
+            T::UVec2 => v(Uint, 2),
+            T::UVec3 => v(Uint, 3),
+            T::UVec4 => v(Uint, 4),
+            T::BVec2 => v(Bool, 2),
+            T::BVec3 => v(Bool, 3),
+            T::BVec4 => v(Bool, 4),
+            T::Mat2 | T::Mat22 => m(2, 2),
+            T::Mat3 | T::Mat33 => m(3, 3),
+            T::Mat4 | T::Mat44 => m(4, 4),
+            T::Mat23 => m(2, 3),
+            T::Mat24 => m(2, 4),
+            T::Mat32 => m(3, 2),
+            T::Mat34 => m(3, 4),
+            T::Mat42 => m(4, 2),
+            T::Mat43 => m(4, 3),
+            T::Struct(s) => {
+                let name = s.name.as_ref().map(|n| n.0.to_string()).unwrap_or_default();
+                let fields = self.members(&s.fields).into_iter().map(|m| (m.name, m.ty)).collect();
+                GlslType::Struct { name, fields }
+            }
+            T::TypeName(n) => return Err(format!("type `{}` (a named struct) is not supported by the port yet", n.0)),
+            other => GlslType::Opaque {
+                name: format!("{other:?}").to_lowercase(),
+            },
+        })
+    }
+}
+
+/// The qualifiers of a declaration, as plain words.
+#[derive(Debug, Clone, Default)]
+struct Qualifiers {
+    /// `uniform`, `in`, `out`, `attribute`, `varying`, ...
+    storage: Option<String>,
+    storage_range: Range<usize>,
+    /// Layout identifiers (`std140`, `location`, `binding`, `shared`, ...).
+    layout: Vec<String>,
+    location: Option<u32>,
+    binding: Option<u32>,
+    /// Interpolation and auxiliary storage words kept when re-declaring.
+    interpolation: Vec<String>,
+    /// Every word (used for member qualifiers).
+    all: Vec<String>,
+}
+
+impl Qualifiers {
+    fn read(q: &ast::TypeQualifier) -> Self {
+        use ast::TypeQualifierSpecData as Q;
+        let mut out = Qualifiers::default();
+        for spec in &q.qualifiers {
+            match &spec.content {
+                Q::Storage(s) => {
+                    let word = storage_word(&s.content);
+                    match word {
+                        "centroid" | "sample" | "patch" => out.interpolation.push(word.to_string()),
+                        _ => {
+                            out.storage = Some(word.to_string());
+                            out.storage_range = span(spec);
+                        }
+                    }
+                    out.all.push(word.to_string());
+                }
+                Q::Layout(l) => {
+                    for id in &l.ids {
+                        match &id.content {
+                            ast::LayoutQualifierSpecData::Identifier(name, value) => {
+                                let n = name.0.to_string();
+                                let v = value.as_ref().and_then(|e| match &e.content {
+                                    ast::ExprData::IntConst(i) => u32::try_from(*i).ok(),
+                                    ast::ExprData::UIntConst(u) => Some(*u),
+                                    _ => None,
+                                });
+                                match n.as_str() {
+                                    "location" => out.location = v,
+                                    "binding" => out.binding = v,
+                                    _ => {}
+                                }
+                                out.all.push(n.clone());
+                                out.layout.push(n);
+                            }
+                            ast::LayoutQualifierSpecData::Shared => out.layout.push("shared".into()),
+                        }
+                    }
+                }
+                Q::Interpolation(i) => {
+                    let w = match &i.content {
+                        ast::InterpolationQualifierData::Smooth => "smooth",
+                        ast::InterpolationQualifierData::Flat => "flat",
+                        ast::InterpolationQualifierData::NoPerspective => "noperspective",
+                    };
+                    out.interpolation.push(w.to_string());
+                    out.all.push(w.to_string());
+                }
+                Q::Invariant => out.all.push("invariant".into()),
+                Q::Precise => out.all.push("precise".into()),
+                Q::Precision(_) => {}
+            }
+        }
+        out
+    }
+}
+
+fn storage_word(s: &ast::StorageQualifierData) -> &'static str {
+    use ast::StorageQualifierData as S;
+    match s {
+        S::Const => "const",
+        S::InOut => "inout",
+        S::In => "in",
+        S::Out => "out",
+        S::Centroid => "centroid",
+        S::Patch => "patch",
+        S::Sample => "sample",
+        S::Uniform => "uniform",
+        S::Buffer => "buffer",
+        S::Shared => "shared",
+        S::Coherent => "coherent",
+        S::Volatile => "volatile",
+        S::Restrict => "restrict",
+        S::ReadOnly => "readonly",
+        S::WriteOnly => "writeonly",
+        S::Attribute => "attribute",
+        S::Varying => "varying",
+        S::Subroutine(_) => "subroutine",
+    }
+}
+
+/// Collects the names used in function bodies.
+#[derive(Default)]
+struct UseCollector {
+    uses: Vec<Use>,
+}
+
+impl Visitor for UseCollector {
+    fn visit_expr(&mut self, e: &ast::Expr) -> Visit {
+        match &e.content {
+            ast::ExprData::Variable(id) => self.uses.push(Use::Var {
+                name: id.0.to_string(),
+                range: span(e),
+            }),
+            ast::ExprData::Dot(base, member) => {
+                if let ast::ExprData::Variable(b) = &base.content {
+                    self.uses.push(Use::Member {
+                        base: b.0.to_string(),
+                        member: member.0.to_string(),
+                        range: span(e),
+                        member_range: span(member),
+                    });
+                }
+            }
+            ast::ExprData::Bracket(base, index) => {
+                if let ast::ExprData::Variable(b) = &base.content {
+                    let index = match &index.content {
+                        ast::ExprData::IntConst(i) => u32::try_from(*i).ok(),
+                        ast::ExprData::UIntConst(u) => Some(*u),
+                        _ => None,
+                    };
+                    self.uses.push(Use::Indexed {
+                        name: b.0.to_string(),
+                        index,
+                        range: span(e),
+                    });
+                }
+            }
+            _ => {}
+        }
+        Visit::Children
+    }
+}
+
+pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
+    let unsupported = |range: Range<usize>, what: String, hint: &str| {
+        let d = Diagnostic::error("port::unsupported", what, Location::new(src, range));
+        vec![if hint.is_empty() { d } else { d.with_note(hint) }]
+    };
+    let mut out = Vec::new();
+        let range = m.decl_range.clone();
+        if m.qualifiers.iter().any(|q| q == "row_major") {
+            out.extend(unsupported(
+                range.clone(),
+                format!("`row_major` member `{}`: naga and WGSL only have column-major matrices", m.name),
+                "transpose it in the application and drop `row_major`",
+            ));
+        }
+        let (base, arrayed) = match &m.ty {
+            GlslType::Array { element, .. } => (element.as_ref(), true),
+            t => (t, false),
+        };
+        match base {
+            GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(
+                range,
+                format!("member `{}` of type `{}`: std140 pads each 2-row column to 16 bytes, which naga rejects and WGSL's `mat{{C}}x2` (8-byte columns) cannot express", m.name, m.ty),
+                "store it as `vec4` columns (e.g. `vec4 m[2]`) and rebuild the matrix in the shader",
+            )),
+            GlslType::Scalar { .. } | GlslType::Vector { size: 2, .. } if arrayed => out.extend(unsupported(
+                range,
+                format!("member `{}` of type `{}`: std140 gives each element a 16-byte stride, which a WGSL uniform array of `{}` cannot express", m.name, m.ty, base),
+                "declare it as `vec4` elements (same bytes) and read `.x` / `.xy`",
+            )),
+            GlslType::Scalar { scalar: Scalar::Bool } | GlslType::Vector { scalar: Scalar::Bool, .. } => out.extend(unsupported(
+                range,
+                format!("member `{}` of type `{}`: WGSL has no booleans in uniform buffers", m.name, m.ty),
+                "use `int`/`uint` and compare with 0",
+            )),
+            GlslType::Scalar { scalar: Scalar::Double } | GlslType::Vector { scalar: Scalar::Double, .. } | GlslType::Matrix { scalar: Scalar::Double, .. } => out.extend(unsupported(
+                range,
+                format!("member `{}` of type `{}`: WGSL has no 64-bit floats", m.name, m.ty),
+                "",
+            )),
+            t if t.is_opaque() => out.extend(unsupported(range, format!("opaque member `{}` in a uniform block", m.name), "")),
+            _ => {}
+        }
+    out
+}
+

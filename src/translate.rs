@@ -1,0 +1,168 @@
+//! Translation with naga: GLSL 450 (from the port) to naga IR, validated with
+//! every check, then WGSL and SPIR-V. The emitted WGSL is parsed again by
+//! naga's WGSL front end and validated: a translation that does not round
+//! trip is a failure, not an output.
+//!
+//! naga reports errors against the ported text; every span is mapped back
+//! through the port's source map to the line the user wrote.
+
+use std::error::Error as _;
+
+use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
+
+use crate::diag::{Diagnostic, Location};
+use crate::port::Ported;
+
+/// What naga made of one ported shader.
+#[derive(Debug, Clone)]
+pub struct Translation {
+    pub module: naga::Module,
+    pub info: ModuleInfo,
+    pub wgsl: String,
+    pub spirv: Vec<u32>,
+}
+
+/// The entry point name naga's GLSL front end gives `main`.
+pub const ENTRY_POINT: &str = "main";
+
+pub fn validator() -> Validator {
+    Validator::new(ValidationFlags::all(), Capabilities::default())
+}
+
+/// Parses and validates the ported GLSL, then writes WGSL and SPIR-V.
+pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
+    let (module, info) = to_ir(p)?;
+    let wgsl = naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+        .map_err(|e| vec![whole_file(p, "naga::wgsl-out", format!("WGSL writer failed: {e}"))])?;
+    check_round_trip(p, &wgsl)?;
+    let spirv = to_spirv(p, &module, &info)?;
+    Ok(Translation {
+        module,
+        info,
+        wgsl,
+        spirv,
+    })
+}
+
+/// naga IR of the ported GLSL, validated.
+pub fn to_ir(p: &Ported) -> Result<(naga::Module, ModuleInfo), Vec<Diagnostic>> {
+    let opts = naga::front::glsl::Options::from(p.stage.naga());
+    let module = naga::front::glsl::Frontend::default()
+        .parse(&opts, &p.text)
+        .map_err(|e| {
+            e.errors
+                .iter()
+                .map(|err| {
+                    let loc = match err.meta.to_range() {
+                        Some(r) => p.original_location(r),
+                        None => Location::file(p.source.name()),
+                    };
+                    Diagnostic::error("naga::glsl", err.kind.to_string(), loc)
+                })
+                .collect::<Vec<_>>()
+        })?;
+    let info = validator().validate(&module).map_err(|e| vec![validation_diagnostic(p, &e)])?;
+    Ok((module, info))
+}
+
+fn validation_diagnostic(p: &Ported, e: &naga::WithSpan<naga::valid::ValidationError>) -> Diagnostic {
+    let spans: Vec<_> = e.spans().filter_map(|(s, label)| Some((s.to_range()?, label.clone()))).collect();
+    // The innermost span names the offending expression; naga lists the
+    // enclosing function first.
+    let (primary, label) = spans.last().cloned().unwrap_or((0..0, String::new()));
+    let loc = if spans.is_empty() {
+        Location::file(p.source.name())
+    } else {
+        p.original_location(primary)
+    };
+    // naga nests errors from the function down to the expression: the
+    // innermost one says what is wrong, the outer ones say where.
+    let mut chain = vec![e.as_inner().to_string()];
+    let mut source = e.as_inner().source();
+    while let Some(s) = source {
+        chain.push(s.to_string());
+        source = s.source();
+    }
+    let message = pretty_types(chain.last().expect("chain starts non-empty"));
+    let mut d = Diagnostic::error("naga::validation", message, loc);
+    if !label.starts_with("naga::") {
+        d = d.with_label(label);
+    }
+    for outer in chain[..chain.len() - 1].iter().rev() {
+        d = d.with_note(pretty_types(outer));
+    }
+    d
+}
+
+/// Rewrites naga's debug spelling of IR types (`Matrix { columns: Tri, rows:
+/// Tri, scalar: Scalar { kind: Float, width: 4 } }`) as GLSL type names.
+pub fn pretty_types(msg: &str) -> String {
+    let dim = |s: &str| match s {
+        "Bi" => "2",
+        "Tri" => "3",
+        "Quad" => "4",
+        _ => "?",
+    };
+    let prefix = |kind: &str| match kind {
+        "Sint" => "i",
+        "Uint" => "u",
+        "Bool" => "b",
+        _ => "",
+    };
+    let scalar = |kind: &str| match kind {
+        "Sint" => "int",
+        "Uint" => "uint",
+        "Bool" => "bool",
+        _ => "float",
+    };
+    let mut out = msg.to_string();
+    for kind in ["Float", "Sint", "Uint", "Bool"] {
+        for w in ["4", "8", "1"] {
+            let sc = format!("Scalar {{ kind: {kind}, width: {w} }}");
+            for c in ["Bi", "Tri", "Quad"] {
+                for r in ["Bi", "Tri", "Quad"] {
+                    let m = format!("Matrix {{ columns: {c}, rows: {r}, scalar: {sc} }}");
+                    let name = if c == r { format!("mat{}", dim(c)) } else { format!("mat{}x{}", dim(c), dim(r)) };
+                    out = out.replace(&m, &name);
+                }
+                let v = format!("Vector {{ size: {c}, scalar: {sc} }}");
+                out = out.replace(&v, &format!("{}vec{}", prefix(kind), dim(c)));
+            }
+            out = out.replace(&format!("Scalar({sc})"), scalar(kind));
+        }
+    }
+    out
+}
+
+fn whole_file(p: &Ported, code: &'static str, msg: String) -> Diagnostic {
+    Diagnostic::error(code, msg, Location::file(p.source.name()))
+}
+
+/// The WGSL must mean something to naga's own WGSL front end and validator.
+fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
+        vec![whole_file(p, "naga::wgsl-roundtrip", "the emitted WGSL does not parse".into()).with_note(e.emit_to_string(wgsl))]
+    })?;
+    validator().validate(&module).map_err(|e| {
+        vec![whole_file(p, "naga::wgsl-roundtrip", "the emitted WGSL does not validate".into()).with_note(e.emit_to_string(wgsl))]
+    })?;
+    Ok(())
+}
+
+/// SPIR-V for Vulkan. naga's default options flip Y
+/// (`ADJUST_COORDINATE_SPACE`), so that a GL-style projection gives the same
+/// image under Vulkan's downward Y; wgpu's own path does not use this output.
+fn to_spirv(p: &Ported, module: &naga::Module, info: &ModuleInfo) -> Result<Vec<u32>, Vec<Diagnostic>> {
+    let options = naga::back::spv::Options::default();
+    let pipeline = naga::back::spv::PipelineOptions {
+        shader_stage: p.stage.naga(),
+        entry_point: ENTRY_POINT.to_string(),
+    };
+    naga::back::spv::write_vec(module, info, &options, Some(&pipeline))
+        .map_err(|e| vec![whole_file(p, "naga::spv-out", format!("SPIR-V writer failed: {e}"))])
+}
+
+/// SPIR-V words as the bytes of a `.spv` file (little-endian).
+pub fn spirv_bytes(words: &[u32]) -> Vec<u8> {
+    words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
