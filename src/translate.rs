@@ -46,8 +46,15 @@ pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
 
 /// naga IR of the ported GLSL, validated.
 pub fn to_ir(p: &Ported) -> Result<(naga::Module, ModuleInfo), Vec<Diagnostic>> {
+    let module = parse(p)?;
+    let info = validator().validate(&module).map_err(|e| vec![validation_diagnostic(p, &e)])?;
+    Ok((module, info))
+}
+
+/// naga IR of the ported GLSL, before validation.
+pub fn parse(p: &Ported) -> Result<naga::Module, Vec<Diagnostic>> {
     let opts = naga::front::glsl::Options::from(p.stage.naga());
-    let module = naga::front::glsl::Frontend::default()
+    naga::front::glsl::Frontend::default()
         .parse(&opts, &p.text)
         .map_err(|e| {
             e.errors
@@ -60,9 +67,7 @@ pub fn to_ir(p: &Ported) -> Result<(naga::Module, ModuleInfo), Vec<Diagnostic>> 
                     Diagnostic::error("naga::glsl", err.kind.to_string(), loc)
                 })
                 .collect::<Vec<_>>()
-        })?;
-    let info = validator().validate(&module).map_err(|e| vec![validation_diagnostic(p, &e)])?;
-    Ok((module, info))
+        })
 }
 
 fn validation_diagnostic(p: &Ported, e: &naga::WithSpan<naga::valid::ValidationError>) -> Diagnostic {

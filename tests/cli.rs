@@ -1,0 +1,84 @@
+//! The `shadercheck` binary: exit codes, outputs written atomically, JSON.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn shadercheck(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shadercheck")).args(args).output().expect("run shadercheck")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn corpus_translates_with_exit_0() {
+    let o = shadercheck(&["translate", "glsl"]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("10 translated, 1 expected failure, 0 failed"), "{out}");
+    assert!(out.contains("3.2-blinn-phong-gouraud.vert:32:35"), "{out}");
+}
+
+#[test]
+fn shader_errors_exit_1() {
+    let o = shadercheck(&["translate", "tests/fixtures/bad/syntax.frag"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stdout(&o).contains("tests/fixtures/bad/syntax.frag:6:1"), "{}", stdout(&o));
+}
+
+#[test]
+fn missing_file_and_bad_usage_exit_2() {
+    let o = shadercheck(&["translate", "no/such.vert"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such.vert"), "{}", stderr(&o));
+    let o = shadercheck(&["translate", "README.md"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("README.md"));
+    let o = shadercheck(&["translate", "glsl", "--to", "hlsl"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = shadercheck(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn outputs_are_written_only_for_shaders_that_translate() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = shadercheck(&["translate", "glsl/3.3-phong.vert", "tests/fixtures/bad/syntax.frag", "--to", "both", "--out-dir", out]);
+    assert_eq!(o.status.code(), Some(1));
+    let mut names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    // No temporary left behind, nothing for the shader that failed.
+    assert_eq!(names, ["3.3-phong.vert.spv", "3.3-phong.vert.wgsl"]);
+    let spv = std::fs::read(Path::new(out).join("3.3-phong.vert.spv")).unwrap();
+    assert_eq!(&spv[..4], &0x0723_0203u32.to_le_bytes(), "SPIR-V magic");
+}
+
+#[test]
+fn json_output_is_machine_readable() {
+    let o = shadercheck(&["translate", "glsl", "--format", "json", "--explain"]);
+    assert_eq!(o.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("valid JSON");
+    assert_eq!(v["totals"]["translated"], 10);
+    assert_eq!(v["totals"]["expected_failures"], 1);
+    let shaders = v["shaders"].as_array().unwrap();
+    let s32 = shaders.iter().find(|s| s["file"].as_str().unwrap().ends_with("3.2-blinn-phong-gouraud.vert")).unwrap();
+    assert_eq!(s32["status"], "expected-failure");
+    assert_eq!(s32["diagnostics"][0]["location"]["line"], 32);
+    assert!(!s32["rewrites"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn explain_lists_rewrites_at_original_lines() {
+    let o = shadercheck(&["translate", "glsl/3.3-phong.frag", "--explain"]);
+    let out = stdout(&o);
+    assert!(out.contains("glsl/3.3-phong.frag:12: I/O block member `DataIn.eye` flattened"), "{out}");
+}

@@ -1,0 +1,182 @@
+//! The porting pass, one rewrite at a time, on small shaders of our own, and
+//! the regression for naga's I/O-block member scoping bug.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use shadercheck::port::{self, PortOptions, Ported};
+use shadercheck::source::SourceFile;
+use shadercheck::{translate, Stage};
+
+fn port_file(path: &str, opts: PortOptions) -> Ported {
+    let src = SourceFile::read(Path::new(path)).expect("fixture");
+    let stage = Stage::from_path(Path::new(path)).expect("stage");
+    port::port_standalone(&src, stage, opts).unwrap_or_else(|d| panic!("{path}: {d:#?}"))
+}
+
+fn ported(path: &str) -> Ported {
+    let p = port_file(path, PortOptions::default());
+    translate::translate(&p).unwrap_or_else(|d| panic!("{path} does not translate: {d:#?}\n{}", p.text));
+    p
+}
+
+/// The ported text and the rewrite log, as a reviewer reads them.
+fn explain(p: &Ported) -> String {
+    let mut s = p.text.clone();
+    s.push_str("\n----- rewrites -----\n");
+    for r in &p.rewrites {
+        s.push_str(&format!("{}: {}\n", r.line, r.what));
+    }
+    s
+}
+
+#[test]
+fn ported_fixtures_match_snapshots() {
+    for f in ["gl120.vert", "gl120.frag", "gl150-loose.frag", "collide.vert", "anon-block.vert", "fragdata.frag"] {
+        let p = ported(&format!("tests/fixtures/port/{f}"));
+        snapshot!(common::snap_name("port", f), explain(&p));
+    }
+}
+
+#[test]
+fn glsl_120_attributes_varyings_and_frag_color() {
+    let v = ported("tests/fixtures/port/gl120.vert");
+    assert!(v.text.starts_with("#version 450"));
+    assert!(v.text.contains("layout(location = 0) in vec4 position;"));
+    assert!(v.text.contains("layout(location = 1) in vec3 normal;"));
+    assert!(v.text.contains("layout(location = 0) out float shade;"));
+    let f = ported("tests/fixtures/port/gl120.frag");
+    assert!(f.text.contains("layout(location = 0) in float shade;"));
+    assert!(f.text.contains("layout(location = 0) out vec4 fragColor;"));
+    assert!(f.text.contains("fragColor = shade * tint;"));
+    assert_eq!(f.outputs[0].name, "gl_FragColor");
+}
+
+#[test]
+fn loose_uniforms_are_gathered_into_one_std140_block() {
+    let p = ported("tests/fixtures/port/gl150-loose.frag");
+    let b = &p.blocks[0];
+    assert!(b.gathered);
+    assert_eq!(b.name, "FragmentUniforms");
+    let names: Vec<_> = b.members.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["diffuse", "ambient", "scale"]);
+    // `uniform vec3 diffuse, ambient;` is one declaration with two members.
+    assert_eq!(b.members[0].location.line, 2);
+    assert_eq!(b.members[1].location.line, 2);
+    assert_eq!(b.members[2].location.line, 3);
+    assert!(p.text.contains("uniform FragmentUniforms { vec3 diffuse; vec3 ambient; float scale; };"));
+}
+
+#[test]
+fn colliding_block_members_are_renamed_with_their_uses() {
+    let p = ported("tests/fixtures/port/collide.vert");
+    assert!(p.text.contains("mat3 Matrices_normal;"));
+    assert!(p.text.contains("vec4 Extra_normal;"));
+    assert!(p.text.contains("n = M.Matrices_normal * normal + E.Extra_normal.xyz;"));
+    let m = &p.blocks[0].members[1];
+    assert_eq!((m.name.as_str(), m.internal.as_str()), ("normal", "Matrices_normal"));
+}
+
+#[test]
+fn instance_less_io_block_keeps_member_names_and_qualifiers() {
+    let p = ported("tests/fixtures/port/anon-block.vert");
+    assert!(p.text.contains("layout(location = 0) flat out int id;"), "{}", p.text);
+    assert!(p.text.contains("layout(location = 1) out vec2 uv;"));
+}
+
+#[test]
+fn io_blocks_are_flattened_and_uses_rewritten() {
+    let p = ported("glsl/3.3-phong.vert");
+    assert!(p.text.contains("layout(location = 0) out vec3 Data_normal;"));
+    assert!(p.text.contains("Data_normal = normalize(Matrix.Matrices_normal * normal);"));
+    let keys: Vec<_> = p.outputs.iter().map(|v| (v.key.as_str(), v.location)).collect();
+    assert_eq!(keys, [("Data.normal", 0), ("Data.eye", 1), ("Data.lightDir", 2)]);
+}
+
+fn scan(path: &str) -> port::scan::Scanned {
+    let src = SourceFile::read(Path::new(path)).unwrap();
+    port::scan(&src, Stage::from_path(Path::new(path)).unwrap()).unwrap()
+}
+
+#[test]
+fn program_locations_match_by_name_not_by_order() {
+    // The fragment shader declares its inputs in another order than the
+    // vertex shader writes them: locations must follow the names.
+    let vs = scan("glsl/4-point-light.vert");
+    let src = SourceFile::new("reordered.frag", "#version 330\nin vec3 lightDirV;\nin vec3 normalV;\nout vec4 c;\nvoid main() { c = vec4(normalV + lightDirV, 1.0); }\n");
+    let fs = port::scan(&src, Stage::Fragment).unwrap();
+    let renames = BTreeMap::from([
+        ("normalV".to_string(), "Data.normal".to_string()),
+        ("lightDirV".to_string(), "Data.lightDir".to_string()),
+    ]);
+    let plan = port::plan_program(&vs, &fs, &renames, PortOptions::default());
+    let p = port::port(&src, Stage::Fragment, &fs, &plan, PortOptions::default()).unwrap();
+    assert!(p.text.contains("layout(location = 2) in vec3 lightDirV;"), "{}", p.text);
+    assert!(p.text.contains("layout(location = 0) in vec3 normalV;"));
+}
+
+#[test]
+fn program_bindings_are_shared_across_stages() {
+    let vs = scan("glsl/3.3-phong.vert");
+    let fs = scan("glsl/3.3-phong.frag");
+    let plan = port::plan_program(&vs, &fs, &BTreeMap::new(), PortOptions::default());
+    let b: Vec<_> = plan.bindings.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+    assert_eq!(b, [("Lights", 1), ("Materials", 2), ("Matrices", 0)]);
+}
+
+#[test]
+fn every_generated_line_maps_back_into_the_original() {
+    let p = ported("glsl/3.3-phong.frag");
+    let orig_lines = p.source.text.lines().count();
+    for (i, _) in p.text.match_indices('\n') {
+        let o = p.map.to_original(i);
+        assert!(o <= p.source.text.len());
+        assert!(p.source.line_col(o).0 <= orig_lines + 1);
+    }
+    // The flattened block member comes from the member's own line.
+    let at = p.text.find("in vec3 Data_eye").unwrap();
+    assert_eq!(p.source.line_col(p.map.to_original(at)).0, 12);
+}
+
+/// The root global variable an expression reads, through loads and accesses.
+fn root_global(f: &naga::Function, m: &naga::Module, mut e: naga::Handle<naga::Expression>) -> Option<String> {
+    loop {
+        match &f.expressions[e] {
+            naga::Expression::Load { pointer } => e = *pointer,
+            naga::Expression::AccessIndex { base, .. } | naga::Expression::Access { base, .. } => e = *base,
+            naga::Expression::GlobalVariable(g) => return m.global_variables[*g].name.clone(),
+            _ => return None,
+        }
+    }
+}
+
+/// What the `normal` operand of `Matrix.normal * normal` reads in 3.3's vertex shader.
+fn normal_operand(opts: PortOptions) -> String {
+    let p = port_file("glsl/3.3-phong.vert", opts);
+    let m = translate::parse(&p).expect("naga parses it either way");
+    let f = m.functions.iter().map(|(_, f)| f).find(|f| f.name.as_deref() == Some("main")).expect("main");
+    let operand = f
+        .expressions
+        .iter()
+        .find_map(|(_, e)| match e {
+            naga::Expression::Binary { op: naga::BinaryOperator::Multiply, left, right } => {
+                let l = root_global(f, &m, *left)?;
+                (l == "Matrix").then(|| root_global(f, &m, *right)).flatten()
+            }
+            _ => None,
+        })
+        .expect("a Matrix * x product");
+    operand
+}
+
+#[test]
+fn naga_io_block_scoping_bug_is_avoided_by_flattening() {
+    // Without flattening naga resolves the vertex input `normal` to the
+    // member of the output block `DataOut`, silently.
+    let broken = normal_operand(PortOptions { flatten_io_blocks: false });
+    assert_eq!(broken, "DataOut", "naga's bug is still there: reads {broken}");
+    let fixed = normal_operand(PortOptions::default());
+    assert_eq!(fixed, "normal");
+}
