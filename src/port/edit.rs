@@ -98,8 +98,8 @@ mod tests {
         ed.replace(0..2, "layout(location = 0) in");
         let (out, map) = ed.apply();
         assert_eq!(out, "#version 450\nlayout(location = 0) in vec3 a;\nout vec3 b;\n");
-        let b = out.find("out").unwrap();
-        assert_eq!(map.to_original(b), src.find("out").unwrap());
+        let b = out.find("\nout").unwrap() + 1;
+        assert_eq!(map.to_original(b), src.find("\nout").unwrap() + 1);
         assert_eq!(map.to_original(3), 0);
     }
 }
