@@ -15,7 +15,11 @@ pub const EXIT_FINDINGS: i32 = 1;
 pub const EXIT_USAGE: i32 = 2;
 
 #[derive(Debug, Parser)]
-#[command(name = "shadercheck", version, about = "Port legacy GLSL to WGSL/SPIR-V with naga and prove the port right")]
+#[command(
+    name = "shadercheck",
+    version,
+    about = "Port legacy GLSL to WGSL/SPIR-V with naga and prove the port right"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -119,8 +123,12 @@ fn translate(a: &TranslateArgs) -> i32 {
                 .zip(&written)
                 .map(|(o, w)| report::summary(o, w, a.explain))
                 .collect();
-            let doc = serde_json::json!({ "shaders": shaders, "totals": report::totals(&outcomes) });
-            println!("{}", serde_json::to_string_pretty(&doc).expect("plain data serialises"));
+            let doc =
+                serde_json::json!({ "shaders": shaders, "totals": report::totals(&outcomes) });
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&doc).expect("plain data serialises")
+            );
         }
     }
     if outcomes.iter().any(|o| o.status == Status::Failed) {

@@ -77,9 +77,13 @@ pub enum Ambient {
     /// `max(I * Kd, Ka)`
     Floor,
     /// `(I + k) * Kd`
-    ScaledAdditive { factor: f64 },
+    ScaledAdditive {
+        factor: f64,
+    },
     /// `max(I * Kd, k * Kd)`
-    ScaledFloor { factor: f64 },
+    ScaledFloor {
+        factor: f64,
+    },
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -108,7 +112,13 @@ pub struct Expectation {
 impl Manifest {
     /// Reads a manifest. Errors name the file, the line and the field path.
     pub fn load(path: &Path) -> Result<Manifest, Diagnostic> {
-        let src = SourceFile::read(path).map_err(|e| Diagnostic::error("manifest::io", e, Location::file(path.display().to_string())))?;
+        let src = SourceFile::read(path).map_err(|e| {
+            Diagnostic::error(
+                "manifest::io",
+                e,
+                Location::file(path.display().to_string()),
+            )
+        })?;
         Self::parse(&src)
     }
 
@@ -120,7 +130,8 @@ impl Manifest {
     }
 
     fn check(&self, src: &SourceFile) -> Result<(), Diagnostic> {
-        let err = |msg: String| Diagnostic::error("manifest::invalid", msg, Location::file(src.name()));
+        let err =
+            |msg: String| Diagnostic::error("manifest::invalid", msg, Location::file(src.name()));
         let mut seen = std::collections::BTreeSet::new();
         for p in &self.programs {
             if !seen.insert(&p.name) {
@@ -129,15 +140,27 @@ impl Manifest {
             for (file, stage) in [(&p.vertex, Stage::Vertex), (&p.fragment, Stage::Fragment)] {
                 let path = self.dir.join(file);
                 if !path.is_file() {
-                    return Err(err(format!("program `{}`: {} shader `{}` does not exist", p.name, stage.name(), path.display())));
+                    return Err(err(format!(
+                        "program `{}`: {} shader `{}` does not exist",
+                        p.name,
+                        stage.name(),
+                        path.display()
+                    )));
                 }
                 if Stage::from_path(&path) != Some(stage) {
-                    return Err(err(format!("program `{}`: `{file}` is not a {} shader (.vert/.frag)", p.name, stage.name())));
+                    return Err(err(format!(
+                        "program `{}`: `{file}` is not a {} shader (.vert/.frag)",
+                        p.name,
+                        stage.name()
+                    )));
                 }
             }
             if let Some(e) = &p.expect {
                 if e.file != p.vertex && e.file != p.fragment {
-                    return Err(err(format!("program `{}`: expectation names `{}`, which is not one of its shaders", p.name, e.file)));
+                    return Err(err(format!(
+                        "program `{}`: expectation names `{}`, which is not one of its shaders",
+                        p.name, e.file
+                    )));
                 }
             }
         }
@@ -160,12 +183,17 @@ impl Manifest {
 
     /// The first program that uses a shader file (by file name).
     pub fn program_of(&self, file: &str) -> Option<&ProgramSpec> {
-        self.programs.iter().find(|p| p.vertex == file || p.fragment == file)
+        self.programs
+            .iter()
+            .find(|p| p.vertex == file || p.fragment == file)
     }
 
     /// The known defect of a shader, if a program records one.
     pub fn expectation_for(&self, file: &str) -> Option<&Expectation> {
-        self.programs.iter().filter_map(|p| p.expect.as_ref()).find(|e| e.file == file)
+        self.programs
+            .iter()
+            .filter_map(|p| p.expect.as_ref())
+            .find(|e| e.file == file)
     }
 
     pub fn path(&self, file: &str) -> PathBuf {
@@ -174,7 +202,10 @@ impl Manifest {
 }
 
 /// Deserialises TOML with the line and the field path of the first error.
-pub fn parse_toml<T: serde::de::DeserializeOwned>(src: &SourceFile, code: &'static str) -> Result<T, Diagnostic> {
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    src: &SourceFile,
+    code: &'static str,
+) -> Result<T, Diagnostic> {
     let de = toml::Deserializer::new(&src.text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();

@@ -22,7 +22,10 @@ pub struct ShaderJob {
 
 impl ShaderJob {
     pub fn file_name(&self) -> String {
-        self.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+        self.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
     }
 
     /// The program (first in manifest order) whose context the shader is ported in.
@@ -50,7 +53,11 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
             files.sort();
             for f in files {
                 let stage = Stage::from_path(&f).expect("filtered above");
-                jobs.push(ShaderJob { path: f, stage, manifest: manifest.clone() });
+                jobs.push(ShaderJob {
+                    path: f,
+                    stage,
+                    manifest: manifest.clone(),
+                });
             }
         } else if path.is_file() {
             let stage = Stage::from_path(path).ok_or_else(|| {
@@ -60,9 +67,16 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
                     Location::file(path.display().to_string()),
                 )
             })?;
-            let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            let dir = path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
             let manifest = Manifest::find(dir)?.map(Arc::new);
-            jobs.push(ShaderJob { path: path.clone(), stage, manifest });
+            jobs.push(ShaderJob {
+                path: path.clone(),
+                stage,
+                manifest,
+            });
         } else {
             return Err(Diagnostic::error(
                 "input::missing",
@@ -75,7 +89,11 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
 }
 
 fn io_error(path: &Path, e: std::io::Error) -> Diagnostic {
-    Diagnostic::error("input::io", format!("cannot read: {e}"), Location::file(path.display().to_string()))
+    Diagnostic::error(
+        "input::io",
+        format!("cannot read: {e}"),
+        Location::file(path.display().to_string()),
+    )
 }
 
 /// Why a job could not be ported: a bad input, or a shader defect.
@@ -114,7 +132,13 @@ pub fn port_job(job: &ShaderJob, opts: PortOptions) -> Result<Ported, PortFailur
 }
 
 fn read(path: &Path) -> Result<SourceFile, PortFailure> {
-    SourceFile::read(path).map_err(|e| PortFailure::Io(Diagnostic::error("input::io", e, Location::file(path.display().to_string()))))
+    SourceFile::read(path).map_err(|e| {
+        PortFailure::Io(Diagnostic::error(
+            "input::io",
+            e,
+            Location::file(path.display().to_string()),
+        ))
+    })
 }
 
 /// How the translation of one shader ended.
@@ -173,19 +197,32 @@ pub fn translate_job(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
 }
 
 fn judge_expectation(out: &mut ShaderOutcome) {
-    let Some(e) = out.job.expectation().cloned() else { return };
-    let hit = out.diagnostics.iter().any(|d| d.is_error() && d.code == e.code && d.location.line == e.line);
+    let Some(e) = out.job.expectation().cloned() else {
+        return;
+    };
+    let hit = out
+        .diagnostics
+        .iter()
+        .any(|d| d.is_error() && d.code == e.code && d.location.line == e.line);
     let loc = Location::file(out.job.path.display().to_string());
     match out.status {
         Status::Failed if hit => out.status = Status::ExpectedFailure,
-        Status::Failed => out.diagnostics.push(
-            Diagnostic::error("manifest::expectation", format!("expected `{}` at line {} ({}), but the shader failed differently", e.code, e.line, e.reason), loc),
-        ),
+        Status::Failed => out.diagnostics.push(Diagnostic::error(
+            "manifest::expectation",
+            format!(
+                "expected `{}` at line {} ({}), but the shader failed differently",
+                e.code, e.line, e.reason
+            ),
+            loc,
+        )),
         _ => {
             out.status = Status::Failed;
             out.diagnostics.push(Diagnostic::error(
                 "manifest::expectation",
-                format!("expected `{}` at line {} ({}), but the shader translated", e.code, e.line, e.reason),
+                format!(
+                    "expected `{}` at line {} ({}), but the shader translated",
+                    e.code, e.line, e.reason
+                ),
                 loc,
             ));
         }

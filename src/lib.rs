@@ -7,12 +7,16 @@
 //! manifest that pairs shaders into programs; [`diag`] and [`source`] carry
 //! diagnostics back to the file and line the user wrote.
 
+// Errors are rich diagnostics (message, location, notes); they are the cold
+// path, so their size does not matter and boxing them would only add noise.
+#![allow(clippy::result_large_err)]
+
 pub mod cli;
 pub mod corpus;
 pub mod diag;
 pub mod jobs;
-pub mod report;
 pub mod port;
+pub mod report;
 pub mod source;
 pub mod translate;
 pub mod types;

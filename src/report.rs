@@ -13,9 +13,15 @@ use crate::port::Rewrite;
 /// Writes `bytes` to `path` through a temporary file in the same directory
 /// and a rename, so that an error never leaves a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -45,15 +51,23 @@ pub fn wgsl_file_text(source: &str, wgsl: &str) -> String {
 
 /// The files one translated shader produces: (path, bytes).
 pub fn outputs(o: &ShaderOutcome, dir: &Path, t: Targets) -> Vec<(PathBuf, Vec<u8>)> {
-    let Some(tr) = &o.translation else { return Vec::new() };
+    let Some(tr) = &o.translation else {
+        return Vec::new();
+    };
     let name = o.job.file_name();
     let source = o.job.path.display().to_string().replace('\\', "/");
     let mut files = Vec::new();
     if t.wgsl {
-        files.push((dir.join(format!("{name}.wgsl")), wgsl_file_text(&source, &tr.wgsl).into_bytes()));
+        files.push((
+            dir.join(format!("{name}.wgsl")),
+            wgsl_file_text(&source, &tr.wgsl).into_bytes(),
+        ));
     }
     if t.spirv {
-        files.push((dir.join(format!("{name}.spv")), crate::translate::spirv_bytes(&tr.spirv)));
+        files.push((
+            dir.join(format!("{name}.spv")),
+            crate::translate::spirv_bytes(&tr.spirv),
+        ));
     }
     files
 }
@@ -95,26 +109,48 @@ pub fn summary<'a>(o: &'a ShaderOutcome, written: &[PathBuf], explain: bool) -> 
         program: o.job.program().map(|p| p.name.clone()),
         status: o.status,
         outputs: written.iter().map(|p| p.display().to_string()).collect(),
-        rewrites: if explain { o.ported.as_ref().map(|p| p.rewrites.as_slice()) } else { None },
+        rewrites: if explain {
+            o.ported.as_ref().map(|p| p.rewrites.as_slice())
+        } else {
+            None
+        },
         diagnostics: &o.diagnostics,
     }
 }
 
 /// The text form of `translate`'s results.
-pub fn translate_text(outcomes: &[ShaderOutcome], written: &[Vec<PathBuf>], explain: bool) -> String {
+pub fn translate_text(
+    outcomes: &[ShaderOutcome],
+    written: &[Vec<PathBuf>],
+    explain: bool,
+) -> String {
     let mut s = String::new();
     for (o, files) in outcomes.iter().zip(written) {
         let file = o.job.path.display();
-        let program = o.job.program().map(|p| format!(" (program {})", p.name)).unwrap_or_default();
+        let program = o
+            .job
+            .program()
+            .map(|p| format!(" (program {})", p.name))
+            .unwrap_or_default();
         match o.status {
             Status::Translated => {
                 let to: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-                let arrow = if to.is_empty() { String::new() } else { format!(" -> {}", to.join(", ")) };
+                let arrow = if to.is_empty() {
+                    String::new()
+                } else {
+                    format!(" -> {}", to.join(", "))
+                };
                 s.push_str(&format!("translated  {file}{program}{arrow}\n"));
             }
             Status::ExpectedFailure => {
-                let why = o.job.expectation().map(|e| e.reason.clone()).unwrap_or_default();
-                s.push_str(&format!("expected    {file}{program}: known defect of the listing: {why}\n"));
+                let why = o
+                    .job
+                    .expectation()
+                    .map(|e| e.reason.clone())
+                    .unwrap_or_default();
+                s.push_str(&format!(
+                    "expected    {file}{program}: known defect of the listing: {why}\n"
+                ));
             }
             Status::Failed => s.push_str(&format!("FAILED      {file}{program}\n")),
         }

@@ -32,8 +32,15 @@ pub fn validator() -> Validator {
 /// Parses and validates the ported GLSL, then writes WGSL and SPIR-V.
 pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
     let (module, info) = to_ir(p)?;
-    let wgsl = naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
-        .map_err(|e| vec![whole_file(p, "naga::wgsl-out", format!("WGSL writer failed: {e}"))])?;
+    let wgsl =
+        naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+            .map_err(|e| {
+                vec![whole_file(
+                    p,
+                    "naga::wgsl-out",
+                    format!("WGSL writer failed: {e}"),
+                )]
+            })?;
     check_round_trip(p, &wgsl)?;
     let spirv = to_spirv(p, &module, &info)?;
     Ok(Translation {
@@ -47,7 +54,9 @@ pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
 /// naga IR of the ported GLSL, validated.
 pub fn to_ir(p: &Ported) -> Result<(naga::Module, ModuleInfo), Vec<Diagnostic>> {
     let module = parse(p)?;
-    let info = validator().validate(&module).map_err(|e| vec![validation_diagnostic(p, &e)])?;
+    let info = validator()
+        .validate(&module)
+        .map_err(|e| vec![validation_diagnostic(p, &e)])?;
     Ok((module, info))
 }
 
@@ -70,8 +79,14 @@ pub fn parse(p: &Ported) -> Result<naga::Module, Vec<Diagnostic>> {
         })
 }
 
-fn validation_diagnostic(p: &Ported, e: &naga::WithSpan<naga::valid::ValidationError>) -> Diagnostic {
-    let spans: Vec<_> = e.spans().filter_map(|(s, label)| Some((s.to_range()?, label.clone()))).collect();
+fn validation_diagnostic(
+    p: &Ported,
+    e: &naga::WithSpan<naga::valid::ValidationError>,
+) -> Diagnostic {
+    let spans: Vec<_> = e
+        .spans()
+        .filter_map(|(s, label)| Some((s.to_range()?, label.clone())))
+        .collect();
     // The innermost span names the offending expression; naga lists the
     // enclosing function first.
     let (primary, label) = spans.last().cloned().unwrap_or((0..0, String::new()));
@@ -127,7 +142,11 @@ pub fn pretty_types(msg: &str) -> String {
             for c in ["Bi", "Tri", "Quad"] {
                 for r in ["Bi", "Tri", "Quad"] {
                     let m = format!("Matrix {{ columns: {c}, rows: {r}, scalar: {sc} }}");
-                    let name = if c == r { format!("mat{}", dim(c)) } else { format!("mat{}x{}", dim(c), dim(r)) };
+                    let name = if c == r {
+                        format!("mat{}", dim(c))
+                    } else {
+                        format!("mat{}x{}", dim(c), dim(r))
+                    };
                     out = out.replace(&m, &name);
                 }
                 let v = format!("Vector {{ size: {c}, scalar: {sc} }}");
@@ -146,10 +165,20 @@ fn whole_file(p: &Ported, code: &'static str, msg: String) -> Diagnostic {
 /// The WGSL must mean something to naga's own WGSL front end and validator.
 fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
     let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
-        vec![whole_file(p, "naga::wgsl-roundtrip", "the emitted WGSL does not parse".into()).with_note(e.emit_to_string(wgsl))]
+        vec![whole_file(
+            p,
+            "naga::wgsl-roundtrip",
+            "the emitted WGSL does not parse".into(),
+        )
+        .with_note(e.emit_to_string(wgsl))]
     })?;
     validator().validate(&module).map_err(|e| {
-        vec![whole_file(p, "naga::wgsl-roundtrip", "the emitted WGSL does not validate".into()).with_note(e.emit_to_string(wgsl))]
+        vec![whole_file(
+            p,
+            "naga::wgsl-roundtrip",
+            "the emitted WGSL does not validate".into(),
+        )
+        .with_note(e.emit_to_string(wgsl))]
     })?;
     Ok(())
 }
@@ -157,14 +186,23 @@ fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
 /// SPIR-V for Vulkan. naga's default options flip Y
 /// (`ADJUST_COORDINATE_SPACE`), so that a GL-style projection gives the same
 /// image under Vulkan's downward Y; wgpu's own path does not use this output.
-fn to_spirv(p: &Ported, module: &naga::Module, info: &ModuleInfo) -> Result<Vec<u32>, Vec<Diagnostic>> {
+fn to_spirv(
+    p: &Ported,
+    module: &naga::Module,
+    info: &ModuleInfo,
+) -> Result<Vec<u32>, Vec<Diagnostic>> {
     let options = naga::back::spv::Options::default();
     let pipeline = naga::back::spv::PipelineOptions {
         shader_stage: p.stage.naga(),
         entry_point: ENTRY_POINT.to_string(),
     };
-    naga::back::spv::write_vec(module, info, &options, Some(&pipeline))
-        .map_err(|e| vec![whole_file(p, "naga::spv-out", format!("SPIR-V writer failed: {e}"))])
+    naga::back::spv::write_vec(module, info, &options, Some(&pipeline)).map_err(|e| {
+        vec![whole_file(
+            p,
+            "naga::spv-out",
+            format!("SPIR-V writer failed: {e}"),
+        )]
+    })
 }
 
 /// SPIR-V words as the bytes of a `.spv` file (little-endian).

@@ -4,7 +4,10 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn shadercheck(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadercheck")).args(args).output().expect("run shadercheck")
+    Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(args)
+        .output()
+        .expect("run shadercheck")
 }
 
 fn stdout(o: &Output) -> String {
@@ -20,7 +23,10 @@ fn corpus_translates_with_exit_0() {
     let o = shadercheck(&["translate", "glsl"]);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("10 translated, 1 expected failure, 0 failed"), "{out}");
+    assert!(
+        out.contains("10 translated, 1 expected failure, 0 failed"),
+        "{out}"
+    );
     assert!(out.contains("3.2-blinn-phong-gouraud.vert:32:35"), "{out}");
 }
 
@@ -28,7 +34,11 @@ fn corpus_translates_with_exit_0() {
 fn shader_errors_exit_1() {
     let o = shadercheck(&["translate", "tests/fixtures/bad/syntax.frag"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stdout(&o).contains("tests/fixtures/bad/syntax.frag:6:1"), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("tests/fixtures/bad/syntax.frag:6:1"),
+        "{}",
+        stdout(&o)
+    );
 }
 
 #[test]
@@ -49,7 +59,15 @@ fn missing_file_and_bad_usage_exit_2() {
 fn outputs_are_written_only_for_shaders_that_translate() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
-    let o = shadercheck(&["translate", "glsl/3.3-phong.vert", "tests/fixtures/bad/syntax.frag", "--to", "both", "--out-dir", out]);
+    let o = shadercheck(&[
+        "translate",
+        "glsl/3.3-phong.vert",
+        "tests/fixtures/bad/syntax.frag",
+        "--to",
+        "both",
+        "--out-dir",
+        out,
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let mut names: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
@@ -70,7 +88,15 @@ fn json_output_is_machine_readable() {
     assert_eq!(v["totals"]["translated"], 10);
     assert_eq!(v["totals"]["expected_failures"], 1);
     let shaders = v["shaders"].as_array().unwrap();
-    let s32 = shaders.iter().find(|s| s["file"].as_str().unwrap().ends_with("3.2-blinn-phong-gouraud.vert")).unwrap();
+    let s32 = shaders
+        .iter()
+        .find(|s| {
+            s["file"]
+                .as_str()
+                .unwrap()
+                .ends_with("3.2-blinn-phong-gouraud.vert")
+        })
+        .unwrap();
     assert_eq!(s32["status"], "expected-failure");
     assert_eq!(s32["diagnostics"][0]["location"]["line"], 32);
     assert!(!s32["rewrites"].as_array().unwrap().is_empty());
@@ -80,5 +106,8 @@ fn json_output_is_machine_readable() {
 fn explain_lists_rewrites_at_original_lines() {
     let o = shadercheck(&["translate", "glsl/3.3-phong.frag", "--explain"]);
     let out = stdout(&o);
-    assert!(out.contains("glsl/3.3-phong.frag:12: I/O block member `DataIn.eye` flattened"), "{out}");
+    assert!(
+        out.contains("glsl/3.3-phong.frag:12: I/O block member `DataIn.eye` flattened"),
+        "{out}"
+    );
 }

@@ -13,9 +13,15 @@ fn malformed_inputs_give_diagnostics_at_their_original_lines() {
     assert!(outcomes.len() >= 8);
     for o in &outcomes {
         assert_eq!(o.status, Status::Failed, "{} must fail", o.job.file_name());
-        assert!(o.diagnostics.iter().any(|d| d.is_error() && d.location.line > 0));
+        assert!(o
+            .diagnostics
+            .iter()
+            .any(|d| d.is_error() && d.location.line > 0));
         let sources: Vec<_> = o.source.iter().collect();
-        snapshot!(snap_name("diag", &o.job.file_name()), diag::render(&o.diagnostics, &sources));
+        snapshot!(
+            snap_name("diag", &o.job.file_name()),
+            diag::render(&o.diagnostics, &sources)
+        );
     }
 }
 

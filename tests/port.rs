@@ -18,7 +18,8 @@ fn port_file(path: &str, opts: PortOptions) -> Ported {
 
 fn ported(path: &str) -> Ported {
     let p = port_file(path, PortOptions::default());
-    translate::translate(&p).unwrap_or_else(|d| panic!("{path} does not translate: {d:#?}\n{}", p.text));
+    translate::translate(&p)
+        .unwrap_or_else(|d| panic!("{path} does not translate: {d:#?}\n{}", p.text));
     p
 }
 
@@ -34,7 +35,14 @@ fn explain(p: &Ported) -> String {
 
 #[test]
 fn ported_fixtures_match_snapshots() {
-    for f in ["gl120.vert", "gl120.frag", "gl150-loose.frag", "collide.vert", "anon-block.vert", "fragdata.frag"] {
+    for f in [
+        "gl120.vert",
+        "gl120.frag",
+        "gl150-loose.frag",
+        "collide.vert",
+        "anon-block.vert",
+        "fragdata.frag",
+    ] {
         let p = ported(&format!("tests/fixtures/port/{f}"));
         snapshot!(common::snap_name("port", f), explain(&p));
     }
@@ -66,7 +74,9 @@ fn loose_uniforms_are_gathered_into_one_std140_block() {
     assert_eq!(b.members[0].location.line, 2);
     assert_eq!(b.members[1].location.line, 2);
     assert_eq!(b.members[2].location.line, 3);
-    assert!(p.text.contains("uniform FragmentUniforms { vec3 diffuse; vec3 ambient; float scale; };"));
+    assert!(p
+        .text
+        .contains("uniform FragmentUniforms { vec3 diffuse; vec3 ambient; float scale; };"));
 }
 
 #[test]
@@ -74,25 +84,45 @@ fn colliding_block_members_are_renamed_with_their_uses() {
     let p = ported("tests/fixtures/port/collide.vert");
     assert!(p.text.contains("mat3 Matrices_normal;"));
     assert!(p.text.contains("vec4 Extra_normal;"));
-    assert!(p.text.contains("n = M.Matrices_normal * normal + E.Extra_normal.xyz;"));
+    assert!(p
+        .text
+        .contains("n = M.Matrices_normal * normal + E.Extra_normal.xyz;"));
     let m = &p.blocks[0].members[1];
-    assert_eq!((m.name.as_str(), m.internal.as_str()), ("normal", "Matrices_normal"));
+    assert_eq!(
+        (m.name.as_str(), m.internal.as_str()),
+        ("normal", "Matrices_normal")
+    );
 }
 
 #[test]
 fn instance_less_io_block_keeps_member_names_and_qualifiers() {
     let p = ported("tests/fixtures/port/anon-block.vert");
-    assert!(p.text.contains("layout(location = 0) flat out int id;"), "{}", p.text);
+    assert!(
+        p.text.contains("layout(location = 0) flat out int id;"),
+        "{}",
+        p.text
+    );
     assert!(p.text.contains("layout(location = 1) out vec2 uv;"));
 }
 
 #[test]
 fn io_blocks_are_flattened_and_uses_rewritten() {
     let p = ported("glsl/3.3-phong.vert");
-    assert!(p.text.contains("layout(location = 0) out vec3 Data_normal;"));
-    assert!(p.text.contains("Data_normal = normalize(Matrix.Matrices_normal * normal);"));
-    let keys: Vec<_> = p.outputs.iter().map(|v| (v.key.as_str(), v.location)).collect();
-    assert_eq!(keys, [("Data.normal", 0), ("Data.eye", 1), ("Data.lightDir", 2)]);
+    assert!(p
+        .text
+        .contains("layout(location = 0) out vec3 Data_normal;"));
+    assert!(p
+        .text
+        .contains("Data_normal = normalize(Matrix.Matrices_normal * normal);"));
+    let keys: Vec<_> = p
+        .outputs
+        .iter()
+        .map(|v| (v.key.as_str(), v.location))
+        .collect();
+    assert_eq!(
+        keys,
+        [("Data.normal", 0), ("Data.eye", 1), ("Data.lightDir", 2)]
+    );
 }
 
 fn scan(path: &str) -> port::scan::Scanned {
@@ -113,7 +143,11 @@ fn program_locations_match_by_name_not_by_order() {
     ]);
     let plan = port::plan_program(&vs, &fs, &renames, PortOptions::default());
     let p = port::port(&src, Stage::Fragment, &fs, &plan, PortOptions::default()).unwrap();
-    assert!(p.text.contains("layout(location = 2) in vec3 lightDirV;"), "{}", p.text);
+    assert!(
+        p.text.contains("layout(location = 2) in vec3 lightDirV;"),
+        "{}",
+        p.text
+    );
     assert!(p.text.contains("layout(location = 0) in vec3 normalV;"));
 }
 
@@ -122,7 +156,11 @@ fn program_bindings_are_shared_across_stages() {
     let vs = scan("glsl/3.3-phong.vert");
     let fs = scan("glsl/3.3-phong.frag");
     let plan = port::plan_program(&vs, &fs, &BTreeMap::new(), PortOptions::default());
-    let b: Vec<_> = plan.bindings.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+    let b: Vec<_> = plan
+        .bindings
+        .iter()
+        .map(|(k, v)| (k.as_str(), *v))
+        .collect();
     assert_eq!(b, [("Lights", 1), ("Materials", 2), ("Matrices", 0)]);
 }
 
@@ -141,11 +179,17 @@ fn every_generated_line_maps_back_into_the_original() {
 }
 
 /// The root global variable an expression reads, through loads and accesses.
-fn root_global(f: &naga::Function, m: &naga::Module, mut e: naga::Handle<naga::Expression>) -> Option<String> {
+fn root_global(
+    f: &naga::Function,
+    m: &naga::Module,
+    mut e: naga::Handle<naga::Expression>,
+) -> Option<String> {
     loop {
         match &f.expressions[e] {
             naga::Expression::Load { pointer } => e = *pointer,
-            naga::Expression::AccessIndex { base, .. } | naga::Expression::Access { base, .. } => e = *base,
+            naga::Expression::AccessIndex { base, .. } | naga::Expression::Access { base, .. } => {
+                e = *base
+            }
             naga::Expression::GlobalVariable(g) => return m.global_variables[*g].name.clone(),
             _ => return None,
         }
@@ -156,14 +200,25 @@ fn root_global(f: &naga::Function, m: &naga::Module, mut e: naga::Handle<naga::E
 fn normal_operand(opts: PortOptions) -> String {
     let p = port_file("glsl/3.3-phong.vert", opts);
     let m = translate::parse(&p).expect("naga parses it either way");
-    let f = m.functions.iter().map(|(_, f)| f).find(|f| f.name.as_deref() == Some("main")).expect("main");
+    let f = m
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .find(|f| f.name.as_deref() == Some("main"))
+        .expect("main");
     let operand = f
         .expressions
         .iter()
         .find_map(|(_, e)| match e {
-            naga::Expression::Binary { op: naga::BinaryOperator::Multiply, left, right } => {
+            naga::Expression::Binary {
+                op: naga::BinaryOperator::Multiply,
+                left,
+                right,
+            } => {
                 let l = root_global(f, &m, *left)?;
-                (l == "Matrix").then(|| root_global(f, &m, *right)).flatten()
+                (l == "Matrix")
+                    .then(|| root_global(f, &m, *right))
+                    .flatten()
             }
             _ => None,
         })
@@ -175,8 +230,13 @@ fn normal_operand(opts: PortOptions) -> String {
 fn naga_io_block_scoping_bug_is_avoided_by_flattening() {
     // Without flattening naga resolves the vertex input `normal` to the
     // member of the output block `DataOut`, silently.
-    let broken = normal_operand(PortOptions { flatten_io_blocks: false });
-    assert_eq!(broken, "DataOut", "naga's bug is still there: reads {broken}");
+    let broken = normal_operand(PortOptions {
+        flatten_io_blocks: false,
+    });
+    assert_eq!(
+        broken, "DataOut",
+        "naga's bug is still there: reads {broken}"
+    );
     let fixed = normal_operand(PortOptions::default());
     assert_eq!(fixed, "normal");
 }

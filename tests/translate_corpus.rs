@@ -12,7 +12,10 @@ use common::{require_tool, snap_name, translate_dir};
 use shadercheck::jobs::Status;
 use shadercheck::report::{self, Targets};
 
-const ALL: Targets = Targets { wgsl: true, spirv: true };
+const ALL: Targets = Targets {
+    wgsl: true,
+    spirv: true,
+};
 
 #[test]
 fn every_shader_translates_except_the_defective_listing() {
@@ -44,7 +47,14 @@ fn wgsl_outputs_match_snapshots() {
 fn checked_in_wgsl_is_current() {
     let mut expected = BTreeSet::new();
     for o in translate_dir("glsl") {
-        for (path, bytes) in report::outputs(&o, Path::new("wgsl"), Targets { wgsl: true, spirv: false }) {
+        for (path, bytes) in report::outputs(
+            &o,
+            Path::new("wgsl"),
+            Targets {
+                wgsl: true,
+                spirv: false,
+            },
+        ) {
             let on_disk = std::fs::read(&path).unwrap_or_default();
             assert!(
                 on_disk == bytes,
@@ -74,7 +84,10 @@ fn spirv_passes_spirv_val() {
         for (path, bytes) in report::outputs(&o, dir.path(), ALL) {
             if path.extension().is_some_and(|e| e == "spv") {
                 std::fs::write(&path, bytes).expect("write");
-                let out = Command::new("spirv-val").arg(&path).output().expect("run spirv-val");
+                let out = Command::new("spirv-val")
+                    .arg(&path)
+                    .output()
+                    .expect("run spirv-val");
                 assert!(
                     out.status.success(),
                     "{}: {}",
@@ -94,17 +107,31 @@ fn the_3_2_defect_is_reported_at_its_original_line() {
         .into_iter()
         .find(|o| o.job.file_name() == "3.2-blinn-phong-gouraud.vert")
         .expect("3.2 is in the corpus");
-    let d = o.diagnostics.iter().find(|d| d.is_error()).expect("an error");
+    let d = o
+        .diagnostics
+        .iter()
+        .find(|d| d.is_error())
+        .expect("an error");
     let src = std::fs::read_to_string("glsl/3.2-blinn-phong-gouraud.vert").unwrap();
     let line = src.lines().nth(d.location.line - 1).unwrap();
-    assert!(line.contains("Matrix.view * Light.dir"), "reported at: {line}");
+    assert!(
+        line.contains("Matrix.view * Light.dir"),
+        "reported at: {line}"
+    );
     assert_eq!(d.code, "naga::validation");
-    assert!(d.message.contains("mat3") && d.message.contains("vec4"), "{}", d.message);
+    assert!(
+        d.message.contains("mat3") && d.message.contains("vec4"),
+        "{}",
+        d.message
+    );
 }
 
 #[test]
 fn translate_text_report_matches_snapshot() {
     let outcomes = translate_dir("glsl");
     let written = vec![Vec::new(); outcomes.len()];
-    snapshot!("translate_corpus_report", report::translate_text(&outcomes, &written, true));
+    snapshot!(
+        "translate_corpus_report",
+        report::translate_text(&outcomes, &written, true)
+    );
 }

@@ -97,7 +97,10 @@ mod tests {
         ed.insert(0, "#version 450\n", 0);
         ed.replace(0..2, "layout(location = 0) in");
         let (out, map) = ed.apply();
-        assert_eq!(out, "#version 450\nlayout(location = 0) in vec3 a;\nout vec3 b;\n");
+        assert_eq!(
+            out,
+            "#version 450\nlayout(location = 0) in vec3 a;\nout vec3 b;\n"
+        );
         let b = out.find("\nout").unwrap() + 1;
         assert_eq!(map.to_original(b), src.find("\nout").unwrap() + 1);
         assert_eq!(map.to_original(3), 0);

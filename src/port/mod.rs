@@ -32,8 +32,8 @@ use crate::source::{SourceFile, SourceMap};
 use crate::types::GlslType;
 use crate::Stage;
 use edit::Editor;
-use scan::{Direction, Scanned, Use};
 pub use scan::{scan, Packing};
+use scan::{Direction, Scanned, Use};
 
 /// Switches of the port. Everything is on by default; turning a rewrite off
 /// exists to show what naga does without it (regression tests).
@@ -138,16 +138,41 @@ pub fn gathered_block_name(stage: Stage) -> &'static str {
 /// Fixed-function built-ins removed from the core profile: there is nothing
 /// to port them to, the application must supply them.
 const LEGACY_BUILTINS: &[&str] = &[
-    "gl_Vertex", "gl_Normal", "gl_Color", "gl_SecondaryColor", "gl_FogCoord",
-    "gl_MultiTexCoord0", "gl_MultiTexCoord1", "gl_MultiTexCoord2", "gl_MultiTexCoord3",
-    "gl_ModelViewMatrix", "gl_ProjectionMatrix", "gl_ModelViewProjectionMatrix",
-    "gl_NormalMatrix", "gl_TextureMatrix", "gl_ModelViewMatrixInverse",
-    "gl_ModelViewMatrixTranspose", "gl_ModelViewMatrixInverseTranspose", "gl_NormalScale",
-    "gl_LightSource", "gl_LightModel", "gl_FrontMaterial", "gl_BackMaterial",
-    "gl_FrontLightModelProduct", "gl_BackLightModelProduct", "gl_FrontLightProduct",
-    "gl_BackLightProduct", "gl_TexCoord", "gl_FrontColor", "gl_BackColor",
-    "gl_FrontSecondaryColor", "gl_BackSecondaryColor", "gl_FogFragCoord", "gl_ClipVertex",
-    "gl_Fog", "ftransform",
+    "gl_Vertex",
+    "gl_Normal",
+    "gl_Color",
+    "gl_SecondaryColor",
+    "gl_FogCoord",
+    "gl_MultiTexCoord0",
+    "gl_MultiTexCoord1",
+    "gl_MultiTexCoord2",
+    "gl_MultiTexCoord3",
+    "gl_ModelViewMatrix",
+    "gl_ProjectionMatrix",
+    "gl_ModelViewProjectionMatrix",
+    "gl_NormalMatrix",
+    "gl_TextureMatrix",
+    "gl_ModelViewMatrixInverse",
+    "gl_ModelViewMatrixTranspose",
+    "gl_ModelViewMatrixInverseTranspose",
+    "gl_NormalScale",
+    "gl_LightSource",
+    "gl_LightModel",
+    "gl_FrontMaterial",
+    "gl_BackMaterial",
+    "gl_FrontLightModelProduct",
+    "gl_BackLightModelProduct",
+    "gl_FrontLightProduct",
+    "gl_BackLightProduct",
+    "gl_TexCoord",
+    "gl_FrontColor",
+    "gl_BackColor",
+    "gl_FrontSecondaryColor",
+    "gl_BackSecondaryColor",
+    "gl_FogFragCoord",
+    "gl_ClipVertex",
+    "gl_Fog",
+    "ftransform",
 ];
 
 /// A varying of one stage in declaration order, before locations are known.
@@ -225,7 +250,9 @@ fn block_names(s: &Scanned, stage: Stage) -> Vec<(String, Option<u32>)> {
     names
 }
 
-fn assign_bindings(names: impl IntoIterator<Item = (String, Option<u32>)>) -> BTreeMap<String, u32> {
+fn assign_bindings(
+    names: impl IntoIterator<Item = (String, Option<u32>)>,
+) -> BTreeMap<String, u32> {
     let names: Vec<_> = names.into_iter().collect();
     let mut used: BTreeSet<u32> = names.iter().filter_map(|(_, b)| *b).collect();
     let mut out = BTreeMap::new();
@@ -250,7 +277,10 @@ fn assign_bindings(names: impl IntoIterator<Item = (String, Option<u32>)>) -> BT
 pub fn plan_standalone(s: &Scanned, stage: Stage, opts: PortOptions) -> LinkPlan {
     LinkPlan {
         bindings: assign_bindings(block_names(s, stage)),
-        locations: assign_locations(&varyings(s, stage, opts.flatten_io_blocks), &BTreeMap::new()),
+        locations: assign_locations(
+            &varyings(s, stage, opts.flatten_io_blocks),
+            &BTreeMap::new(),
+        ),
         renames: BTreeMap::new(),
     }
 }
@@ -270,7 +300,10 @@ pub fn plan_program(
             .into_iter()
             .chain(block_names(fs, Stage::Fragment)),
     );
-    let mut locations = assign_locations(&varyings(vs, Stage::Vertex, opts.flatten_io_blocks), &BTreeMap::new());
+    let mut locations = assign_locations(
+        &varyings(vs, Stage::Vertex, opts.flatten_io_blocks),
+        &BTreeMap::new(),
+    );
     let fs_vars = varyings(fs, Stage::Fragment, opts.flatten_io_blocks);
     let fixed: BTreeMap<String, u32> = fs_vars
         .iter()
@@ -347,7 +380,11 @@ pub fn port(
 }
 
 /// Scans and ports a shader on its own.
-pub fn port_standalone(src: &SourceFile, stage: Stage, opts: PortOptions) -> Result<Ported, Vec<Diagnostic>> {
+pub fn port_standalone(
+    src: &SourceFile,
+    stage: Stage,
+    opts: PortOptions,
+) -> Result<Ported, Vec<Diagnostic>> {
     let s = scan(src, stage)?;
     let plan = plan_standalone(&s, stage, opts);
     port(src, stage, &s, &plan, opts)
@@ -398,12 +435,13 @@ impl Porter<'_> {
 
     fn version(&mut self) {
         match &self.s.version {
-            Some((v, range)) if matches!(v, 440 | 450 | 460) => {
-                let _ = range;
-            }
+            Some((440 | 450 | 460, _)) => {}
             Some((v, range)) => {
                 self.ed.replace(range.clone(), "#version 450");
-                self.log(range.start, format!("`#version {v}` -> `#version 450` (naga accepts 440-460 only)"));
+                self.log(
+                    range.start,
+                    format!("`#version {v}` -> `#version 450` (naga accepts 440-460 only)"),
+                );
             }
             None => {
                 self.ed.insert(0, "#version 450\n", 0);
@@ -445,7 +483,10 @@ impl Porter<'_> {
             let binding = self.binding(&b.name);
             let qualifier = format!("layout(std140, set = 0, binding = {binding}) uniform");
             self.ed.replace(b.qualifier_range.clone(), qualifier);
-            self.log(b.range.start, format!("uniform block `{}`: set = 0, binding = {binding}", b.name));
+            self.log(
+                b.range.start,
+                format!("uniform block `{}`: set = 0, binding = {binding}", b.name),
+            );
             let mut members = Vec::new();
             for m in &b.members {
                 let collides = b.instance.is_some()
@@ -457,7 +498,11 @@ impl Porter<'_> {
                         "member `{}.{}` renamed `{new}`: naga puts block members in the global scope, where `{}` would shadow or be shadowed by another global",
                         b.name, m.name, m.name
                     ));
-                    self.rename_member_uses(b.instance.as_deref().unwrap_or_default(), &m.name, &new);
+                    self.rename_member_uses(
+                        b.instance.as_deref().unwrap_or_default(),
+                        &m.name,
+                        &new,
+                    );
                     new
                 } else {
                     m.name.clone()
@@ -483,7 +528,13 @@ impl Porter<'_> {
 
     fn rename_member_uses(&mut self, instance: &str, member: &str, new: &str) {
         for u in &self.s.uses {
-            if let Use::Member { base, member: m, member_range, .. } = u {
+            if let Use::Member {
+                base,
+                member: m,
+                member_range,
+                ..
+            } = u
+            {
                 if base == instance && m == member {
                     self.ed.replace(member_range.clone(), new.to_string());
                 }
@@ -538,7 +589,13 @@ impl Porter<'_> {
             }
         }
         for u in us {
-            self.log(u.range.start, format!("loose uniform `{}` gathered into std140 block `{name}` (binding {binding})", u.name));
+            self.log(
+                u.range.start,
+                format!(
+                    "loose uniform `{}` gathered into std140 block `{name}` (binding {binding})",
+                    u.name
+                ),
+            );
         }
         self.blocks.push(PortedBlock {
             name: name.to_string(),
@@ -552,7 +609,10 @@ impl Porter<'_> {
     }
 
     fn is_varying(&self, dir: Direction) -> bool {
-        matches!((self.stage, dir), (Stage::Vertex, Direction::Out) | (Stage::Fragment, Direction::In))
+        matches!(
+            (self.stage, dir),
+            (Stage::Vertex, Direction::Out) | (Stage::Fragment, Direction::In)
+        )
     }
 
     fn io_vars(&mut self) {
@@ -584,7 +644,11 @@ impl Porter<'_> {
                         next_own - 1
                     }
                 };
-                let dir = if v.direction == Direction::In { "in" } else { "out" };
+                let dir = if v.direction == Direction::In {
+                    "in"
+                } else {
+                    "out"
+                };
                 let var = PortedVar {
                     key: v.name.clone(),
                     name: v.name.clone(),
@@ -603,7 +667,10 @@ impl Porter<'_> {
                     _ => String::new(),
                 };
                 if v.location.is_none() {
-                    self.log(v.range.start, format!("{why}`{}`: location = {location}", v.name));
+                    self.log(
+                        v.range.start,
+                        format!("{why}`{}`: location = {location}", v.name),
+                    );
                 } else if !why.is_empty() {
                     self.log(v.range.start, why.trim_end_matches(", ").to_string());
                 }
@@ -622,7 +689,10 @@ impl Porter<'_> {
                     .iter()
                     .map(|(v, l, d)| {
                         let q = qualifier_prefix(&v.qualifiers);
-                        (format!("layout(location = {l}) {q}{d} {} {};", v.ty, v.name), v.range.start)
+                        (
+                            format!("layout(location = {l}) {q}{d} {} {};", v.ty, v.name),
+                            v.range.start,
+                        )
                     })
                     .collect::<Vec<_>>()
                     .join_pieces(" ");
@@ -633,7 +703,11 @@ impl Porter<'_> {
 
     fn io_blocks(&mut self) {
         for b in &self.s.io_blocks {
-            let dir = if b.direction == Direction::In { "in" } else { "out" };
+            let dir = if b.direction == Direction::In {
+                "in"
+            } else {
+                "out"
+            };
             if !self.opts.flatten_io_blocks {
                 let first = b
                     .members
@@ -641,8 +715,17 @@ impl Porter<'_> {
                     .and_then(|m| self.plan.locations.get(&format!("{}.{}", b.name, m.name)))
                     .copied()
                     .unwrap_or(0);
-                self.ed.replace(b.qualifier_range.clone(), format!("layout(location = {first}) {dir}"));
-                self.log(b.range.start, format!("I/O block `{}` kept as a block (flattening off): location = {first}", b.name));
+                self.ed.replace(
+                    b.qualifier_range.clone(),
+                    format!("layout(location = {first}) {dir}"),
+                );
+                self.log(
+                    b.range.start,
+                    format!(
+                        "I/O block `{}` kept as a block (flattening off): location = {first}",
+                        b.name
+                    ),
+                );
                 continue;
             }
             let mut pieces = Vec::new();
@@ -657,7 +740,10 @@ impl Porter<'_> {
                 quals.extend(m.qualifiers.iter().cloned());
                 let q = qualifier_prefix(&quals);
                 pieces.push((
-                    format!("layout(location = {location}) {q}{dir} {} {internal};", m.ty),
+                    format!(
+                        "layout(location = {location}) {q}{dir} {} {internal};",
+                        m.ty
+                    ),
                     m.decl_range.start,
                 ));
                 let shown = match &b.instance {
@@ -669,7 +755,13 @@ impl Porter<'_> {
                 ));
                 if let Some(inst) = &b.instance {
                     for u in &self.s.uses {
-                        if let Use::Member { base, member, range, .. } = u {
+                        if let Use::Member {
+                            base,
+                            member,
+                            range,
+                            ..
+                        } = u
+                        {
                             if base == inst && *member == m.name {
                                 self.ed.replace(range.clone(), internal.clone());
                             }
@@ -690,7 +782,8 @@ impl Porter<'_> {
                     Direction::Out => self.outputs.push(var),
                 }
             }
-            self.ed.replace_pieces(b.range.clone(), pieces.join_pieces("\n"));
+            self.ed
+                .replace_pieces(b.range.clone(), pieces.join_pieces("\n"));
         }
     }
 
@@ -725,17 +818,27 @@ impl Porter<'_> {
                 None => {
                     let n = self.fresh(if index == 0 { "fragColor" } else { "fragData" });
                     let n = if index == 0 { n } else { format!("{n}{index}") };
-                    self.prelude.push_str(&format!("\nlayout(location = {index}) out vec4 {n};"));
+                    self.prelude
+                        .push_str(&format!("\nlayout(location = {index}) out vec4 {n};"));
                     self.outputs.push(PortedVar {
                         key: n.clone(),
-                        name: if index == 0 { "gl_FragColor".into() } else { format!("gl_FragData[{index}]") },
+                        name: if index == 0 {
+                            "gl_FragColor".into()
+                        } else {
+                            format!("gl_FragData[{index}]")
+                        },
                         internal: n.clone(),
                         ty: GlslType::vector(crate::types::Scalar::Float, 4),
                         location: index,
                         qualifiers: Vec::new(),
                         source: self.loc(range.clone()),
                     });
-                    self.log(range.start, format!("built-in output replaced by `layout(location = {index}) out vec4 {n}`"));
+                    self.log(
+                        range.start,
+                        format!(
+                            "built-in output replaced by `layout(location = {index}) out vec4 {n}`"
+                        ),
+                    );
                     declared.insert(index, n.clone());
                     n
                 }
@@ -744,7 +847,11 @@ impl Porter<'_> {
         }
         for u in &self.s.uses {
             if let Use::Var { name, range } = u {
-                if name == "gl_FragData" && !covered.iter().any(|c| c.start <= range.start && range.end <= c.end) {
+                if name == "gl_FragData"
+                    && !covered
+                        .iter()
+                        .any(|c| c.start <= range.start && range.end <= c.end)
+                {
                     self.errors.push(Diagnostic::error(
                         "port::unsupported",
                         "`gl_FragData` used without a constant index cannot be ported",

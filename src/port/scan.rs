@@ -3,7 +3,7 @@
 //! Nothing here edits text: the scan only records what is declared where
 //! (with byte ranges of the original source) and what cannot be ported.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
 use glsl_lang::ast::{self, NodeContent};
@@ -128,6 +128,8 @@ pub struct Scanned {
     /// Every name declared at global scope (variables, functions, structs, instances).
     pub globals: BTreeSet<String>,
     pub uses: Vec<Use>,
+    /// Struct types declared at global scope, by name.
+    pub structs: BTreeMap<String, GlslType>,
     pub errors: Vec<Diagnostic>,
     pub warnings: Vec<Diagnostic>,
 }
@@ -187,9 +189,7 @@ impl Scanner<'_> {
         match &decl.content {
             ast::ExternalDeclarationData::Preprocessor(pp) => self.preprocessor(pp, range),
             ast::ExternalDeclarationData::FunctionDefinition(f) => {
-                self.out
-                    .globals
-                    .insert(f.prototype.name.0.to_string());
+                self.out.globals.insert(f.prototype.name.0.to_string());
             }
             ast::ExternalDeclarationData::Declaration(d) => self.declaration(d, range),
         }
@@ -234,7 +234,10 @@ impl Scanner<'_> {
         if let Some(arr) = b.identifier.as_ref().and_then(|i| i.array_spec.as_ref()) {
             self.unsupported(
                 span(arr),
-                format!("arrays of block `{}` are not supported by the port", b.name.0),
+                format!(
+                    "arrays of block `{}` are not supported by the port",
+                    b.name.0
+                ),
                 "",
             );
         }
@@ -246,7 +249,9 @@ impl Scanner<'_> {
             Some("uniform") => {
                 self.check_uniform_layout(&q, &members, qualifier_range.clone(), &b.name.0);
                 if instance.is_none() {
-                    self.out.globals.extend(members.iter().map(|m| m.name.clone()));
+                    self.out
+                        .globals
+                        .extend(members.iter().map(|m| m.name.clone()));
                 }
                 self.out.uniform_blocks.push(UniformBlock {
                     name: b.name.0.to_string(),
@@ -298,14 +303,23 @@ impl Scanner<'_> {
         if !ok {
             self.unsupported(
                 range,
-                format!("interface block `{name}` cannot be an {dir:?} block of a {} shader", self.stage.name()),
+                format!(
+                    "interface block `{name}` cannot be an {dir:?} block of a {} shader",
+                    self.stage.name()
+                ),
                 "",
             );
         }
     }
 
     /// The checks of a uniform block that naga or WGSL cannot represent.
-    fn check_uniform_layout(&mut self, q: &Qualifiers, members: &[Member], range: Range<usize>, name: &str) {
+    fn check_uniform_layout(
+        &mut self,
+        q: &Qualifiers,
+        members: &[Member],
+        range: Range<usize>,
+        name: &str,
+    ) {
         for l in &q.layout {
             match l.as_str() {
                 "std140" | "column_major" | "binding" | "set" => {}
@@ -329,7 +343,11 @@ impl Scanner<'_> {
                 ),
             }
         }
-        if !q.layout.iter().any(|l| l == "std140" || l == "shared" || l == "packed") {
+        if !q
+            .layout
+            .iter()
+            .any(|l| l == "std140" || l == "shared" || l == "packed")
+        {
             self.out.warnings.push(
                 Diagnostic::warning(
                     "port::packing",
@@ -379,15 +397,20 @@ impl Scanner<'_> {
             .name
             .iter()
             .map(|n| (n, head.array_specifier.as_ref(), head.initializer.is_some()))
-            .chain(
-                list.tail
-                    .iter()
-                    .map(|t| (&t.ident.ident, t.ident.array_spec.as_ref(), t.initializer.is_some())),
-            )
+            .chain(list.tail.iter().map(|t| {
+                (
+                    &t.ident.ident,
+                    t.ident.array_spec.as_ref(),
+                    t.initializer.is_some(),
+                )
+            }))
             .collect();
         if let ast::TypeSpecifierNonArrayData::Struct(s) = &head.ty.ty.ty.content {
             if let Some(n) = &s.name {
                 self.out.globals.insert(n.0.to_string());
+                if let Ok(t) = self.non_array(&head.ty.ty.ty) {
+                    self.out.structs.insert(n.0.to_string(), t);
+                }
             }
         }
         for (ident, arr, init) in names {
@@ -420,7 +443,11 @@ impl Scanner<'_> {
                         _ => Direction::Out,
                     };
                     if kw == "attribute" && self.stage != Stage::Vertex {
-                        self.unsupported(range.clone(), "`attribute` is only valid in a vertex shader", "");
+                        self.unsupported(
+                            range.clone(),
+                            "`attribute` is only valid in a vertex shader",
+                            "",
+                        );
                     }
                     self.out.io_vars.push(IoVar {
                         name,
@@ -436,7 +463,10 @@ impl Scanner<'_> {
                 _ => {}
             }
         }
-        if q.storage.as_deref() == Some("uniform") && q.layout.iter().any(|l| l != "location") && !q.layout.is_empty() {
+        if q.storage.as_deref() == Some("uniform")
+            && q.layout.iter().any(|l| l != "location")
+            && !q.layout.is_empty()
+        {
             self.out.warnings.push(Diagnostic::warning(
                 "port::layout",
                 "layout qualifiers on a loose uniform are dropped when it is gathered into a block",
@@ -446,7 +476,11 @@ impl Scanner<'_> {
     }
 
     /// The GLSL type of a declarator; reports types the port cannot size.
-    fn ty(&mut self, spec: &ast::TypeSpecifier, declarator_array: Option<&ast::ArraySpecifier>) -> Option<GlslType> {
+    fn ty(
+        &mut self,
+        spec: &ast::TypeSpecifier,
+        declarator_array: Option<&ast::ArraySpecifier>,
+    ) -> Option<GlslType> {
         let mut t = match self.non_array(&spec.ty) {
             Ok(t) => t,
             Err(msg) => {
@@ -456,7 +490,13 @@ impl Scanner<'_> {
         };
         // `float[2] a[3]` is an array of 3 arrays of 2: the declarator's
         // dimensions are outermost.
-        for arr in [spec.array_specifier.as_ref(), declarator_array].into_iter().flatten().collect::<Vec<_>>().into_iter().rev() {
+        for arr in [spec.array_specifier.as_ref(), declarator_array]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+        {
             for dim in arr.dimensions.iter().rev() {
                 let len = match &dim.content {
                     ast::ArraySpecifierDimensionData::Unsized => None,
@@ -464,12 +504,19 @@ impl Scanner<'_> {
                         ast::ExprData::IntConst(n) if *n > 0 => Some(*n as u32),
                         ast::ExprData::UIntConst(n) if *n > 0 => Some(*n),
                         _ => {
-                            self.unsupported(span(dim), "array sizes must be integer literals for the port", "");
+                            self.unsupported(
+                                span(dim),
+                                "array sizes must be integer literals for the port",
+                                "",
+                            );
                             return None;
                         }
                     },
                 };
-                t = GlslType::Array { element: Box::new(t), len };
+                t = GlslType::Array {
+                    element: Box::new(t),
+                    len,
+                };
             }
         }
         Some(t)
@@ -512,10 +559,17 @@ impl Scanner<'_> {
             T::Mat43 => m(4, 3),
             T::Struct(s) => {
                 let name = s.name.as_ref().map(|n| n.0.to_string()).unwrap_or_default();
-                let fields = self.members(&s.fields).into_iter().map(|m| (m.name, m.ty)).collect();
+                let fields = self
+                    .members(&s.fields)
+                    .into_iter()
+                    .map(|m| (m.name, m.ty))
+                    .collect();
                 GlslType::Struct { name, fields }
             }
-            T::TypeName(n) => return Err(format!("type `{}` (a named struct) is not supported by the port yet", n.0)),
+            T::TypeName(n) => match self.out.structs.get(n.0.as_str()) {
+                Some(t) => t.clone(),
+                None => return Err(format!("unknown type `{}`", n.0)),
+            },
             other => GlslType::Opaque {
                 name: format!("{other:?}").to_lowercase(),
             },
@@ -574,7 +628,9 @@ impl Qualifiers {
                                 out.all.push(n.clone());
                                 out.layout.push(n);
                             }
-                            ast::LayoutQualifierSpecData::Shared => out.layout.push("shared".into()),
+                            ast::LayoutQualifierSpecData::Shared => {
+                                out.layout.push("shared".into())
+                            }
                         }
                     }
                 }
@@ -666,22 +722,29 @@ impl Visitor for UseCollector {
 pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
     let unsupported = |range: Range<usize>, what: String, hint: &str| {
         let d = Diagnostic::error("port::unsupported", what, Location::new(src, range));
-        vec![if hint.is_empty() { d } else { d.with_note(hint) }]
+        vec![if hint.is_empty() {
+            d
+        } else {
+            d.with_note(hint)
+        }]
     };
     let mut out = Vec::new();
-        let range = m.decl_range.clone();
-        if m.qualifiers.iter().any(|q| q == "row_major") {
-            out.extend(unsupported(
-                range.clone(),
-                format!("`row_major` member `{}`: naga and WGSL only have column-major matrices", m.name),
-                "transpose it in the application and drop `row_major`",
-            ));
-        }
-        let (base, arrayed) = match &m.ty {
-            GlslType::Array { element, .. } => (element.as_ref(), true),
-            t => (t, false),
-        };
-        match base {
+    let range = m.decl_range.clone();
+    if m.qualifiers.iter().any(|q| q == "row_major") {
+        out.extend(unsupported(
+            range.clone(),
+            format!(
+                "`row_major` member `{}`: naga and WGSL only have column-major matrices",
+                m.name
+            ),
+            "transpose it in the application and drop `row_major`",
+        ));
+    }
+    let (base, arrayed) = match &m.ty {
+        GlslType::Array { element, .. } => (element.as_ref(), true),
+        t => (t, false),
+    };
+    match base {
             GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(
                 range,
                 format!("member `{}` of type `{}`: std140 pads each 2-row column to 16 bytes, which naga rejects and WGSL's `mat{{C}}x2` (8-byte columns) cannot express", m.name, m.ty),
@@ -707,4 +770,3 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
         }
     out
 }
-
