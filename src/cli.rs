@@ -5,8 +5,9 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::diag;
-use crate::jobs::{self, Status};
+use crate::corpus::Manifest;
+use crate::diag::{self, Diagnostic, Location};
+use crate::jobs::{self, PortedProgram, Status};
 use crate::port::PortOptions;
 use crate::report::{self, Targets};
 
@@ -42,6 +43,32 @@ pub enum To {
 pub enum Command {
     /// Port legacy GLSL and translate it to WGSL and SPIR-V with naga.
     Translate(TranslateArgs),
+    /// Check uniform-block layouts (std140 vs naga vs WGSL vs glslang) and
+    /// the interface between the stages of each program.
+    Layout(LayoutArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Emit {
+    Rust,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct LayoutArgs {
+    /// Program names (from the manifest), manifest directories, or one
+    /// vertex and one fragment shader file. Default: every program of the manifest.
+    pub targets: Vec<String>,
+    /// The manifest that names programs.
+    #[arg(long, default_value = "glsl/programs.toml")]
+    pub manifest: PathBuf,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Print host-side Rust structs for every block instead of the report.
+    #[arg(long, value_enum)]
+    pub emit: Option<Emit>,
+    /// Do not compare with glslangValidator even when it is installed.
+    #[arg(long)]
+    pub no_glslang: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -77,6 +104,7 @@ pub fn main() -> i32 {
     };
     match cli.command {
         Command::Translate(a) => translate(&a),
+        Command::Layout(a) => layout(&a),
     }
 }
 
@@ -132,6 +160,72 @@ fn translate(a: &TranslateArgs) -> i32 {
         }
     }
     if outcomes.iter().any(|o| o.status == Status::Failed) {
+        EXIT_FINDINGS
+    } else {
+        EXIT_OK
+    }
+}
+
+/// What `layout` checks: programs of a manifest, or an ad-hoc pair of files
+/// (with no varying mapping: a mismatch is reported, not guessed).
+fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram>, Diagnostic> {
+    let load = || Manifest::load(&a.manifest);
+    if a.targets.is_empty() {
+        return Ok(jobs::port_manifest(&load()?, None, opts));
+    }
+    let (files, names): (Vec<&String>, Vec<&String>) = a.targets.iter().partition(|t| crate::Stage::from_path(std::path::Path::new(t)).is_some());
+    let mut programs = Vec::new();
+    let mut program_names = Vec::new();
+    for t in names {
+        let path = std::path::Path::new(t);
+        if path.is_dir() {
+            let m = Manifest::find(path)?.ok_or_else(|| Diagnostic::error("input::manifest", "no programs.toml in this directory", Location::file(t.clone())))?;
+            programs.extend(jobs::port_manifest(&m, None, opts));
+        } else {
+            program_names.push(t.clone());
+        }
+    }
+    if !program_names.is_empty() {
+        let m = load()?;
+        for n in &program_names {
+            if m.program(n).is_none() {
+                let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
+                return Err(Diagnostic::error("input::program", format!("no program or file named `{n}`"), Location::file(a.manifest.display().to_string()))
+                    .with_note(format!("programs: {}", known.join(", "))));
+            }
+        }
+        programs.extend(jobs::port_manifest(&m, Some(&program_names), opts));
+    }
+    if !files.is_empty() {
+        let pick = |st| files.iter().filter(|f| crate::Stage::from_path(std::path::Path::new(f)) == Some(st)).collect::<Vec<_>>();
+        let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
+        if v.len() != 1 || f.len() != 1 {
+            return Err(Diagnostic::error("input::pair", "give one vertex (.vert) and one fragment (.frag) shader, or program names", Location::file(files.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(" "))));
+        }
+        for p in [v[0], f[0]] {
+            if !std::path::Path::new(p).is_file() {
+                return Err(Diagnostic::error("input::missing", "no such file", Location::file(p.to_string())));
+            }
+        }
+        let name = format!("{} + {}", v[0], f[0]);
+        programs.push(jobs::port_program(&name, v[0].as_ref(), f[0].as_ref(), &Default::default(), opts));
+    }
+    Ok(programs)
+}
+
+fn layout(a: &LayoutArgs) -> i32 {
+    let programs = match layout_targets(a, PortOptions::default()) {
+        Ok(p) => p,
+        Err(d) => return fatal(&d),
+    };
+    let use_glslang = !a.no_glslang && crate::layout::glslang::available();
+    let report = jobs::layout_report(&programs, use_glslang);
+    match (a.emit, a.format) {
+        (Some(Emit::Rust), _) => print!("{}", crate::layout::emit::emit_rust(&report)),
+        (None, Format::Text) => print!("{}", report::layout_text(&report)),
+        (None, Format::Json) => println!("{}", serde_json::to_string_pretty(&report).expect("plain data serialises")),
+    }
+    if report.has_errors() {
         EXIT_FINDINGS
     } else {
         EXIT_OK

@@ -228,3 +228,138 @@ fn judge_expectation(out: &mut ShaderOutcome) {
         }
     }
 }
+
+/// Both stages of a program, each ported in the program's context, with
+/// naga's IR of each (parsed, not necessarily valid: layouts can be read
+/// from a shader that fails validation).
+pub struct PortedProgram {
+    pub name: String,
+    pub vertex: PortedStage,
+    pub fragment: PortedStage,
+    pub renames: std::collections::BTreeMap<String, String>,
+}
+
+pub struct PortedStage {
+    pub path: PathBuf,
+    pub ported: Result<Ported, PortFailure>,
+    pub module: Option<naga::Module>,
+}
+
+/// Ports a vertex and a fragment shader as one program.
+pub fn port_program(
+    name: &str,
+    vertex: &Path,
+    fragment: &Path,
+    renames: &std::collections::BTreeMap<String, String>,
+    opts: PortOptions,
+) -> PortedProgram {
+    let read_scan = |path: &Path, stage: Stage| -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
+        let src = read(path)?;
+        let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
+        Ok((src, s))
+    };
+    let vs = read_scan(vertex, Stage::Vertex);
+    let fs = read_scan(fragment, Stage::Fragment);
+    let plan = match (&vs, &fs) {
+        (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames, opts)),
+        _ => None,
+    };
+    let stage = |path: &Path, scanned: Result<(SourceFile, port::scan::Scanned), PortFailure>, st: Stage| {
+        let ported = scanned.and_then(|(src, s)| {
+            let plan = plan.clone().unwrap_or_else(|| port::plan_standalone(&s, st, opts));
+            port::port(&src, st, &s, &plan, opts).map_err(|d| PortFailure::Shader(src, d))
+        });
+        let module = ported.as_ref().ok().and_then(|p| crate::translate::parse(p).ok());
+        PortedStage { path: path.to_path_buf(), ported, module }
+    };
+    PortedProgram {
+        name: name.to_string(),
+        vertex: stage(vertex, vs, Stage::Vertex),
+        fragment: stage(fragment, fs, Stage::Fragment),
+        renames: renames.clone(),
+    }
+}
+
+/// The layout check of one ported program: reflection of both stages,
+/// std140 against naga and WGSL, stage against stage, the interface, and
+/// glslang's reflection when `use_glslang`.
+pub fn layout_program(pp: &PortedProgram, use_glslang: bool) -> (crate::layout::ProgramLayout, Vec<crate::reflect::ShaderReflection>) {
+    use crate::layout;
+    let reflect = |s: &PortedStage| s.ported.as_ref().ok().map(|p| crate::reflect::reflect(p, s.module.as_ref()));
+    let (vs, fs) = (reflect(&pp.vertex), reflect(&pp.fragment));
+    let mut failures = Vec::new();
+    for s in [&pp.vertex, &pp.fragment] {
+        match &s.ported {
+            Err(PortFailure::Io(d)) => failures.push(d.clone()),
+            Err(PortFailure::Shader(_, d)) => failures.extend(d.iter().cloned()),
+            Ok(p) => {
+                failures.extend(p.warnings.iter().cloned());
+                if let Err(d) = crate::translate::translate(p) {
+                    // Layouts are read from the IR all the same; the
+                    // translation failure itself is `translate`'s finding.
+                    failures.extend(d.into_iter().map(|mut d| {
+                        d.severity = crate::diag::Severity::Note;
+                        d.message = format!("does not translate: {}", d.message);
+                        d
+                    }));
+                }
+            }
+        }
+    }
+    let mut pl = match (&vs, &fs) {
+        (Some(v), Some(f)) => layout::check_program(&pp.name, v, f, &pp.renames),
+        _ => layout::ProgramLayout {
+            name: pp.name.clone(),
+            vertex: pp.vertex.path.display().to_string(),
+            fragment: pp.fragment.path.display().to_string(),
+            blocks: Vec::new(),
+            interface: Vec::new(),
+            unused_outputs: Vec::new(),
+            glslang: false,
+            diagnostics: Vec::new(),
+        },
+    };
+    pl.diagnostics.splice(0..0, failures);
+    if use_glslang && vs.is_some() && fs.is_some() {
+        match layout::glslang::reflect(&pp.vertex.path, &pp.fragment.path) {
+            Ok(g) => layout::compare_with_glslang(&mut pl, &g),
+            Err(e) => pl.diagnostics.push(Diagnostic::new(
+                crate::diag::Severity::Note,
+                "layout::glslang",
+                format!("glslang cannot compile the program, so its offsets are not compared: {e}"),
+                Location::file(pp.vertex.path.display().to_string()),
+            )),
+        }
+    }
+    (pl, vs.into_iter().chain(fs).collect())
+}
+
+/// The layout report of several programs, with the cross-corpus check over
+/// every distinct shader they use.
+pub fn layout_report(programs: &[PortedProgram], use_glslang: bool) -> crate::layout::LayoutReport {
+    let mut out = Vec::new();
+    let mut shaders: Vec<crate::reflect::ShaderReflection> = Vec::new();
+    for pp in programs {
+        let (pl, refl) = layout_program(pp, use_glslang);
+        out.push(pl);
+        for r in refl {
+            if !shaders.iter().any(|s| s.file == r.file) {
+                shaders.push(r);
+            }
+        }
+    }
+    let refs: Vec<_> = shaders.iter().collect();
+    crate::layout::LayoutReport {
+        programs: out,
+        corpus: crate::layout::check_corpus(&refs),
+    }
+}
+
+/// Every program of a manifest, ported.
+pub fn port_manifest(m: &Manifest, names: Option<&[String]>, opts: PortOptions) -> Vec<PortedProgram> {
+    m.programs
+        .iter()
+        .filter(|p| names.is_none_or(|n| n.contains(&p.name)))
+        .map(|p| port_program(&p.name, &m.path(&p.vertex), &m.path(&p.fragment), &p.varyings, opts))
+        .collect()
+}

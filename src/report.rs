@@ -180,3 +180,145 @@ pub fn translate_text(
     ));
     s
 }
+
+/// Renders diagnostics, reading the files they name for their excerpts.
+pub fn render_diagnostics(diags: &[Diagnostic]) -> String {
+    let mut names: Vec<&str> = diags
+        .iter()
+        .flat_map(|d| std::iter::once(&d.location).chain(d.related.iter().map(|r| &r.location)))
+        .filter(|l| l.line > 0)
+        .map(|l| l.file.as_str())
+        .collect();
+    names.sort();
+    names.dedup();
+    let sources: Vec<crate::source::SourceFile> =
+        names.iter().filter_map(|n| crate::source::SourceFile::read(Path::new(n)).ok()).collect();
+    let refs: Vec<_> = sources.iter().collect();
+    diag::render(diags, &refs)
+}
+
+fn opt(v: Option<u32>) -> String {
+    v.map_or("-".into(), |x| x.to_string())
+}
+
+/// The text form of `layout`: per program, per block, one row per member.
+pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
+    let mut s = String::new();
+    for p in &r.programs {
+        s.push_str(&format!("program {}: {} + {}\n", p.name, p.vertex, p.fragment));
+        for b in &p.blocks {
+            let stages: Vec<&str> = b.stages.iter().map(|st| st.name()).collect();
+            let what = if b.gathered { " (gathered loose uniforms)" } else { "" };
+            s.push_str(&format!(
+                "  block {}{what}: binding {}, {} ({})\n",
+                b.name,
+                b.binding,
+                stages.join(" + "),
+                b.declared.join(", ")
+            ));
+            s.push_str(&format!(
+                "    size: std140 {}, WGSL binding {}, naga IR {}, glslang {}\n",
+                b.std140_size,
+                opt(b.wgsl_size),
+                opt(b.naga_size),
+                opt(b.glslang_size)
+            ));
+            let mut rows = vec![[
+                "offset".to_string(),
+                "size".into(),
+                "type".into(),
+                "member".into(),
+                "naga".into(),
+                "wgsl".into(),
+                "glslang".into(),
+                "".into(),
+            ]];
+            for m in &b.members {
+                let name = match &m.internal {
+                    Some(i) => format!("{} (as {i})", m.name),
+                    None => m.name.clone(),
+                };
+                rows.push([
+                    m.std140.offset.to_string(),
+                    m.std140.layout.size.to_string(),
+                    m.ty.clone(),
+                    name,
+                    opt(m.naga.map(|x| x.offset)),
+                    opt(m.wgsl.map(|x| x.offset)),
+                    opt(m.glslang),
+                    if m.agrees { "ok".into() } else { "MISMATCH".into() },
+                ]);
+            }
+            s.push_str(&table(&rows, "    "));
+        }
+        if !p.interface.is_empty() || !p.unused_outputs.is_empty() {
+            s.push_str("  interface (fragment input <- vertex output)\n");
+            let mut rows = vec![["location".to_string(), "input".into(), "type".into(), "written by".into(), "".into()]];
+            for i in &p.interface {
+                rows.push([
+                    i.location.to_string(),
+                    i.input.clone(),
+                    i.ty.clone(),
+                    match (&i.output, i.output_location) {
+                        (Some(o), Some(l)) => format!("{o} (location {l})"),
+                        _ => "nothing".into(),
+                    },
+                    if i.ok { "ok".into() } else { "ERROR".into() },
+                ]);
+            }
+            for o in &p.unused_outputs {
+                rows.push([String::new(), String::new(), String::new(), o.clone(), "unused".into()]);
+            }
+            s.push_str(&table(&rows, "    "));
+        }
+        if !p.diagnostics.is_empty() {
+            s.push_str(&indent(&render_diagnostics(&p.diagnostics), "  "));
+        }
+        s.push('\n');
+    }
+    if !r.corpus.is_empty() {
+        s.push_str("across the corpus\n");
+        s.push_str(&indent(&render_diagnostics(&r.corpus), "  "));
+    }
+    let count = |sev| r.diagnostics().filter(|d| d.severity == sev).count();
+    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    s.push_str(&format!(
+        "{}, {}, {}\n",
+        plural(r.programs.len(), "program"),
+        plural(count(diag::Severity::Error), "error"),
+        plural(count(diag::Severity::Warning), "warning")
+    ));
+    s
+}
+
+fn indent(text: &str, by: &str) -> String {
+    text.lines().map(|l| if l.is_empty() { "\n".to_string() } else { format!("{by}{l}\n") }).collect()
+}
+
+/// Left-aligned text columns (numbers right-aligned).
+fn table<const N: usize>(rows: &[[String; N]], prefix: &str) -> String {
+    let mut widths = [0; N];
+    for r in rows {
+        for (w, c) in widths.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let mut s = String::new();
+    for r in rows {
+        let mut line = prefix.to_string();
+        for (i, (c, w)) in r.iter().zip(widths).enumerate() {
+            let numeric = !c.is_empty() && c.chars().all(|ch| ch.is_ascii_digit() || ch == '-');
+            if numeric {
+                line.push_str(&format!("{c:>w$}"));
+            } else {
+                line.push_str(&format!("{c:<w$}"));
+            }
+            if i + 1 < N {
+                line.push_str("  ");
+            }
+        }
+        s.push_str(line.trim_end());
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,116 @@
+//! glslangValidator (Khronos' reference compiler) as an independent oracle
+//! for std140 offsets and block sizes.
+//!
+//! Run in Vulkan-relaxed mode (`-V -R --amb --aml`): legacy shaders compile
+//! without bindings or locations, and loose uniforms are gathered into
+//! `gl_DefaultUniformBlock` with std140 offsets, like the port's gathered
+//! block. `-l -q --reflect-all-block-variables` links the two stages and
+//! prints every block member, active or not.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+pub const PROGRAM: &str = "glslangValidator";
+
+/// A block as glslang reflects it.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct GlslangBlock {
+    /// `GL_UNIFORM_BLOCK_DATA_SIZE`: the end of the last member, not rounded.
+    pub size: u32,
+    /// Top-level member name to offset.
+    pub members: BTreeMap<String, u32>,
+    /// Stage mask (1 vertex, 16 fragment).
+    pub stages: u32,
+}
+
+/// Block name to reflection. `gl_DefaultUniformBlock` holds the loose uniforms.
+pub type GlslangReflection = BTreeMap<String, GlslangBlock>;
+
+pub const DEFAULT_BLOCK: &str = "gl_DefaultUniformBlock";
+
+pub fn available() -> bool {
+    Command::new(PROGRAM).arg("--version").output().is_ok_and(|o| o.status.success())
+}
+
+/// Links and reflects a program. The error is glslang's own message.
+pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, String> {
+    let out = Command::new(PROGRAM)
+        .args(["-V", "-R", "--amb", "--aml", "-l", "-q", "--reflect-all-block-variables"])
+        .arg(vertex)
+        .arg(fragment)
+        .output()
+        .map_err(|e| format!("cannot run {PROGRAM}: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        let first = text.lines().find(|l| l.contains("ERROR")).unwrap_or("compilation failed");
+        return Err(first.trim().to_string());
+    }
+    Ok(parse(&text))
+}
+
+/// Parses the `Uniform reflection` and `Uniform block reflection` sections.
+pub fn parse(text: &str) -> GlslangReflection {
+    let mut section = "";
+    let mut members: Vec<(String, u32, u32)> = Vec::new(); // (name, offset, block index)
+    let mut blocks: Vec<(String, u32, u32)> = Vec::new(); // (name, size, stages)
+    for line in text.lines() {
+        if line.ends_with("reflection:") {
+            section = line.trim_end_matches(':');
+            continue;
+        }
+        let Some((name, fields)) = line.split_once(": ") else { continue };
+        let field = |key: &str| -> Option<i64> {
+            fields
+                .split(", ")
+                .find_map(|f| f.strip_prefix(key).and_then(|v| v.trim().parse().ok()))
+        };
+        match section {
+            "Uniform reflection" => {
+                if let (Some(off), Some(idx)) = (field("offset "), field("index ")) {
+                    if off >= 0 {
+                        members.push((name.to_string(), off as u32, idx as u32));
+                    }
+                }
+            }
+            "Uniform block reflection" => {
+                let size = field("size ").unwrap_or(0) as u32;
+                let stages = field("stages ").unwrap_or(0) as u32;
+                blocks.push((name.to_string(), size, stages));
+            }
+            _ => {}
+        }
+    }
+    let mut out = GlslangReflection::new();
+    for (i, (name, size, stages)) in blocks.iter().enumerate() {
+        let mut b = GlslangBlock { size: *size, stages: *stages, ..Default::default() };
+        for (m, off, idx) in &members {
+            if *idx as usize != i {
+                continue;
+            }
+            let local = m.strip_prefix(&format!("{name}.")).unwrap_or(m);
+            let top = local.split(['.', '[']).next().unwrap_or(local).to_string();
+            let e = b.members.entry(top).or_insert(*off);
+            *e = (*e).min(*off);
+        }
+        out.insert(name.clone(), b);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_members_nested_members_and_blocks() {
+        let text = "a.vert\nUniform reflection:\nB.s.a: offset 0, type 1406, size 1, index 0, binding -1, stages 16\nB.b: offset 16, type 1406, size 1, index 0, binding -1, stages 16\nB.arr[0].a: offset 48, type 1406, size 1, index 0, binding -1, stages 0, topLevelArrayStride 16\ndiffuse: offset 0, type 8b51, size 1, index 1, binding -1, stages 16\n\nUniform block reflection:\nB: offset -1, type ffffffff, size 84, index 0, binding 0, stages 16, numMembers 7\ngl_DefaultUniformBlock: offset -1, type ffffffff, size 12, index 1, binding 0, stages 16, numMembers 1\n";
+        let r = parse(text);
+        let b = &r["B"];
+        assert_eq!(b.size, 84);
+        assert_eq!(b.members["s"], 0);
+        assert_eq!(b.members["b"], 16);
+        assert_eq!(b.members["arr"], 48);
+        assert_eq!(r[DEFAULT_BLOCK].members["diffuse"], 0);
+    }
+}

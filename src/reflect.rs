@@ -1,0 +1,211 @@
+//! Reflection: what a ported shader declares (from the port, with original
+//! names, GLSL types and lines) joined with what naga's IR makes of it
+//! (offsets, strides, sizes), for every uniform block and stage variable.
+//!
+//! Two IR views of each block member: naga's IR as the GLSL front end built
+//! it (the offsets naga assigns), and WGSL's natural layout of the same
+//! struct (naga's `Layouter`: what the emitted WGSL, which carries no
+//! `@size`/`@align`, is read with).
+
+use serde::Serialize;
+
+use crate::diag::Location;
+use crate::port::{PortedVar, Ported};
+use crate::types::GlslType;
+use crate::Stage;
+
+/// A member as one IR view places it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct IrPlacement {
+    pub offset: u32,
+    pub size: u32,
+    pub align: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub array_stride: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub matrix_stride: Option<u32>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct MemberReflection {
+    pub name: String,
+    /// Name in the IR and the WGSL (after the port's renames).
+    pub internal: String,
+    #[serde(serialize_with = "crate::reflect::ser_type")]
+    pub ty: GlslType,
+    pub location: Location,
+    /// naga's IR, as its GLSL front end built it.
+    pub naga: Option<IrPlacement>,
+    /// WGSL's natural layout of the translated struct.
+    pub wgsl: Option<IrPlacement>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct BlockReflection {
+    pub name: String,
+    pub instance: Option<String>,
+    pub binding: u32,
+    /// The block the port made of loose uniforms.
+    pub gathered: bool,
+    pub location: Location,
+    pub members: Vec<MemberReflection>,
+    /// The IR struct's size (naga's span).
+    pub naga_size: Option<u32>,
+    /// WGSL's size of the struct: the minimum binding size.
+    pub wgsl_size: Option<u32>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ShaderReflection {
+    pub file: String,
+    pub stage: Stage,
+    pub blocks: Vec<BlockReflection>,
+    pub inputs: Vec<PortedVar>,
+    pub outputs: Vec<PortedVar>,
+}
+
+pub fn ser_type<S: serde::Serializer>(t: &GlslType, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&t.to_string())
+}
+
+/// Reflects a ported shader against naga's IR of it (`module` may be `None`
+/// when naga could not parse it; the GLSL side is still reported).
+pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
+    let mut layouter = naga::proc::Layouter::default();
+    let module = module.filter(|m| layouter.update(m.to_ctx()).is_ok());
+    let blocks = p
+        .blocks
+        .iter()
+        .map(|b| {
+            let ir = module.and_then(|m| uniform_struct(m, b.binding));
+            let (members, naga_size, wgsl_size) = match (ir, module) {
+                (Some((members, span)), Some(m)) => {
+                    let natural = natural_offsets(m, &layouter, members);
+                    let refl = b
+                        .members
+                        .iter()
+                        .map(|pm| {
+                            let i = members.iter().position(|sm| sm.name.as_deref() == Some(pm.internal.as_str()));
+                            MemberReflection {
+                                name: pm.name.clone(),
+                                internal: pm.internal.clone(),
+                                ty: pm.ty.clone(),
+                                location: pm.location.clone(),
+                                naga: i.map(|i| placement(m, &layouter, members[i].ty, members[i].offset)),
+                                wgsl: i.map(|i| {
+                                    let mut pl = placement(m, &layouter, members[i].ty, natural[i]);
+                                    natural_strides(m, &layouter, members[i].ty, &mut pl);
+                                    pl
+                                }),
+                            }
+                        })
+                        .collect();
+                    let wgsl_size = struct_natural_size(m, &layouter, members);
+                    (refl, Some(span), Some(wgsl_size))
+                }
+                _ => (
+                    b.members
+                        .iter()
+                        .map(|pm| MemberReflection {
+                            name: pm.name.clone(),
+                            internal: pm.internal.clone(),
+                            ty: pm.ty.clone(),
+                            location: pm.location.clone(),
+                            naga: None,
+                            wgsl: None,
+                        })
+                        .collect(),
+                    None,
+                    None,
+                ),
+            };
+            BlockReflection {
+                name: b.name.clone(),
+                instance: b.instance.clone(),
+                binding: b.binding,
+                gathered: b.gathered,
+                location: b.location.clone(),
+                members,
+                naga_size,
+                wgsl_size,
+            }
+        })
+        .collect();
+    ShaderReflection {
+        file: p.source.name(),
+        stage: p.stage,
+        blocks,
+        inputs: p.inputs.clone(),
+        outputs: p.outputs.clone(),
+    }
+}
+
+/// The struct members and span of the uniform buffer at `binding` (set 0).
+fn uniform_struct(m: &naga::Module, binding: u32) -> Option<(&[naga::StructMember], u32)> {
+    let gv = m.global_variables.iter().map(|(_, g)| g).find(|g| {
+        g.space == naga::AddressSpace::Uniform && g.binding.as_ref().is_some_and(|b| b.group == 0 && b.binding == binding)
+    })?;
+    match &m.types[gv.ty].inner {
+        naga::TypeInner::Struct { members, span } => Some((members.as_slice(), *span)),
+        _ => None,
+    }
+}
+
+fn placement(m: &naga::Module, l: &naga::proc::Layouter, ty: naga::Handle<naga::Type>, offset: u32) -> IrPlacement {
+    let tl = l[ty];
+    let (array_stride, matrix_stride) = strides(m, ty);
+    IrPlacement {
+        offset,
+        size: tl.size,
+        align: tl.alignment * 1,
+        array_stride,
+        matrix_stride,
+    }
+}
+
+/// The strides the IR type itself carries (arrays) or implies (matrix columns).
+fn strides(m: &naga::Module, ty: naga::Handle<naga::Type>) -> (Option<u32>, Option<u32>) {
+    match &m.types[ty].inner {
+        naga::TypeInner::Array { base, stride, .. } => (Some(*stride), strides(m, *base).1),
+        naga::TypeInner::Matrix { rows, scalar, .. } => {
+            let col = naga::proc::Alignment::from(*rows) * u32::from(scalar.width);
+            (None, Some(col))
+        }
+        _ => (None, None),
+    }
+}
+
+/// WGSL without layout attributes: each member at its type's natural
+/// alignment after the previous one, arrays at their natural stride.
+fn natural_offsets(m: &naga::Module, l: &naga::proc::Layouter, members: &[naga::StructMember]) -> Vec<u32> {
+    let _ = m;
+    let mut offset = 0;
+    members
+        .iter()
+        .map(|sm| {
+            let tl = l[sm.ty];
+            let at = tl.alignment.round_up(offset);
+            offset = at + tl.size;
+            at
+        })
+        .collect()
+}
+
+fn natural_strides(m: &naga::Module, l: &naga::proc::Layouter, ty: naga::Handle<naga::Type>, pl: &mut IrPlacement) {
+    if let naga::TypeInner::Array { base, size, .. } = &m.types[ty].inner {
+        let stride = l[*base].to_stride();
+        pl.array_stride = Some(stride);
+        if let naga::ArraySize::Constant(n) = size {
+            pl.size = stride * n.get();
+        }
+    }
+}
+
+fn struct_natural_size(m: &naga::Module, l: &naga::proc::Layouter, members: &[naga::StructMember]) -> u32 {
+    let offsets = natural_offsets(m, l, members);
+    let (end, align) = members.iter().zip(&offsets).fold((0, 1), |(_, a), (sm, off)| {
+        let tl = l[sm.ty];
+        (off + tl.size, a.max(tl.alignment * 1))
+    });
+    end.div_ceil(align) * align
+}
