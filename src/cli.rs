@@ -173,13 +173,22 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
     if a.targets.is_empty() {
         return Ok(jobs::port_manifest(&load()?, None, opts));
     }
-    let (files, names): (Vec<&String>, Vec<&String>) = a.targets.iter().partition(|t| crate::Stage::from_path(std::path::Path::new(t)).is_some());
+    let (files, names): (Vec<&String>, Vec<&String>) = a
+        .targets
+        .iter()
+        .partition(|t| crate::Stage::from_path(std::path::Path::new(t)).is_some());
     let mut programs = Vec::new();
     let mut program_names = Vec::new();
     for t in names {
         let path = std::path::Path::new(t);
         if path.is_dir() {
-            let m = Manifest::find(path)?.ok_or_else(|| Diagnostic::error("input::manifest", "no programs.toml in this directory", Location::file(t.clone())))?;
+            let m = Manifest::find(path)?.ok_or_else(|| {
+                Diagnostic::error(
+                    "input::manifest",
+                    "no programs.toml in this directory",
+                    Location::file(t.clone()),
+                )
+            })?;
             programs.extend(jobs::port_manifest(&m, None, opts));
         } else {
             program_names.push(t.clone());
@@ -190,25 +199,54 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
         for n in &program_names {
             if m.program(n).is_none() {
                 let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
-                return Err(Diagnostic::error("input::program", format!("no program or file named `{n}`"), Location::file(a.manifest.display().to_string()))
-                    .with_note(format!("programs: {}", known.join(", "))));
+                return Err(Diagnostic::error(
+                    "input::program",
+                    format!("no program or file named `{n}`"),
+                    Location::file(a.manifest.display().to_string()),
+                )
+                .with_note(format!("programs: {}", known.join(", "))));
             }
         }
         programs.extend(jobs::port_manifest(&m, Some(&program_names), opts));
     }
     if !files.is_empty() {
-        let pick = |st| files.iter().filter(|f| crate::Stage::from_path(std::path::Path::new(f)) == Some(st)).collect::<Vec<_>>();
+        let pick = |st| {
+            files
+                .iter()
+                .filter(|f| crate::Stage::from_path(std::path::Path::new(f)) == Some(st))
+                .collect::<Vec<_>>()
+        };
         let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
         if v.len() != 1 || f.len() != 1 {
-            return Err(Diagnostic::error("input::pair", "give one vertex (.vert) and one fragment (.frag) shader, or program names", Location::file(files.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(" "))));
+            return Err(Diagnostic::error(
+                "input::pair",
+                "give one vertex (.vert) and one fragment (.frag) shader, or program names",
+                Location::file(
+                    files
+                        .iter()
+                        .map(|s| s.as_str())
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                ),
+            ));
         }
         for p in [v[0], f[0]] {
             if !std::path::Path::new(p).is_file() {
-                return Err(Diagnostic::error("input::missing", "no such file", Location::file(p.to_string())));
+                return Err(Diagnostic::error(
+                    "input::missing",
+                    "no such file",
+                    Location::file(p.to_string()),
+                ));
             }
         }
         let name = format!("{} + {}", v[0], f[0]);
-        programs.push(jobs::port_program(&name, v[0].as_ref(), f[0].as_ref(), &Default::default(), opts));
+        programs.push(jobs::port_program(
+            &name,
+            v[0].as_ref(),
+            f[0].as_ref(),
+            &Default::default(),
+            opts,
+        ));
     }
     Ok(programs)
 }
@@ -223,7 +261,10 @@ fn layout(a: &LayoutArgs) -> i32 {
     match (a.emit, a.format) {
         (Some(Emit::Rust), _) => print!("{}", crate::layout::emit::emit_rust(&report)),
         (None, Format::Text) => print!("{}", report::layout_text(&report)),
-        (None, Format::Json) => println!("{}", serde_json::to_string_pretty(&report).expect("plain data serialises")),
+        (None, Format::Json) => println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("plain data serialises")
+        ),
     }
     if report.has_errors() {
         EXIT_FINDINGS

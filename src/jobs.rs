@@ -253,24 +253,36 @@ pub fn port_program(
     renames: &std::collections::BTreeMap<String, String>,
     opts: PortOptions,
 ) -> PortedProgram {
-    let read_scan = |path: &Path, stage: Stage| -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
-        let src = read(path)?;
-        let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
-        Ok((src, s))
-    };
+    let read_scan =
+        |path: &Path, stage: Stage| -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
+            let src = read(path)?;
+            let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
+            Ok((src, s))
+        };
     let vs = read_scan(vertex, Stage::Vertex);
     let fs = read_scan(fragment, Stage::Fragment);
     let plan = match (&vs, &fs) {
         (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames, opts)),
         _ => None,
     };
-    let stage = |path: &Path, scanned: Result<(SourceFile, port::scan::Scanned), PortFailure>, st: Stage| {
+    let stage = |path: &Path,
+                 scanned: Result<(SourceFile, port::scan::Scanned), PortFailure>,
+                 st: Stage| {
         let ported = scanned.and_then(|(src, s)| {
-            let plan = plan.clone().unwrap_or_else(|| port::plan_standalone(&s, st, opts));
+            let plan = plan
+                .clone()
+                .unwrap_or_else(|| port::plan_standalone(&s, st, opts));
             port::port(&src, st, &s, &plan, opts).map_err(|d| PortFailure::Shader(src, d))
         });
-        let module = ported.as_ref().ok().and_then(|p| crate::translate::parse(p).ok());
-        PortedStage { path: path.to_path_buf(), ported, module }
+        let module = ported
+            .as_ref()
+            .ok()
+            .and_then(|p| crate::translate::parse(p).ok());
+        PortedStage {
+            path: path.to_path_buf(),
+            ported,
+            module,
+        }
     };
     PortedProgram {
         name: name.to_string(),
@@ -283,9 +295,20 @@ pub fn port_program(
 /// The layout check of one ported program: reflection of both stages,
 /// std140 against naga and WGSL, stage against stage, the interface, and
 /// glslang's reflection when `use_glslang`.
-pub fn layout_program(pp: &PortedProgram, use_glslang: bool) -> (crate::layout::ProgramLayout, Vec<crate::reflect::ShaderReflection>) {
+pub fn layout_program(
+    pp: &PortedProgram,
+    use_glslang: bool,
+) -> (
+    crate::layout::ProgramLayout,
+    Vec<crate::reflect::ShaderReflection>,
+) {
     use crate::layout;
-    let reflect = |s: &PortedStage| s.ported.as_ref().ok().map(|p| crate::reflect::reflect(p, s.module.as_ref()));
+    let reflect = |s: &PortedStage| {
+        s.ported
+            .as_ref()
+            .ok()
+            .map(|p| crate::reflect::reflect(p, s.module.as_ref()))
+    };
     let (vs, fs) = (reflect(&pp.vertex), reflect(&pp.fragment));
     let mut failures = Vec::new();
     for s in [&pp.vertex, &pp.fragment] {
@@ -356,10 +379,22 @@ pub fn layout_report(programs: &[PortedProgram], use_glslang: bool) -> crate::la
 }
 
 /// Every program of a manifest, ported.
-pub fn port_manifest(m: &Manifest, names: Option<&[String]>, opts: PortOptions) -> Vec<PortedProgram> {
+pub fn port_manifest(
+    m: &Manifest,
+    names: Option<&[String]>,
+    opts: PortOptions,
+) -> Vec<PortedProgram> {
     m.programs
         .iter()
         .filter(|p| names.is_none_or(|n| n.contains(&p.name)))
-        .map(|p| port_program(&p.name, &m.path(&p.vertex), &m.path(&p.fragment), &p.varyings, opts))
+        .map(|p| {
+            port_program(
+                &p.name,
+                &m.path(&p.vertex),
+                &m.path(&p.fragment),
+                &p.varyings,
+                opts,
+            )
+        })
         .collect()
 }

@@ -10,7 +10,7 @@
 use serde::Serialize;
 
 use crate::diag::Location;
-use crate::port::{PortedVar, Ported};
+use crate::port::{Ported, PortedVar};
 use crate::types::GlslType;
 use crate::Stage;
 
@@ -85,13 +85,17 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
                         .members
                         .iter()
                         .map(|pm| {
-                            let i = members.iter().position(|sm| sm.name.as_deref() == Some(pm.internal.as_str()));
+                            let i = members
+                                .iter()
+                                .position(|sm| sm.name.as_deref() == Some(pm.internal.as_str()));
                             MemberReflection {
                                 name: pm.name.clone(),
                                 internal: pm.internal.clone(),
                                 ty: pm.ty.clone(),
                                 location: pm.location.clone(),
-                                naga: i.map(|i| placement(m, &layouter, members[i].ty, members[i].offset)),
+                                naga: i.map(|i| {
+                                    placement(m, &layouter, members[i].ty, members[i].offset)
+                                }),
                                 wgsl: i.map(|i| {
                                     let mut pl = placement(m, &layouter, members[i].ty, natural[i]);
                                     natural_strides(m, &layouter, members[i].ty, &mut pl);
@@ -143,7 +147,10 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
 /// The struct members and span of the uniform buffer at `binding` (set 0).
 fn uniform_struct(m: &naga::Module, binding: u32) -> Option<(&[naga::StructMember], u32)> {
     let gv = m.global_variables.iter().map(|(_, g)| g).find(|g| {
-        g.space == naga::AddressSpace::Uniform && g.binding.as_ref().is_some_and(|b| b.group == 0 && b.binding == binding)
+        g.space == naga::AddressSpace::Uniform
+            && g.binding
+                .as_ref()
+                .is_some_and(|b| b.group == 0 && b.binding == binding)
     })?;
     match &m.types[gv.ty].inner {
         naga::TypeInner::Struct { members, span } => Some((members.as_slice(), *span)),
@@ -151,7 +158,12 @@ fn uniform_struct(m: &naga::Module, binding: u32) -> Option<(&[naga::StructMembe
     }
 }
 
-fn placement(m: &naga::Module, l: &naga::proc::Layouter, ty: naga::Handle<naga::Type>, offset: u32) -> IrPlacement {
+fn placement(
+    m: &naga::Module,
+    l: &naga::proc::Layouter,
+    ty: naga::Handle<naga::Type>,
+    offset: u32,
+) -> IrPlacement {
     let tl = l[ty];
     let (array_stride, matrix_stride) = strides(m, ty);
     IrPlacement {
@@ -177,7 +189,11 @@ fn strides(m: &naga::Module, ty: naga::Handle<naga::Type>) -> (Option<u32>, Opti
 
 /// WGSL without layout attributes: each member at its type's natural
 /// alignment after the previous one, arrays at their natural stride.
-fn natural_offsets(m: &naga::Module, l: &naga::proc::Layouter, members: &[naga::StructMember]) -> Vec<u32> {
+fn natural_offsets(
+    m: &naga::Module,
+    l: &naga::proc::Layouter,
+    members: &[naga::StructMember],
+) -> Vec<u32> {
     let _ = m;
     let mut offset = 0;
     members
@@ -191,7 +207,12 @@ fn natural_offsets(m: &naga::Module, l: &naga::proc::Layouter, members: &[naga::
         .collect()
 }
 
-fn natural_strides(m: &naga::Module, l: &naga::proc::Layouter, ty: naga::Handle<naga::Type>, pl: &mut IrPlacement) {
+fn natural_strides(
+    m: &naga::Module,
+    l: &naga::proc::Layouter,
+    ty: naga::Handle<naga::Type>,
+    pl: &mut IrPlacement,
+) {
     if let naga::TypeInner::Array { base, size, .. } = &m.types[ty].inner {
         let stride = l[*base].to_stride();
         pl.array_stride = Some(stride);
@@ -201,11 +222,18 @@ fn natural_strides(m: &naga::Module, l: &naga::proc::Layouter, ty: naga::Handle<
     }
 }
 
-fn struct_natural_size(m: &naga::Module, l: &naga::proc::Layouter, members: &[naga::StructMember]) -> u32 {
+fn struct_natural_size(
+    m: &naga::Module,
+    l: &naga::proc::Layouter,
+    members: &[naga::StructMember],
+) -> u32 {
     let offsets = natural_offsets(m, l, members);
-    let (end, align) = members.iter().zip(&offsets).fold((0, 1), |(_, a), (sm, off)| {
-        let tl = l[sm.ty];
-        (off + tl.size, a.max(tl.alignment * 1))
-    });
+    let (end, align) = members
+        .iter()
+        .zip(&offsets)
+        .fold((0, 1), |(_, a), (sm, off)| {
+            let tl = l[sm.ty];
+            (off + tl.size, a.max(tl.alignment * 1))
+        });
     end.div_ceil(align) * align
 }

@@ -191,8 +191,10 @@ pub fn render_diagnostics(diags: &[Diagnostic]) -> String {
         .collect();
     names.sort();
     names.dedup();
-    let sources: Vec<crate::source::SourceFile> =
-        names.iter().filter_map(|n| crate::source::SourceFile::read(Path::new(n)).ok()).collect();
+    let sources: Vec<crate::source::SourceFile> = names
+        .iter()
+        .filter_map(|n| crate::source::SourceFile::read(Path::new(n)).ok())
+        .collect();
     let refs: Vec<_> = sources.iter().collect();
     diag::render(diags, &refs)
 }
@@ -205,10 +207,17 @@ fn opt(v: Option<u32>) -> String {
 pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
     let mut s = String::new();
     for p in &r.programs {
-        s.push_str(&format!("program {}: {} + {}\n", p.name, p.vertex, p.fragment));
+        s.push_str(&format!(
+            "program {}: {} + {}\n",
+            p.name, p.vertex, p.fragment
+        ));
         for b in &p.blocks {
             let stages: Vec<&str> = b.stages.iter().map(|st| st.name()).collect();
-            let what = if b.gathered { " (gathered loose uniforms)" } else { "" };
+            let what = if b.gathered {
+                " (gathered loose uniforms)"
+            } else {
+                ""
+            };
             s.push_str(&format!(
                 "  block {}{what}: binding {}, {} ({})\n",
                 b.name,
@@ -246,14 +255,24 @@ pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
                     opt(m.naga.map(|x| x.offset)),
                     opt(m.wgsl.map(|x| x.offset)),
                     opt(m.glslang),
-                    if m.agrees { "ok".into() } else { "MISMATCH".into() },
+                    if m.agrees {
+                        "ok".into()
+                    } else {
+                        "MISMATCH".into()
+                    },
                 ]);
             }
             s.push_str(&table(&rows, "    "));
         }
         if !p.interface.is_empty() || !p.unused_outputs.is_empty() {
             s.push_str("  interface (fragment input <- vertex output)\n");
-            let mut rows = vec![["location".to_string(), "input".into(), "type".into(), "written by".into(), "".into()]];
+            let mut rows = vec![[
+                "location".to_string(),
+                "input".into(),
+                "type".into(),
+                "written by".into(),
+                "".into(),
+            ]];
             for i in &p.interface {
                 rows.push([
                     i.location.to_string(),
@@ -267,7 +286,13 @@ pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
                 ]);
             }
             for o in &p.unused_outputs {
-                rows.push([String::new(), String::new(), String::new(), o.clone(), "unused".into()]);
+                rows.push([
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    o.clone(),
+                    "unused".into(),
+                ]);
             }
             s.push_str(&table(&rows, "    "));
         }
@@ -292,7 +317,15 @@ pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
 }
 
 fn indent(text: &str, by: &str) -> String {
-    text.lines().map(|l| if l.is_empty() { "\n".to_string() } else { format!("{by}{l}\n") }).collect()
+    text.lines()
+        .map(|l| {
+            if l.is_empty() {
+                "\n".to_string()
+            } else {
+                format!("{by}{l}\n")
+            }
+        })
+        .collect()
 }
 
 /// Left-aligned text columns (numbers right-aligned).

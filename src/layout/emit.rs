@@ -31,8 +31,16 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
         .to_string(),
         GlslType::Vector { scalar, size } => vec(scalar, *size),
         // std140 pads every column to 16 bytes: Mat3A (three Vec3A) is 48.
-        GlslType::Matrix { columns: 4, rows: 4, .. } => "glam::Mat4".into(),
-        GlslType::Matrix { columns: 3, rows: 3, .. } => "glam::Mat3A".into(),
+        GlslType::Matrix {
+            columns: 4,
+            rows: 4,
+            ..
+        } => "glam::Mat4".into(),
+        GlslType::Matrix {
+            columns: 3,
+            rows: 3,
+            ..
+        } => "glam::Mat3A".into(),
         GlslType::Matrix { columns, .. } => format!("[glam::Vec4; {columns}]"),
         GlslType::Array { element, len } => {
             let n = len.unwrap_or(1);
@@ -40,7 +48,10 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
             let stride = layout_of(ty, Rules::Std140).array_stride.unwrap_or(el.size);
             let inner = match element.as_ref() {
                 // Elements padded to 16 bytes.
-                GlslType::Vector { scalar: Scalar::Float, size: 3 } => "glam::Vec3A".into(),
+                GlslType::Vector {
+                    scalar: Scalar::Float,
+                    size: 3,
+                } => "glam::Vec3A".into(),
                 GlslType::Scalar { .. } | GlslType::Vector { .. } if el.size != stride => {
                     let base = rust_type(&GlslType::scalar(scalar_of(element)), structs);
                     format!("[{base}; {}]", stride / 4)
@@ -52,7 +63,13 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
         GlslType::Struct { name, fields } => {
             if !structs.contains_key(name) {
                 let members: Vec<(String, GlslType)> = fields.clone();
-                let def = struct_def(name, &members, layout_of(ty, Rules::Std140).size, &format!("std140 struct `{name}`"), structs);
+                let def = struct_def(
+                    name,
+                    &members,
+                    layout_of(ty, Rules::Std140).size,
+                    &format!("std140 struct `{name}`"),
+                    structs,
+                );
                 structs.insert(name.clone(), def);
             }
             name.clone()
@@ -63,14 +80,22 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
 
 fn scalar_of(t: &GlslType) -> Scalar {
     match t {
-        GlslType::Scalar { scalar } | GlslType::Vector { scalar, .. } | GlslType::Matrix { scalar, .. } => *scalar,
+        GlslType::Scalar { scalar }
+        | GlslType::Vector { scalar, .. }
+        | GlslType::Matrix { scalar, .. } => *scalar,
         _ => Scalar::Float,
     }
 }
 
 /// A `#[repr(C)]` struct with explicit padding, its assertions and the
 /// by-name byte access that packers and the offset test use.
-fn struct_def(name: &str, members: &[(String, GlslType)], size: u32, doc: &str, structs: &mut BTreeMap<String, String>) -> String {
+fn struct_def(
+    name: &str,
+    members: &[(String, GlslType)],
+    size: u32,
+    doc: &str,
+    structs: &mut BTreeMap<String, String>,
+) -> String {
     let placed = super::rules::block_layout(members.iter().map(|(_, t)| t), Rules::Std140);
     let mut fields = String::new();
     let mut asserts = String::new();
@@ -85,14 +110,27 @@ fn struct_def(name: &str, members: &[(String, GlslType)], size: u32, doc: &str, 
         let ty = rust_type(t, structs);
         writeln!(fields, "    /// `{t} {n}` at offset {}", p.offset).unwrap();
         writeln!(fields, "    pub {n}: {ty},").unwrap();
-        writeln!(asserts, "    assert!(core::mem::offset_of!({name}, {n}) == {});", p.offset).unwrap();
-        writeln!(by_name, "            \"{n}\" => Some(bytemuck::bytes_of_mut(&mut self.{n})),").unwrap();
+        writeln!(
+            asserts,
+            "    assert!(core::mem::offset_of!({name}, {n}) == {});",
+            p.offset
+        )
+        .unwrap();
+        writeln!(
+            by_name,
+            "            \"{n}\" => Some(bytemuck::bytes_of_mut(&mut self.{n})),"
+        )
+        .unwrap();
         at = p.offset + p.layout.size;
     }
     if size > at {
         writeln!(fields, "    pub _pad{pad}: [u8; {}],", size - at).unwrap();
     }
-    writeln!(asserts, "    assert!(core::mem::size_of::<{name}>() == {size});").unwrap();
+    writeln!(
+        asserts,
+        "    assert!(core::mem::size_of::<{name}>() == {size});"
+    )
+    .unwrap();
     format!(
         "/// {doc}\n#[repr(C)]\n#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]\n#[allow(non_snake_case)]\npub struct {name} {{\n{fields}}}\n\nconst _: () = {{\n{asserts}}};\n\nimpl super::HostBlock for {name} {{\n    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {{\n        match member {{\n{by_name}            _ => None,\n        }}\n    }}\n\n    fn bytes(&self) -> &[u8] {{\n        bytemuck::bytes_of(self)\n    }}\n}}\n"
     )
@@ -100,7 +138,12 @@ fn struct_def(name: &str, members: &[(String, GlslType)], size: u32, doc: &str, 
 
 fn block_doc(program: &str, b: &BlockTable) -> String {
     let size = b.wgsl_size.unwrap_or(b.std140_size);
-    let mut doc = format!("std140 block `{}` (set 0, binding {}) of program `{program}`, declared at {}.", b.name, b.binding, b.declared.join(", "));
+    let mut doc = format!(
+        "std140 block `{}` (set 0, binding {}) of program `{program}`, declared at {}.",
+        b.name,
+        b.binding,
+        b.declared.join(", ")
+    );
     if size > b.std140_size {
         doc.push_str(&format!(
             "\n/// A GL application writes {} bytes; WGSL binds at least {size}, so the struct carries {} bytes of tail padding.",
@@ -123,13 +166,28 @@ pub fn emit_rust(report: &LayoutReport) -> String {
     let mut ctor = String::new();
     for p in &report.programs {
         let m = module_name(&p.name);
-        writeln!(out, "\n/// Program `{}`: {} + {}.\npub mod {m} {{", p.name, p.vertex, p.fragment).unwrap();
+        writeln!(
+            out,
+            "\n/// Program `{}`: {} + {}.\npub mod {m} {{",
+            p.name, p.vertex, p.fragment
+        )
+        .unwrap();
         let mut structs = BTreeMap::new();
         let mut body = String::new();
         for b in &p.blocks {
-            let members: Vec<(String, GlslType)> = b.members.iter().map(|r| (r.name.clone(), r.glsl_type.clone())).collect();
+            let members: Vec<(String, GlslType)> = b
+                .members
+                .iter()
+                .map(|r| (r.name.clone(), r.glsl_type.clone()))
+                .collect();
             let size = b.wgsl_size.unwrap_or(b.std140_size).max(b.std140_size);
-            body.push_str(&struct_def(&b.name, &members, size, &block_doc(&p.name, b), &mut structs));
+            body.push_str(&struct_def(
+                &b.name,
+                &members,
+                size,
+                &block_doc(&p.name, b),
+                &mut structs,
+            ));
             body.push('\n');
             writeln!(ctor, "        (\"{}\", \"{}\") => Some(Box::new(<{m}::{} as bytemuck::Zeroable>::zeroed())),", p.name, b.name, b.name).unwrap();
         }

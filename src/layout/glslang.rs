@@ -30,20 +30,34 @@ pub type GlslangReflection = BTreeMap<String, GlslangBlock>;
 pub const DEFAULT_BLOCK: &str = "gl_DefaultUniformBlock";
 
 pub fn available() -> bool {
-    Command::new(PROGRAM).arg("--version").output().is_ok_and(|o| o.status.success())
+    Command::new(PROGRAM)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
 }
 
 /// Links and reflects a program. The error is glslang's own message.
 pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, String> {
     let out = Command::new(PROGRAM)
-        .args(["-V", "-R", "--amb", "--aml", "-l", "-q", "--reflect-all-block-variables"])
+        .args([
+            "-V",
+            "-R",
+            "--amb",
+            "--aml",
+            "-l",
+            "-q",
+            "--reflect-all-block-variables",
+        ])
         .arg(vertex)
         .arg(fragment)
         .output()
         .map_err(|e| format!("cannot run {PROGRAM}: {e}"))?;
     let text = String::from_utf8_lossy(&out.stdout);
     if !out.status.success() {
-        let first = text.lines().find(|l| l.contains("ERROR")).unwrap_or("compilation failed");
+        let first = text
+            .lines()
+            .find(|l| l.contains("ERROR"))
+            .unwrap_or("compilation failed");
         return Err(first.trim().to_string());
     }
     Ok(parse(&text))
@@ -59,7 +73,9 @@ pub fn parse(text: &str) -> GlslangReflection {
             section = line.trim_end_matches(':');
             continue;
         }
-        let Some((name, fields)) = line.split_once(": ") else { continue };
+        let Some((name, fields)) = line.split_once(": ") else {
+            continue;
+        };
         let field = |key: &str| -> Option<i64> {
             fields
                 .split(", ")
@@ -83,7 +99,11 @@ pub fn parse(text: &str) -> GlslangReflection {
     }
     let mut out = GlslangReflection::new();
     for (i, (name, size, stages)) in blocks.iter().enumerate() {
-        let mut b = GlslangBlock { size: *size, stages: *stages, ..Default::default() };
+        let mut b = GlslangBlock {
+            size: *size,
+            stages: *stages,
+            ..Default::default()
+        };
         for (m, off, idx) in &members {
             if *idx as usize != i {
                 continue;

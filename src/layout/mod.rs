@@ -97,7 +97,10 @@ pub struct LayoutReport {
 
 impl LayoutReport {
     pub fn diagnostics(&self) -> impl Iterator<Item = &Diagnostic> {
-        self.programs.iter().flat_map(|p| p.diagnostics.iter()).chain(&self.corpus)
+        self.programs
+            .iter()
+            .flat_map(|p| p.diagnostics.iter())
+            .chain(&self.corpus)
     }
 
     pub fn has_errors(&self) -> bool {
@@ -106,7 +109,10 @@ impl LayoutReport {
 }
 
 /// The std140 table of one block of one shader, with its diagnostics.
-pub fn block_table(shader: &ShaderReflection, b: &BlockReflection) -> (BlockTable, Vec<Diagnostic>) {
+pub fn block_table(
+    shader: &ShaderReflection,
+    b: &BlockReflection,
+) -> (BlockTable, Vec<Diagnostic>) {
     let std = block_layout(b.members.iter().map(|m| &m.ty), Rules::Std140);
     let mut diags = Vec::new();
     let members = b
@@ -117,7 +123,8 @@ pub fn block_table(shader: &ShaderReflection, b: &BlockReflection) -> (BlockTabl
             let mut agrees = true;
             for (who, ir) in [("naga's IR", m.naga), ("WGSL", m.wgsl)] {
                 let Some(ir) = ir else { continue };
-                if let Some(d) = compare_member(&b.name, m.name.as_str(), &m.location, s, &ir, who) {
+                if let Some(d) = compare_member(&b.name, m.name.as_str(), &m.location, s, &ir, who)
+                {
                     agrees = false;
                     diags.push(d);
                 }
@@ -173,7 +180,14 @@ pub fn block_table(shader: &ShaderReflection, b: &BlockReflection) -> (BlockTabl
 
 /// A difference between std140 and one IR view of a member, as an error
 /// that says which bytes go where.
-fn compare_member(block: &str, name: &str, loc: &Location, s: &Placed, ir: &IrPlacement, who: &str) -> Option<Diagnostic> {
+fn compare_member(
+    block: &str,
+    name: &str,
+    loc: &Location,
+    s: &Placed,
+    ir: &IrPlacement,
+    who: &str,
+) -> Option<Diagnostic> {
     let problem = if s.offset != ir.offset {
         format!(
             "`{block}.{name}`: the application writes it at offset {} (std140), {who} reads it at offset {}",
@@ -200,15 +214,31 @@ fn compare_member(block: &str, name: &str, loc: &Location, s: &Placed, ir: &IrPl
 }
 
 /// The same block name in both stages of a program must be the same block.
-fn compare_stages(vs: &BlockTable, fs: &BlockTable, vs_loc: &Location, fs_loc: &Location) -> Option<Diagnostic> {
-    let sig = |t: &BlockTable| t.members.iter().map(|m| (m.name.clone(), m.ty.clone(), m.std140.offset)).collect::<Vec<_>>();
+fn compare_stages(
+    vs: &BlockTable,
+    fs: &BlockTable,
+    vs_loc: &Location,
+    fs_loc: &Location,
+) -> Option<Diagnostic> {
+    let sig = |t: &BlockTable| {
+        t.members
+            .iter()
+            .map(|m| (m.name.clone(), m.ty.clone(), m.std140.offset))
+            .collect::<Vec<_>>()
+    };
     let (a, b) = (sig(vs), sig(fs));
     if a == b {
         return None;
     }
-    let first = a.iter().zip(&b).position(|(x, y)| x != y).unwrap_or(a.len().min(b.len()));
+    let first = a
+        .iter()
+        .zip(&b)
+        .position(|(x, y)| x != y)
+        .unwrap_or(a.len().min(b.len()));
     let describe = |s: &[(String, String, u32)]| {
-        s.get(first).map_or("nothing".to_string(), |(n, t, o)| format!("`{t} {n}` at offset {o}"))
+        s.get(first).map_or("nothing".to_string(), |(n, t, o)| {
+            format!("`{t} {n}` at offset {o}")
+        })
     };
     Some(
         Diagnostic::error(
@@ -294,10 +324,23 @@ fn check_interface(
             None => {
                 let mut d = Diagnostic::error(
                     "interface::unmatched",
-                    format!("fragment input `{}` is not written by the vertex shader", input.name),
+                    format!(
+                        "fragment input `{}` is not written by the vertex shader",
+                        input.name
+                    ),
                     input.source.clone(),
                 )
-                .with_related(Location::file(vs.file.clone()), format!("writes {}", if written.is_empty() { "no outputs".into() } else { written.join(", ") }));
+                .with_related(
+                    Location::file(vs.file.clone()),
+                    format!(
+                        "writes {}",
+                        if written.is_empty() {
+                            "no outputs".into()
+                        } else {
+                            written.join(", ")
+                        }
+                    ),
+                );
                 if let Some(guess) = guess_output(&input.key, vs) {
                     d = d.with_note(format!(
                         "if it reads `{}`, map it in the program's manifest entry: varyings = {{ {} = \"{}\" }}",
@@ -332,12 +375,23 @@ fn check_interface(
                     );
                     ok = false;
                 }
-                let interp = |q: &[String]| q.iter().find(|w| ["flat", "noperspective", "smooth"].contains(&w.as_str())).cloned().unwrap_or_else(|| "smooth".into());
+                let interp = |q: &[String]| {
+                    q.iter()
+                        .find(|w| ["flat", "noperspective", "smooth"].contains(&w.as_str()))
+                        .cloned()
+                        .unwrap_or_else(|| "smooth".into())
+                };
                 if interp(&o.qualifiers) != interp(&input.qualifiers) {
                     diags.push(
                         Diagnostic::error(
                             "interface::interpolation",
-                            format!("fragment input `{}` is `{}`, the vertex output `{}` is `{}`", input.name, interp(&input.qualifiers), o.name, interp(&o.qualifiers)),
+                            format!(
+                                "fragment input `{}` is `{}`, the vertex output `{}` is `{}`",
+                                input.name,
+                                interp(&input.qualifiers),
+                                o.name,
+                                interp(&o.qualifiers)
+                            ),
                             input.source.clone(),
                         )
                         .with_related(o.source.clone(), "the vertex output"),
@@ -362,7 +416,10 @@ fn check_interface(
             unused.push(o.name.clone());
             diags.push(Diagnostic::warning(
                 "interface::unused",
-                format!("vertex output `{}` is not read by the fragment shader", o.name),
+                format!(
+                    "vertex output `{}` is not read by the fragment shader",
+                    o.name
+                ),
                 o.source.clone(),
             ));
         }
@@ -372,7 +429,10 @@ fn check_interface(
 
 /// A vertex output whose member name is a prefix of the input's name
 /// (`normalV` and `Data.normal`): the likely intended mapping.
-fn guess_output<'a>(input_key: &str, vs: &'a ShaderReflection) -> Option<&'a crate::port::PortedVar> {
+fn guess_output<'a>(
+    input_key: &str,
+    vs: &'a ShaderReflection,
+) -> Option<&'a crate::port::PortedVar> {
     vs.outputs.iter().find(|o| {
         let leaf = o.key.rsplit('.').next().unwrap_or(&o.key);
         input_key != o.key && input_key.starts_with(leaf)
@@ -403,7 +463,14 @@ pub fn check_corpus(shaders: &[&ShaderReflection]) -> Vec<Diagnostic> {
                     .members
                     .iter()
                     .zip(&std.members)
-                    .map(|(m, p)| (m.name.clone(), m.ty.to_string(), p.offset, m.location.clone()))
+                    .map(|(m, p)| {
+                        (
+                            m.name.clone(),
+                            m.ty.to_string(),
+                            p.offset,
+                            m.location.clone(),
+                        )
+                    })
                     .collect(),
             });
         }
@@ -414,6 +481,9 @@ pub fn check_corpus(shaders: &[&ShaderReflection]) -> Vec<Diagnostic> {
     }
     out
 }
+
+/// Declarations that agree on a member's (type, offset), with the member's place in each.
+type Group<'a> = ((String, u32), Vec<(&'a Declaration, &'a Location)>);
 
 /// For each member name declared by several shaders: do they agree on its
 /// type and offset?
@@ -433,7 +503,7 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
     let mut cause: Option<Diagnostic> = None;
     for name in names {
         // (type, offset) -> declarations
-        let mut groups: Vec<((String, u32), Vec<(&Declaration, &Location)>)> = Vec::new();
+        let mut groups: Vec<Group> = Vec::new();
         for d in ds {
             if let Some((_, t, o, loc)) = d.members.iter().find(|(n, ..)| n == name) {
                 let key = (t.clone(), *o);
@@ -458,7 +528,11 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
                 _ => format!("{o} in {} shaders", g.len()),
             };
             let others: Vec<String> = groups[1..].iter().map(|((_, o), g)| brief(*o, g)).collect();
-            consequences.push(format!("`{name}` at offset {}, {}", brief(*mo, majority), others.join(", ")));
+            consequences.push(format!(
+                "`{name}` at offset {}, {}",
+                brief(*mo, majority),
+                others.join(", ")
+            ));
             continue;
         }
         let ((ot, oo), minority) = &groups[groups.len() - 1];
@@ -471,23 +545,52 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
                 majority.len()
             )
         } else {
-            let all: Vec<String> = groups.iter().map(|((t, o), g)| describe(t, *o, g)).collect();
-            format!("`{block}.{name}` is laid out differently across the corpus: {}", all.join("; "))
+            let all: Vec<String> = groups
+                .iter()
+                .map(|((t, o), g)| describe(t, *o, g))
+                .collect();
+            format!(
+                "`{block}.{name}` is laid out differently across the corpus: {}",
+                all.join("; ")
+            )
         };
-        let mut d = Diagnostic::warning("layout::corpus", message, oloc.clone()).with_related(majority[0].1.clone(), "the majority's declaration");
-        if ds.iter().any(|d| d.members.len() != ds[0].members.len() || d.members.iter().zip(&ds[0].members).any(|(a, b)| a.0 != b.0)) {
+        let mut d = Diagnostic::warning("layout::corpus", message, oloc.clone())
+            .with_related(majority[0].1.clone(), "the majority's declaration");
+        if ds.iter().any(|d| {
+            d.members.len() != ds[0].members.len()
+                || d.members
+                    .iter()
+                    .zip(&ds[0].members)
+                    .any(|(a, b)| a.0 != b.0)
+        }) {
             let variants: Vec<String> = ds
                 .iter()
-                .map(|d| format!("{} {{ {} }}", d.file, d.members.iter().map(|m| m.0.as_str()).collect::<Vec<_>>().join(", ")))
+                .map(|d| {
+                    format!(
+                        "{} {{ {} }}",
+                        d.file,
+                        d.members
+                            .iter()
+                            .map(|m| m.0.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })
                 .collect();
-            d = d.with_note(format!("`{block}` has different members in different shaders: {}", variants.join("; ")));
+            d = d.with_note(format!(
+                "`{block}` has different members in different shaders: {}",
+                variants.join("; ")
+            ));
         }
         d = d.with_note("an application that fills one buffer for all of these shaders writes this member where some of them do not read it");
         cause = Some(d);
     }
     if let Some(mut d) = cause {
         if !consequences.is_empty() {
-            d = d.with_note(format!("members that move with it: {}", consequences.join("; ")));
+            d = d.with_note(format!(
+                "members that move with it: {}",
+                consequences.join("; ")
+            ));
         }
         out.push(d);
     }
@@ -499,7 +602,11 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
 pub fn compare_with_glslang(p: &mut ProgramLayout, g: &glslang::GlslangReflection) {
     p.glslang = true;
     for b in &mut p.blocks {
-        let name = if b.gathered { glslang::DEFAULT_BLOCK } else { b.name.as_str() };
+        let name = if b.gathered {
+            glslang::DEFAULT_BLOCK
+        } else {
+            b.name.as_str()
+        };
         let Some(gb) = g.get(name) else {
             p.diagnostics.push(Diagnostic::error(
                 "layout::glslang",
@@ -512,7 +619,10 @@ pub fn compare_with_glslang(p: &mut ProgramLayout, g: &glslang::GlslangReflectio
         if gb.size != b.std140_size {
             p.diagnostics.push(Diagnostic::error(
                 "layout::glslang",
-                format!("block `{}`: std140 size {} here, {} by glslang", b.name, b.std140_size, gb.size),
+                format!(
+                    "block `{}`: std140 size {} here, {} by glslang",
+                    b.name, b.std140_size, gb.size
+                ),
                 Location::file(b.declared.join(", ")),
             ));
         }

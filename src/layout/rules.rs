@@ -61,8 +61,18 @@ pub fn layout_of(ty: &GlslType, rules: Rules) -> Layout {
             plain(align, size * n)
         }
         // Rule 5: a column-major CxR matrix is an array of C vectors of R components.
-        GlslType::Matrix { scalar, columns, rows } => {
-            let column = layout_of(&GlslType::Vector { scalar: *scalar, size: *rows }, rules);
+        GlslType::Matrix {
+            scalar,
+            columns,
+            rows,
+        } => {
+            let column = layout_of(
+                &GlslType::Vector {
+                    scalar: *scalar,
+                    size: *rows,
+                },
+                rules,
+            );
             let stride = vec4_round(round_up(column.size, column.align), rules);
             Layout {
                 align: vec4_round(column.align, rules),
@@ -127,14 +137,20 @@ pub struct BlockLayout {
 }
 
 /// Lays out a block's members one after another (rule 9 applied to the block).
-pub fn block_layout<'a>(members: impl IntoIterator<Item = &'a GlslType>, rules: Rules) -> BlockLayout {
+pub fn block_layout<'a>(
+    members: impl IntoIterator<Item = &'a GlslType>,
+    rules: Rules,
+) -> BlockLayout {
     let mut offset = 0;
     let mut max_align = 1;
     let mut placed = Vec::new();
     for t in members {
         let l = layout_of(t, rules);
         let at = round_up(offset, l.align);
-        placed.push(Placed { offset: at, layout: l });
+        placed.push(Placed {
+            offset: at,
+            layout: l,
+        });
         offset = at + l.size;
         max_align = max_align.max(l.align);
     }
@@ -164,7 +180,10 @@ mod tests {
 
     #[test]
     fn vec3_followed_by_float_packs_at_12() {
-        assert_eq!(offsets(&[vec(3), float()], Rules::Std140), (vec![0, 12], 16));
+        assert_eq!(
+            offsets(&[vec(3), float()], Rules::Std140),
+            (vec![0, 12], 16)
+        );
     }
 
     #[test]
@@ -175,7 +194,10 @@ mod tests {
         assert_eq!(layout_of(&f4, Rules::Std430).array_stride, Some(4));
         assert_eq!(layout_of(&v2, Rules::Std140).array_stride, Some(16));
         assert_eq!(layout_of(&v2, Rules::Std430).array_stride, Some(8));
-        assert_eq!(offsets(&[f4.clone(), float()], Rules::Std140), (vec![0, 64], 68));
+        assert_eq!(
+            offsets(&[f4.clone(), float()], Rules::Std140),
+            (vec![0, 64], 68)
+        );
         assert_eq!(offsets(&[f4, float()], Rules::Std430), (vec![0, 16], 20));
     }
 
@@ -197,24 +219,48 @@ mod tests {
 
     #[test]
     fn structs_round_to_16_in_std140() {
-        let s = GlslType::Struct { name: "S".into(), fields: vec![("a".into(), float())] };
-        assert_eq!(offsets(&[s.clone(), float()], Rules::Std140), (vec![0, 16], 20));
-        assert_eq!(offsets(&[s.clone(), float()], Rules::Std430), (vec![0, 4], 8));
+        let s = GlslType::Struct {
+            name: "S".into(),
+            fields: vec![("a".into(), float())],
+        };
+        assert_eq!(
+            offsets(&[s.clone(), float()], Rules::Std140),
+            (vec![0, 16], 20)
+        );
+        assert_eq!(
+            offsets(&[s.clone(), float()], Rules::Std430),
+            (vec![0, 4], 8)
+        );
         // The glslang oracle on this exact block: s@0 b@16 c@32 d@44 arr@48 e@80, size 84.
         let arr = GlslType::array(s.clone(), 2);
         let tys = [s, float(), vec(3), float(), arr, float()];
-        assert_eq!(offsets(&tys, Rules::Std140), (vec![0, 16, 32, 44, 48, 80], 84));
+        assert_eq!(
+            offsets(&tys, Rules::Std140),
+            (vec![0, 16, 32, 44, 48, 80], 84)
+        );
     }
 
     #[test]
     fn int_and_bool_members_are_four_bytes() {
-        let tys = [vec(4), GlslType::scalar(Scalar::Float), GlslType::scalar(Scalar::Int), GlslType::scalar(Scalar::Bool)];
+        let tys = [
+            vec(4),
+            GlslType::scalar(Scalar::Float),
+            GlslType::scalar(Scalar::Int),
+            GlslType::scalar(Scalar::Bool),
+        ];
         assert_eq!(offsets(&tys, Rules::Std140), (vec![0, 16, 20, 24], 28));
     }
 
     #[test]
     fn materials_block_of_the_notes_is_72_bytes_padded_to_80() {
-        let tys = [vec(4), vec(4), vec(4), vec(4), float(), GlslType::scalar(Scalar::Int)];
+        let tys = [
+            vec(4),
+            vec(4),
+            vec(4),
+            vec(4),
+            float(),
+            GlslType::scalar(Scalar::Int),
+        ];
         let b = block_layout(&tys, Rules::Std140);
         assert_eq!((b.size, b.padded_size), (72, 80));
         assert_eq!(b.members[5].offset, 68);

@@ -1,0 +1,343 @@
+//! `shadercheck layout`: std140 against naga's IR, WGSL and glslang, stage
+//! against stage, across the corpus, and the stage interface.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+use common::require_tool;
+use shadercheck::corpus::Manifest;
+use shadercheck::jobs;
+use shadercheck::layout::{LayoutReport, ProgramLayout};
+use shadercheck::port::PortOptions;
+use shadercheck::report;
+
+fn corpus_report(glslang: bool) -> LayoutReport {
+    let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
+    jobs::layout_report(
+        &jobs::port_manifest(&m, None, PortOptions::default()),
+        glslang,
+    )
+}
+
+fn program<'a>(r: &'a LayoutReport, name: &str) -> &'a ProgramLayout {
+    r.programs.iter().find(|p| p.name == name).unwrap()
+}
+
+fn pair(vs: &str, fs: &str) -> LayoutReport {
+    let pp = jobs::port_program(
+        "pair",
+        Path::new(vs),
+        Path::new(fs),
+        &BTreeMap::new(),
+        PortOptions::default(),
+    );
+    jobs::layout_report(&[pp], false)
+}
+
+#[test]
+fn every_program_matches_its_snapshots() {
+    if !require_tool("glslangValidator") {
+        return;
+    }
+    let r = corpus_report(true);
+    assert_eq!(r.programs.len(), 9);
+    for p in &r.programs {
+        let one = LayoutReport {
+            programs: vec![p.clone()],
+            corpus: Vec::new(),
+        };
+        snapshot!(format!("layout__{}", p.name), report::layout_text(&one));
+        snapshot_json!(format!("layout_json__{}", p.name), p);
+    }
+    snapshot!("layout__corpus", report::render_diagnostics(&r.corpus));
+}
+
+/// The oracle: glslang (Khronos' reference compiler) must agree with our
+/// std140 on every member offset and block size of every program it compiles.
+#[test]
+fn glslang_agrees_on_every_offset_and_size() {
+    if !require_tool("glslangValidator") {
+        return;
+    }
+    let r = corpus_report(true);
+    let mut compared = 0;
+    for p in &r.programs {
+        let disagreements: Vec<_> = p
+            .diagnostics
+            .iter()
+            .filter(|d| d.code == "layout::glslang" && d.is_error())
+            .collect();
+        assert!(disagreements.is_empty(), "{}: {disagreements:#?}", p.name);
+        if p.name == "blinn-phong-gouraud" {
+            // glslang rejects the defective listing, as naga does.
+            assert!(!p.glslang);
+            continue;
+        }
+        assert!(p.glslang, "{} was compared with glslang", p.name);
+        for b in &p.blocks {
+            assert_eq!(
+                b.glslang_size,
+                Some(b.std140_size),
+                "{}: {}",
+                p.name,
+                b.name
+            );
+            for m in &b.members {
+                assert_eq!(
+                    m.glslang,
+                    Some(m.std140.offset),
+                    "{}: {}.{}",
+                    p.name,
+                    b.name,
+                    m.name
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 60, "compared {compared} members");
+}
+
+#[test]
+fn corpus_agrees_with_naga_and_wgsl_everywhere() {
+    let r = corpus_report(false);
+    assert!(
+        !r.has_errors(),
+        "{:#?}",
+        r.diagnostics().filter(|d| d.is_error()).collect::<Vec<_>>()
+    );
+    for p in &r.programs {
+        for b in &p.blocks {
+            assert!(
+                b.members
+                    .iter()
+                    .all(|m| m.agrees && m.naga.is_some() && m.wgsl.is_some()),
+                "{}.{}",
+                p.name,
+                b.name
+            );
+        }
+    }
+}
+
+#[test]
+fn materials_binding_size_72_against_80_is_reported() {
+    let r = corpus_report(false);
+    let p = program(&r, "directional-diffuse");
+    let b = p.blocks.iter().find(|b| b.name == "Materials").unwrap();
+    assert_eq!((b.std140_size, b.wgsl_size), (72, Some(80)));
+    let d = p
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "layout::binding-size")
+        .unwrap();
+    assert!(
+        d.message.contains("72") && d.message.contains("80"),
+        "{}",
+        d.message
+    );
+    assert!(d.notes[0].contains("8 bytes of tail padding"));
+}
+
+#[test]
+fn mat3_view_outlier_is_named() {
+    let r = corpus_report(false);
+    let d = r
+        .corpus
+        .iter()
+        .find(|d| d.message.contains("Matrices.view"))
+        .expect("reported");
+    assert!(
+        d.message.contains("3.2-blinn-phong-gouraud.vert")
+            && d.message.contains("all 7 other shaders"),
+        "{}",
+        d.message
+    );
+    assert_eq!(d.location.line, 6);
+    assert!(d
+        .notes
+        .iter()
+        .any(|n| n.contains("`normal` at offset 192 in 7 shaders, 176")));
+    let m = r
+        .corpus
+        .iter()
+        .find(|d| d.message.contains("Materials.shininess"))
+        .expect("reported");
+    assert!(m.notes[0].contains("different members"));
+}
+
+#[test]
+fn spotlight_interface_needs_the_manifest_mapping() {
+    let r = corpus_report(false);
+    let spot = program(&r, "spotlight");
+    assert!(spot.interface.iter().all(|i| i.ok), "{:#?}", spot.interface);
+    assert!(spot.unused_outputs.is_empty());
+    let bare = pair("glsl/4-point-light.vert", "glsl/5-spotlight.frag");
+    let errs: Vec<_> = bare.programs[0]
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "interface::unmatched")
+        .collect();
+    assert_eq!(errs.len(), 3);
+    assert_eq!(errs[0].location.file, "glsl/5-spotlight.frag");
+    assert_eq!(errs[0].location.line, 8);
+    assert_eq!(errs[0].related[0].location.file, "glsl/4-point-light.vert");
+    assert!(errs[0].notes[0].contains("varyings = { normalV = \"Data.normal\" }"));
+    let unused = bare.programs[0]
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "interface::unused")
+        .count();
+    assert_eq!(unused, 3);
+}
+
+#[test]
+fn naga_does_not_round_a_struct_member_to_16() {
+    let r = pair(
+        "tests/fixtures/layout/passthrough.vert",
+        "tests/fixtures/layout/struct-block.frag",
+    );
+    let p = &r.programs[0];
+    let b = p.blocks.iter().find(|b| b.name == "Params").unwrap();
+    let m = &b.members[1];
+    assert_eq!(m.name, "b");
+    assert_eq!(m.std140.offset, 16);
+    assert_eq!(m.naga.unwrap().offset, 4);
+    assert!(!m.agrees);
+    let d = p
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "layout::mismatch")
+        .unwrap();
+    assert!(
+        d.message.contains("`Params.b`")
+            && d.message.contains("offset 16")
+            && d.message.contains("offset 4"),
+        "{}",
+        d.message
+    );
+    assert_eq!(d.location.line, 9);
+}
+
+#[test]
+fn same_block_differing_between_stages_is_an_error_with_both_locations() {
+    let r = pair(
+        "tests/fixtures/layout/mismatch.vert",
+        "tests/fixtures/layout/mismatch.frag",
+    );
+    let d = r.programs[0]
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "layout::stage-mismatch")
+        .expect("reported");
+    assert_eq!(d.location.file, "tests/fixtures/layout/mismatch.frag");
+    assert_eq!(
+        d.related[0].location.file,
+        "tests/fixtures/layout/mismatch.vert"
+    );
+    assert!(
+        d.message.contains("`float shininess` at offset 16")
+            && d.message.contains("`vec4 specular` at offset 16"),
+        "{}",
+        d.message
+    );
+}
+
+/// The WGSL column is naga's Layouter over the IR; it must be what the
+/// emitted WGSL, parsed again, actually declares.
+#[test]
+fn wgsl_column_matches_the_reparsed_wgsl() {
+    let r = corpus_report(false);
+    for o in common::translate_dir("glsl") {
+        let Some(t) = &o.translation else { continue };
+        let module = naga::front::wgsl::parse_str(&t.wgsl).unwrap();
+        let p = r
+            .programs
+            .iter()
+            .find(|p| {
+                p.vertex == o.job.path.display().to_string()
+                    || p.fragment == o.job.path.display().to_string()
+            })
+            .unwrap();
+        for (_, gv) in module
+            .global_variables
+            .iter()
+            .filter(|(_, g)| g.space == naga::AddressSpace::Uniform)
+        {
+            let naga::TypeInner::Struct { members, span } = &module.types[gv.ty].inner else {
+                panic!()
+            };
+            let name = module.types[gv.ty].name.clone().unwrap();
+            let b = p.blocks.iter().find(|b| b.name == name).unwrap();
+            assert_eq!(b.wgsl_size, Some(*span), "{name}");
+            for (sm, row) in members.iter().zip(&b.members) {
+                assert_eq!(
+                    Some(sm.offset),
+                    row.wgsl.map(|w| w.offset),
+                    "{name}.{}",
+                    row.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn unrepresentable_block_is_an_error_naming_the_member() {
+    let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args([
+            "layout",
+            "tests/fixtures/bad/mat2-block.vert",
+            "tests/fixtures/layout/struct-block.frag",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("member `uvRotation` of type `mat2`"),
+        "{text}"
+    );
+    assert!(
+        text.contains("tests/fixtures/bad/mat2-block.vert:4:5"),
+        "{text}"
+    );
+}
+
+#[test]
+fn layout_cli_exit_codes_and_json() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["layout", "--no-glslang", "--format", "json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["programs"].as_array().unwrap().len(), 9);
+    assert_eq!(
+        v["programs"][0]["blocks"][1]["members"][5]["std140"]["offset"],
+        68
+    );
+    let o = run(&["layout", "spotlight", "--no-glslang"]);
+    assert_eq!(o.status.code(), Some(0));
+    let o = run(&["layout", "no-such-program"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("programs: directional-diffuse"));
+    let o = run(&[
+        "layout",
+        "glsl/4-point-light.vert",
+        "glsl/5-spotlight.frag",
+        "--no-glslang",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+}
