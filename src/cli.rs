@@ -46,6 +46,29 @@ pub enum Command {
     /// Check uniform-block layouts (std140 vs naga vs WGSL vs glslang) and
     /// the interface between the stages of each program.
     Layout(LayoutArgs),
+    /// Render a scene on the GPU (wgpu, headless) and write an image.
+    Render(RenderArgs),
+}
+
+pub const EXIT_NO_GPU: i32 = 3;
+
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The scene file (TOML).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// PNG to write (values clamped to [0, 1]; NaN/Inf in magenta).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The float data as a Portable FloatMap (.pfm: RGB f32, rows bottom to top).
+    #[arg(long)]
+    pub raw: Option<PathBuf>,
+    /// Adapter to use, by case-insensitive substring of its name
+    /// (default: `WGPU_ADAPTER_NAME`, else wgpu's default).
+    #[arg(long)]
+    pub adapter: Option<String>,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -95,6 +118,11 @@ pub struct TranslateArgs {
 
 /// Runs the command line and returns the process exit code.
 pub fn main() -> i32 {
+    // Mesa warns on every device when this is unset; nothing here uses it.
+    // Set before any thread starts.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -105,6 +133,7 @@ pub fn main() -> i32 {
     match cli.command {
         Command::Translate(a) => translate(&a),
         Command::Layout(a) => layout(&a),
+        Command::Render(a) => render(&a),
     }
 }
 
@@ -271,4 +300,67 @@ fn layout(a: &LayoutArgs) -> i32 {
     } else {
         EXIT_OK
     }
+}
+
+fn render(a: &RenderArgs) -> i32 {
+    let prepared = match crate::render::prepare(&a.scene) {
+        Ok(p) => p,
+        Err(diags) => {
+            eprint!("{}", report::render_diagnostics(&diags));
+            // A scene that cannot be read is bad input; a shader that fails is a finding.
+            let input = diags.iter().all(|d| d.code.starts_with("scene::") || d.code.starts_with("manifest::") || d.code.starts_with("render::program"));
+            return if input { EXIT_USAGE } else { EXIT_FINDINGS };
+        }
+    };
+    let gpu = match crate::gpu::Gpu::new(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("error[gpu]: {e}");
+            return if matches!(e, crate::gpu::GpuError::UnknownAdapter { .. }) { EXIT_USAGE } else { EXIT_NO_GPU };
+        }
+    };
+    let img = match crate::render::render(&gpu, &prepared) {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error[gpu]: {}: {e}", a.scene.display());
+            return EXIT_FINDINGS;
+        }
+    };
+    let non_finite = img.pixels.iter().filter(|p| p.iter().any(|c| !c.is_finite())).count();
+    let mut written = Vec::new();
+    for (path, bytes) in [
+        (a.out.as_ref(), a.out.as_ref().map(|_| crate::render::png_bytes(&img))),
+        (a.raw.as_ref(), a.raw.as_ref().map(|_| crate::render::pfm_bytes(&img))),
+    ] {
+        if let (Some(path), Some(bytes)) = (path, bytes) {
+            if let Err(e) = report::write_atomic(path, &bytes) {
+                return fatal(&Diagnostic::error("output::io", format!("cannot write: {e}"), Location::file(path.display().to_string())));
+            }
+            written.push(path.display().to_string());
+        }
+    }
+    let summary = serde_json::json!({
+        "scene": a.scene.display().to_string(),
+        "program": prepared.program.spec.name,
+        "adapter": gpu.adapter,
+        "width": img.width,
+        "height": img.height,
+        "non_finite_pixels": non_finite,
+        "outputs": written,
+    });
+    match a.format {
+        Format::Json => println!("{}", serde_json::to_string_pretty(&summary).expect("plain data serialises")),
+        Format::Text => println!(
+            "rendered {} (program {}) on {} ({}): {}x{}, {} non-finite pixels{}",
+            a.scene.display(),
+            prepared.program.spec.name,
+            gpu.adapter.name,
+            gpu.adapter.driver_info,
+            img.width,
+            img.height,
+            non_finite,
+            if written.is_empty() { String::new() } else { format!(" -> {}", written.join(", ")) }
+        ),
+    }
+    EXIT_OK
 }

@@ -16,6 +16,13 @@ pub const MANIFEST_NAME: &str = "programs.toml";
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
+    /// Default sources of uniform block members for every program
+    /// (`"Block.member" = source`), overridden per program and per scene.
+    #[serde(default)]
+    pub uniforms: BTreeMap<String, UniformSource>,
+    /// Vertex input name to mesh attribute (`position`, `normal`).
+    #[serde(default)]
+    pub attributes: BTreeMap<String, String>,
     #[serde(rename = "program", default)]
     pub programs: Vec<ProgramSpec>,
     /// Directory the manifest was read from (shader paths are relative to it).
@@ -40,6 +47,20 @@ pub struct ProgramSpec {
     /// A known defect of the listing, reported as expected.
     #[serde(default)]
     pub expect: Option<Expectation>,
+    /// Uniform sources of this program, over the manifest's defaults.
+    #[serde(default)]
+    pub uniforms: BTreeMap<String, UniformSource>,
+}
+
+/// Where a uniform member's value comes from: a scene quantity by name
+/// (`pvm`, `normal_matrix`, `light.direction`, `light.spot_direction@camera`,
+/// `material.diffuse`, ...; see `pack.rs`), or a constant.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum UniformSource {
+    Number(f64),
+    Vector(Vec<f64>),
+    Quantity(String),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]

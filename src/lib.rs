@@ -14,10 +14,14 @@
 pub mod cli;
 pub mod corpus;
 pub mod diag;
+pub mod gpu;
 pub mod jobs;
 pub mod layout;
+pub mod pack;
 pub mod port;
 pub mod reflect;
+pub mod render;
+pub mod scene;
 pub mod report;
 pub mod source;
 pub mod translate;

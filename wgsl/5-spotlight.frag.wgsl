@@ -9,9 +9,10 @@ struct FragmentUniforms {
 }
 
 struct FragmentOutput {
-    @location(0) colorOut: vec3<f32>,
+    @location(0) colorOut_rgba: vec4<f32>,
 }
 
+var<private> colorOut_rgba: vec4<f32>;
 @group(0) @binding(2) 
 var<uniform> global: FragmentUniforms;
 var<private> normalV_1: vec3<f32>;
@@ -19,7 +20,7 @@ var<private> eyeV_1: vec3<f32>;
 var<private> lightDirV_1: vec3<f32>;
 var<private> colorOut: vec3<f32>;
 
-fn main_1() {
+fn main_ported() {
     var sd: vec3<f32>;
     var ld: vec3<f32>;
     var n: vec3<f32>;
@@ -28,40 +29,47 @@ fn main_1() {
     var h: vec3<f32>;
     var intSpec: f32;
 
-    let _e12 = global.spotDir;
-    sd = normalize(-(_e12));
-    let _e16 = lightDirV_1;
-    ld = normalize(_e16);
-    let _e19 = normalV_1;
-    n = normalize(_e19);
-    let _e22 = eyeV_1;
-    e = normalize(_e22);
-    let _e25 = sd;
-    let _e26 = ld;
-    let _e29 = global.cutOffAngle;
-    if (acos(dot(_e25, _e26)) < _e29) {
+    let _e13 = global.spotDir;
+    sd = normalize(-(_e13));
+    let _e17 = lightDirV_1;
+    ld = normalize(_e17);
+    let _e20 = normalV_1;
+    n = normalize(_e20);
+    let _e23 = eyeV_1;
+    e = normalize(_e23);
+    let _e26 = sd;
+    let _e27 = ld;
+    let _e30 = global.cutOffAngle;
+    if (acos(dot(_e26, _e27)) < _e30) {
         {
-            let _e31 = n;
-            let _e32 = ld;
-            intensity = max(dot(_e31, _e32), 0f);
-            let _e37 = ld;
-            let _e38 = e;
-            h = normalize((_e37 + _e38));
-            let _e42 = h;
-            let _e43 = n;
-            intSpec = max(dot(_e42, _e43), 0f);
-            let _e48 = intensity;
-            let _e51 = global.diffuse;
-            let _e53 = global.specular;
-            let _e54 = intSpec;
-            colorOut = (((_e48 + 0.33f) * _e51) + (_e53 * pow(_e54, 100f)));
+            let _e32 = n;
+            let _e33 = ld;
+            intensity = max(dot(_e32, _e33), 0f);
+            let _e38 = ld;
+            let _e39 = e;
+            h = normalize((_e38 + _e39));
+            let _e43 = h;
+            let _e44 = n;
+            intSpec = max(dot(_e43, _e44), 0f);
+            let _e49 = intensity;
+            let _e52 = global.diffuse;
+            let _e54 = global.specular;
+            let _e55 = intSpec;
+            colorOut = (((_e49 + 0.33f) * _e52) + (_e54 * pow(_e55, 100f)));
             return;
         }
     } else {
-        let _e61 = global.diffuse;
-        colorOut = (0.33f * _e61);
+        let _e62 = global.diffuse;
+        colorOut = (0.33f * _e62);
         return;
     }
+}
+
+fn main_1() {
+    main_ported();
+    let _e13 = colorOut;
+    colorOut_rgba = vec4<f32>(_e13.x, _e13.y, _e13.z, 1f);
+    return;
 }
 
 @fragment 
@@ -70,6 +78,6 @@ fn main(@location(0) normalV: vec3<f32>, @location(1) eyeV: vec3<f32>, @location
     eyeV_1 = eyeV;
     lightDirV_1 = lightDirV;
     main_1();
-    let _e23 = colorOut;
-    return FragmentOutput(_e23);
+    let _e25 = colorOut_rgba;
+    return FragmentOutput(_e25);
 }

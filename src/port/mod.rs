@@ -344,6 +344,7 @@ pub fn port(
         outputs: Vec::new(),
         prelude: String::new(),
         taken: s.globals.clone(),
+        widened: Vec::new(),
     };
     p.version();
     p.legacy_builtins();
@@ -352,6 +353,7 @@ pub fn port(
     p.io_vars();
     p.io_blocks();
     p.frag_outputs();
+    p.finish_widening();
     if !p.errors.is_empty() {
         return Err(p.errors);
     }
@@ -406,6 +408,8 @@ struct Porter<'a> {
     prelude: String,
     /// Global names in use, so that generated names do not collide.
     taken: BTreeSet<String>,
+    /// Fragment outputs widened from vec3 to vec4: (private name, output name).
+    widened: Vec<(String, String)>,
 }
 
 impl Porter<'_> {
@@ -677,7 +681,9 @@ impl Porter<'_> {
                 decls.push((v, location, dir));
             }
             let (v0, loc0, dir0) = decls[0];
-            if decls.len() == 1 {
+            if decls.len() == 1 && self.widens(v0) {
+                self.widen_output(v0, loc0);
+            } else if decls.len() == 1 {
                 let text = match v0.location {
                     Some(_) => dir0.to_string(),
                     None => format!("layout(location = {loc0}) {dir0}"),
@@ -785,6 +791,51 @@ impl Porter<'_> {
             self.ed
                 .replace_pieces(b.range.clone(), pieces.join_pieces("\n"));
         }
+    }
+
+    /// A `vec3` fragment output cannot feed an RGBA target in WebGPU (an
+    /// output needs every component of its target's format, and wgpu may
+    /// silently write nothing). The output becomes a private variable, and a
+    /// new `main` (see [`Self::finish_widening`]) calls the user's and writes
+    /// `vec4(value, 1.0)`: GL leaves alpha undefined here, 1.0 is what an RGB
+    /// framebuffer shows.
+    fn widens(&self, v: &scan::IoVar) -> bool {
+        self.stage == Stage::Fragment
+            && v.direction == Direction::Out
+            && v.ty == GlslType::vector(crate::types::Scalar::Float, 3)
+            && self.s.main_name.is_some()
+    }
+
+    fn widen_output(&mut self, v: &scan::IoVar, location: u32) {
+        let wide = self.fresh(&format!("{}_rgba", v.name));
+        self.ed.replace(v.range.clone(), format!("vec3 {};", v.name));
+        self.prelude.push_str(&format!("\nlayout(location = {location}) out vec4 {wide};"));
+        self.log(v.range.start, format!(
+            "`out vec3 {}` widened to `out vec4 {wide}` (alpha 1.0) at location {location}: WebGPU needs every component of an RGBA target",
+            v.name
+        ));
+        if let Some(o) = self.outputs.iter_mut().find(|o| o.name == v.name) {
+            o.internal = wide.clone();
+            o.ty = GlslType::vector(crate::types::Scalar::Float, 4);
+        }
+        self.widened.push((v.name.clone(), wide));
+    }
+
+    /// Renames the user's `main` and appends a `main` that calls it, then
+    /// writes the widened outputs.
+    fn finish_widening(&mut self) {
+        let Some(main) = self.s.main_name.clone() else { return };
+        if self.widened.is_empty() {
+            return;
+        }
+        let user_main = self.fresh("main_ported");
+        self.ed.replace(main.clone(), user_main.clone());
+        let mut epilogue = format!("\nvoid main() {{\n    {user_main}();\n");
+        for (name, wide) in &self.widened {
+            epilogue.push_str(&format!("    {wide} = vec4({name}, 1.0);\n"));
+        }
+        epilogue.push_str("}\n");
+        self.ed.insert(self.s.end, epilogue, main.start);
     }
 
     /// `gl_FragColor` and `gl_FragData[i]` become declared outputs.

@@ -128,6 +128,10 @@ pub struct Scanned {
     /// Every name declared at global scope (variables, functions, structs, instances).
     pub globals: BTreeSet<String>,
     pub uses: Vec<Use>,
+    /// The identifier of `main`'s definition.
+    pub main_name: Option<Range<usize>>,
+    /// End of the translation unit (where generated functions go).
+    pub end: usize,
     /// Struct types declared at global scope, by name.
     pub structs: BTreeMap<String, GlslType>,
     pub errors: Vec<Diagnostic>,
@@ -162,6 +166,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         }
     }
     s.out.uses = uses.uses;
+    s.out.end = src.text.len();
     Ok(s.out)
 }
 
@@ -189,6 +194,9 @@ impl Scanner<'_> {
         match &decl.content {
             ast::ExternalDeclarationData::Preprocessor(pp) => self.preprocessor(pp, range),
             ast::ExternalDeclarationData::FunctionDefinition(f) => {
+                if f.prototype.name.0 == "main" {
+                    self.out.main_name = Some(span(&f.prototype.name));
+                }
                 self.out.globals.insert(f.prototype.name.0.to_string());
             }
             ast::ExternalDeclarationData::Declaration(d) => self.declaration(d, range),

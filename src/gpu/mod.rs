@@ -1,0 +1,394 @@
+//! The headless GPU runner on wgpu (Vulkan): one device for a whole run,
+//! shaders handed over as naga IR, an `Rgba32Float` colour target with a
+//! `Depth32Float` depth buffer, read back with 256-byte row padding.
+//! Validation errors are caught with error scopes and returned as
+//! diagnostics; no adapter is an error of its own ([`GpuError::NoAdapter`]).
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The adapter a result was produced on, recorded with every result.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub driver: String,
+    pub driver_info: String,
+    pub backend: String,
+    pub device_type: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum GpuError {
+    /// No Vulkan adapter at all (no driver installed).
+    NoAdapter(String),
+    /// `--adapter` / `WGPU_ADAPTER_NAME` names no adapter.
+    UnknownAdapter { wanted: String, available: Vec<String> },
+    /// Device creation or a wgpu validation error.
+    Device(String),
+}
+
+impl std::fmt::Display for GpuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GpuError::NoAdapter(why) => write!(
+                f,
+                "no Vulkan adapter found ({why}); install a Vulkan driver, e.g. lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1`"
+            ),
+            GpuError::UnknownAdapter { wanted, available } => write!(
+                f,
+                "no adapter matches `{wanted}`; available: {}",
+                if available.is_empty() { "none".into() } else { available.join(", ") }
+            ),
+            GpuError::Device(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// A float image read back from the GPU, rows top to bottom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 4]>,
+}
+
+impl Image {
+    pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
+        self.pixels[(y * self.width + x) as usize]
+    }
+}
+
+/// A vertex attribute stream bound at a shader location.
+#[derive(Debug, Clone)]
+pub struct VertexStream {
+    pub location: u32,
+    pub format: wgpu::VertexFormat,
+    /// Tightly packed little-endian values.
+    pub data: Vec<u8>,
+}
+
+/// One uniform buffer at `set 0, binding`.
+#[derive(Debug, Clone)]
+pub struct UniformBuffer {
+    pub binding: u32,
+    pub bytes: Vec<u8>,
+}
+
+/// Everything one draw needs, as plain data.
+#[derive(Debug, Clone)]
+pub struct Draw {
+    pub vertex: naga::Module,
+    pub fragment: naga::Module,
+    pub streams: Vec<VertexStream>,
+    pub vertex_count: u32,
+    pub indices: Option<Vec<u32>>,
+    pub uniforms: Vec<UniformBuffer>,
+    pub topology: wgpu::PrimitiveTopology,
+    pub width: u32,
+    pub height: u32,
+    pub clear: [f64; 4],
+    /// Per-draw viewports: `(x, y, first vertex)`, one vertex each, 1x1 px
+    /// (the vertex probe). Empty: one draw over the whole target.
+    pub point_viewports: Vec<(u32, u32, u32)>,
+    pub depth_test: bool,
+}
+
+/// The device, reused for every render of a run.
+pub struct Gpu {
+    pub adapter: AdapterSummary,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+}
+
+/// The largest image side `render` accepts (the scene checks it too).
+pub const MAX_SIDE: u32 = 8192;
+
+impl Gpu {
+    /// Opens a Vulkan device. `name` (or else `WGPU_ADAPTER_NAME`) picks an
+    /// adapter by case-insensitive substring; it is checked against the
+    /// adapters present (wgpu's own lookup panics on a name that matches nothing).
+    pub fn new(name: Option<&str>) -> Result<Gpu, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc);
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::VULKAN));
+        if adapters.is_empty() {
+            return Err(GpuError::NoAdapter("wgpu enumerated no Vulkan adapters".into()));
+        }
+        let wanted = name.map(str::to_string).or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok()).filter(|s| !s.is_empty());
+        let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+        let adapter = match &wanted {
+            Some(w) => {
+                let lw = w.to_lowercase();
+                let i = names.iter().position(|n| n.to_lowercase().contains(&lw)).ok_or_else(|| GpuError::UnknownAdapter {
+                    wanted: w.clone(),
+                    available: names.clone(),
+                })?;
+                adapters.into_iter().nth(i).expect("index from the same list")
+            }
+            None => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+        };
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("shadercheck"),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(format!("cannot open {}: {e}", info.name)))?;
+        Ok(Gpu {
+            adapter: AdapterSummary {
+                name: info.name,
+                driver: info.driver,
+                driver_info: info.driver_info,
+                backend: format!("{:?}", info.backend),
+                device_type: format!("{:?}", info.device_type),
+            },
+            device,
+            queue,
+        })
+    }
+
+    /// Renders one draw and reads the colour target back.
+    pub fn render(&self, d: &Draw) -> Result<Image, GpuError> {
+        if d.width == 0 || d.height == 0 || d.width > MAX_SIDE || d.height > MAX_SIDE {
+            return Err(GpuError::Device(format!("image size {}x{} outside 1..={MAX_SIDE}", d.width, d.height)));
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let result = self.encode_and_read(d);
+        let error = pollster::block_on(scope.pop());
+        match (error, result) {
+            (Some(e), _) => Err(GpuError::Device(format!("wgpu validation error: {e}"))),
+            (None, r) => r,
+        }
+    }
+
+    fn module(&self, m: &naga::Module, label: &str) -> wgpu::ShaderModule {
+        self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Naga(Cow::Owned(m.clone())),
+        })
+    }
+
+    fn encode_and_read(&self, d: &Draw) -> Result<Image, GpuError> {
+        use wgpu::util::DeviceExt;
+        let vs = self.module(&d.vertex, "vertex");
+        let fs = self.module(&d.fragment, "fragment");
+        let attributes: Vec<[wgpu::VertexAttribute; 1]> = d
+            .streams
+            .iter()
+            .map(|s| [wgpu::VertexAttribute { format: s.format, offset: 0, shader_location: s.location }])
+            .collect();
+        let layouts: Vec<Option<wgpu::VertexBufferLayout>> = d
+            .streams
+            .iter()
+            .zip(&attributes)
+            .map(|(s, a)| {
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: s.format.size(),
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: a,
+                })
+            })
+            .collect();
+        let pipeline = self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadercheck"),
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &vs,
+                entry_point: Some(crate::translate::ENTRY_POINT),
+                compilation_options: Default::default(),
+                buffers: &layouts,
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: d.topology,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(d.depth_test),
+                depth_compare: Some(if d.depth_test { wgpu::CompareFunction::Less } else { wgpu::CompareFunction::Always }),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &fs,
+                entry_point: Some(crate::translate::ENTRY_POINT),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let buffers: Vec<wgpu::Buffer> = d
+            .streams
+            .iter()
+            .map(|s| {
+                self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vertex stream"),
+                    contents: &s.data,
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            })
+            .collect();
+        let uniforms: BTreeMap<u32, wgpu::Buffer> = d
+            .uniforms
+            .iter()
+            .map(|u| {
+                let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("uniform block"),
+                    contents: &u.bytes,
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                (u.binding, buf)
+            })
+            .collect();
+        let bind_group = (!uniforms.is_empty()).then(|| {
+            let entries: Vec<wgpu::BindGroupEntry> = uniforms
+                .iter()
+                .map(|(b, buf)| wgpu::BindGroupEntry { binding: *b, resource: buf.as_entire_binding() })
+                .collect();
+            self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("uniforms"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
+            })
+        });
+        let index_buffer = d.indices.as_ref().map(|i| {
+            self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("indices"),
+                contents: bytemuck::cast_slice(i),
+                usage: wgpu::BufferUsages::INDEX,
+            })
+        });
+        let size = wgpu::Extent3d { width: d.width, height: d.height, depth_or_array_layers: 1 };
+        let color = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("color"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let depth = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let color_view = color.create_view(&Default::default());
+        let depth_view = depth.create_view(&Default::default());
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        {
+            let [r, g, b, a] = d.clear;
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("draw"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            if let Some(bg) = &bind_group {
+                pass.set_bind_group(0, bg, &[]);
+            }
+            for (i, b) in buffers.iter().enumerate() {
+                pass.set_vertex_buffer(i as u32, b.slice(..));
+            }
+            if d.point_viewports.is_empty() {
+                match (&index_buffer, &d.indices) {
+                    (Some(ib), Some(i)) => {
+                        pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+                        pass.draw_indexed(0..i.len() as u32, 0, 0..1);
+                    }
+                    _ => pass.draw(0..d.vertex_count, 0..1),
+                }
+            } else {
+                for &(x, y, v) in &d.point_viewports {
+                    pass.set_viewport(x as f32, y as f32, 1.0, 1.0, 0.0, 1.0);
+                    pass.draw(v..v + 1, 0..1);
+                }
+            }
+        }
+        let row = (d.width * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(row) * u64::from(d.height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo { texture: &color, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(d.height) },
+            },
+            size,
+        );
+        self.queue.submit([encoder.finish()]);
+        readback.map_async(wgpu::MapMode::Read, .., |_| {});
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device(format!("waiting for the GPU: {e}")))?;
+        let view = readback.get_mapped_range(..).map_err(|e| GpuError::Device(format!("reading back: {e}")))?;
+        let mut pixels = Vec::with_capacity((d.width * d.height) as usize);
+        for y in 0..d.height {
+            let start = (y * row) as usize;
+            let line: &[f32] = bytemuck::cast_slice(&view[start..start + (d.width * 16) as usize]);
+            pixels.extend(line.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]));
+        }
+        drop(view);
+        readback.unmap();
+        Ok(Image { width: d.width, height: d.height, pixels })
+    }
+}
+
+/// The vertex format of a GLSL vertex input type.
+pub fn vertex_format(t: &crate::types::GlslType) -> Option<wgpu::VertexFormat> {
+    use crate::types::{GlslType as G, Scalar as S};
+    use wgpu::VertexFormat as F;
+    Some(match t {
+        G::Scalar { scalar: S::Float } => F::Float32,
+        G::Vector { scalar: S::Float, size: 2 } => F::Float32x2,
+        G::Vector { scalar: S::Float, size: 3 } => F::Float32x3,
+        G::Vector { scalar: S::Float, size: 4 } => F::Float32x4,
+        G::Scalar { scalar: S::Int } => F::Sint32,
+        G::Vector { scalar: S::Int, size: 2 } => F::Sint32x2,
+        G::Vector { scalar: S::Int, size: 3 } => F::Sint32x3,
+        G::Vector { scalar: S::Int, size: 4 } => F::Sint32x4,
+        G::Scalar { scalar: S::Uint } => F::Uint32,
+        G::Vector { scalar: S::Uint, size: 2 } => F::Uint32x2,
+        G::Vector { scalar: S::Uint, size: 3 } => F::Uint32x3,
+        G::Vector { scalar: S::Uint, size: 4 } => F::Uint32x4,
+        _ => return None,
+    })
+}

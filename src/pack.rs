@@ -1,0 +1,195 @@
+//! Uniform bytes for each block, filled by member name at the reflected
+//! offsets. Which scene quantity goes into which member is declared (the
+//! manifest's `uniforms`, then the program's, then the scene's), never
+//! hard-coded per shader; a member with no source is an error naming it.
+
+use std::collections::BTreeMap;
+
+use glam::{DMat3, DMat4, DVec3, DVec4};
+
+use crate::corpus::UniformSource;
+use crate::diag::Diagnostic;
+use crate::reflect::BlockReflection;
+use crate::scene::{Material, Matrices, WorldLight};
+use crate::types::{GlslType, Scalar};
+
+/// A value before it is cast to the member's type (f64 until packed).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Scalar(f64),
+    Vector(Vec<f64>),
+    /// Columns.
+    Matrix(Vec<Vec<f64>>),
+}
+
+/// The scene quantities a uniform can be fed from.
+#[derive(Debug, Clone)]
+pub struct SceneValues {
+    pub matrices: Matrices,
+    pub lights: Vec<WorldLight>,
+    pub material: Material,
+}
+
+fn mat4(m: DMat4) -> Value {
+    Value::Matrix(m.to_cols_array_2d().iter().map(|c| c.to_vec()).collect())
+}
+
+fn mat3(m: DMat3) -> Value {
+    Value::Matrix(m.to_cols_array_2d().iter().map(|c| c.to_vec()).collect())
+}
+
+fn vec3(v: DVec3) -> Value {
+    Value::Vector(v.to_array().to_vec())
+}
+
+fn vec4(v: DVec4) -> Value {
+    Value::Vector(v.to_array().to_vec())
+}
+
+impl SceneValues {
+    /// A quantity by name: `pvm`, `view_model`, `view`, `model`,
+    /// `projection`, `normal_matrix`, `light[i].direction` (vec4, w = 0),
+    /// `light[i].position` (vec4, w = 1), `light[i].spot_direction` (vec3),
+    /// `light[i].cutoff` (radians), `light[i].cos_cutoff`, `light[i].color`,
+    /// `material.{diffuse,ambient,specular,emissive,shininess}`. Light
+    /// vectors are in world space; `@camera` moves them to camera space.
+    /// `light` alone means `light[0]`.
+    pub fn quantity(&self, name: &str) -> Result<Value, String> {
+        let (base, space) = match name.split_once('@') {
+            Some((b, s)) => (b, s),
+            None => (name, "world"),
+        };
+        if !matches!(space, "world" | "camera") {
+            return Err(format!("unknown space `@{space}` (world or camera)"));
+        }
+        let m = &self.matrices;
+        let camera = space == "camera";
+        if let Some(rest) = base.strip_prefix("light") {
+            let (index, field) = light_field(rest).ok_or_else(|| format!("`{name}`: expected light[i].field"))?;
+            let l = self.lights.get(index).ok_or_else(|| format!("`{name}`: the scene has {} light(s)", self.lights.len()))?;
+            let dir = |v: DVec3| if camera { m.view.transform_vector3(v) } else { v };
+            let point = |p: DVec3| if camera { m.view.transform_point3(p) } else { p };
+            return Ok(match field {
+                "direction" => vec4(DVec4::from((dir(l.direction), 0.0))),
+                "position" => vec4(DVec4::from((point(l.position), 1.0))),
+                "spot_direction" => vec3(dir(l.spot_direction)),
+                "cutoff" => Value::Scalar(l.cutoff),
+                "cos_cutoff" => Value::Scalar(l.cutoff.cos()),
+                "color" => vec3(l.color),
+                _ => return Err(format!("unknown light quantity `{field}`")),
+            });
+        }
+        if camera {
+            return Err(format!("`{name}`: only light vectors take a space"));
+        }
+        let mat = &self.material;
+        Ok(match base {
+            "pvm" => mat4(m.pvm),
+            "view_model" => mat4(m.view_model),
+            "view" => mat4(m.view),
+            "model" => mat4(m.model),
+            "projection" => mat4(m.projection),
+            "normal_matrix" => mat3(m.normal),
+            "material.diffuse" => Value::Vector(mat.diffuse.to_vec()),
+            "material.ambient" => Value::Vector(mat.ambient.to_vec()),
+            "material.specular" => Value::Vector(mat.specular.to_vec()),
+            "material.emissive" => Value::Vector(mat.emissive.to_vec()),
+            "material.shininess" => Value::Scalar(*mat.shininess.get_ref()),
+            _ => return Err(format!("unknown quantity `{name}`")),
+        })
+    }
+}
+
+fn light_field(rest: &str) -> Option<(usize, &str)> {
+    if let Some(f) = rest.strip_prefix('.') {
+        return Some((0, f));
+    }
+    let rest = rest.strip_prefix('[')?;
+    let (i, f) = rest.split_once("].")?;
+    Some((i.parse().ok()?, f))
+}
+
+fn resolve(source: &UniformSource, values: Option<&SceneValues>) -> Result<Value, String> {
+    match source {
+        UniformSource::Number(x) => Ok(Value::Scalar(*x)),
+        UniformSource::Vector(v) => Ok(Value::Vector(v.clone())),
+        UniformSource::Quantity(q) => values.ok_or_else(|| format!("`{q}` needs a scene"))?.quantity(q),
+    }
+}
+
+/// Writes `value` as `ty` at `offset` (matrix columns `matrix_stride` apart).
+fn write(buf: &mut [u8], offset: usize, ty: &GlslType, matrix_stride: u32, value: &Value) -> Result<(), String> {
+    let put = |buf: &mut [u8], at: usize, bytes: [u8; 4]| buf[at..at + 4].copy_from_slice(&bytes);
+    let scalar_bytes = |s: Scalar, x: f64| -> Result<[u8; 4], String> {
+        Ok(match s {
+            Scalar::Float => (x as f32).to_le_bytes(),
+            Scalar::Int if x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX) => (x as i32).to_le_bytes(),
+            Scalar::Uint | Scalar::Bool if x.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&x) => (x as u32).to_le_bytes(),
+            _ => return Err(format!("{x} is not a valid {s:?}")),
+        })
+    };
+    match (ty, value) {
+        (GlslType::Scalar { scalar }, Value::Scalar(x)) => put(buf, offset, scalar_bytes(*scalar, *x)?),
+        (GlslType::Scalar { scalar }, Value::Vector(v)) if v.len() == 1 => put(buf, offset, scalar_bytes(*scalar, v[0])?),
+        // A longer vector is truncated (a vec4 colour into a vec3 member).
+        (GlslType::Vector { scalar, size }, Value::Vector(v)) if v.len() >= *size as usize => {
+            for (k, x) in v.iter().take(*size as usize).enumerate() {
+                put(buf, offset + 4 * k, scalar_bytes(*scalar, *x)?);
+            }
+        }
+        (GlslType::Matrix { columns, rows, .. }, Value::Matrix(cols)) if cols.len() >= *columns as usize && cols.iter().all(|c| c.len() >= *rows as usize) => {
+            for (c, col) in cols.iter().take(*columns as usize).enumerate() {
+                for (r, x) in col.iter().take(*rows as usize).enumerate() {
+                    put(buf, offset + c * matrix_stride as usize + 4 * r, (*x as f32).to_le_bytes());
+                }
+            }
+        }
+        (t, v) => return Err(format!("cannot write {} into a `{t}`", describe(v))),
+    }
+    Ok(())
+}
+
+fn describe(v: &Value) -> String {
+    match v {
+        Value::Scalar(_) => "a scalar".into(),
+        Value::Vector(v) => format!("a {}-component vector", v.len()),
+        Value::Matrix(c) => format!("a {}x{} matrix", c.len(), c.first().map_or(0, Vec::len)),
+    }
+}
+
+/// The bytes of one block: every member from its declared source, at the
+/// offsets naga's IR gives (the layout check proves them equal to std140),
+/// sized to WGSL's minimum binding size.
+pub fn pack_block(
+    block: &BlockReflection,
+    sources: &BTreeMap<String, UniformSource>,
+    values: Option<&SceneValues>,
+) -> Result<Vec<u8>, Vec<Diagnostic>> {
+    let size = block.wgsl_size.unwrap_or(0) as usize;
+    let mut buf = vec![0u8; size];
+    let mut errors = Vec::new();
+    for m in &block.members {
+        let key = format!("{}.{}", block.name, m.name);
+        let Some(ir) = m.naga else {
+            errors.push(Diagnostic::error("pack::layout", format!("`{key}` has no offset in naga's IR"), m.location.clone()));
+            continue;
+        };
+        let Some(source) = sources.get(&key) else {
+            errors.push(
+                Diagnostic::error("pack::no-source", format!("uniform `{key}` has no source"), m.location.clone())
+                    .with_note(format!("declare one in the manifest's or the scene's `uniforms`, e.g. \"{key}\" = \"material.diffuse\"")),
+            );
+            continue;
+        };
+        let result = resolve(source, values)
+            .and_then(|v| write(&mut buf, ir.offset as usize, &m.ty, ir.matrix_stride.unwrap_or(16), &v));
+        if let Err(e) = result {
+            errors.push(Diagnostic::error("pack::value", format!("uniform `{key}`: {e}"), m.location.clone()));
+        }
+    }
+    if errors.is_empty() {
+        Ok(buf)
+    } else {
+        Err(errors)
+    }
+}

@@ -1,0 +1,197 @@
+//! `render`: a scene through the whole pipeline: its program is ported and
+//! translated, its uniform blocks packed by member name, its mesh bound to
+//! the vertex inputs by name, and the draw handed to the GPU runner.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::corpus::{Manifest, ProgramSpec, UniformSource};
+use crate::diag::{Diagnostic, Location};
+use crate::gpu::{self, Draw, Image, UniformBuffer, VertexStream};
+use crate::jobs::{self, PortFailure};
+use crate::pack::{self, SceneValues};
+use crate::port::{PortOptions, Ported};
+use crate::reflect::{self, ShaderReflection};
+use crate::scene::{Mesh, Scene};
+use crate::translate::{self, Translation};
+
+/// A stage ready to run: ported, translated, reflected.
+pub struct ReadyStage {
+    pub ported: Ported,
+    pub translation: Translation,
+    pub reflection: ShaderReflection,
+}
+
+/// A program ready to run, with the uniform sources that apply to it.
+pub struct ReadyProgram {
+    pub spec: ProgramSpec,
+    pub vertex: ReadyStage,
+    pub fragment: ReadyStage,
+    pub sources: BTreeMap<String, UniformSource>,
+    pub attributes: BTreeMap<String, String>,
+}
+
+/// Ports, translates and reflects a program of a manifest.
+pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagnostic>> {
+    let spec = m.program(name).cloned().ok_or_else(|| {
+        let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
+        vec![Diagnostic::error("render::program", format!("no program `{name}` in the manifest"), Location::file(m.dir.join(crate::corpus::MANIFEST_NAME).display().to_string()))
+            .with_note(format!("programs: {}", known.join(", ")))]
+    })?;
+    let pp = jobs::port_program(&spec.name, &m.path(&spec.vertex), &m.path(&spec.fragment), &spec.varyings, PortOptions::default());
+    let stage = |s: jobs::PortedStage| -> Result<ReadyStage, Vec<Diagnostic>> {
+        let ported = s.ported.map_err(|f| match f {
+            PortFailure::Io(d) => vec![d],
+            PortFailure::Shader(_, d) => d,
+        })?;
+        let translation = translate::translate(&ported)?;
+        let reflection = reflect::reflect(&ported, Some(&translation.module));
+        Ok(ReadyStage { ported, translation, reflection })
+    };
+    let (vertex, fragment) = (stage(pp.vertex), stage(pp.fragment));
+    let (vertex, fragment) = match (vertex, fragment) {
+        (Ok(v), Ok(f)) => (v, f),
+        (v, f) => return Err(v.err().into_iter().chain(f.err()).flatten().collect()),
+    };
+    let mut sources = m.uniforms.clone();
+    sources.extend(spec.uniforms.clone());
+    Ok(ReadyProgram { spec, vertex, fragment, sources, attributes: m.attributes.clone() })
+}
+
+impl ReadyProgram {
+    /// Every uniform block of both stages, packed (a block shared by the
+    /// stages is one buffer at one binding).
+    pub fn uniforms(&self, values: Option<&SceneValues>, overrides: &BTreeMap<String, UniformSource>) -> Result<Vec<UniformBuffer>, Vec<Diagnostic>> {
+        let mut sources = self.sources.clone();
+        sources.extend(overrides.clone());
+        let mut out: Vec<UniformBuffer> = Vec::new();
+        let mut errors = Vec::new();
+        for b in self.vertex.reflection.blocks.iter().chain(&self.fragment.reflection.blocks) {
+            if out.iter().any(|u| u.binding == b.binding) {
+                continue;
+            }
+            match pack::pack_block(b, &sources, values) {
+                Ok(bytes) => out.push(UniformBuffer { binding: b.binding, bytes }),
+                Err(d) => errors.extend(d),
+            }
+        }
+        if errors.is_empty() {
+            Ok(out)
+        } else {
+            Err(errors)
+        }
+    }
+
+    /// Vertex streams for a mesh, bound by the vertex inputs' names.
+    pub fn streams(&self, mesh: &Mesh) -> Result<Vec<VertexStream>, Vec<Diagnostic>> {
+        let mut out = Vec::new();
+        let mut errors = Vec::new();
+        for input in &self.vertex.reflection.inputs {
+            let attr = self.attributes.get(&input.name).cloned().unwrap_or_else(|| input.name.clone());
+            let Some(format) = gpu::vertex_format(&input.ty) else {
+                errors.push(Diagnostic::error("render::attribute", format!("vertex input `{}` of type `{}` cannot be fed from a mesh", input.name, input.ty), input.source.clone()));
+                continue;
+            };
+            let comps = (format.size() / 4) as usize;
+            let (data, w) = match attr.as_str() {
+                "position" => (&mesh.positions, 1.0),
+                "normal" => (&mesh.normals, 0.0),
+                other => {
+                    errors.push(Diagnostic::error("render::attribute", format!("vertex input `{}` reads mesh attribute `{other}`, which meshes do not have (position, normal)", input.name), input.source.clone())
+                        .with_note("map it in the manifest's `[attributes]`"));
+                    continue;
+                }
+            };
+            let floats: Vec<f32> = data.iter().flat_map(|v| [v.x, v.y, v.z, w].into_iter().take(comps).map(|x| x as f32)).collect();
+            out.push(VertexStream { location: input.location, format, data: bytemuck::cast_slice(&floats).to_vec() });
+        }
+        if errors.is_empty() {
+            Ok(out)
+        } else {
+            Err(errors)
+        }
+    }
+}
+
+/// A scene with everything it needs to be drawn.
+pub struct PreparedScene {
+    pub scene: Scene,
+    pub path: PathBuf,
+    pub program: ReadyProgram,
+    pub mesh: Mesh,
+    pub values: SceneValues,
+    pub draw: Draw,
+}
+
+/// The manifest a scene names (relative to the scene file), or
+/// `glsl/programs.toml` of the working directory.
+fn scene_manifest(scene: &Scene, path: &Path) -> PathBuf {
+    match &scene.manifest {
+        Some(m) => path.parent().unwrap_or(Path::new(".")).join(m),
+        None => PathBuf::from("glsl").join(crate::corpus::MANIFEST_NAME),
+    }
+}
+
+pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
+    let scene = Scene::load(path).map_err(|d| vec![d])?;
+    let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
+    let program = ready_program(&manifest, &scene.program)?;
+    let values = SceneValues { matrices: scene.matrices(), lights: scene.world_lights(), material: scene.material.clone() };
+    let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
+    let mesh = scene
+        .mesh
+        .build(path.parent().unwrap_or(Path::new(".")))
+        .map_err(|e| vec![Diagnostic::error("scene::mesh", e, Location::file(path.display().to_string()))])?;
+    let streams = program.streams(&mesh)?;
+    let draw = Draw {
+        vertex: program.vertex.translation.module.clone(),
+        fragment: program.fragment.translation.module.clone(),
+        streams,
+        vertex_count: mesh.positions.len() as u32,
+        indices: Some(mesh.indices.clone()),
+        uniforms,
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        width: scene.width(),
+        height: scene.height(),
+        clear: scene.image.background,
+        point_viewports: Vec::new(),
+        depth_test: true,
+    };
+    Ok(PreparedScene { scene, path: path.to_path_buf(), program, mesh, values, draw })
+}
+
+/// Renders a prepared scene.
+pub fn render(gpu: &gpu::Gpu, p: &PreparedScene) -> Result<Image, gpu::GpuError> {
+    gpu.render(&p.draw)
+}
+
+/// A PNG a person can look at: values clamped to [0, 1] and written as they
+/// are (the notes' shaders output display values, as GL's default
+/// framebuffer shows them); NaN and infinities in magenta.
+pub fn png_bytes(img: &Image) -> Vec<u8> {
+    let mut rgba = Vec::with_capacity(img.pixels.len() * 4);
+    for p in &img.pixels {
+        if p.iter().any(|c| !c.is_finite()) {
+            rgba.extend([255, 0, 255, 255]);
+        } else {
+            rgba.extend(p.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8));
+        }
+    }
+    let mut out = Vec::new();
+    let enc = image::codecs::png::PngEncoder::new(&mut out);
+    image::ImageEncoder::write_image(enc, &rgba, img.width, img.height, image::ExtendedColorType::Rgba8).expect("encoding to memory");
+    out
+}
+
+/// The float data as a Portable FloatMap (RGB, little-endian, rows bottom to top).
+pub fn pfm_bytes(img: &Image) -> Vec<u8> {
+    let mut out = format!("PF\n{} {}\n-1.0\n", img.width, img.height).into_bytes();
+    for y in (0..img.height).rev() {
+        for x in 0..img.width {
+            for c in &img.at(x, y)[..3] {
+                out.extend(c.to_le_bytes());
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,342 @@
+//! Scenes: a TOML file names the program to run and describes the image,
+//! camera, model transform, mesh, lights and material. All matrices are
+//! computed in f64 and cast to f32 only when packed.
+//!
+//! Unknown fields, wrong types and out-of-range values are errors with the
+//! file, line and field path.
+
+pub mod mesh;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glam::{DMat3, DMat4, DQuat, DVec3, DVec4};
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+use crate::corpus::{parse_toml, UniformSource};
+use crate::diag::{Diagnostic, Location};
+use crate::source::SourceFile;
+pub use mesh::{Mesh, MeshSpec};
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// The program's name in `glsl/programs.toml`.
+    pub program: String,
+    pub image: ImageSpec,
+    pub camera: Camera,
+    #[serde(default)]
+    pub model: Transform,
+    pub mesh: MeshSpec,
+    #[serde(default, rename = "light")]
+    pub lights: Vec<Light>,
+    pub material: Material,
+    /// Overrides of the manifest's uniform sources (`"Block.member" = source`).
+    #[serde(default)]
+    pub uniforms: BTreeMap<String, UniformSource>,
+    /// The manifest to read the program from (default: `glsl/programs.toml`).
+    #[serde(default)]
+    pub manifest: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageSpec {
+    pub width: Spanned<u32>,
+    pub height: Spanned<u32>,
+    #[serde(default = "black")]
+    pub background: [f64; 4],
+}
+
+fn black() -> [f64; 4] {
+    [0.0, 0.0, 0.0, 1.0]
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Projection {
+    /// `fov_y` in degrees.
+    Perspective { fov_y: f64, near: f64, far: f64 },
+    /// `height` of the view volume in world units.
+    Orthographic { height: f64, near: f64, far: f64 },
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    pub eye: [f64; 3],
+    pub target: [f64; 3],
+    #[serde(default = "y_up")]
+    pub up: [f64; 3],
+    pub projection: Spanned<Projection>,
+}
+
+fn y_up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Transform {
+    #[serde(default)]
+    pub translation: [f64; 3],
+    /// Rotation about `axis` by `degrees`.
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+    #[serde(default = "ones")]
+    pub scale: [f64; 3],
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self {
+            translation: [0.0; 3],
+            rotation: None,
+            scale: ones(),
+        }
+    }
+}
+
+fn ones() -> [f64; 3] {
+    [1.0; 3]
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rotation {
+    pub axis: [f64; 3],
+    pub degrees: f64,
+}
+
+/// Where a light's position and direction are given (section 2.2 of the
+/// notes): attached to the model (a desk lamp), fixed in the world, or
+/// attached to the camera (a miner's helmet).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Space {
+    Model,
+    #[default]
+    World,
+    Camera,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightKind {
+    Directional,
+    Point,
+    Spot,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Light {
+    pub kind: LightKind,
+    #[serde(default)]
+    pub space: Space,
+    /// Directional: the vector towards the light. Spot: the cone's axis,
+    /// pointing away from the light.
+    #[serde(default)]
+    pub direction: Option<[f64; 3]>,
+    /// Point and spot lights.
+    #[serde(default)]
+    pub position: Option<[f64; 3]>,
+    /// Spot: the angle from the axis to the cone's border, degrees in [0, 90].
+    #[serde(default)]
+    pub cutoff: Option<Spanned<f64>>,
+    #[serde(default = "white")]
+    pub color: [f64; 3],
+}
+
+fn white() -> [f64; 3] {
+    [1.0; 3]
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    pub diffuse: [f64; 4],
+    #[serde(default = "zero4")]
+    pub ambient: [f64; 4],
+    #[serde(default = "zero4")]
+    pub specular: [f64; 4],
+    #[serde(default = "zero4")]
+    pub emissive: [f64; 4],
+    #[serde(default = "default_shininess")]
+    pub shininess: Spanned<f64>,
+}
+
+fn zero4() -> [f64; 4] {
+    [0.0, 0.0, 0.0, 1.0]
+}
+
+fn default_shininess() -> Spanned<f64> {
+    Spanned::new(0..0, 1.0)
+}
+
+/// The matrices a scene's shaders read, in f64.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Matrices {
+    pub model: DMat4,
+    pub view: DMat4,
+    pub projection: DMat4,
+    pub view_model: DMat4,
+    pub pvm: DMat4,
+    /// Inverse transpose of the upper 3x3 of `view_model`.
+    pub normal: DMat3,
+}
+
+/// A light with its vectors in world space (what the notes' shaders take).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldLight {
+    pub kind: LightKind,
+    /// Towards the light (directional), unit length.
+    pub direction: DVec3,
+    pub position: DVec3,
+    /// The spot's axis, away from the light, unit length.
+    pub spot_direction: DVec3,
+    /// Radians.
+    pub cutoff: f64,
+    pub color: DVec3,
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Scene, Diagnostic> {
+        let src = SourceFile::read(path).map_err(|e| Diagnostic::error("scene::io", e, Location::file(path.display().to_string())))?;
+        Self::parse(&src)
+    }
+
+    pub fn parse(src: &SourceFile) -> Result<Scene, Diagnostic> {
+        let scene: Scene = parse_toml(src, "scene::parse")?;
+        scene.validate(src)?;
+        Ok(scene)
+    }
+
+    fn validate(&self, src: &SourceFile) -> Result<(), Diagnostic> {
+        let at = |span: std::ops::Range<usize>, path: &str, msg: String| {
+            Diagnostic::error("scene::range", format!("{path}: {msg}"), Location::new(src, span))
+        };
+        for (v, path) in [(&self.image.width, "image.width"), (&self.image.height, "image.height")] {
+            if *v.get_ref() == 0 || *v.get_ref() > crate::gpu::MAX_SIDE {
+                return Err(at(v.span(), path, format!("{} is outside 1..={}", v.get_ref(), crate::gpu::MAX_SIDE)));
+            }
+        }
+        let s = &self.material.shininess;
+        if !(*s.get_ref() >= 0.0) || !s.get_ref().is_finite() {
+            return Err(at(s.span(), "material.shininess", format!("{} must be a finite number >= 0", s.get_ref())));
+        }
+        match self.camera.projection.get_ref() {
+            Projection::Perspective { fov_y, near, far } => {
+                if !(*fov_y > 0.0 && *fov_y < 180.0) {
+                    return Err(at(self.camera.projection.span(), "camera.projection.fov_y", format!("{fov_y} is outside (0, 180) degrees")));
+                }
+                if !(*near > 0.0 && far > near) {
+                    return Err(at(self.camera.projection.span(), "camera.projection", "needs 0 < near < far".into()));
+                }
+            }
+            Projection::Orthographic { height, near, far } => {
+                if !(*height > 0.0 && far > near) {
+                    return Err(at(self.camera.projection.span(), "camera.projection", "needs height > 0 and near < far".into()));
+                }
+            }
+        }
+        let eye = DVec3::from(self.camera.eye);
+        let dir = DVec3::from(self.camera.target) - eye;
+        if dir.length() == 0.0 || dir.cross(DVec3::from(self.camera.up)).length() == 0.0 {
+            return Err(Diagnostic::error("scene::range", "camera: eye, target and up must span a view (target != eye, up not along the view)", Location::file(src.name())));
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            let path = format!("light[{i}]");
+            let need = |what: &str, ok: bool| -> Result<(), Diagnostic> {
+                if ok {
+                    Ok(())
+                } else {
+                    Err(Diagnostic::error("scene::range", format!("{path}: a {:?} light needs `{what}`", l.kind).to_lowercase(), Location::file(src.name())))
+                }
+            };
+            match l.kind {
+                LightKind::Directional => need("direction", l.direction.is_some())?,
+                LightKind::Point => need("position", l.position.is_some())?,
+                LightKind::Spot => {
+                    need("position", l.position.is_some())?;
+                    need("direction", l.direction.is_some())?;
+                    need("cutoff", l.cutoff.is_some())?;
+                }
+            }
+            if let Some(c) = &l.cutoff {
+                if !(0.0..=90.0).contains(c.get_ref()) {
+                    return Err(at(c.span(), &format!("{path}.cutoff"), format!("{} degrees is outside [0, 90]", c.get_ref())));
+                }
+            }
+            if l.direction.is_some_and(|d| DVec3::from(d).length() == 0.0) {
+                return Err(Diagnostic::error("scene::range", format!("{path}.direction: must not be zero"), Location::file(src.name())));
+            }
+        }
+        self.mesh.validate(src)
+    }
+
+    pub fn width(&self) -> u32 {
+        *self.image.width.get_ref()
+    }
+
+    pub fn height(&self) -> u32 {
+        *self.image.height.get_ref()
+    }
+
+    pub fn matrices(&self) -> Matrices {
+        let t = &self.model;
+        let rotation = t
+            .rotation
+            .map(|r| DQuat::from_axis_angle(DVec3::from(r.axis).normalize(), r.degrees.to_radians()))
+            .unwrap_or(DQuat::IDENTITY);
+        let model = DMat4::from_scale_rotation_translation(DVec3::from(t.scale), rotation, DVec3::from(t.translation));
+        let view = DMat4::look_at_rh(DVec3::from(self.camera.eye), DVec3::from(self.camera.target), DVec3::from(self.camera.up));
+        let aspect = f64::from(self.width()) / f64::from(self.height());
+        // WebGPU clip space: depth in [0, 1].
+        let projection = match *self.camera.projection.get_ref() {
+            Projection::Perspective { fov_y, near, far } => DMat4::perspective_rh(fov_y.to_radians(), aspect, near, far),
+            Projection::Orthographic { height, near, far } => {
+                let (h, w) = (height / 2.0, height * aspect / 2.0);
+                DMat4::orthographic_rh(-w, w, -h, h, near, far)
+            }
+        };
+        let view_model = view * model;
+        Matrices {
+            model,
+            view,
+            projection,
+            view_model,
+            pvm: projection * view_model,
+            normal: DMat3::from_mat4(view_model).inverse().transpose(),
+        }
+    }
+
+    /// The lights with their vectors moved to world space.
+    pub fn world_lights(&self) -> Vec<WorldLight> {
+        let m = self.matrices();
+        let camera_to_world = m.view.inverse();
+        self.lights
+            .iter()
+            .map(|l| {
+                let to_world = match l.space {
+                    Space::Model => m.model,
+                    Space::World => DMat4::IDENTITY,
+                    Space::Camera => camera_to_world,
+                };
+                let vector = |v: [f64; 3]| (to_world * DVec4::from((DVec3::from(v), 0.0))).truncate().normalize();
+                let point = |p: [f64; 3]| (to_world * DVec4::from((DVec3::from(p), 1.0))).truncate();
+                let dir = l.direction.map(vector).unwrap_or(DVec3::ZERO);
+                WorldLight {
+                    kind: l.kind,
+                    direction: if l.kind == LightKind::Directional { dir } else { DVec3::ZERO },
+                    position: l.position.map(point).unwrap_or(DVec3::ZERO),
+                    spot_direction: if l.kind == LightKind::Spot { dir } else { DVec3::ZERO },
+                    cutoff: l.cutoff.as_ref().map_or(std::f64::consts::PI, |c| c.get_ref().to_radians()),
+                    color: DVec3::from(l.color),
+                }
+            })
+            .collect()
+    }
+}
