@@ -308,7 +308,11 @@ fn render(a: &RenderArgs) -> i32 {
         Err(diags) => {
             eprint!("{}", report::render_diagnostics(&diags));
             // A scene that cannot be read is bad input; a shader that fails is a finding.
-            let input = diags.iter().all(|d| d.code.starts_with("scene::") || d.code.starts_with("manifest::") || d.code.starts_with("render::program"));
+            let input = diags.iter().all(|d| {
+                d.code.starts_with("scene::")
+                    || d.code.starts_with("manifest::")
+                    || d.code.starts_with("render::program")
+            });
             return if input { EXIT_USAGE } else { EXIT_FINDINGS };
         }
     };
@@ -316,7 +320,11 @@ fn render(a: &RenderArgs) -> i32 {
         Ok(g) => g,
         Err(e) => {
             eprintln!("error[gpu]: {e}");
-            return if matches!(e, crate::gpu::GpuError::UnknownAdapter { .. }) { EXIT_USAGE } else { EXIT_NO_GPU };
+            return if matches!(e, crate::gpu::GpuError::UnknownAdapter { .. }) {
+                EXIT_USAGE
+            } else {
+                EXIT_NO_GPU
+            };
         }
     };
     let img = match crate::render::render(&gpu, &prepared) {
@@ -326,15 +334,29 @@ fn render(a: &RenderArgs) -> i32 {
             return EXIT_FINDINGS;
         }
     };
-    let non_finite = img.pixels.iter().filter(|p| p.iter().any(|c| !c.is_finite())).count();
+    let non_finite = img
+        .pixels
+        .iter()
+        .filter(|p| p.iter().any(|c| !c.is_finite()))
+        .count();
     let mut written = Vec::new();
     for (path, bytes) in [
-        (a.out.as_ref(), a.out.as_ref().map(|_| crate::render::png_bytes(&img))),
-        (a.raw.as_ref(), a.raw.as_ref().map(|_| crate::render::pfm_bytes(&img))),
+        (
+            a.out.as_ref(),
+            a.out.as_ref().map(|_| crate::render::png_bytes(&img)),
+        ),
+        (
+            a.raw.as_ref(),
+            a.raw.as_ref().map(|_| crate::render::pfm_bytes(&img)),
+        ),
     ] {
         if let (Some(path), Some(bytes)) = (path, bytes) {
             if let Err(e) = report::write_atomic(path, &bytes) {
-                return fatal(&Diagnostic::error("output::io", format!("cannot write: {e}"), Location::file(path.display().to_string())));
+                return fatal(&Diagnostic::error(
+                    "output::io",
+                    format!("cannot write: {e}"),
+                    Location::file(path.display().to_string()),
+                ));
             }
             written.push(path.display().to_string());
         }
@@ -349,7 +371,10 @@ fn render(a: &RenderArgs) -> i32 {
         "outputs": written,
     });
     match a.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&summary).expect("plain data serialises")),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).expect("plain data serialises")
+        ),
         Format::Text => println!(
             "rendered {} (program {}) on {} ({}): {}x{}, {} non-finite pixels{}",
             a.scene.display(),
@@ -359,7 +384,11 @@ fn render(a: &RenderArgs) -> i32 {
             img.width,
             img.height,
             non_finite,
-            if written.is_empty() { String::new() } else { format!(" -> {}", written.join(", ")) }
+            if written.is_empty() {
+                String::new()
+            } else {
+                format!(" -> {}", written.join(", "))
+            }
         ),
     }
     EXIT_OK

@@ -65,10 +65,26 @@ impl SceneValues {
         let m = &self.matrices;
         let camera = space == "camera";
         if let Some(rest) = base.strip_prefix("light") {
-            let (index, field) = light_field(rest).ok_or_else(|| format!("`{name}`: expected light[i].field"))?;
-            let l = self.lights.get(index).ok_or_else(|| format!("`{name}`: the scene has {} light(s)", self.lights.len()))?;
-            let dir = |v: DVec3| if camera { m.view.transform_vector3(v) } else { v };
-            let point = |p: DVec3| if camera { m.view.transform_point3(p) } else { p };
+            let (index, field) =
+                light_field(rest).ok_or_else(|| format!("`{name}`: expected light[i].field"))?;
+            let l = self
+                .lights
+                .get(index)
+                .ok_or_else(|| format!("`{name}`: the scene has {} light(s)", self.lights.len()))?;
+            let dir = |v: DVec3| {
+                if camera {
+                    m.view.transform_vector3(v)
+                } else {
+                    v
+                }
+            };
+            let point = |p: DVec3| {
+                if camera {
+                    m.view.transform_point3(p)
+                } else {
+                    p
+                }
+            };
             return Ok(match field {
                 "direction" => vec4(DVec4::from((dir(l.direction), 0.0))),
                 "position" => vec4(DVec4::from((point(l.position), 1.0))),
@@ -113,34 +129,59 @@ fn resolve(source: &UniformSource, values: Option<&SceneValues>) -> Result<Value
     match source {
         UniformSource::Number(x) => Ok(Value::Scalar(*x)),
         UniformSource::Vector(v) => Ok(Value::Vector(v.clone())),
-        UniformSource::Quantity(q) => values.ok_or_else(|| format!("`{q}` needs a scene"))?.quantity(q),
+        UniformSource::Quantity(q) => values
+            .ok_or_else(|| format!("`{q}` needs a scene"))?
+            .quantity(q),
     }
 }
 
 /// Writes `value` as `ty` at `offset` (matrix columns `matrix_stride` apart).
-fn write(buf: &mut [u8], offset: usize, ty: &GlslType, matrix_stride: u32, value: &Value) -> Result<(), String> {
+fn write(
+    buf: &mut [u8],
+    offset: usize,
+    ty: &GlslType,
+    matrix_stride: u32,
+    value: &Value,
+) -> Result<(), String> {
     let put = |buf: &mut [u8], at: usize, bytes: [u8; 4]| buf[at..at + 4].copy_from_slice(&bytes);
     let scalar_bytes = |s: Scalar, x: f64| -> Result<[u8; 4], String> {
         Ok(match s {
             Scalar::Float => (x as f32).to_le_bytes(),
-            Scalar::Int if x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX) => (x as i32).to_le_bytes(),
-            Scalar::Uint | Scalar::Bool if x.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&x) => (x as u32).to_le_bytes(),
+            Scalar::Int if x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX) => {
+                (x as i32).to_le_bytes()
+            }
+            Scalar::Uint | Scalar::Bool
+                if x.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&x) =>
+            {
+                (x as u32).to_le_bytes()
+            }
             _ => return Err(format!("{x} is not a valid {s:?}")),
         })
     };
     match (ty, value) {
-        (GlslType::Scalar { scalar }, Value::Scalar(x)) => put(buf, offset, scalar_bytes(*scalar, *x)?),
-        (GlslType::Scalar { scalar }, Value::Vector(v)) if v.len() == 1 => put(buf, offset, scalar_bytes(*scalar, v[0])?),
+        (GlslType::Scalar { scalar }, Value::Scalar(x)) => {
+            put(buf, offset, scalar_bytes(*scalar, *x)?)
+        }
+        (GlslType::Scalar { scalar }, Value::Vector(v)) if v.len() == 1 => {
+            put(buf, offset, scalar_bytes(*scalar, v[0])?)
+        }
         // A longer vector is truncated (a vec4 colour into a vec3 member).
         (GlslType::Vector { scalar, size }, Value::Vector(v)) if v.len() >= *size as usize => {
             for (k, x) in v.iter().take(*size as usize).enumerate() {
                 put(buf, offset + 4 * k, scalar_bytes(*scalar, *x)?);
             }
         }
-        (GlslType::Matrix { columns, rows, .. }, Value::Matrix(cols)) if cols.len() >= *columns as usize && cols.iter().all(|c| c.len() >= *rows as usize) => {
+        (GlslType::Matrix { columns, rows, .. }, Value::Matrix(cols))
+            if cols.len() >= *columns as usize
+                && cols.iter().all(|c| c.len() >= *rows as usize) =>
+        {
             for (c, col) in cols.iter().take(*columns as usize).enumerate() {
                 for (r, x) in col.iter().take(*rows as usize).enumerate() {
-                    put(buf, offset + c * matrix_stride as usize + 4 * r, (*x as f32).to_le_bytes());
+                    put(
+                        buf,
+                        offset + c * matrix_stride as usize + 4 * r,
+                        (*x as f32).to_le_bytes(),
+                    );
                 }
             }
         }
@@ -171,7 +212,11 @@ pub fn pack_block(
     for m in &block.members {
         let key = format!("{}.{}", block.name, m.name);
         let Some(ir) = m.naga else {
-            errors.push(Diagnostic::error("pack::layout", format!("`{key}` has no offset in naga's IR"), m.location.clone()));
+            errors.push(Diagnostic::error(
+                "pack::layout",
+                format!("`{key}` has no offset in naga's IR"),
+                m.location.clone(),
+            ));
             continue;
         };
         let Some(source) = sources.get(&key) else {
@@ -181,10 +226,21 @@ pub fn pack_block(
             );
             continue;
         };
-        let result = resolve(source, values)
-            .and_then(|v| write(&mut buf, ir.offset as usize, &m.ty, ir.matrix_stride.unwrap_or(16), &v));
+        let result = resolve(source, values).and_then(|v| {
+            write(
+                &mut buf,
+                ir.offset as usize,
+                &m.ty,
+                ir.matrix_stride.unwrap_or(16),
+                &v,
+            )
+        });
         if let Err(e) = result {
-            errors.push(Diagnostic::error("pack::value", format!("uniform `{key}`: {e}"), m.location.clone()));
+            errors.push(Diagnostic::error(
+                "pack::value",
+                format!("uniform `{key}`: {e}"),
+                m.location.clone(),
+            ));
         }
     }
     if errors.is_empty() {

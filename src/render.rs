@@ -35,10 +35,25 @@ pub struct ReadyProgram {
 pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagnostic>> {
     let spec = m.program(name).cloned().ok_or_else(|| {
         let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
-        vec![Diagnostic::error("render::program", format!("no program `{name}` in the manifest"), Location::file(m.dir.join(crate::corpus::MANIFEST_NAME).display().to_string()))
-            .with_note(format!("programs: {}", known.join(", ")))]
+        vec![Diagnostic::error(
+            "render::program",
+            format!("no program `{name}` in the manifest"),
+            Location::file(
+                m.dir
+                    .join(crate::corpus::MANIFEST_NAME)
+                    .display()
+                    .to_string(),
+            ),
+        )
+        .with_note(format!("programs: {}", known.join(", ")))]
     })?;
-    let pp = jobs::port_program(&spec.name, &m.path(&spec.vertex), &m.path(&spec.fragment), &spec.varyings, PortOptions::default());
+    let pp = jobs::port_program(
+        &spec.name,
+        &m.path(&spec.vertex),
+        &m.path(&spec.fragment),
+        &spec.varyings,
+        PortOptions::default(),
+    );
     let stage = |s: jobs::PortedStage| -> Result<ReadyStage, Vec<Diagnostic>> {
         let ported = s.ported.map_err(|f| match f {
             PortFailure::Io(d) => vec![d],
@@ -46,7 +61,11 @@ pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagn
         })?;
         let translation = translate::translate(&ported)?;
         let reflection = reflect::reflect(&ported, Some(&translation.module));
-        Ok(ReadyStage { ported, translation, reflection })
+        Ok(ReadyStage {
+            ported,
+            translation,
+            reflection,
+        })
     };
     let (vertex, fragment) = (stage(pp.vertex), stage(pp.fragment));
     let (vertex, fragment) = match (vertex, fragment) {
@@ -55,23 +74,42 @@ pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagn
     };
     let mut sources = m.uniforms.clone();
     sources.extend(spec.uniforms.clone());
-    Ok(ReadyProgram { spec, vertex, fragment, sources, attributes: m.attributes.clone() })
+    Ok(ReadyProgram {
+        spec,
+        vertex,
+        fragment,
+        sources,
+        attributes: m.attributes.clone(),
+    })
 }
 
 impl ReadyProgram {
     /// Every uniform block of both stages, packed (a block shared by the
     /// stages is one buffer at one binding).
-    pub fn uniforms(&self, values: Option<&SceneValues>, overrides: &BTreeMap<String, UniformSource>) -> Result<Vec<UniformBuffer>, Vec<Diagnostic>> {
+    pub fn uniforms(
+        &self,
+        values: Option<&SceneValues>,
+        overrides: &BTreeMap<String, UniformSource>,
+    ) -> Result<Vec<UniformBuffer>, Vec<Diagnostic>> {
         let mut sources = self.sources.clone();
         sources.extend(overrides.clone());
         let mut out: Vec<UniformBuffer> = Vec::new();
         let mut errors = Vec::new();
-        for b in self.vertex.reflection.blocks.iter().chain(&self.fragment.reflection.blocks) {
+        for b in self
+            .vertex
+            .reflection
+            .blocks
+            .iter()
+            .chain(&self.fragment.reflection.blocks)
+        {
             if out.iter().any(|u| u.binding == b.binding) {
                 continue;
             }
             match pack::pack_block(b, &sources, values) {
-                Ok(bytes) => out.push(UniformBuffer { binding: b.binding, bytes }),
+                Ok(bytes) => out.push(UniformBuffer {
+                    binding: b.binding,
+                    bytes,
+                }),
                 Err(d) => errors.extend(d),
             }
         }
@@ -87,9 +125,20 @@ impl ReadyProgram {
         let mut out = Vec::new();
         let mut errors = Vec::new();
         for input in &self.vertex.reflection.inputs {
-            let attr = self.attributes.get(&input.name).cloned().unwrap_or_else(|| input.name.clone());
+            let attr = self
+                .attributes
+                .get(&input.name)
+                .cloned()
+                .unwrap_or_else(|| input.name.clone());
             let Some(format) = gpu::vertex_format(&input.ty) else {
-                errors.push(Diagnostic::error("render::attribute", format!("vertex input `{}` of type `{}` cannot be fed from a mesh", input.name, input.ty), input.source.clone()));
+                errors.push(Diagnostic::error(
+                    "render::attribute",
+                    format!(
+                        "vertex input `{}` of type `{}` cannot be fed from a mesh",
+                        input.name, input.ty
+                    ),
+                    input.source.clone(),
+                ));
                 continue;
             };
             let comps = (format.size() / 4) as usize;
@@ -102,8 +151,15 @@ impl ReadyProgram {
                     continue;
                 }
             };
-            let floats: Vec<f32> = data.iter().flat_map(|v| [v.x, v.y, v.z, w].into_iter().take(comps).map(|x| x as f32)).collect();
-            out.push(VertexStream { location: input.location, format, data: bytemuck::cast_slice(&floats).to_vec() });
+            let floats: Vec<f32> = data
+                .iter()
+                .flat_map(|v| [v.x, v.y, v.z, w].into_iter().take(comps).map(|x| x as f32))
+                .collect();
+            out.push(VertexStream {
+                location: input.location,
+                format,
+                data: bytemuck::cast_slice(&floats).to_vec(),
+            });
         }
         if errors.is_empty() {
             Ok(out)
@@ -136,12 +192,22 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
     let program = ready_program(&manifest, &scene.program)?;
-    let values = SceneValues { matrices: scene.matrices(), lights: scene.world_lights(), material: scene.material.clone() };
+    let values = SceneValues {
+        matrices: scene.matrices(),
+        lights: scene.world_lights(),
+        material: scene.material.clone(),
+    };
     let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
     let mesh = scene
         .mesh
         .build(path.parent().unwrap_or(Path::new(".")))
-        .map_err(|e| vec![Diagnostic::error("scene::mesh", e, Location::file(path.display().to_string()))])?;
+        .map_err(|e| {
+            vec![Diagnostic::error(
+                "scene::mesh",
+                e,
+                Location::file(path.display().to_string()),
+            )]
+        })?;
     let streams = program.streams(&mesh)?;
     let draw = Draw {
         vertex: program.vertex.translation.module.clone(),
@@ -157,7 +223,14 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
         point_viewports: Vec::new(),
         depth_test: true,
     };
-    Ok(PreparedScene { scene, path: path.to_path_buf(), program, mesh, values, draw })
+    Ok(PreparedScene {
+        scene,
+        path: path.to_path_buf(),
+        program,
+        mesh,
+        values,
+        draw,
+    })
 }
 
 /// Renders a prepared scene.
@@ -179,7 +252,14 @@ pub fn png_bytes(img: &Image) -> Vec<u8> {
     }
     let mut out = Vec::new();
     let enc = image::codecs::png::PngEncoder::new(&mut out);
-    image::ImageEncoder::write_image(enc, &rgba, img.width, img.height, image::ExtendedColorType::Rgba8).expect("encoding to memory");
+    image::ImageEncoder::write_image(
+        enc,
+        &rgba,
+        img.width,
+        img.height,
+        image::ExtendedColorType::Rgba8,
+    )
+    .expect("encoding to memory");
     out
 }
 

@@ -4,6 +4,8 @@
 //! Validation errors are caught with error scopes and returned as
 //! diagnostics; no adapter is an error of its own ([`GpuError::NoAdapter`]).
 
+pub mod probe;
+
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 
@@ -27,7 +29,10 @@ pub enum GpuError {
     /// No Vulkan adapter at all (no driver installed).
     NoAdapter(String),
     /// `--adapter` / `WGPU_ADAPTER_NAME` names no adapter.
-    UnknownAdapter { wanted: String, available: Vec<String> },
+    UnknownAdapter {
+        wanted: String,
+        available: Vec<String>,
+    },
     /// Device creation or a wgpu validation error.
     Device(String),
 }
@@ -118,21 +123,34 @@ impl Gpu {
         let instance = wgpu::Instance::new(desc);
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::VULKAN));
         if adapters.is_empty() {
-            return Err(GpuError::NoAdapter("wgpu enumerated no Vulkan adapters".into()));
+            return Err(GpuError::NoAdapter(
+                "wgpu enumerated no Vulkan adapters".into(),
+            ));
         }
-        let wanted = name.map(str::to_string).or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok()).filter(|s| !s.is_empty());
+        let wanted = name
+            .map(str::to_string)
+            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+            .filter(|s| !s.is_empty());
         let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
         let adapter = match &wanted {
             Some(w) => {
                 let lw = w.to_lowercase();
-                let i = names.iter().position(|n| n.to_lowercase().contains(&lw)).ok_or_else(|| GpuError::UnknownAdapter {
-                    wanted: w.clone(),
-                    available: names.clone(),
-                })?;
-                adapters.into_iter().nth(i).expect("index from the same list")
+                let i = names
+                    .iter()
+                    .position(|n| n.to_lowercase().contains(&lw))
+                    .ok_or_else(|| GpuError::UnknownAdapter {
+                        wanted: w.clone(),
+                        available: names.clone(),
+                    })?;
+                adapters
+                    .into_iter()
+                    .nth(i)
+                    .expect("index from the same list")
             }
-            None => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+            None => pollster::block_on(
+                instance.request_adapter(&wgpu::RequestAdapterOptions::default()),
+            )
+            .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
         let info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -156,7 +174,10 @@ impl Gpu {
     /// Renders one draw and reads the colour target back.
     pub fn render(&self, d: &Draw) -> Result<Image, GpuError> {
         if d.width == 0 || d.height == 0 || d.width > MAX_SIDE || d.height > MAX_SIDE {
-            return Err(GpuError::Device(format!("image size {}x{} outside 1..={MAX_SIDE}", d.width, d.height)));
+            return Err(GpuError::Device(format!(
+                "image size {}x{} outside 1..={MAX_SIDE}",
+                d.width, d.height
+            )));
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let result = self.encode_and_read(d);
@@ -168,10 +189,11 @@ impl Gpu {
     }
 
     fn module(&self, m: &naga::Module, label: &str) -> wgpu::ShaderModule {
-        self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(m.clone())),
-        })
+        self.device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(m.clone())),
+            })
     }
 
     fn encode_and_read(&self, d: &Draw) -> Result<Image, GpuError> {
@@ -181,7 +203,13 @@ impl Gpu {
         let attributes: Vec<[wgpu::VertexAttribute; 1]> = d
             .streams
             .iter()
-            .map(|s| [wgpu::VertexAttribute { format: s.format, offset: 0, shader_location: s.location }])
+            .map(|s| {
+                [wgpu::VertexAttribute {
+                    format: s.format,
+                    offset: 0,
+                    shader_location: s.location,
+                }]
+            })
             .collect();
         let layouts: Vec<Option<wgpu::VertexBufferLayout>> = d
             .streams
@@ -195,68 +223,80 @@ impl Gpu {
                 })
             })
             .collect();
-        let pipeline = self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadercheck"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &vs,
-                entry_point: Some(crate::translate::ENTRY_POINT),
-                compilation_options: Default::default(),
-                buffers: &layouts,
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: d.topology,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(d.depth_test),
-                depth_compare: Some(if d.depth_test { wgpu::CompareFunction::Less } else { wgpu::CompareFunction::Always }),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &fs,
-                entry_point: Some(crate::translate::ENTRY_POINT),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = self
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("shadercheck"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &vs,
+                    entry_point: Some(crate::translate::ENTRY_POINT),
+                    compilation_options: Default::default(),
+                    buffers: &layouts,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: d.topology,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(d.depth_test),
+                    depth_compare: Some(if d.depth_test {
+                        wgpu::CompareFunction::Less
+                    } else {
+                        wgpu::CompareFunction::Always
+                    }),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &fs,
+                    entry_point: Some(crate::translate::ENTRY_POINT),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
         let buffers: Vec<wgpu::Buffer> = d
             .streams
             .iter()
             .map(|s| {
-                self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("vertex stream"),
-                    contents: &s.data,
-                    usage: wgpu::BufferUsages::VERTEX,
-                })
+                self.device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("vertex stream"),
+                        contents: &s.data,
+                        usage: wgpu::BufferUsages::VERTEX,
+                    })
             })
             .collect();
         let uniforms: BTreeMap<u32, wgpu::Buffer> = d
             .uniforms
             .iter()
             .map(|u| {
-                let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("uniform block"),
-                    contents: &u.bytes,
-                    usage: wgpu::BufferUsages::UNIFORM,
-                });
+                let buf = self
+                    .device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("uniform block"),
+                        contents: &u.bytes,
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    });
                 (u.binding, buf)
             })
             .collect();
         let bind_group = (!uniforms.is_empty()).then(|| {
             let entries: Vec<wgpu::BindGroupEntry> = uniforms
                 .iter()
-                .map(|(b, buf)| wgpu::BindGroupEntry { binding: *b, resource: buf.as_entire_binding() })
+                .map(|(b, buf)| wgpu::BindGroupEntry {
+                    binding: *b,
+                    resource: buf.as_entire_binding(),
+                })
                 .collect();
             self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("uniforms"),
@@ -265,13 +305,18 @@ impl Gpu {
             })
         });
         let index_buffer = d.indices.as_ref().map(|i| {
-            self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("indices"),
-                contents: bytemuck::cast_slice(i),
-                usage: wgpu::BufferUsages::INDEX,
-            })
+            self.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("indices"),
+                    contents: bytemuck::cast_slice(i),
+                    usage: wgpu::BufferUsages::INDEX,
+                })
         });
-        let size = wgpu::Extent3d { width: d.width, height: d.height, depth_or_array_layers: 1 };
+        let size = wgpu::Extent3d {
+            width: d.width,
+            height: d.height,
+            depth_or_array_layers: 1,
+        };
         let color = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("color"),
             size,
@@ -310,7 +355,10 @@ impl Gpu {
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
@@ -347,10 +395,19 @@ impl Gpu {
             mapped_at_creation: false,
         });
         encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo { texture: &color, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            wgpu::TexelCopyTextureInfo {
+                texture: &color,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
             wgpu::TexelCopyBufferInfo {
                 buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(d.height) },
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(d.height),
+                },
             },
             size,
         );
@@ -359,7 +416,9 @@ impl Gpu {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| GpuError::Device(format!("waiting for the GPU: {e}")))?;
-        let view = readback.get_mapped_range(..).map_err(|e| GpuError::Device(format!("reading back: {e}")))?;
+        let view = readback
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::Device(format!("reading back: {e}")))?;
         let mut pixels = Vec::with_capacity((d.width * d.height) as usize);
         for y in 0..d.height {
             let start = (y * row) as usize;
@@ -368,7 +427,11 @@ impl Gpu {
         }
         drop(view);
         readback.unmap();
-        Ok(Image { width: d.width, height: d.height, pixels })
+        Ok(Image {
+            width: d.width,
+            height: d.height,
+            pixels,
+        })
     }
 }
 
@@ -378,17 +441,44 @@ pub fn vertex_format(t: &crate::types::GlslType) -> Option<wgpu::VertexFormat> {
     use wgpu::VertexFormat as F;
     Some(match t {
         G::Scalar { scalar: S::Float } => F::Float32,
-        G::Vector { scalar: S::Float, size: 2 } => F::Float32x2,
-        G::Vector { scalar: S::Float, size: 3 } => F::Float32x3,
-        G::Vector { scalar: S::Float, size: 4 } => F::Float32x4,
+        G::Vector {
+            scalar: S::Float,
+            size: 2,
+        } => F::Float32x2,
+        G::Vector {
+            scalar: S::Float,
+            size: 3,
+        } => F::Float32x3,
+        G::Vector {
+            scalar: S::Float,
+            size: 4,
+        } => F::Float32x4,
         G::Scalar { scalar: S::Int } => F::Sint32,
-        G::Vector { scalar: S::Int, size: 2 } => F::Sint32x2,
-        G::Vector { scalar: S::Int, size: 3 } => F::Sint32x3,
-        G::Vector { scalar: S::Int, size: 4 } => F::Sint32x4,
+        G::Vector {
+            scalar: S::Int,
+            size: 2,
+        } => F::Sint32x2,
+        G::Vector {
+            scalar: S::Int,
+            size: 3,
+        } => F::Sint32x3,
+        G::Vector {
+            scalar: S::Int,
+            size: 4,
+        } => F::Sint32x4,
         G::Scalar { scalar: S::Uint } => F::Uint32,
-        G::Vector { scalar: S::Uint, size: 2 } => F::Uint32x2,
-        G::Vector { scalar: S::Uint, size: 3 } => F::Uint32x3,
-        G::Vector { scalar: S::Uint, size: 4 } => F::Uint32x4,
+        G::Vector {
+            scalar: S::Uint,
+            size: 2,
+        } => F::Uint32x2,
+        G::Vector {
+            scalar: S::Uint,
+            size: 3,
+        } => F::Uint32x3,
+        G::Vector {
+            scalar: S::Uint,
+            size: 4,
+        } => F::Uint32x4,
         _ => return None,
     })
 }

@@ -808,8 +808,10 @@ impl Porter<'_> {
 
     fn widen_output(&mut self, v: &scan::IoVar, location: u32) {
         let wide = self.fresh(&format!("{}_rgba", v.name));
-        self.ed.replace(v.range.clone(), format!("vec3 {};", v.name));
-        self.prelude.push_str(&format!("\nlayout(location = {location}) out vec4 {wide};"));
+        self.ed
+            .replace(v.range.clone(), format!("vec3 {};", v.name));
+        self.prelude
+            .push_str(&format!("\nlayout(location = {location}) out vec4 {wide};"));
         self.log(v.range.start, format!(
             "`out vec3 {}` widened to `out vec4 {wide}` (alpha 1.0) at location {location}: WebGPU needs every component of an RGBA target",
             v.name
@@ -824,7 +826,9 @@ impl Porter<'_> {
     /// Renames the user's `main` and appends a `main` that calls it, then
     /// writes the widened outputs.
     fn finish_widening(&mut self) {
-        let Some(main) = self.s.main_name.clone() else { return };
+        let Some(main) = self.s.main_name.clone() else {
+            return;
+        };
         if self.widened.is_empty() {
             return;
         }

@@ -89,21 +89,47 @@ const MAX_VERTICES: u64 = 16_000_000;
 
 impl MeshSpec {
     pub fn validate(&self, src: &SourceFile) -> Result<(), Diagnostic> {
-        let bad = |msg: String| Err(Diagnostic::error("scene::range", format!("mesh: {msg}"), Location::file(src.name())));
+        let bad = |msg: String| {
+            Err(Diagnostic::error(
+                "scene::range",
+                format!("mesh: {msg}"),
+                Location::file(src.name()),
+            ))
+        };
         let count = |a: u32, b: u32| u64::from(a) * u64::from(b);
         match self {
-            MeshSpec::Sphere { radius, segments, rings } => {
-                if !(*radius > 0.0) || *segments < 3 || *rings < 2 || count(*segments + 1, *rings + 1) > MAX_VERTICES {
+            MeshSpec::Sphere {
+                radius,
+                segments,
+                rings,
+            } => {
+                if !(*radius > 0.0)
+                    || *segments < 3
+                    || *rings < 2
+                    || count(*segments + 1, *rings + 1) > MAX_VERTICES
+                {
                     return bad(format!("sphere needs radius > 0, segments >= 3, rings >= 2 and at most {MAX_VERTICES} vertices"));
                 }
             }
-            MeshSpec::Torus { major, minor, segments, sides } => {
-                if !(*major > 0.0 && *minor > 0.0) || *segments < 3 || *sides < 3 || count(*segments + 1, *sides + 1) > MAX_VERTICES {
+            MeshSpec::Torus {
+                major,
+                minor,
+                segments,
+                sides,
+            } => {
+                if !(*major > 0.0 && *minor > 0.0)
+                    || *segments < 3
+                    || *sides < 3
+                    || count(*segments + 1, *sides + 1) > MAX_VERTICES
+                {
                     return bad("torus needs major, minor > 0 and segments, sides >= 3".into());
                 }
             }
             MeshSpec::Plane { size, subdivisions } => {
-                if !(*size > 0.0) || *subdivisions == 0 || count(*subdivisions + 1, *subdivisions + 1) > MAX_VERTICES {
+                if !(*size > 0.0)
+                    || *subdivisions == 0
+                    || count(*subdivisions + 1, *subdivisions + 1) > MAX_VERTICES
+                {
                     return bad("plane needs size > 0 and subdivisions >= 1".into());
                 }
             }
@@ -114,7 +140,9 @@ impl MeshSpec {
             }
             MeshSpec::Teapot { tessellation } => {
                 if *tessellation == 0 || *tessellation > 256 {
-                    return bad(format!("teapot tessellation {tessellation} is outside 1..=256"));
+                    return bad(format!(
+                        "teapot tessellation {tessellation} is outside 1..=256"
+                    ));
                 }
             }
             MeshSpec::Obj { .. } => {}
@@ -125,8 +153,17 @@ impl MeshSpec {
     /// Builds the mesh. `base` is the scene file's directory (for OBJ paths).
     pub fn build(&self, base: &std::path::Path) -> Result<Mesh, String> {
         Ok(match *self {
-            MeshSpec::Sphere { radius, segments, rings } => sphere(radius, segments, rings),
-            MeshSpec::Torus { major, minor, segments, sides } => torus(major, minor, segments, sides),
+            MeshSpec::Sphere {
+                radius,
+                segments,
+                rings,
+            } => sphere(radius, segments, rings),
+            MeshSpec::Torus {
+                major,
+                minor,
+                segments,
+                sides,
+            } => torus(major, minor, segments, sides),
             MeshSpec::Plane { size, subdivisions } => plane(size, subdivisions),
             MeshSpec::Cube { size } => cube(size),
             MeshSpec::Teapot { tessellation } => teapot(tessellation),
@@ -156,7 +193,11 @@ pub fn sphere(radius: f64, segments: u32, rings: u32) -> Mesh {
         let theta = PI * f64::from(r) / f64::from(rings);
         for s in 0..=segments {
             let phi = TAU * f64::from(s) / f64::from(segments);
-            let n = DVec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            let n = DVec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
             m.positions.push(n * radius);
             m.normals.push(n);
         }
@@ -199,16 +240,28 @@ pub fn plane(size: f64, subdivisions: u32) -> Mesh {
 pub fn cube(size: f64) -> Mesh {
     let mut m = Mesh::default();
     let h = size / 2.0;
-    for axis in [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z, DVec3::NEG_Z] {
+    for axis in [
+        DVec3::X,
+        DVec3::NEG_X,
+        DVec3::Y,
+        DVec3::NEG_Y,
+        DVec3::Z,
+        DVec3::NEG_Z,
+    ] {
         // Two tangents with t1 x t2 = axis, so faces wind counter-clockwise.
-        let t1 = if axis.x.abs() > 0.5 { DVec3::Y } else { DVec3::X };
+        let t1 = if axis.x.abs() > 0.5 {
+            DVec3::Y
+        } else {
+            DVec3::X
+        };
         let t2 = axis.cross(t1);
         let first = m.positions.len() as u32;
         for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
             m.positions.push((axis + t1 * a + t2 * b) * h);
             m.normals.push(axis);
         }
-        m.indices.extend([first, first + 1, first + 2, first + 2, first + 1, first + 3]);
+        m.indices
+            .extend([first, first + 1, first + 2, first + 2, first + 1, first + 3]);
     }
     m
 }
@@ -217,12 +270,22 @@ const TEAPOT_DATA: &str = include_str!("teapot.dat");
 
 /// The 32 patches (16 control points each, rows of 4) in the data's z-up frame.
 pub fn teapot_patches() -> Vec<[DVec3; 16]> {
-    let lines: Vec<&str> = TEAPOT_DATA.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).collect();
-    let nums = |l: &str| -> Vec<f64> { l.split_whitespace().map(|x| x.parse().expect("teapot.dat is well-formed")).collect() };
-    let points: Vec<DVec3> = lines[32..].iter().map(|l| {
-        let v = nums(l);
-        DVec3::new(v[0], v[1], v[2])
-    }).collect();
+    let lines: Vec<&str> = TEAPOT_DATA
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .collect();
+    let nums = |l: &str| -> Vec<f64> {
+        l.split_whitespace()
+            .map(|x| x.parse().expect("teapot.dat is well-formed"))
+            .collect()
+    };
+    let points: Vec<DVec3> = lines[32..]
+        .iter()
+        .map(|l| {
+            let v = nums(l);
+            DVec3::new(v[0], v[1], v[2])
+        })
+        .collect();
     lines[..32]
         .iter()
         .map(|l| {
@@ -239,7 +302,12 @@ fn bernstein(t: f64) -> [f64; 4] {
 
 fn bernstein_d(t: f64) -> [f64; 4] {
     let s = 1.0 - t;
-    [-3.0 * s * s, 3.0 * s * s - 6.0 * t * s, 6.0 * t * s - 3.0 * t * t, 3.0 * t * t]
+    [
+        -3.0 * s * s,
+        3.0 * s * s - 6.0 * t * s,
+        6.0 * t * s - 3.0 * t * t,
+        3.0 * t * t,
+    ]
 }
 
 /// Position and the two partial derivatives of a bicubic patch.
@@ -269,7 +337,10 @@ pub fn patch_normal(p: &[DVec3; 16], u: f64, v: f64) -> DVec3 {
         return n.normalize();
     }
     let e = 1e-4;
-    let (uu, vv) = (if u < 0.5 { u + e } else { u - e }, if v < 0.5 { v + e } else { v - e });
+    let (uu, vv) = (
+        if u < 0.5 { u + e } else { u - e },
+        if v < 0.5 { v + e } else { v - e },
+    );
     let (_, pu, pv) = eval_patch(p, uu, vv);
     pv.cross(pu).normalize_or_zero()
 }
@@ -300,14 +371,29 @@ pub fn teapot(tessellation: u32) -> Mesh {
 
 /// An OBJ file, triangulated; faces without normals get smooth averaged ones.
 pub fn obj(path: &std::path::Path) -> Result<Mesh, String> {
-    let (models, _) = tobj::load_obj(path, &tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() })
-        .map_err(|e| format!("{}: cannot load OBJ: {e}", path.display()))?;
+    let (models, _) = tobj::load_obj(
+        path,
+        &tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| format!("{}: cannot load OBJ: {e}", path.display()))?;
     let mut m = Mesh::default();
     for model in models {
         let mesh = model.mesh;
         let first = m.positions.len() as u32;
-        let pos: Vec<DVec3> = mesh.positions.chunks_exact(3).map(|c| DVec3::new(c[0].into(), c[1].into(), c[2].into())).collect();
-        let mut normals: Vec<DVec3> = mesh.normals.chunks_exact(3).map(|c| DVec3::new(c[0].into(), c[1].into(), c[2].into()).normalize_or_zero()).collect();
+        let pos: Vec<DVec3> = mesh
+            .positions
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0].into(), c[1].into(), c[2].into()))
+            .collect();
+        let mut normals: Vec<DVec3> = mesh
+            .normals
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0].into(), c[1].into(), c[2].into()).normalize_or_zero())
+            .collect();
         if normals.len() != pos.len() {
             normals = vec![DVec3::ZERO; pos.len()];
             for t in mesh.indices.chunks_exact(3) {

@@ -204,7 +204,9 @@ pub struct WorldLight {
 impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene, Diagnostic> {
-        let src = SourceFile::read(path).map_err(|e| Diagnostic::error("scene::io", e, Location::file(path.display().to_string())))?;
+        let src = SourceFile::read(path).map_err(|e| {
+            Diagnostic::error("scene::io", e, Location::file(path.display().to_string()))
+        })?;
         Self::parse(&src)
     }
 
@@ -216,29 +218,56 @@ impl Scene {
 
     fn validate(&self, src: &SourceFile) -> Result<(), Diagnostic> {
         let at = |span: std::ops::Range<usize>, path: &str, msg: String| {
-            Diagnostic::error("scene::range", format!("{path}: {msg}"), Location::new(src, span))
+            Diagnostic::error(
+                "scene::range",
+                format!("{path}: {msg}"),
+                Location::new(src, span),
+            )
         };
-        for (v, path) in [(&self.image.width, "image.width"), (&self.image.height, "image.height")] {
+        for (v, path) in [
+            (&self.image.width, "image.width"),
+            (&self.image.height, "image.height"),
+        ] {
             if *v.get_ref() == 0 || *v.get_ref() > crate::gpu::MAX_SIDE {
-                return Err(at(v.span(), path, format!("{} is outside 1..={}", v.get_ref(), crate::gpu::MAX_SIDE)));
+                return Err(at(
+                    v.span(),
+                    path,
+                    format!("{} is outside 1..={}", v.get_ref(), crate::gpu::MAX_SIDE),
+                ));
             }
         }
         let s = &self.material.shininess;
         if !(*s.get_ref() >= 0.0) || !s.get_ref().is_finite() {
-            return Err(at(s.span(), "material.shininess", format!("{} must be a finite number >= 0", s.get_ref())));
+            return Err(at(
+                s.span(),
+                "material.shininess",
+                format!("{} must be a finite number >= 0", s.get_ref()),
+            ));
         }
         match self.camera.projection.get_ref() {
             Projection::Perspective { fov_y, near, far } => {
                 if !(*fov_y > 0.0 && *fov_y < 180.0) {
-                    return Err(at(self.camera.projection.span(), "camera.projection.fov_y", format!("{fov_y} is outside (0, 180) degrees")));
+                    return Err(at(
+                        self.camera.projection.span(),
+                        "camera.projection.fov_y",
+                        format!("{fov_y} is outside (0, 180) degrees"),
+                    ));
                 }
                 if !(*near > 0.0 && far > near) {
-                    return Err(at(self.camera.projection.span(), "camera.projection", "needs 0 < near < far".into()));
+                    return Err(at(
+                        self.camera.projection.span(),
+                        "camera.projection",
+                        "needs 0 < near < far".into(),
+                    ));
                 }
             }
             Projection::Orthographic { height, near, far } => {
                 if !(*height > 0.0 && far > near) {
-                    return Err(at(self.camera.projection.span(), "camera.projection", "needs height > 0 and near < far".into()));
+                    return Err(at(
+                        self.camera.projection.span(),
+                        "camera.projection",
+                        "needs height > 0 and near < far".into(),
+                    ));
                 }
             }
         }
@@ -253,7 +282,11 @@ impl Scene {
                 if ok {
                     Ok(())
                 } else {
-                    Err(Diagnostic::error("scene::range", format!("{path}: a {:?} light needs `{what}`", l.kind).to_lowercase(), Location::file(src.name())))
+                    Err(Diagnostic::error(
+                        "scene::range",
+                        format!("{path}: a {:?} light needs `{what}`", l.kind).to_lowercase(),
+                        Location::file(src.name()),
+                    ))
                 }
             };
             match l.kind {
@@ -267,11 +300,19 @@ impl Scene {
             }
             if let Some(c) = &l.cutoff {
                 if !(0.0..=90.0).contains(c.get_ref()) {
-                    return Err(at(c.span(), &format!("{path}.cutoff"), format!("{} degrees is outside [0, 90]", c.get_ref())));
+                    return Err(at(
+                        c.span(),
+                        &format!("{path}.cutoff"),
+                        format!("{} degrees is outside [0, 90]", c.get_ref()),
+                    ));
                 }
             }
             if l.direction.is_some_and(|d| DVec3::from(d).length() == 0.0) {
-                return Err(Diagnostic::error("scene::range", format!("{path}.direction: must not be zero"), Location::file(src.name())));
+                return Err(Diagnostic::error(
+                    "scene::range",
+                    format!("{path}.direction: must not be zero"),
+                    Location::file(src.name()),
+                ));
             }
         }
         self.mesh.validate(src)
@@ -289,14 +330,26 @@ impl Scene {
         let t = &self.model;
         let rotation = t
             .rotation
-            .map(|r| DQuat::from_axis_angle(DVec3::from(r.axis).normalize(), r.degrees.to_radians()))
+            .map(|r| {
+                DQuat::from_axis_angle(DVec3::from(r.axis).normalize(), r.degrees.to_radians())
+            })
             .unwrap_or(DQuat::IDENTITY);
-        let model = DMat4::from_scale_rotation_translation(DVec3::from(t.scale), rotation, DVec3::from(t.translation));
-        let view = DMat4::look_at_rh(DVec3::from(self.camera.eye), DVec3::from(self.camera.target), DVec3::from(self.camera.up));
+        let model = DMat4::from_scale_rotation_translation(
+            DVec3::from(t.scale),
+            rotation,
+            DVec3::from(t.translation),
+        );
+        let view = DMat4::look_at_rh(
+            DVec3::from(self.camera.eye),
+            DVec3::from(self.camera.target),
+            DVec3::from(self.camera.up),
+        );
         let aspect = f64::from(self.width()) / f64::from(self.height());
         // WebGPU clip space: depth in [0, 1].
         let projection = match *self.camera.projection.get_ref() {
-            Projection::Perspective { fov_y, near, far } => DMat4::perspective_rh(fov_y.to_radians(), aspect, near, far),
+            Projection::Perspective { fov_y, near, far } => {
+                DMat4::perspective_rh(fov_y.to_radians(), aspect, near, far)
+            }
             Projection::Orthographic { height, near, far } => {
                 let (h, w) = (height / 2.0, height * aspect / 2.0);
                 DMat4::orthographic_rh(-w, w, -h, h, near, far)
@@ -325,15 +378,31 @@ impl Scene {
                     Space::World => DMat4::IDENTITY,
                     Space::Camera => camera_to_world,
                 };
-                let vector = |v: [f64; 3]| (to_world * DVec4::from((DVec3::from(v), 0.0))).truncate().normalize();
-                let point = |p: [f64; 3]| (to_world * DVec4::from((DVec3::from(p), 1.0))).truncate();
+                let vector = |v: [f64; 3]| {
+                    (to_world * DVec4::from((DVec3::from(v), 0.0)))
+                        .truncate()
+                        .normalize()
+                };
+                let point =
+                    |p: [f64; 3]| (to_world * DVec4::from((DVec3::from(p), 1.0))).truncate();
                 let dir = l.direction.map(vector).unwrap_or(DVec3::ZERO);
                 WorldLight {
                     kind: l.kind,
-                    direction: if l.kind == LightKind::Directional { dir } else { DVec3::ZERO },
+                    direction: if l.kind == LightKind::Directional {
+                        dir
+                    } else {
+                        DVec3::ZERO
+                    },
                     position: l.position.map(point).unwrap_or(DVec3::ZERO),
-                    spot_direction: if l.kind == LightKind::Spot { dir } else { DVec3::ZERO },
-                    cutoff: l.cutoff.as_ref().map_or(std::f64::consts::PI, |c| c.get_ref().to_radians()),
+                    spot_direction: if l.kind == LightKind::Spot {
+                        dir
+                    } else {
+                        DVec3::ZERO
+                    },
+                    cutoff: l
+                        .cutoff
+                        .as_ref()
+                        .map_or(std::f64::consts::PI, |c| c.get_ref().to_radians()),
                     color: DVec3::from(l.color),
                 }
             })

@@ -1,0 +1,252 @@
+//! Per-stage probes. A full frame mixes rasterization with shading; a probe
+//! isolates one stage with exact inputs:
+//!
+//! - fragment probe: a generated vertex stage draws one point per case at
+//!   its own pixel, carrying the case's values as the fragment shader's
+//!   inputs (a point is not interpolated);
+//! - vertex probe: the shader under test runs once per case, each case
+//!   drawn as a point into its own 1x1 viewport; a generated fragment stage
+//!   writes one of its outputs to the float target (one pass per output).
+//!
+//! Both stages are generated from reflection, so any shader of the corpus
+//! can be probed.
+
+use crate::gpu::{Draw, Gpu, GpuError, UniformBuffer, VertexStream};
+use crate::port::PortedVar;
+use crate::types::{GlslType, Scalar};
+
+/// A value the probe could not read: the point was clipped or not drawn.
+const SENTINEL: f64 = -7777.0;
+
+/// One case: a value per variable, in the order of the shader's reflected
+/// inputs, each with the variable's component count.
+pub type Case = Vec<Vec<f32>>;
+
+fn wgsl_type(t: &GlslType) -> Result<String, GpuError> {
+    let s = |s: &Scalar| match s {
+        Scalar::Float => Ok("f32"),
+        Scalar::Int => Ok("i32"),
+        Scalar::Uint => Ok("u32"),
+        _ => Err(GpuError::Device(format!("cannot probe a `{t}` variable"))),
+    };
+    Ok(match t {
+        GlslType::Scalar { scalar } => s(scalar)?.to_string(),
+        GlslType::Vector { scalar, size } => format!("vec{size}<{}>", s(scalar)?),
+        _ => return Err(GpuError::Device(format!("cannot probe a `{t}` variable"))),
+    })
+}
+
+fn components(t: &GlslType) -> usize {
+    match t {
+        GlslType::Vector { size, .. } => *size as usize,
+        _ => 1,
+    }
+}
+
+fn interpolation(v: &PortedVar) -> &'static str {
+    let integer = matches!(
+        v.ty,
+        GlslType::Scalar {
+            scalar: Scalar::Int | Scalar::Uint
+        } | GlslType::Vector {
+            scalar: Scalar::Int | Scalar::Uint,
+            ..
+        }
+    );
+    if integer || v.qualifiers.iter().any(|q| q == "flat") {
+        "@interpolate(flat) "
+    } else if v.qualifiers.iter().any(|q| q == "noperspective") {
+        "@interpolate(linear) "
+    } else {
+        ""
+    }
+}
+
+fn parse_wgsl(src: &str) -> Result<naga::Module, GpuError> {
+    naga::front::wgsl::parse_str(src).map_err(|e| {
+        GpuError::Device(format!(
+            "generated probe stage does not parse: {}",
+            e.emit_to_string(src)
+        ))
+    })
+}
+
+/// The streams of a table of cases for variables `vars`, located at
+/// `location(k)` for variable k.
+fn streams(
+    vars: &[PortedVar],
+    cases: &[Case],
+    location: impl Fn(usize, &PortedVar) -> u32,
+) -> Result<Vec<VertexStream>, GpuError> {
+    vars.iter()
+        .enumerate()
+        .map(|(k, v)| {
+            let format = super::vertex_format(&v.ty).ok_or_else(|| {
+                GpuError::Device(format!(
+                    "cannot probe input `{}` of type `{}`",
+                    v.name, v.ty
+                ))
+            })?;
+            let n = components(&v.ty);
+            let mut data = Vec::with_capacity(cases.len() * n * 4);
+            for (i, c) in cases.iter().enumerate() {
+                let value = c.get(k).filter(|x| x.len() == n).ok_or_else(|| {
+                    GpuError::Device(format!("case {i}: `{}` needs {n} components", v.name))
+                })?;
+                match v.ty {
+                    GlslType::Scalar {
+                        scalar: Scalar::Int,
+                    }
+                    | GlslType::Vector {
+                        scalar: Scalar::Int,
+                        ..
+                    } => data.extend(value.iter().flat_map(|x| (*x as i32).to_le_bytes())),
+                    GlslType::Scalar {
+                        scalar: Scalar::Uint,
+                    }
+                    | GlslType::Vector {
+                        scalar: Scalar::Uint,
+                        ..
+                    } => data.extend(value.iter().flat_map(|x| (*x as u32).to_le_bytes())),
+                    _ => data.extend(value.iter().flat_map(|x| x.to_le_bytes())),
+                }
+            }
+            Ok(VertexStream {
+                location: location(k, v),
+                format,
+                data,
+            })
+        })
+        .collect()
+}
+
+/// The pixel grid for `n` cases: (width, height).
+fn grid(n: usize) -> (u32, u32) {
+    let w = n.clamp(1, 256) as u32;
+    (w, (n as u32).div_ceil(w).max(1))
+}
+
+/// Runs a fragment shader on exact inputs: one result per case.
+/// `inputs` are the shader's reflected inputs; `uniforms` its packed blocks.
+pub fn probe_fragment(
+    gpu: &Gpu,
+    fragment: &naga::Module,
+    inputs: &[PortedVar],
+    uniforms: &[UniformBuffer],
+    cases: &[Case],
+) -> Result<Vec<[f32; 4]>, GpuError> {
+    let mut outs = String::from("struct ProbeOut {\n    @builtin(position) position: vec4<f32>,\n");
+    let mut args = String::from("@location(0) pixel: vec2<f32>");
+    let mut body =
+        String::from("    var o: ProbeOut;\n    o.position = vec4<f32>(pixel, 0.5, 1.0);\n");
+    for (k, v) in inputs.iter().enumerate() {
+        let t = wgsl_type(&v.ty)?;
+        outs.push_str(&format!(
+            "    @location({}) {}v{k}: {t},\n",
+            v.location,
+            interpolation(v)
+        ));
+        args.push_str(&format!(", @location({}) a{k}: {t}", k + 1));
+        body.push_str(&format!("    o.v{k} = a{k};\n"));
+    }
+    let src =
+        format!("{outs}}}\n\n@vertex\nfn main({args}) -> ProbeOut {{\n{body}    return o;\n}}\n");
+    let vertex = parse_wgsl(&src)?;
+    let (w, h) = grid(cases.len());
+    let pixels: Vec<f32> = (0..cases.len() as u32)
+        .flat_map(|i| {
+            let (x, y) = (i % w, i / w);
+            [
+                (x as f32 + 0.5) / w as f32 * 2.0 - 1.0,
+                1.0 - (y as f32 + 0.5) / h as f32 * 2.0,
+            ]
+        })
+        .collect();
+    let mut all = vec![VertexStream {
+        location: 0,
+        format: wgpu::VertexFormat::Float32x2,
+        data: bytemuck::cast_slice(&pixels).to_vec(),
+    }];
+    all.extend(streams(inputs, cases, |k, _| k as u32 + 1)?);
+    let img = gpu.render(&Draw {
+        vertex,
+        fragment: fragment.clone(),
+        streams: all,
+        vertex_count: cases.len() as u32,
+        indices: None,
+        uniforms: uniforms.to_vec(),
+        topology: wgpu::PrimitiveTopology::PointList,
+        width: w,
+        height: h,
+        clear: [SENTINEL; 4],
+        point_viewports: Vec::new(),
+        depth_test: false,
+    })?;
+    (0..cases.len() as u32)
+        .map(|i| {
+            let p = img.at(i % w, i / w);
+            if p.iter().all(|c| f64::from(*c) == SENTINEL) {
+                Err(GpuError::Device(format!(
+                    "fragment probe: case {i} was not drawn"
+                )))
+            } else {
+                Ok(p)
+            }
+        })
+        .collect()
+}
+
+/// Runs a vertex shader on exact inputs. Returns, per reflected output, one
+/// value per case (`None` where the case's point was clipped).
+pub fn probe_vertex(
+    gpu: &Gpu,
+    vertex: &naga::Module,
+    inputs: &[PortedVar],
+    outputs: &[PortedVar],
+    uniforms: &[UniformBuffer],
+    cases: &[Case],
+) -> Result<Vec<Vec<Option<[f32; 4]>>>, GpuError> {
+    let (w, h) = grid(cases.len());
+    let streams = streams(inputs, cases, |_, v| v.location)?;
+    let viewports: Vec<(u32, u32, u32)> =
+        (0..cases.len() as u32).map(|i| (i % w, i / w, i)).collect();
+    let mut result = Vec::new();
+    for o in outputs {
+        let t = wgsl_type(&o.ty)?;
+        let n = components(&o.ty);
+        let v = match (t.contains("f32"), n) {
+            (true, _) => "v".to_string(),
+            (false, 1) => "f32(v)".to_string(),
+            (false, n) => format!("vec{n}<f32>(v)"),
+        };
+        let conv = match n {
+            4 => v,
+            n => format!("vec4<f32>({v}{})", ", 0.0".repeat(4 - n)),
+        };
+        let src = format!("@fragment\nfn main(@location({}) {}v: {t}) -> @location(0) vec4<f32> {{\n    return {conv};\n}}\n", o.location, interpolation(o));
+        let fragment = parse_wgsl(&src)?;
+        let img = gpu.render(&Draw {
+            vertex: vertex.clone(),
+            fragment,
+            streams: streams.clone(),
+            vertex_count: cases.len() as u32,
+            indices: None,
+            uniforms: uniforms.to_vec(),
+            topology: wgpu::PrimitiveTopology::PointList,
+            width: w,
+            height: h,
+            clear: [SENTINEL; 4],
+            point_viewports: viewports.clone(),
+            depth_test: false,
+        })?;
+        result.push(
+            (0..cases.len() as u32)
+                .map(|i| {
+                    let p = img.at(i % w, i / w);
+                    (!p.iter().all(|c| f64::from(*c) == SENTINEL)).then_some(p)
+                })
+                .collect(),
+        );
+    }
+    Ok(result)
+}
