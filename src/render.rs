@@ -191,13 +191,40 @@ fn scene_manifest(scene: &Scene, path: &Path) -> PathBuf {
 pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
-    let program = ready_program(&manifest, &scene.program)?;
+    let name = scene.program.get_ref();
+    if manifest.program(name).is_none() {
+        let src = crate::source::SourceFile::read(path).map_err(|e| {
+            vec![Diagnostic::error(
+                "scene::io",
+                e,
+                Location::file(path.display().to_string()),
+            )]
+        })?;
+        let known: Vec<&str> = manifest.programs.iter().map(|p| p.name.as_str()).collect();
+        return Err(vec![Diagnostic::error(
+            "scene::program",
+            format!(
+                "program: no program `{name}` in {}",
+                scene_manifest(&scene, path).display()
+            ),
+            Location::new(&src, scene.program.span()),
+        )
+        .with_note(format!("programs: {}", known.join(", ")))]);
+    }
+    let program = ready_program(&manifest, name)?;
     let values = SceneValues {
         matrices: scene.matrices(),
         lights: scene.world_lights(),
         material: scene.material.clone(),
     };
-    let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
+    let in_scene = |d: Vec<Diagnostic>| -> Vec<Diagnostic> {
+        d.into_iter()
+            .map(|d| d.with_note(format!("while packing scene {}", path.display())))
+            .collect()
+    };
+    let uniforms = program
+        .uniforms(Some(&values), &scene.uniforms)
+        .map_err(in_scene)?;
     let mesh = scene
         .mesh
         .build(path.parent().unwrap_or(Path::new(".")))
@@ -208,7 +235,7 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
                 Location::file(path.display().to_string()),
             )]
         })?;
-    let streams = program.streams(&mesh)?;
+    let streams = program.streams(&mesh).map_err(in_scene)?;
     let draw = Draw {
         vertex: program.vertex.translation.module.clone(),
         fragment: program.fragment.translation.module.clone(),

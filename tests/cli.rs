@@ -24,7 +24,7 @@ fn corpus_translates_with_exit_0() {
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     let out = stdout(&o);
     assert!(
-        out.contains("10 translated, 1 expected failure, 0 failed"),
+        out.contains("11 translated, 1 expected failure, 0 failed"),
         "{out}"
     );
     assert!(out.contains("3.2-blinn-phong-gouraud.vert:32:35"), "{out}");
@@ -85,7 +85,7 @@ fn json_output_is_machine_readable() {
     let o = shadercheck(&["translate", "glsl", "--format", "json", "--explain"]);
     assert_eq!(o.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("valid JSON");
-    assert_eq!(v["totals"]["translated"], 10);
+    assert_eq!(v["totals"]["translated"], 11);
     assert_eq!(v["totals"]["expected_failures"], 1);
     let shaders = v["shaders"].as_array().unwrap();
     let s32 = shaders

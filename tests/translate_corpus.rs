@@ -20,7 +20,11 @@ const ALL: Targets = Targets {
 #[test]
 fn every_shader_translates_except_the_defective_listing() {
     let outcomes = translate_dir("glsl");
-    assert_eq!(outcomes.len(), 11, "every listing of the notes is in glsl/");
+    assert_eq!(
+        outcomes.len(),
+        12,
+        "every listing of the notes, and the corrected 3.2"
+    );
     for o in &outcomes {
         let name = o.job.file_name();
         let expected = if name == "3.2-blinn-phong-gouraud.vert" {
@@ -98,7 +102,7 @@ fn spirv_passes_spirv_val() {
             }
         }
     }
-    assert_eq!(checked, 10);
+    assert_eq!(checked, 11);
 }
 
 #[test]

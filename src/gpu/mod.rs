@@ -223,11 +223,50 @@ impl Gpu {
                 })
             })
             .collect();
+        // An explicit layout of every uniform binding either stage declares:
+        // a derived one would hold only the bindings each stage uses.
+        let bindings = uniform_bindings(&d.vertex, &d.fragment);
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+            .iter()
+            .map(|b| wgpu::BindGroupLayoutEntry {
+                binding: *b,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            })
+            .collect();
+        let bgl = self
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("uniforms"),
+                entries: &entries,
+            });
+        let layout = self
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("shadercheck"),
+                bind_group_layouts: &[Some(&bgl)],
+                immediate_size: 0,
+            });
+        let missing: Vec<u32> = bindings
+            .iter()
+            .copied()
+            .filter(|b| !d.uniforms.iter().any(|u| u.binding == *b))
+            .collect();
+        if !missing.is_empty() {
+            return Err(GpuError::Device(format!(
+                "no uniform buffer for binding(s) {missing:?}"
+            )));
+        }
         let pipeline = self
             .device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("shadercheck"),
-                layout: None,
+                layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &vs,
                     entry_point: Some(crate::translate::ENTRY_POINT),
@@ -279,6 +318,7 @@ impl Gpu {
         let uniforms: BTreeMap<u32, wgpu::Buffer> = d
             .uniforms
             .iter()
+            .filter(|u| bindings.contains(&u.binding))
             .map(|u| {
                 let buf = self
                     .device
@@ -300,7 +340,7 @@ impl Gpu {
                 .collect();
             self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("uniforms"),
-                layout: &pipeline.get_bind_group_layout(0),
+                layout: &bgl,
                 entries: &entries,
             })
         });
@@ -433,6 +473,24 @@ impl Gpu {
             pixels,
         })
     }
+}
+
+/// The uniform bindings (set 0) the two modules declare, sorted.
+fn uniform_bindings(a: &naga::Module, b: &naga::Module) -> Vec<u32> {
+    let mut out: Vec<u32> = [a, b]
+        .iter()
+        .flat_map(|m| m.global_variables.iter().map(|(_, g)| g))
+        .filter(|g| g.space == naga::AddressSpace::Uniform)
+        .filter_map(|g| {
+            g.binding
+                .as_ref()
+                .filter(|b| b.group == 0)
+                .map(|b| b.binding)
+        })
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// The vertex format of a GLSL vertex input type.

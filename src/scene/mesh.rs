@@ -75,6 +75,11 @@ fn sixty_four() -> u32 {
     64
 }
 
+/// `x > 0`, false for NaN (which scene files can hold).
+fn positive(x: f64) -> bool {
+    x > 0.0
+}
+
 /// Triangles with per-vertex normals.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {
@@ -103,7 +108,7 @@ impl MeshSpec {
                 segments,
                 rings,
             } => {
-                if !(*radius > 0.0)
+                if !positive(*radius)
                     || *segments < 3
                     || *rings < 2
                     || count(*segments + 1, *rings + 1) > MAX_VERTICES
@@ -126,7 +131,7 @@ impl MeshSpec {
                 }
             }
             MeshSpec::Plane { size, subdivisions } => {
-                if !(*size > 0.0)
+                if !positive(*size)
                     || *subdivisions == 0
                     || count(*subdivisions + 1, *subdivisions + 1) > MAX_VERTICES
                 {
@@ -134,7 +139,7 @@ impl MeshSpec {
                 }
             }
             MeshSpec::Cube { size } => {
-                if !(*size > 0.0) {
+                if !positive(*size) {
                     return bad("cube needs size > 0".into());
                 }
             }

@@ -23,7 +23,7 @@ pub use mesh::{Mesh, MeshSpec};
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// The program's name in `glsl/programs.toml`.
-    pub program: String,
+    pub program: Spanned<String>,
     pub image: ImageSpec,
     pub camera: Camera,
     #[serde(default)]
@@ -237,7 +237,8 @@ impl Scene {
             }
         }
         let s = &self.material.shininess;
-        if !(*s.get_ref() >= 0.0) || !s.get_ref().is_finite() {
+        let valid = s.get_ref().is_finite() && *s.get_ref() >= 0.0;
+        if !valid {
             return Err(at(
                 s.span(),
                 "material.shininess",

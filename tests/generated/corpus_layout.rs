@@ -642,6 +642,116 @@ pub mod blinn_phong_gouraud {
     }
 }
 
+/// Program `blinn-phong-gouraud-fixed`: glsl/3.2-blinn-phong-gouraud-fixed.vert + glsl/3-color-passthrough.frag.
+pub mod blinn_phong_gouraud_fixed {
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:3.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:10.
+    /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `float shininess` at offset 48
+        pub shininess: f32,
+        pub _pad0: [u8; 12],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(core::mem::size_of::<Materials>() == 64);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:17.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
 /// Program `phong-directional`: glsl/3.3-phong.vert + glsl/3.3-phong.frag.
 pub mod phong_directional {
     /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional`, declared at glsl/3.3-phong.vert:3.
@@ -993,6 +1103,9 @@ pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
         ("blinn-phong-gouraud", "Matrices") => Some(Box::new(<blinn_phong_gouraud::Matrices as bytemuck::Zeroable>::zeroed())),
         ("blinn-phong-gouraud", "Materials") => Some(Box::new(<blinn_phong_gouraud::Materials as bytemuck::Zeroable>::zeroed())),
         ("blinn-phong-gouraud", "Lights") => Some(Box::new(<blinn_phong_gouraud::Lights as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed", "Matrices") => Some(Box::new(<blinn_phong_gouraud_fixed::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed", "Materials") => Some(Box::new(<blinn_phong_gouraud_fixed::Materials as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed", "Lights") => Some(Box::new(<blinn_phong_gouraud_fixed::Lights as bytemuck::Zeroable>::zeroed())),
         ("phong-directional", "Matrices") => Some(Box::new(<phong_directional::Matrices as bytemuck::Zeroable>::zeroed())),
         ("phong-directional", "Lights") => Some(Box::new(<phong_directional::Lights as bytemuck::Zeroable>::zeroed())),
         ("phong-directional", "Materials") => Some(Box::new(<phong_directional::Materials as bytemuck::Zeroable>::zeroed())),

@@ -1,0 +1,342 @@
+//! The GPU path on a real Vulkan device (lavapipe in CI): every scene
+//! renders, analytic pixels match the lighting equations within a derived
+//! tolerance, and the probes feed exact inputs to one stage at a time.
+//! Under `CI=true` a missing adapter fails these tests; elsewhere they skip.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use glam::{DMat3, DVec3, DVec4};
+use shadercheck::corpus::{Ambient, LightKind, Manifest, Term};
+use shadercheck::gpu::probe::{self, Case};
+use shadercheck::gpu::Gpu;
+use shadercheck::render::{self, ReadyProgram};
+
+/// One device for the whole test binary, as for a corpus run.
+fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| match Gpu::new(None) {
+        Ok(g) => Some(g),
+        Err(e) => {
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "CI=true needs a Vulkan adapter: {e}"
+            );
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    })
+    .as_ref()
+}
+
+fn scenes(prefix: &str) -> Vec<std::path::PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir("scenes")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_scene_renders_without_validation_errors() {
+    let Some(gpu) = gpu() else { return };
+    let all = scenes("");
+    assert!(all.len() >= 21);
+    for path in all {
+        let p = render::prepare(&path).unwrap_or_else(|d| panic!("{}: {d:#?}", path.display()));
+        let img = render::render(gpu, &p).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(
+            img.pixels.iter().all(|px| px.iter().all(|c| c.is_finite())),
+            "{}: non-finite pixels",
+            path.display()
+        );
+        let lit = img.pixels.iter().filter(|px| px[..3] != [0.0; 3]).count();
+        assert!(lit > 1000, "{}: only {lit} lit pixels", path.display());
+    }
+}
+
+/// The colour the notes' equations give for a directional light at one
+/// point, in f64: `n`, `l`, `e` unit vectors in camera space.
+fn directional_colour(
+    p: &ReadyProgram,
+    kd: DVec4,
+    ka: DVec4,
+    ks: DVec4,
+    s: f64,
+    n: DVec3,
+    l: DVec3,
+    e: DVec3,
+) -> (DVec4, f64) {
+    let m = &p.spec.model;
+    let i = n.dot(l).max(0.0);
+    let spec = if m.terms.contains(&Term::Specular) && i > 0.0 {
+        (l + e).normalize().dot(n).max(0.0).powf(s)
+    } else {
+        0.0
+    };
+    let lit = kd * i + ks * spec;
+    let c = match m.ambient {
+        Ambient::None => lit,
+        Ambient::Additive => lit + ka,
+        Ambient::Floor => lit.max(ka),
+        Ambient::ScaledAdditive { factor } => kd * (i + factor) + ks * spec,
+        Ambient::ScaledFloor { factor } => lit.max(kd * factor),
+    };
+    (c, spec)
+}
+
+#[test]
+fn sphere_centre_pixel_matches_the_lighting_equation() {
+    let Some(gpu) = gpu() else { return };
+    let mut checked = 0;
+    for path in scenes("sphere-") {
+        let p = render::prepare(&path).unwrap();
+        if p.program.spec.model.light != LightKind::Directional {
+            continue;
+        }
+        let img = render::render(gpu, &p).unwrap();
+        // 257 px: the centre pixel's centre is on the axis, where the sphere
+        // has a vertex at (0, 0, 1); its normal points at the camera.
+        let got = img.at(img.width / 2, img.height / 2);
+        let mat = &p.scene.material;
+        let m = p.values.matrices;
+        let n = (m.normal * DVec3::Z).normalize();
+        let l = m
+            .view
+            .transform_vector3(p.values.lights[0].direction)
+            .normalize();
+        let pos = m.view_model.transform_point3(DVec3::Z);
+        let e = (-pos).normalize();
+        let s = *mat.shininess.get_ref();
+        let (want, spec) = directional_colour(
+            &p.program,
+            DVec4::from(mat.diffuse),
+            DVec4::from(mat.ambient),
+            DVec4::from(mat.specular),
+            s,
+            n,
+            l,
+            e,
+        );
+        // Tolerance (precision.md): every f32 operation is correctly rounded
+        // except inversesqrt (2 ULP) and pow (exp2(s*log2 x), log2 within
+        // 2^-21 absolute): the dot products and normalisations on
+        // f32-rounded inputs stay within ~10 ULP (~6e-7 relative) of the
+        // f64 value, pow adds s * 2^-21 * ln 2 relative to the specular term,
+        // and the centre sample sits on a vertex (barycentric weight 1, one
+        // rounding in the perspective divide). Bound per channel:
+        // 1e-5 * (sum of term magnitudes) + 5e-6 * s * specular.
+        for c in 0..4 {
+            let terms = want[c].abs() + mat.ambient[c].abs() + mat.specular[c].abs() * spec;
+            let tol = 1e-5 * terms + 5e-6 * s * spec;
+            let err = (f64::from(got[c]) - want[c]).abs();
+            assert!(
+                err <= tol,
+                "{}: channel {c}: gpu {} f64 {} (err {err:e} > tol {tol:e})",
+                path.display(),
+                got[c],
+                want[c]
+            );
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 7, "every directional program");
+}
+
+#[test]
+fn background_pixels_are_the_clear_colour_exactly() {
+    let Some(gpu) = gpu() else { return };
+    let p = render::prepare(Path::new("scenes/sphere-phong-directional.toml")).unwrap();
+    let img = render::render(gpu, &p).unwrap();
+    let bg = p.scene.image.background.map(|c| c as f32);
+    for (x, y) in [
+        (0, 0),
+        (img.width - 1, 0),
+        (0, img.height - 1),
+        (img.width - 1, img.height - 1),
+        (3, img.height / 2),
+    ] {
+        assert_eq!(img.at(x, y), bg, "pixel ({x}, {y})");
+    }
+}
+
+/// A deterministic stream of unit vectors (xorshift).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn unit(&mut self) -> DVec3 {
+        loop {
+            let v = DVec3::new(self.next(), self.next(), self.next()) * 2.0 - 1.0;
+            if (0.1..=1.0).contains(&v.length()) {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+fn f32s(v: DVec3) -> Vec<f32> {
+    v.to_array().map(|x| x as f32).to_vec()
+}
+
+fn program(name: &str) -> ReadyProgram {
+    let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
+    render::ready_program(&m, name).unwrap()
+}
+
+#[test]
+fn fragment_probe_of_the_per_pixel_shader_matches_f64() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("phong-directional");
+    let scene =
+        shadercheck::scene::Scene::load(Path::new("scenes/sphere-phong-directional.toml")).unwrap();
+    let mut material = scene.material.clone();
+    material.shininess = toml::Spanned::new(0..0, 20.0);
+    let values = shadercheck::pack::SceneValues {
+        matrices: scene.matrices(),
+        lights: scene.world_lights(),
+        material: material.clone(),
+    };
+    let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
+    let fs = &p.fragment;
+    let inputs = &fs.reflection.inputs;
+    let names: Vec<&str> = inputs.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(names, ["DataIn.normal", "DataIn.eye", "DataIn.lightDir"]);
+    let mut rng = Rng(0x5eed_1234_abcd_ef01);
+    let mut cases: Vec<Case> = Vec::new();
+    let mut vectors = Vec::new();
+    while cases.len() < 400 {
+        // Unnormalised inputs, as interpolation delivers them.
+        let (n, e, l) = (
+            rng.unit() * (0.5 + rng.next()),
+            rng.unit() * (1.0 + 4.0 * rng.next()),
+            rng.unit() * (0.5 + rng.next()),
+        );
+        let (nn, ln, en) = (n.normalize(), l.normalize(), e.normalize());
+        // Hard cases are flagged, not compared: the shader branches on
+        // n.l > 0, and the half vector of l = -e has no direction.
+        if nn.dot(ln).abs() < 1e-4 || (ln + en).length() < 1e-3 {
+            continue;
+        }
+        cases.push(vec![f32s(n), f32s(e), f32s(l)]);
+        vectors.push((nn, ln, en));
+    }
+    let got =
+        probe::probe_fragment(gpu, &fs.translation.module, inputs, &uniforms, &cases).unwrap();
+    let (kd, ka, ks) = (
+        DVec4::from(material.diffuse),
+        DVec4::from(material.ambient),
+        DVec4::from(material.specular),
+    );
+    let mut lit = 0;
+    for (i, ((n, l, e), g)) in vectors.iter().zip(&got).enumerate() {
+        let (want, spec) = directional_colour(&p, kd, ka, ks, 20.0, *n, *l, *e);
+        lit += usize::from(n.dot(*l) > 0.0);
+        for c in 0..4 {
+            // Same derivation as the centre-pixel test; the inputs are exact here.
+            let tol = 1e-5 * (want[c].abs() + ka[c].abs() + ks[c] * spec) + 5e-6 * 20.0 * spec;
+            let err = (f64::from(g[c]) - want[c]).abs();
+            assert!(
+                err <= tol,
+                "case {i}: channel {c}: gpu {} f64 {} err {err:e} tol {tol:e}",
+                g[c],
+                want[c]
+            );
+        }
+    }
+    assert!(
+        lit > 100,
+        "both branches are exercised ({lit} lit of {})",
+        cases.len()
+    );
+}
+
+#[test]
+fn vertex_probe_returns_the_transformed_vectors() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("phong-directional");
+    // Rotation and non-uniform scale: the normal matrix is not the model matrix.
+    let scene =
+        shadercheck::scene::Scene::load(Path::new("scenes/fig-2.1-nonuniform-scale.toml")).unwrap();
+    let values = shadercheck::pack::SceneValues {
+        matrices: scene.matrices(),
+        lights: scene.world_lights(),
+        material: scene.material.clone(),
+    };
+    let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
+    let vs = &p.vertex;
+    let mut rng = Rng(0x0dd_ba11_cafe_f00d);
+    let mut cases: Vec<Case> = Vec::new();
+    let mut inputs = Vec::new();
+    for _ in 0..300 {
+        let pos = DVec3::new(rng.next(), rng.next(), rng.next()) * 2.0 - 1.0;
+        let n = rng.unit();
+        cases.push(vec![
+            vec![pos.x as f32, pos.y as f32, pos.z as f32, 1.0],
+            f32s(n),
+        ]);
+        inputs.push((pos, n));
+    }
+    let out = probe::probe_vertex(
+        gpu,
+        &vs.translation.module,
+        &vs.reflection.inputs,
+        &vs.reflection.outputs,
+        &uniforms,
+        &cases,
+    )
+    .unwrap();
+    let keys: Vec<&str> = vs
+        .reflection
+        .outputs
+        .iter()
+        .map(|o| o.key.as_str())
+        .collect();
+    assert_eq!(keys, ["Data.normal", "Data.eye", "Data.lightDir"]);
+    let m = values.matrices;
+    let light = values.lights[0].direction;
+    let eps = f64::from(f32::EPSILON) / 2.0;
+    for (i, (pos, n)) in inputs.iter().enumerate() {
+        let expected = [
+            ((m.normal * *n).normalize(), 8.0 * eps * 4.0),
+            (-m.view_model.transform_point3(*pos), 0.0),
+            (m.view.transform_vector3(light), 0.0),
+        ];
+        for (k, (want, unit_tol)) in expected.iter().enumerate() {
+            let got = out[k][i].unwrap_or_else(|| panic!("case {i} was clipped"));
+            // A matrix-vector product on f32-rounded inputs: each component
+            // is within (n + 2) * eps of the sum of the magnitudes of its
+            // products (n = 4), doubled for the rounding of the matrix.
+            let mags: DVec3 = match k {
+                0 => DVec3::ONE,
+                1 => {
+                    DMat3::from_mat4(m.view_model).abs() * pos.abs()
+                        + m.view_model.w_axis.truncate().abs()
+                }
+                _ => DMat3::from_mat4(m.view).abs() * light.abs(),
+            };
+            for c in 0..3 {
+                let tol = if k == 0 {
+                    *unit_tol
+                } else {
+                    12.0 * eps * mags[c]
+                };
+                let err = (f64::from(got[c]) - want[c]).abs();
+                assert!(
+                    err <= tol,
+                    "case {i}: output {k} comp {c}: gpu {} f64 {} err {err:e} tol {tol:e}",
+                    got[c],
+                    want[c]
+                );
+            }
+        }
+    }
+}

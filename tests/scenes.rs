@@ -1,0 +1,236 @@
+//! Scene files and uniform packing, without a GPU: malformed scenes give an
+//! error with the file, line and field path; members are packed by name at
+//! their reflected offsets.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+use shadercheck::corpus::{Manifest, UniformSource};
+use shadercheck::diag;
+use shadercheck::pack;
+use shadercheck::render;
+
+#[test]
+fn malformed_scenes_match_snapshots() {
+    let mut files: Vec<_> = std::fs::read_dir("tests/fixtures/scenes")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 9);
+    for f in files {
+        let diags = render::prepare(&f)
+            .err()
+            .unwrap_or_else(|| panic!("{} must fail", f.display()));
+        assert!(diags.iter().all(|d| d.is_error()));
+        let text = shadercheck::report::render_diagnostics(&diags);
+        assert!(text.contains(&f.display().to_string()), "{text}");
+        snapshot!(
+            common::snap_name("scene", &f.file_name().unwrap().to_string_lossy()),
+            text
+        );
+    }
+}
+
+#[test]
+fn scene_errors_name_line_and_field() {
+    let d = &render::prepare(Path::new("tests/fixtures/scenes/unknown-field.toml"))
+        .err()
+        .unwrap()[0];
+    assert_eq!(d.location.line, 6);
+    assert!(d.message.contains("gamma"), "{}", d.message);
+    let d = &render::prepare(Path::new("tests/fixtures/scenes/bad-cutoff.toml"))
+        .err()
+        .unwrap()[0];
+    assert!(d.message.starts_with("light[0].cutoff"), "{}", d.message);
+    assert_eq!(d.location.line, 23);
+    let d = &render::prepare(Path::new("tests/fixtures/scenes/wrong-type.toml"))
+        .err()
+        .unwrap()[0];
+    assert!(d.message.starts_with("image.width"), "{}", d.message);
+    assert_eq!(d.location.line, 4);
+}
+
+#[test]
+fn missing_scene_file_is_an_io_error() {
+    let d = &render::prepare(Path::new("scenes/no-such-scene.toml"))
+        .err()
+        .unwrap()[0];
+    assert_eq!(d.code, "scene::io");
+    assert!(diag::render_plain(d).contains("scenes/no-such-scene.toml"));
+}
+
+#[test]
+fn members_are_packed_by_name_at_reflected_offsets() {
+    let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
+    let p = render::ready_program(&m, "directional-diffuse").unwrap();
+    let b = p
+        .vertex
+        .reflection
+        .blocks
+        .iter()
+        .find(|b| b.name == "Materials")
+        .unwrap();
+    // Sentinels: a distinct value per member.
+    let sources: BTreeMap<String, UniformSource> = [
+        ("diffuse", UniformSource::Vector(vec![1.0, 2.0, 3.0, 4.0])),
+        ("ambient", UniformSource::Vector(vec![5.0, 6.0, 7.0, 8.0])),
+        (
+            "specular",
+            UniformSource::Vector(vec![9.0, 10.0, 11.0, 12.0]),
+        ),
+        (
+            "emissive",
+            UniformSource::Vector(vec![13.0, 14.0, 15.0, 16.0]),
+        ),
+        ("shininess", UniformSource::Number(17.5)),
+        ("texCount", UniformSource::Number(-3.0)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (format!("Materials.{k}"), v))
+    .collect();
+    let bytes = pack::pack_block(b, &sources, None).unwrap();
+    assert_eq!(bytes.len(), 80, "the WGSL binding size");
+    let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!(
+        [f(0), f(12), f(16), f(44), f(48), f(60)],
+        [1.0, 4.0, 5.0, 12.0, 13.0, 16.0]
+    );
+    assert_eq!(f(64), 17.5);
+    assert_eq!(i32::from_le_bytes(bytes[68..72].try_into().unwrap()), -3);
+    assert!(bytes[72..].iter().all(|&x| x == 0), "tail padding");
+    // mat3: three columns of three floats, 16 bytes apart.
+    let mb = p
+        .vertex
+        .reflection
+        .blocks
+        .iter()
+        .find(|b| b.name == "Matrices")
+        .unwrap();
+    let mut src: BTreeMap<String, UniformSource> = ["pvm", "viewModel", "view"]
+        .iter()
+        .map(|k| (format!("Matrices.{k}"), UniformSource::Quantity("x".into())))
+        .collect();
+    src.clear();
+    let err = pack::pack_block(mb, &src, None).unwrap_err();
+    assert_eq!(err.len(), 4);
+    assert!(
+        err[3].message.contains("`Matrices.normal` has no source"),
+        "{}",
+        err[3].message
+    );
+    assert_eq!(err[3].location.line, 7);
+}
+
+#[test]
+fn matrices_are_computed_in_f64_with_the_normal_matrix() {
+    let s =
+        shadercheck::scene::Scene::load(Path::new("scenes/fig-2.1-nonuniform-scale.toml")).unwrap();
+    let m = s.matrices();
+    let upper = glam::DMat3::from_mat4(m.view_model);
+    // The normal matrix is the inverse transpose: N^T * M = I.
+    let id = m.normal.transpose() * upper;
+    assert!((id - glam::DMat3::IDENTITY)
+        .abs()
+        .to_cols_array()
+        .iter()
+        .all(|x| *x < 1e-12));
+    assert!((m.pvm - m.projection * m.view * m.model)
+        .abs()
+        .to_cols_array()
+        .iter()
+        .all(|x| *x < 1e-12));
+}
+
+fn run(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_shadercheck"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn render_cli_exit_codes() {
+    let o = run(
+        &[
+            "render",
+            "--scene",
+            "tests/fixtures/scenes/negative-shininess.toml",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("material.shininess"));
+    // No Vulkan driver at all: a clear message and exit 3 (never a panic).
+    let o = run(
+        &["render", "--scene", "scenes/sphere-phong-directional.toml"],
+        &[
+            ("VK_ICD_FILENAMES", "/nonexistent.json"),
+            ("VK_DRIVER_FILES", "/nonexistent.json"),
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no Vulkan adapter"));
+}
+
+#[test]
+fn render_cli_writes_png_and_pfm() {
+    if shadercheck::gpu::Gpu::new(None).is_err() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true needs a Vulkan adapter"
+        );
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("s.png");
+    let pfm = dir.path().join("s.pfm");
+    let o = run(
+        &[
+            "render",
+            "--scene",
+            "scenes/sphere-phong-directional.toml",
+            "--out",
+            png.to_str().unwrap(),
+            "--raw",
+            pfm.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("llvmpipe") || std::env::var("CI").is_err()
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let raw = std::fs::read(&pfm).unwrap();
+    assert!(raw.starts_with(b"PF\n257 257\n-1.0\n"));
+    assert_eq!(raw.len(), "PF\n257 257\n-1.0\n".len() + 257 * 257 * 12);
+    let o = run(
+        &[
+            "render",
+            "--scene",
+            "scenes/sphere-phong-directional.toml",
+            "--adapter",
+            "no-such-gpu",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no adapter matches `no-such-gpu`"));
+}
