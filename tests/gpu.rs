@@ -59,16 +59,17 @@ fn every_scene_renders_without_validation_errors() {
 
 /// The colour the notes' equations give for a directional light at one
 /// point, in f64: `n`, `l`, `e` unit vectors in camera space.
-fn directional_colour(
-    p: &ReadyProgram,
+/// Material terms in f64: diffuse, ambient, specular, shininess.
+#[derive(Clone, Copy)]
+struct Terms {
     kd: DVec4,
     ka: DVec4,
     ks: DVec4,
     s: f64,
-    n: DVec3,
-    l: DVec3,
-    e: DVec3,
-) -> (DVec4, f64) {
+}
+
+fn directional_colour(p: &ReadyProgram, t: &Terms, n: DVec3, l: DVec3, e: DVec3) -> (DVec4, f64) {
+    let Terms { kd, ka, ks, s } = *t;
     let m = &p.spec.model;
     let i = n.dot(l).max(0.0);
     let spec = if m.terms.contains(&Term::Specular) && i > 0.0 {
@@ -110,16 +111,13 @@ fn sphere_centre_pixel_matches_the_lighting_equation() {
         let pos = m.view_model.transform_point3(DVec3::Z);
         let e = (-pos).normalize();
         let s = *mat.shininess.get_ref();
-        let (want, spec) = directional_colour(
-            &p.program,
-            DVec4::from(mat.diffuse),
-            DVec4::from(mat.ambient),
-            DVec4::from(mat.specular),
+        let terms = Terms {
+            kd: DVec4::from(mat.diffuse),
+            ka: DVec4::from(mat.ambient),
+            ks: DVec4::from(mat.specular),
             s,
-            n,
-            l,
-            e,
-        );
+        };
+        let (want, spec) = directional_colour(&p.program, &terms, n, l, e);
         // Tolerance (precision.md): every f32 operation is correctly rounded
         // except inversesqrt (2 ULP) and pow (exp2(s*log2 x), log2 within
         // 2^-21 absolute): the dot products and normalisations on
@@ -238,7 +236,18 @@ fn fragment_probe_of_the_per_pixel_shader_matches_f64() {
     );
     let mut lit = 0;
     for (i, ((n, l, e), g)) in vectors.iter().zip(&got).enumerate() {
-        let (want, spec) = directional_colour(&p, kd, ka, ks, 20.0, *n, *l, *e);
+        let (want, spec) = directional_colour(
+            &p,
+            &Terms {
+                kd,
+                ka,
+                ks,
+                s: 20.0,
+            },
+            *n,
+            *l,
+            *e,
+        );
         lit += usize::from(n.dot(*l) > 0.0);
         for c in 0..4 {
             // Same derivation as the centre-pixel test; the inputs are exact here.
