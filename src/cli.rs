@@ -48,6 +48,21 @@ pub enum Command {
     Layout(LayoutArgs),
     /// Render a scene on the GPU (wgpu, headless) and write an image.
     Render(RenderArgs),
+    /// Run one stage of a program on a table of exact inputs (a probe).
+    Probe(ProbeArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ProbeArgs {
+    /// The case table (TOML): program, stage, scene, and `[[case]]` entries.
+    #[arg(long)]
+    pub cases: PathBuf,
+    #[arg(long, default_value = "glsl/programs.toml")]
+    pub manifest: PathBuf,
+    #[arg(long)]
+    pub adapter: Option<String>,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
 }
 
 pub const EXIT_NO_GPU: i32 = 3;
@@ -134,6 +149,7 @@ pub fn main() -> i32 {
         Command::Translate(a) => translate(&a),
         Command::Layout(a) => layout(&a),
         Command::Render(a) => render(&a),
+        Command::Probe(a) => probe(&a),
     }
 }
 
@@ -390,6 +406,76 @@ fn render(a: &RenderArgs) -> i32 {
                 format!(" -> {}", written.join(", "))
             }
         ),
+    }
+    EXIT_OK
+}
+
+fn open_gpu(adapter: Option<&str>) -> Result<crate::gpu::Gpu, i32> {
+    crate::gpu::Gpu::new(adapter).map_err(|e| {
+        eprintln!("error[gpu]: {e}");
+        if matches!(e, crate::gpu::GpuError::UnknownAdapter { .. }) {
+            EXIT_USAGE
+        } else {
+            EXIT_NO_GPU
+        }
+    })
+}
+
+fn probe(a: &ProbeArgs) -> i32 {
+    let gpu = match open_gpu(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    let r = match crate::cases::run(&gpu, &a.cases, &a.manifest) {
+        Ok(r) => r,
+        Err(diags) => {
+            eprint!("{}", report::render_diagnostics(&diags));
+            let input = diags.iter().any(|d| {
+                d.code.starts_with("probe::")
+                    || d.code.starts_with("scene::")
+                    || d.code.starts_with("manifest::")
+            });
+            return if input { EXIT_USAGE } else { EXIT_FINDINGS };
+        }
+    };
+    match a.format {
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain data serialises")
+        ),
+        Format::Text => {
+            println!(
+                "probe {} {} shader on {} ({} cases)",
+                r.program,
+                r.stage.name(),
+                r.adapter.name,
+                r.rows.len()
+            );
+            for (i, row) in r.rows.iter().enumerate() {
+                let fmt = |v: &[f32]| {
+                    format!(
+                        "[{}]",
+                        v.iter()
+                            .map(|x| format!("{x:.7}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                let ins: Vec<String> = row
+                    .inputs
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {}", fmt(v)))
+                    .collect();
+                let outs: Vec<String> = row
+                    .outputs
+                    .iter()
+                    .map(|(k, v)| {
+                        format!("{k} = {}", v.as_deref().map_or("clipped".to_string(), fmt))
+                    })
+                    .collect();
+                println!("  case {i}: {}\n    -> {}", ins.join(", "), outs.join(", "));
+            }
+        }
     }
     EXIT_OK
 }

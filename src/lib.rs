@@ -11,6 +11,7 @@
 // path, so their size does not matter and boxing them would only add noise.
 #![allow(clippy::result_large_err)]
 
+pub mod cases;
 pub mod cli;
 pub mod corpus;
 pub mod diag;
@@ -31,7 +32,9 @@ use serde::Serialize;
 use std::path::Path;
 
 /// A pipeline stage of the corpus.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
     Vertex,

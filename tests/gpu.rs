@@ -349,3 +349,125 @@ fn vertex_probe_returns_the_transformed_vectors() {
         }
     }
 }
+
+/// Every stage of every program that translates can be probed: inputs from
+/// reflection, a generated partner stage, finite results.
+#[test]
+fn every_shader_of_the_corpus_can_be_probed() {
+    let Some(gpu) = gpu() else { return };
+    let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
+    let mut probed = std::collections::BTreeSet::new();
+    for spec in m.programs.iter().filter(|p| p.expect.is_none()) {
+        let p = render::ready_program(&m, &spec.name).unwrap();
+        let scene = shadercheck::scene::Scene::load(Path::new(&format!(
+            "scenes/sphere-{}.toml",
+            spec.name
+        )))
+        .unwrap();
+        let values = shadercheck::pack::SceneValues {
+            matrices: scene.matrices(),
+            lights: scene.world_lights(),
+            material: scene.material.clone(),
+        };
+        let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
+        let mut rng = Rng(0x1234_5678);
+        let case = |vars: &[shadercheck::port::PortedVar], rng: &mut Rng| -> Case {
+            vars.iter()
+                .map(|v| match (v.name.as_str(), &v.ty) {
+                    ("position", _) => vec![0.3, -0.2, 0.5, 1.0],
+                    (_, shadercheck::types::GlslType::Vector { size: 4, .. }) => {
+                        [f32s(rng.unit()), vec![1.0]].concat()
+                    }
+                    _ => f32s(rng.unit()),
+                })
+                .collect()
+        };
+        let vs_cases: Vec<Case> = (0..16)
+            .map(|_| case(&p.vertex.reflection.inputs, &mut rng))
+            .collect();
+        let out = probe::probe_vertex(
+            gpu,
+            &p.vertex.translation.module,
+            &p.vertex.reflection.inputs,
+            &p.vertex.reflection.outputs,
+            &uniforms,
+            &vs_cases,
+        )
+        .unwrap();
+        assert_eq!(out.len(), p.vertex.reflection.outputs.len());
+        for values in &out {
+            for v in values {
+                let v = v.expect("not clipped");
+                assert!(v.iter().all(|c| c.is_finite()), "{}: {v:?}", spec.vertex);
+            }
+        }
+        let fs_cases: Vec<Case> = (0..16)
+            .map(|_| case(&p.fragment.reflection.inputs, &mut rng))
+            .collect();
+        let got = probe::probe_fragment(
+            gpu,
+            &p.fragment.translation.module,
+            &p.fragment.reflection.inputs,
+            &uniforms,
+            &fs_cases,
+        )
+        .unwrap();
+        assert!(
+            got.iter().flatten().all(|c| c.is_finite()),
+            "{}",
+            spec.fragment
+        );
+        probed.insert(spec.vertex.clone());
+        probed.insert(spec.fragment.clone());
+    }
+    assert_eq!(
+        probed.len(),
+        11,
+        "every shader but the defective 3.2 listing: {probed:?}"
+    );
+}
+
+#[test]
+fn probe_cli_runs_case_tables() {
+    if gpu().is_none() {
+        return;
+    }
+    for (file, outputs) in [
+        ("tests/fixtures/probes/phong-fragment.toml", 1),
+        ("tests/fixtures/probes/phong-vertex.toml", 3),
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(["probe", "--cases", file, "--format", "json"])
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["rows"][0]["outputs"].as_object().unwrap().len(), outputs);
+        assert!(v["adapter"]["name"].is_string());
+    }
+    // Light along the normal and the eye: Kd + Ks exactly (every value is exact in f32).
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args([
+            "probe",
+            "--cases",
+            "tests/fixtures/probes/phong-fragment.toml",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // JSON carries the shortest decimal that round-trips the f32.
+    let c: Vec<f32> = v["rows"][0]["outputs"]["colorOut"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() as f32)
+        .collect();
+    assert_eq!(c, [1.6f32, 1.8, 1.6, 2.0]);
+}

@@ -453,6 +453,31 @@ mod tests {
     }
 
     #[test]
+    fn torus_normals_point_away_from_the_ring() {
+        let m = torus(1.0, 0.25, 24, 12);
+        for (p, n) in m.positions.iter().zip(&m.normals) {
+            let ring = DVec3::new(p.x, 0.0, p.z).normalize();
+            assert!(((*p - ring) / 0.25 - *n).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn obj_without_normals_gets_face_normals() {
+        let m = obj(std::path::Path::new("tests/fixtures/meshes/quad.obj")).unwrap();
+        assert_eq!(m.indices.len(), 6);
+        assert!(m.normals.iter().all(|n| (*n - DVec3::Z).length() < 1e-12));
+        let e = obj(std::path::Path::new("tests/fixtures/meshes/none.obj")).unwrap_err();
+        assert!(e.contains("tests/fixtures/meshes/none.obj"), "{e}");
+    }
+
+    #[test]
+    fn plane_faces_plus_z() {
+        let m = plane(2.0, 3);
+        assert_eq!(m.positions.len(), 16);
+        assert!(m.normals.iter().all(|n| *n == DVec3::Z));
+    }
+
+    #[test]
     fn cube_faces_wind_counter_clockwise_outward() {
         let m = cube(2.0);
         for t in m.indices.chunks(3) {
