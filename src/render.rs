@@ -249,6 +249,11 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
         clear: scene.image.background,
         point_viewports: Vec::new(),
         depth_test: true,
+        pipeline_key: Some(format!(
+            "program|{}|{}",
+            manifest.dir.display(),
+            program.spec.name
+        )),
     };
     Ok(PreparedScene {
         scene,

@@ -471,3 +471,20 @@ fn probe_cli_runs_case_tables() {
         .collect();
     assert_eq!(c, [1.6f32, 1.8, 1.6, 2.0]);
 }
+
+#[test]
+fn a_program_pipeline_is_compiled_once_per_device() {
+    // A device of its own, so that other tests' pipelines do not count.
+    let Ok(gpu) = Gpu::new(None) else {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true needs a Vulkan adapter"
+        );
+        return;
+    };
+    let p = render::prepare(Path::new("scenes/sphere-phong-directional.toml")).unwrap();
+    let first = render::render(&gpu, &p).unwrap();
+    let second = render::render(&gpu, &p).unwrap();
+    assert_eq!(gpu.cached_pipelines(), 1);
+    assert_eq!(first, second, "the same draw twice gives the same image");
+}

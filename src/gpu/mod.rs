@@ -101,6 +101,16 @@ pub struct Draw {
     /// (the vertex probe). Empty: one draw over the whole target.
     pub point_viewports: Vec<(u32, u32, u32)>,
     pub depth_test: bool,
+    /// Names the shader pair (e.g. the program) so that its pipeline is
+    /// built once per device and reused; `None`: built for this draw only.
+    pub pipeline_key: Option<String>,
+}
+
+/// A compiled pipeline and the layout of its uniform bind group.
+struct Compiled {
+    pipeline: wgpu::RenderPipeline,
+    bind_group_layout: wgpu::BindGroupLayout,
+    bindings: Vec<u32>,
 }
 
 /// The device, reused for every render of a run.
@@ -108,6 +118,7 @@ pub struct Gpu {
     pub adapter: AdapterSummary,
     device: wgpu::Device,
     queue: wgpu::Queue,
+    pipelines: std::sync::Mutex<BTreeMap<String, std::sync::Arc<Compiled>>>,
 }
 
 /// The largest image side `render` accepts (the scene checks it too).
@@ -168,7 +179,33 @@ impl Gpu {
             },
             device,
             queue,
+            pipelines: Default::default(),
         })
+    }
+
+    /// How many pipelines this device has compiled and kept.
+    pub fn cached_pipelines(&self) -> usize {
+        self.pipelines.lock().map_or(0, |p| p.len())
+    }
+
+    /// The pipeline of a draw, from the cache when the draw names one.
+    fn compiled(&self, d: &Draw) -> std::sync::Arc<Compiled> {
+        let key = d.pipeline_key.as_ref().map(|k| {
+            let streams: Vec<(u32, wgpu::VertexFormat)> =
+                d.streams.iter().map(|s| (s.location, s.format)).collect();
+            format!("{k}|{:?}|{}|{streams:?}", d.topology, d.depth_test)
+        });
+        if let Some(c) = key
+            .as_ref()
+            .and_then(|k| self.pipelines.lock().ok()?.get(k).cloned())
+        {
+            return c;
+        }
+        let c = std::sync::Arc::new(self.compile(d));
+        if let (Some(k), Ok(mut cache)) = (key, self.pipelines.lock()) {
+            cache.insert(k, c.clone());
+        }
+        c
     }
 
     /// Renders one draw and reads the colour target back.
@@ -196,8 +233,7 @@ impl Gpu {
             })
     }
 
-    fn encode_and_read(&self, d: &Draw) -> Result<Image, GpuError> {
-        use wgpu::util::DeviceExt;
+    fn compile(&self, d: &Draw) -> Compiled {
         let vs = self.module(&d.vertex, "vertex");
         let fs = self.module(&d.fragment, "fragment");
         let attributes: Vec<[wgpu::VertexAttribute; 1]> = d
@@ -252,16 +288,6 @@ impl Gpu {
                 bind_group_layouts: &[Some(&bgl)],
                 immediate_size: 0,
             });
-        let missing: Vec<u32> = bindings
-            .iter()
-            .copied()
-            .filter(|b| !d.uniforms.iter().any(|u| u.binding == *b))
-            .collect();
-        if !missing.is_empty() {
-            return Err(GpuError::Device(format!(
-                "no uniform buffer for binding(s) {missing:?}"
-            )));
-        }
         let pipeline = self
             .device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -303,6 +329,30 @@ impl Gpu {
                 multiview_mask: None,
                 cache: None,
             });
+        Compiled {
+            pipeline,
+            bind_group_layout: bgl,
+            bindings,
+        }
+    }
+
+    fn encode_and_read(&self, d: &Draw) -> Result<Image, GpuError> {
+        use wgpu::util::DeviceExt;
+        let Compiled {
+            pipeline,
+            bind_group_layout: bgl,
+            bindings,
+        } = &*self.compiled(d);
+        let missing: Vec<u32> = bindings
+            .iter()
+            .copied()
+            .filter(|b| !d.uniforms.iter().any(|u| u.binding == *b))
+            .collect();
+        if !missing.is_empty() {
+            return Err(GpuError::Device(format!(
+                "no uniform buffer for binding(s) {missing:?}"
+            )));
+        }
         let buffers: Vec<wgpu::Buffer> = d
             .streams
             .iter()
@@ -340,7 +390,7 @@ impl Gpu {
                 .collect();
             self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("uniforms"),
-                layout: &bgl,
+                layout: bgl,
                 entries: &entries,
             })
         });
@@ -405,7 +455,7 @@ impl Gpu {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&pipeline);
+            pass.set_pipeline(pipeline);
             if let Some(bg) = &bind_group {
                 pass.set_bind_group(0, bg, &[]);
             }

@@ -181,6 +181,7 @@ pub fn probe_fragment(
         clear: [SENTINEL; 4],
         point_viewports: Vec::new(),
         depth_test: false,
+        pipeline_key: None,
     })?;
     (0..cases.len() as u32)
         .map(|i| {
@@ -238,6 +239,7 @@ pub fn probe_vertex(
             clear: [SENTINEL; 4],
             point_viewports: viewports.clone(),
             depth_test: false,
+            pipeline_key: None,
         })?;
         result.push(
             (0..cases.len() as u32)
