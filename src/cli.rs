@@ -321,27 +321,11 @@ fn layout(a: &LayoutArgs) -> i32 {
 fn render(a: &RenderArgs) -> i32 {
     let prepared = match crate::render::prepare(&a.scene) {
         Ok(p) => p,
-        Err(diags) => {
-            eprint!("{}", report::render_diagnostics(&diags));
-            // A scene that cannot be read is bad input; a shader that fails is a finding.
-            let input = diags.iter().all(|d| {
-                d.code.starts_with("scene::")
-                    || d.code.starts_with("manifest::")
-                    || d.code.starts_with("render::program")
-            });
-            return if input { EXIT_USAGE } else { EXIT_FINDINGS };
-        }
+        Err(diags) => return report_failure(&diags),
     };
-    let gpu = match crate::gpu::Gpu::new(a.adapter.as_deref()) {
+    let gpu = match open_gpu(a.adapter.as_deref()) {
         Ok(g) => g,
-        Err(e) => {
-            eprintln!("error[gpu]: {e}");
-            return if matches!(e, crate::gpu::GpuError::UnknownAdapter { .. }) {
-                EXIT_USAGE
-            } else {
-                EXIT_NO_GPU
-            };
-        }
+        Err(code) => return code,
     };
     let img = match crate::render::render(&gpu, &prepared) {
         Ok(i) => i,
@@ -410,6 +394,22 @@ fn render(a: &RenderArgs) -> i32 {
     EXIT_OK
 }
 
+/// Prints diagnostics; a file that cannot be read or parsed is bad input
+/// (exit 2), a shader or GPU failure is a finding (exit 1).
+fn report_failure(diags: &[Diagnostic]) -> i32 {
+    eprint!("{}", report::render_diagnostics(diags));
+    let input = |d: &Diagnostic| {
+        ["scene::", "manifest::", "probe::", "input::"]
+            .iter()
+            .any(|p| d.code.starts_with(p))
+    };
+    if diags.iter().any(input) {
+        EXIT_USAGE
+    } else {
+        EXIT_FINDINGS
+    }
+}
+
 fn open_gpu(adapter: Option<&str>) -> Result<crate::gpu::Gpu, i32> {
     crate::gpu::Gpu::new(adapter).map_err(|e| {
         eprintln!("error[gpu]: {e}");
@@ -428,15 +428,7 @@ fn probe(a: &ProbeArgs) -> i32 {
     };
     let r = match crate::cases::run(&gpu, &a.cases, &a.manifest) {
         Ok(r) => r,
-        Err(diags) => {
-            eprint!("{}", report::render_diagnostics(&diags));
-            let input = diags.iter().any(|d| {
-                d.code.starts_with("probe::")
-                    || d.code.starts_with("scene::")
-                    || d.code.starts_with("manifest::")
-            });
-            return if input { EXIT_USAGE } else { EXIT_FINDINGS };
-        }
+        Err(diags) => return report_failure(&diags),
     };
     match a.format {
         Format::Json => println!(

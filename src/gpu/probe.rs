@@ -120,6 +120,34 @@ fn streams(
         .collect()
 }
 
+/// A draw of `n` points on a `size` target cleared to the sentinel, with no
+/// depth test (each case owns its pixel).
+fn points(
+    vertex: naga::Module,
+    fragment: naga::Module,
+    streams: Vec<VertexStream>,
+    n: usize,
+    uniforms: &[UniformBuffer],
+    (width, height): (u32, u32),
+    point_viewports: Vec<(u32, u32, u32)>,
+) -> Draw {
+    Draw {
+        vertex,
+        fragment,
+        streams,
+        vertex_count: n as u32,
+        indices: None,
+        uniforms: uniforms.to_vec(),
+        topology: wgpu::PrimitiveTopology::PointList,
+        width,
+        height,
+        clear: [SENTINEL; 4],
+        point_viewports,
+        depth_test: false,
+        pipeline_key: None,
+    }
+}
+
 /// The pixel grid for `n` cases: (width, height).
 fn grid(n: usize) -> (u32, u32) {
     let w = n.clamp(1, 256) as u32;
@@ -168,21 +196,15 @@ pub fn probe_fragment(
         data: bytemuck::cast_slice(&pixels).to_vec(),
     }];
     all.extend(streams(inputs, cases, |k, _| k as u32 + 1)?);
-    let img = gpu.render(&Draw {
+    let img = gpu.render(&points(
         vertex,
-        fragment: fragment.clone(),
-        streams: all,
-        vertex_count: cases.len() as u32,
-        indices: None,
-        uniforms: uniforms.to_vec(),
-        topology: wgpu::PrimitiveTopology::PointList,
-        width: w,
-        height: h,
-        clear: [SENTINEL; 4],
-        point_viewports: Vec::new(),
-        depth_test: false,
-        pipeline_key: None,
-    })?;
+        fragment.clone(),
+        all,
+        cases.len(),
+        uniforms,
+        (w, h),
+        Vec::new(),
+    ))?;
     (0..cases.len() as u32)
         .map(|i| {
             let p = img.at(i % w, i / w);
@@ -226,21 +248,15 @@ pub fn probe_vertex(
         };
         let src = format!("@fragment\nfn main(@location({}) {}v: {t}) -> @location(0) vec4<f32> {{\n    return {conv};\n}}\n", o.location, interpolation(o));
         let fragment = parse_wgsl(&src)?;
-        let img = gpu.render(&Draw {
-            vertex: vertex.clone(),
+        let img = gpu.render(&points(
+            vertex.clone(),
             fragment,
-            streams: streams.clone(),
-            vertex_count: cases.len() as u32,
-            indices: None,
-            uniforms: uniforms.to_vec(),
-            topology: wgpu::PrimitiveTopology::PointList,
-            width: w,
-            height: h,
-            clear: [SENTINEL; 4],
-            point_viewports: viewports.clone(),
-            depth_test: false,
-            pipeline_key: None,
-        })?;
+            streams.clone(),
+            cases.len(),
+            uniforms,
+            (w, h),
+            viewports.clone(),
+        ))?;
         result.push(
             (0..cases.len() as u32)
                 .map(|i| {
