@@ -56,19 +56,19 @@ impl<'a> Editor<'a> {
         self.replace_from(at..at, text, origin);
     }
 
-    /// Applies the edits. Overlapping edits are a bug in the caller.
-    pub fn apply(mut self) -> (String, SourceMap) {
+    /// Applies the edits. Two rewrites of the same text are a bug of the
+    /// port; they are returned as the original offset where they meet rather
+    /// than a panic.
+    pub fn apply(mut self) -> Result<(String, SourceMap), usize> {
         self.edits
             .sort_by_key(|e| (e.range.start, e.range.end > e.range.start, e.seq));
         let mut out = String::with_capacity(self.src.len() + 256);
         let mut map = SourceMap::default();
         let mut pos = 0;
         for e in &self.edits {
-            assert!(
-                e.range.start >= pos,
-                "overlapping port edits at {:?} (already at {pos})",
-                e.range
-            );
+            if e.range.start < pos {
+                return Err(e.range.start);
+            }
             let start = out.len();
             out.push_str(&self.src[pos..e.range.start]);
             map.push_copied(start..out.len(), pos);
@@ -82,7 +82,7 @@ impl<'a> Editor<'a> {
         let start = out.len();
         out.push_str(&self.src[pos..]);
         map.push_copied(start..out.len(), pos);
-        (out, map)
+        Ok((out, map))
     }
 }
 
@@ -91,12 +91,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn overlapping_edits_are_an_error() {
+        let mut ed = Editor::new("in vec3 a;");
+        ed.replace(0..6, "x");
+        ed.replace(3..7, "y");
+        assert_eq!(ed.apply().unwrap_err(), 3);
+    }
+
+    #[test]
     fn edits_apply_in_order_and_map_back() {
         let src = "in vec3 a;\nout vec3 b;\n";
         let mut ed = Editor::new(src);
         ed.insert(0, "#version 450\n", 0);
         ed.replace(0..2, "layout(location = 0) in");
-        let (out, map) = ed.apply();
+        let (out, map) = ed.apply().unwrap();
         assert_eq!(
             out,
             "#version 450\nlayout(location = 0) in vec3 a;\nout vec3 b;\n"

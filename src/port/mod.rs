@@ -361,7 +361,13 @@ pub fn port(
         let at = s.prelude_end;
         p.ed.insert(at, std::mem::take(&mut p.prelude), at);
     }
-    let (text, map) = p.ed.apply();
+    let (text, map) = p.ed.apply().map_err(|at| {
+        vec![Diagnostic::error(
+            "port::internal",
+            "the port rewrote this text twice (a bug of shadercheck: please report it with this shader)",
+            Location::new(src, at..at + 1),
+        )]
+    })?;
     let mut rewrites = p.rewrites;
     rewrites.sort_by_key(|r| r.line);
     let mut inputs = p.inputs;
