@@ -9,6 +9,7 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use crate::corpus::UniformSource;
 use crate::diag::Diagnostic;
+use crate::layout::rules::{layout_of, Rules};
 use crate::reflect::BlockReflection;
 use crate::scene::{Material, Matrices, WorldLight};
 use crate::types::{GlslType, Scalar};
@@ -143,6 +144,13 @@ fn write(
     matrix_stride: u32,
     value: &Value,
 ) -> Result<(), String> {
+    let end = offset + layout_of(ty, Rules::Std140).size as usize;
+    if end > buf.len() {
+        return Err(format!(
+            "bytes {offset}..{end} lie outside the {}-byte block",
+            buf.len()
+        ));
+    }
     let put = |buf: &mut [u8], at: usize, bytes: [u8; 4]| buf[at..at + 4].copy_from_slice(&bytes);
     let scalar_bytes = |s: Scalar, x: f64| -> Result<[u8; 4], String> {
         Ok(match s {
