@@ -240,3 +240,32 @@ fn naga_io_block_scoping_bug_is_avoided_by_flattening() {
     let fixed = normal_operand(PortOptions::default());
     assert_eq!(fixed, "normal");
 }
+
+#[test]
+fn vec3_fragment_output_is_widened_for_rgba_targets() {
+    let p = ported("glsl/5-spotlight.frag");
+    assert!(
+        p.text
+            .contains("layout(location = 0) out vec4 colorOut_rgba;"),
+        "{}",
+        p.text
+    );
+    assert!(p.text.contains("\nvec3 colorOut;"));
+    assert!(p.text.contains("void main_ported()"));
+    assert!(p.text.trim_end().ends_with(
+        "void main() {\n    main_ported();\n    colorOut_rgba = vec4(colorOut, 1.0);\n}"
+    ));
+    let o = &p.outputs[0];
+    assert_eq!(
+        (
+            o.name.as_str(),
+            o.internal.as_str(),
+            o.ty.to_string().as_str()
+        ),
+        ("colorOut", "colorOut_rgba", "vec4")
+    );
+    // A vec4 output is left alone.
+    let q = ported("glsl/3.3-phong.frag");
+    assert!(q.text.contains("layout(location = 0) out vec4 colorOut;"));
+    assert!(!q.text.contains("main_ported"));
+}
