@@ -105,30 +105,28 @@ pub enum PortFailure {
     Shader(SourceFile, Vec<Diagnostic>),
 }
 
-/// Reads and ports a job's shader in its program context.
+/// Reads and ports a job's shader in the context of the first program that
+/// uses it (both stages must agree on bindings and locations), else alone.
 pub fn port_job(job: &ShaderJob, opts: PortOptions) -> Result<Ported, PortFailure> {
-    let src = read(&job.path)?;
-    let scanned = port::scan(&src, job.stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
-    let plan = match (job.program(), &job.manifest) {
+    match (job.program(), &job.manifest) {
         (Some(p), Some(m)) => {
-            let (other_file, other_stage) = match job.stage {
-                Stage::Vertex => (&p.fragment, Stage::Fragment),
-                Stage::Fragment => (&p.vertex, Stage::Vertex),
-            };
-            let other = read(&m.path(other_file))?;
-            // The partner's own defects are reported when it is processed;
-            // here it only lends its declarations.
-            match port::scan(&other, other_stage) {
-                Ok(o) => match job.stage {
-                    Stage::Vertex => port::plan_program(&scanned, &o, &p.varyings, opts),
-                    Stage::Fragment => port::plan_program(&o, &scanned, &p.varyings, opts),
-                },
-                Err(_) => port::plan_standalone(&scanned, job.stage, opts),
+            let pp = port_program(
+                &p.name,
+                &m.path(&p.vertex),
+                &m.path(&p.fragment),
+                &p.varyings,
+                opts,
+            );
+            match job.stage {
+                Stage::Vertex => pp.vertex.ported,
+                Stage::Fragment => pp.fragment.ported,
             }
         }
-        _ => port::plan_standalone(&scanned, job.stage, opts),
-    };
-    port::port(&src, job.stage, &scanned, &plan, opts).map_err(|d| PortFailure::Shader(src, d))
+        _ => {
+            let src = read(&job.path)?;
+            port::port_standalone(&src, job.stage, opts).map_err(|d| PortFailure::Shader(src, d))
+        }
+    }
 }
 
 fn read(path: &Path) -> Result<SourceFile, PortFailure> {
@@ -229,9 +227,7 @@ fn judge_expectation(out: &mut ShaderOutcome) {
     }
 }
 
-/// Both stages of a program, each ported in the program's context, with
-/// naga's IR of each (parsed, not necessarily valid: layouts can be read
-/// from a shader that fails validation).
+/// Both stages of a program, each ported in the program's context.
 pub struct PortedProgram {
     pub name: String,
     pub vertex: PortedStage,
@@ -242,7 +238,6 @@ pub struct PortedProgram {
 pub struct PortedStage {
     pub path: PathBuf,
     pub ported: Result<Ported, PortFailure>,
-    pub module: Option<naga::Module>,
 }
 
 /// Ports a vertex and a fragment shader as one program.
@@ -274,14 +269,9 @@ pub fn port_program(
                 .unwrap_or_else(|| port::plan_standalone(&s, st, opts));
             port::port(&src, st, &s, &plan, opts).map_err(|d| PortFailure::Shader(src, d))
         });
-        let module = ported
-            .as_ref()
-            .ok()
-            .and_then(|p| crate::translate::parse(p).ok());
         PortedStage {
             path: path.to_path_buf(),
             ported,
-            module,
         }
     };
     PortedProgram {
@@ -303,11 +293,13 @@ pub fn layout_program(
     Vec<crate::reflect::ShaderReflection>,
 ) {
     use crate::layout;
+    // naga's IR as parsed, not necessarily valid: layouts can be read from a
+    // shader that fails validation (the 3.2 listing).
     let reflect = |s: &PortedStage| {
-        s.ported
-            .as_ref()
-            .ok()
-            .map(|p| crate::reflect::reflect(p, s.module.as_ref()))
+        s.ported.as_ref().ok().map(|p| {
+            let module = crate::translate::parse(p).ok();
+            crate::reflect::reflect(p, module.as_ref())
+        })
     };
     let (vs, fs) = (reflect(&pp.vertex), reflect(&pp.fragment));
     let mut failures = Vec::new();
