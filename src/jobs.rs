@@ -257,7 +257,7 @@ pub fn port_program(
     let vs = read_scan(vertex, Stage::Vertex);
     let fs = read_scan(fragment, Stage::Fragment);
     let plan = match (&vs, &fs) {
-        (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames, opts)),
+        (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames)),
         _ => None,
     };
     let stage = |path: &Path,
@@ -266,7 +266,7 @@ pub fn port_program(
         let ported = scanned.and_then(|(src, s)| {
             let plan = plan
                 .clone()
-                .unwrap_or_else(|| port::plan_standalone(&s, st, opts));
+                .unwrap_or_else(|| port::plan_standalone(&s, st));
             port::port(&src, st, &s, &plan, opts).map_err(|d| PortFailure::Shader(src, d))
         });
         PortedStage {

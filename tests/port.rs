@@ -141,7 +141,7 @@ fn program_locations_match_by_name_not_by_order() {
         ("normalV".to_string(), "Data.normal".to_string()),
         ("lightDirV".to_string(), "Data.lightDir".to_string()),
     ]);
-    let plan = port::plan_program(&vs, &fs, &renames, PortOptions::default());
+    let plan = port::plan_program(&vs, &fs, &renames);
     let p = port::port(&src, Stage::Fragment, &fs, &plan, PortOptions::default()).unwrap();
     assert!(
         p.text.contains("layout(location = 2) in vec3 lightDirV;"),
@@ -155,7 +155,7 @@ fn program_locations_match_by_name_not_by_order() {
 fn program_bindings_are_shared_across_stages() {
     let vs = scan("glsl/3.3-phong.vert");
     let fs = scan("glsl/3.3-phong.frag");
-    let plan = port::plan_program(&vs, &fs, &BTreeMap::new(), PortOptions::default());
+    let plan = port::plan_program(&vs, &fs, &BTreeMap::new());
     let b: Vec<_> = plan
         .bindings
         .iter()

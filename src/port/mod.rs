@@ -184,7 +184,7 @@ struct Varying {
 
 /// The varyings a stage shares with the other stage: vertex outputs or
 /// fragment inputs, in declaration order.
-fn varyings(s: &Scanned, stage: Stage, flatten: bool) -> Vec<Varying> {
+fn varyings(s: &Scanned, stage: Stage) -> Vec<Varying> {
     let dir = match stage {
         Stage::Vertex => Direction::Out,
         Stage::Fragment => Direction::In,
@@ -202,11 +202,7 @@ fn varyings(s: &Scanned, stage: Stage, flatten: bool) -> Vec<Varying> {
     for b in s.io_blocks.iter().filter(|b| b.direction == dir) {
         for m in &b.members {
             out.push(Varying {
-                key: if flatten || b.instance.is_some() {
-                    format!("{}.{}", b.name, m.name)
-                } else {
-                    m.name.clone()
-                },
+                key: format!("{}.{}", b.name, m.name),
                 explicit: None,
                 pos: m.decl_range.start,
             });
@@ -216,26 +212,45 @@ fn varyings(s: &Scanned, stage: Stage, flatten: bool) -> Vec<Varying> {
     out
 }
 
+/// Hands out the lowest numbers (locations, bindings) not already taken.
+struct FreeNumbers {
+    used: BTreeSet<u32>,
+    next: u32,
+}
+
+impl FreeNumbers {
+    fn new(taken: impl IntoIterator<Item = u32>) -> Self {
+        Self {
+            used: taken.into_iter().collect(),
+            next: 0,
+        }
+    }
+
+    fn take(&mut self) -> u32 {
+        while self.used.contains(&self.next) {
+            self.next += 1;
+        }
+        self.used.insert(self.next);
+        self.next
+    }
+}
+
 /// Assigns locations in declaration order, honouring explicit ones.
 fn assign_locations(vars: &[Varying], fixed: &BTreeMap<String, u32>) -> BTreeMap<String, u32> {
-    let mut used: BTreeSet<u32> = vars.iter().filter_map(|v| v.explicit).collect();
-    used.extend(fixed.values().copied());
-    let mut out = BTreeMap::new();
-    let mut next = 0;
-    for v in vars {
-        let loc = match v.explicit.or_else(|| fixed.get(&v.key).copied()) {
-            Some(l) => l,
-            None => {
-                while used.contains(&next) {
-                    next += 1;
-                }
-                used.insert(next);
-                next
-            }
-        };
-        out.insert(v.key.clone(), loc);
-    }
-    out
+    let mut free = FreeNumbers::new(
+        vars.iter()
+            .filter_map(|v| v.explicit)
+            .chain(fixed.values().copied()),
+    );
+    vars.iter()
+        .map(|v| {
+            let loc = v
+                .explicit
+                .or_else(|| fixed.get(&v.key).copied())
+                .unwrap_or_else(|| free.take());
+            (v.key.clone(), loc)
+        })
+        .collect()
 }
 
 fn block_names(s: &Scanned, stage: Stage) -> Vec<(String, Option<u32>)> {
@@ -254,33 +269,20 @@ fn assign_bindings(
     names: impl IntoIterator<Item = (String, Option<u32>)>,
 ) -> BTreeMap<String, u32> {
     let names: Vec<_> = names.into_iter().collect();
-    let mut used: BTreeSet<u32> = names.iter().filter_map(|(_, b)| *b).collect();
+    let mut free = FreeNumbers::new(names.iter().filter_map(|(_, b)| *b));
     let mut out = BTreeMap::new();
-    let mut next = 0;
     for (name, explicit) in names {
-        if out.contains_key(&name) {
-            continue;
-        }
-        let b = explicit.unwrap_or_else(|| {
-            while used.contains(&next) {
-                next += 1;
-            }
-            used.insert(next);
-            next
-        });
-        out.insert(name, b);
+        out.entry(name)
+            .or_insert_with(|| explicit.unwrap_or_else(|| free.take()));
     }
     out
 }
 
 /// The plan for a shader on its own: its own blocks and varyings in order.
-pub fn plan_standalone(s: &Scanned, stage: Stage, opts: PortOptions) -> LinkPlan {
+pub fn plan_standalone(s: &Scanned, stage: Stage) -> LinkPlan {
     LinkPlan {
         bindings: assign_bindings(block_names(s, stage)),
-        locations: assign_locations(
-            &varyings(s, stage, opts.flatten_io_blocks),
-            &BTreeMap::new(),
-        ),
+        locations: assign_locations(&varyings(s, stage), &BTreeMap::new()),
         renames: BTreeMap::new(),
     }
 }
@@ -289,22 +291,14 @@ pub fn plan_standalone(s: &Scanned, stage: Stage, opts: PortOptions) -> LinkPlan
 /// `renames` maps a fragment input key to the vertex output key it reads
 /// (the manifest's `varyings`). Unmatched fragment inputs get fresh locations;
 /// the stage-interface check reports them.
-pub fn plan_program(
-    vs: &Scanned,
-    fs: &Scanned,
-    renames: &BTreeMap<String, String>,
-    opts: PortOptions,
-) -> LinkPlan {
+pub fn plan_program(vs: &Scanned, fs: &Scanned, renames: &BTreeMap<String, String>) -> LinkPlan {
     let bindings = assign_bindings(
         block_names(vs, Stage::Vertex)
             .into_iter()
             .chain(block_names(fs, Stage::Fragment)),
     );
-    let mut locations = assign_locations(
-        &varyings(vs, Stage::Vertex, opts.flatten_io_blocks),
-        &BTreeMap::new(),
-    );
-    let fs_vars = varyings(fs, Stage::Fragment, opts.flatten_io_blocks);
+    let mut locations = assign_locations(&varyings(vs, Stage::Vertex), &BTreeMap::new());
+    let fs_vars = varyings(fs, Stage::Fragment);
     let fixed: BTreeMap<String, u32> = fs_vars
         .iter()
         .filter_map(|v| {
@@ -394,7 +388,7 @@ pub fn port_standalone(
     opts: PortOptions,
 ) -> Result<Ported, Vec<Diagnostic>> {
     let s = scan(src, stage)?;
-    let plan = plan_standalone(&s, stage, opts);
+    let plan = plan_standalone(&s, stage);
     port(src, stage, &s, &plan, opts)
 }
 
@@ -627,14 +621,13 @@ impl Porter<'_> {
 
     fn io_vars(&mut self) {
         // Non-varying I/O (vertex inputs, fragment outputs): declaration order.
-        let mut next_own = 0u32;
-        let own_used: BTreeSet<u32> = self
-            .s
-            .io_vars
-            .iter()
-            .filter(|v| !self.is_varying(v.direction))
-            .filter_map(|v| v.location)
-            .collect();
+        let mut own = FreeNumbers::new(
+            self.s
+                .io_vars
+                .iter()
+                .filter(|v| !self.is_varying(v.direction))
+                .filter_map(|v| v.location),
+        );
         let mut groups: BTreeMap<usize, Vec<&scan::IoVar>> = BTreeMap::new();
         for v in &self.s.io_vars {
             groups.entry(v.range.start).or_default().push(v);
@@ -646,13 +639,7 @@ impl Porter<'_> {
                 let location = match (v.location, varying) {
                     (Some(l), _) => l,
                     (None, true) => self.plan.locations.get(&v.name).copied().unwrap_or(0),
-                    (None, false) => {
-                        while own_used.contains(&next_own) {
-                            next_own += 1;
-                        }
-                        next_own += 1;
-                        next_own - 1
-                    }
+                    (None, false) => own.take(),
                 };
                 let dir = if v.direction == Direction::In {
                     "in"
