@@ -80,7 +80,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
             let ir = module.and_then(|m| uniform_struct(m, b.binding));
             let (members, naga_size, wgsl_size) = match (ir, module) {
                 (Some((members, span)), Some(m)) => {
-                    let natural = natural_offsets(m, &layouter, members);
+                    let natural = natural_offsets(&layouter, members);
                     let refl = b
                         .members
                         .iter()
@@ -104,7 +104,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
                             }
                         })
                         .collect();
-                    let wgsl_size = struct_natural_size(m, &layouter, members);
+                    let wgsl_size = struct_natural_size(&layouter, members, &natural);
                     (refl, Some(span), Some(wgsl_size))
                 }
                 _ => (
@@ -189,12 +189,7 @@ fn strides(m: &naga::Module, ty: naga::Handle<naga::Type>) -> (Option<u32>, Opti
 
 /// WGSL without layout attributes: each member at its type's natural
 /// alignment after the previous one, arrays at their natural stride.
-fn natural_offsets(
-    m: &naga::Module,
-    l: &naga::proc::Layouter,
-    members: &[naga::StructMember],
-) -> Vec<u32> {
-    let _ = m;
+fn natural_offsets(l: &naga::proc::Layouter, members: &[naga::StructMember]) -> Vec<u32> {
     let mut offset = 0;
     members
         .iter()
@@ -222,15 +217,15 @@ fn natural_strides(
     }
 }
 
+/// The struct's size from its members' natural offsets, rounded up to its alignment.
 fn struct_natural_size(
-    m: &naga::Module,
     l: &naga::proc::Layouter,
     members: &[naga::StructMember],
+    offsets: &[u32],
 ) -> u32 {
-    let offsets = natural_offsets(m, l, members);
     let (end, align) = members
         .iter()
-        .zip(&offsets)
+        .zip(offsets)
         .fold((0, 1), |(_, a), (sm, off)| {
             let tl = l[sm.ty];
             (off + tl.size, a.max(tl.alignment * 1))
