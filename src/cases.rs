@@ -84,10 +84,7 @@ fn order(table: &CaseTable, vars: &[PortedVar], file: &str) -> Result<Vec<Case>,
             }
             vars.iter()
                 .map(|v| {
-                    let want = match &v.ty {
-                        crate::types::GlslType::Vector { size, .. } => *size as usize,
-                        _ => 1,
-                    };
+                    let want = v.ty.components();
                     match c.get(&v.name) {
                         Some(x) if x.len() == want => Ok(x.clone()),
                         Some(x) => Err(format!(
@@ -112,11 +109,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
     let program = crate::render::ready_program(&m, &table.program)?;
     let scene_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&table.scene);
     let scene = crate::scene::Scene::load(&scene_path).map_err(|d| vec![d])?;
-    let values = SceneValues {
-        matrices: scene.matrices(),
-        lights: scene.world_lights(),
-        material: scene.material.clone(),
-    };
+    let values = SceneValues::of(&scene);
     let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
     let stage = match table.stage {
         Stage::Vertex => &program.vertex,
@@ -164,10 +157,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
                 .iter()
                 .zip(r)
                 .map(|(o, vals)| {
-                    let n = match &o.ty {
-                        crate::types::GlslType::Vector { size, .. } => *size as usize,
-                        _ => 1,
-                    };
+                    let n = o.ty.components();
                     (
                         o.name.clone(),
                         vals.into_iter()

@@ -48,6 +48,15 @@ fn vec4(v: DVec4) -> Value {
 }
 
 impl SceneValues {
+    /// The quantities of a scene: its f64 matrices, world-space lights, material.
+    pub fn of(scene: &crate::scene::Scene) -> Self {
+        Self {
+            matrices: scene.matrices(),
+            lights: scene.world_lights(),
+            material: scene.material.clone(),
+        }
+    }
+
     /// A quantity by name: `pvm`, `view_model`, `view`, `model`,
     /// `projection`, `normal_matrix`, `light[i].direction` (vec4, w = 0),
     /// `light[i].position` (vec4, w = 1), `light[i].spot_direction` (vec3),

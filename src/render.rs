@@ -212,11 +212,7 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
         .with_note(format!("programs: {}", known.join(", ")))]);
     }
     let program = ready_program(&manifest, name)?;
-    let values = SceneValues {
-        matrices: scene.matrices(),
-        lights: scene.world_lights(),
-        material: scene.material.clone(),
-    };
+    let values = SceneValues::of(&scene);
     let in_scene = |d: Vec<Diagnostic>| -> Vec<Diagnostic> {
         d.into_iter()
             .map(|d| d.with_note(format!("while packing scene {}", path.display())))

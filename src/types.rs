@@ -91,6 +91,14 @@ impl GlslType {
         }
     }
 
+    /// Components of a scalar or vector (1 for a scalar).
+    pub fn components(&self) -> usize {
+        match self {
+            GlslType::Vector { size, .. } => *size as usize,
+            _ => 1,
+        }
+    }
+
     pub fn is_opaque(&self) -> bool {
         match self {
             GlslType::Opaque { .. } => true,

@@ -275,11 +275,7 @@ fn vertex_probe_returns_the_transformed_vectors() {
     // Rotation and non-uniform scale: the normal matrix is not the model matrix.
     let scene =
         shadercheck::scene::Scene::load(Path::new("scenes/fig-2.1-nonuniform-scale.toml")).unwrap();
-    let values = shadercheck::pack::SceneValues {
-        matrices: scene.matrices(),
-        lights: scene.world_lights(),
-        material: scene.material.clone(),
-    };
+    let values = shadercheck::pack::SceneValues::of(&scene);
     let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
     let vs = &p.vertex;
     let mut rng = Rng(0x0dd_ba11_cafe_f00d);
@@ -364,11 +360,7 @@ fn every_shader_of_the_corpus_can_be_probed() {
             spec.name
         )))
         .unwrap();
-        let values = shadercheck::pack::SceneValues {
-            matrices: scene.matrices(),
-            lights: scene.world_lights(),
-            material: scene.material.clone(),
-        };
+        let values = shadercheck::pack::SceneValues::of(&scene);
         let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
         let mut rng = Rng(0x1234_5678);
         let case = |vars: &[shadercheck::port::PortedVar], rng: &mut Rng| -> Case {

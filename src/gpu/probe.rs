@@ -36,13 +36,6 @@ fn wgsl_type(t: &GlslType) -> Result<String, GpuError> {
     })
 }
 
-fn components(t: &GlslType) -> usize {
-    match t {
-        GlslType::Vector { size, .. } => *size as usize,
-        _ => 1,
-    }
-}
-
 fn interpolation(v: &PortedVar) -> &'static str {
     let integer = matches!(
         v.ty,
@@ -87,7 +80,7 @@ fn streams(
                     v.name, v.ty
                 ))
             })?;
-            let n = components(&v.ty);
+            let n = v.ty.components();
             let mut data = Vec::with_capacity(cases.len() * n * 4);
             for (i, c) in cases.iter().enumerate() {
                 let value = c.get(k).filter(|x| x.len() == n).ok_or_else(|| {
@@ -236,7 +229,7 @@ pub fn probe_vertex(
     let mut result = Vec::new();
     for o in outputs {
         let t = wgsl_type(&o.ty)?;
-        let n = components(&o.ty);
+        let n = o.ty.components();
         let v = match (t.contains("f32"), n) {
             (true, _) => "v".to_string(),
             (false, 1) => "f32(v)".to_string(),
