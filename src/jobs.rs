@@ -293,34 +293,37 @@ pub fn layout_program(
     Vec<crate::reflect::ShaderReflection>,
 ) {
     use crate::layout;
-    // naga's IR as parsed, not necessarily valid: layouts can be read from a
-    // shader that fails validation (the 3.2 listing).
-    let reflect = |s: &PortedStage| {
-        s.ported.as_ref().ok().map(|p| {
-            let module = crate::translate::parse(p).ok();
-            crate::reflect::reflect(p, module.as_ref())
-        })
+    let mut failures = Vec::new();
+    let mut reflect = |s: &PortedStage| -> Option<crate::reflect::ShaderReflection> {
+        let p = match &s.ported {
+            Err(PortFailure::Io(d)) => {
+                failures.push(d.clone());
+                return None;
+            }
+            Err(PortFailure::Shader(_, d)) => {
+                failures.extend(d.iter().cloned());
+                return None;
+            }
+            Ok(p) => p,
+        };
+        failures.extend(p.warnings.iter().cloned());
+        let module = match crate::translate::translate(p) {
+            Ok(t) => Some(t.module),
+            Err(d) => {
+                // Layouts are read from naga's IR all the same (as parsed:
+                // the 3.2 listing fails validation); the translation failure
+                // itself is `translate`'s finding.
+                failures.extend(d.into_iter().map(|mut d| {
+                    d.severity = crate::diag::Severity::Note;
+                    d.message = format!("does not translate: {}", d.message);
+                    d
+                }));
+                crate::translate::parse(p).ok()
+            }
+        };
+        Some(crate::reflect::reflect(p, module.as_ref()))
     };
     let (vs, fs) = (reflect(&pp.vertex), reflect(&pp.fragment));
-    let mut failures = Vec::new();
-    for s in [&pp.vertex, &pp.fragment] {
-        match &s.ported {
-            Err(PortFailure::Io(d)) => failures.push(d.clone()),
-            Err(PortFailure::Shader(_, d)) => failures.extend(d.iter().cloned()),
-            Ok(p) => {
-                failures.extend(p.warnings.iter().cloned());
-                if let Err(d) = crate::translate::translate(p) {
-                    // Layouts are read from the IR all the same; the
-                    // translation failure itself is `translate`'s finding.
-                    failures.extend(d.into_iter().map(|mut d| {
-                        d.severity = crate::diag::Severity::Note;
-                        d.message = format!("does not translate: {}", d.message);
-                        d
-                    }));
-                }
-            }
-        }
-    }
     let mut pl = match (&vs, &fs) {
         (Some(v), Some(f)) => layout::check_program(&pp.name, v, f, &pp.renames),
         _ => layout::ProgramLayout {
