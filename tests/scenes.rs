@@ -102,7 +102,6 @@ fn members_are_packed_by_name_at_reflected_offsets() {
     assert_eq!(f(64), 17.5);
     assert_eq!(i32::from_le_bytes(bytes[68..72].try_into().unwrap()), -3);
     assert!(bytes[72..].iter().all(|&x| x == 0), "tail padding");
-    // mat3: three columns of three floats, 16 bytes apart.
     let mb = p
         .vertex
         .reflection
@@ -110,12 +109,8 @@ fn members_are_packed_by_name_at_reflected_offsets() {
         .iter()
         .find(|b| b.name == "Matrices")
         .unwrap();
-    let mut src: BTreeMap<String, UniformSource> = ["pvm", "viewModel", "view"]
-        .iter()
-        .map(|k| (format!("Matrices.{k}"), UniformSource::Quantity("x".into())))
-        .collect();
-    src.clear();
-    let err = pack::pack_block(mb, &src, None).unwrap_err();
+    // No sources at all: every member is named.
+    let err = pack::pack_block(mb, &BTreeMap::new(), None).unwrap_err();
     assert_eq!(err.len(), 4);
     assert!(
         err[3].message.contains("`Matrices.normal` has no source"),
