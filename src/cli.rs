@@ -50,6 +50,33 @@ pub enum Command {
     Render(RenderArgs),
     /// Run one stage of a program on a table of exact inputs (a probe).
     Probe(ProbeArgs),
+    /// Render scenes on the GPU and compare every pixel with the CPU
+    /// reference of the program's lighting model.
+    Check(CheckArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// Scene files, or program names (every scene of `scenes/` that names
+    /// the program). Default: every scene of `scenes/`.
+    pub targets: Vec<String>,
+    /// Where the images (GPU, reference, heatmap, mask) are written.
+    #[arg(long, default_value = "target/shadercheck-check")]
+    pub out_dir: PathBuf,
+    /// Write no images.
+    #[arg(long)]
+    pub no_images: bool,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// How many of the worst pixels to list per result.
+    #[arg(long, default_value_t = 5)]
+    pub worst: usize,
+    /// Adapter to use, by case-insensitive substring of its name.
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// The folder of scenes that program names and the default refer to.
+    #[arg(long, default_value = "scenes")]
+    pub scenes: PathBuf,
 }
 
 #[derive(Debug, clap::Args)]
@@ -150,6 +177,7 @@ pub fn main() -> i32 {
         Command::Layout(a) => layout(&a),
         Command::Render(a) => render(&a),
         Command::Probe(a) => probe(&a),
+        Command::Check(a) => check(&a),
     }
 }
 
@@ -470,4 +498,62 @@ fn probe(a: &ProbeArgs) -> i32 {
         }
     }
     EXIT_OK
+}
+
+fn check(a: &CheckArgs) -> i32 {
+    if a.out_dir.is_file() {
+        return fatal(&Diagnostic::error(
+            "output::io",
+            "--out-dir names a file, not a folder",
+            Location::file(a.out_dir.display().to_string()),
+        ));
+    }
+    let scenes = match crate::check::scene_files(&a.targets, &a.scenes) {
+        Ok(s) => s,
+        Err(d) => return fatal(&d),
+    };
+    let gpu = match open_gpu(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    let opts = crate::check::Options {
+        worst: a.worst,
+        out_dir: (!a.no_images).then(|| a.out_dir.clone()),
+        faults: Default::default(),
+    };
+    let bar = report::progress(scenes.len());
+    let mut results = Vec::new();
+    let mut bad = Vec::new();
+    for s in &scenes {
+        if let Some(b) = &bar {
+            b.set_message(s.display().to_string());
+        }
+        match crate::check::check_scene(&gpu, s, &opts) {
+            Ok(r) => results.push(r),
+            Err(d) => bad.extend(d),
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let report = crate::check::CheckReport::new(results, &gpu);
+    match a.format {
+        Format::Text => print!("{}", report::check_text(&report)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("plain data serialises")
+        ),
+    }
+    if !bad.is_empty() {
+        eprint!("{}", report::render_diagnostics(&bad));
+        return EXIT_USAGE;
+    }
+    if report.ok() {
+        EXIT_OK
+    } else {
+        EXIT_FINDINGS
+    }
 }

@@ -83,6 +83,7 @@ pub enum Shading {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Term {
+    Emissive,
     Diffuse,
     Ambient,
     Specular,
@@ -117,6 +118,46 @@ pub struct LightingModel {
     /// Shininess written in the shader itself (the spotlight's `pow(x, 100)`).
     #[serde(default)]
     pub fixed_shininess: Option<f64>,
+    /// Whether the specular term is computed only where `n.l > 0` (the
+    /// notes' `if (intensity > 0.0)`), or everywhere (the spotlight).
+    #[serde(default)]
+    pub specular_gate: SpecularGate,
+    /// How a spot light's cone test is written.
+    #[serde(default)]
+    pub cutoff: CutoffTest,
+    /// What the program writes to alpha.
+    #[serde(default)]
+    pub alpha: AlphaOut,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpecularGate {
+    /// `if (n.l > 0) spec = ...`
+    #[default]
+    Diffuse,
+    /// Specular wherever the light reaches.
+    None,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CutoffTest {
+    /// `acos(dot(sd, ld)) < cutoff` (the notes, cutoff in radians).
+    #[default]
+    Angle,
+    /// `dot(sd, ld) > cos_cutoff`.
+    Cosine,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AlphaOut {
+    /// Alpha follows the same equation as the colour channels.
+    #[default]
+    Equation,
+    /// The program computes RGB only; alpha is 1 (a widened vec3 output).
+    One,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]

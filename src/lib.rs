@@ -12,7 +12,9 @@
 #![allow(clippy::result_large_err)]
 
 pub mod cases;
+pub mod check;
 pub mod cli;
+pub mod compare;
 pub mod corpus;
 pub mod diag;
 pub mod gpu;
@@ -20,6 +22,7 @@ pub mod jobs;
 pub mod layout;
 pub mod pack;
 pub mod port;
+pub mod reference;
 pub mod reflect;
 pub mod render;
 pub mod report;

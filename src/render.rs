@@ -33,6 +33,14 @@ pub struct ReadyProgram {
 
 /// Ports, translates and reflects a program of a manifest.
 pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagnostic>> {
+    ready_program_with(m, name, PortOptions::default())
+}
+
+pub fn ready_program_with(
+    m: &Manifest,
+    name: &str,
+    opts: PortOptions,
+) -> Result<ReadyProgram, Vec<Diagnostic>> {
     let spec = m.program(name).cloned().ok_or_else(|| {
         let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
         vec![Diagnostic::error(
@@ -52,7 +60,7 @@ pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagn
         &m.path(&spec.vertex),
         &m.path(&spec.fragment),
         &spec.varyings,
-        PortOptions::default(),
+        opts,
     );
     let stage = |s: jobs::PortedStage| -> Result<ReadyStage, Vec<Diagnostic>> {
         let ported = s.ported.map_err(|f| match f {
@@ -181,14 +189,27 @@ pub struct PreparedScene {
 
 /// The manifest a scene names (relative to the scene file), or
 /// `glsl/programs.toml` of the working directory.
-fn scene_manifest(scene: &Scene, path: &Path) -> PathBuf {
+pub fn scene_manifest(scene: &Scene, path: &Path) -> PathBuf {
     match &scene.manifest {
         Some(m) => path.parent().unwrap_or(Path::new(".")).join(m),
         None => PathBuf::from("glsl").join(crate::corpus::MANIFEST_NAME),
     }
 }
 
+/// Deliberate faults, for tests that show `check` catches them.
+#[derive(Debug, Clone, Default)]
+pub struct Faults {
+    pub port: PortOptions,
+    /// Moves the bytes of one member (`Block.member`) by this many bytes
+    /// after packing: a layout fault.
+    pub misplace: Option<(String, i64)>,
+}
+
 pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
+    prepare_with(path, &Faults::default())
+}
+
+pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
     let name = scene.program.get_ref();
@@ -211,16 +232,19 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
         )
         .with_note(format!("programs: {}", known.join(", ")))]);
     }
-    let program = ready_program(&manifest, name)?;
+    let program = ready_program_with(&manifest, name, faults.port)?;
     let values = SceneValues::of(&scene);
     let in_scene = |d: Vec<Diagnostic>| -> Vec<Diagnostic> {
         d.into_iter()
             .map(|d| d.with_note(format!("while packing scene {}", path.display())))
             .collect()
     };
-    let uniforms = program
+    let mut uniforms = program
         .uniforms(Some(&values), &scene.uniforms)
         .map_err(in_scene)?;
+    if let Some((member, by)) = &faults.misplace {
+        misplace(&program, &mut uniforms, member, *by);
+    }
     let mesh = scene
         .mesh
         .build(path.parent().unwrap_or(Path::new(".")))
@@ -259,6 +283,37 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
         values,
         draw,
     })
+}
+
+/// Moves a member's bytes within its block (a deliberate layout fault).
+fn misplace(program: &ReadyProgram, uniforms: &mut [UniformBuffer], member: &str, by: i64) {
+    let blocks = program
+        .vertex
+        .reflection
+        .blocks
+        .iter()
+        .chain(&program.fragment.reflection.blocks);
+    for b in blocks {
+        let Some(m) = b
+            .members
+            .iter()
+            .find(|m| format!("{}.{}", b.name, m.name) == member)
+        else {
+            continue;
+        };
+        let (Some(ir), Some(buf)) = (m.naga, uniforms.iter_mut().find(|u| u.binding == b.binding))
+        else {
+            continue;
+        };
+        let size = crate::layout::rules::layout_of(&m.ty, crate::layout::rules::Rules::Std140).size
+            as usize;
+        let from = ir.offset as usize;
+        let to = (from as i64 + by).clamp(0, (buf.bytes.len() - size) as i64) as usize;
+        let bytes = buf.bytes[from..from + size].to_vec();
+        buf.bytes[from..from + size].fill(0);
+        buf.bytes[to..to + size].copy_from_slice(&bytes);
+        return;
+    }
 }
 
 /// Renders a prepared scene.

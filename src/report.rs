@@ -355,3 +355,110 @@ fn table<const N: usize>(rows: &[[String; N]], prefix: &str) -> String {
     }
     s
 }
+
+/// A progress bar for a run of more than one scene, on stderr, only when
+/// stdout is a terminal (a pipe or a file gets no bar).
+pub fn progress(n: usize) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if n < 2 || !std::io::stdout().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(n as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}") {
+        bar.set_style(style);
+    }
+    Some(bar)
+}
+
+fn fmt_px(v: &[f64; 4]) -> String {
+    format!("({:.6}, {:.6}, {:.6}, {:.6})", v[0], v[1], v[2], v[3])
+}
+
+/// The text of a `check` run: one row per (program, scene), the worst
+/// pixels of each failing result, the diagnostics, a final count.
+pub fn check_text(r: &crate::check::CheckReport) -> String {
+    use crate::check::Verdict;
+    use std::fmt::Write;
+    let mut out = String::new();
+    if let Some(a) = &r.summary.adapter {
+        let _ = writeln!(out, "device: {} ({}, {})", a.name, a.driver, a.driver_info);
+    }
+    let _ = writeln!(
+        out,
+        "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9} {:>9}  worst pixel",
+        "verdict", "program", "scene", "compared", "mism", "edge/amb/unst", "max err", "err/bound"
+    );
+    for res in &r.results {
+        let v = match res.verdict {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::Expected => "expected",
+        };
+        let p = &res.pixels;
+        let worst = res
+            .worst
+            .first()
+            .map(|w| format!("({}, {}) {:?}", w.x, w.y, w.class).to_lowercase())
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9.2e} {:>9.3}  {}",
+            v,
+            res.program,
+            res.scene,
+            p.compared,
+            p.mismatched,
+            format!("{}/{}/{}", p.edge, p.ambiguous, p.unstable),
+            res.error.max_abs,
+            res.error.max_ratio,
+            worst
+        );
+    }
+    for res in r.results.iter().filter(|x| x.verdict == Verdict::Fail) {
+        let p = &res.pixels;
+        let _ = writeln!(
+            out,
+            "\nFAIL {} ({}): {} mismatched ({} coverage) of {} compared; edge {}, ambiguous {}, unstable {}; effects: {}",
+            res.scene,
+            res.program,
+            p.mismatched,
+            p.coverage,
+            p.compared,
+            p.edge,
+            p.ambiguous,
+            p.unstable,
+            res.effects.join(" ")
+        );
+        for w in res.worst.iter().filter(|w| w.ratio > 1.0) {
+            let _ = writeln!(
+                out,
+                "  ({}, {}) {:?}: gpu ({:.6}, {:.6}, {:.6}, {:.6}) reference {} diff {} bound {} ratio {:.3e}{}",
+                w.x,
+                w.y,
+                w.class,
+                w.gpu[0],
+                w.gpu[1],
+                w.gpu[2],
+                w.gpu[3],
+                w.reference.as_ref().map_or("-".into(), fmt_px),
+                w.diff.as_ref().map_or("-".into(), fmt_px),
+                w.bound.as_ref().map_or("-".into(), |b| format!("({:.1e}, {:.1e}, {:.1e}, {:.1e})", b[0], b[1], b[2], b[3])),
+                w.ratio,
+                w.terms.map_or(String::new(), |t| format!(
+                    "; n.l {:.6}, n.h {:.6}, spot {:.6}",
+                    t.n_dot_l, t.n_dot_h, t.spot_dot
+                )),
+            );
+        }
+        if !res.diagnostics.is_empty() {
+            out.push_str(&render_diagnostics(&res.diagnostics));
+        }
+    }
+    let s = &r.summary;
+    let _ = writeln!(
+        out,
+        "\n{} checked: {} passed, {} failed, {} expected failure; {} mismatched pixels",
+        s.results, s.passed, s.failed, s.expected, s.mismatched_pixels
+    );
+    out
+}

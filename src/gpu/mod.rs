@@ -208,6 +208,14 @@ impl Gpu {
         c
     }
 
+    /// Compiles (and caches) a draw's pipeline ahead of rendering, so that a
+    /// timed render excludes pipeline creation.
+    pub fn warm(&self, d: &Draw) {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let _ = self.compiled(d);
+        let _ = pollster::block_on(scope.pop());
+    }
+
     /// Renders one draw and reads the colour target back.
     pub fn render(&self, d: &Draw) -> Result<Image, GpuError> {
         if d.width == 0 || d.height == 0 || d.width > MAX_SIDE || d.height > MAX_SIDE {

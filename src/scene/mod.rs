@@ -5,6 +5,7 @@
 //! Unknown fields, wrong types and out-of-range values are errors with the
 //! file, line and field path.
 
+pub mod effects;
 pub mod mesh;
 
 use std::collections::BTreeMap;

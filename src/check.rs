@@ -1,0 +1,341 @@
+//! `check`: a scene's program ported, translated and layout-checked, drawn
+//! on the GPU, evaluated by the CPU reference, and compared pixel by pixel.
+//! The verdict of each (program, scene) is plain data; printing lives in
+//! `report`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::compare::{self, Comparison, ErrorStats, PixelCounts, WorstPixel};
+use crate::corpus::Manifest;
+use crate::diag::{Diagnostic, Location};
+use crate::gpu::{AdapterSummary, Gpu};
+use crate::reference::{Profile, Reference};
+use crate::render::{self, Faults};
+use crate::scene::effects::Effects;
+use crate::scene::Scene;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    Pass,
+    Fail,
+    /// Failed exactly as the manifest expects (a defective listing).
+    Expected,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Render and readback of the frame (device and pipeline creation excluded).
+    pub gpu: f64,
+    /// The CPU reference of the same frame (set-up, and its share of the
+    /// streamed band pass).
+    pub reference: f64,
+    /// The comparison's share of the streamed band pass.
+    pub compare: f64,
+}
+
+/// The result of one (program, scene).
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckResult {
+    pub scene: String,
+    pub program: String,
+    pub verdict: Verdict,
+    pub effects: Vec<String>,
+    pub size: [u32; 2],
+    pub triangles: usize,
+    pub pixels: PixelCounts,
+    pub error: ErrorStats,
+    pub worst: Vec<WorstPixel>,
+    pub ulp_histogram: Vec<(String, u64)>,
+    pub timings_ms: Timings,
+    /// Image name (`gpu`, `reference`, `heatmap`, `mask`) to path.
+    pub images: BTreeMap<String, String>,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Summary {
+    pub results: usize,
+    pub passed: usize,
+    pub failed: usize,
+    pub expected: usize,
+    pub mismatched_pixels: u64,
+    pub adapter: Option<AdapterSummary>,
+    pub profile: Option<Profile>,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CheckReport {
+    pub results: Vec<CheckResult>,
+    pub summary: Summary,
+}
+
+impl CheckReport {
+    pub fn new(results: Vec<CheckResult>, gpu: &Gpu) -> Self {
+        let count = |v: Verdict| results.iter().filter(|r| r.verdict == v).count();
+        let summary = Summary {
+            results: results.len(),
+            passed: count(Verdict::Pass),
+            failed: count(Verdict::Fail),
+            expected: count(Verdict::Expected),
+            mismatched_pixels: results.iter().map(|r| r.pixels.mismatched).sum(),
+            adapter: Some(gpu.adapter.clone()),
+            profile: Some(Profile::for_adapter(&gpu.adapter.name)),
+        };
+        Self { results, summary }
+    }
+
+    pub fn ok(&self) -> bool {
+        self.summary.failed == 0
+    }
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    pub worst: usize,
+    /// Where the images go; `None`: none are written.
+    pub out_dir: Option<PathBuf>,
+    pub faults: Faults,
+}
+
+/// Bad input: the run cannot judge this target.
+fn is_input(d: &Diagnostic) -> bool {
+    ["scene::", "manifest::", "probe::", "input::"]
+        .iter()
+        .any(|p| d.code.starts_with(p))
+}
+
+/// The scene files of the targets: scene files as given, a program name
+/// as every scene of `scenes_dir` that names it; none: every scene.
+pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>, Diagnostic> {
+    let all = || -> Result<Vec<PathBuf>, Diagnostic> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(scenes_dir)
+            .map_err(|e| {
+                Diagnostic::error(
+                    "input::io",
+                    format!("cannot read: {e}"),
+                    Location::file(scenes_dir.display().to_string()),
+                )
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        v.sort();
+        Ok(v)
+    };
+    if targets.is_empty() {
+        return all();
+    }
+    let mut out = Vec::new();
+    for t in targets {
+        let path = Path::new(t);
+        if t.ends_with(".toml") || path.is_file() {
+            if !path.is_file() {
+                return Err(Diagnostic::error(
+                    "input::missing",
+                    "no such scene file",
+                    Location::file(t.clone()),
+                ));
+            }
+            out.push(path.to_path_buf());
+            continue;
+        }
+        let mut found = Vec::new();
+        for s in all()? {
+            if Scene::load(&s).is_ok_and(|sc| sc.program.get_ref() == t) {
+                found.push(s);
+            }
+        }
+        if found.is_empty() {
+            return Err(Diagnostic::error(
+                "input::program",
+                format!(
+                    "no scene of `{}` names a program `{t}`",
+                    scenes_dir.display()
+                ),
+                Location::file(t.clone()),
+            ));
+        }
+        out.extend(found);
+    }
+    Ok(out)
+}
+
+/// Checks one scene. `Err`: the scene is bad input (diagnostics say why).
+pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, Vec<Diagnostic>> {
+    let scene = Scene::load(path).map_err(|d| vec![d])?;
+    let manifest = Manifest::load(&render::scene_manifest(&scene, path)).map_err(|d| vec![d])?;
+    let name = scene.program.get_ref().clone();
+    let mut result = CheckResult {
+        scene: path.display().to_string(),
+        program: name.clone(),
+        verdict: Verdict::Fail,
+        effects: Vec::new(),
+        size: [scene.width(), scene.height()],
+        triangles: 0,
+        pixels: PixelCounts::default(),
+        error: ErrorStats::default(),
+        worst: Vec::new(),
+        ulp_histogram: Vec::new(),
+        timings_ms: Timings::default(),
+        images: BTreeMap::new(),
+        diagnostics: Vec::new(),
+    };
+    let prepared = match render::prepare_with(path, &o.faults) {
+        Ok(p) => p,
+        Err(diags) if diags.iter().any(is_input) => return Err(diags),
+        Err(diags) => {
+            let expected = manifest
+                .program(&name)
+                .and_then(|p| p.expect.as_ref())
+                .is_some_and(|e| {
+                    diags.iter().any(|d| {
+                        d.is_error()
+                            && d.code == e.code
+                            && d.location.line == e.line
+                            && d.location.file.ends_with(&e.file)
+                    })
+                });
+            result.verdict = if expected {
+                Verdict::Expected
+            } else {
+                Verdict::Fail
+            };
+            result.diagnostics = diags;
+            return Ok(result);
+        }
+    };
+    let spec = &prepared.program.spec;
+    let layout = crate::layout::check_program(
+        &spec.name,
+        &prepared.program.vertex.reflection,
+        &prepared.program.fragment.reflection,
+        &spec.varyings,
+    );
+    result
+        .diagnostics
+        .extend(layout.diagnostics.iter().filter(|d| d.is_error()).cloned());
+    let effects = Effects::derive(&spec.model, &prepared.scene.material);
+    result.effects = effects.names();
+    let at_scene = |msg: String| {
+        vec![Diagnostic::error(
+            "check::reference",
+            msg,
+            Location::file(path.display().to_string()),
+        )]
+    };
+    let t0 = Instant::now();
+    let reference = Reference::new(
+        &spec.model,
+        effects,
+        &prepared.values,
+        &prepared.mesh,
+        (scene.width(), scene.height()),
+        scene.image.background,
+        Profile::for_adapter(&gpu.adapter.name),
+    )
+    .map_err(|e| at_scene(e.to_string()))?;
+    let setup = t0.elapsed();
+    result.triangles = reference.triangles();
+    gpu.warm(&prepared.draw);
+    let t1 = Instant::now();
+    let image = match render::render(gpu, &prepared) {
+        Ok(i) => i,
+        Err(e) => {
+            result.diagnostics.push(Diagnostic::error(
+                "gpu::render",
+                e.to_string(),
+                Location::file(path.display().to_string()),
+            ));
+            return Ok(result);
+        }
+    };
+    result.timings_ms.gpu = ms(t1.elapsed());
+    let cmp = compare::compare(
+        &reference,
+        &image,
+        compare::Options {
+            worst: o.worst,
+            images: o.out_dir.is_some(),
+        },
+    );
+    result.timings_ms.reference = ms(setup) + share(&cmp, true);
+    result.timings_ms.compare = share(&cmp, false);
+    if let Some(dir) = &o.out_dir {
+        result.images = write_images(dir, path, &cmp).map_err(|d| vec![d])?;
+    }
+    result.pixels = cmp.pixels;
+    result.error = cmp.error;
+    result.worst = cmp.worst.clone();
+    result.ulp_histogram = cmp.ulp_histogram.clone();
+    result.verdict = if cmp.passed() && result.diagnostics.is_empty() {
+        Verdict::Pass
+    } else {
+        Verdict::Fail
+    };
+    Ok(result)
+}
+
+fn ms(d: std::time::Duration) -> f64 {
+    (d.as_secs_f64() * 1e5).round() / 1e2
+}
+
+/// The wall time of the streamed pass, split by the thread time of each step.
+fn share(c: &Comparison, reference: bool) -> f64 {
+    let (r, k) = (c.reference_cpu.as_secs_f64(), c.compare_cpu.as_secs_f64());
+    let part = if reference { r } else { k };
+    let total = r + k;
+    if total == 0.0 {
+        return 0.0;
+    }
+    ms(c.wall.mul_f64(part / total))
+}
+
+/// Writes the four images under `dir/<scene name>/`; all or none.
+fn write_images(
+    dir: &Path,
+    scene: &Path,
+    c: &Comparison,
+) -> Result<BTreeMap<String, String>, Diagnostic> {
+    let Some(img) = &c.images else {
+        return Ok(BTreeMap::new());
+    };
+    let stem = scene
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let sub = dir.join(&stem);
+    let (hw, hh, heat) = img.heatmap_with_legend();
+    let files = [
+        ("gpu", compare::png(img.width, img.height, &img.gpu)),
+        (
+            "reference",
+            compare::png(img.width, img.height, &img.reference),
+        ),
+        ("heatmap", compare::png(hw, hh, &heat)),
+        ("mask", compare::png(img.width, img.height, &img.mask)),
+    ];
+    let mut out = BTreeMap::new();
+    let mut written = Vec::new();
+    for (name, bytes) in files {
+        let p = sub.join(format!("{name}.png"));
+        if let Err(e) = crate::report::write_atomic(&p, &bytes) {
+            for w in &written {
+                let _ = std::fs::remove_file(w);
+            }
+            return Err(Diagnostic::error(
+                "output::io",
+                format!("cannot write: {e}"),
+                Location::file(p.display().to_string()),
+            ));
+        }
+        written.push(p.clone());
+        out.insert(name.to_string(), p.display().to_string());
+    }
+    Ok(out)
+}

@@ -1,0 +1,438 @@
+//! The CPU reference: an f64 renderer that never reads the shader source.
+//! It evaluates the lighting model the manifest declares for a program,
+//! over the same mesh and the same f32 uniform values the GPU receives,
+//! rasterized as lavapipe rasterizes ([`raster`]), and carries beside every
+//! value a bound of the error an f32 device may make ([`num::Bounded`]).
+//!
+//! Work is done in bands of [`raster::BAND`] rows, so that a caller (the
+//! comparison) can stream a frame of any size through a fixed amount of
+//! memory, in parallel.
+
+pub mod num;
+pub mod raster;
+pub mod shade;
+
+use glam::DVec3;
+
+use crate::corpus::{LightingModel, Shading};
+use crate::pack::{SceneValues, Value};
+use crate::scene::effects::Effects;
+use crate::scene::Mesh;
+pub use num::{Bounded, Num, Profile};
+use raster::{BandCandidates, Tri, Visible, WindowVertex, BAND};
+pub use shade::{hard, Terms, Uniforms};
+use shade::{Ctx, Frame, ShadeFn, V3, V4};
+
+/// Why a scene cannot be evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RefError {
+    /// A triangle crosses the near or far plane (the device would clip it
+    /// into new triangles; the reference refuses rather than guess).
+    Clipped { triangle: usize },
+    /// A quantity the model needs is missing from the scene.
+    Quantity(String),
+}
+
+impl std::fmt::Display for RefError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RefError::Clipped { triangle } => write!(
+                f,
+                "triangle {triangle} crosses the near or far plane; the reference does not clip: move the camera or the planes so the mesh lies between them"
+            ),
+            RefError::Quantity(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// Up to four values of a Gouraud vertex (the sides of unsure branches).
+#[derive(Debug, Clone, Copy)]
+struct VertexColours {
+    n: u8,
+    c: [V4<Bounded>; 4],
+    terms: Terms,
+    hard: u16,
+}
+
+enum Varyings {
+    Colour(Vec<VertexColours>),
+    /// Normal, eye, light per vertex.
+    Vectors(Vec<[V3<Bounded>; 3]>),
+}
+
+/// One way the device may compute a pixel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Alt {
+    pub value: [f64; 4],
+    pub bound: [f64; 4],
+    pub terms: Terms,
+}
+
+/// The reference of one pixel.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RefPixel {
+    /// Some triangle may cover it.
+    pub covered: bool,
+    /// The clear colour may show instead (a silhouette).
+    pub background_ok: bool,
+    /// No triangle covers it by the rules; one may by a sub-pixel margin.
+    pub likely_background: bool,
+    pub edge: bool,
+    /// A branch (spot cutoff, `n.l > 0`, the depth test) within its bound.
+    pub ambiguous: bool,
+    /// Hard-case flags ([`hard`]).
+    pub hard: u16,
+    /// `alts[first..first + count]` of the band; the first is the most
+    /// likely value (the strict winner, every branch as f64 decides it).
+    pub first: u32,
+    pub count: u16,
+}
+
+/// The reference of one band of rows.
+#[derive(Default)]
+pub struct Band {
+    pub y0: u32,
+    pub rows: u32,
+    pub pixels: Vec<RefPixel>,
+    pub alts: Vec<Alt>,
+    cands: Option<BandCandidates>,
+    visible: Visible,
+}
+
+impl Band {
+    pub fn alts_of(&self, p: &RefPixel) -> &[Alt] {
+        &self.alts[p.first as usize..p.first as usize + p.count as usize]
+    }
+}
+
+/// A frame set up for evaluation: vertices transformed, triangles set up
+/// and binned into bands.
+pub struct Reference {
+    pub effects: Effects,
+    pub profile: Profile,
+    pub width: u32,
+    pub height: u32,
+    pub clear: [f32; 4],
+    frame: Frame<Bounded>,
+    shade: ShadeFn<Bounded>,
+    window: Vec<WindowVertex>,
+    varyings: Varyings,
+    tris: Vec<Tri>,
+    bins: Vec<Vec<u32>>,
+}
+
+fn f32s(v: &Value) -> Vec<f32> {
+    match v {
+        Value::Scalar(x) => vec![*x as f32],
+        Value::Vector(v) => v.iter().map(|x| *x as f32).collect(),
+        Value::Matrix(c) => c.iter().flatten().map(|x| *x as f32).collect(),
+    }
+}
+
+impl Uniforms {
+    /// The uniform values by the same quantity names the packer feeds
+    /// (`pack::SceneValues::quantity`), cast to f32 as they are packed.
+    pub fn of(values: &SceneValues) -> Result<Uniforms, RefError> {
+        let q = |name: &str| {
+            values
+                .quantity(name)
+                .map(|v| f32s(&v))
+                .map_err(RefError::Quantity)
+        };
+        let m4 = |v: Vec<f32>| -> [[f32; 4]; 4] {
+            std::array::from_fn(|c| std::array::from_fn(|r| v[c * 4 + r]))
+        };
+        let m3 = |v: Vec<f32>| -> [[f32; 3]; 3] {
+            std::array::from_fn(|c| std::array::from_fn(|r| v[c * 3 + r]))
+        };
+        let v4 = |v: Vec<f32>| -> [f32; 4] { std::array::from_fn(|i| v[i]) };
+        let v3 = |v: Vec<f32>| -> [f32; 3] { std::array::from_fn(|i| v[i]) };
+        Ok(Uniforms {
+            pvm: m4(q("pvm")?),
+            view_model: m4(q("view_model")?),
+            view: m4(q("view")?),
+            normal: m3(q("normal_matrix")?),
+            light_direction: v4(q("light.direction")?),
+            light_position: v4(q("light.position")?),
+            spot_direction: v3(q("light.spot_direction@camera")?),
+            cutoff: q("light.cutoff")?[0],
+            cos_cutoff: q("light.cos_cutoff")?[0],
+            diffuse: v4(q("material.diffuse")?),
+            ambient: v4(q("material.ambient")?),
+            specular: v4(q("material.specular")?),
+            emissive: v4(q("material.emissive")?),
+            shininess: q("material.shininess")?[0],
+        })
+    }
+}
+
+/// Every subset of the set bits of `mask`, the empty one excluded.
+fn submasks(mask: u8) -> impl Iterator<Item = u8> {
+    (1..=mask).filter(move |s| s & !mask == 0)
+}
+
+/// Evaluates a lighting function and every side of its unsure branches.
+fn lit_all(
+    shade: ShadeFn<Bounded>,
+    fx: &Effects,
+    f: &Frame<Bounded>,
+    v: [V3<Bounded>; 3],
+    p: &Profile,
+    mut sink: impl FnMut(V4<Bounded>, Terms),
+) -> Ctx {
+    let mut ctx = Ctx::default();
+    let mut terms = Terms::default();
+    sink(shade(fx, f, v, p, &mut ctx, &mut terms), terms);
+    for s in submasks(ctx.unsure) {
+        let mut alt = Ctx::with_flips(s);
+        let mut t = Terms::default();
+        sink(shade(fx, f, v, p, &mut alt, &mut t), t);
+    }
+    ctx
+}
+
+impl Reference {
+    pub fn new(
+        model: &LightingModel,
+        effects: Effects,
+        values: &SceneValues,
+        mesh: &Mesh,
+        (width, height): (u32, u32),
+        clear: [f64; 4],
+        profile: Profile,
+    ) -> Result<Reference, RefError> {
+        let u = Uniforms::of(values)?;
+        let f32v = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        let window: Vec<WindowVertex> = mesh
+            .positions
+            .iter()
+            .map(|p| {
+                let p = f32v(*p);
+                let clip = shade::mat4_mul::<f32>(&u.pvm, [p[0], p[1], p[2], 1.0]);
+                raster::window(clip, width, height)
+            })
+            .collect();
+        let shade = shade::shader::<Bounded>(&effects);
+        let frame = Frame::<Bounded>::new(&u, &effects);
+        let vectors: Vec<[V3<Bounded>; 3]> = mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(p, n)| shade::vertex_vectors::<Bounded>(&u, &effects, f32v(*p), f32v(*n)))
+            .collect();
+        let varyings = match model.shading {
+            Shading::Phong => Varyings::Vectors(vectors),
+            Shading::Gouraud => Varyings::Colour(
+                vectors
+                    .iter()
+                    .map(|&[n, e, l]| {
+                        let unit = [n, shade::normalize(e), shade::normalize(l)];
+                        let mut out = VertexColours {
+                            n: 0,
+                            c: [[Bounded::default(); 4]; 4],
+                            terms: Terms::default(),
+                            hard: 0,
+                        };
+                        let mut vctx = Ctx::default();
+                        shade::flag_vectors(e, l, &effects, &mut vctx);
+                        let ctx = lit_all(shade, &effects, &frame, unit, &profile, |c, t| {
+                            if out.n == 0 {
+                                out.terms = t;
+                            }
+                            if (out.n as usize) < 4 {
+                                out.c[out.n as usize] = c;
+                                out.n += 1;
+                            }
+                        });
+                        out.hard = ctx.hard | vctx.hard;
+                        out
+                    })
+                    .collect(),
+            ),
+        };
+        let mut tris = Vec::with_capacity(mesh.indices.len() / 3);
+        for (i, t) in mesh.indices.chunks_exact(3).enumerate() {
+            let idx = [t[0], t[1], t[2]];
+            let outside = |w: &WindowVertex| !(0.0..=1.0).contains(&w.z) || w.inv_w <= 0.0;
+            let n_out = idx
+                .iter()
+                .filter(|&&v| outside(&window[v as usize]))
+                .count();
+            match n_out {
+                0 => {}
+                3 if idx.iter().all(|&v| window[v as usize].inv_w > 0.0) => continue,
+                _ => return Err(RefError::Clipped { triangle: i }),
+            }
+            if let Some(tri) = raster::setup(idx, &window, width, height) {
+                tris.push(tri);
+            }
+        }
+        raster::link_edges(&mut tris, &window);
+        let bands = height.div_ceil(BAND) as usize;
+        let mut bins = vec![Vec::new(); bands];
+        for (i, t) in tris.iter().enumerate() {
+            for bin in &mut bins[(t.y0 / BAND) as usize..=(t.y1 / BAND) as usize] {
+                bin.push(i as u32);
+            }
+        }
+        Ok(Reference {
+            effects,
+            profile,
+            width,
+            height,
+            clear: clear.map(|c| c as f32),
+            frame,
+            shade,
+            window,
+            varyings,
+            tris,
+            bins,
+        })
+    }
+
+    pub fn bands(&self) -> usize {
+        self.bins.len()
+    }
+
+    pub fn triangles(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Evaluates band `b` into `out` (reusing its buffers).
+    pub fn band(&self, b: usize, out: &mut Band) {
+        out.y0 = b as u32 * BAND;
+        out.rows = BAND.min(self.height - out.y0);
+        out.pixels.clear();
+        out.alts.clear();
+        let mut cands = out.cands.take().unwrap_or(BandCandidates {
+            heads: Vec::new(),
+            list: Vec::new(),
+        });
+        raster::band_candidates(
+            &self.tris,
+            &self.bins[b],
+            self.width,
+            out.y0,
+            out.rows,
+            &mut cands,
+        );
+        let mut visible = std::mem::take(&mut out.visible);
+        for row in 0..out.rows {
+            for px in 0..self.width {
+                let pixel = (row * self.width + px) as usize;
+                raster::resolve(cands.iter(pixel), &mut visible);
+                let p = self.pixel(px, out.y0 + row, &visible, &mut out.alts);
+                out.pixels.push(p);
+            }
+        }
+        out.visible = visible;
+        out.cands = Some(cands);
+    }
+
+    fn pixel(&self, px: u32, py: u32, vis: &Visible, alts: &mut Vec<Alt>) -> RefPixel {
+        let mut p = RefPixel {
+            first: alts.len() as u32,
+            ..RefPixel::default()
+        };
+        if vis.accepted.is_empty() {
+            return p;
+        }
+        p.covered = true;
+        p.likely_background = vis.winner.is_none();
+        p.background_ok = vis.background || p.likely_background;
+        p.edge = vis.edge;
+        p.ambiguous = vis.depth_tie;
+        let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+        for &t in &vis.accepted {
+            let (unsure, hard) = self.shade_at(&self.tris[t as usize], x, y, alts);
+            p.ambiguous |= unsure;
+            p.hard |= hard;
+        }
+        p.count = (alts.len() - p.first as usize) as u16;
+        p
+    }
+
+    /// The values of one triangle at a pixel centre; returns whether a
+    /// branch was unsure and the hard cases met.
+    fn shade_at(&self, t: &Tri, x: f64, y: f64, alts: &mut Vec<Alt>) -> (bool, u16) {
+        let inv_w = t.v.map(|v| f64::from(self.window[v as usize].inv_w));
+        let lambda = t.lambda.map(|l| l.at(x, y));
+        let q: [f64; 3] = std::array::from_fn(|i| lambda[i] * inv_w[i]);
+        let w = q[0] + q[1] + q[2];
+        let b = q.map(|q| q / w);
+        // Rounding of the device's plane evaluation, per unit of |a_i|
+        // (triangle inequality over the barycentric planes), over 1/w.
+        let g: [f64; 3] = std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) / w.abs());
+        let gw: f64 = g.iter().sum();
+        let interp = |a: [Bounded; 3]| -> Bounded {
+            let v: f64 = (0..3).map(|i| b[i] * a[i].v).sum();
+            let e: f64 = (0..3).map(|i| b[i].abs() * a[i].e).sum::<f64>()
+                + raster::PLANE_K
+                    * num::U
+                    * ((0..3).map(|i| g[i] * a[i].v.abs()).sum::<f64>() + v.abs() * gw);
+            Bounded::new(v, e)
+        };
+        match &self.varyings {
+            Varyings::Vectors(vv) => {
+                let vs = t.v.map(|v| &vv[v as usize]);
+                let vector = |k: usize| -> V3<Bounded> {
+                    std::array::from_fn(|c| interp([vs[0][k][c], vs[1][k][c], vs[2][k][c]]))
+                };
+                let (n, e, l) = (vector(0), vector(1), vector(2));
+                let mut hard = 0;
+                let len = |v: &V3<Bounded>| v.iter().map(|c| c.v * c.v).sum::<f64>().sqrt();
+                let longest = vs.iter().map(|v| len(&v[0])).fold(0.0, f64::max);
+                if len(&n) < 1e-3 * longest {
+                    hard |= shade::hard::SHORT_NORMAL;
+                }
+                let mut ctx = Ctx::default();
+                shade::flag_vectors(e, l, &self.effects, &mut ctx);
+                let unit = [
+                    shade::normalize(n),
+                    shade::normalize(e),
+                    shade::normalize(l),
+                ];
+                let c = lit_all(
+                    self.shade,
+                    &self.effects,
+                    &self.frame,
+                    unit,
+                    &self.profile,
+                    |c, terms| {
+                        alts.push(Alt {
+                            value: c.map(|c| c.v),
+                            bound: c.map(|c| c.e),
+                            terms,
+                        })
+                    },
+                );
+                (c.unsure != 0, hard | ctx.hard | c.hard)
+            }
+            Varyings::Colour(vc) => {
+                let vs = t.v.map(|v| &vc[v as usize]);
+                let terms = Terms {
+                    n_dot_l: (0..3).map(|i| b[i] * vs[i].terms.n_dot_l).sum(),
+                    n_dot_h: (0..3).map(|i| b[i] * vs[i].terms.n_dot_h).sum(),
+                    spot_dot: (0..3).map(|i| b[i] * vs[i].terms.spot_dot).sum(),
+                    ..vs[0].terms
+                };
+                for i0 in 0..vs[0].n as usize {
+                    for i1 in 0..vs[1].n as usize {
+                        for i2 in 0..vs[2].n as usize {
+                            let c: [Bounded; 4] = std::array::from_fn(|ch| {
+                                interp([vs[0].c[i0][ch], vs[1].c[i1][ch], vs[2].c[i2][ch]])
+                            });
+                            alts.push(Alt {
+                                value: c.map(|c| c.v),
+                                bound: c.map(|c| c.e),
+                                terms,
+                            });
+                        }
+                    }
+                }
+                let unsure = vs.iter().any(|v| v.n > 1);
+                (unsure, vs.iter().fold(0, |h, v| h | v.hard))
+            }
+        }
+    }
+}

@@ -1,0 +1,334 @@
+//! The number types the lighting equations are written over, once: plain
+//! `f64` (fast), plain `f32` (what a correctly rounding f32 device computes,
+//! used to test the bound), and [`Bounded`], an f64 value with a first-order
+//! bound of the error an f32 device may make computing it (running error
+//! analysis, as dEQP's precision tests do with intervals).
+//!
+//! The per-operation bounds are those of the Vulkan SPIR-V precision appendix
+//! and WGSL (they agree): `+ - *` correctly rounded (half an ULP, `U` below),
+//! division 2.5 ULP, `inversesqrt` 2 ULP; `pow` and `acos` have no usable
+//! bound in the specifications, so the device family's measured error is used
+//! ([`Profile`]).
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// The unit roundoff of f32: half an ULP relative to the result.
+pub const U: f64 = 1.0 / (1u64 << 24) as f64;
+
+/// Measured function errors of a device family (docs/precision.md):
+/// lavapipe computes `pow(x, y)` as `exp2(y * log2(x))` with polynomials,
+/// relative error roughly `8e-7 + 1.3e-7 * y` on (0, 1], and `acos` as
+/// `pi/2 - asin` with a polynomial of up to 1.6e-4 rad absolute error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Profile {
+    pub name: &'static str,
+    pub pow_rel_base: f64,
+    pub pow_rel_per_exponent: f64,
+    pub acos_abs: f64,
+}
+
+impl Profile {
+    /// lavapipe / llvmpipe (Mesa `lp_bld_arit.c`).
+    pub const LAVAPIPE: Profile = Profile {
+        name: "llvmpipe",
+        pow_rel_base: 8e-7,
+        pow_rel_per_exponent: 1.3e-7,
+        acos_abs: 1.6e-4,
+    };
+
+    /// The profile of an adapter by name. Other devices get lavapipe's
+    /// numbers, the loosest measured (NVIDIA's `acos` is ~2.4e-7 rad): a
+    /// tighter profile needs a measurement on that device.
+    pub fn for_adapter(_name: &str) -> Profile {
+        Profile::LAVAPIPE
+    }
+}
+
+/// A branch condition's outcome: definite, or within the error bound of its
+/// operands (either side may be taken by an f32 device).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cond {
+    Sure(bool),
+    /// The f64 value says `.0`, but the margin is inside the bound.
+    Unsure(bool),
+}
+
+/// The arithmetic the equations need.
+pub trait Num:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// A value the device holds exactly (an f32 input: uniform, attribute).
+    fn input(x: f32) -> Self;
+    /// A constant written in the shader or the model (rounded to f32 there).
+    fn constant(x: f64) -> Self;
+    fn value(self) -> f64;
+    /// The error bound (0 for plain numbers).
+    fn bound(self) -> f64;
+    fn sqrt(self) -> Self;
+    fn inversesqrt(self) -> Self;
+    fn max(self, o: Self) -> Self;
+    fn pow(self, y: Self, p: &Profile) -> Self;
+    fn acos(self, p: &Profile) -> Self;
+    /// `self > o`.
+    fn gt(self, o: Self) -> Cond {
+        let (a, b) = (self.value(), o.value());
+        let margin = self.bound() + o.bound();
+        if (a - b).abs() <= margin && margin > 0.0 {
+            Cond::Unsure(a > b)
+        } else {
+            Cond::Sure(a > b)
+        }
+    }
+}
+
+impl Num for f64 {
+    fn input(x: f32) -> Self {
+        f64::from(x)
+    }
+    fn constant(x: f64) -> Self {
+        f64::from(x as f32)
+    }
+    fn value(self) -> f64 {
+        self
+    }
+    fn bound(self) -> f64 {
+        0.0
+    }
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    fn inversesqrt(self) -> Self {
+        1.0 / f64::sqrt(self)
+    }
+    fn max(self, o: Self) -> Self {
+        f64::max(self, o)
+    }
+    fn pow(self, y: Self, _: &Profile) -> Self {
+        lavapipe_pow(self, y)
+    }
+    fn acos(self, _: &Profile) -> Self {
+        f64::acos(self)
+    }
+}
+
+impl Num for f32 {
+    fn input(x: f32) -> Self {
+        x
+    }
+    fn constant(x: f64) -> Self {
+        x as f32
+    }
+    fn value(self) -> f64 {
+        f64::from(self)
+    }
+    fn bound(self) -> f64 {
+        0.0
+    }
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    fn inversesqrt(self) -> Self {
+        1.0 / f32::sqrt(self)
+    }
+    fn max(self, o: Self) -> Self {
+        f32::max(self, o)
+    }
+    fn pow(self, y: Self, _: &Profile) -> Self {
+        lavapipe_pow(f64::from(self), f64::from(y)) as f32
+    }
+    fn acos(self, _: &Profile) -> Self {
+        f32::acos(self)
+    }
+}
+
+/// `pow` as the devices of the notes define it: `exp2(y * log2(x))`, so
+/// `pow(0, y) = 0` for every `y` (lavapipe; IEEE `powf(0, 0)` is 1, which is
+/// why `pow(0, 0)` is a hard case, undefined by the specification).
+fn lavapipe_pow(x: f64, y: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x.powf(y)
+    }
+}
+
+/// An f64 value and a bound of the absolute error of the f32 device value.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Bounded {
+    pub v: f64,
+    pub e: f64,
+}
+
+impl Bounded {
+    pub fn new(v: f64, e: f64) -> Self {
+        Self { v, e }
+    }
+
+    /// Half an ULP of `v`: the rounding of one correctly rounded operation.
+    fn rounded(v: f64, e: f64) -> Self {
+        Self {
+            v,
+            e: e + v.abs() * U,
+        }
+    }
+}
+
+impl Add for Bounded {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self::rounded(self.v + o.v, self.e + o.e)
+    }
+}
+
+impl Sub for Bounded {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self::rounded(self.v - o.v, self.e + o.e)
+    }
+}
+
+impl Mul for Bounded {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        let e = self.v.abs() * o.e + o.v.abs() * self.e + self.e * o.e;
+        Self::rounded(self.v * o.v, e)
+    }
+}
+
+impl Div for Bounded {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        let v = self.v / o.v;
+        // First order in the operands' errors, the denominator at its
+        // smallest; then 2.5 ULP (5 U) for the division itself.
+        let den = (o.v.abs() - o.e).max(0.0);
+        let e = (self.e + v.abs() * o.e) / den;
+        Self {
+            v,
+            e: e + 5.0 * U * v.abs(),
+        }
+    }
+}
+
+impl Neg for Bounded {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self {
+            v: -self.v,
+            e: self.e,
+        }
+    }
+}
+
+impl Num for Bounded {
+    fn input(x: f32) -> Self {
+        Self::new(f64::from(x), 0.0)
+    }
+    fn constant(x: f64) -> Self {
+        // The shader holds the constant rounded to f32.
+        Self::new(x, (x - f64::from(x as f32)).abs())
+    }
+    fn value(self) -> f64 {
+        self.v
+    }
+    fn bound(self) -> f64 {
+        self.e
+    }
+    fn sqrt(self) -> Self {
+        let v = self.v.max(0.0).sqrt();
+        // d sqrt(x) = dx / (2 sqrt(x)); at the smallest x within the bound.
+        let lo = (self.v - self.e).max(0.0).sqrt();
+        let e = if self.e == 0.0 { 0.0 } else { v - lo };
+        // Vulkan: sqrt is inherited from 1/inversesqrt: 2 ULP + 2.5 ULP.
+        Self::new(v, e + 9.0 * U * v)
+    }
+    fn inversesqrt(self) -> Self {
+        let v = 1.0 / self.v.sqrt();
+        // Exact interval image of [x - e, x + e] (1/sqrt is monotonic), so a
+        // bound reaching 0 becomes infinite: the input is ill-conditioned.
+        let lo = self.v - self.e;
+        let e = if self.e == 0.0 {
+            0.0
+        } else if lo <= 0.0 {
+            f64::INFINITY
+        } else {
+            1.0 / lo.sqrt() - v
+        };
+        // 2 ULP = 4 U.
+        Self::new(v, e + 4.0 * U * v.abs())
+    }
+    fn max(self, o: Self) -> Self {
+        // max is exact; where one operand surely wins it carries that
+        // operand's error, else it is 1-Lipschitz in both.
+        if self.v - self.e > o.v + o.e {
+            self
+        } else if o.v - o.e > self.v + self.e {
+            o
+        } else {
+            Self::new(self.v.max(o.v), self.e.max(o.e))
+        }
+    }
+    fn pow(self, y: Self, p: &Profile) -> Self {
+        let (x, s) = (self.v, y.v);
+        let v = lavapipe_pow(x, s);
+        // Propagation in x: the exact image of [x - e, x + e] (x^s is
+        // monotonic on x >= 0); in s: d/ds = x^s ln x.
+        let dx = if self.e == 0.0 {
+            0.0
+        } else {
+            let hi = lavapipe_pow(x + self.e, s);
+            let lo = lavapipe_pow((x - self.e).max(0.0), s);
+            (hi - v).abs().max((v - lo).abs())
+        };
+        let ds = if x > 0.0 {
+            (v * x.ln() * y.e).abs()
+        } else {
+            0.0
+        };
+        let rel = p.pow_rel_base + p.pow_rel_per_exponent * s.abs();
+        Self::new(v, dx + ds + rel * v.abs())
+    }
+    fn acos(self, p: &Profile) -> Self {
+        let x = self.v;
+        let v = x.clamp(-1.0, 1.0).acos();
+        // Exact interval image (acos is monotonic), clamped to its domain.
+        let lo = (x + self.e).clamp(-1.0, 1.0).acos();
+        let hi = (x - self.e).clamp(-1.0, 1.0).acos();
+        let e = (v - lo).max(hi - v);
+        let v = if x.abs() > 1.0 { f64::NAN } else { v };
+        Self::new(v, e + p.acos_abs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_is_half_an_ulp_per_operation() {
+        let a = Bounded::input(1.0);
+        let b = a + a;
+        assert_eq!(b.v, 2.0);
+        assert_eq!(b.e, 2.0 * U);
+        let c = b * b;
+        assert_eq!(c.e, 2.0 * 2.0 * U * 2.0 + 4.0 * U * U + 4.0 * U);
+    }
+
+    #[test]
+    fn unsure_inside_the_bound() {
+        let a = Bounded::new(1e-9, 1e-8);
+        assert_eq!(a.gt(Bounded::input(0.0)), Cond::Unsure(true));
+        assert_eq!(1e-9f64.gt(0.0), Cond::Sure(true));
+    }
+
+    #[test]
+    fn inversesqrt_of_a_possibly_zero_value_is_unbounded() {
+        let a = Bounded::new(1e-9, 1e-8).inversesqrt();
+        assert!(a.e.is_infinite());
+    }
+}

@@ -1,0 +1,464 @@
+//! Rasterization as lavapipe does it (docs/precision.md, "Rasterization on
+//! lavapipe"): window positions from the f32 clip positions (`1/w` as a true
+//! divide, `ndc * scale + trans`, wgpu's negative viewport height), snapped
+//! to 8 sub-pixel bits with round-half-even, integer edge functions with the
+//! top-left rule, one sample at the pixel centre, depth `Less` in draw order,
+//! no culling. Interpolation planes come from the unsnapped positions.
+//!
+//! Where the device may legitimately differ, the rasterizer keeps every
+//! triangle that may be visible at a pixel: those within [`EDGE_MARGIN`]
+//! sub-pixel units of an edge (clipping at the viewport moves vertices by
+//! up to a unit; dEQP's verifier uses about 3), and those whose depth lies
+//! within the interpolation error of the front one.
+
+/// Sub-pixel bits of lavapipe (`subPixelPrecisionBits`).
+pub const SUBPIXEL: f32 = 256.0;
+/// Sub-pixel units around an edge where coverage may differ.
+pub const EDGE_MARGIN: f64 = 3.0;
+/// Half-ULP multiples in the error of a plane equation `a0 + dadx*x + dady*y`
+/// relative to `|a0| + |dadx x| + |dady y|`: setup rounds each coefficient
+/// about three times (two products, a difference, the scale by 1/area) and
+/// evaluation adds two multiply-adds (four roundings), so 8 half-ULPs.
+pub const PLANE_K: f64 = 8.0;
+/// Rows per band: the unit of parallel work and of streaming.
+pub const BAND: u32 = 16;
+
+/// A vertex after the vertex stage's position: window coordinates (f32 as
+/// the device computes them) and its snapped fixed-point position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowVertex {
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+    pub inv_w: f32,
+    pub fx: i64,
+    pub fy: i64,
+}
+
+/// The viewport transform of one clip position, as lavapipe computes it.
+pub fn window(clip: [f32; 4], width: u32, height: u32) -> WindowVertex {
+    let inv_w = 1.0 / clip[3];
+    let (w, h) = (width as f32, height as f32);
+    // wgpu's Vulkan backend: y = h, height = -h, so row 0 is the top.
+    let x = (clip[0] * inv_w) * (0.5 * w) + 0.5 * w;
+    let y = (clip[1] * inv_w) * (-0.5 * h) + 0.5 * h;
+    let z = clip[2] * inv_w;
+    let snap = |v: f32| ((v - 0.5) * SUBPIXEL).round_ties_even() as i64;
+    WindowVertex {
+        x,
+        y,
+        z,
+        inv_w,
+        fx: snap(x),
+        fy: snap(y),
+    }
+}
+
+/// A plane `a0 + dx * x + dy * y` over window coordinates.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Plane {
+    pub a0: f64,
+    pub dx: f64,
+    pub dy: f64,
+}
+
+impl Plane {
+    pub fn at(&self, x: f64, y: f64) -> f64 {
+        self.a0 + self.dx * x + self.dy * y
+    }
+
+    /// `|a0| + |dadx x| + |dady y|`: the magnitude the f32 evaluation's
+    /// rounding is relative to.
+    pub fn magnitude(&self, x: f64, y: f64) -> f64 {
+        self.a0.abs() + (self.dx * x).abs() + (self.dy * y).abs()
+    }
+}
+
+/// One triangle, set up: oriented so that inside is `E >= 0`.
+#[derive(Debug, Clone)]
+pub struct Tri {
+    /// Vertex indices in the oriented order.
+    pub v: [u32; 3],
+    /// Edge k runs from `v[k]` to `v[(k + 1) % 3]`: `E = a*X + b*Y + c`.
+    pub a: [i64; 3],
+    pub b: [i64; 3],
+    pub c: [i64; 3],
+    pub topleft: [bool; 3],
+    pub len: [f64; 3],
+    /// No neighbour across the edge on its other side: a silhouette or a
+    /// border, where the background may show through.
+    pub open: [bool; 3],
+    /// Screen-space barycentric planes of the three vertices.
+    pub lambda: [Plane; 3],
+    pub z: Plane,
+    /// Interpolated `1/w`.
+    pub w: Plane,
+    /// Pixel bounds, inclusive, expanded by the margin.
+    pub x0: u32,
+    pub x1: u32,
+    pub y0: u32,
+    pub y1: u32,
+}
+
+impl Tri {
+    /// Edge function values at pixel `(px, py)` (its centre, in fixed point).
+    pub fn edges(&self, px: u32, py: u32) -> [i64; 3] {
+        let (x, y) = (i64::from(px) << 8, i64::from(py) << 8);
+        std::array::from_fn(|k| self.a[k] * x + self.b[k] * y + self.c[k])
+    }
+}
+
+/// Sets up a triangle; `None` when it has zero area in fixed point or lies
+/// outside the image.
+pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Option<Tri> {
+    let p = idx.map(|i| w[i as usize]);
+    let e = |i: usize, j: usize, x: i64, y: i64| {
+        (p[j].fx - p[i].fx) * (y - p[i].fy) - (p[j].fy - p[i].fy) * (x - p[i].fx)
+    };
+    let area = e(0, 1, p[2].fx, p[2].fy);
+    if area == 0 {
+        return None;
+    }
+    let (v, p) = if area > 0 {
+        (idx, p)
+    } else {
+        ([idx[0], idx[2], idx[1]], [p[0], p[2], p[1]])
+    };
+    let mut a = [0; 3];
+    let mut b = [0; 3];
+    let mut c = [0; 3];
+    let mut topleft = [false; 3];
+    let mut len = [0.0; 3];
+    for k in 0..3 {
+        let (i, j) = (k, (k + 1) % 3);
+        let (dx, dy) = (p[j].fx - p[i].fx, p[j].fy - p[i].fy);
+        // E(X, Y) = dx * (Y - yi) - dy * (X - xi)
+        a[k] = -dy;
+        b[k] = dx;
+        c[k] = dy * p[i].fx - dx * p[i].fy;
+        // y down, inside on the left of i -> j: a top edge runs right
+        // (dy == 0, dx > 0), a left edge runs up the screen (dy < 0).
+        topleft[k] = dy < 0 || (dy == 0 && dx > 0);
+        len[k] = ((dx * dx + dy * dy) as f64).sqrt();
+    }
+    let m = EDGE_MARGIN / f64::from(SUBPIXEL);
+    let xs = p.map(|q| q.fx as f64 / f64::from(SUBPIXEL));
+    let ys = p.map(|q| q.fy as f64 / f64::from(SUBPIXEL));
+    let lo = |v: [f64; 3]| (v[0].min(v[1]).min(v[2]) - m).floor().max(0.0);
+    let hi = |v: [f64; 3], n: u32| {
+        (v[0].max(v[1]).max(v[2]) + m)
+            .ceil()
+            .min(f64::from(n) - 1.0)
+    };
+    let (x0, x1, y0, y1) = (lo(xs), hi(xs, width), lo(ys), hi(ys, height));
+    if x0 > x1 || y0 > y1 {
+        return None;
+    }
+    let lambda = barycentric_planes(&p);
+    let plane = |vals: [f64; 3]| combine(&lambda, vals);
+    Some(Tri {
+        v,
+        a,
+        b,
+        c,
+        topleft,
+        len,
+        open: [true; 3],
+        lambda,
+        z: plane(p.map(|q| f64::from(q.z))),
+        w: plane(p.map(|q| f64::from(q.inv_w))),
+        x0: x0 as u32,
+        x1: x1 as u32,
+        y0: y0 as u32,
+        y1: y1 as u32,
+    })
+}
+
+/// The planes of the three screen-space barycentrics, from the unsnapped
+/// window positions.
+fn barycentric_planes(p: &[WindowVertex; 3]) -> [Plane; 3] {
+    let (x, y) = (p.map(|q| f64::from(q.x)), p.map(|q| f64::from(q.y)));
+    let area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+    std::array::from_fn(|i| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        // lambda_i = ((x_k - x_j)(Y - y_j) - (y_k - y_j)(X - x_j)) / area
+        // with the sign that makes lambda_i(vertex i) = 1.
+        let dx = -(y[k] - y[j]) / area;
+        let dy = (x[k] - x[j]) / area;
+        let a0 = -(dx * x[j] + dy * y[j]);
+        Plane { a0, dx, dy }
+    })
+}
+
+/// The plane of a per-vertex value.
+pub fn combine(lambda: &[Plane; 3], v: [f64; 3]) -> Plane {
+    Plane {
+        a0: lambda.iter().zip(v).map(|(l, v)| l.a0 * v).sum(),
+        dx: lambda.iter().zip(v).map(|(l, v)| l.dx * v).sum(),
+        dy: lambda.iter().zip(v).map(|(l, v)| l.dy * v).sum(),
+    }
+}
+
+/// Marks the edges that have a neighbour across them on their other side
+/// (by snapped endpoint positions, so patch borders with duplicated
+/// vertices count as shared).
+pub fn link_edges(tris: &mut [Tri], w: &[WindowVertex]) {
+    use std::collections::HashMap;
+    type Key = ((i64, i64), (i64, i64));
+    let pos = |i: u32| (w[i as usize].fx, w[i as usize].fy);
+    let key = |t: &Tri, k: usize| -> Key {
+        let (a, b) = (pos(t.v[k]), pos(t.v[(k + 1) % 3]));
+        if a < b {
+            (a, b)
+        } else {
+            (b, a)
+        }
+    };
+    let mut by_edge: HashMap<Key, Vec<(usize, usize)>> = HashMap::new();
+    for (ti, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            by_edge.entry(key(t, k)).or_default().push((ti, k));
+        }
+    }
+    // The side of the edge a triangle's third vertex lies on (all
+    // triangles are oriented, so a neighbour across the edge runs it the
+    // other way).
+    let mut open = vec![[true; 3]; tris.len()];
+    for list in by_edge.values() {
+        for &(ti, k) in list {
+            let from = pos(tris[ti].v[k]);
+            if list
+                .iter()
+                .any(|&(tj, kj)| tj != ti && pos(tris[tj].v[kj]) != from)
+            {
+                open[ti][k] = false;
+            }
+        }
+    }
+    for (t, o) in tris.iter_mut().zip(open) {
+        t.open = o;
+    }
+}
+
+/// A triangle that may be visible at a pixel.
+#[derive(Debug, Clone, Copy)]
+pub struct Candidate {
+    pub tri: u32,
+    pub z: f64,
+    /// Depth error bound.
+    pub z_err: f64,
+    /// How much the depth changes over the edge margin.
+    pub z_slope: f64,
+    /// Covered under the top-left rule.
+    pub strict: bool,
+    /// Within the margin of one of its edges.
+    pub near_edge: bool,
+    /// Within the margin of an open edge.
+    pub near_open: bool,
+}
+
+/// Every triangle of `bin` (in draw order) that may cover a pixel of the
+/// band starting at row `y0`, as a list per pixel (heads + next links, so
+/// no allocation per pixel).
+pub struct BandCandidates {
+    pub heads: Vec<u32>,
+    pub list: Vec<(Candidate, u32)>,
+}
+
+pub const NONE: u32 = u32::MAX;
+
+impl BandCandidates {
+    pub fn iter(&self, pixel: usize) -> CandIter<'_> {
+        CandIter {
+            list: &self.list,
+            at: self.heads[pixel],
+        }
+    }
+}
+
+/// The candidates of one pixel, in draw order.
+#[derive(Clone)]
+pub struct CandIter<'a> {
+    list: &'a [(Candidate, u32)],
+    at: u32,
+}
+
+impl<'a> Iterator for CandIter<'a> {
+    type Item = &'a Candidate;
+    fn next(&mut self) -> Option<&'a Candidate> {
+        (self.at != NONE).then(|| {
+            let (c, next) = &self.list[self.at as usize];
+            self.at = *next;
+            c
+        })
+    }
+}
+
+pub fn band_candidates(
+    tris: &[Tri],
+    bin: &[u32],
+    width: u32,
+    y0: u32,
+    rows: u32,
+    out: &mut BandCandidates,
+) {
+    out.heads.clear();
+    out.heads.resize((width * rows) as usize, NONE);
+    out.list.clear();
+    // Appending keeps draw order: walk to the tail via a per-pixel tail.
+    let mut tails = vec![NONE; (width * rows) as usize];
+    for &ti in bin {
+        let t = &tris[ti as usize];
+        let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+        for py in t.y0.max(y0)..=t.y1.min(y0 + rows - 1) {
+            for px in t.x0..=t.x1 {
+                let e = t.edges(px, py);
+                let ef = e.map(|v| v as f64);
+                if (0..3).any(|k| ef[k] < -thr[k]) {
+                    continue;
+                }
+                let strict = (0..3).all(|k| e[k] > 0 || (e[k] == 0 && t.topleft[k]));
+                let near: [bool; 3] = std::array::from_fn(|k| ef[k].abs() < thr[k]);
+                let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+                let z = t.z.at(x, y);
+                let c = Candidate {
+                    tri: ti,
+                    z,
+                    z_err: PLANE_K * super::num::U * t.z.magnitude(x, y),
+                    z_slope: (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL),
+                    strict,
+                    near_edge: near.iter().any(|n| *n),
+                    near_open: (0..3).any(|k| near[k] && t.open[k]),
+                };
+                let pixel = ((py - y0) * width + px) as usize;
+                let at = out.list.len() as u32;
+                out.list.push((c, NONE));
+                match tails[pixel] {
+                    NONE => out.heads[pixel] = at,
+                    tail => out.list[tail as usize].1 = at,
+                }
+                tails[pixel] = at;
+            }
+        }
+    }
+}
+
+/// Which triangles the device may show at a pixel.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Visible {
+    /// The triangle the rules above pick (first the strict winner).
+    pub winner: Option<u32>,
+    /// Every triangle the device may show instead (the winner first).
+    pub accepted: Vec<u32>,
+    /// The background may show (near a silhouette, no triangle surely covers).
+    pub background: bool,
+    pub edge: bool,
+    /// Several triangles at depths within their error: a depth-test branch.
+    pub depth_tie: bool,
+}
+
+/// Resolves a pixel's candidates (draw order) into what may be visible.
+pub fn resolve<'a>(cands: impl Iterator<Item = &'a Candidate> + Clone, out: &mut Visible) {
+    out.accepted.clear();
+    out.winner = None;
+    out.background = false;
+    out.edge = false;
+    out.depth_tie = false;
+    let mut best: Option<&Candidate> = None;
+    let mut sure_z = f64::INFINITY;
+    let mut any = false;
+    let mut open = false;
+    for c in cands.clone() {
+        any = true;
+        if c.strict && best.is_none_or(|b| c.z < b.z) {
+            best = Some(c);
+        }
+        // A strict candidate whose near edges are all shared: it, or its
+        // neighbour across the edge (at the same depth there), surely covers.
+        if c.strict && !c.near_open {
+            sure_z = sure_z.min(c.z + c.z_err + c.z_slope);
+        }
+        open |= c.near_open;
+    }
+    if !any {
+        return;
+    }
+    out.winner = best.map(|b| b.tri);
+    if let Some(b) = best {
+        out.accepted.push(b.tri);
+    }
+    for c in cands {
+        if Some(c.tri) == out.winner || c.z - c.z_err >= sure_z {
+            continue;
+        }
+        out.accepted.push(c.tri);
+        if c.near_edge {
+            out.edge = true;
+        } else {
+            out.depth_tie = true;
+        }
+    }
+    if best.is_some_and(|b| b.near_edge) {
+        out.edge = true;
+    }
+    out.background = sure_z.is_infinite() && open;
+    if out.background {
+        out.edge = true;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vert(x: f32, y: f32) -> WindowVertex {
+        WindowVertex {
+            x,
+            y,
+            z: 0.5,
+            inv_w: 1.0,
+            fx: ((x - 0.5) * SUBPIXEL).round_ties_even() as i64,
+            fy: ((y - 0.5) * SUBPIXEL).round_ties_even() as i64,
+        }
+    }
+
+    #[test]
+    fn a_shared_edge_through_pixel_centres_covers_each_pixel_once() {
+        // Two triangles splitting a square along its diagonal, every vertex
+        // on a pixel centre: each pixel centre on the diagonal belongs to
+        // exactly one of them.
+        let w = [
+            vert(0.5, 0.5),
+            vert(8.5, 0.5),
+            vert(8.5, 8.5),
+            vert(0.5, 8.5),
+        ];
+        let t1 = setup([0, 1, 2], &w, 16, 16).unwrap();
+        let t2 = setup([0, 2, 3], &w, 16, 16).unwrap();
+        for py in 0..16 {
+            for px in 0..16 {
+                let cov = |t: &Tri| {
+                    let e = t.edges(px, py);
+                    (0..3).all(|k| e[k] > 0 || (e[k] == 0 && t.topleft[k]))
+                };
+                let inside = px <= 8 && py <= 8;
+                let n = usize::from(cov(&t1)) + usize::from(cov(&t2));
+                assert!(n <= 1, "pixel {px},{py} covered twice");
+                if inside && px < 8 && py < 8 {
+                    assert_eq!(n, 1, "pixel {px},{py} not covered");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn barycentrics_are_one_at_their_vertex() {
+        let w = [vert(1.0, 1.0), vert(9.0, 2.0), vert(3.0, 7.0)];
+        let t = setup([0, 1, 2], &w, 16, 16).unwrap();
+        for (i, &vi) in t.v.iter().enumerate() {
+            let p = w[vi as usize];
+            let l = t.lambda[i].at(f64::from(p.x), f64::from(p.y));
+            assert!((l - 1.0).abs() < 1e-12);
+        }
+    }
+}

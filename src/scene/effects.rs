@@ -1,0 +1,110 @@
+//! The effect set of a scene: which terms of its program's lighting model
+//! actually contribute, derived once per scene from the model and the
+//! scene's values, so that the reference evaluates only those (Mesa's
+//! fixed-function shaders are specialised on a state key the same way).
+
+use serde::Serialize;
+
+use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, LightingModel, SpecularGate, Term};
+use crate::scene::Material;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Effects {
+    pub light: LightKind,
+    pub emissive: bool,
+    /// `max(n.l, 0) * Kd` contributes.
+    pub diffuse: bool,
+    /// The ambient form, `none` where it cannot change a colour.
+    pub ambient: Ambient,
+    pub specular: bool,
+    pub spot: bool,
+    pub gate: SpecularGate,
+    pub cutoff: CutoffTest,
+    pub alpha: AlphaOut,
+    pub fixed_shininess: Option<f64>,
+}
+
+fn nonzero(c: &[f64; 4]) -> bool {
+    c.iter().any(|x| *x != 0.0)
+}
+
+impl Effects {
+    /// What the model computes, less what the scene's values make a no-op:
+    /// a zero specular colour, a zero emissive colour, zero ambient in the
+    /// additive form, or in the floor form where every lit value is >= 0.
+    pub fn derive(model: &LightingModel, material: &Material) -> Effects {
+        let has = |t: Term| model.terms.contains(&t);
+        let non_negative = material
+            .diffuse
+            .iter()
+            .chain(&material.specular)
+            .all(|x| *x >= 0.0);
+        let ambient = match model.ambient {
+            Ambient::Additive if !nonzero(&material.ambient) => Ambient::None,
+            Ambient::Floor if non_negative && material.ambient.iter().all(|x| *x <= 0.0) => {
+                Ambient::None
+            }
+            a => a,
+        };
+        Effects {
+            light: model.light,
+            emissive: has(Term::Emissive) && nonzero(&material.emissive),
+            diffuse: has(Term::Diffuse) && nonzero(&material.diffuse),
+            ambient,
+            specular: has(Term::Specular) && nonzero(&material.specular),
+            spot: model.light == LightKind::Spot,
+            gate: model.specular_gate,
+            cutoff: model.cutoff,
+            alpha: model.alpha,
+            fixed_shininess: model.fixed_shininess,
+        }
+    }
+
+    /// Only the diffuse term (the benchmark's cheap end).
+    pub fn diffuse_only(&self) -> Effects {
+        Effects {
+            emissive: false,
+            ambient: Ambient::None,
+            specular: false,
+            spot: false,
+            ..self.clone()
+        }
+    }
+
+    /// The set as names, for every report.
+    pub fn names(&self) -> Vec<String> {
+        let mut out = vec![format!("light:{}", kebab(&self.light))];
+        if self.emissive {
+            out.push("emissive".into());
+        }
+        if self.diffuse {
+            out.push("diffuse".into());
+        }
+        match self.ambient {
+            Ambient::None => {}
+            Ambient::Additive => out.push("ambient:additive".into()),
+            Ambient::Floor => out.push("ambient:floor".into()),
+            Ambient::ScaledAdditive { factor } => {
+                out.push(format!("ambient:scaled-additive({factor})"))
+            }
+            Ambient::ScaledFloor { factor } => out.push(format!("ambient:scaled-floor({factor})")),
+        }
+        if self.specular {
+            out.push(match self.gate {
+                SpecularGate::Diffuse => "specular:gated".into(),
+                SpecularGate::None => "specular".into(),
+            });
+        }
+        if self.spot {
+            out.push(format!("spot:{}", kebab(&self.cutoff)));
+        }
+        out
+    }
+}
+
+fn kebab<T: Serialize>(v: &T) -> String {
+    serde_json::to_value(v)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
