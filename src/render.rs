@@ -270,9 +270,10 @@ pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<D
         point_viewports: Vec::new(),
         depth_test: true,
         pipeline_key: Some(format!(
-            "program|{}|{}",
+            "program|{}|{}|flatten={}",
             manifest.dir.display(),
-            program.spec.name
+            program.spec.name,
+            faults.port.flatten_io_blocks
         )),
     };
     Ok(PreparedScene {
