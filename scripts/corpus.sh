@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled corpus: port and translate every shader of the
 # course notes (findings at their original lines), check every uniform block
-# and stage interface, and render every scene of scenes/ on the GPU (lavapipe
-# here) into out/.
+# and stage interface, and check every scene of scenes/ on the GPU (lavapipe
+# here) against the f64 reference of its lighting model, pixel by pixel.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -11,8 +11,6 @@ cargo build --release --locked -q
 bin=target/release/shadercheck
 $bin translate glsl --explain
 $bin layout
-mkdir -p out
-for scene in scenes/*.toml; do
-  name=$(basename "$scene" .toml)
-  $bin render --scene "$scene" --out "out/$name.png" --raw "out/$name.pfm"
-done
+# Every scene on the GPU against the CPU reference, every pixel; images
+# (GPU, reference, error heatmap, class mask) under out/check/<scene>/.
+$bin check --out-dir out/check

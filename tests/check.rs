@@ -54,6 +54,7 @@ fn every_corpus_scene_passes_with_no_mismatching_pixel() {
             r.scene,
             r.pixels
         );
+        assert!(r.pixels.unstable < r.pixels.compared / 20, "{}: {:?}", r.scene, r.pixels);
         assert!(r.error.max_ratio <= 1.0);
         assert!(!r.effects.is_empty());
     }
@@ -161,4 +162,112 @@ fn the_defective_listing_is_an_expected_failure() {
     .unwrap();
     let r = run(gpu, scene.to_str().unwrap(), Faults::default());
     assert_eq!(r.verdict, Verdict::Expected, "{:#?}", r.diagnostics);
+}
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(args)
+        .output()
+        .unwrap();
+    let s = |b: Vec<u8>| String::from_utf8(b).unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        s(out.stdout),
+        s(out.stderr),
+    )
+}
+
+#[test]
+fn check_cli_writes_json_and_images_and_exits_by_verdict() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let (code, json, err) = cli(&[
+        "check",
+        "scenes/sphere-point-light.toml",
+        "--format",
+        "json",
+        "--out-dir",
+        out,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let r = &v["results"][0];
+    assert_eq!(r["verdict"], "pass");
+    assert_eq!(r["program"], "point-light");
+    for key in [
+        "compared",
+        "mismatched",
+        "edge",
+        "ambiguous",
+        "unstable",
+        "coverage",
+    ] {
+        assert!(r["pixels"][key].is_u64(), "pixels.{key}");
+    }
+    for key in ["max_abs", "mean_abs", "p99_abs", "rmse", "max_ratio"] {
+        assert!(r["error"][key].is_f64(), "error.{key}");
+    }
+    for key in ["gpu", "reference", "compare"] {
+        assert!(
+            r["timings_ms"][key].as_f64().unwrap() > 0.0,
+            "timings_ms.{key}"
+        );
+    }
+    assert!(r["effects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|e| e == "specular:gated"));
+    for name in ["gpu", "reference", "heatmap", "mask"] {
+        let path = r["images"][name].as_str().unwrap();
+        let img = image::open(path).unwrap();
+        assert_eq!(img.width(), 257, "{name}");
+    }
+    assert_eq!(v["summary"]["passed"], 1);
+
+    // A program name checks every scene of that program.
+    let (code, text, _) = cli(&["check", "spotlight", "--no-images"]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("fig-5-spotlight") && text.contains("sphere-spotlight"),
+        "{text}"
+    );
+    // A failing result exits 1 and lists its worst pixels.
+    let (code, text, _) = cli(&[
+        "check",
+        "tests/fixtures/check/light-by-viewmodel-rotated.toml",
+        "--no-images",
+    ]);
+    assert_eq!(code, 1);
+    assert!(text.contains("FAIL") && text.contains("ratio"), "{text}");
+    // Bad input exits 2 with the file named.
+    let (code, _, err) = cli(&["check", "no/such/scene.toml"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no/such/scene.toml"), "{err}");
+    let (code, _, err) = cli(&["check", "no-such-program"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no-such-program"), "{err}");
+}
+
+#[test]
+fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
+    let Some(gpu) = gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("inside.toml");
+    let text = std::fs::read_to_string("scenes/sphere-phong-directional.toml")
+        .unwrap()
+        .replace("eye = [0.0, 0.0, 4.0]", "eye = [0.0, 0.0, 1.2]");
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    std::fs::write(&scene, format!("manifest = {:?}\n{text}", manifest.display().to_string())).unwrap();
+    let o = Options {
+        worst: 1,
+        out_dir: None,
+        faults: Faults::default(),
+    };
+    let err = check::check_scene(gpu, &scene, &o).unwrap_err();
+    assert!(err[0].message.contains("crosses the near or far plane"), "{err:#?}");
+    assert!(err[0].location.file.ends_with("inside.toml"));
 }

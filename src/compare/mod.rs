@@ -393,7 +393,11 @@ fn classify<'a>(
         .min_by(|a, b| a.1.total_cmp(&b.1));
     if let Some((a, q)) = best.filter(|(_, q)| *q <= 1.0) {
         c.compared += 1;
-        acc.record_error(g, a, q);
+        // Unstable pixels are counted, not measured: their bound is not a
+        // statement about the device.
+        if p.hard == 0 {
+            acc.record_error(g, a, q);
+        }
         return (flagged(p).unwrap_or(Class::Pass), best);
     }
     if p.background_ok && is_clear {

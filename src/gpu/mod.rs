@@ -510,6 +510,11 @@ impl Gpu {
             size,
         );
         self.queue.submit([encoder.finish()]);
+        // The targets are no longer needed once the copy is queued: freeing
+        // them before the readback is mapped keeps a large frame's peak memory
+        // at one copy of the image on each side (wgpu keeps them alive until
+        // the work completes).
+        drop((color_view, depth_view, color, depth));
         readback.map_async(wgpu::MapMode::Read, .., |_| {});
         self.device
             .poll(wgpu::PollType::wait_indefinitely())

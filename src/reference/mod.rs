@@ -290,6 +290,19 @@ impl Reference {
         })
     }
 
+    /// Evaluates every band (in parallel) and returns the number of covered
+    /// pixels: the reference alone, for benchmarks.
+    pub fn evaluate(&self) -> usize {
+        use rayon::prelude::*;
+        (0..self.bands())
+            .into_par_iter()
+            .map_init(Band::default, |band, b| {
+                self.band(b, band);
+                band.pixels.iter().filter(|p| p.covered).count()
+            })
+            .sum()
+    }
+
     pub fn bands(&self) -> usize {
         self.bins.len()
     }
@@ -364,6 +377,11 @@ impl Reference {
         // (triangle inequality over the barycentric planes), over 1/w.
         let g: [f64; 3] = std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) / w.abs());
         let gw: f64 = g.iter().sum();
+        let sliver = if raster::PLANE_K * num::U * gw > 1e-3 {
+            shade::hard::SLIVER
+        } else {
+            0
+        };
         let interp = |a: [Bounded; 3]| -> Bounded {
             let v: f64 = (0..3).map(|i| b[i] * a[i].v).sum();
             let e: f64 = (0..3).map(|i| b[i].abs() * a[i].e).sum::<f64>()
@@ -406,7 +424,7 @@ impl Reference {
                         })
                     },
                 );
-                (c.unsure != 0, hard | ctx.hard | c.hard)
+                (c.unsure != 0, hard | ctx.hard | c.hard | sliver)
             }
             Varyings::Colour(vc) => {
                 let vs = t.v.map(|v| &vc[v as usize]);
@@ -431,7 +449,7 @@ impl Reference {
                     }
                 }
                 let unsure = vs.iter().any(|v| v.n > 1);
-                (unsure, vs.iter().fold(0, |h, v| h | v.hard))
+                (unsure, vs.iter().fold(sliver, |h, v| h | v.hard))
             }
         }
     }

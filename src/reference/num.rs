@@ -249,15 +249,14 @@ impl Num for Bounded {
     }
     fn inversesqrt(self) -> Self {
         let v = 1.0 / self.v.sqrt();
-        // Exact interval image of [x - e, x + e] (1/sqrt is monotonic), so a
-        // bound reaching 0 becomes infinite: the input is ill-conditioned.
-        let lo = self.v - self.e;
+        // First order: d x^(-1/2) = -v / (2x) dx. A bound reaching 0 makes
+        // it infinite: the input is ill-conditioned.
         let e = if self.e == 0.0 {
             0.0
-        } else if lo <= 0.0 {
+        } else if self.v - self.e <= 0.0 {
             f64::INFINITY
         } else {
-            1.0 / lo.sqrt() - v
+            0.5 * v * self.e / (self.v - self.e)
         };
         // 2 ULP = 4 U.
         Self::new(v, e + 4.0 * U * v.abs())
@@ -276,16 +275,18 @@ impl Num for Bounded {
     fn pow(self, y: Self, p: &Profile) -> Self {
         let (x, s) = (self.v, y.v);
         let v = lavapipe_pow(x, s);
-        // Propagation in x: the exact image of [x - e, x + e] (x^s is
-        // monotonic on x >= 0); in s: d/ds = x^s ln x.
+        // First order: d/dx = s x^(s-1) = s v / x, at the smallest x in the
+        // bound (where it is largest for s < 1; for s >= 1 the larger x
+        // differs only at second order); d/ds = x^s ln x.
         let dx = if self.e == 0.0 {
             0.0
+        } else if x - self.e <= 0.0 {
+            // The bound reaches 0: x^s anywhere in [0, x + e].
+            lavapipe_pow(x + self.e, s)
         } else {
-            let hi = lavapipe_pow(x + self.e, s);
-            let lo = lavapipe_pow((x - self.e).max(0.0), s);
-            (hi - v).abs().max((v - lo).abs())
+            (s * v / (x - self.e) * self.e).abs()
         };
-        let ds = if x > 0.0 {
+        let ds = if y.e > 0.0 && x > 0.0 {
             (v * x.ln() * y.e).abs()
         } else {
             0.0
@@ -296,10 +297,19 @@ impl Num for Bounded {
     fn acos(self, p: &Profile) -> Self {
         let x = self.v;
         let v = x.clamp(-1.0, 1.0).acos();
-        // Exact interval image (acos is monotonic), clamped to its domain.
-        let lo = (x + self.e).clamp(-1.0, 1.0).acos();
-        let hi = (x - self.e).clamp(-1.0, 1.0).acos();
-        let e = (v - lo).max(hi - v);
+        // First order: d acos(x) = -dx / sqrt(1 - x^2), at the end of the
+        // bound nearest +-1; a bound reaching +-1 gives the whole possible
+        // range up to the end of the domain.
+        let near = x.abs() + self.e;
+        let e = if self.e == 0.0 {
+            0.0
+        } else if near >= 1.0 {
+            let lo = (x + self.e).clamp(-1.0, 1.0).acos();
+            let hi = (x - self.e).clamp(-1.0, 1.0).acos();
+            (v - lo).max(hi - v)
+        } else {
+            self.e / (1.0 - near * near).sqrt()
+        };
         let v = if x.abs() > 1.0 { f64::NAN } else { v };
         Self::new(v, e + p.acos_abs)
     }

@@ -54,6 +54,10 @@ pub mod hard {
     pub const FAR_LIGHT: u16 = 32;
     /// A vector normalised from a length below 1e-3 of the scene's scale.
     pub const SHORT_VECTOR: u16 = 64;
+    /// A sliver triangle: its plane equations are so ill-conditioned that
+    /// interpolation alone may be off by more than 1e-3 of the values, so
+    /// a 1/1000 error could not be told from rounding there.
+    pub const SLIVER: u16 = 128;
 
     pub fn names(flags: u16) -> Vec<&'static str> {
         [
@@ -64,6 +68,7 @@ pub mod hard {
             (LIGHT_AT_SURFACE, "light-at-surface"),
             (FAR_LIGHT, "far-light"),
             (SHORT_VECTOR, "short-vector"),
+            (SLIVER, "sliver-triangle"),
         ]
         .iter()
         .filter(|(f, _)| flags & f != 0)

@@ -1,0 +1,118 @@
+//! The CPU reference against the GPU on the same frame, measured side by
+//! side in one run: a 1024x1024 per-pixel Phong sphere (the scene of
+//! `scenes/sphere-phong-directional.toml` at 1024 px), lavapipe's render and
+//! readback against the reference (with its error bound), the full model
+//! against the diffuse-only effect set on the same frame, and the whole
+//! streamed check (reference + comparison).
+//!
+//! Run: `cargo bench --bench reference`. Medians of 15 runs after 3
+//! warm-up runs; the device and the pipeline are created before timing.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use shadercheck::compare;
+use shadercheck::gpu::Gpu;
+use shadercheck::reference::{Profile, Reference};
+use shadercheck::render;
+use shadercheck::scene::effects::Effects;
+
+fn median(mut f: impl FnMut()) -> Duration {
+    for _ in 0..3 {
+        f();
+    }
+    let mut t: Vec<Duration> = (0..15)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed()
+        })
+        .collect();
+    t.sort();
+    t[t.len() / 2]
+}
+
+fn ms(d: Duration) -> String {
+    format!("{:8.2} ms", d.as_secs_f64() * 1e3)
+}
+
+fn main() {
+    std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    let side = 1024;
+    let text = std::fs::read_to_string("scenes/sphere-phong-directional.toml")
+        .expect("run from the repository root")
+        .replace("width = 257", &format!("width = {side}"))
+        .replace("height = 257", &format!("height = {side}"));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("phong-1024.toml");
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    std::fs::write(
+        &path,
+        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+    )
+    .unwrap();
+    let p = render::prepare(Path::new(&path)).expect("the scene prepares");
+    let gpu = Gpu::new(None).expect("a Vulkan adapter");
+    gpu.warm(&p.draw);
+    let spec = &p.program.spec;
+    let full = Effects::derive(&spec.model, &p.scene.material);
+    let build = |fx: Effects| {
+        Reference::new(
+            &spec.model,
+            fx,
+            &p.values,
+            &p.mesh,
+            (side, side),
+            p.scene.image.background,
+            Profile::LAVAPIPE,
+        )
+        .unwrap()
+    };
+    let gpu_t = median(|| {
+        std::hint::black_box(render::render(&gpu, &p).unwrap());
+    });
+    let full_t = median(|| {
+        std::hint::black_box(build(full.clone()).evaluate());
+    });
+    let setup_t = median(|| {
+        std::hint::black_box(build(full.clone()));
+    });
+    let diffuse_t = median(|| {
+        std::hint::black_box(build(full.diffuse_only()).evaluate());
+    });
+    let image = render::render(&gpu, &p).unwrap();
+    let r = build(full.clone());
+    let check_t = median(|| {
+        std::hint::black_box(compare::compare(
+            &r,
+            &image,
+            compare::Options {
+                worst: 5,
+                images: false,
+            },
+        ));
+    });
+    println!(
+        "reference benchmark: {side}x{side} per-pixel Phong sphere, {} triangles",
+        r.triangles()
+    );
+    println!("device: {} ({})", gpu.adapter.name, gpu.adapter.driver_info);
+    println!("threads: {}", rayon::current_num_threads());
+    println!("gpu render + readback           {}", ms(gpu_t));
+    println!(
+        "reference, full model ({})   {}",
+        full.names().join(" "),
+        ms(full_t)
+    );
+    println!(
+        "  of which set-up (vertices, triangles, bins)  {}",
+        ms(setup_t)
+    );
+    println!("reference, diffuse only          {}", ms(diffuse_t));
+    println!("reference + comparison (check)   {}", ms(check_t));
+    println!(
+        "reference / gpu: {:.2}x; diffuse-only / full: {:.2}x",
+        full_t.as_secs_f64() / gpu_t.as_secs_f64(),
+        diffuse_t.as_secs_f64() / full_t.as_secs_f64()
+    );
+}
