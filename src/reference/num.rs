@@ -249,14 +249,15 @@ impl Num for Bounded {
     }
     fn inversesqrt(self) -> Self {
         let v = 1.0 / self.v.sqrt();
-        // First order: d x^(-1/2) = -v / (2x) dx. A bound reaching 0 makes
+        // First order: d x^(-1/2) = -v^3 / 2 dx. A bound reaching 0 makes
         // it infinite: the input is ill-conditioned.
         let e = if self.e == 0.0 {
             0.0
         } else if self.v - self.e <= 0.0 {
             f64::INFINITY
         } else {
-            0.5 * v * self.e / (self.v - self.e)
+            // v^3 = v / x, without a second division.
+            0.5 * v * v * v * self.e
         };
         // 2 ULP = 4 U.
         Self::new(v, e + 4.0 * U * v.abs())
