@@ -385,8 +385,16 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
     }
     let _ = writeln!(
         out,
-        "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9} {:>9}  worst pixel",
-        "verdict", "program", "scene", "compared", "mism", "edge/amb/unst", "max err", "err/bound"
+        "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9} {:>9}  {:<22} effects",
+        "verdict",
+        "program",
+        "scene",
+        "compared",
+        "mism",
+        "edge/amb/unst",
+        "max err",
+        "err/bound",
+        "worst pixel"
     );
     for res in &r.results {
         let v = match res.verdict {
@@ -402,7 +410,7 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
             .unwrap_or_default();
         let _ = writeln!(
             out,
-            "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9.2e} {:>9.3}  {}",
+            "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9.2e} {:>9.3}  {:<22} {}",
             v,
             res.program,
             res.scene,
@@ -411,7 +419,8 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
             format!("{}/{}/{}", p.edge, p.ambiguous, p.unstable),
             res.error.max_abs,
             res.error.max_ratio,
-            worst
+            worst,
+            res.effects.join(" ")
         );
     }
     for res in r.results.iter().filter(|x| x.verdict == Verdict::Fail) {

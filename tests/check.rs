@@ -54,7 +54,12 @@ fn every_corpus_scene_passes_with_no_mismatching_pixel() {
             r.scene,
             r.pixels
         );
-        assert!(r.pixels.unstable < r.pixels.compared / 20, "{}: {:?}", r.scene, r.pixels);
+        assert!(
+            r.pixels.unstable < r.pixels.compared / 20,
+            "{}: {:?}",
+            r.scene,
+            r.pixels
+        );
         assert!(r.error.max_ratio <= 1.0);
         assert!(!r.effects.is_empty());
     }
@@ -261,13 +266,20 @@ fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
         .unwrap()
         .replace("eye = [0.0, 0.0, 4.0]", "eye = [0.0, 0.0, 1.2]");
     let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
-    std::fs::write(&scene, format!("manifest = {:?}\n{text}", manifest.display().to_string())).unwrap();
+    std::fs::write(
+        &scene,
+        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+    )
+    .unwrap();
     let o = Options {
         worst: 1,
         out_dir: None,
         faults: Faults::default(),
     };
     let err = check::check_scene(gpu, &scene, &o).unwrap_err();
-    assert!(err[0].message.contains("crosses the near or far plane"), "{err:#?}");
+    assert!(
+        err[0].message.contains("crosses the near or far plane"),
+        "{err:#?}"
+    );
     assert!(err[0].location.file.ends_with("inside.toml"));
 }

@@ -3,6 +3,8 @@
 //! random inputs, every program's model), and it is not vacuous (a 1/1000
 //! colour error on an ordinary lit point falls outside it).
 
+use std::f32::consts::FRAC_1_SQRT_2;
+
 use shadercheck::corpus::Manifest;
 use shadercheck::reference::num::{Bounded, Num, Profile};
 use shadercheck::reference::shade::{self, Ctx, Frame, Terms, Uniforms, V3};
@@ -180,9 +182,9 @@ fn the_bound_is_not_vacuous_on_an_ordinary_lit_point() {
         u.view_model = id;
         u.view = id;
         u.normal = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        u.light_direction = [0.0, 0.7071068, 0.7071068, 0.0];
+        u.light_direction = [0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0];
         u.light_position = [0.0, 3.0, 3.0, 1.0];
-        u.spot_direction = [0.0, -0.7071068, -0.7071068];
+        u.spot_direction = [0.0, -FRAC_1_SQRT_2, -FRAC_1_SQRT_2];
         u.cutoff = 0.5;
         u.cos_cutoff = 0.9;
         let (b, ctx) = lit::<Bounded>(&fx, &u, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0);

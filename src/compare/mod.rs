@@ -160,8 +160,8 @@ impl Acc {
     }
 
     fn record_error(&mut self, g: [f32; 4], a: &Alt, ratio: f64) {
-        for c in 0..4 {
-            let d = (f64::from(g[c]) - a.value[c]).abs();
+        for (&g, &v) in g.iter().zip(&a.value) {
+            let d = (f64::from(g) - v).abs();
             self.sum_abs += d;
             self.sum_sq += d * d;
             self.channels += 1;
@@ -174,7 +174,7 @@ impl Acc {
                     .clamp(1.0, ABS_BINS as f64) as usize
             };
             self.abs_hist[bin] += 1;
-            self.ulps[ulp_bucket(g[c], a.value[c] as f32)] += 1;
+            self.ulps[ulp_bucket(g, v as f32)] += 1;
         }
         self.max_ratio = self.max_ratio.max(ratio);
     }

@@ -376,7 +376,8 @@ impl Reference {
         let b = q.map(|q| q * rw);
         // Rounding of the device's plane evaluation, per unit of |a_i|
         // (triangle inequality over the barycentric planes), over 1/w.
-        let g: [f64; 3] = std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) * rw.abs());
+        let g: [f64; 3] =
+            std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) * rw.abs());
         let gw: f64 = g.iter().sum();
         let sliver = if raster::PLANE_K * num::U * gw > 1e-3 {
             shade::hard::SLIVER
@@ -386,8 +387,13 @@ impl Reference {
         let k = raster::PLANE_K * num::U;
         let interp = |a: [Bounded; 3]| -> Bounded {
             let v = b[0] * a[0].v + b[1] * a[1].v + b[2] * a[2].v;
-            let e = b[0].abs() * a[0].e + b[1].abs() * a[1].e + b[2].abs() * a[2].e
-                + k * (g[0] * a[0].v.abs() + g[1] * a[1].v.abs() + g[2] * a[2].v.abs() + v.abs() * gw);
+            let e = b[0].abs() * a[0].e
+                + b[1].abs() * a[1].e
+                + b[2].abs() * a[2].e
+                + k * (g[0] * a[0].v.abs()
+                    + g[1] * a[1].v.abs()
+                    + g[2] * a[2].v.abs()
+                    + v.abs() * gw);
             Bounded::new(v, e)
         };
         match &self.varyings {
