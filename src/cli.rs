@@ -99,10 +99,12 @@ pub struct RenderArgs {
     /// The scene file (TOML).
     #[arg(long)]
     pub scene: PathBuf,
-    /// PNG to write (values clamped to [0, 1]; NaN/Inf in magenta).
+    /// PNG to write (RGB, opaque as a GL window shows it, values clamped to
+    /// [0, 1]; NaN/Inf in magenta).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// The float data as a Portable FloatMap (.pfm: RGB f32, rows bottom to top).
+    /// The float data as a Portable FloatMap (.pfm: RGB f32, rows bottom to
+    /// top), with the alpha channel beside it in `NAME.alpha.pfm`.
     #[arg(long)]
     pub raw: Option<PathBuf>,
     /// Adapter to use, by case-insensitive substring of its name
@@ -367,27 +369,31 @@ fn render(a: &RenderArgs) -> i32 {
         .iter()
         .filter(|p| p.iter().any(|c| !c.is_finite()))
         .count();
+    let mut outputs: Vec<(std::path::PathBuf, Vec<u8>)> = Vec::new();
+    if let Some(p) = &a.out {
+        outputs.push((p.clone(), crate::render::png_bytes(&img)));
+    }
+    if let Some(p) = &a.raw {
+        outputs.push((p.clone(), crate::render::pfm_bytes(&img)));
+        outputs.push((
+            crate::render::alpha_path(p),
+            crate::render::pfm_alpha_bytes(&img),
+        ));
+    }
     let mut written = Vec::new();
-    for (path, bytes) in [
-        (
-            a.out.as_ref(),
-            a.out.as_ref().map(|_| crate::render::png_bytes(&img)),
-        ),
-        (
-            a.raw.as_ref(),
-            a.raw.as_ref().map(|_| crate::render::pfm_bytes(&img)),
-        ),
-    ] {
-        if let (Some(path), Some(bytes)) = (path, bytes) {
-            if let Err(e) = report::write_atomic(path, &bytes) {
-                return fatal(&Diagnostic::error(
-                    "output::io",
-                    format!("cannot write: {e}"),
-                    Location::file(path.display().to_string()),
-                ));
+    for (path, bytes) in &outputs {
+        if let Err(e) = report::write_atomic(path, bytes) {
+            // All outputs or none.
+            for w in &written {
+                let _ = std::fs::remove_file(w);
             }
-            written.push(path.display().to_string());
+            return fatal(&Diagnostic::error(
+                "output::io",
+                format!("cannot write: {e}"),
+                Location::file(path.display().to_string()),
+            ));
         }
+        written.push(path.display().to_string());
     }
     let summary = serde_json::json!({
         "scene": a.scene.display().to_string(),

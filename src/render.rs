@@ -322,29 +322,46 @@ pub fn render(gpu: &gpu::Gpu, p: &PreparedScene) -> Result<Image, gpu::GpuError>
     gpu.render(&p.draw)
 }
 
-/// A PNG a person can look at: values clamped to [0, 1] and written as they
-/// are (the notes' shaders output display values, as GL's default
-/// framebuffer shows them); NaN and infinities in magenta.
+/// A PNG as a GL window shows the frame: RGB, opaque (the default
+/// framebuffer does not display alpha, and an image viewer would blend a
+/// shader's `alpha = intensity * diffuse.a` with its own background), values
+/// clamped to [0, 1]; NaN and infinities in magenta. The shader's alpha is
+/// kept in the float output ([`pfm_alpha_bytes`]).
 pub fn png_bytes(img: &Image) -> Vec<u8> {
-    let mut rgba = Vec::with_capacity(img.pixels.len() * 4);
+    let mut rgb = Vec::with_capacity(img.pixels.len() * 3);
     for p in &img.pixels {
         if p.iter().any(|c| !c.is_finite()) {
-            rgba.extend([255, 0, 255, 255]);
+            rgb.extend([255, 0, 255]);
         } else {
-            rgba.extend(p.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8));
+            rgb.extend(
+                p[..3]
+                    .iter()
+                    .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8),
+            );
         }
     }
-    let mut out = Vec::new();
-    let enc = image::codecs::png::PngEncoder::new(&mut out);
-    image::ImageEncoder::write_image(
-        enc,
-        &rgba,
-        img.width,
-        img.height,
-        image::ExtendedColorType::Rgba8,
-    )
-    .expect("encoding to memory");
+    crate::compare::png(img.width, img.height, &rgb)
+}
+
+/// The alpha channel as a greyscale Portable FloatMap (`Pf`), beside the
+/// RGB one: PFM holds at most three channels.
+pub fn pfm_alpha_bytes(img: &Image) -> Vec<u8> {
+    let mut out = format!("Pf\n{} {}\n-1.0\n", img.width, img.height).into_bytes();
+    for y in (0..img.height).rev() {
+        for x in 0..img.width {
+            out.extend(img.at(x, y)[3].to_le_bytes());
+        }
+    }
     out
+}
+
+/// The path of the alpha file beside an RGB PFM: `out.pfm` -> `out.alpha.pfm`.
+pub fn alpha_path(rgb: &Path) -> PathBuf {
+    let stem = rgb
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    rgb.with_file_name(format!("{stem}.alpha.pfm"))
 }
 
 /// The float data as a Portable FloatMap (RGB, little-endian, rows bottom to top).

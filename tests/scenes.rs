@@ -213,6 +213,14 @@ fn render_cli_writes_png_and_pfm() {
     );
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
+    // Opaque as a GL window shows it: no alpha channel, an unlit corner
+    // pixel black (the background), and the alpha kept beside the PFM.
+    let img = image::load_from_memory(&bytes).unwrap();
+    assert_eq!(img.color(), image::ColorType::Rgb8);
+    assert_eq!(img.to_rgb8().get_pixel(0, 0).0, [0, 0, 0]);
+    let alpha = std::fs::read(dir.path().join("s.alpha.pfm")).unwrap();
+    assert!(alpha.starts_with(b"Pf\n257 257\n-1.0\n"));
+    assert_eq!(alpha.len(), "Pf\n257 257\n-1.0\n".len() + 257 * 257 * 4);
     let raw = std::fs::read(&pfm).unwrap();
     assert!(raw.starts_with(b"PF\n257 257\n-1.0\n"));
     assert_eq!(raw.len(), "PF\n257 257\n-1.0\n".len() + 257 * 257 * 12);
@@ -228,4 +236,51 @@ fn render_cli_writes_png_and_pfm() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no adapter matches `no-such-gpu`"));
+}
+
+#[test]
+fn an_unlit_pixel_is_opaque_black_in_the_png() {
+    if shadercheck::gpu::Gpu::new(None).is_err() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true needs a Vulkan adapter"
+        );
+        return;
+    }
+    // Section 3's shader writes alpha = intensity * diffuse.a: 0 where unlit.
+    let dir = tempfile::tempdir().unwrap();
+    let (png, pfm) = (dir.path().join("d.png"), dir.path().join("d.pfm"));
+    let o = run(
+        &[
+            "render",
+            "--scene",
+            "scenes/sphere-directional-diffuse.toml",
+            "--out",
+            png.to_str().unwrap(),
+            "--raw",
+            pfm.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let alpha = std::fs::read(dir.path().join("d.alpha.pfm")).unwrap();
+    let header = "Pf\n257 257\n-1.0\n".len();
+    let a: Vec<f32> = alpha[header..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    // PFM rows run bottom to top; the background's alpha is 1.
+    let unlit = a
+        .iter()
+        .position(|&x| x == 0.0)
+        .expect("an unlit pixel of the sphere");
+    let (x, y) = ((unlit % 257) as u32, 256 - (unlit / 257) as u32);
+    let img = image::open(&png).unwrap();
+    assert_eq!(img.color(), image::ColorType::Rgb8, "the PNG is opaque");
+    assert_eq!(img.to_rgb8().get_pixel(x, y).0, [0, 0, 0]);
 }
