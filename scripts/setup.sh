@@ -3,9 +3,11 @@
 #   mesa-vulkan-drivers libvulkan1  lavapipe, Mesa's conformant Vulkan on the CPU
 #   glslang-tools                   glslangValidator, the reference GLSL compiler (oracle in tests, benchmark)
 #   spirv-tools                     spirv-val, to validate emitted SPIR-V
+# and any package named as an argument (the test script adds chromium, for
+# the browser test of the check report).
 set -euo pipefail
 need=()
-for pkg in mesa-vulkan-drivers libvulkan1 glslang-tools spirv-tools; do
+for pkg in mesa-vulkan-drivers libvulkan1 glslang-tools spirv-tools "$@"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' || need+=("$pkg")
 done
 if ((${#need[@]})); then

@@ -55,6 +55,8 @@ pub struct CheckResult {
     /// Image name (`gpu`, `reference`, `heatmap`, `mask`) to path.
     pub images: BTreeMap<String, String>,
     pub diagnostics: Vec<Diagnostic>,
+    /// The program's uniform layouts and stage interface.
+    pub layout: Option<crate::layout::ProgramLayout>,
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -185,6 +187,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
         timings_ms: Timings::default(),
         images: BTreeMap::new(),
         diagnostics: Vec::new(),
+        layout: None,
     };
     let prepared = match render::prepare_with(path, &o.faults) {
         Ok(p) => p,
@@ -320,10 +323,18 @@ fn write_images(
         ("heatmap", compare::png(hw, hh, &heat)),
         ("mask", compare::png(img.width, img.height, &img.mask)),
     ];
+    let mut files: Vec<(&str, String, Vec<u8>)> = files
+        .into_iter()
+        .map(|(n, b)| (n, format!("{n}.png"), b))
+        .collect();
+    if let Some(t) = &img.table {
+        let js = crate::report::html::pixels_js(&stem, img.width, img.height, t);
+        files.push(("pixels", "pixels.js".into(), js.into_bytes()));
+    }
     let mut out = BTreeMap::new();
     let mut written = Vec::new();
-    for (name, bytes) in files {
-        let p = sub.join(format!("{name}.png"));
+    for (name, file, bytes) in files {
+        let p = sub.join(file);
         if let Err(e) = crate::report::write_atomic(&p, &bytes) {
             for w in &written {
                 let _ = std::fs::remove_file(w);

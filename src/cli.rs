@@ -546,6 +546,16 @@ fn check(a: &CheckArgs) -> i32 {
         b.finish_and_clear();
     }
     let report = crate::check::CheckReport::new(results, &gpu);
+    if !a.no_images {
+        let page = a.out_dir.join("index.html");
+        if let Err(e) = report::write_atomic(&page, report::html::index_html(&report).as_bytes()) {
+            return fatal(&Diagnostic::error(
+                "output::io",
+                format!("cannot write: {e}"),
+                Location::file(page.display().to_string()),
+            ));
+        }
+    }
     match a.format {
         Format::Text => print!("{}", report::check_text(&report)),
         Format::Json => println!(

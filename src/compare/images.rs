@@ -13,6 +13,39 @@ pub struct Images {
     pub reference: Vec<u8>,
     pub heatmap: Vec<u8>,
     pub mask: Vec<u8>,
+    /// Per-pixel values for the browsable report (`None` above
+    /// [`MAX_TABLE_PIXELS`]).
+    pub table: Option<PixelTable>,
+}
+
+/// Frames up to this many pixels keep a per-pixel table (about 65 bytes a
+/// covered pixel), so that the report can show any pixel's values.
+pub const MAX_TABLE_PIXELS: u32 = 1 << 20;
+
+/// Values per pixel in [`PixelTable::values`]: GPU RGBA, reference RGBA,
+/// bound RGBA, n.l, n.h, spot dot.
+pub const TABLE_STRIDE: usize = 15;
+
+/// The values of every pixel either image covers, for the report.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PixelTable {
+    /// Pixel index `y * width + x`.
+    pub index: Vec<u32>,
+    pub values: Vec<f32>,
+    pub class: Vec<u8>,
+}
+
+/// A class as a byte of the table (the order of the report's legend).
+pub fn class_code(c: Class) -> u8 {
+    match c {
+        Class::Background => 0,
+        Class::Pass => 1,
+        Class::Edge => 2,
+        Class::Ambiguous => 3,
+        Class::Unstable => 4,
+        Class::Mismatch => 5,
+        Class::Coverage => 6,
+    }
 }
 
 /// The heatmap's log10(error / bound) range.
@@ -88,7 +121,38 @@ impl Images {
             reference: vec![0; n],
             heatmap: vec![0; n],
             mask: vec![0; n],
+            table: None,
         }
+    }
+
+    pub fn with_table(mut self, on: bool) -> Self {
+        self.table = on.then(PixelTable::default);
+        self
+    }
+
+    /// Records a pixel in the table (when the frame keeps one).
+    pub fn record(
+        &mut self,
+        i: usize,
+        gpu: [f32; 4],
+        alt: Option<&crate::reference::Alt>,
+        class: Class,
+    ) {
+        let Some(t) = self.table.as_mut() else {
+            return;
+        };
+        t.index.push(i as u32);
+        t.values.extend(gpu);
+        match alt {
+            Some(a) => {
+                t.values.extend(a.value.map(|v| v as f32));
+                t.values.extend(a.bound.map(|v| v as f32));
+                t.values
+                    .extend([a.terms.n_dot_l, a.terms.n_dot_h, a.terms.spot_dot].map(|v| v as f32));
+            }
+            None => t.values.extend([f32::NAN; 11]),
+        }
+        t.class.push(class_code(class));
     }
 
     pub fn put(
@@ -120,6 +184,12 @@ impl Images {
     }
 
     pub fn append(&mut self, o: Images) {
+        if let (Some(all), Some(t)) = (self.table.as_mut(), o.table) {
+            let offset = self.height * self.width;
+            all.index.extend(t.index.iter().map(|i| i + offset));
+            all.values.extend(t.values);
+            all.class.extend(t.class);
+        }
         self.height += o.height;
         self.gpu.extend(o.gpu);
         self.reference.extend(o.reference);

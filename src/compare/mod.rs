@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::gpu::Image;
 use crate::reference::{hard, Alt, Band, RefPixel, Reference, Terms};
-pub use images::{class_colour, png, Images};
+pub use images::{class_code, class_colour, png, Images, PixelTable, TABLE_STRIDE};
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct PixelCounts {
@@ -267,6 +267,7 @@ pub fn compare(r: &Reference, gpu: &Image, o: Options) -> Comparison {
         "image and reference sizes differ"
     );
     let start = Instant::now();
+    let table = r.width * r.height <= images::MAX_TABLE_PIXELS;
     let bands: Vec<(Acc, Option<Images>)> = (0..r.bands())
         .into_par_iter()
         .map_init(Band::default, |band, b| {
@@ -274,7 +275,9 @@ pub fn compare(r: &Reference, gpu: &Image, o: Options) -> Comparison {
             r.band(b, band);
             let t1 = Instant::now();
             let mut acc = Acc::new();
-            let mut img = o.images.then(|| Images::new(r.width, band.rows));
+            let mut img = o
+                .images
+                .then(|| Images::new(r.width, band.rows).with_table(table));
             compare_band(r, gpu, band, &mut acc, img.as_mut(), o.worst);
             acc.ref_time = t1 - t0;
             acc.cmp_time = t1.elapsed();
@@ -282,7 +285,7 @@ pub fn compare(r: &Reference, gpu: &Image, o: Options) -> Comparison {
         })
         .collect();
     let mut acc = Acc::new();
-    let mut images = o.images.then(|| Images::new(r.width, 0));
+    let mut images = o.images.then(|| Images::new(r.width, 0).with_table(table));
     for (a, img) in bands {
         acc = acc.merge(a, o.worst);
         if let (Some(all), Some(i)) = (images.as_mut(), img) {
@@ -353,6 +356,10 @@ fn compare_band(
                 .filter(|_| !p.likely_background)
                 .map(|a| a.value);
             img.put(i, g, shown, r.clear, best.map(|(_, q)| q), class);
+            if class != Class::Background {
+                let alt = best.map(|(a, _)| a).or_else(|| band.alts_of(p).first());
+                img.record(i, g, alt, class);
+            }
         }
     }
     keep_worst(&mut acc.worst, worst);

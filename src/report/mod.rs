@@ -471,3 +471,4 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
     );
     out
 }
+pub mod html;

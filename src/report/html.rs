@@ -1,0 +1,356 @@
+//! The browsable report of a `check` run: one static page (`index.html`, no
+//! server, no network, a little plain script) over the images and per-pixel
+//! tables each result wrote into its folder, all referenced by relative
+//! paths so that the folder can be zipped or published as it is.
+
+use std::fmt::Write;
+
+use crate::check::{CheckReport, CheckResult, Verdict};
+use crate::compare::{PixelTable, TABLE_STRIDE};
+
+/// The folder of a result under the output directory (its scene's name).
+pub fn result_id(r: &CheckResult) -> String {
+    std::path::Path::new(&r.scene)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+fn base64(bytes: &[u8]) -> String {
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let n = u32::from(c[0]) << 16
+            | u32::from(*c.get(1).unwrap_or(&0)) << 8
+            | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(B64[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// `pixels.js` of a result: its per-pixel table, as a script (a page opened
+/// from a file may load scripts, but not fetch data).
+pub fn pixels_js(id: &str, width: u32, height: u32, t: &PixelTable) -> String {
+    let index: Vec<u8> = t.index.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let values: Vec<u8> = t.values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    format!(
+        "(window.SC = window.SC || {{}})[{id:?}] = {{ w: {width}, h: {height}, stride: {TABLE_STRIDE}, index: \"{}\", values: \"{}\", cls: \"{}\" }};\n",
+        base64(&index),
+        base64(&values),
+        base64(&t.class)
+    )
+}
+
+fn verdict(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Pass => "pass",
+        Verdict::Fail => "fail",
+        Verdict::Expected => "expected",
+    }
+}
+
+fn summary_table(out: &mut String, results: &[&CheckResult]) {
+    out.push_str("<table id=\"summary\" class=\"sortable\"><thead><tr>");
+    for (i, h) in [
+        "program",
+        "scene",
+        "verdict",
+        "compared",
+        "mismatched",
+        "edge",
+        "ambiguous",
+        "unstable",
+        "coverage",
+        "max error",
+        "error/bound",
+        "gpu ms",
+        "reference ms",
+        "effects",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let _ = write!(out, "<th data-col=\"{i}\">{h}</th>");
+    }
+    out.push_str("</tr></thead><tbody>");
+    for r in results {
+        let p = &r.pixels;
+        let id = esc(&result_id(r));
+        let _ = write!(
+            out,
+            "<tr class=\"result {v}\" data-id=\"{id}\"><td>{}</td><td><a href=\"#r-{id}\">{}</a></td><td class=\"verdict\">{v}</td>\
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3e}</td><td>{:.3}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td></tr>",
+            esc(&r.program),
+            esc(&r.scene),
+            p.compared,
+            p.mismatched,
+            p.edge,
+            p.ambiguous,
+            p.unstable,
+            p.coverage,
+            r.error.max_abs,
+            r.error.max_ratio,
+            r.timings_ms.gpu,
+            r.timings_ms.reference,
+            esc(&r.effects.join(" ")),
+            v = verdict(r.verdict),
+        );
+    }
+    out.push_str("</tbody></table>");
+}
+
+fn fmt4(v: &[f64; 4]) -> String {
+    format!("({:.6}, {:.6}, {:.6}, {:.6})", v[0], v[1], v[2], v[3])
+}
+
+fn result_section(out: &mut String, r: &CheckResult) {
+    let id = esc(&result_id(r));
+    let _ = write!(
+        out,
+        "<section class=\"result {v}\" id=\"r-{id}\" data-id=\"{id}\"><h2><span class=\"verdict\">{v}</span> {} <small>{}</small></h2>\
+         <p>{}x{} px, {} triangles; effects: {}</p>",
+        esc(&r.program),
+        esc(&r.scene),
+        r.size[0],
+        r.size[1],
+        r.triangles,
+        esc(&r.effects.join(" ")),
+        v = verdict(r.verdict),
+    );
+    if !r.images.is_empty() {
+        out.push_str("<div class=\"images\">");
+        for name in ["gpu", "reference", "heatmap", "mask"] {
+            let _ = write!(
+                out,
+                "<figure><div class=\"frame\"><img class=\"px\" data-kind=\"{name}\" src=\"{id}/{name}.png\" alt=\"{name}\"><div class=\"mark\"></div></div><figcaption>{name}</figcaption></figure>"
+            );
+        }
+        out.push_str(
+            "</div><pre class=\"pixel\">click a pixel of an image to see its values</pre>",
+        );
+        let _ = write!(out, "<script src=\"{id}/pixels.js\"></script>");
+    }
+    if !r.worst.is_empty() {
+        out.push_str("<h3>worst pixels</h3><table class=\"worst\"><thead><tr><th>pixel</th><th>class</th><th>gpu</th><th>reference</th><th>difference</th><th>bound</th><th>error/bound</th><th>n.l</th><th>n.h</th><th>spot</th></tr></thead><tbody>");
+        for w in &r.worst {
+            let f = |v: &Option<[f64; 4]>| v.as_ref().map_or("-".to_string(), fmt4);
+            let t = w.terms.unwrap_or_default();
+            let _ = write!(
+                out,
+                "<tr><td><a href=\"#r-{id}\" class=\"goto\" data-x=\"{}\" data-y=\"{}\">({}, {})</a></td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3e}</td><td>{:.6}</td><td>{:.6}</td><td>{:.6}</td></tr>",
+                w.x,
+                w.y,
+                w.x,
+                w.y,
+                w.class,
+                fmt4(&w.gpu.map(f64::from)),
+                f(&w.reference),
+                f(&w.diff),
+                f(&w.bound),
+                w.ratio,
+                t.n_dot_l,
+                t.n_dot_h,
+                t.spot_dot
+            );
+        }
+        out.push_str("</tbody></table>");
+    }
+    if let Some(l) = &r.layout {
+        out.push_str("<h3>uniform layout</h3>");
+        for b in &l.blocks {
+            let _ = write!(
+                out,
+                "<table class=\"layout\"><caption>{} (binding {}, std140 {} bytes, WGSL {} bytes; {})</caption><thead><tr><th>member</th><th>type</th><th>line</th><th>std140</th><th>naga</th><th>WGSL</th><th>agrees</th></tr></thead><tbody>",
+                esc(&b.name),
+                b.binding,
+                b.std140_size,
+                b.wgsl_size.map_or("-".into(), |s| s.to_string()),
+                esc(&b.declared.join(", "))
+            );
+            for m in &b.members {
+                let _ = write!(
+                    out,
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    esc(&m.name),
+                    esc(&m.ty),
+                    m.line,
+                    m.std140.offset,
+                    m.naga.map_or("-".into(), |n| n.offset.to_string()),
+                    m.wgsl.map_or("-".into(), |n| n.offset.to_string()),
+                    if m.agrees { "yes" } else { "NO" }
+                );
+            }
+            out.push_str("</tbody></table>");
+        }
+    }
+    if !r.diagnostics.is_empty() {
+        let _ = write!(
+            out,
+            "<h3>diagnostics</h3><pre class=\"diagnostics\">{}</pre>",
+            esc(&super::render_diagnostics(&r.diagnostics))
+        );
+    }
+    out.push_str("</section>");
+}
+
+const STYLE: &str = r#"
+body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #fafafa; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1em; }
+th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; font-variant-numeric: tabular-nums; }
+td:first-child, td:nth-child(2), td:last-child { text-align: left; }
+th { background: #eee; cursor: pointer; }
+tr.fail td, section.fail h2 .verdict { color: #b00; font-weight: bold; }
+tr.expected td.verdict, section.expected h2 .verdict { color: #a60; }
+section { border-top: 2px solid #ddd; margin-top: 1.5em; }
+.images { display: flex; flex-wrap: wrap; gap: 8px; }
+figure { margin: 0; }
+.frame { position: relative; line-height: 0; }
+img.px { image-rendering: pixelated; cursor: crosshair; border: 1px solid #999; }
+.mark { position: absolute; display: none; border: 1px solid #f0f; pointer-events: none; box-sizing: border-box; }
+pre.pixel { background: #fff; border: 1px solid #ccc; padding: 6px; min-height: 3em; }
+caption { text-align: left; font-weight: bold; }
+.legend span { display: inline-block; padding: 0 6px; margin-right: 4px; color: #fff; }
+"#;
+
+const SCRIPT: &str = r#"
+const CLASSES = ["background", "pass", "edge", "ambiguous", "unstable", "mismatch", "coverage"];
+let zoom = 2;
+function decode(d) {
+  if (d.decoded) return d.decoded;
+  const bytes = s => Uint8Array.from(atob(s), c => c.charCodeAt(0));
+  const index = new Uint32Array(bytes(d.index).buffer);
+  const values = new Float32Array(bytes(d.values).buffer);
+  const cls = bytes(d.cls);
+  const at = new Map();
+  index.forEach((p, i) => at.set(p, i));
+  d.decoded = { at, values, cls };
+  return d.decoded;
+}
+const f = v => Number.isNaN(v) ? "-" : v.toFixed(6);
+const v4 = (a, o) => "(" + [0, 1, 2, 3].map(k => f(a[o + k])).join(", ") + ")";
+function show(section, x, y) {
+  const id = section.dataset.id;
+  const pre = section.querySelector("pre.pixel");
+  section.querySelectorAll(".frame").forEach(fr => {
+    const img = fr.querySelector("img"), m = fr.querySelector(".mark");
+    const s = img.clientWidth / img.naturalWidth;
+    if (!img.naturalWidth || x >= img.naturalWidth) return;
+    Object.assign(m.style, { display: "block", left: (x * s) + "px", top: (y * s) + "px", width: Math.max(s, 3) + "px", height: Math.max(s, 3) + "px" });
+  });
+  const d = window.SC && window.SC[id];
+  if (!d) { pre.textContent = `pixel (${x}, ${y}): no per-pixel table for this result`; return; }
+  const t = decode(d), i = t.at.get(y * d.w + x);
+  if (i === undefined) { pre.textContent = `pixel (${x}, ${y}): background in both images`; return; }
+  const o = i * d.stride, a = t.values;
+  pre.textContent = `pixel (${x}, ${y}): ${CLASSES[t.cls[i]]}\n` +
+    `gpu       ${v4(a, o)}\nreference ${v4(a, o + 4)}\nbound     ${v4(a, o + 8)}\n` +
+    `n.l ${f(a[o + 12])}   n.h ${f(a[o + 13])}   spot ${f(a[o + 14])}`;
+}
+function sizeImages() {
+  document.querySelectorAll("img.px").forEach(img => { if (img.naturalWidth) img.style.width = (img.naturalWidth * zoom) + "px"; });
+}
+function sortBy(table, col) {
+  const body = table.tBodies[0], rows = Array.from(body.rows);
+  const dir = table.dataset.col == col && table.dataset.dir == "asc" ? "desc" : "asc";
+  table.dataset.col = col; table.dataset.dir = dir;
+  const key = r => { const t = r.cells[col].textContent; const n = parseFloat(t); return Number.isNaN(n) ? t : n; };
+  rows.sort((a, b) => { const x = key(a), y = key(b); const c = x < y ? -1 : x > y ? 1 : 0; return dir == "asc" ? c : -c; });
+  rows.forEach(r => body.appendChild(r));
+}
+function pixelOf(img, ev) {
+  const r = img.getBoundingClientRect(), s = img.clientWidth / img.naturalWidth;
+  return [Math.floor((ev.clientX - r.left) / s), Math.floor((ev.clientY - r.top) / s)];
+}
+window.addEventListener("load", () => {
+  sizeImages();
+  document.querySelectorAll("img.px").forEach(img => {
+    img.dataset.natural = img.naturalWidth + "x" + img.naturalHeight;
+    img.addEventListener("click", ev => { const [x, y] = pixelOf(img, ev); show(img.closest("section"), x, y); });
+  });
+  document.querySelectorAll("table.sortable th").forEach(th =>
+    th.addEventListener("click", () => sortBy(th.closest("table"), +th.dataset.col)));
+  document.querySelectorAll("a.goto").forEach(a => a.addEventListener("click", () =>
+    show(a.closest("section"), +a.dataset.x, +a.dataset.y)));
+  document.getElementById("zoom").addEventListener("change", e => { zoom = +e.target.value; sizeImages(); });
+  // `#click=ID,X,Y`: click that pixel of that result's GPU image, as a
+  // person would (used by the browser test).
+  const m = location.hash.match(/^#click=([^,]+),(\d+),(\d+)$/);
+  if (m) {
+    const img = document.querySelector(`section[data-id="${m[1]}"] img[data-kind="gpu"]`);
+    const r = img.getBoundingClientRect(), s = img.clientWidth / img.naturalWidth;
+    img.dispatchEvent(new MouseEvent("click", { bubbles: true, clientX: r.left + (+m[2] + 0.5) * s, clientY: r.top + (+m[3] + 0.5) * s }));
+  }
+  document.body.dataset.ready = "1";
+});
+"#;
+
+/// The whole page.
+pub fn index_html(report: &CheckReport) -> String {
+    let mut results: Vec<&CheckResult> = report.results.iter().collect();
+    // Failing results first, then expected failures, then passes.
+    results.sort_by_key(|r| match r.verdict {
+        Verdict::Fail => 0,
+        Verdict::Expected => 1,
+        Verdict::Pass => 2,
+    });
+    let s = &report.summary;
+    let mut out = String::new();
+    let _ = write!(
+        out,
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>shadercheck check</title><style>{STYLE}</style></head><body>\
+         <h1>shadercheck check</h1><p id=\"totals\">{} checked: {} passed, {} failed, {} expected failure; {} mismatched pixels. Device: {}.</p>",
+        s.results,
+        s.passed,
+        s.failed,
+        s.expected,
+        s.mismatched_pixels,
+        s.adapter.as_ref().map_or("-".into(), |a| esc(&format!("{} ({})", a.name, a.driver_info)))
+    );
+    out.push_str("<p class=\"legend\">mask: ");
+    for (c, name) in [
+        (crate::compare::Class::Pass, "pass"),
+        (crate::compare::Class::Edge, "edge"),
+        (crate::compare::Class::Ambiguous, "ambiguous"),
+        (crate::compare::Class::Unstable, "unstable"),
+        (crate::compare::Class::Coverage, "coverage"),
+        (crate::compare::Class::Mismatch, "mismatch"),
+    ] {
+        let [r, g, b] = crate::compare::class_colour(c);
+        let _ = write!(
+            out,
+            "<span style=\"background: rgb({r},{g},{b})\">{name}</span>"
+        );
+    }
+    out.push_str(" &nbsp; zoom <select id=\"zoom\"><option value=\"1\">1x</option><option value=\"2\" selected>2x</option><option value=\"4\">4x</option></select></p>");
+    summary_table(&mut out, &results);
+    for r in &results {
+        result_section(&mut out, r);
+    }
+    let _ = writeln!(out, "<script>{SCRIPT}</script></body></html>");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn base64_matches_the_standard_alphabet() {
+        assert_eq!(super::base64(b""), "");
+        assert_eq!(super::base64(b"f"), "Zg==");
+        assert_eq!(super::base64(b"fo"), "Zm8=");
+        assert_eq!(super::base64(b"foobar"), "Zm9vYmFy");
+    }
+}
