@@ -29,7 +29,11 @@ use crate::Stage;
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseTable {
-    pub program: String,
+    pub program: toml::Spanned<String>,
+    /// The manifest that names the program (relative to this file); default:
+    /// the scene's `manifest`, else the command's `--manifest`.
+    #[serde(default)]
+    pub manifest: Option<String>,
     pub stage: Stage,
     /// Scene whose matrices, lights and material fill the uniforms (relative to this file).
     pub scene: String,
@@ -54,11 +58,19 @@ pub struct ProbeReport {
 }
 
 impl CaseTable {
-    pub fn load(path: &Path) -> Result<CaseTable, Diagnostic> {
+    pub fn load(path: &Path) -> Result<(CaseTable, SourceFile), Diagnostic> {
         let src = SourceFile::read(path).map_err(|e| {
             Diagnostic::error("probe::io", e, Location::file(path.display().to_string()))
         })?;
-        parse_toml(&src, "probe::parse")
+        let t: CaseTable = parse_toml(&src, "probe::parse")?;
+        if t.cases.is_empty() {
+            return Err(Diagnostic::error(
+                "probe::case",
+                "the table has no `[[case]]`: nothing to probe",
+                Location::file(src.name()),
+            ));
+        }
+        Ok((t, src))
     }
 }
 
@@ -104,11 +116,29 @@ fn order(table: &CaseTable, vars: &[PortedVar], file: &str) -> Result<Vec<Case>,
 
 /// Runs a case table on the GPU.
 pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<Diagnostic>> {
-    let table = CaseTable::load(path).map_err(|d| vec![d])?;
-    let m = Manifest::load(manifest).map_err(|d| vec![d])?;
-    let program = crate::render::ready_program(&m, &table.program)?;
-    let scene_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&table.scene);
+    let (table, src) = CaseTable::load(path).map_err(|d| vec![d])?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let scene_path: PathBuf = dir.join(&table.scene);
     let scene = crate::scene::Scene::load(&scene_path).map_err(|d| vec![d])?;
+    // The table's manifest, else the scene's (as `render` reads it), else
+    // the command's.
+    let manifest = match (&table.manifest, &scene.manifest) {
+        (Some(m), _) => dir.join(m),
+        (None, Some(_)) => crate::render::scene_manifest(&scene, &scene_path),
+        (None, None) => manifest.to_path_buf(),
+    };
+    let m = Manifest::load(&manifest).map_err(|d| vec![d])?;
+    let name = table.program.get_ref();
+    if m.program(name).is_none() {
+        let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
+        return Err(vec![Diagnostic::error(
+            "probe::program",
+            format!("program: no program `{name}` in {}", manifest.display()),
+            Location::new(&src, table.program.span()),
+        )
+        .with_note(format!("programs: {}", known.join(", ")))]);
+    }
+    let program = crate::render::ready_program(&m, name)?;
     let values = SceneValues::of(&scene);
     let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
     let stage = match table.stage {
@@ -181,7 +211,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
         })
         .collect();
     Ok(ProbeReport {
-        program: table.program,
+        program: table.program.into_inner(),
         stage: table.stage,
         adapter: gpu.adapter.clone(),
         rows,

@@ -159,14 +159,10 @@ impl ReadyProgram {
                     continue;
                 }
             };
-            let floats: Vec<f32> = data
-                .iter()
-                .flat_map(|v| [v.x, v.y, v.z, w].into_iter().take(comps).map(|x| x as f32))
-                .collect();
             out.push(VertexStream {
                 location: input.location,
                 format,
-                data: bytemuck::cast_slice(&floats).to_vec(),
+                data: stream_bytes(format, data, comps, w),
             });
         }
         if errors.is_empty() {
@@ -174,6 +170,30 @@ impl ReadyProgram {
         } else {
             Err(errors)
         }
+    }
+}
+
+/// The bytes of a vertex stream in its format: floats for float inputs,
+/// integers (truncated toward zero, as a cast) for `ivec`/`uvec` inputs,
+/// never float bits read as integers.
+pub fn stream_bytes(
+    format: wgpu::VertexFormat,
+    data: &[glam::DVec3],
+    comps: usize,
+    w: f64,
+) -> Vec<u8> {
+    use wgpu::VertexFormat as F;
+    let values = data
+        .iter()
+        .flat_map(|v| [v.x, v.y, v.z, w].into_iter().take(comps));
+    match format {
+        F::Sint32 | F::Sint32x2 | F::Sint32x3 | F::Sint32x4 => {
+            values.flat_map(|x| (x as i32).to_le_bytes()).collect()
+        }
+        F::Uint32 | F::Uint32x2 | F::Uint32x3 | F::Uint32x4 => {
+            values.flat_map(|x| (x as u32).to_le_bytes()).collect()
+        }
+        _ => values.flat_map(|x| (x as f32).to_le_bytes()).collect(),
     }
 }
 
@@ -375,4 +395,38 @@ pub fn pfm_bytes(img: &Image) -> Vec<u8> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integer_inputs_get_integers_not_float_bits() {
+        let data = [glam::DVec3::new(1.0, -2.0, 3.9)];
+        let int = stream_bytes(wgpu::VertexFormat::Sint32x3, &data, 3, 1.0);
+        assert_eq!(
+            int,
+            [1i32, -2, 3]
+                .iter()
+                .flat_map(|x| x.to_le_bytes())
+                .collect::<Vec<u8>>()
+        );
+        let uint = stream_bytes(wgpu::VertexFormat::Uint32x4, &data, 4, 1.0);
+        assert_eq!(
+            uint,
+            [1u32, 0, 3, 1]
+                .iter()
+                .flat_map(|x| x.to_le_bytes())
+                .collect::<Vec<u8>>()
+        );
+        let float = stream_bytes(wgpu::VertexFormat::Float32x2, &data, 2, 1.0);
+        assert_eq!(
+            float,
+            [1f32, -2.0]
+                .iter()
+                .flat_map(|x| x.to_le_bytes())
+                .collect::<Vec<u8>>()
+        );
+    }
 }

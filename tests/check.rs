@@ -283,3 +283,35 @@ fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
     );
     assert!(err[0].location.file.ends_with("inside.toml"));
 }
+
+#[test]
+fn probe_honours_the_case_tables_manifest_and_refuses_bad_tables() {
+    if gpu().is_none() {
+        return;
+    }
+    let (code, text, err) = cli(&[
+        "probe",
+        "--cases",
+        "tests/fixtures/check/viewmodel-vertex.toml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("probe light-by-viewmodel vertex shader"),
+        "{text}"
+    );
+    // No [[case]]: bad input, not a wgpu panic.
+    let (code, _, err) = cli(&["probe", "--cases", "tests/fixtures/check/no-cases.toml"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("no `[[case]]`") && err.contains("no-cases.toml"),
+        "{err}"
+    );
+    // An unknown program: bad input (2), at the table's line.
+    let (code, _, err) = cli(&[
+        "probe",
+        "--cases",
+        "tests/fixtures/check/unknown-program-cases.toml",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown-program-cases.toml:1:"), "{err}");
+}

@@ -341,3 +341,31 @@ fn layout_cli_exit_codes_and_json() {
     ]);
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn layout_with_glslang_leaves_the_working_directory_untouched() {
+    if !common::require_tool("glslangValidator") {
+        return;
+    }
+    // glslang writes vert.spv / frag.spv where it runs: it must run elsewhere.
+    let cwd = tempfile::tempdir().unwrap();
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["layout", "--manifest"])
+        .arg(&manifest)
+        .current_dir(cwd.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("glslang"));
+    let left: Vec<_> = std::fs::read_dir(cwd.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "layout wrote {left:?}");
+}

@@ -20,8 +20,6 @@ pub struct GlslangBlock {
     pub size: u32,
     /// Top-level member name to offset.
     pub members: BTreeMap<String, u32>,
-    /// Stage mask (1 vertex, 16 fragment).
-    pub stages: u32,
 }
 
 /// Block name to reflection. `gl_DefaultUniformBlock` holds the loose uniforms.
@@ -37,8 +35,15 @@ pub fn available() -> bool {
 }
 
 /// Links and reflects a program. The error is glslang's own message.
+/// glslang writes `vert.spv` and `frag.spv` into its working directory,
+/// so it runs in a temporary one that is removed afterwards.
 pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, String> {
+    let abs = |p: &Path| std::fs::canonicalize(p).map_err(|e| format!("{}: {e}", p.display()));
+    let (vertex, fragment) = (abs(vertex)?, abs(fragment)?);
+    let scratch =
+        tempfile::tempdir().map_err(|e| format!("cannot make a temporary directory: {e}"))?;
     let out = Command::new(PROGRAM)
+        .current_dir(scratch.path())
         .args([
             "-V",
             "-R",
@@ -67,7 +72,7 @@ pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, Stri
 pub fn parse(text: &str) -> GlslangReflection {
     let mut section = "";
     let mut members: Vec<(String, u32, u32)> = Vec::new(); // (name, offset, block index)
-    let mut blocks: Vec<(String, u32, u32)> = Vec::new(); // (name, size, stages)
+    let mut blocks: Vec<(String, u32)> = Vec::new(); // (name, size)
     for line in text.lines() {
         if line.ends_with("reflection:") {
             section = line.trim_end_matches(':');
@@ -91,17 +96,15 @@ pub fn parse(text: &str) -> GlslangReflection {
             }
             "Uniform block reflection" => {
                 let size = field("size ").unwrap_or(0) as u32;
-                let stages = field("stages ").unwrap_or(0) as u32;
-                blocks.push((name.to_string(), size, stages));
+                blocks.push((name.to_string(), size));
             }
             _ => {}
         }
     }
     let mut out = GlslangReflection::new();
-    for (i, (name, size, stages)) in blocks.iter().enumerate() {
+    for (i, (name, size)) in blocks.iter().enumerate() {
         let mut b = GlslangBlock {
             size: *size,
-            stages: *stages,
             ..Default::default()
         };
         for (m, off, idx) in &members {
