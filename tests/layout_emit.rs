@@ -104,3 +104,51 @@ fn mat3_is_48_bytes_and_vec3_then_float_packs_at_12() {
     assert_eq!(std::mem::offset_of!(FragmentUniforms, spotDir), 32);
     assert_eq!(std::mem::offset_of!(FragmentUniforms, cutOffAngle), 44);
 }
+
+/// The emitted code of an ad-hoc pair whose program name is two paths and
+/// whose block and members are named like Rust keywords (`mod`, `match`,
+/// `fn`, `type`, `Self`, `loop`): it compiles (this module), is current,
+/// and packs each member at its offset.
+#[allow(dead_code)]
+mod awkward {
+    include!("generated/awkward_layout.rs");
+}
+
+const AWKWARD: &str = "tests/generated/awkward_layout.rs";
+
+#[test]
+fn emitted_code_of_awkward_names_compiles_and_is_current() {
+    let (v, f) = (
+        "tests/fixtures/layout/awkward.vert",
+        "tests/fixtures/layout/awkward.frag",
+    );
+    let pp = jobs::port_program(
+        &format!("{v} + {f}"),
+        Path::new(v),
+        Path::new(f),
+        &Default::default(),
+        PortOptions::default(),
+    );
+    let report = jobs::layout_report(&[pp], false);
+    let now = emit::emit_rust(&report);
+    let on_disk = std::fs::read_to_string(AWKWARD).unwrap();
+    assert!(
+        now == on_disk,
+        "{AWKWARD} is out of date: run `cargo run -q -- layout {v} {f} --emit rust --no-glslang > {AWKWARD}`"
+    );
+    let mut host = awkward::new_block(&format!("{v} + {f}"), "mod").expect("the block `mod`");
+    for (name, offset, len) in [
+        ("match", 0, 16),
+        ("fn", 16, 4),
+        ("type", 32, 12),
+        ("Self", 44, 4),
+        ("loop", 48, 64),
+    ] {
+        host.field_bytes_mut(name).unwrap().fill(0xAB);
+        let bytes = host.bytes();
+        assert!(
+            bytes[offset..offset + len].iter().all(|b| *b == 0xAB),
+            "{name}"
+        );
+    }
+}

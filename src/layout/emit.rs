@@ -72,7 +72,7 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
                 );
                 structs.insert(name.clone(), def);
             }
-            name.clone()
+            rust_ident(name)
         }
         GlslType::Opaque { name } => format!("() /* opaque {name} */"),
     }
@@ -96,6 +96,7 @@ fn struct_def(
     doc: &str,
     structs: &mut BTreeMap<String, String>,
 ) -> String {
+    let name = &rust_ident(name);
     let placed = super::rules::block_layout(members.iter().map(|(_, t)| t), Rules::Std140);
     let mut fields = String::new();
     let mut asserts = String::new();
@@ -108,17 +109,18 @@ fn struct_def(
             pad += 1;
         }
         let ty = rust_type(t, structs);
+        let f = rust_ident(n);
         writeln!(fields, "    /// `{t} {n}` at offset {}", p.offset).unwrap();
-        writeln!(fields, "    pub {n}: {ty},").unwrap();
+        writeln!(fields, "    pub {f}: {ty},").unwrap();
         writeln!(
             asserts,
-            "    assert!(core::mem::offset_of!({name}, {n}) == {});",
+            "    assert!(core::mem::offset_of!({name}, {f}) == {});",
             p.offset
         )
         .unwrap();
         writeln!(
             by_name,
-            "            \"{n}\" => Some(bytemuck::bytes_of_mut(&mut self.{n})),"
+            "            {n:?} => Some(bytemuck::bytes_of_mut(&mut self.{f})),"
         )
         .unwrap();
         at = p.offset + p.layout.size;
@@ -132,7 +134,7 @@ fn struct_def(
     )
     .unwrap();
     format!(
-        "/// {doc}\n#[repr(C)]\n#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]\n#[allow(non_snake_case)]\npub struct {name} {{\n{fields}}}\n\nconst _: () = {{\n{asserts}}};\n\nimpl super::HostBlock for {name} {{\n    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {{\n        match member {{\n{by_name}            _ => None,\n        }}\n    }}\n\n    fn bytes(&self) -> &[u8] {{\n        bytemuck::bytes_of(self)\n    }}\n}}\n"
+        "/// {doc}\n#[repr(C)]\n#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]\n#[allow(non_snake_case, non_camel_case_types)]\npub struct {name} {{\n{fields}}}\n\nconst _: () = {{\n{asserts}}};\n\nimpl super::HostBlock for {name} {{\n    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {{\n        match member {{\n{by_name}            _ => None,\n        }}\n    }}\n\n    fn bytes(&self) -> &[u8] {{\n        bytemuck::bytes_of(self)\n    }}\n}}\n"
     )
 }
 
@@ -154,8 +156,49 @@ fn block_doc(program: &str, b: &BlockTable) -> String {
     doc
 }
 
+/// A Rust identifier for a GLSL name or a program name: characters other
+/// than letters, digits and `_` become `_`, a leading digit gets a `_`, and
+/// a Rust keyword is written raw (`r#match`), or with a trailing `_` where
+/// Rust has no raw form (`self`, `Self`, `super`, `crate`, `_`).
+pub fn rust_ident(name: &str) -> String {
+    const KEYWORDS: &[&str] = &[
+        "as", "async", "await", "break", "const", "continue", "dyn", "else", "enum", "extern",
+        "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
+        "pub", "ref", "return", "static", "struct", "trait", "true", "type", "unsafe", "use",
+        "where", "while", "abstract", "become", "box", "do", "final", "gen", "macro", "override",
+        "priv", "try", "typeof", "unsized", "virtual", "yield",
+    ];
+    let mut id: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if id.is_empty() || id.starts_with(|c: char| c.is_ascii_digit()) {
+        id.insert(0, '_');
+    }
+    if matches!(id.as_str(), "self" | "Self" | "super" | "crate" | "_") {
+        id.push('_');
+    } else if KEYWORDS.contains(&id.as_str()) {
+        id.insert_str(0, "r#");
+    }
+    id
+}
+
+/// A snake-case module name (an ad-hoc pair is named by its two paths).
 fn module_name(program: &str) -> String {
-    program.replace(['-', '.'], "_")
+    let id = rust_ident(&program.to_lowercase());
+    let mut out = String::with_capacity(id.len());
+    for c in id.chars() {
+        if !(c == '_' && out.ends_with('_')) {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The Rust source for every block of every program in the report.
@@ -189,7 +232,14 @@ pub fn emit_rust(report: &LayoutReport) -> String {
                 &mut structs,
             ));
             body.push('\n');
-            writeln!(ctor, "        (\"{}\", \"{}\") => Some(Box::new(<{m}::{} as bytemuck::Zeroable>::zeroed())),", p.name, b.name, b.name).unwrap();
+            writeln!(
+                ctor,
+                "        ({:?}, {:?}) => Some(Box::new(<{m}::{} as bytemuck::Zeroable>::zeroed())),",
+                p.name,
+                b.name,
+                rust_ident(&b.name)
+            )
+            .unwrap();
         }
         for def in structs.values() {
             body.push_str(def);

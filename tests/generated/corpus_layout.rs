@@ -19,7 +19,7 @@ pub mod directional_diffuse {
     /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -59,7 +59,7 @@ pub mod directional_diffuse {
     /// A GL application writes 72 bytes; WGSL binds at least 80, so the struct carries 8 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -107,7 +107,7 @@ pub mod directional_diffuse {
     /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:19.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -137,7 +137,7 @@ pub mod ambient_additive {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -176,7 +176,7 @@ pub mod ambient_additive {
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -207,7 +207,7 @@ pub mod ambient_additive {
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -237,7 +237,7 @@ pub mod ambient_scaled {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -276,7 +276,7 @@ pub mod ambient_scaled {
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -307,7 +307,7 @@ pub mod ambient_scaled {
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -337,7 +337,7 @@ pub mod ambient_floor {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -376,7 +376,7 @@ pub mod ambient_floor {
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -407,7 +407,7 @@ pub mod ambient_floor {
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -437,7 +437,7 @@ pub mod ambient_scaled_floor {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -476,7 +476,7 @@ pub mod ambient_scaled_floor {
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -507,7 +507,7 @@ pub mod ambient_scaled_floor {
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -537,7 +537,7 @@ pub mod blinn_phong_gouraud {
     /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -577,7 +577,7 @@ pub mod blinn_phong_gouraud {
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -617,7 +617,7 @@ pub mod blinn_phong_gouraud {
     /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:17.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -647,7 +647,7 @@ pub mod blinn_phong_gouraud_fixed {
     /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -687,7 +687,7 @@ pub mod blinn_phong_gouraud_fixed {
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -727,7 +727,7 @@ pub mod blinn_phong_gouraud_fixed {
     /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:17.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -757,7 +757,7 @@ pub mod phong_directional {
     /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional`, declared at glsl/3.3-phong.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -796,7 +796,7 @@ pub mod phong_directional {
     /// std140 block `Lights` (set 0, binding 1) of program `phong-directional`, declared at glsl/3.3-phong.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
         pub dir: glam::Vec4,
@@ -824,7 +824,7 @@ pub mod phong_directional {
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -867,7 +867,7 @@ pub mod point_light {
     /// std140 block `Matrices` (set 0, binding 0) of program `point-light`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -906,7 +906,7 @@ pub mod point_light {
     /// std140 block `Lights` (set 0, binding 1) of program `point-light`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
         pub pos: glam::Vec4,
@@ -934,7 +934,7 @@ pub mod point_light {
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
         pub diffuse: glam::Vec4,
@@ -977,7 +977,7 @@ pub mod spotlight {
     /// std140 block `Matrices` (set 0, binding 0) of program `spotlight`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
         pub pvm: glam::Mat4,
@@ -1016,7 +1016,7 @@ pub mod spotlight {
     /// std140 block `Lights` (set 0, binding 1) of program `spotlight`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
         pub pos: glam::Vec4,
@@ -1043,7 +1043,7 @@ pub mod spotlight {
     /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight`, declared at glsl/5-spotlight.frag:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-    #[allow(non_snake_case)]
+    #[allow(non_snake_case, non_camel_case_types)]
     pub struct FragmentUniforms {
         /// `vec3 diffuse` at offset 0
         pub diffuse: glam::Vec3,
