@@ -7,8 +7,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-${TMPDIR:-/tmp}}"
-cargo build --release --locked -q
-bin=target/release/shadercheck
+# The dev profile (dependencies optimised, see Cargo.toml): the same build
+# the test suite uses, so the README's two commands build the project once.
+cargo build --locked -q
+bin=target/debug/shadercheck
 $bin translate glsl --explain
 $bin layout
 # Every scene on the GPU against the CPU reference, every pixel; images
