@@ -60,12 +60,16 @@ pub struct ProbeReport {
 impl CaseTable {
     pub fn load(path: &Path) -> Result<(CaseTable, SourceFile), Diagnostic> {
         let src = SourceFile::read(path).map_err(|e| {
-            Diagnostic::error("probe::io", e, Location::file(path.display().to_string()))
+            Diagnostic::error(
+                crate::diag::Code::ProbeIo,
+                e,
+                Location::file(path.display().to_string()),
+            )
         })?;
-        let t: CaseTable = parse_toml(&src, "probe::parse")?;
+        let t: CaseTable = parse_toml(&src, crate::diag::Code::ProbeParse)?;
         if t.cases.is_empty() {
             return Err(Diagnostic::error(
-                "probe::case",
+                crate::diag::Code::ProbeCase,
                 "the table has no `[[case]]`: nothing to probe",
                 Location::file(src.name()),
             ));
@@ -85,7 +89,7 @@ fn order(table: &CaseTable, vars: &[PortedVar], file: &str) -> Result<Vec<Case>,
         .map(|(i, c)| {
             if let Some(extra) = c.keys().find(|k| !names.contains(&k.as_str())) {
                 return Err(Diagnostic::error(
-                    "probe::case",
+                    crate::diag::Code::ProbeCase,
                     format!(
                         "case[{i}]: `{extra}` is not an input of the {} shader (inputs: {})",
                         table.stage.name(),
@@ -109,7 +113,13 @@ fn order(table: &CaseTable, vars: &[PortedVar], file: &str) -> Result<Vec<Case>,
                     }
                 })
                 .collect::<Result<Case, String>>()
-                .map_err(|e| Diagnostic::error("probe::case", e, Location::file(file.to_string())))
+                .map_err(|e| {
+                    Diagnostic::error(
+                        crate::diag::Code::ProbeCase,
+                        e,
+                        Location::file(file.to_string()),
+                    )
+                })
         })
         .collect()
 }
@@ -132,7 +142,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
     if m.program(name).is_none() {
         let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
         return Err(vec![Diagnostic::error(
-            "probe::program",
+            crate::diag::Code::ProbeProgram,
             format!("program: no program `{name}` in {}", manifest.display()),
             Location::new(&src, table.program.span()),
         )
@@ -149,7 +159,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
     let cases = order(&table, &stage.reflection.inputs, &file).map_err(|d| vec![d])?;
     let gpu_err = |e: crate::gpu::GpuError| {
         vec![Diagnostic::error(
-            "gpu",
+            crate::diag::Code::GpuProbe,
             e.to_string(),
             Location::file(file.clone()),
         )]

@@ -105,13 +105,6 @@ pub struct Options {
     pub faults: Faults,
 }
 
-/// Bad input: the run cannot judge this target.
-fn is_input(d: &Diagnostic) -> bool {
-    ["scene::", "manifest::", "probe::", "input::"]
-        .iter()
-        .any(|p| d.code.starts_with(p))
-}
-
 /// The scene files of the targets: scene files as given, a program name
 /// as every scene of `scenes_dir` that names it; none: every scene.
 pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>, Diagnostic> {
@@ -119,7 +112,7 @@ pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>
         let mut v: Vec<PathBuf> = std::fs::read_dir(scenes_dir)
             .map_err(|e| {
                 Diagnostic::error(
-                    "input::io",
+                    crate::diag::Code::InputIo,
                     format!("cannot read: {e}"),
                     Location::file(scenes_dir.display().to_string()),
                 )
@@ -139,7 +132,7 @@ pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>
         if t.ends_with(".toml") || path.is_file() {
             if !path.is_file() {
                 return Err(Diagnostic::error(
-                    "input::missing",
+                    crate::diag::Code::InputMissing,
                     "no such scene file",
                     Location::file(t.clone()),
                 ));
@@ -155,7 +148,7 @@ pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>
         }
         if found.is_empty() {
             return Err(Diagnostic::error(
-                "input::program",
+                crate::diag::Code::InputProgram,
                 format!(
                     "no scene of `{}` names a program `{t}`",
                     scenes_dir.display()
@@ -191,7 +184,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     };
     let prepared = match render::prepare_with(path, &o.faults) {
         Ok(p) => p,
-        Err(diags) if diags.iter().any(is_input) => return Err(diags),
+        Err(diags) if crate::diag::is_bad_input(&diags) => return Err(diags),
         Err(diags) => {
             let expected = manifest
                 .program(&name)
@@ -227,7 +220,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     result.effects = effects.names();
     let at_scene = |msg: String| {
         vec![Diagnostic::error(
-            "check::reference",
+            crate::diag::Code::CheckReference,
             msg,
             Location::file(path.display().to_string()),
         )]
@@ -251,7 +244,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
         Ok(i) => i,
         Err(e) => {
             result.diagnostics.push(Diagnostic::error(
-                "gpu::render",
+                crate::diag::Code::GpuRender,
                 e.to_string(),
                 Location::file(path.display().to_string()),
             ));
@@ -340,7 +333,7 @@ fn write_images(
                 let _ = std::fs::remove_file(w);
             }
             return Err(Diagnostic::error(
-                "output::io",
+                crate::diag::Code::OutputIo,
                 format!("cannot write: {e}"),
                 Location::file(p.display().to_string()),
             ));

@@ -208,7 +208,7 @@ fn translate(a: &TranslateArgs) -> i32 {
             for (path, bytes) in report::outputs(o, dir, targets) {
                 if let Err(e) = report::write_atomic(&path, &bytes) {
                     return fatal(&diag::Diagnostic::error(
-                        "output::io",
+                        crate::diag::Code::OutputIo,
                         format!("cannot write: {e}"),
                         diag::Location::file(path.display().to_string()),
                     ));
@@ -259,7 +259,7 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
         if path.is_dir() {
             let m = Manifest::find(path)?.ok_or_else(|| {
                 Diagnostic::error(
-                    "input::manifest",
+                    crate::diag::Code::InputManifest,
                     "no programs.toml in this directory",
                     Location::file(t.clone()),
                 )
@@ -275,7 +275,7 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
             if m.program(n).is_none() {
                 let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
                 return Err(Diagnostic::error(
-                    "input::program",
+                    crate::diag::Code::InputProgram,
                     format!("no program or file named `{n}`"),
                     Location::file(a.manifest.display().to_string()),
                 )
@@ -294,7 +294,7 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
         let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
         if v.len() != 1 || f.len() != 1 {
             return Err(Diagnostic::error(
-                "input::pair",
+                crate::diag::Code::InputPair,
                 "give one vertex (.vert) and one fragment (.frag) shader, or program names",
                 Location::file(
                     files
@@ -308,7 +308,7 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
         for p in [v[0], f[0]] {
             if !std::path::Path::new(p).is_file() {
                 return Err(Diagnostic::error(
-                    "input::missing",
+                    crate::diag::Code::InputMissing,
                     "no such file",
                     Location::file(p.to_string()),
                 ));
@@ -388,7 +388,7 @@ fn render(a: &RenderArgs) -> i32 {
                 let _ = std::fs::remove_file(w);
             }
             return fatal(&Diagnostic::error(
-                "output::io",
+                crate::diag::Code::OutputIo,
                 format!("cannot write: {e}"),
                 Location::file(path.display().to_string()),
             ));
@@ -428,19 +428,13 @@ fn render(a: &RenderArgs) -> i32 {
     EXIT_OK
 }
 
-/// Prints diagnostics; a file that cannot be read or parsed is bad input
-/// (exit 2), a shader or GPU failure is a finding (exit 1).
+/// Prints diagnostics and returns the exit status their categories give:
+/// bad input 2, a shader or GPU failure 1.
 fn report_failure(diags: &[Diagnostic]) -> i32 {
     eprint!("{}", report::render_diagnostics(diags));
-    let input = |d: &Diagnostic| {
-        ["scene::", "manifest::", "probe::", "input::"]
-            .iter()
-            .any(|p| d.code.starts_with(p))
-    };
-    if diags.iter().any(input) {
-        EXIT_USAGE
-    } else {
-        EXIT_FINDINGS
+    match diag::exit_status(diags) {
+        0 => EXIT_FINDINGS,
+        code => code,
     }
 }
 
@@ -509,7 +503,7 @@ fn probe(a: &ProbeArgs) -> i32 {
 fn check(a: &CheckArgs) -> i32 {
     if a.out_dir.is_file() {
         return fatal(&Diagnostic::error(
-            "output::io",
+            crate::diag::Code::OutputIo,
             "--out-dir names a file, not a folder",
             Location::file(a.out_dir.display().to_string()),
         ));
@@ -550,7 +544,7 @@ fn check(a: &CheckArgs) -> i32 {
         let page = a.out_dir.join("index.html");
         if let Err(e) = report::write_atomic(&page, report::html::index_html(&report).as_bytes()) {
             return fatal(&Diagnostic::error(
-                "output::io",
+                crate::diag::Code::OutputIo,
                 format!("cannot write: {e}"),
                 Location::file(page.display().to_string()),
             ));

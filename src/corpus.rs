@@ -176,7 +176,7 @@ impl Manifest {
     pub fn load(path: &Path) -> Result<Manifest, Diagnostic> {
         let src = SourceFile::read(path).map_err(|e| {
             Diagnostic::error(
-                "manifest::io",
+                crate::diag::Code::ManifestIo,
                 e,
                 Location::file(path.display().to_string()),
             )
@@ -185,15 +185,20 @@ impl Manifest {
     }
 
     pub fn parse(src: &SourceFile) -> Result<Manifest, Diagnostic> {
-        let mut m: Manifest = parse_toml(src, "manifest::parse")?;
+        let mut m: Manifest = parse_toml(src, crate::diag::Code::ManifestParse)?;
         m.dir = src.path.parent().map(Path::to_path_buf).unwrap_or_default();
         m.check(src)?;
         Ok(m)
     }
 
     fn check(&self, src: &SourceFile) -> Result<(), Diagnostic> {
-        let err =
-            |msg: String| Diagnostic::error("manifest::invalid", msg, Location::file(src.name()));
+        let err = |msg: String| {
+            Diagnostic::error(
+                crate::diag::Code::ManifestInvalid,
+                msg,
+                Location::file(src.name()),
+            )
+        };
         let mut seen = std::collections::BTreeSet::new();
         for p in &self.programs {
             if !seen.insert(&p.name) {
@@ -266,7 +271,7 @@ impl Manifest {
 /// Deserialises TOML with the line and the field path of the first error.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(
     src: &SourceFile,
-    code: &'static str,
+    code: crate::diag::Code,
 ) -> Result<T, Diagnostic> {
     let de = toml::Deserializer::new(&src.text);
     serde_path_to_error::deserialize(de).map_err(|e| {

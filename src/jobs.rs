@@ -62,7 +62,7 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
         } else if path.is_file() {
             let stage = Stage::from_path(path).ok_or_else(|| {
                 Diagnostic::error(
-                    "input::stage",
+                    crate::diag::Code::InputStage,
                     "cannot tell the shader stage: use the extension .vert or .frag",
                     Location::file(path.display().to_string()),
                 )
@@ -79,7 +79,7 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
             });
         } else {
             return Err(Diagnostic::error(
-                "input::missing",
+                crate::diag::Code::InputMissing,
                 "no such file or directory",
                 Location::file(path.display().to_string()),
             ));
@@ -90,7 +90,7 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
 
 fn io_error(path: &Path, e: std::io::Error) -> Diagnostic {
     Diagnostic::error(
-        "input::io",
+        crate::diag::Code::InputIo,
         format!("cannot read: {e}"),
         Location::file(path.display().to_string()),
     )
@@ -132,7 +132,7 @@ pub fn port_job(job: &ShaderJob, opts: PortOptions) -> Result<Ported, PortFailur
 fn read(path: &Path) -> Result<SourceFile, PortFailure> {
     SourceFile::read(path).map_err(|e| {
         PortFailure::Io(Diagnostic::error(
-            "input::io",
+            crate::diag::Code::InputIo,
             e,
             Location::file(path.display().to_string()),
         ))
@@ -206,7 +206,7 @@ fn judge_expectation(out: &mut ShaderOutcome) {
     match out.status {
         Status::Failed if hit => out.status = Status::ExpectedFailure,
         Status::Failed => out.diagnostics.push(Diagnostic::error(
-            "manifest::expectation",
+            crate::diag::Code::ManifestExpectation,
             format!(
                 "expected `{}` at line {} ({}), but the shader failed differently",
                 e.code, e.line, e.reason
@@ -216,7 +216,7 @@ fn judge_expectation(out: &mut ShaderOutcome) {
         _ => {
             out.status = Status::Failed;
             out.diagnostics.push(Diagnostic::error(
-                "manifest::expectation",
+                crate::diag::Code::ManifestExpectation,
                 format!(
                     "expected `{}` at line {} ({}), but the shader translated",
                     e.code, e.line, e.reason
@@ -343,7 +343,7 @@ pub fn layout_program(
             Ok(g) => layout::compare_with_glslang(&mut pl, &g),
             Err(e) => pl.diagnostics.push(Diagnostic::new(
                 crate::diag::Severity::Note,
-                "layout::glslang",
+                crate::diag::Code::LayoutGlslang,
                 format!("glslang cannot compile the program, so its offsets are not compared: {e}"),
                 Location::file(pp.vertex.path.display().to_string()),
             )),

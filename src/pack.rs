@@ -230,7 +230,7 @@ pub fn pack_block(
         let key = format!("{}.{}", block.name, m.name);
         let Some(ir) = m.naga else {
             errors.push(Diagnostic::error(
-                "pack::layout",
+                crate::diag::Code::PackLayout,
                 format!("`{key}` has no offset in naga's IR"),
                 m.location.clone(),
             ));
@@ -238,7 +238,7 @@ pub fn pack_block(
         };
         let Some(source) = sources.get(&key) else {
             errors.push(
-                Diagnostic::error("pack::no-source", format!("uniform `{key}` has no source"), m.location.clone())
+                Diagnostic::error(crate::diag::Code::PackNoSource, format!("uniform `{key}` has no source"), m.location.clone())
                     .with_note(format!("declare one in the manifest's or the scene's `uniforms`, e.g. \"{key}\" = \"material.diffuse\"")),
             );
             continue;
@@ -254,7 +254,7 @@ pub fn pack_block(
         });
         if let Err(e) = result {
             errors.push(Diagnostic::error(
-                "pack::value",
+                crate::diag::Code::PackValue,
                 format!("uniform `{key}`: {e}"),
                 m.location.clone(),
             ));

@@ -44,7 +44,7 @@ pub fn ready_program_with(
     let spec = m.program(name).cloned().ok_or_else(|| {
         let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
         vec![Diagnostic::error(
-            "render::program",
+            crate::diag::Code::RenderProgram,
             format!("no program `{name}` in the manifest"),
             Location::file(
                 m.dir
@@ -140,7 +140,7 @@ impl ReadyProgram {
                 .unwrap_or_else(|| input.name.clone());
             let Some(format) = gpu::vertex_format(&input.ty) else {
                 errors.push(Diagnostic::error(
-                    "render::attribute",
+                    crate::diag::Code::RenderAttribute,
                     format!(
                         "vertex input `{}` of type `{}` cannot be fed from a mesh",
                         input.name, input.ty
@@ -154,7 +154,7 @@ impl ReadyProgram {
                 "position" => (&mesh.positions, 1.0),
                 "normal" => (&mesh.normals, 0.0),
                 other => {
-                    errors.push(Diagnostic::error("render::attribute", format!("vertex input `{}` reads mesh attribute `{other}`, which meshes do not have (position, normal)", input.name), input.source.clone())
+                    errors.push(Diagnostic::error(crate::diag::Code::RenderAttribute, format!("vertex input `{}` reads mesh attribute `{other}`, which meshes do not have (position, normal)", input.name), input.source.clone())
                         .with_note("map it in the manifest's `[attributes]`"));
                     continue;
                 }
@@ -236,14 +236,14 @@ pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<D
     if manifest.program(name).is_none() {
         let src = crate::source::SourceFile::read(path).map_err(|e| {
             vec![Diagnostic::error(
-                "scene::io",
+                crate::diag::Code::SceneIo,
                 e,
                 Location::file(path.display().to_string()),
             )]
         })?;
         let known: Vec<&str> = manifest.programs.iter().map(|p| p.name.as_str()).collect();
         return Err(vec![Diagnostic::error(
-            "scene::program",
+            crate::diag::Code::SceneProgram,
             format!(
                 "program: no program `{name}` in {}",
                 scene_manifest(&scene, path).display()
@@ -270,7 +270,7 @@ pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<D
         .build(path.parent().unwrap_or(Path::new(".")))
         .map_err(|e| {
             vec![Diagnostic::error(
-                "scene::mesh",
+                crate::diag::Code::SceneMesh,
                 e,
                 Location::file(path.display().to_string()),
             )]

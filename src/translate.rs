@@ -37,7 +37,7 @@ pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
             .map_err(|e| {
                 vec![whole_file(
                     p,
-                    "naga::wgsl-out",
+                    crate::diag::Code::NagaWgslOut,
                     format!("WGSL writer failed: {e}"),
                 )]
             })?;
@@ -73,7 +73,7 @@ pub fn parse(p: &Ported) -> Result<naga::Module, Vec<Diagnostic>> {
                         Some(r) => p.original_location(r),
                         None => Location::file(p.source.name()),
                     };
-                    Diagnostic::error("naga::glsl", err.kind.to_string(), loc)
+                    Diagnostic::error(crate::diag::Code::NagaGlsl, err.kind.to_string(), loc)
                 })
                 .collect::<Vec<_>>()
         })
@@ -104,7 +104,7 @@ fn validation_diagnostic(
         source = s.source();
     }
     let message = pretty_types(chain.last().expect("chain starts non-empty"));
-    let mut d = Diagnostic::error("naga::validation", message, loc);
+    let mut d = Diagnostic::error(crate::diag::Code::NagaValidation, message, loc);
     if !label.starts_with("naga::") {
         d = d.with_label(label);
     }
@@ -158,7 +158,7 @@ pub fn pretty_types(msg: &str) -> String {
     out
 }
 
-fn whole_file(p: &Ported, code: &'static str, msg: String) -> Diagnostic {
+fn whole_file(p: &Ported, code: crate::diag::Code, msg: String) -> Diagnostic {
     Diagnostic::error(code, msg, Location::file(p.source.name()))
 }
 
@@ -167,7 +167,7 @@ fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
     let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
         vec![whole_file(
             p,
-            "naga::wgsl-roundtrip",
+            crate::diag::Code::NagaWgslRoundtrip,
             "the emitted WGSL does not parse".into(),
         )
         .with_note(e.emit_to_string(wgsl))]
@@ -175,7 +175,7 @@ fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
     validator().validate(&module).map_err(|e| {
         vec![whole_file(
             p,
-            "naga::wgsl-roundtrip",
+            crate::diag::Code::NagaWgslRoundtrip,
             "the emitted WGSL does not validate".into(),
         )
         .with_note(e.emit_to_string(wgsl))]
@@ -199,7 +199,7 @@ fn to_spirv(
     naga::back::spv::write_vec(module, info, &options, Some(&pipeline)).map_err(|e| {
         vec![whole_file(
             p,
-            "naga::spv-out",
+            crate::diag::Code::NagaSpvOut,
             format!("SPIR-V writer failed: {e}"),
         )]
     })

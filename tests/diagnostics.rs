@@ -32,7 +32,7 @@ fn a_naga_error_after_a_flattened_block_points_at_the_written_line() {
         .find(|o| o.job.file_name() == "after-block.frag")
         .unwrap();
     let d = &o.diagnostics[0];
-    assert_eq!(d.code, "naga::glsl");
+    assert_eq!(d.code, shadercheck::diag::Code::NagaGlsl);
     assert_eq!((d.location.line, d.location.column), (14, 25), "{d:#?}");
 }
 

@@ -68,7 +68,7 @@ fn glslang_agrees_on_every_offset_and_size() {
         let disagreements: Vec<_> = p
             .diagnostics
             .iter()
-            .filter(|d| d.code == "layout::glslang" && d.is_error())
+            .filter(|d| d.code == shadercheck::diag::Code::LayoutGlslang && d.is_error())
             .collect();
         assert!(disagreements.is_empty(), "{}: {disagreements:#?}", p.name);
         if p.name == "blinn-phong-gouraud" {
@@ -132,7 +132,7 @@ fn materials_binding_size_72_against_80_is_reported() {
     let d = p
         .diagnostics
         .iter()
-        .find(|d| d.code == "layout::binding-size")
+        .find(|d| d.code == shadercheck::diag::Code::LayoutBindingSize)
         .unwrap();
     assert!(
         d.message.contains("72") && d.message.contains("80"),
@@ -179,7 +179,7 @@ fn spotlight_interface_needs_the_manifest_mapping() {
     let errs: Vec<_> = bare.programs[0]
         .diagnostics
         .iter()
-        .filter(|d| d.code == "interface::unmatched")
+        .filter(|d| d.code == shadercheck::diag::Code::InterfaceUnmatched)
         .collect();
     assert_eq!(errs.len(), 3);
     assert_eq!(errs[0].location.file, "glsl/5-spotlight.frag");
@@ -189,7 +189,7 @@ fn spotlight_interface_needs_the_manifest_mapping() {
     let unused = bare.programs[0]
         .diagnostics
         .iter()
-        .filter(|d| d.code == "interface::unused")
+        .filter(|d| d.code == shadercheck::diag::Code::InterfaceUnused)
         .count();
     assert_eq!(unused, 3);
 }
@@ -210,7 +210,7 @@ fn naga_does_not_round_a_struct_member_to_16() {
     let d = p
         .diagnostics
         .iter()
-        .find(|d| d.code == "layout::mismatch")
+        .find(|d| d.code == shadercheck::diag::Code::LayoutMismatch)
         .unwrap();
     assert!(
         d.message.contains("`Params.b`")
@@ -231,7 +231,7 @@ fn same_block_differing_between_stages_is_an_error_with_both_locations() {
     let d = r.programs[0]
         .diagnostics
         .iter()
-        .find(|d| d.code == "layout::stage-mismatch")
+        .find(|d| d.code == shadercheck::diag::Code::LayoutStageMismatch)
         .expect("reported");
     assert_eq!(d.location.file, "tests/fixtures/layout/mismatch.frag");
     assert_eq!(

@@ -59,7 +59,7 @@ fn missing_scene_file_is_an_io_error() {
     let d = &render::prepare(Path::new("scenes/no-such-scene.toml"))
         .err()
         .unwrap()[0];
-    assert_eq!(d.code, "scene::io");
+    assert_eq!(d.code, shadercheck::diag::Code::SceneIo);
     assert!(diag::render_plain(d).contains("scenes/no-such-scene.toml"));
 }
 

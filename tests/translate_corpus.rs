@@ -122,7 +122,7 @@ fn the_3_2_defect_is_reported_at_its_original_line() {
         line.contains("Matrix.view * Light.dir"),
         "reported at: {line}"
     );
-    assert_eq!(d.code, "naga::validation");
+    assert_eq!(d.code, shadercheck::diag::Code::NagaValidation);
     assert!(
         d.message.contains("mat3") && d.message.contains("vec4"),
         "{}",

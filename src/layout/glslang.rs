@@ -39,6 +39,7 @@ pub fn available() -> bool {
 /// so it runs in a temporary one that is removed afterwards.
 pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, String> {
     let abs = |p: &Path| std::fs::canonicalize(p).map_err(|e| format!("{}: {e}", p.display()));
+    let (given_v, given_f) = (vertex, fragment);
     let (vertex, fragment) = (abs(vertex)?, abs(fragment)?);
     let scratch =
         tempfile::tempdir().map_err(|e| format!("cannot make a temporary directory: {e}"))?;
@@ -53,11 +54,20 @@ pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, Stri
             "-q",
             "--reflect-all-block-variables",
         ])
-        .arg(vertex)
-        .arg(fragment)
+        .arg(&vertex)
+        .arg(&fragment)
         .output()
         .map_err(|e| format!("cannot run {PROGRAM}: {e}"))?;
-    let text = String::from_utf8_lossy(&out.stdout);
+    // glslang names the files as it was given them: name them as the user did.
+    let text = String::from_utf8_lossy(&out.stdout)
+        .replace(
+            &vertex.display().to_string(),
+            &given_v.display().to_string(),
+        )
+        .replace(
+            &fragment.display().to_string(),
+            &given_f.display().to_string(),
+        );
     if !out.status.success() {
         let first = text
             .lines()

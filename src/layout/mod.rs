@@ -147,7 +147,7 @@ pub fn block_table(
         if w > std.size {
             diags.push(
                 Diagnostic::warning(
-                    "layout::binding-size",
+                    crate::diag::Code::LayoutBindingSize,
                     format!(
                         "block `{}`: a GL application allocates {} bytes (std140), but WGSL requires a binding of at least {w} bytes",
                         b.name, std.size
@@ -208,7 +208,7 @@ fn compare_member(
     } else {
         return None;
     };
-    Some(Diagnostic::error("layout::mismatch", problem, loc.clone()).with_note(
+    Some(Diagnostic::error(crate::diag::Code::LayoutMismatch, problem, loc.clone()).with_note(
         "std140 rounds structs and array elements up to 16 bytes (GL 4.6, 7.6.2.2, rules 4 and 9); declare the member so that both agree, e.g. `vec4` elements",
     ))
 }
@@ -242,7 +242,7 @@ fn compare_stages(
     };
     Some(
         Diagnostic::error(
-            "layout::stage-mismatch",
+            crate::diag::Code::LayoutStageMismatch,
             format!(
                 "block `{}` differs between the stages: member {} is {} in the vertex shader but {} in the fragment shader",
                 vs.name,
@@ -323,7 +323,7 @@ fn check_interface(
         let ok = match output {
             None => {
                 let mut d = Diagnostic::error(
-                    "interface::unmatched",
+                    crate::diag::Code::InterfaceUnmatched,
                     format!(
                         "fragment input `{}` is not written by the vertex shader",
                         input.name
@@ -356,7 +356,7 @@ fn check_interface(
                 if o.ty != input.ty {
                     diags.push(
                         Diagnostic::error(
-                            "interface::type",
+                            crate::diag::Code::InterfaceType,
                             format!("fragment input `{}` is `{}`, but the vertex output `{}` that feeds it is `{}`", input.name, input.ty, o.name, o.ty),
                             input.source.clone(),
                         )
@@ -367,7 +367,7 @@ fn check_interface(
                 if o.location != input.location {
                     diags.push(
                         Diagnostic::error(
-                            "interface::location",
+                            crate::diag::Code::InterfaceLocation,
                             format!("fragment input `{}` is at location {}, the vertex output `{}` at {}", input.name, input.location, o.name, o.location),
                             input.source.clone(),
                         )
@@ -384,7 +384,7 @@ fn check_interface(
                 if interp(&o.qualifiers) != interp(&input.qualifiers) {
                     diags.push(
                         Diagnostic::error(
-                            "interface::interpolation",
+                            crate::diag::Code::InterfaceInterpolation,
                             format!(
                                 "fragment input `{}` is `{}`, the vertex output `{}` is `{}`",
                                 input.name,
@@ -415,7 +415,7 @@ fn check_interface(
         if !read.contains(&o.key) {
             unused.push(o.name.clone());
             diags.push(Diagnostic::warning(
-                "interface::unused",
+                crate::diag::Code::InterfaceUnused,
                 format!(
                     "vertex output `{}` is not read by the fragment shader",
                     o.name
@@ -554,7 +554,7 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
                 all.join("; ")
             )
         };
-        let mut d = Diagnostic::warning("layout::corpus", message, oloc.clone())
+        let mut d = Diagnostic::warning(crate::diag::Code::LayoutCorpus, message, oloc.clone())
             .with_related(majority[0].1.clone(), "the majority's declaration");
         if ds.iter().any(|d| {
             d.members.len() != ds[0].members.len()
@@ -609,7 +609,7 @@ pub fn compare_with_glslang(p: &mut ProgramLayout, g: &glslang::GlslangReflectio
         };
         let Some(gb) = g.get(name) else {
             p.diagnostics.push(Diagnostic::error(
-                "layout::glslang",
+                crate::diag::Code::LayoutGlslang,
                 format!("glslang does not reflect block `{}`", b.name),
                 Location::file(p.vertex.clone()),
             ));
@@ -618,7 +618,7 @@ pub fn compare_with_glslang(p: &mut ProgramLayout, g: &glslang::GlslangReflectio
         b.glslang_size = Some(gb.size);
         if gb.size != b.std140_size {
             p.diagnostics.push(Diagnostic::error(
-                "layout::glslang",
+                crate::diag::Code::LayoutGlslang,
                 format!(
                     "block `{}`: std140 size {} here, {} by glslang",
                     b.name, b.std140_size, gb.size
@@ -631,7 +631,7 @@ pub fn compare_with_glslang(p: &mut ProgramLayout, g: &glslang::GlslangReflectio
             if m.glslang != Some(m.std140.offset) {
                 m.agrees = false;
                 p.diagnostics.push(Diagnostic::error(
-                    "layout::glslang",
+                    crate::diag::Code::LayoutGlslang,
                     format!(
                         "`{}.{}`: std140 offset {} here, {} by glslang",
                         b.name,

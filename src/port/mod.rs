@@ -357,7 +357,7 @@ pub fn port(
     }
     let (text, map) = p.ed.apply().map_err(|at| {
         vec![Diagnostic::error(
-            "port::internal",
+            crate::diag::Code::PortInternal,
             "the port rewrote this text twice (a bug of shadercheck: please report it with this shader)",
             Location::new(src, at..at + 1),
         )]
@@ -460,7 +460,7 @@ impl Porter<'_> {
                 if LEGACY_BUILTINS.contains(&name.as_str()) {
                     self.errors.push(
                         Diagnostic::error(
-                            "port::legacy-builtin",
+                            crate::diag::Code::PortLegacyBuiltin,
                             format!("`{name}` is fixed-function state with no core-profile equivalent"),
                             self.loc(range.clone()),
                         )
@@ -569,7 +569,7 @@ impl Porter<'_> {
             if u.has_initializer {
                 self.errors.push(
                     Diagnostic::error(
-                        "port::unsupported",
+                        crate::diag::Code::PortUnsupported,
                         format!("loose uniform `{}` has an initializer, which a uniform block cannot hold", u.name),
                         self.loc(u.range.clone()),
                     )
@@ -848,7 +848,7 @@ impl Porter<'_> {
                         Some(i) => (*i, range),
                         None => {
                             self.errors.push(Diagnostic::error(
-                                "port::unsupported",
+                                crate::diag::Code::PortUnsupported,
                                 "`gl_FragData` indexed by a non-constant expression cannot be ported",
                                 self.loc(range.clone()),
                             ));
@@ -901,7 +901,7 @@ impl Porter<'_> {
                         .any(|c| c.start <= range.start && range.end <= c.end)
                 {
                     self.errors.push(Diagnostic::error(
-                        "port::unsupported",
+                        crate::diag::Code::PortUnsupported,
                         "`gl_FragData` used without a constant index cannot be ported",
                         self.loc(range.clone()),
                     ));

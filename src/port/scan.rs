@@ -146,7 +146,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         let r = e.pos();
         let range = usize::from(r.start())..usize::from(r.end());
         vec![Diagnostic::error(
-            "port::syntax",
+            crate::diag::Code::PortSyntax,
             format!("syntax error: {}", e.inner()),
             Location::new(src, range),
         )]
@@ -182,7 +182,7 @@ impl Scanner<'_> {
     }
 
     fn unsupported(&mut self, range: Range<usize>, what: impl Into<String>, hint: &str) {
-        let mut d = Diagnostic::error("port::unsupported", what, self.loc(range));
+        let mut d = Diagnostic::error(crate::diag::Code::PortUnsupported, what, self.loc(range));
         if !hint.is_empty() {
             d = d.with_note(hint);
         }
@@ -338,7 +338,7 @@ impl Scanner<'_> {
                 ),
                 "shared" | "packed" => self.out.warnings.push(
                     Diagnostic::warning(
-                        "port::packing",
+                        crate::diag::Code::PortPacking,
                         format!("block `{name}` is `{l}`; it is ported as std140"),
                         self.loc(range.clone()),
                     )
@@ -358,7 +358,7 @@ impl Scanner<'_> {
         {
             self.out.warnings.push(
                 Diagnostic::warning(
-                    "port::packing",
+                    crate::diag::Code::PortPacking,
                     format!("block `{name}` declares no layout (GL's default is `shared`); it is ported as std140"),
                     self.loc(range.clone()),
                 ),
@@ -476,7 +476,7 @@ impl Scanner<'_> {
             && !q.layout.is_empty()
         {
             self.out.warnings.push(Diagnostic::warning(
-                "port::layout",
+                crate::diag::Code::PortLayout,
                 "layout qualifiers on a loose uniform are dropped when it is gathered into a block",
                 self.loc(range),
             ));
@@ -729,7 +729,11 @@ impl Visitor for UseCollector {
 
 pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
     let unsupported = |range: Range<usize>, what: String, hint: &str| {
-        let d = Diagnostic::error("port::unsupported", what, Location::new(src, range));
+        let d = Diagnostic::error(
+            crate::diag::Code::PortUnsupported,
+            what,
+            Location::new(src, range),
+        );
         vec![if hint.is_empty() {
             d
         } else {

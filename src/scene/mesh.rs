@@ -96,7 +96,7 @@ impl MeshSpec {
     pub fn validate(&self, src: &SourceFile) -> Result<(), Diagnostic> {
         let bad = |msg: String| {
             Err(Diagnostic::error(
-                "scene::range",
+                crate::diag::Code::SceneRange,
                 format!("mesh: {msg}"),
                 Location::file(src.name()),
             ))

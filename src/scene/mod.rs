@@ -206,13 +206,17 @@ impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene, Diagnostic> {
         let src = SourceFile::read(path).map_err(|e| {
-            Diagnostic::error("scene::io", e, Location::file(path.display().to_string()))
+            Diagnostic::error(
+                crate::diag::Code::SceneIo,
+                e,
+                Location::file(path.display().to_string()),
+            )
         })?;
         Self::parse(&src)
     }
 
     pub fn parse(src: &SourceFile) -> Result<Scene, Diagnostic> {
-        let scene: Scene = parse_toml(src, "scene::parse")?;
+        let scene: Scene = parse_toml(src, crate::diag::Code::SceneParse)?;
         scene.validate(src)?;
         Ok(scene)
     }
@@ -220,7 +224,7 @@ impl Scene {
     fn validate(&self, src: &SourceFile) -> Result<(), Diagnostic> {
         let at = |span: std::ops::Range<usize>, path: &str, msg: String| {
             Diagnostic::error(
-                "scene::range",
+                crate::diag::Code::SceneRange,
                 format!("{path}: {msg}"),
                 Location::new(src, span),
             )
@@ -276,7 +280,7 @@ impl Scene {
         let eye = DVec3::from(self.camera.eye);
         let dir = DVec3::from(self.camera.target) - eye;
         if dir.length() == 0.0 || dir.cross(DVec3::from(self.camera.up)).length() == 0.0 {
-            return Err(Diagnostic::error("scene::range", "camera: eye, target and up must span a view (target != eye, up not along the view)", Location::file(src.name())));
+            return Err(Diagnostic::error(crate::diag::Code::SceneRange, "camera: eye, target and up must span a view (target != eye, up not along the view)", Location::file(src.name())));
         }
         for (i, l) in self.lights.iter().enumerate() {
             let path = format!("light[{i}]");
@@ -285,7 +289,7 @@ impl Scene {
                     Ok(())
                 } else {
                     Err(Diagnostic::error(
-                        "scene::range",
+                        crate::diag::Code::SceneRange,
                         format!("{path}: a {:?} light needs `{what}`", l.kind).to_lowercase(),
                         Location::file(src.name()),
                     ))
@@ -311,7 +315,7 @@ impl Scene {
             }
             if l.direction.is_some_and(|d| DVec3::from(d).length() == 0.0) {
                 return Err(Diagnostic::error(
-                    "scene::range",
+                    crate::diag::Code::SceneRange,
                     format!("{path}.direction: must not be zero"),
                     Location::file(src.name()),
                 ));

@@ -10,6 +10,9 @@ use std::ops::Range;
 
 use crate::source::SourceFile;
 
+mod code;
+pub use code::{Category, Code};
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
@@ -71,8 +74,8 @@ pub struct Related {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Diagnostic {
     pub severity: Severity,
-    /// Short stable identifier of the check that raised it (e.g. `port::unsupported`).
-    pub code: &'static str,
+    /// The check that raised it (shown as e.g. `port::unsupported`).
+    pub code: Code,
     pub message: String,
     pub location: Location,
     /// Text attached to the primary label.
@@ -87,7 +90,7 @@ pub struct Diagnostic {
 impl Diagnostic {
     pub fn new(
         severity: Severity,
-        code: &'static str,
+        code: Code,
         message: impl Into<String>,
         location: Location,
     ) -> Self {
@@ -102,11 +105,11 @@ impl Diagnostic {
         }
     }
 
-    pub fn error(code: &'static str, message: impl Into<String>, location: Location) -> Self {
+    pub fn error(code: Code, message: impl Into<String>, location: Location) -> Self {
         Self::new(Severity::Error, code, message, location)
     }
 
-    pub fn warning(code: &'static str, message: impl Into<String>, location: Location) -> Self {
+    pub fn warning(code: Code, message: impl Into<String>, location: Location) -> Self {
         Self::new(Severity::Warning, code, message, location)
     }
 
@@ -131,6 +134,25 @@ impl Diagnostic {
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
+}
+
+/// The exit status of a command that ends with these diagnostics: that of
+/// the worst category among the errors (bad input over findings), 0 when
+/// there is no error.
+pub fn exit_status(diags: &[Diagnostic]) -> i32 {
+    diags
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.code.category().exit_status())
+        .max()
+        .unwrap_or(0)
+}
+
+/// Whether any error is bad input (the command cannot judge the target).
+pub fn is_bad_input(diags: &[Diagnostic]) -> bool {
+    diags
+        .iter()
+        .any(|d| d.is_error() && matches!(d.code.category(), Category::Input | Category::Output))
 }
 
 /// Renders diagnostics as a person reads them in a terminal (no colour: the
@@ -207,7 +229,7 @@ fn to_codespan(
         }
     }
     CsDiagnostic::new(sev)
-        .with_code(d.code)
+        .with_code(d.code.as_str())
         .with_message(&d.message)
         .with_labels(labels)
         .with_notes(notes)
