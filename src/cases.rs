@@ -140,15 +140,15 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
     let m = Manifest::load(&manifest).map_err(|d| vec![d])?;
     let name = table.program.get_ref();
     if m.program(name).is_none() {
-        let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
-        return Err(vec![Diagnostic::error(
+        return Err(vec![crate::program::unknown_program(
+            &m,
+            &manifest,
+            name,
             crate::diag::Code::ProbeProgram,
-            format!("program: no program `{name}` in {}", manifest.display()),
             Location::new(&src, table.program.span()),
-        )
-        .with_note(format!("programs: {}", known.join(", ")))]);
+        )]);
     }
-    let program = crate::render::ready_program(&m, name)?;
+    let program = crate::program::ready_program(&m, name, Default::default())?;
     let values = SceneValues::of(&scene);
     let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
     let stage = match table.stage {

@@ -7,8 +7,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::corpus::Manifest;
 use crate::diag::{self, Diagnostic, Location};
-use crate::jobs::{self, PortedProgram, Status};
+use crate::jobs::{self, Status};
 use crate::port::PortOptions;
+use crate::program::Program;
 use crate::report::{self, Targets};
 
 pub const EXIT_OK: i32 = 0;
@@ -196,7 +197,7 @@ fn translate(a: &TranslateArgs) -> i32 {
     let opts = PortOptions {
         flatten_io_blocks: !a.no_flatten,
     };
-    let outcomes: Vec<_> = jobs.iter().map(|j| jobs::translate_job(j, opts)).collect();
+    let outcomes = jobs::translate_jobs(&jobs, opts);
     let targets = Targets {
         wgsl: a.to != To::Spirv,
         spirv: a.to != To::Wgsl,
@@ -243,10 +244,10 @@ fn translate(a: &TranslateArgs) -> i32 {
 
 /// What `layout` checks: programs of a manifest, or an ad-hoc pair of files
 /// (with no varying mapping: a mismatch is reported, not guessed).
-fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram>, Diagnostic> {
+fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<Program>, Diagnostic> {
     let load = || Manifest::load(&a.manifest);
     if a.targets.is_empty() {
-        return Ok(jobs::port_manifest(&load()?, None, opts));
+        return Ok(Program::all(&load()?, None, opts));
     }
     let (files, names): (Vec<&String>, Vec<&String>) = a
         .targets
@@ -264,7 +265,7 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
                     Location::file(t.clone()),
                 )
             })?;
-            programs.extend(jobs::port_manifest(&m, None, opts));
+            programs.extend(Program::all(&m, None, opts));
         } else {
             program_names.push(t.clone());
         }
@@ -273,16 +274,17 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
         let m = load()?;
         for n in &program_names {
             if m.program(n).is_none() {
-                let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
-                return Err(Diagnostic::error(
+                return Err(crate::program::unknown_program(
+                    &m,
+                    &a.manifest,
+                    n,
                     crate::diag::Code::InputProgram,
-                    format!("no program or file named `{n}`"),
                     Location::file(a.manifest.display().to_string()),
                 )
-                .with_note(format!("programs: {}", known.join(", "))));
+                .with_note("a target is a program name, a directory with a programs.toml, or a .vert and a .frag file"));
             }
         }
-        programs.extend(jobs::port_manifest(&m, Some(&program_names), opts));
+        programs.extend(Program::all(&m, Some(&program_names), opts));
     }
     if !files.is_empty() {
         let pick = |st| {
@@ -315,7 +317,7 @@ fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<PortedProgram
             }
         }
         let name = format!("{} + {}", v[0], f[0]);
-        programs.push(jobs::port_program(
+        programs.push(Program::build(
             &name,
             v[0].as_ref(),
             f[0].as_ref(),

@@ -105,30 +105,6 @@ pub enum PortFailure {
     Shader(SourceFile, Vec<Diagnostic>),
 }
 
-/// Reads and ports a job's shader in the context of the first program that
-/// uses it (both stages must agree on bindings and locations), else alone.
-pub fn port_job(job: &ShaderJob, opts: PortOptions) -> Result<Ported, PortFailure> {
-    match (job.program(), &job.manifest) {
-        (Some(p), Some(m)) => {
-            let pp = port_program(
-                &p.name,
-                &m.path(&p.vertex),
-                &m.path(&p.fragment),
-                &p.varyings,
-                opts,
-            );
-            match job.stage {
-                Stage::Vertex => pp.vertex.ported,
-                Stage::Fragment => pp.fragment.ported,
-            }
-        }
-        _ => {
-            let src = read(&job.path)?;
-            port::port_standalone(&src, job.stage, opts).map_err(|d| PortFailure::Shader(src, d))
-        }
-    }
-}
-
 fn read(path: &Path) -> Result<SourceFile, PortFailure> {
     SourceFile::read(path).map_err(|e| {
         PortFailure::Io(Diagnostic::error(
@@ -163,6 +139,59 @@ pub struct ShaderOutcome {
 /// Ports and translates one shader, and judges the result against the
 /// manifest's expectation.
 pub fn translate_job(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
+    translate_jobs(std::slice::from_ref(job), opts)
+        .pop()
+        .expect("one outcome per job")
+}
+
+/// Ports and translates shaders: each in the context of the first program
+/// that uses it, every program built once (a shader two jobs share, or the
+/// two stages of one program, are not ported twice); a shader no program
+/// uses, alone.
+pub fn translate_jobs(jobs: &[ShaderJob], opts: PortOptions) -> Vec<ShaderOutcome> {
+    use crate::program::Program;
+    let mut built: Vec<(PathBuf, String, Program)> = Vec::new();
+    jobs.iter()
+        .map(|job| {
+            let mut out = match (job.program(), &job.manifest) {
+                (Some(spec), Some(m)) => {
+                    let at = built
+                        .iter()
+                        .position(|(d, n, _)| *d == m.dir && *n == spec.name)
+                        .unwrap_or_else(|| {
+                            built.push((
+                                m.dir.clone(),
+                                spec.name.clone(),
+                                Program::of_spec(m, spec, opts),
+                            ));
+                            built.len() - 1
+                        });
+                    outcome_of(job, built[at].2.stage(job.stage))
+                }
+                _ => standalone(job, opts),
+            };
+            judge_expectation(&mut out);
+            out
+        })
+        .collect()
+}
+
+fn outcome_of(job: &ShaderJob, s: &crate::program::ProgramStage) -> ShaderOutcome {
+    ShaderOutcome {
+        job: job.clone(),
+        status: if s.translation.is_some() {
+            Status::Translated
+        } else {
+            Status::Failed
+        },
+        source: s.source.clone(),
+        ported: s.ported.clone(),
+        translation: s.translation.clone(),
+        diagnostics: s.diagnostics.clone(),
+    }
+}
+
+fn standalone(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
     let mut out = ShaderOutcome {
         job: job.clone(),
         status: Status::Failed,
@@ -171,7 +200,10 @@ pub fn translate_job(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
         translation: None,
         diagnostics: Vec::new(),
     };
-    match port_job(job, opts) {
+    let ported = read(&job.path).and_then(|src| {
+        port::port_standalone(&src, job.stage, opts).map_err(|d| PortFailure::Shader(src, d))
+    });
+    match ported {
         Err(PortFailure::Io(d)) => out.diagnostics.push(d),
         Err(PortFailure::Shader(src, d)) => {
             out.source = Some(src);
@@ -190,7 +222,6 @@ pub fn translate_job(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
             out.ported = Some(p);
         }
     }
-    judge_expectation(&mut out);
     out
 }
 
@@ -282,54 +313,21 @@ pub fn port_program(
     }
 }
 
-/// The layout check of one ported program: reflection of both stages,
+/// The layout check of one program (ported, translated and reflected once):
 /// std140 against naga and WGSL, stage against stage, the interface, and
 /// glslang's reflection when `use_glslang`.
 pub fn layout_program(
-    pp: &PortedProgram,
+    p: &crate::program::Program,
     use_glslang: bool,
-) -> (
-    crate::layout::ProgramLayout,
-    Vec<crate::reflect::ShaderReflection>,
-) {
+) -> crate::layout::ProgramLayout {
     use crate::layout;
-    let mut failures = Vec::new();
-    let mut reflect = |s: &PortedStage| -> Option<crate::reflect::ShaderReflection> {
-        let p = match &s.ported {
-            Err(PortFailure::Io(d)) => {
-                failures.push(d.clone());
-                return None;
-            }
-            Err(PortFailure::Shader(_, d)) => {
-                failures.extend(d.iter().cloned());
-                return None;
-            }
-            Ok(p) => p,
-        };
-        failures.extend(p.warnings.iter().cloned());
-        let module = match crate::translate::translate(p) {
-            Ok(t) => Some(t.module),
-            Err(d) => {
-                // Layouts are read from naga's IR all the same (as parsed:
-                // the 3.2 listing fails validation); the translation failure
-                // itself is `translate`'s finding.
-                failures.extend(d.into_iter().map(|mut d| {
-                    d.severity = crate::diag::Severity::Note;
-                    d.message = format!("does not translate: {}", d.message);
-                    d
-                }));
-                crate::translate::parse(p).ok()
-            }
-        };
-        Some(crate::reflect::reflect(p, module.as_ref()))
-    };
-    let (vs, fs) = (reflect(&pp.vertex), reflect(&pp.fragment));
-    let mut pl = match (&vs, &fs) {
-        (Some(v), Some(f)) => layout::check_program(&pp.name, v, f, &pp.renames),
+    let (vs, fs) = (&p.vertex, &p.fragment);
+    let mut pl = match (&vs.reflection, &fs.reflection) {
+        (Some(v), Some(f)) => layout::check_program(&p.name, v, f, &p.varyings),
         _ => layout::ProgramLayout {
-            name: pp.name.clone(),
-            vertex: pp.vertex.path.display().to_string(),
-            fragment: pp.fragment.path.display().to_string(),
+            name: p.name.clone(),
+            vertex: vs.path.display().to_string(),
+            fragment: fs.path.display().to_string(),
             blocks: Vec::new(),
             interface: Vec::new(),
             unused_outputs: Vec::new(),
@@ -337,59 +335,42 @@ pub fn layout_program(
             diagnostics: Vec::new(),
         },
     };
-    pl.diagnostics.splice(0..0, failures);
-    if use_glslang && vs.is_some() && fs.is_some() {
-        match layout::glslang::reflect(&pp.vertex.path, &pp.fragment.path) {
+    pl.diagnostics.splice(0..0, p.layout_notes());
+    if use_glslang && vs.reflection.is_some() && fs.reflection.is_some() {
+        match layout::glslang::reflect(&vs.path, &fs.path) {
             Ok(g) => layout::compare_with_glslang(&mut pl, &g),
             Err(e) => pl.diagnostics.push(Diagnostic::new(
                 crate::diag::Severity::Note,
                 crate::diag::Code::LayoutGlslang,
                 format!("glslang cannot compile the program, so its offsets are not compared: {e}"),
-                Location::file(pp.vertex.path.display().to_string()),
+                Location::file(vs.path.display().to_string()),
             )),
         }
     }
-    (pl, vs.into_iter().chain(fs).collect())
+    pl
 }
 
 /// The layout report of several programs, with the cross-corpus check over
 /// every distinct shader they use.
-pub fn layout_report(programs: &[PortedProgram], use_glslang: bool) -> crate::layout::LayoutReport {
+pub fn layout_report(
+    programs: &[crate::program::Program],
+    use_glslang: bool,
+) -> crate::layout::LayoutReport {
     let mut out = Vec::new();
-    let mut shaders: Vec<crate::reflect::ShaderReflection> = Vec::new();
-    for pp in programs {
-        let (pl, refl) = layout_program(pp, use_glslang);
-        out.push(pl);
-        for r in refl {
+    let mut shaders: Vec<&crate::reflect::ShaderReflection> = Vec::new();
+    for p in programs {
+        out.push(layout_program(p, use_glslang));
+        for r in [&p.vertex.reflection, &p.fragment.reflection]
+            .into_iter()
+            .flatten()
+        {
             if !shaders.iter().any(|s| s.file == r.file) {
                 shaders.push(r);
             }
         }
     }
-    let refs: Vec<_> = shaders.iter().collect();
     crate::layout::LayoutReport {
         programs: out,
-        corpus: crate::layout::check_corpus(&refs),
+        corpus: crate::layout::check_corpus(&shaders),
     }
-}
-
-/// Every program of a manifest, ported.
-pub fn port_manifest(
-    m: &Manifest,
-    names: Option<&[String]>,
-    opts: PortOptions,
-) -> Vec<PortedProgram> {
-    m.programs
-        .iter()
-        .filter(|p| names.is_none_or(|n| n.contains(&p.name)))
-        .map(|p| {
-            port_program(
-                &p.name,
-                &m.path(&p.vertex),
-                &m.path(&p.fragment),
-                &p.varyings,
-                opts,
-            )
-        })
-        .collect()
 }

@@ -5,91 +5,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::corpus::{Manifest, ProgramSpec, UniformSource};
+use crate::corpus::{Manifest, UniformSource};
 use crate::diag::{Diagnostic, Location};
 use crate::gpu::{self, Draw, Image, UniformBuffer, VertexStream};
-use crate::jobs::{self, PortFailure};
 use crate::pack::{self, SceneValues};
-use crate::port::{PortOptions, Ported};
-use crate::reflect::{self, ShaderReflection};
+use crate::port::PortOptions;
+use crate::program::{self, ReadyProgram};
 use crate::scene::{Mesh, Scene};
-use crate::translate::{self, Translation};
-
-/// A stage ready to run: ported, translated, reflected.
-pub struct ReadyStage {
-    pub ported: Ported,
-    pub translation: Translation,
-    pub reflection: ShaderReflection,
-}
-
-/// A program ready to run, with the uniform sources that apply to it.
-pub struct ReadyProgram {
-    pub spec: ProgramSpec,
-    pub vertex: ReadyStage,
-    pub fragment: ReadyStage,
-    pub sources: BTreeMap<String, UniformSource>,
-    pub attributes: BTreeMap<String, String>,
-}
-
-/// Ports, translates and reflects a program of a manifest.
-pub fn ready_program(m: &Manifest, name: &str) -> Result<ReadyProgram, Vec<Diagnostic>> {
-    ready_program_with(m, name, PortOptions::default())
-}
-
-pub fn ready_program_with(
-    m: &Manifest,
-    name: &str,
-    opts: PortOptions,
-) -> Result<ReadyProgram, Vec<Diagnostic>> {
-    let spec = m.program(name).cloned().ok_or_else(|| {
-        let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
-        vec![Diagnostic::error(
-            crate::diag::Code::RenderProgram,
-            format!("no program `{name}` in the manifest"),
-            Location::file(
-                m.dir
-                    .join(crate::corpus::MANIFEST_NAME)
-                    .display()
-                    .to_string(),
-            ),
-        )
-        .with_note(format!("programs: {}", known.join(", ")))]
-    })?;
-    let pp = jobs::port_program(
-        &spec.name,
-        &m.path(&spec.vertex),
-        &m.path(&spec.fragment),
-        &spec.varyings,
-        opts,
-    );
-    let stage = |s: jobs::PortedStage| -> Result<ReadyStage, Vec<Diagnostic>> {
-        let ported = s.ported.map_err(|f| match f {
-            PortFailure::Io(d) => vec![d],
-            PortFailure::Shader(_, d) => d,
-        })?;
-        let translation = translate::translate(&ported)?;
-        let reflection = reflect::reflect(&ported, Some(&translation.module));
-        Ok(ReadyStage {
-            ported,
-            translation,
-            reflection,
-        })
-    };
-    let (vertex, fragment) = (stage(pp.vertex), stage(pp.fragment));
-    let (vertex, fragment) = match (vertex, fragment) {
-        (Ok(v), Ok(f)) => (v, f),
-        (v, f) => return Err(v.err().into_iter().chain(f.err()).flatten().collect()),
-    };
-    let mut sources = m.uniforms.clone();
-    sources.extend(spec.uniforms.clone());
-    Ok(ReadyProgram {
-        spec,
-        vertex,
-        fragment,
-        sources,
-        attributes: m.attributes.clone(),
-    })
-}
 
 impl ReadyProgram {
     /// Every uniform block of both stages, packed (a block shared by the
@@ -241,18 +163,15 @@ pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<D
                 Location::file(path.display().to_string()),
             )]
         })?;
-        let known: Vec<&str> = manifest.programs.iter().map(|p| p.name.as_str()).collect();
-        return Err(vec![Diagnostic::error(
+        return Err(vec![program::unknown_program(
+            &manifest,
+            &scene_manifest(&scene, path),
+            name,
             crate::diag::Code::SceneProgram,
-            format!(
-                "program: no program `{name}` in {}",
-                scene_manifest(&scene, path).display()
-            ),
             Location::new(&src, scene.program.span()),
-        )
-        .with_note(format!("programs: {}", known.join(", ")))]);
+        )]);
     }
-    let program = ready_program_with(&manifest, name, faults.port)?;
+    let program = program::ready_program(&manifest, name, faults.port)?;
     let values = SceneValues::of(&scene);
     let in_scene = |d: Vec<Diagnostic>| -> Vec<Diagnostic> {
         d.into_iter()
@@ -291,7 +210,7 @@ pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<D
         depth_test: true,
         pipeline_key: Some(format!(
             "program|{}|{}|flatten={}",
-            manifest.dir.display(),
+            program.dir.display(),
             program.spec.name,
             faults.port.flatten_io_blocks
         )),

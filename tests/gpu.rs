@@ -10,7 +10,8 @@ use glam::{DMat3, DVec3, DVec4};
 use shadercheck::corpus::{Ambient, LightKind, Manifest, Term};
 use shadercheck::gpu::probe::{self, Case};
 use shadercheck::gpu::Gpu;
-use shadercheck::render::{self, ReadyProgram};
+use shadercheck::program::{self, ReadyProgram};
+use shadercheck::render;
 
 /// One device for the whole test binary, as for a corpus run.
 fn gpu() -> Option<&'static Gpu> {
@@ -187,7 +188,7 @@ fn f32s(v: DVec3) -> Vec<f32> {
 
 fn program(name: &str) -> ReadyProgram {
     let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
-    render::ready_program(&m, name).unwrap()
+    program::ready_program(&m, name, Default::default()).unwrap()
 }
 
 #[test]
@@ -354,7 +355,7 @@ fn every_shader_of_the_corpus_can_be_probed() {
     let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
     let mut probed = std::collections::BTreeSet::new();
     for spec in m.programs.iter().filter(|p| p.expect.is_none()) {
-        let p = render::ready_program(&m, &spec.name).unwrap();
+        let p = program::ready_program(&m, &spec.name, Default::default()).unwrap();
         let scene = shadercheck::scene::Scene::load(Path::new(&format!(
             "scenes/sphere-{}.toml",
             spec.name

@@ -12,14 +12,12 @@ use shadercheck::corpus::Manifest;
 use shadercheck::jobs;
 use shadercheck::layout::{LayoutReport, ProgramLayout};
 use shadercheck::port::PortOptions;
+use shadercheck::program::Program;
 use shadercheck::report;
 
 fn corpus_report(glslang: bool) -> LayoutReport {
     let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
-    jobs::layout_report(
-        &jobs::port_manifest(&m, None, PortOptions::default()),
-        glslang,
-    )
+    jobs::layout_report(&Program::all(&m, None, PortOptions::default()), glslang)
 }
 
 fn program<'a>(r: &'a LayoutReport, name: &str) -> &'a ProgramLayout {
@@ -27,7 +25,7 @@ fn program<'a>(r: &'a LayoutReport, name: &str) -> &'a ProgramLayout {
 }
 
 fn pair(vs: &str, fs: &str) -> LayoutReport {
-    let pp = jobs::port_program(
+    let pp = Program::build(
         "pair",
         Path::new(vs),
         Path::new(fs),

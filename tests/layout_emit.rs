@@ -9,6 +9,7 @@ use shadercheck::corpus::Manifest;
 use shadercheck::jobs;
 use shadercheck::layout::{emit, LayoutReport};
 use shadercheck::port::PortOptions;
+use shadercheck::program::Program;
 
 #[allow(dead_code)]
 mod generated {
@@ -19,10 +20,7 @@ const GENERATED: &str = "tests/generated/corpus_layout.rs";
 
 fn report() -> LayoutReport {
     let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
-    jobs::layout_report(
-        &jobs::port_manifest(&m, None, PortOptions::default()),
-        false,
-    )
+    jobs::layout_report(&Program::all(&m, None, PortOptions::default()), false)
 }
 
 #[test]
@@ -122,7 +120,7 @@ fn emitted_code_of_awkward_names_compiles_and_is_current() {
         "tests/fixtures/layout/awkward.vert",
         "tests/fixtures/layout/awkward.frag",
     );
-    let pp = jobs::port_program(
+    let pp = Program::build(
         &format!("{v} + {f}"),
         Path::new(v),
         Path::new(f),

@@ -66,7 +66,8 @@ fn missing_scene_file_is_an_io_error() {
 #[test]
 fn members_are_packed_by_name_at_reflected_offsets() {
     let m = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
-    let p = render::ready_program(&m, "directional-diffuse").unwrap();
+    let p =
+        shadercheck::program::ready_program(&m, "directional-diffuse", Default::default()).unwrap();
     let b = p
         .vertex
         .reflection

@@ -39,9 +39,7 @@ macro_rules! snapshot_json {
 /// independent of where the repository is checked out.
 pub fn translate_dir(dir: &str) -> Vec<ShaderOutcome> {
     let jobs = jobs::collect(&[Path::new(dir).to_path_buf()]).expect("collect");
-    jobs.iter()
-        .map(|j| jobs::translate_job(j, PortOptions::default()))
-        .collect()
+    jobs::translate_jobs(&jobs, PortOptions::default())
 }
 
 /// Whether an external tool is installed. Under `CI=true` a missing tool is a

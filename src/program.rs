@@ -1,0 +1,272 @@
+//! The hub of the data flow: a program's two stages, each ported in the
+//! program's context (both stages agree on bindings and varying
+//! locations), translated and reflected exactly once. `translate`,
+//! `layout`, `render`, `probe` and `check` all consume this one value.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::corpus::{Manifest, ProgramSpec, UniformSource};
+use crate::diag::{Code, Diagnostic, Location, Severity};
+use crate::jobs::{self, PortFailure};
+use crate::port::{PortOptions, Ported};
+use crate::reflect::{self, ShaderReflection};
+use crate::source::SourceFile;
+use crate::translate::{self, Translation};
+
+/// One stage as far as it got: read, ported, translated, reflected.
+#[derive(Debug)]
+pub struct ProgramStage {
+    pub path: PathBuf,
+    /// The original source, when it could be read.
+    pub source: Option<SourceFile>,
+    pub ported: Option<Ported>,
+    pub translation: Option<Translation>,
+    /// Reflection from the translated module, or from naga's IR as parsed
+    /// when validation failed (so layouts are checked all the same).
+    pub reflection: Option<ShaderReflection>,
+    /// Port warnings and every error, at original lines.
+    pub diagnostics: Vec<Diagnostic>,
+    /// The file could not be read: bad input rather than a shader defect.
+    pub unreadable: bool,
+}
+
+impl ProgramStage {
+    fn build(path: &Path, ported: Result<Ported, PortFailure>) -> Self {
+        let mut s = ProgramStage {
+            path: path.to_path_buf(),
+            source: None,
+            ported: None,
+            translation: None,
+            reflection: None,
+            diagnostics: Vec::new(),
+            unreadable: false,
+        };
+        match ported {
+            Err(PortFailure::Io(d)) => {
+                s.diagnostics.push(d);
+                s.unreadable = true;
+            }
+            Err(PortFailure::Shader(src, d)) => {
+                s.source = Some(src);
+                s.diagnostics = d;
+            }
+            Ok(p) => {
+                s.source = Some(p.source.clone());
+                s.diagnostics.extend(p.warnings.iter().cloned());
+                match translate::translate(&p) {
+                    Ok(t) => {
+                        s.reflection = Some(reflect::reflect(&p, Some(&t.module)));
+                        s.translation = Some(t);
+                    }
+                    Err(d) => {
+                        s.diagnostics.extend(d);
+                        let parsed = translate::parse(&p).ok();
+                        s.reflection = Some(reflect::reflect(&p, parsed.as_ref()));
+                    }
+                }
+                s.ported = Some(p);
+            }
+        }
+        s
+    }
+
+    /// Translated, with its reflection: ready to run.
+    fn into_ready(self) -> Result<ReadyStage, Vec<Diagnostic>> {
+        match (self.ported, self.translation, self.reflection) {
+            (Some(ported), Some(translation), Some(reflection)) => Ok(ReadyStage {
+                ported,
+                translation,
+                reflection,
+            }),
+            _ => Err(self
+                .diagnostics
+                .into_iter()
+                .filter(|d| d.is_error())
+                .collect()),
+        }
+    }
+
+    pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.diagnostics.iter().filter(|d| d.is_error())
+    }
+}
+
+/// A stage that translated: what the GPU path runs.
+#[derive(Debug)]
+pub struct ReadyStage {
+    pub ported: Ported,
+    pub translation: Translation,
+    pub reflection: ShaderReflection,
+}
+
+/// A program whose two stages translated, with the uniform sources and
+/// attribute names that apply to it: the same value as [`Program`], taken
+/// on once both stages are known to run.
+#[derive(Debug)]
+pub struct ReadyProgram {
+    pub spec: ProgramSpec,
+    pub vertex: ReadyStage,
+    pub fragment: ReadyStage,
+    pub sources: BTreeMap<String, UniformSource>,
+    pub attributes: BTreeMap<String, String>,
+    /// The manifest's directory (names the program's pipeline).
+    pub dir: PathBuf,
+}
+
+/// A manifest's program, ready to run, or why not.
+pub fn ready_program(
+    m: &Manifest,
+    name: &str,
+    opts: PortOptions,
+) -> Result<ReadyProgram, Vec<Diagnostic>> {
+    Program::of_manifest(m, name, opts)
+        .map_err(|d| vec![d])?
+        .into_ready()
+}
+
+/// A program: both stages, and what the manifest says about it.
+#[derive(Debug)]
+pub struct Program {
+    pub name: String,
+    /// The manifest's entry (`None` for an ad-hoc pair of files).
+    pub spec: Option<ProgramSpec>,
+    pub vertex: ProgramStage,
+    pub fragment: ProgramStage,
+    /// Fragment input to the vertex output it reads, where names differ.
+    pub varyings: BTreeMap<String, String>,
+    /// Uniform sources: the manifest's, then the program's.
+    pub sources: BTreeMap<String, UniformSource>,
+    /// Vertex input name to mesh attribute.
+    pub attributes: BTreeMap<String, String>,
+    /// The manifest's directory (names the program's pipeline).
+    pub dir: PathBuf,
+}
+
+/// The error for a program name a manifest does not have (the one place
+/// that says so): `code` says whose field named it, `at` where.
+pub fn unknown_program(
+    m: &Manifest,
+    manifest: &Path,
+    name: &str,
+    code: Code,
+    at: Location,
+) -> Diagnostic {
+    let known: Vec<&str> = m.programs.iter().map(|p| p.name.as_str()).collect();
+    Diagnostic::error(
+        code,
+        format!("program: no program `{name}` in {}", manifest.display()),
+        at,
+    )
+    .with_note(format!("programs: {}", known.join(", ")))
+}
+
+impl Program {
+    /// Ports, translates and reflects both stages of a pair of files.
+    pub fn build(
+        name: &str,
+        vertex: &Path,
+        fragment: &Path,
+        varyings: &BTreeMap<String, String>,
+        opts: PortOptions,
+    ) -> Program {
+        let pp = jobs::port_program(name, vertex, fragment, varyings, opts);
+        Program {
+            name: name.to_string(),
+            spec: None,
+            vertex: ProgramStage::build(&pp.vertex.path, pp.vertex.ported),
+            fragment: ProgramStage::build(&pp.fragment.path, pp.fragment.ported),
+            varyings: varyings.clone(),
+            sources: BTreeMap::new(),
+            attributes: BTreeMap::new(),
+            dir: PathBuf::new(),
+        }
+    }
+
+    /// A program of a manifest.
+    pub fn of_manifest(m: &Manifest, name: &str, opts: PortOptions) -> Result<Program, Diagnostic> {
+        let spec = m.program(name).ok_or_else(|| {
+            let path = m.dir.join(crate::corpus::MANIFEST_NAME);
+            unknown_program(
+                m,
+                &path,
+                name,
+                Code::InputProgram,
+                Location::file(path.display().to_string()),
+            )
+        })?;
+        Ok(Self::of_spec(m, spec, opts))
+    }
+
+    pub fn of_spec(m: &Manifest, spec: &ProgramSpec, opts: PortOptions) -> Program {
+        let mut p = Self::build(
+            &spec.name,
+            &m.path(&spec.vertex),
+            &m.path(&spec.fragment),
+            &spec.varyings,
+            opts,
+        );
+        let mut sources = m.uniforms.clone();
+        sources.extend(spec.uniforms.clone());
+        p.sources = sources;
+        p.attributes = m.attributes.clone();
+        p.spec = Some(spec.clone());
+        p.dir = m.dir.clone();
+        p
+    }
+
+    /// Every program of a manifest (or those named), in manifest order.
+    pub fn all(m: &Manifest, names: Option<&[String]>, opts: PortOptions) -> Vec<Program> {
+        m.programs
+            .iter()
+            .filter(|p| names.is_none_or(|n| n.contains(&p.name)))
+            .map(|p| Self::of_spec(m, p, opts))
+            .collect()
+    }
+
+    pub fn stage(&self, s: crate::Stage) -> &ProgramStage {
+        match s {
+            crate::Stage::Vertex => &self.vertex,
+            crate::Stage::Fragment => &self.fragment,
+        }
+    }
+
+    /// Both stages translated, or every error of both.
+    pub fn into_ready(self) -> Result<ReadyProgram, Vec<Diagnostic>> {
+        let Some(spec) = self.spec else {
+            return Err(vec![Diagnostic::error(
+                Code::InputProgram,
+                format!("`{}` is not a program of a manifest: it has no lighting model or uniform sources to run with", self.name),
+                Location::file(self.vertex.path.display().to_string()),
+            )]);
+        };
+        match (self.vertex.into_ready(), self.fragment.into_ready()) {
+            (Ok(vertex), Ok(fragment)) => Ok(ReadyProgram {
+                spec,
+                vertex,
+                fragment,
+                sources: self.sources,
+                attributes: self.attributes,
+                dir: self.dir,
+            }),
+            (v, f) => Err(v.err().into_iter().chain(f.err()).flatten().collect()),
+        }
+    }
+
+    /// Diagnostics of both stages, with translation failures turned into
+    /// notes (for `layout`, whose findings are the layouts themselves).
+    pub fn layout_notes(&self) -> Vec<Diagnostic> {
+        let mut out = Vec::new();
+        for s in [&self.vertex, &self.fragment] {
+            for d in &s.diagnostics {
+                let mut d = d.clone();
+                if s.ported.is_some() && d.is_error() {
+                    d.severity = Severity::Note;
+                    d.message = format!("does not translate: {}", d.message);
+                }
+                out.push(d);
+            }
+        }
+        out
+    }
+}
