@@ -19,10 +19,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::corpus::{parse_toml, Manifest};
 use crate::diag::{Diagnostic, Location};
-use crate::gpu::probe::{self, Case};
 use crate::gpu::Gpu;
 use crate::pack::SceneValues;
 use crate::port::PortedVar;
+use crate::probe::{self, Case};
 use crate::source::SourceFile;
 use crate::Stage;
 

@@ -22,6 +22,7 @@ pub mod jobs;
 pub mod layout;
 pub mod pack;
 pub mod port;
+pub mod probe;
 pub mod program;
 pub mod reference;
 pub mod reflect;

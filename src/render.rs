@@ -12,6 +12,7 @@ use crate::pack::{self, SceneValues};
 use crate::port::PortOptions;
 use crate::program::{self, ReadyProgram};
 use crate::scene::{Mesh, Scene};
+use crate::translate::ENTRY_POINT;
 
 impl ReadyProgram {
     /// Every uniform block of both stages, packed (a block shared by the
@@ -60,7 +61,7 @@ impl ReadyProgram {
                 .get(&input.name)
                 .cloned()
                 .unwrap_or_else(|| input.name.clone());
-            let Some(format) = gpu::vertex_format(&input.ty) else {
+            let Some(format) = vertex_format(&input.ty) else {
                 errors.push(Diagnostic::error(
                     crate::diag::Code::RenderAttribute,
                     format!(
@@ -117,6 +118,54 @@ pub fn stream_bytes(
         }
         _ => values.flat_map(|x| (x as f32).to_le_bytes()).collect(),
     }
+}
+
+/// The vertex format of a GLSL vertex input type.
+pub fn vertex_format(t: &crate::types::GlslType) -> Option<wgpu::VertexFormat> {
+    use crate::types::{GlslType as G, Scalar as S};
+    use wgpu::VertexFormat as F;
+    Some(match t {
+        G::Scalar { scalar: S::Float } => F::Float32,
+        G::Vector {
+            scalar: S::Float,
+            size: 2,
+        } => F::Float32x2,
+        G::Vector {
+            scalar: S::Float,
+            size: 3,
+        } => F::Float32x3,
+        G::Vector {
+            scalar: S::Float,
+            size: 4,
+        } => F::Float32x4,
+        G::Scalar { scalar: S::Int } => F::Sint32,
+        G::Vector {
+            scalar: S::Int,
+            size: 2,
+        } => F::Sint32x2,
+        G::Vector {
+            scalar: S::Int,
+            size: 3,
+        } => F::Sint32x3,
+        G::Vector {
+            scalar: S::Int,
+            size: 4,
+        } => F::Sint32x4,
+        G::Scalar { scalar: S::Uint } => F::Uint32,
+        G::Vector {
+            scalar: S::Uint,
+            size: 2,
+        } => F::Uint32x2,
+        G::Vector {
+            scalar: S::Uint,
+            size: 3,
+        } => F::Uint32x3,
+        G::Vector {
+            scalar: S::Uint,
+            size: 4,
+        } => F::Uint32x4,
+        _ => return None,
+    })
 }
 
 /// A scene with everything it needs to be drawn.
@@ -208,7 +257,8 @@ pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<D
         clear: scene.image.background,
         point_viewports: Vec::new(),
         depth_test: true,
-        pipeline_key: Some(format!(
+        entry_points: [ENTRY_POINT.to_string(), ENTRY_POINT.to_string()],
+        pipeline: Some(format!(
             "program|{}|{}|flatten={}",
             program.dir.display(),
             program.spec.name,

@@ -8,8 +8,8 @@ use std::sync::OnceLock;
 
 use glam::{DMat3, DVec3, DVec4};
 use shadercheck::corpus::{Ambient, LightKind, Manifest, Term};
-use shadercheck::gpu::probe::{self, Case};
 use shadercheck::gpu::Gpu;
+use shadercheck::probe::{self, Case};
 use shadercheck::program::{self, ReadyProgram};
 use shadercheck::render;
 

@@ -285,3 +285,32 @@ fn an_unlit_pixel_is_opaque_black_in_the_png() {
     assert_eq!(img.color(), image::ColorType::Rgb8, "the PNG is opaque");
     assert_eq!(img.to_rgb8().get_pixel(x, y).0, [0, 0, 0]);
 }
+
+#[test]
+fn a_frame_over_the_devices_limits_is_refused_naming_the_limit() {
+    if shadercheck::gpu::Gpu::new(None).is_err() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true needs a Vulkan adapter"
+        );
+        return;
+    }
+    // 8192 x 8192 is a valid scene, but its 1 GiB Rgba32Float readback is
+    // over wgpu's default max_buffer_size: an error before any allocation.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("huge.toml");
+    let text = std::fs::read_to_string("scenes/sphere-phong-directional.toml")
+        .unwrap()
+        .replace("width = 257", "width = 8192")
+        .replace("height = 257", "height = 8192");
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    std::fs::write(
+        &scene,
+        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+    )
+    .unwrap();
+    let o = run(&["render", "--scene", scene.to_str().unwrap()], &[]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("max_buffer_size"), "{err}");
+}

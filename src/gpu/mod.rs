@@ -4,8 +4,6 @@
 //! Validation errors are caught with error scopes and returned as
 //! diagnostics; no adapter is an error of its own ([`GpuError::NoAdapter`]).
 
-pub mod probe;
-
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 
@@ -101,9 +99,49 @@ pub struct Draw {
     /// (the vertex probe). Empty: one draw over the whole target.
     pub point_viewports: Vec<(u32, u32, u32)>,
     pub depth_test: bool,
+    /// Entry points of the two modules.
+    pub entry_points: [String; 2],
     /// Names the shader pair (e.g. the program) so that its pipeline is
     /// built once per device and reused; `None`: built for this draw only.
-    pub pipeline_key: Option<String>,
+    pub pipeline: Option<String>,
+}
+
+/// What a cached pipeline is built from, besides its shaders (named by
+/// `program`): two draws with equal keys share a pipeline.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    pub program: String,
+    pub entry_points: [String; 2],
+    pub inputs: Vec<(u32, wgpu::VertexFormat)>,
+    pub bindings: Vec<u32>,
+    pub topology: wgpu::PrimitiveTopology,
+    pub depth_test: bool,
+}
+
+impl Draw {
+    /// The uniform bindings (set 0) of the draw's bind group, sorted: one
+    /// per buffer the caller hands over (every block either stage declares).
+    pub fn bindings(&self) -> Vec<u32> {
+        let mut b: Vec<u32> = self.uniforms.iter().map(|u| u.binding).collect();
+        b.sort_unstable();
+        b.dedup();
+        b
+    }
+
+    fn key(&self) -> Option<PipelineKey> {
+        Some(PipelineKey {
+            program: self.pipeline.clone()?,
+            entry_points: self.entry_points.clone(),
+            inputs: self
+                .streams
+                .iter()
+                .map(|s| (s.location, s.format))
+                .collect(),
+            bindings: self.bindings(),
+            topology: self.topology,
+            depth_test: self.depth_test,
+        })
+    }
 }
 
 /// A compiled pipeline and the layout of its uniform bind group.
@@ -118,11 +156,8 @@ pub struct Gpu {
     pub adapter: AdapterSummary,
     device: wgpu::Device,
     queue: wgpu::Queue,
-    pipelines: std::sync::Mutex<BTreeMap<String, std::sync::Arc<Compiled>>>,
+    pipelines: std::sync::Mutex<std::collections::HashMap<PipelineKey, std::sync::Arc<Compiled>>>,
 }
-
-/// The largest image side `render` accepts (the scene checks it too).
-pub const MAX_SIDE: u32 = 8192;
 
 impl Gpu {
     /// Opens a Vulkan device. `name` (or else `WGPU_ADAPTER_NAME`) picks an
@@ -190,11 +225,7 @@ impl Gpu {
 
     /// The pipeline of a draw, from the cache when the draw names one.
     fn compiled(&self, d: &Draw) -> std::sync::Arc<Compiled> {
-        let key = d.pipeline_key.as_ref().map(|k| {
-            let streams: Vec<(u32, wgpu::VertexFormat)> =
-                d.streams.iter().map(|s| (s.location, s.format)).collect();
-            format!("{k}|{:?}|{}|{streams:?}", d.topology, d.depth_test)
-        });
+        let key = d.key();
         if let Some(c) = key
             .as_ref()
             .and_then(|k| self.pipelines.lock().ok()?.get(k).cloned())
@@ -208,28 +239,65 @@ impl Gpu {
         c
     }
 
+    /// Whether a frame fits the device: its texture side and the readback
+    /// buffer against the adapter's limits (the error names the limit).
+    pub fn check_size(&self, width: u32, height: u32) -> Result<(), GpuError> {
+        let limits = self.device.limits();
+        let side = limits.max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > side || height > side {
+            return Err(GpuError::Device(format!(
+                "image size {width}x{height} is outside 1..={side} (the device's max_texture_dimension_2d)"
+            )));
+        }
+        let row = u64::from((width * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
+        let bytes = row * u64::from(height);
+        if bytes > limits.max_buffer_size {
+            return Err(GpuError::Device(format!(
+                "a {width}x{height} Rgba32Float frame needs a {bytes}-byte readback buffer, over the device's max_buffer_size of {}",
+                limits.max_buffer_size
+            )));
+        }
+        Ok(())
+    }
+
     /// Compiles (and caches) a draw's pipeline ahead of rendering, so that a
     /// timed render excludes pipeline creation.
     pub fn warm(&self, d: &Draw) {
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let _ = self.compiled(d);
-        let _ = pollster::block_on(scope.pop());
+        let _ = self.scoped(|| {
+            let _ = self.compiled(d);
+        });
+    }
+
+    /// Runs `f` inside error scopes of every filter (out of memory,
+    /// internal, validation): an error none of them caught would reach
+    /// wgpu's default handler, which panics. The first error caught wins.
+    fn scoped<T>(&self, f: impl FnOnce() -> T) -> (T, Option<String>) {
+        let filters = [
+            (wgpu::ErrorFilter::OutOfMemory, "out of memory"),
+            (wgpu::ErrorFilter::Internal, "internal error"),
+            (wgpu::ErrorFilter::Validation, "validation error"),
+        ];
+        let scopes: Vec<_> = filters
+            .iter()
+            .map(|(f, what)| (self.device.push_error_scope(*f), *what))
+            .collect();
+        let out = f();
+        let mut error = None;
+        // Scopes pop innermost first.
+        for (scope, what) in scopes.into_iter().rev() {
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                error.get_or_insert(format!("wgpu {what}: {e}"));
+            }
+        }
+        (out, error)
     }
 
     /// Renders one draw and reads the colour target back.
     pub fn render(&self, d: &Draw) -> Result<Image, GpuError> {
-        if d.width == 0 || d.height == 0 || d.width > MAX_SIDE || d.height > MAX_SIDE {
-            return Err(GpuError::Device(format!(
-                "image size {}x{} outside 1..={MAX_SIDE}",
-                d.width, d.height
-            )));
-        }
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let result = self.encode_and_read(d);
-        let error = pollster::block_on(scope.pop());
-        match (error, result) {
-            (Some(e), _) => Err(GpuError::Device(format!("wgpu validation error: {e}"))),
-            (None, r) => r,
+        self.check_size(d.width, d.height)?;
+        match self.scoped(|| self.encode_and_read(d)) {
+            (_, Some(e)) => Err(GpuError::Device(e)),
+            (r, None) => r,
         }
     }
 
@@ -269,7 +337,7 @@ impl Gpu {
             .collect();
         // An explicit layout of every uniform binding either stage declares:
         // a derived one would hold only the bindings each stage uses.
-        let bindings = uniform_bindings(&d.vertex, &d.fragment);
+        let bindings = d.bindings();
         let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
             .iter()
             .map(|b| wgpu::BindGroupLayoutEntry {
@@ -303,7 +371,7 @@ impl Gpu {
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &vs,
-                    entry_point: Some(crate::translate::ENTRY_POINT),
+                    entry_point: Some(&d.entry_points[0]),
                     compilation_options: Default::default(),
                     buffers: &layouts,
                 },
@@ -326,7 +394,7 @@ impl Gpu {
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &fs,
-                    entry_point: Some(crate::translate::ENTRY_POINT),
+                    entry_point: Some(&d.entry_points[1]),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: COLOR_FORMAT,
@@ -351,16 +419,6 @@ impl Gpu {
             bind_group_layout: bgl,
             bindings,
         } = &*self.compiled(d);
-        let missing: Vec<u32> = bindings
-            .iter()
-            .copied()
-            .filter(|b| !d.uniforms.iter().any(|u| u.binding == *b))
-            .collect();
-        if !missing.is_empty() {
-            return Err(GpuError::Device(format!(
-                "no uniform buffer for binding(s) {missing:?}"
-            )));
-        }
         let buffers: Vec<wgpu::Buffer> = d
             .streams
             .iter()
@@ -536,70 +594,4 @@ impl Gpu {
             pixels,
         })
     }
-}
-
-/// The uniform bindings (set 0) the two modules declare, sorted.
-fn uniform_bindings(a: &naga::Module, b: &naga::Module) -> Vec<u32> {
-    let mut out: Vec<u32> = [a, b]
-        .iter()
-        .flat_map(|m| m.global_variables.iter().map(|(_, g)| g))
-        .filter(|g| g.space == naga::AddressSpace::Uniform)
-        .filter_map(|g| {
-            g.binding
-                .as_ref()
-                .filter(|b| b.group == 0)
-                .map(|b| b.binding)
-        })
-        .collect();
-    out.sort_unstable();
-    out.dedup();
-    out
-}
-
-/// The vertex format of a GLSL vertex input type.
-pub fn vertex_format(t: &crate::types::GlslType) -> Option<wgpu::VertexFormat> {
-    use crate::types::{GlslType as G, Scalar as S};
-    use wgpu::VertexFormat as F;
-    Some(match t {
-        G::Scalar { scalar: S::Float } => F::Float32,
-        G::Vector {
-            scalar: S::Float,
-            size: 2,
-        } => F::Float32x2,
-        G::Vector {
-            scalar: S::Float,
-            size: 3,
-        } => F::Float32x3,
-        G::Vector {
-            scalar: S::Float,
-            size: 4,
-        } => F::Float32x4,
-        G::Scalar { scalar: S::Int } => F::Sint32,
-        G::Vector {
-            scalar: S::Int,
-            size: 2,
-        } => F::Sint32x2,
-        G::Vector {
-            scalar: S::Int,
-            size: 3,
-        } => F::Sint32x3,
-        G::Vector {
-            scalar: S::Int,
-            size: 4,
-        } => F::Sint32x4,
-        G::Scalar { scalar: S::Uint } => F::Uint32,
-        G::Vector {
-            scalar: S::Uint,
-            size: 2,
-        } => F::Uint32x2,
-        G::Vector {
-            scalar: S::Uint,
-            size: 3,
-        } => F::Uint32x3,
-        G::Vector {
-            scalar: S::Uint,
-            size: 4,
-        } => F::Uint32x4,
-        _ => return None,
-    })
 }

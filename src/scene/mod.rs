@@ -20,6 +20,10 @@ use crate::diag::{Diagnostic, Location};
 use crate::source::SourceFile;
 pub use mesh::{Mesh, MeshSpec};
 
+/// The largest image side a scene may ask for (the device may allow less:
+/// the GPU runner checks its own limits).
+pub const MAX_SIDE: u32 = 8192;
+
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -233,11 +237,11 @@ impl Scene {
             (&self.image.width, "image.width"),
             (&self.image.height, "image.height"),
         ] {
-            if *v.get_ref() == 0 || *v.get_ref() > crate::gpu::MAX_SIDE {
+            if *v.get_ref() == 0 || *v.get_ref() > MAX_SIDE {
                 return Err(at(
                     v.span(),
                     path,
-                    format!("{} is outside 1..={}", v.get_ref(), crate::gpu::MAX_SIDE),
+                    format!("{} is outside 1..={}", v.get_ref(), MAX_SIDE),
                 ));
             }
         }

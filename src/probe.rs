@@ -74,7 +74,7 @@ fn streams(
     vars.iter()
         .enumerate()
         .map(|(k, v)| {
-            let format = super::vertex_format(&v.ty).ok_or_else(|| {
+            let format = crate::render::vertex_format(&v.ty).ok_or_else(|| {
                 GpuError::Device(format!(
                     "cannot probe input `{}` of type `{}`",
                     v.name, v.ty
@@ -137,7 +137,11 @@ fn points(
         clear: [SENTINEL; 4],
         point_viewports,
         depth_test: false,
-        pipeline_key: None,
+        entry_points: [
+            crate::translate::ENTRY_POINT.to_string(),
+            crate::translate::ENTRY_POINT.to_string(),
+        ],
+        pipeline: None,
     }
 }
 
