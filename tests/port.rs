@@ -269,3 +269,35 @@ fn vec3_fragment_output_is_widened_for_rgba_targets() {
     assert!(q.text.contains("layout(location = 0) out vec4 colorOut;"));
     assert!(!q.text.contains("main_ported"));
 }
+
+#[test]
+fn a_binding_or_location_the_plan_did_not_assign_is_an_internal_error() {
+    // An empty plan for a shader with a uniform block and varyings: the
+    // port must not fall back to binding 0 / location 0 for everything.
+    let src = SourceFile::read(Path::new("glsl/3.3-phong.vert")).unwrap();
+    let scanned = port::scan(&src, Stage::Vertex).unwrap();
+    let err = port::port(
+        &src,
+        Stage::Vertex,
+        &scanned,
+        &port::LinkPlan::default(),
+        PortOptions::default(),
+    )
+    .unwrap_err();
+    assert!(!err.is_empty());
+    assert!(
+        err.iter()
+            .all(|d| d.code == shadercheck::diag::Code::PortInternal),
+        "{err:#?}"
+    );
+    assert!(
+        err.iter()
+            .any(|d| d.message.contains("no binding to `Matrices`")),
+        "{err:#?}"
+    );
+    assert!(
+        err.iter()
+            .any(|d| d.message.contains("no location to `Data.normal`")),
+        "{err:#?}"
+    );
+}

@@ -1,0 +1,112 @@
+//! The data model of a ported shader: plain data the later stages read.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use serde::Serialize;
+
+use super::scan::Packing;
+use crate::diag::{Diagnostic, Location};
+use crate::source::{SourceFile, SourceMap};
+use crate::types::GlslType;
+use crate::Stage;
+
+/// Switches of the port. Everything is on by default; turning a rewrite off
+/// exists to show what naga does without it (regression tests).
+#[derive(Debug, Clone, Copy)]
+pub struct PortOptions {
+    pub flatten_io_blocks: bool,
+}
+
+impl Default for PortOptions {
+    fn default() -> Self {
+        Self {
+            flatten_io_blocks: true,
+        }
+    }
+}
+
+/// Bindings and varying locations shared by the stages of one program.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
+pub struct LinkPlan {
+    /// Uniform block name to binding (set 0).
+    pub bindings: BTreeMap<String, u32>,
+    /// Varying key (`Data.normal` for a block member, else the name) to location.
+    pub locations: BTreeMap<String, u32>,
+    /// Fragment input key to the vertex output key it reads (from the manifest).
+    pub renames: BTreeMap<String, String>,
+}
+
+/// A uniform block of the ported shader: what the GL application fills.
+#[derive(Debug, Clone, Serialize)]
+pub struct PortedBlock {
+    pub name: String,
+    pub instance: Option<String>,
+    pub binding: u32,
+    /// True for the block the port made of a stage's loose uniforms.
+    pub gathered: bool,
+    pub packing: Packing,
+    pub members: Vec<PortedMember>,
+    pub location: Location,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PortedMember {
+    /// Name as the user wrote it.
+    pub name: String,
+    /// Name in the ported GLSL (and so in naga's IR and the WGSL).
+    pub internal: String,
+    pub ty: GlslType,
+    pub location: Location,
+}
+
+/// A stage input or output with its assigned location.
+#[derive(Debug, Clone, Serialize)]
+pub struct PortedVar {
+    /// Matching key across stages: `Block.member` or the variable name.
+    pub key: String,
+    /// As written: `DataOut.normal` or `position`.
+    pub name: String,
+    /// Name in the ported GLSL.
+    pub internal: String,
+    pub ty: GlslType,
+    pub location: u32,
+    pub qualifiers: Vec<String>,
+    pub source: Location,
+}
+
+/// One rewrite, for `translate --explain`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Rewrite {
+    pub line: usize,
+    pub what: String,
+}
+
+#[derive(Debug, Clone)]
+pub struct Ported {
+    pub stage: Stage,
+    pub source: SourceFile,
+    /// The GLSL 450 handed to naga.
+    pub text: String,
+    pub map: SourceMap,
+    pub rewrites: Vec<Rewrite>,
+    pub blocks: Vec<PortedBlock>,
+    pub inputs: Vec<PortedVar>,
+    pub outputs: Vec<PortedVar>,
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Ported {
+    /// The original location of a byte range of the ported text.
+    pub fn original_location(&self, range: Range<usize>) -> Location {
+        Location::new(&self.source, self.map.range_to_original(range))
+    }
+}
+
+/// Name of the block that gathers a stage's loose uniforms.
+pub fn gathered_block_name(stage: Stage) -> &'static str {
+    match stage {
+        Stage::Vertex => "VertexUniforms",
+        Stage::Fragment => "FragmentUniforms",
+    }
+}

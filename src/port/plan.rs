@@ -1,0 +1,149 @@
+//! The link planner: bindings and varying locations shared by the two
+//! stages of a program (naga would give every varying location 0).
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use super::model::{gathered_block_name, LinkPlan};
+use super::scan::{Direction, Scanned};
+use crate::Stage;
+
+/// A varying of one stage in declaration order, before locations are known.
+struct Varying {
+    key: String,
+    explicit: Option<u32>,
+    pos: usize,
+}
+
+/// The varyings a stage shares with the other stage: vertex outputs or
+/// fragment inputs, in declaration order.
+fn varyings(s: &Scanned, stage: Stage) -> Vec<Varying> {
+    let dir = match stage {
+        Stage::Vertex => Direction::Out,
+        Stage::Fragment => Direction::In,
+    };
+    let mut out: Vec<Varying> = s
+        .io_vars
+        .iter()
+        .filter(|v| v.direction == dir)
+        .map(|v| Varying {
+            key: v.name.clone(),
+            explicit: v.location,
+            pos: v.range.start,
+        })
+        .collect();
+    for b in s.io_blocks.iter().filter(|b| b.direction == dir) {
+        for m in &b.members {
+            out.push(Varying {
+                key: format!("{}.{}", b.name, m.name),
+                explicit: None,
+                pos: m.decl_range.start,
+            });
+        }
+    }
+    out.sort_by_key(|v| v.pos);
+    out
+}
+
+/// Hands out the lowest numbers (locations, bindings) not already taken.
+pub(super) struct FreeNumbers {
+    used: BTreeSet<u32>,
+    next: u32,
+}
+
+impl FreeNumbers {
+    pub(super) fn new(taken: impl IntoIterator<Item = u32>) -> Self {
+        Self {
+            used: taken.into_iter().collect(),
+            next: 0,
+        }
+    }
+
+    pub(super) fn take(&mut self) -> u32 {
+        while self.used.contains(&self.next) {
+            self.next += 1;
+        }
+        self.used.insert(self.next);
+        self.next
+    }
+}
+
+/// Assigns locations in declaration order, honouring explicit ones.
+fn assign_locations(vars: &[Varying], fixed: &BTreeMap<String, u32>) -> BTreeMap<String, u32> {
+    let mut free = FreeNumbers::new(
+        vars.iter()
+            .filter_map(|v| v.explicit)
+            .chain(fixed.values().copied()),
+    );
+    vars.iter()
+        .map(|v| {
+            let loc = v
+                .explicit
+                .or_else(|| fixed.get(&v.key).copied())
+                .unwrap_or_else(|| free.take());
+            (v.key.clone(), loc)
+        })
+        .collect()
+}
+
+fn block_names(s: &Scanned, stage: Stage) -> Vec<(String, Option<u32>)> {
+    let mut names: Vec<(String, Option<u32>)> = s
+        .uniform_blocks
+        .iter()
+        .map(|b| (b.name.clone(), b.binding))
+        .collect();
+    if !s.loose_uniforms.is_empty() {
+        names.push((gathered_block_name(stage).to_string(), None));
+    }
+    names
+}
+
+fn assign_bindings(
+    names: impl IntoIterator<Item = (String, Option<u32>)>,
+) -> BTreeMap<String, u32> {
+    let names: Vec<_> = names.into_iter().collect();
+    let mut free = FreeNumbers::new(names.iter().filter_map(|(_, b)| *b));
+    let mut out = BTreeMap::new();
+    for (name, explicit) in names {
+        out.entry(name)
+            .or_insert_with(|| explicit.unwrap_or_else(|| free.take()));
+    }
+    out
+}
+
+/// The plan for a shader on its own: its own blocks and varyings in order.
+pub fn plan_standalone(s: &Scanned, stage: Stage) -> LinkPlan {
+    LinkPlan {
+        bindings: assign_bindings(block_names(s, stage)),
+        locations: assign_locations(&varyings(s, stage), &BTreeMap::new()),
+        renames: BTreeMap::new(),
+    }
+}
+
+/// The plan for a vertex and fragment shader linked into one program.
+/// `renames` maps a fragment input key to the vertex output key it reads
+/// (the manifest's `varyings`). Unmatched fragment inputs get fresh locations;
+/// the stage-interface check reports them.
+pub fn plan_program(vs: &Scanned, fs: &Scanned, renames: &BTreeMap<String, String>) -> LinkPlan {
+    let bindings = assign_bindings(
+        block_names(vs, Stage::Vertex)
+            .into_iter()
+            .chain(block_names(fs, Stage::Fragment)),
+    );
+    let mut locations = assign_locations(&varyings(vs, Stage::Vertex), &BTreeMap::new());
+    let fs_vars = varyings(fs, Stage::Fragment);
+    let fixed: BTreeMap<String, u32> = fs_vars
+        .iter()
+        .filter_map(|v| {
+            let key = renames.get(&v.key).unwrap_or(&v.key);
+            locations.get(key).map(|l| (v.key.clone(), *l))
+        })
+        .collect();
+    for (k, l) in assign_locations(&fs_vars, &fixed) {
+        locations.entry(k).or_insert(l);
+    }
+    LinkPlan {
+        bindings,
+        locations,
+        renames: renames.clone(),
+    }
+}

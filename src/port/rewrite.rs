@@ -1,0 +1,680 @@
+//! The rewrite passes of the port, each a method of [`Porter`] that splices
+//! edits into the original text and logs what it did at the original line.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::ops::Range;
+
+use super::edit::Editor;
+use super::model::{
+    gathered_block_name, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember, PortedVar,
+    Rewrite,
+};
+use super::plan::FreeNumbers;
+use super::scan::{self, Direction, Packing, Scanned, Use};
+use crate::diag::{Diagnostic, Location};
+use crate::source::SourceFile;
+use crate::types::GlslType;
+use crate::Stage;
+
+/// Fixed-function built-ins removed from the core profile: there is nothing
+/// to port them to, the application must supply them.
+const LEGACY_BUILTINS: &[&str] = &[
+    "gl_Vertex",
+    "gl_Normal",
+    "gl_Color",
+    "gl_SecondaryColor",
+    "gl_FogCoord",
+    "gl_MultiTexCoord0",
+    "gl_MultiTexCoord1",
+    "gl_MultiTexCoord2",
+    "gl_MultiTexCoord3",
+    "gl_ModelViewMatrix",
+    "gl_ProjectionMatrix",
+    "gl_ModelViewProjectionMatrix",
+    "gl_NormalMatrix",
+    "gl_TextureMatrix",
+    "gl_ModelViewMatrixInverse",
+    "gl_ModelViewMatrixTranspose",
+    "gl_ModelViewMatrixInverseTranspose",
+    "gl_NormalScale",
+    "gl_LightSource",
+    "gl_LightModel",
+    "gl_FrontMaterial",
+    "gl_BackMaterial",
+    "gl_FrontLightModelProduct",
+    "gl_BackLightModelProduct",
+    "gl_FrontLightProduct",
+    "gl_BackLightProduct",
+    "gl_TexCoord",
+    "gl_FrontColor",
+    "gl_BackColor",
+    "gl_FrontSecondaryColor",
+    "gl_BackSecondaryColor",
+    "gl_FogFragCoord",
+    "gl_ClipVertex",
+    "gl_Fog",
+    "ftransform",
+];
+
+/// Runs every pass over one scanned shader under a link plan.
+pub(super) fn run(
+    src: &SourceFile,
+    stage: Stage,
+    s: &Scanned,
+    plan: &LinkPlan,
+    opts: PortOptions,
+) -> Result<Ported, Vec<Diagnostic>> {
+    let mut p = Porter {
+        src,
+        stage,
+        s,
+        plan,
+        opts,
+        ed: Editor::new(&src.text),
+        rewrites: Vec::new(),
+        errors: s.errors.clone(),
+        blocks: Vec::new(),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+        prelude: String::new(),
+        taken: s.globals.clone(),
+        widened: Vec::new(),
+    };
+    p.version();
+    p.legacy_builtins();
+    p.uniform_blocks();
+    p.loose_uniforms();
+    p.io_vars();
+    p.io_blocks();
+    p.frag_outputs();
+    p.finish_widening();
+    if !p.errors.is_empty() {
+        return Err(p.errors);
+    }
+    if !p.prelude.is_empty() {
+        let at = s.prelude_end;
+        p.ed.insert(at, std::mem::take(&mut p.prelude), at);
+    }
+    let (text, map) = p.ed.apply().map_err(|at| {
+        vec![Diagnostic::error(
+            crate::diag::Code::PortInternal,
+            "the port rewrote this text twice (a bug of shadercheck: please report it with this shader)",
+            Location::new(src, at..at + 1),
+        )]
+    })?;
+    let mut rewrites = p.rewrites;
+    rewrites.sort_by_key(|r| r.line);
+    let mut inputs = p.inputs;
+    let mut outputs = p.outputs;
+    inputs.sort_by_key(|v| v.location);
+    outputs.sort_by_key(|v| v.location);
+    Ok(Ported {
+        stage,
+        source: src.clone(),
+        text,
+        map,
+        rewrites,
+        blocks: p.blocks,
+        inputs,
+        outputs,
+        warnings: s.warnings.clone(),
+    })
+}
+
+struct Porter<'a> {
+    src: &'a SourceFile,
+    stage: Stage,
+    s: &'a Scanned,
+    plan: &'a LinkPlan,
+    opts: PortOptions,
+    ed: Editor<'a>,
+    rewrites: Vec<Rewrite>,
+    errors: Vec<Diagnostic>,
+    blocks: Vec<PortedBlock>,
+    inputs: Vec<PortedVar>,
+    outputs: Vec<PortedVar>,
+    /// Declarations generated after `#version` (fragment outputs).
+    prelude: String,
+    /// Global names in use, so that generated names do not collide.
+    taken: BTreeSet<String>,
+    /// Fragment outputs widened from vec3 to vec4: (private name, output name).
+    widened: Vec<(String, String)>,
+}
+
+impl Porter<'_> {
+    fn loc(&self, range: Range<usize>) -> Location {
+        Location::new(self.src, range)
+    }
+
+    fn log(&mut self, at: usize, what: impl Into<String>) {
+        let (line, _) = self.src.line_col(at);
+        self.rewrites.push(Rewrite {
+            line,
+            what: what.into(),
+        });
+    }
+
+    /// A global name not used by the shader, based on `base`.
+    fn fresh(&mut self, base: &str) -> String {
+        let mut name = base.to_string();
+        let mut n = 1;
+        while self.taken.contains(&name) {
+            name = format!("{base}{n}");
+            n += 1;
+        }
+        self.taken.insert(name.clone());
+        name
+    }
+
+    fn version(&mut self) {
+        match &self.s.version {
+            Some((440 | 450 | 460, _)) => {}
+            Some((v, range)) => {
+                self.ed.replace(range.clone(), "#version 450");
+                self.log(
+                    range.start,
+                    format!("`#version {v}` -> `#version 450` (naga accepts 440-460 only)"),
+                );
+            }
+            None => {
+                self.ed.insert(0, "#version 450\n", 0);
+                self.log(0, "added `#version 450` (the file declares no version)");
+            }
+        }
+    }
+
+    fn legacy_builtins(&mut self) {
+        for u in &self.s.uses {
+            if let Use::Var { name, range } = u {
+                if LEGACY_BUILTINS.contains(&name.as_str()) {
+                    self.errors.push(
+                        Diagnostic::error(
+                            crate::diag::Code::PortLegacyBuiltin,
+                            format!("`{name}` is fixed-function state with no core-profile equivalent"),
+                            self.loc(range.clone()),
+                        )
+                        .with_note("declare it yourself (a uniform block member or a vertex input) and have the application supply it"),
+                    );
+                }
+            }
+        }
+    }
+
+    fn binding(&mut self, block: &str, at: usize) -> u32 {
+        let found = self.plan.bindings.get(block).copied();
+        self.planned("binding", block, found, at)
+    }
+
+    fn location(&mut self, key: &str, at: usize) -> u32 {
+        let found = self.plan.locations.get(key).copied();
+        self.planned("location", key, found, at)
+    }
+
+    /// A binding or location the link plan assigned. One it did not is a
+    /// bug of the planner, an internal error: never location 0 for
+    /// everything, the very naga bug the port exists to avoid.
+    fn planned(&mut self, what: &str, key: &str, found: Option<u32>, at: usize) -> u32 {
+        found.unwrap_or_else(|| {
+            self.errors.push(Diagnostic::error(
+                crate::diag::Code::PortInternal,
+                format!("the link plan assigned no {what} to `{key}` (a bug of shadercheck: please report it with this shader)"),
+                self.loc(at..at + 1),
+            ));
+            0
+        })
+    }
+
+    fn uniform_blocks(&mut self) {
+        // Member names that naga would put in the global scope next to ours.
+        let mut others: BTreeMap<&str, usize> = BTreeMap::new();
+        for b in &self.s.uniform_blocks {
+            for m in &b.members {
+                *others.entry(m.name.as_str()).or_default() += 1;
+            }
+        }
+        for b in &self.s.uniform_blocks {
+            let binding = self.binding(&b.name, b.qualifier_range.start);
+            let qualifier = format!("layout(std140, set = 0, binding = {binding}) uniform");
+            self.ed.replace(b.qualifier_range.clone(), qualifier);
+            self.log(
+                b.range.start,
+                format!("uniform block `{}`: set = 0, binding = {binding}", b.name),
+            );
+            let mut members = Vec::new();
+            for m in &b.members {
+                let collides = b.instance.is_some()
+                    && (self.s.globals.contains(&m.name) || others.get(m.name.as_str()) > Some(&1));
+                let internal = if collides {
+                    let new = self.fresh(&format!("{}_{}", b.name, m.name));
+                    self.ed.replace(m.name_range.clone(), new.clone());
+                    self.log(m.name_range.start, format!(
+                        "member `{}.{}` renamed `{new}`: naga puts block members in the global scope, where `{}` would shadow or be shadowed by another global",
+                        b.name, m.name, m.name
+                    ));
+                    self.rename_member_uses(
+                        b.instance.as_deref().unwrap_or_default(),
+                        &m.name,
+                        &new,
+                    );
+                    new
+                } else {
+                    m.name.clone()
+                };
+                members.push(PortedMember {
+                    name: m.name.clone(),
+                    internal,
+                    ty: m.ty.clone(),
+                    location: self.loc(m.decl_range.clone()),
+                });
+            }
+            self.blocks.push(PortedBlock {
+                name: b.name.clone(),
+                instance: b.instance.clone(),
+                binding,
+                gathered: false,
+                packing: b.packing,
+                members,
+                location: self.loc(b.range.clone()),
+            });
+        }
+    }
+
+    fn rename_member_uses(&mut self, instance: &str, member: &str, new: &str) {
+        for u in &self.s.uses {
+            if let Use::Member {
+                base,
+                member: m,
+                member_range,
+                ..
+            } = u
+            {
+                if base == instance && m == member {
+                    self.ed.replace(member_range.clone(), new.to_string());
+                }
+            }
+        }
+    }
+
+    fn loose_uniforms(&mut self) {
+        let us = &self.s.loose_uniforms;
+        let Some(first) = us.first() else { return };
+        let name = gathered_block_name(self.stage);
+        let binding = self.binding(name, first.range.start);
+        let mut pieces = vec![(
+            format!("layout(std140, set = 0, binding = {binding}) uniform {name} {{"),
+            first.range.start,
+        )];
+        let mut members = Vec::new();
+        for u in us {
+            let m = scan::Member {
+                name: u.name.clone(),
+                ty: u.ty.clone(),
+                name_range: u.name_range.clone(),
+                decl_range: u.range.clone(),
+                qualifiers: Vec::new(),
+            };
+            self.errors.extend(scan::std140_member_errors(self.src, &m));
+            pieces.push((format!(" {} {};", u.ty, u.name), u.name_range.start));
+            if u.has_initializer {
+                self.errors.push(
+                    Diagnostic::error(
+                        crate::diag::Code::PortUnsupported,
+                        format!("loose uniform `{}` has an initializer, which a uniform block cannot hold", u.name),
+                        self.loc(u.range.clone()),
+                    )
+                    .with_note("remove it and have the application write the value"),
+                );
+            }
+            members.push(PortedMember {
+                name: u.name.clone(),
+                internal: u.name.clone(),
+                ty: u.ty.clone(),
+                location: self.loc(u.range.clone()),
+            });
+        }
+        pieces.push((" };".to_string(), first.range.start));
+        self.ed.replace_pieces(first.range.clone(), pieces);
+        let mut done = vec![first.range.clone()];
+        for u in &us[1..] {
+            if !done.contains(&u.range) {
+                self.ed.replace(u.range.clone(), "");
+                done.push(u.range.clone());
+            }
+        }
+        for u in us {
+            self.log(
+                u.range.start,
+                format!(
+                    "loose uniform `{}` gathered into std140 block `{name}` (binding {binding})",
+                    u.name
+                ),
+            );
+        }
+        self.blocks.push(PortedBlock {
+            name: name.to_string(),
+            instance: None,
+            binding,
+            gathered: true,
+            packing: Packing::Std140,
+            members,
+            location: self.loc(first.range.clone()),
+        });
+    }
+
+    fn is_varying(&self, dir: Direction) -> bool {
+        matches!(
+            (self.stage, dir),
+            (Stage::Vertex, Direction::Out) | (Stage::Fragment, Direction::In)
+        )
+    }
+
+    fn io_vars(&mut self) {
+        // Non-varying I/O (vertex inputs, fragment outputs): declaration order.
+        let mut own = FreeNumbers::new(
+            self.s
+                .io_vars
+                .iter()
+                .filter(|v| !self.is_varying(v.direction))
+                .filter_map(|v| v.location),
+        );
+        let mut groups: BTreeMap<usize, Vec<&scan::IoVar>> = BTreeMap::new();
+        for v in &self.s.io_vars {
+            groups.entry(v.range.start).or_default().push(v);
+        }
+        for vars in groups.values() {
+            let mut decls = Vec::new();
+            for v in vars {
+                let varying = self.is_varying(v.direction);
+                let location = match (v.location, varying) {
+                    (Some(l), _) => l,
+                    (None, true) => self.location(&v.name, v.range.start),
+                    (None, false) => own.take(),
+                };
+                let dir = if v.direction == Direction::In {
+                    "in"
+                } else {
+                    "out"
+                };
+                let var = PortedVar {
+                    key: v.name.clone(),
+                    name: v.name.clone(),
+                    internal: v.name.clone(),
+                    ty: v.ty.clone(),
+                    location,
+                    qualifiers: v.qualifiers.clone(),
+                    source: self.loc(v.range.clone()),
+                };
+                match v.direction {
+                    Direction::In => self.inputs.push(var),
+                    Direction::Out => self.outputs.push(var),
+                }
+                let why = match v.keyword.as_str() {
+                    "attribute" | "varying" => format!("`{}` -> `{dir}`, ", v.keyword),
+                    _ => String::new(),
+                };
+                if v.location.is_none() {
+                    self.log(
+                        v.range.start,
+                        format!("{why}`{}`: location = {location}", v.name),
+                    );
+                } else if !why.is_empty() {
+                    self.log(v.range.start, why.trim_end_matches(", ").to_string());
+                }
+                decls.push((v, location, dir));
+            }
+            let (v0, loc0, dir0) = decls[0];
+            if decls.len() == 1 && self.widens(v0) {
+                self.widen_output(v0, loc0);
+            } else if decls.len() == 1 {
+                let text = match v0.location {
+                    Some(_) => dir0.to_string(),
+                    None => format!("layout(location = {loc0}) {dir0}"),
+                };
+                self.ed.replace(v0.keyword_range.clone(), text);
+            } else {
+                // `in vec3 a, b;` needs one declaration per location.
+                let pieces = decls
+                    .iter()
+                    .map(|(v, l, d)| {
+                        let q = qualifier_prefix(&v.qualifiers);
+                        (
+                            format!("layout(location = {l}) {q}{d} {} {};", v.ty, v.name),
+                            v.range.start,
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join_pieces(" ");
+                self.ed.replace_pieces(v0.range.clone(), pieces);
+            }
+        }
+    }
+
+    fn io_blocks(&mut self) {
+        for b in &self.s.io_blocks {
+            let dir = if b.direction == Direction::In {
+                "in"
+            } else {
+                "out"
+            };
+            if !self.opts.flatten_io_blocks {
+                let key = b.members.first().map(|m| format!("{}.{}", b.name, m.name));
+                let first = match key {
+                    Some(k) => self.location(&k, b.range.start),
+                    None => 0,
+                };
+                self.ed.replace(
+                    b.qualifier_range.clone(),
+                    format!("layout(location = {first}) {dir}"),
+                );
+                self.log(
+                    b.range.start,
+                    format!(
+                        "I/O block `{}` kept as a block (flattening off): location = {first}",
+                        b.name
+                    ),
+                );
+                continue;
+            }
+            let mut pieces = Vec::new();
+            for m in &b.members {
+                let key = format!("{}.{}", b.name, m.name);
+                let location = self.location(&key, b.range.start);
+                let internal = match &b.instance {
+                    Some(_) => self.fresh(&format!("{}_{}", b.name, m.name)),
+                    None => m.name.clone(),
+                };
+                let mut quals = b.qualifiers.clone();
+                quals.extend(m.qualifiers.iter().cloned());
+                let q = qualifier_prefix(&quals);
+                pieces.push((
+                    format!(
+                        "layout(location = {location}) {q}{dir} {} {internal};",
+                        m.ty
+                    ),
+                    m.decl_range.start,
+                ));
+                let shown = match &b.instance {
+                    Some(i) => format!("{i}.{}", m.name),
+                    None => m.name.clone(),
+                };
+                self.log(m.decl_range.start, format!(
+                    "I/O block member `{shown}` flattened to `{dir} {internal}` at location {location} (naga mis-scopes block members)"
+                ));
+                if let Some(inst) = &b.instance {
+                    for u in &self.s.uses {
+                        if let Use::Member {
+                            base,
+                            member,
+                            range,
+                            ..
+                        } = u
+                        {
+                            if base == inst && *member == m.name {
+                                self.ed.replace(range.clone(), internal.clone());
+                            }
+                        }
+                    }
+                }
+                let var = PortedVar {
+                    key,
+                    name: shown,
+                    internal,
+                    ty: m.ty.clone(),
+                    location,
+                    qualifiers: quals,
+                    source: self.loc(m.decl_range.clone()),
+                };
+                match b.direction {
+                    Direction::In => self.inputs.push(var),
+                    Direction::Out => self.outputs.push(var),
+                }
+            }
+            self.ed
+                .replace_pieces(b.range.clone(), pieces.join_pieces("\n"));
+        }
+    }
+
+    /// A `vec3` fragment output cannot feed an RGBA target in WebGPU (an
+    /// output needs every component of its target's format, and wgpu may
+    /// silently write nothing). The output becomes a private variable, and a
+    /// new `main` (see [`Self::finish_widening`]) calls the user's and writes
+    /// `vec4(value, 1.0)`: GL leaves alpha undefined here, 1.0 is what an RGB
+    /// framebuffer shows.
+    fn widens(&self, v: &scan::IoVar) -> bool {
+        self.stage == Stage::Fragment
+            && v.direction == Direction::Out
+            && v.ty == GlslType::vector(crate::types::Scalar::Float, 3)
+            && self.s.main_name.is_some()
+    }
+
+    fn widen_output(&mut self, v: &scan::IoVar, location: u32) {
+        let wide = self.fresh(&format!("{}_rgba", v.name));
+        self.ed
+            .replace(v.range.clone(), format!("vec3 {};", v.name));
+        self.prelude
+            .push_str(&format!("\nlayout(location = {location}) out vec4 {wide};"));
+        self.log(v.range.start, format!(
+            "`out vec3 {}` widened to `out vec4 {wide}` (alpha 1.0) at location {location}: WebGPU needs every component of an RGBA target",
+            v.name
+        ));
+        if let Some(o) = self.outputs.iter_mut().find(|o| o.name == v.name) {
+            o.internal = wide.clone();
+            o.ty = GlslType::vector(crate::types::Scalar::Float, 4);
+        }
+        self.widened.push((v.name.clone(), wide));
+    }
+
+    /// Renames the user's `main` and appends a `main` that calls it, then
+    /// writes the widened outputs.
+    fn finish_widening(&mut self) {
+        let Some(main) = self.s.main_name.clone() else {
+            return;
+        };
+        if self.widened.is_empty() {
+            return;
+        }
+        let user_main = self.fresh("main_ported");
+        self.ed.replace(main.clone(), user_main.clone());
+        let mut epilogue = format!("\nvoid main() {{\n    {user_main}();\n");
+        for (name, wide) in &self.widened {
+            epilogue.push_str(&format!("    {wide} = vec4({name}, 1.0);\n"));
+        }
+        epilogue.push_str("}\n");
+        self.ed.insert(self.s.end, epilogue, main.start);
+    }
+
+    /// `gl_FragColor` and `gl_FragData[i]` become declared outputs.
+    fn frag_outputs(&mut self) {
+        let mut declared: BTreeMap<u32, String> = BTreeMap::new();
+        let mut covered: Vec<Range<usize>> = Vec::new();
+        for u in &self.s.uses {
+            let (index, range) = match u {
+                Use::Var { name, range } if name == "gl_FragColor" => (0, range),
+                Use::Indexed { name, index, range } if name == "gl_FragData" => {
+                    covered.push(range.clone());
+                    match index {
+                        Some(i) => (*i, range),
+                        None => {
+                            self.errors.push(Diagnostic::error(
+                                crate::diag::Code::PortUnsupported,
+                                "`gl_FragData` indexed by a non-constant expression cannot be ported",
+                                self.loc(range.clone()),
+                            ));
+                            continue;
+                        }
+                    }
+                }
+                _ => continue,
+            };
+            if self.stage != Stage::Fragment {
+                continue;
+            }
+            let name = match declared.get(&index) {
+                Some(n) => n.clone(),
+                None => {
+                    let n = self.fresh(if index == 0 { "fragColor" } else { "fragData" });
+                    let n = if index == 0 { n } else { format!("{n}{index}") };
+                    self.prelude
+                        .push_str(&format!("\nlayout(location = {index}) out vec4 {n};"));
+                    self.outputs.push(PortedVar {
+                        key: n.clone(),
+                        name: if index == 0 {
+                            "gl_FragColor".into()
+                        } else {
+                            format!("gl_FragData[{index}]")
+                        },
+                        internal: n.clone(),
+                        ty: GlslType::vector(crate::types::Scalar::Float, 4),
+                        location: index,
+                        qualifiers: Vec::new(),
+                        source: self.loc(range.clone()),
+                    });
+                    self.log(
+                        range.start,
+                        format!(
+                            "built-in output replaced by `layout(location = {index}) out vec4 {n}`"
+                        ),
+                    );
+                    declared.insert(index, n.clone());
+                    n
+                }
+            };
+            self.ed.replace(range.clone(), name);
+        }
+        for u in &self.s.uses {
+            if let Use::Var { name, range } = u {
+                if name == "gl_FragData"
+                    && !covered
+                        .iter()
+                        .any(|c| c.start <= range.start && range.end <= c.end)
+                {
+                    self.errors.push(Diagnostic::error(
+                        crate::diag::Code::PortUnsupported,
+                        "`gl_FragData` used without a constant index cannot be ported",
+                        self.loc(range.clone()),
+                    ));
+                }
+            }
+        }
+    }
+}
+
+fn qualifier_prefix(q: &[String]) -> String {
+    q.iter().map(|w| format!("{w} ")).collect()
+}
+
+/// Joins generated pieces with a separator attributed to the following piece.
+trait JoinPieces {
+    fn join_pieces(self, sep: &str) -> Vec<(String, usize)>;
+}
+
+impl JoinPieces for Vec<(String, usize)> {
+    fn join_pieces(self, sep: &str) -> Vec<(String, usize)> {
+        let mut out = Vec::with_capacity(self.len());
+        for (i, (text, origin)) in self.into_iter().enumerate() {
+            let text = if i == 0 { text } else { format!("{sep}{text}") };
+            out.push((text, origin));
+        }
+        out
+    }
+}
