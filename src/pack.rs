@@ -9,8 +9,8 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use crate::corpus::UniformSource;
 use crate::diag::Diagnostic;
-use crate::layout::rules::{layout_of, Rules};
 use crate::reflect::BlockReflection;
+use crate::rules::{layout_of, Rules};
 use crate::scene::{Material, Matrices, WorldLight};
 use crate::types::{GlslType, Scalar};
 

@@ -295,8 +295,7 @@ fn misplace(program: &ReadyProgram, uniforms: &mut [UniformBuffer], member: &str
         else {
             continue;
         };
-        let size = crate::layout::rules::layout_of(&m.ty, crate::layout::rules::Rules::Std140).size
-            as usize;
+        let size = crate::rules::layout_of(&m.ty, crate::rules::Rules::Std140).size as usize;
         let from = ir.offset as usize;
         let to = (from as i64 + by).clamp(0, (buf.bytes.len() - size) as i64) as usize;
         let bytes = buf.bytes[from..from + size].to_vec();

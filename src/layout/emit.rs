@@ -8,8 +8,8 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::rules::{layout_of, Rules};
 use super::{BlockTable, LayoutReport};
+use crate::rules::{layout_of, Rules};
 use crate::types::{GlslType, Scalar};
 
 /// Rust spelling of a GLSL type whose size equals its std140 size, and the
@@ -97,7 +97,7 @@ fn struct_def(
     structs: &mut BTreeMap<String, String>,
 ) -> String {
     let name = &rust_ident(name);
-    let placed = super::rules::block_layout(members.iter().map(|(_, t)| t), Rules::Std140);
+    let placed = crate::rules::block_layout(members.iter().map(|(_, t)| t), Rules::Std140);
     let mut fields = String::new();
     let mut asserts = String::new();
     let mut by_name = String::new();

@@ -11,6 +11,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
+use super::ProgramLayout;
+use crate::diag::{Diagnostic, Location};
+
 pub const PROGRAM: &str = "glslangValidator";
 
 /// A block as glslang reflects it.
@@ -129,6 +132,55 @@ pub fn parse(text: &str) -> GlslangReflection {
         out.insert(name.clone(), b);
     }
     out
+}
+
+/// Compares a program's tables with glslang's reflection: any difference in
+/// a member offset or a block size is an error (one of us is wrong).
+pub fn compare_with_glslang(p: &mut ProgramLayout, g: &GlslangReflection) {
+    p.glslang = true;
+    for b in &mut p.blocks {
+        let name = if b.gathered {
+            DEFAULT_BLOCK
+        } else {
+            b.name.as_str()
+        };
+        let Some(gb) = g.get(name) else {
+            p.diagnostics.push(Diagnostic::error(
+                crate::diag::Code::LayoutGlslang,
+                format!("glslang does not reflect block `{}`", b.name),
+                Location::file(p.vertex.clone()),
+            ));
+            continue;
+        };
+        b.glslang_size = Some(gb.size);
+        if gb.size != b.std140_size {
+            p.diagnostics.push(Diagnostic::error(
+                crate::diag::Code::LayoutGlslang,
+                format!(
+                    "block `{}`: std140 size {} here, {} by glslang",
+                    b.name, b.std140_size, gb.size
+                ),
+                Location::file(b.declared.join(", ")),
+            ));
+        }
+        for m in &mut b.members {
+            m.glslang = gb.members.get(&m.name).copied();
+            if m.glslang != Some(m.std140.offset) {
+                m.agrees = false;
+                p.diagnostics.push(Diagnostic::error(
+                    crate::diag::Code::LayoutGlslang,
+                    format!(
+                        "`{}.{}`: std140 offset {} here, {} by glslang",
+                        b.name,
+                        m.name,
+                        m.std140.offset,
+                        m.glslang.map_or("none".into(), |o| o.to_string())
+                    ),
+                    Location::file(b.declared.join(", ")),
+                ));
+            }
+        }
+    }
 }
 
 #[cfg(test)]
