@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::diag::{Diagnostic, Location};
+pub use crate::scene::quantity::Quantity;
 use crate::source::SourceFile;
 use crate::Stage;
 
@@ -54,13 +55,58 @@ pub struct ProgramSpec {
 
 /// Where a uniform member's value comes from: a scene quantity by name
 /// (`pvm`, `normal_matrix`, `light.direction`, `light.spot_direction@camera`,
-/// `material.diffuse`, ...; see `pack.rs`), or a constant.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(untagged)]
+/// `material.diffuse`, ...; see [`Quantity`]), or a constant. A name is
+/// parsed when the file is read, so a typo is an error at its line.
+#[derive(Debug, Clone, PartialEq)]
 pub enum UniformSource {
     Number(f64),
     Vector(Vec<f64>),
-    Quantity(String),
+    Quantity(Quantity),
+}
+
+impl Serialize for UniformSource {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            UniformSource::Number(x) => s.serialize_f64(*x),
+            UniformSource::Vector(v) => v.serialize(s),
+            UniformSource::Quantity(q) => s.serialize_str(&q.to_string()),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for UniformSource {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = UniformSource;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, a list of numbers, or a quantity name such as \"pvm\"")
+            }
+            fn visit_f64<E>(self, x: f64) -> Result<UniformSource, E> {
+                Ok(UniformSource::Number(x))
+            }
+            fn visit_i64<E>(self, x: i64) -> Result<UniformSource, E> {
+                Ok(UniformSource::Number(x as f64))
+            }
+            fn visit_u64<E>(self, x: u64) -> Result<UniformSource, E> {
+                Ok(UniformSource::Number(x as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<UniformSource, E> {
+                v.parse().map(UniformSource::Quantity).map_err(E::custom)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> Result<UniformSource, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = a.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(UniformSource::Vector(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]

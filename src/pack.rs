@@ -7,6 +7,8 @@ use std::collections::BTreeMap;
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
+use crate::scene::quantity::{LightField, MaterialField, Quantity};
+
 use crate::corpus::UniformSource;
 use crate::diag::Diagnostic;
 use crate::reflect::BlockReflection;
@@ -57,82 +59,51 @@ impl SceneValues {
         }
     }
 
-    /// A quantity by name: `pvm`, `view_model`, `view`, `model`,
-    /// `projection`, `normal_matrix`, `light[i].direction` (vec4, w = 0),
-    /// `light[i].position` (vec4, w = 1), `light[i].spot_direction` (vec3),
-    /// `light[i].cutoff` (radians), `light[i].cos_cutoff`, `light[i].color`,
-    /// `material.{diffuse,ambient,specular,emissive,shininess}`. Light
-    /// vectors are in world space; `@camera` moves them to camera space.
-    /// `light` alone means `light[0]`.
-    pub fn quantity(&self, name: &str) -> Result<Value, String> {
-        let (base, space) = match name.split_once('@') {
-            Some((b, s)) => (b, s),
-            None => (name, "world"),
-        };
-        if !matches!(space, "world" | "camera") {
-            return Err(format!("unknown space `@{space}` (world or camera)"));
-        }
+    /// The value of a quantity (see [`Quantity`]). Light vectors are kept in
+    /// world space; a quantity read `@camera` is moved by the scene's one
+    /// change-of-space table ([`crate::scene::Matrices::from_world`]).
+    pub fn quantity(&self, q: &Quantity) -> Result<Value, String> {
         let m = &self.matrices;
-        let camera = space == "camera";
-        if let Some(rest) = base.strip_prefix("light") {
-            let (index, field) =
-                light_field(rest).ok_or_else(|| format!("`{name}`: expected light[i].field"))?;
+        if let Quantity::Light {
+            index,
+            field,
+            space,
+        } = *q
+        {
             let l = self
                 .lights
                 .get(index)
-                .ok_or_else(|| format!("`{name}`: the scene has {} light(s)", self.lights.len()))?;
-            let dir = |v: DVec3| {
-                if camera {
-                    m.view.transform_vector3(v)
-                } else {
-                    v
-                }
-            };
-            let point = |p: DVec3| {
-                if camera {
-                    m.view.transform_point3(p)
-                } else {
-                    p
-                }
-            };
+                .ok_or_else(|| format!("`{q}`: the scene has {} light(s)", self.lights.len()))?;
+            let to = m.from_world(space);
             return Ok(match field {
-                "direction" => vec4(DVec4::from((dir(l.direction), 0.0))),
-                "position" => vec4(DVec4::from((point(l.position), 1.0))),
-                "spot_direction" => vec3(dir(l.spot_direction)),
-                "cutoff" => Value::Scalar(l.cutoff),
-                "cos_cutoff" => Value::Scalar(l.cutoff.cos()),
-                "color" => vec3(l.color),
-                _ => return Err(format!("unknown light quantity `{field}`")),
+                LightField::Direction => {
+                    vec4(DVec4::from((to.transform_vector3(l.direction), 0.0)))
+                }
+                LightField::Position => vec4(DVec4::from((to.transform_point3(l.position), 1.0))),
+                LightField::SpotDirection => vec3(to.transform_vector3(l.spot_direction)),
+                LightField::Cutoff => Value::Scalar(l.cutoff),
+                LightField::CosCutoff => Value::Scalar(l.cutoff.cos()),
+                LightField::Color => vec3(l.color),
             });
         }
-        if camera {
-            return Err(format!("`{name}`: only light vectors take a space"));
-        }
         let mat = &self.material;
-        Ok(match base {
-            "pvm" => mat4(m.pvm),
-            "view_model" => mat4(m.view_model),
-            "view" => mat4(m.view),
-            "model" => mat4(m.model),
-            "projection" => mat4(m.projection),
-            "normal_matrix" => mat3(m.normal),
-            "material.diffuse" => Value::Vector(mat.diffuse.to_vec()),
-            "material.ambient" => Value::Vector(mat.ambient.to_vec()),
-            "material.specular" => Value::Vector(mat.specular.to_vec()),
-            "material.emissive" => Value::Vector(mat.emissive.to_vec()),
-            "material.shininess" => Value::Scalar(*mat.shininess.get_ref()),
-            _ => return Err(format!("unknown quantity `{name}`")),
+        Ok(match q {
+            Quantity::Pvm => mat4(m.pvm),
+            Quantity::ViewModel => mat4(m.view_model),
+            Quantity::View => mat4(m.view),
+            Quantity::Model => mat4(m.model),
+            Quantity::Projection => mat4(m.projection),
+            Quantity::NormalMatrix => mat3(m.normal),
+            Quantity::Material(f) => match f {
+                MaterialField::Diffuse => Value::Vector(mat.diffuse.to_vec()),
+                MaterialField::Ambient => Value::Vector(mat.ambient.to_vec()),
+                MaterialField::Specular => Value::Vector(mat.specular.to_vec()),
+                MaterialField::Emissive => Value::Vector(mat.emissive.to_vec()),
+                MaterialField::Shininess => Value::Scalar(*mat.shininess.get_ref()),
+            },
+            Quantity::Light { .. } => unreachable!("handled above"),
         })
     }
-}
-
-fn light_field(rest: &str) -> Option<(usize, &str)> {
-    if let Some(f) = rest.strip_prefix('.') {
-        return Some((0, f));
-    }
-    let rest = rest.strip_prefix('[')?;
-    let (i, f) = rest.split_once("].")?;
-    Some((i.parse().ok()?, f))
 }
 
 fn resolve(source: &UniformSource, values: Option<&SceneValues>) -> Result<Value, String> {

@@ -314,3 +314,22 @@ fn a_frame_over_the_devices_limits_is_refused_naming_the_limit() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("max_buffer_size"), "{err}");
 }
+
+#[test]
+fn a_typo_in_a_uniform_source_is_an_error_at_its_manifest_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("programs.toml");
+    std::fs::write(
+        &path,
+        "[uniforms]\n\"Matrices.pvm\" = \"pvm\"\n\"Materials.diffuse\" = \"material.difuse\"\n",
+    )
+    .unwrap();
+    let d = Manifest::load(&path).unwrap_err();
+    assert_eq!(d.location.line, 3, "{d:#?}");
+    assert!(
+        d.message.contains("unknown material quantity `difuse`"),
+        "{}",
+        d.message
+    );
+    assert!(d.message.contains("diffuse, ambient"), "{}", d.message);
+}

@@ -134,8 +134,9 @@ impl Uniforms {
     /// (`pack::SceneValues::quantity`), cast to f32 as they are packed.
     pub fn of(values: &SceneValues) -> Result<Uniforms, RefError> {
         let q = |name: &str| {
+            let q: crate::scene::quantity::Quantity = name.parse().map_err(RefError::Quantity)?;
             values
-                .quantity(name)
+                .quantity(&q)
                 .map(|v| f32s(&v))
                 .map_err(RefError::Quantity)
         };

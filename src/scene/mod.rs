@@ -7,6 +7,7 @@
 
 pub mod effects;
 pub mod mesh;
+pub mod quantity;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -190,6 +191,26 @@ pub struct Matrices {
     pub pvm: DMat4,
     /// Inverse transpose of the upper 3x3 of `view_model`.
     pub normal: DMat3,
+}
+
+impl Matrices {
+    /// Every change of space of a scene is one of these two.
+    /// From where a light is given to world space.
+    pub fn to_world(&self, from: Space) -> DMat4 {
+        match from {
+            Space::Model => self.model,
+            Space::World => DMat4::IDENTITY,
+            Space::Camera => self.view.inverse(),
+        }
+    }
+
+    /// From world space to where a shader reads a light vector.
+    pub fn from_world(&self, to: quantity::ReadSpace) -> DMat4 {
+        match to {
+            quantity::ReadSpace::World => DMat4::IDENTITY,
+            quantity::ReadSpace::Camera => self.view,
+        }
+    }
 }
 
 /// A light with its vectors in world space (what the notes' shaders take).
@@ -379,15 +400,10 @@ impl Scene {
     /// The lights with their vectors moved to world space.
     pub fn world_lights(&self) -> Vec<WorldLight> {
         let m = self.matrices();
-        let camera_to_world = m.view.inverse();
         self.lights
             .iter()
             .map(|l| {
-                let to_world = match l.space {
-                    Space::Model => m.model,
-                    Space::World => DMat4::IDENTITY,
-                    Space::Camera => camera_to_world,
-                };
+                let to_world = m.to_world(l.space);
                 let vector = |v: [f64; 3]| {
                     (to_world * DVec4::from((DVec3::from(v), 0.0)))
                         .truncate()
