@@ -472,3 +472,73 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
     out
 }
 pub mod html;
+
+/// One line for a rendered scene (from the same summary `--format json` prints).
+pub fn render_text(summary: &serde_json::Value) -> String {
+    let str_of = |k: &str| summary[k].as_str().unwrap_or_default().to_string();
+    let outputs: Vec<String> = summary["outputs"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    format!(
+        "rendered {} (program {}) on {} ({}): {}x{}, {} non-finite pixels{}\n",
+        str_of("scene"),
+        str_of("program"),
+        summary["adapter"]["name"].as_str().unwrap_or_default(),
+        summary["adapter"]["driver_info"]
+            .as_str()
+            .unwrap_or_default(),
+        summary["width"],
+        summary["height"],
+        summary["non_finite_pixels"],
+        if outputs.is_empty() {
+            String::new()
+        } else {
+            format!(" -> {}", outputs.join(", "))
+        }
+    )
+}
+
+/// The cases of a probe run, inputs and outputs.
+pub fn probe_text(r: &crate::cases::ProbeReport) -> String {
+    use std::fmt::Write;
+    let mut out = format!(
+        "probe {} {} shader on {} ({} cases)\n",
+        r.program,
+        r.stage.name(),
+        r.adapter.name,
+        r.rows.len()
+    );
+    let fmt = |v: &[f32]| {
+        format!(
+            "[{}]",
+            v.iter()
+                .map(|x| format!("{x:.7}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    for (i, row) in r.rows.iter().enumerate() {
+        let ins: Vec<String> = row
+            .inputs
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", fmt(v)))
+            .collect();
+        let outs: Vec<String> = row
+            .outputs
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", v.as_deref().map_or("clipped".to_string(), fmt)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "  case {i}: {}\n    -> {}",
+            ins.join(", "),
+            outs.join(", ")
+        );
+    }
+    out
+}

@@ -5,12 +5,12 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::corpus::Manifest;
 use crate::diag::{self, Diagnostic, Location};
 use crate::jobs::{self, Status};
 use crate::port::PortOptions;
-use crate::program::Program;
 use crate::report::{self, Targets};
+
+mod targets;
 
 pub const EXIT_OK: i32 = 0;
 pub const EXIT_FINDINGS: i32 = 1;
@@ -242,94 +242,8 @@ fn translate(a: &TranslateArgs) -> i32 {
     }
 }
 
-/// What `layout` checks: programs of a manifest, or an ad-hoc pair of files
-/// (with no varying mapping: a mismatch is reported, not guessed).
-fn layout_targets(a: &LayoutArgs, opts: PortOptions) -> Result<Vec<Program>, Diagnostic> {
-    let load = || Manifest::load(&a.manifest);
-    if a.targets.is_empty() {
-        return Ok(Program::all(&load()?, None, opts));
-    }
-    let (files, names): (Vec<&String>, Vec<&String>) = a
-        .targets
-        .iter()
-        .partition(|t| crate::Stage::from_path(std::path::Path::new(t)).is_some());
-    let mut programs = Vec::new();
-    let mut program_names = Vec::new();
-    for t in names {
-        let path = std::path::Path::new(t);
-        if path.is_dir() {
-            let m = Manifest::find(path)?.ok_or_else(|| {
-                Diagnostic::error(
-                    crate::diag::Code::InputManifest,
-                    "no programs.toml in this directory",
-                    Location::file(t.clone()),
-                )
-            })?;
-            programs.extend(Program::all(&m, None, opts));
-        } else {
-            program_names.push(t.clone());
-        }
-    }
-    if !program_names.is_empty() {
-        let m = load()?;
-        for n in &program_names {
-            if m.program(n).is_none() {
-                return Err(crate::program::unknown_program(
-                    &m,
-                    &a.manifest,
-                    n,
-                    crate::diag::Code::InputProgram,
-                    Location::file(a.manifest.display().to_string()),
-                )
-                .with_note("a target is a program name, a directory with a programs.toml, or a .vert and a .frag file"));
-            }
-        }
-        programs.extend(Program::all(&m, Some(&program_names), opts));
-    }
-    if !files.is_empty() {
-        let pick = |st| {
-            files
-                .iter()
-                .filter(|f| crate::Stage::from_path(std::path::Path::new(f)) == Some(st))
-                .collect::<Vec<_>>()
-        };
-        let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
-        if v.len() != 1 || f.len() != 1 {
-            return Err(Diagnostic::error(
-                crate::diag::Code::InputPair,
-                "give one vertex (.vert) and one fragment (.frag) shader, or program names",
-                Location::file(
-                    files
-                        .iter()
-                        .map(|s| s.as_str())
-                        .collect::<Vec<_>>()
-                        .join(" "),
-                ),
-            ));
-        }
-        for p in [v[0], f[0]] {
-            if !std::path::Path::new(p).is_file() {
-                return Err(Diagnostic::error(
-                    crate::diag::Code::InputMissing,
-                    "no such file",
-                    Location::file(p.to_string()),
-                ));
-            }
-        }
-        let name = format!("{} + {}", v[0], f[0]);
-        programs.push(Program::build(
-            &name,
-            v[0].as_ref(),
-            f[0].as_ref(),
-            &Default::default(),
-            opts,
-        ));
-    }
-    Ok(programs)
-}
-
 fn layout(a: &LayoutArgs) -> i32 {
-    let programs = match layout_targets(a, PortOptions::default()) {
+    let programs = match targets::layout_targets(a, PortOptions::default()) {
         Ok(p) => p,
         Err(d) => return fatal(&d),
     };
@@ -411,21 +325,7 @@ fn render(a: &RenderArgs) -> i32 {
             "{}",
             serde_json::to_string_pretty(&summary).expect("plain data serialises")
         ),
-        Format::Text => println!(
-            "rendered {} (program {}) on {} ({}): {}x{}, {} non-finite pixels{}",
-            a.scene.display(),
-            prepared.program.spec.name,
-            gpu.adapter.name,
-            gpu.adapter.driver_info,
-            img.width,
-            img.height,
-            non_finite,
-            if written.is_empty() {
-                String::new()
-            } else {
-                format!(" -> {}", written.join(", "))
-            }
-        ),
+        Format::Text => print!("{}", report::render_text(&summary)),
     }
     EXIT_OK
 }
@@ -465,39 +365,7 @@ fn probe(a: &ProbeArgs) -> i32 {
             "{}",
             serde_json::to_string_pretty(&r).expect("plain data serialises")
         ),
-        Format::Text => {
-            println!(
-                "probe {} {} shader on {} ({} cases)",
-                r.program,
-                r.stage.name(),
-                r.adapter.name,
-                r.rows.len()
-            );
-            for (i, row) in r.rows.iter().enumerate() {
-                let fmt = |v: &[f32]| {
-                    format!(
-                        "[{}]",
-                        v.iter()
-                            .map(|x| format!("{x:.7}"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
-                };
-                let ins: Vec<String> = row
-                    .inputs
-                    .iter()
-                    .map(|(k, v)| format!("{k} = {}", fmt(v)))
-                    .collect();
-                let outs: Vec<String> = row
-                    .outputs
-                    .iter()
-                    .map(|(k, v)| {
-                        format!("{k} = {}", v.as_deref().map_or("clipped".to_string(), fmt))
-                    })
-                    .collect();
-                println!("  case {i}: {}\n    -> {}", ins.join(", "), outs.join(", "));
-            }
-        }
+        Format::Text => print!("{}", report::probe_text(&r)),
     }
     EXIT_OK
 }

@@ -1,0 +1,99 @@
+//! Which programs a command's targets name: program names, manifest
+//! directories, or an ad-hoc pair of files.
+
+use std::path::Path;
+
+use super::LayoutArgs;
+use crate::corpus::Manifest;
+use crate::diag::{Diagnostic, Location};
+use crate::port::PortOptions;
+use crate::program::Program;
+
+/// What `layout` checks: programs of a manifest, or an ad-hoc pair of files
+/// (with no varying mapping: a mismatch is reported, not guessed).
+pub(super) fn layout_targets(
+    a: &LayoutArgs,
+    opts: PortOptions,
+) -> Result<Vec<Program>, Diagnostic> {
+    let load = || Manifest::load(&a.manifest);
+    if a.targets.is_empty() {
+        return Ok(Program::all(&load()?, None, opts));
+    }
+    let (files, names): (Vec<&String>, Vec<&String>) = a
+        .targets
+        .iter()
+        .partition(|t| crate::Stage::from_path(Path::new(t)).is_some());
+    let mut programs = Vec::new();
+    let mut program_names = Vec::new();
+    for t in names {
+        let path = Path::new(t);
+        if path.is_dir() {
+            let m = Manifest::find(path)?.ok_or_else(|| {
+                Diagnostic::error(
+                    crate::diag::Code::InputManifest,
+                    "no programs.toml in this directory",
+                    Location::file(t.clone()),
+                )
+            })?;
+            programs.extend(Program::all(&m, None, opts));
+        } else {
+            program_names.push(t.clone());
+        }
+    }
+    if !program_names.is_empty() {
+        let m = load()?;
+        for n in &program_names {
+            if m.program(n).is_none() {
+                return Err(crate::program::unknown_program(
+                    &m,
+                    &a.manifest,
+                    n,
+                    crate::diag::Code::InputProgram,
+                    Location::file(a.manifest.display().to_string()),
+                )
+                .with_note("a target is a program name, a directory with a programs.toml, or a .vert and a .frag file"));
+            }
+        }
+        programs.extend(Program::all(&m, Some(&program_names), opts));
+    }
+    if !files.is_empty() {
+        let pick = |st| {
+            files
+                .iter()
+                .filter(|f| crate::Stage::from_path(Path::new(f)) == Some(st))
+                .collect::<Vec<_>>()
+        };
+        let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
+        if v.len() != 1 || f.len() != 1 {
+            return Err(Diagnostic::error(
+                crate::diag::Code::InputPair,
+                "give one vertex (.vert) and one fragment (.frag) shader, or program names",
+                Location::file(
+                    files
+                        .iter()
+                        .map(|s| s.as_str())
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                ),
+            ));
+        }
+        for p in [v[0], f[0]] {
+            if !Path::new(p).is_file() {
+                return Err(Diagnostic::error(
+                    crate::diag::Code::InputMissing,
+                    "no such file",
+                    Location::file(p.to_string()),
+                ));
+            }
+        }
+        let name = format!("{} + {}", v[0], f[0]);
+        programs.push(Program::build(
+            &name,
+            v[0].as_ref(),
+            f[0].as_ref(),
+            &Default::default(),
+            opts,
+        ));
+    }
+    Ok(programs)
+}
