@@ -198,7 +198,7 @@ pub fn pack_block(
     let mut buf = vec![0u8; size];
     let mut errors = Vec::new();
     for m in &block.members {
-        let key = format!("{}.{}", block.name, m.name);
+        let key = format!("{}.{}", block.id.name, m.name);
         let Some(ir) = m.naga else {
             errors.push(Diagnostic::error(
                 crate::diag::Code::PackLayout,

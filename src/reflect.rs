@@ -10,7 +10,7 @@
 use serde::Serialize;
 
 use crate::diag::Location;
-use crate::port::{Ported, PortedVar};
+use crate::port::{BlockId, Ported, PortedVar};
 use crate::types::GlslType;
 use crate::Stage;
 
@@ -42,11 +42,8 @@ pub struct MemberReflection {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BlockReflection {
-    pub name: String,
-    pub instance: Option<String>,
-    pub binding: u32,
-    /// The block the port made of loose uniforms.
-    pub gathered: bool,
+    #[serde(flatten)]
+    pub id: BlockId,
     pub location: Location,
     pub members: Vec<MemberReflection>,
     /// The IR struct's size (naga's span).
@@ -77,7 +74,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
         .blocks
         .iter()
         .map(|b| {
-            let ir = module.and_then(|m| uniform_struct(m, b.binding));
+            let ir = module.and_then(|m| uniform_struct(m, b.id.binding));
             let (members, naga_size, wgsl_size) = match (ir, module) {
                 (Some((members, span)), Some(m)) => {
                     let natural = natural_offsets(&layouter, members);
@@ -124,10 +121,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
                 ),
             };
             BlockReflection {
-                name: b.name.clone(),
-                instance: b.instance.clone(),
-                binding: b.binding,
-                gathered: b.gathered,
+                id: b.id.clone(),
                 location: b.location.clone(),
                 members,
                 naga_size,

@@ -33,12 +33,12 @@ impl ReadyProgram {
             .iter()
             .chain(&self.fragment.reflection.blocks)
         {
-            if out.iter().any(|u| u.binding == b.binding) {
+            if out.iter().any(|u| u.binding == b.id.binding) {
                 continue;
             }
             match pack::pack_block(b, &sources, values) {
                 Ok(bytes) => out.push(UniformBuffer {
-                    binding: b.binding,
+                    binding: b.id.binding,
                     bytes,
                 }),
                 Err(d) => errors.extend(d),
@@ -287,12 +287,14 @@ fn misplace(program: &ReadyProgram, uniforms: &mut [UniformBuffer], member: &str
         let Some(m) = b
             .members
             .iter()
-            .find(|m| format!("{}.{}", b.name, m.name) == member)
+            .find(|m| format!("{}.{}", b.id.name, m.name) == member)
         else {
             continue;
         };
-        let (Some(ir), Some(buf)) = (m.naga, uniforms.iter_mut().find(|u| u.binding == b.binding))
-        else {
+        let (Some(ir), Some(buf)) = (
+            m.naga,
+            uniforms.iter_mut().find(|u| u.binding == b.id.binding),
+        ) else {
             continue;
         };
         let size = crate::rules::layout_of(&m.ty, crate::rules::Rules::Std140).size as usize;

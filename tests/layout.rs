@@ -81,7 +81,7 @@ fn glslang_agrees_on_every_offset_and_size() {
                 Some(b.std140_size),
                 "{}: {}",
                 p.name,
-                b.name
+                b.id.name
             );
             for m in &b.members {
                 assert_eq!(
@@ -89,7 +89,7 @@ fn glslang_agrees_on_every_offset_and_size() {
                     Some(m.std140.offset),
                     "{}: {}.{}",
                     p.name,
-                    b.name,
+                    b.id.name,
                     m.name
                 );
                 compared += 1;
@@ -115,7 +115,7 @@ fn corpus_agrees_with_naga_and_wgsl_everywhere() {
                     .all(|m| m.agrees && m.naga.is_some() && m.wgsl.is_some()),
                 "{}.{}",
                 p.name,
-                b.name
+                b.id.name
             );
         }
     }
@@ -125,7 +125,7 @@ fn corpus_agrees_with_naga_and_wgsl_everywhere() {
 fn materials_binding_size_72_against_80_is_reported() {
     let r = corpus_report(false);
     let p = program(&r, "directional-diffuse");
-    let b = p.blocks.iter().find(|b| b.name == "Materials").unwrap();
+    let b = p.blocks.iter().find(|b| b.id.name == "Materials").unwrap();
     assert_eq!((b.std140_size, b.wgsl_size), (72, Some(80)));
     let d = p
         .diagnostics
@@ -199,7 +199,7 @@ fn naga_does_not_round_a_struct_member_to_16() {
         "tests/fixtures/layout/struct-block.frag",
     );
     let p = &r.programs[0];
-    let b = p.blocks.iter().find(|b| b.name == "Params").unwrap();
+    let b = p.blocks.iter().find(|b| b.id.name == "Params").unwrap();
     let m = &b.members[1];
     assert_eq!(m.name, "b");
     assert_eq!(m.std140.offset, 16);
@@ -269,7 +269,7 @@ fn wgsl_column_matches_the_reparsed_wgsl() {
                 panic!()
             };
             let name = module.types[gv.ty].name.clone().unwrap();
-            let b = p.blocks.iter().find(|b| b.name == name).unwrap();
+            let b = p.blocks.iter().find(|b| b.id.name == name).unwrap();
             assert_eq!(b.wgsl_size, Some(*span), "{name}");
             for (sm, row) in members.iter().zip(&b.members) {
                 assert_eq!(

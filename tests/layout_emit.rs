@@ -38,20 +38,20 @@ fn every_field_lands_at_its_reflected_offset() {
     let mut checked = 0;
     for p in &report().programs {
         for b in &p.blocks {
-            let mut host = generated::new_block(&p.name, &b.name)
-                .unwrap_or_else(|| panic!("{}: no struct for {}", p.name, b.name));
+            let mut host = generated::new_block(&p.name, &b.id.name)
+                .unwrap_or_else(|| panic!("{}: no struct for {}", p.name, b.id.name));
             let sentinel = |i: usize, len: usize| -> Vec<u8> {
                 (0..len).map(|k| (0x40 + i * 7 + k) as u8 | 1).collect()
             };
             for (i, m) in b.members.iter().enumerate() {
                 let field = host
                     .field_bytes_mut(&m.name)
-                    .unwrap_or_else(|| panic!("{}.{}", b.name, m.name));
+                    .unwrap_or_else(|| panic!("{}.{}", b.id.name, m.name));
                 assert_eq!(
                     field.len() as u32,
                     m.std140.layout.size,
                     "{}.{} size",
-                    b.name,
+                    b.id.name,
                     m.name
                 );
                 field.copy_from_slice(&sentinel(i, field.len()));
@@ -61,7 +61,7 @@ fn every_field_lands_at_its_reflected_offset() {
                 bytes.len() as u32,
                 b.wgsl_size.unwrap_or(b.std140_size).max(b.std140_size),
                 "{} size",
-                b.name
+                b.id.name
             );
             let mut covered = vec![false; bytes.len()];
             for (i, m) in b.members.iter().enumerate() {
@@ -72,7 +72,7 @@ fn every_field_lands_at_its_reflected_offset() {
                     sentinel(i, len).as_slice(),
                     "{}: {}.{} at {at}",
                     p.name,
-                    b.name,
+                    b.id.name,
                     m.name
                 );
                 covered[at..at + len].iter_mut().for_each(|c| *c = true);
@@ -84,7 +84,7 @@ fn every_field_lands_at_its_reflected_offset() {
                     *c || bytes[k] == 0,
                     "{}: byte {k} of {} is not padding",
                     p.name,
-                    b.name
+                    b.id.name
                 );
             }
         }

@@ -66,8 +66,8 @@ fn glsl_120_attributes_varyings_and_frag_color() {
 fn loose_uniforms_are_gathered_into_one_std140_block() {
     let p = ported("tests/fixtures/port/gl150-loose.frag");
     let b = &p.blocks[0];
-    assert!(b.gathered);
-    assert_eq!(b.name, "FragmentUniforms");
+    assert!(b.id.gathered);
+    assert_eq!(b.id.name, "FragmentUniforms");
     let names: Vec<_> = b.members.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(names, ["diffuse", "ambient", "scale"]);
     // `uniform vec3 diffuse, ambient;` is one declaration with two members.

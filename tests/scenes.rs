@@ -73,7 +73,7 @@ fn members_are_packed_by_name_at_reflected_offsets() {
         .reflection
         .blocks
         .iter()
-        .find(|b| b.name == "Materials")
+        .find(|b| b.id.name == "Materials")
         .unwrap();
     // Sentinels: a distinct value per member.
     let sources: BTreeMap<String, UniformSource> = [
@@ -108,7 +108,7 @@ fn members_are_packed_by_name_at_reflected_offsets() {
         .reflection
         .blocks
         .iter()
-        .find(|b| b.name == "Matrices")
+        .find(|b| b.id.name == "Matrices")
         .unwrap();
     // No sources at all: every member is named.
     let err = pack::pack_block(mb, &BTreeMap::new(), None).unwrap_err();

@@ -22,7 +22,8 @@ pub fn block_table(
             let mut agrees = true;
             for (who, ir) in [("naga's IR", m.naga), ("WGSL", m.wgsl)] {
                 let Some(ir) = ir else { continue };
-                if let Some(d) = compare_member(&b.name, m.name.as_str(), &m.location, s, &ir, who)
+                if let Some(d) =
+                    compare_member(&b.id.name, m.name.as_str(), &m.location, s, &ir, who)
                 {
                     agrees = false;
                     diags.push(d);
@@ -49,7 +50,7 @@ pub fn block_table(
                     crate::diag::Code::LayoutBindingSize,
                     format!(
                         "block `{}`: a GL application allocates {} bytes (std140), but WGSL requires a binding of at least {w} bytes",
-                        b.name, std.size
+                        b.id.name, std.size
                     ),
                     // The padding goes after the last member.
                     b.members.last().map_or(b.location.clone(), |m| m.location.clone()),
@@ -62,10 +63,7 @@ pub fn block_table(
         }
     }
     let table = BlockTable {
-        name: b.name.clone(),
-        instance: b.instance.clone(),
-        binding: b.binding,
-        gathered: b.gathered,
+        id: b.id.clone(),
         stages: vec![shader.stage],
         declared: vec![format!("{}:{}", shader.file, b.location.line)],
         std140_size: std.size,

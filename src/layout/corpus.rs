@@ -23,7 +23,7 @@ pub fn check_corpus(shaders: &[&ShaderReflection]) -> Vec<Diagnostic> {
     for s in shaders {
         for b in &s.blocks {
             let std = block_layout(b.members.iter().map(|m| &m.ty), Rules::Std140);
-            decls.entry(&b.name).or_default().push(Declaration {
+            decls.entry(&b.id.name).or_default().push(Declaration {
                 file: s.file.clone(),
                 location: b.location.clone(),
                 members: b

@@ -142,8 +142,8 @@ fn block_doc(program: &str, b: &BlockTable) -> String {
     let size = b.wgsl_size.unwrap_or(b.std140_size);
     let mut doc = format!(
         "std140 block `{}` (set 0, binding {}) of program `{program}`, declared at {}.",
-        b.name,
-        b.binding,
+        b.id.name,
+        b.id.binding,
         b.declared.join(", ")
     );
     if size > b.std140_size {
@@ -225,7 +225,7 @@ pub fn emit_rust(report: &LayoutReport) -> String {
                 .collect();
             let size = b.wgsl_size.unwrap_or(b.std140_size).max(b.std140_size);
             body.push_str(&struct_def(
-                &b.name,
+                &b.id.name,
                 &members,
                 size,
                 &block_doc(&p.name, b),
@@ -236,8 +236,8 @@ pub fn emit_rust(report: &LayoutReport) -> String {
                 ctor,
                 "        ({:?}, {:?}) => Some(Box::new(<{m}::{} as bytemuck::Zeroable>::zeroed())),",
                 p.name,
-                b.name,
-                rust_ident(&b.name)
+                b.id.name,
+                rust_ident(&b.id.name)
             )
             .unwrap();
         }

@@ -139,15 +139,15 @@ pub fn parse(text: &str) -> GlslangReflection {
 pub fn compare_with_glslang(p: &mut ProgramLayout, g: &GlslangReflection) {
     p.glslang = true;
     for b in &mut p.blocks {
-        let name = if b.gathered {
+        let name = if b.id.gathered {
             DEFAULT_BLOCK
         } else {
-            b.name.as_str()
+            b.id.name.as_str()
         };
         let Some(gb) = g.get(name) else {
             p.diagnostics.push(Diagnostic::error(
                 crate::diag::Code::LayoutGlslang,
-                format!("glslang does not reflect block `{}`", b.name),
+                format!("glslang does not reflect block `{}`", b.id.name),
                 Location::file(p.vertex.clone()),
             ));
             continue;
@@ -158,7 +158,7 @@ pub fn compare_with_glslang(p: &mut ProgramLayout, g: &GlslangReflection) {
                 crate::diag::Code::LayoutGlslang,
                 format!(
                     "block `{}`: std140 size {} here, {} by glslang",
-                    b.name, b.std140_size, gb.size
+                    b.id.name, b.std140_size, gb.size
                 ),
                 Location::file(b.declared.join(", ")),
             ));
@@ -171,7 +171,7 @@ pub fn compare_with_glslang(p: &mut ProgramLayout, g: &GlslangReflection) {
                     crate::diag::Code::LayoutGlslang,
                     format!(
                         "`{}.{}`: std140 offset {} here, {} by glslang",
-                        b.name,
+                        b.id.name,
                         m.name,
                         m.std140.offset,
                         m.glslang.map_or("none".into(), |o| o.to_string())

@@ -50,11 +50,8 @@ pub struct MemberRow {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BlockTable {
-    pub name: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub instance: Option<String>,
-    pub binding: u32,
-    pub gathered: bool,
+    #[serde(flatten)]
+    pub id: crate::port::BlockId,
     pub stages: Vec<Stage>,
     /// `file:line` of the declaration in each stage.
     pub declared: Vec<String>,
@@ -117,7 +114,7 @@ pub fn check_program(
         for b in &shader.blocks {
             let (table, d) = block_table(shader, b);
             diags.extend(d);
-            match by_name.get(&b.name) {
+            match by_name.get(&b.id.name) {
                 Some((i, vs_loc)) if stage == Stage::Fragment => {
                     match stages::compare_stages(&blocks[*i], &table, vs_loc, &b.location) {
                         Some(d) => {
@@ -132,7 +129,7 @@ pub fn check_program(
                     }
                 }
                 _ => {
-                    by_name.insert(b.name.clone(), (blocks.len(), b.location.clone()));
+                    by_name.insert(b.id.name.clone(), (blocks.len(), b.location.clone()));
                     blocks.push(table);
                 }
             }

@@ -36,7 +36,7 @@ pub(super) fn compare_stages(
             crate::diag::Code::LayoutStageMismatch,
             format!(
                 "block `{}` differs between the stages: member {} is {} in the vertex shader but {} in the fragment shader",
-                vs.name,
+                vs.id.name,
                 first,
                 describe(&a),
                 describe(&b)

@@ -34,8 +34,8 @@ use crate::diag::Diagnostic;
 use crate::source::SourceFile;
 use crate::Stage;
 pub use model::{
-    gathered_block_name, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember, PortedVar,
-    Rewrite,
+    gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
+    PortedVar, Rewrite,
 };
 pub use plan::{plan_program, plan_standalone};
 use scan::Scanned;

@@ -37,14 +37,24 @@ pub struct LinkPlan {
     pub renames: BTreeMap<String, String>,
 }
 
-/// A uniform block of the ported shader: what the GL application fills.
-#[derive(Debug, Clone, Serialize)]
-pub struct PortedBlock {
+/// What names a uniform block, from the port through reflection to the
+/// layout tables (each carries it, none copies it field by field).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct BlockId {
     pub name: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub instance: Option<String>,
+    /// Set 0.
     pub binding: u32,
     /// True for the block the port made of a stage's loose uniforms.
     pub gathered: bool,
+}
+
+/// A uniform block of the ported shader: what the GL application fills.
+#[derive(Debug, Clone, Serialize)]
+pub struct PortedBlock {
+    #[serde(flatten)]
+    pub id: BlockId,
     pub packing: Packing,
     pub members: Vec<PortedMember>,
     pub location: Location,

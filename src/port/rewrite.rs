@@ -6,8 +6,8 @@ use std::ops::Range;
 
 use super::edit::Editor;
 use super::model::{
-    gathered_block_name, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember, PortedVar,
-    Rewrite,
+    gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
+    PortedVar, Rewrite,
 };
 use super::plan::FreeNumbers;
 use super::scan::{self, Direction, Packing, Scanned, Use};
@@ -268,10 +268,12 @@ impl Porter<'_> {
                 });
             }
             self.blocks.push(PortedBlock {
-                name: b.name.clone(),
-                instance: b.instance.clone(),
-                binding,
-                gathered: false,
+                id: BlockId {
+                    name: b.name.clone(),
+                    instance: b.instance.clone(),
+                    binding,
+                    gathered: false,
+                },
                 packing: b.packing,
                 members,
                 location: self.loc(b.range.clone()),
@@ -351,10 +353,12 @@ impl Porter<'_> {
             );
         }
         self.blocks.push(PortedBlock {
-            name: name.to_string(),
-            instance: None,
-            binding,
-            gathered: true,
+            id: BlockId {
+                name: name.to_string(),
+                instance: None,
+                binding,
+                gathered: true,
+            },
             packing: Packing::Std140,
             members,
             location: self.loc(first.range.clone()),

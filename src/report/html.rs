@@ -175,8 +175,8 @@ fn result_section(out: &mut String, r: &CheckResult) {
             let _ = write!(
                 out,
                 "<table class=\"layout\"><caption>{} (binding {}, std140 {} bytes, WGSL {} bytes; {})</caption><thead><tr><th>member</th><th>type</th><th>line</th><th>std140</th><th>naga</th><th>WGSL</th><th>agrees</th></tr></thead><tbody>",
-                esc(&b.name),
-                b.binding,
+                esc(&b.id.name),
+                b.id.binding,
                 b.std140_size,
                 b.wgsl_size.map_or("-".into(), |s| s.to_string()),
                 esc(&b.declared.join(", "))

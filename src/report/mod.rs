@@ -213,15 +213,15 @@ pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
         ));
         for b in &p.blocks {
             let stages: Vec<&str> = b.stages.iter().map(|st| st.name()).collect();
-            let what = if b.gathered {
+            let what = if b.id.gathered {
                 " (gathered loose uniforms)"
             } else {
                 ""
             };
             s.push_str(&format!(
                 "  block {}{what}: binding {}, {} ({})\n",
-                b.name,
-                b.binding,
+                b.id.name,
+                b.id.binding,
                 stages.join(" + "),
                 b.declared.join(", ")
             ));
