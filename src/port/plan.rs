@@ -17,10 +17,7 @@ struct Varying {
 /// The varyings a stage shares with the other stage: vertex outputs or
 /// fragment inputs, in declaration order.
 fn varyings(s: &Scanned, stage: Stage) -> Vec<Varying> {
-    let dir = match stage {
-        Stage::Vertex => Direction::Out,
-        Stage::Fragment => Direction::In,
-    };
+    let dir = Direction::of_varyings(stage);
     let mut out: Vec<Varying> = s
         .io_vars
         .iter()

@@ -251,10 +251,11 @@ impl Porter<'_> {
                         "member `{}.{}` renamed `{new}`: naga puts block members in the global scope, where `{}` would shadow or be shadowed by another global",
                         b.name, m.name, m.name
                     ));
-                    self.rename_member_uses(
+                    self.rewrite_member_uses(
                         b.instance.as_deref().unwrap_or_default(),
                         &m.name,
                         &new,
+                        false,
                     );
                     new
                 } else {
@@ -281,17 +282,21 @@ impl Porter<'_> {
         }
     }
 
-    fn rename_member_uses(&mut self, instance: &str, member: &str, new: &str) {
+    /// Rewrites every use `instance.member`: the member's name alone
+    /// (`whole == false`: a renamed block member) or the whole expression
+    /// (a flattened I/O block member, now a variable of its own).
+    fn rewrite_member_uses(&mut self, instance: &str, member: &str, with: &str, whole: bool) {
         for u in &self.s.uses {
             if let Use::Member {
                 base,
                 member: m,
+                range,
                 member_range,
-                ..
             } = u
             {
                 if base == instance && m == member {
-                    self.ed.replace(member_range.clone(), new.to_string());
+                    let at = if whole { range } else { member_range };
+                    self.ed.replace(at.clone(), with.to_string());
                 }
             }
         }
@@ -366,10 +371,7 @@ impl Porter<'_> {
     }
 
     fn is_varying(&self, dir: Direction) -> bool {
-        matches!(
-            (self.stage, dir),
-            (Stage::Vertex, Direction::Out) | (Stage::Fragment, Direction::In)
-        )
+        dir == Direction::of_varyings(self.stage)
     }
 
     fn io_vars(&mut self) {
@@ -505,19 +507,7 @@ impl Porter<'_> {
                     "I/O block member `{shown}` flattened to `{dir} {internal}` at location {location} (naga mis-scopes block members)"
                 ));
                 if let Some(inst) = &b.instance {
-                    for u in &self.s.uses {
-                        if let Use::Member {
-                            base,
-                            member,
-                            range,
-                            ..
-                        } = u
-                        {
-                            if base == inst && *member == m.name {
-                                self.ed.replace(range.clone(), internal.clone());
-                            }
-                        }
-                    }
+                    self.rewrite_member_uses(inst, &m.name, &internal, true);
                 }
                 let var = PortedVar {
                     key,

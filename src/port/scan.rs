@@ -61,6 +61,17 @@ pub enum Direction {
     Out,
 }
 
+impl Direction {
+    /// The direction of the variables a stage shares with the other stage
+    /// of its program: vertex outputs, fragment inputs.
+    pub fn of_varyings(stage: Stage) -> Direction {
+        match stage {
+            Stage::Vertex => Direction::Out,
+            Stage::Fragment => Direction::In,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct IoVar {
     pub name: String,
@@ -304,10 +315,7 @@ impl Scanner<'_> {
     }
 
     fn check_io_direction(&mut self, dir: Direction, range: Range<usize>, name: &str) {
-        let ok = matches!(
-            (self.stage, dir),
-            (Stage::Vertex, Direction::Out) | (Stage::Fragment, Direction::In)
-        );
+        let ok = dir == Direction::of_varyings(self.stage);
         if !ok {
             self.unsupported(
                 range,

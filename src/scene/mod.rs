@@ -127,13 +127,8 @@ pub enum Space {
     Camera,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LightKind {
-    Directional,
-    Point,
-    Spot,
-}
+/// The kind of a light: one type for a scene's lights and a program's model.
+pub use crate::corpus::LightKind;
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
