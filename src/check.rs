@@ -43,6 +43,8 @@ pub struct Timings {
 pub struct CheckResult {
     pub scene: String,
     pub program: String,
+    /// The program's section of the notes and title, from the manifest.
+    pub title: String,
     pub verdict: Verdict,
     pub effects: Vec<String>,
     pub size: [u32; 2],
@@ -169,6 +171,10 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     let mut result = CheckResult {
         scene: path.display().to_string(),
         program: name.clone(),
+        title: manifest
+            .program(&name)
+            .map(|p| format!("section {}: {}", p.section, p.title))
+            .unwrap_or_default(),
         verdict: Verdict::Fail,
         effects: Vec::new(),
         size: [scene.width(), scene.height()],

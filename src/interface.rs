@@ -59,7 +59,8 @@ pub fn check_interface(
                 );
                 if let Some(guess) = guess_output(&input.key, vs) {
                     d = d.with_note(format!(
-                        "if it reads `{}`, map it in the program's manifest entry: varyings = {{ {} = \"{}\" }}",
+                        "if it reads `{}`, map it in the program's manifest entry: varyings = \
+                            {{ {} = \"{}\" }}",
                         guess.name, input.key, guess.key
                     ));
                 }
@@ -73,7 +74,11 @@ pub fn check_interface(
                     diags.push(
                         Diagnostic::error(
                             crate::diag::Code::InterfaceType,
-                            format!("fragment input `{}` is `{}`, but the vertex output `{}` that feeds it is `{}`", input.name, input.ty, o.name, o.ty),
+                            format!(
+                                "fragment input `{}` is `{}`, but the vertex output `{}` \
+                                that feeds it is `{}`",
+                                input.name, input.ty, o.name, o.ty
+                            ),
                             input.source.clone(),
                         )
                         .with_related(o.source.clone(), "the vertex output"),
@@ -84,7 +89,11 @@ pub fn check_interface(
                     diags.push(
                         Diagnostic::error(
                             crate::diag::Code::InterfaceLocation,
-                            format!("fragment input `{}` is at location {}, the vertex output `{}` at {}", input.name, input.location, o.name, o.location),
+                            format!(
+                                "fragment input `{}` is at location {}, the vertex output \
+                                `{}` at {}",
+                                input.name, input.location, o.name, o.location
+                            ),
                             input.source.clone(),
                         )
                         .with_related(o.source.clone(), "the vertex output"),

@@ -209,8 +209,18 @@ pub fn pack_block(
         };
         let Some(source) = sources.get(&key) else {
             errors.push(
-                Diagnostic::error(crate::diag::Code::PackNoSource, format!("uniform `{key}` has no source"), m.location.clone())
-                    .with_note(format!("declare one in the manifest's or the scene's `uniforms`, e.g. \"{key}\" = \"material.diffuse\"")),
+                Diagnostic::error(
+                    crate::diag::Code::PackNoSource,
+                    format!(
+                        "uniform `{key}` \
+                    has no source"
+                    ),
+                    m.location.clone(),
+                )
+                .with_note(format!(
+                    "declare one in the manifest's or the scene's \
+                        `uniforms`, e.g. \"{key}\" = \"material.diffuse\""
+                )),
             );
             continue;
         };

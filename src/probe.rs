@@ -243,7 +243,12 @@ pub fn probe_vertex(
             4 => v,
             n => format!("vec4<f32>({v}{})", ", 0.0".repeat(4 - n)),
         };
-        let src = format!("@fragment\nfn main(@location({}) {}v: {t}) -> @location(0) vec4<f32> {{\n    return {conv};\n}}\n", o.location, interpolation(o));
+        let src = format!(
+            "@fragment\nfn main(@location({}) {}v: {t}) -> @location(0) \
+            vec4<f32> {{\n    return {conv};\n}}\n",
+            o.location,
+            interpolation(o)
+        );
         let fragment = parse_wgsl(&src)?;
         let img = gpu.render(&points(
             vertex.clone(),

@@ -236,7 +236,11 @@ impl Program {
         let Some(spec) = self.spec else {
             return Err(vec![Diagnostic::error(
                 Code::InputProgram,
-                format!("`{}` is not a program of a manifest: it has no lighting model or uniform sources to run with", self.name),
+                format!(
+                    "`{}` is not a program of a manifest: it has no lighting model or \
+                    uniform sources to run with",
+                    self.name
+                ),
                 Location::file(self.vertex.path.display().to_string()),
             )]);
         };

@@ -77,8 +77,19 @@ impl ReadyProgram {
                 "position" => (&mesh.positions, 1.0),
                 "normal" => (&mesh.normals, 0.0),
                 other => {
-                    errors.push(Diagnostic::error(crate::diag::Code::RenderAttribute, format!("vertex input `{}` reads mesh attribute `{other}`, which meshes do not have (position, normal)", input.name), input.source.clone())
-                        .with_note("map it in the manifest's `[attributes]`"));
+                    let msg = format!(
+                        "vertex input `{}` reads mesh attribute `{other}`, which meshes do not \
+                         have (position, normal)",
+                        input.name
+                    );
+                    errors.push(
+                        Diagnostic::error(
+                            crate::diag::Code::RenderAttribute,
+                            msg,
+                            input.source.clone(),
+                        )
+                        .with_note("map it in the manifest's `[attributes]`"),
+                    );
                     continue;
                 }
             };

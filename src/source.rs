@@ -68,13 +68,6 @@ pub struct SourceMap {
 }
 
 impl SourceMap {
-    /// The identity map for text that was not rewritten.
-    pub fn identity(len: usize) -> Self {
-        let mut map = Self::default();
-        map.push_copied(0..len, 0);
-        map
-    }
-
     pub(crate) fn push_copied(&mut self, out: Range<usize>, orig: usize) {
         if !out.is_empty() {
             self.segments.push(Segment {

@@ -132,7 +132,8 @@ fn emitted_code_of_awkward_names_compiles_and_is_current() {
     let on_disk = std::fs::read_to_string(AWKWARD).unwrap();
     assert!(
         now == on_disk,
-        "{AWKWARD} is out of date: run `cargo run -q -- layout {v} {f} --emit rust --no-glslang > {AWKWARD}`"
+        "{AWKWARD} is out of date: run `cargo run -q -- layout {v} {f} --emit rust \
+            --no-glslang > {AWKWARD}`"
     );
     let mut host = awkward::new_block(&format!("{v} + {f}"), "mod").expect("the block `mod`");
     for (name, offset, len) in [

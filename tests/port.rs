@@ -135,7 +135,11 @@ fn program_locations_match_by_name_not_by_order() {
     // The fragment shader declares its inputs in another order than the
     // vertex shader writes them: locations must follow the names.
     let vs = scan("glsl/4-point-light.vert");
-    let src = SourceFile::new("reordered.frag", "#version 330\nin vec3 lightDirV;\nin vec3 normalV;\nout vec4 c;\nvoid main() { c = vec4(normalV + lightDirV, 1.0); }\n");
+    let src = SourceFile::new(
+        "reordered.frag",
+        "#version 330\nin vec3 lightDirV;\nin vec3 \
+        normalV;\nout vec4 c;\nvoid main() { c = vec4(normalV + lightDirV, 1.0); }\n",
+    );
     let fs = port::scan(&src, Stage::Fragment).unwrap();
     let renames = BTreeMap::from([
         ("normalV".to_string(), "Data.normal".to_string()),

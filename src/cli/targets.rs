@@ -51,7 +51,10 @@ pub(super) fn layout_targets(
                     crate::diag::Code::InputProgram,
                     Location::file(a.manifest.display().to_string()),
                 )
-                .with_note("a target is a program name, a directory with a programs.toml, or a .vert and a .frag file"));
+                .with_note(
+                    "a target is a program name, a directory with a programs.toml, or a \
+                    .vert and a .frag file",
+                ));
             }
         }
         programs.extend(Program::all(&m, Some(&program_names), opts));

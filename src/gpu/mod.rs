@@ -40,12 +40,17 @@ impl std::fmt::Display for GpuError {
         match self {
             GpuError::NoAdapter(why) => write!(
                 f,
-                "no Vulkan adapter found ({why}); install a Vulkan driver, e.g. lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1`"
+                "no Vulkan adapter found ({why}); install a Vulkan driver, e.g. lavapipe: \
+                    `apt-get install mesa-vulkan-drivers libvulkan1`"
             ),
             GpuError::UnknownAdapter { wanted, available } => write!(
                 f,
                 "no adapter matches `{wanted}`; available: {}",
-                if available.is_empty() { "none".into() } else { available.join(", ") }
+                if available.is_empty() {
+                    "none".into()
+                } else {
+                    available.join(", ")
+                }
             ),
             GpuError::Device(e) => write!(f, "{e}"),
         }
@@ -246,14 +251,16 @@ impl Gpu {
         let side = limits.max_texture_dimension_2d;
         if width == 0 || height == 0 || width > side || height > side {
             return Err(GpuError::Device(format!(
-                "image size {width}x{height} is outside 1..={side} (the device's max_texture_dimension_2d)"
+                "image size {width}x{height} is outside 1..={side} (the device's \
+                    max_texture_dimension_2d)"
             )));
         }
         let row = u64::from((width * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
         let bytes = row * u64::from(height);
         if bytes > limits.max_buffer_size {
             return Err(GpuError::Device(format!(
-                "a {width}x{height} Rgba32Float frame needs a {bytes}-byte readback buffer, over the device's max_buffer_size of {}",
+                "a {width}x{height} Rgba32Float frame needs a {bytes}-byte readback buffer, \
+                    over the device's max_buffer_size of {}",
                 limits.max_buffer_size
             )));
         }

@@ -49,14 +49,18 @@ pub fn block_table(
                 Diagnostic::warning(
                     crate::diag::Code::LayoutBindingSize,
                     format!(
-                        "block `{}`: a GL application allocates {} bytes (std140), but WGSL requires a binding of at least {w} bytes",
+                        "block `{}`: a GL application allocates {} bytes (std140), but WGSL \
+                            requires a binding of at least {w} bytes",
                         b.id.name, std.size
                     ),
                     // The padding goes after the last member.
-                    b.members.last().map_or(b.location.clone(), |m| m.location.clone()),
+                    b.members
+                        .last()
+                        .map_or(b.location.clone(), |m| m.location.clone()),
                 )
                 .with_note(format!(
-                    "allocate and bind {w} bytes: {} bytes of tail padding after the last member (WGSL rounds a struct's size up to its alignment)",
+                    "allocate and bind {w} bytes: {} bytes of tail padding after the last \
+                        member (WGSL rounds a struct's size up to its alignment)",
                     w - std.size
                 )),
             );
@@ -87,12 +91,14 @@ fn compare_member(
 ) -> Option<Diagnostic> {
     let problem = if s.offset != ir.offset {
         format!(
-            "`{block}.{name}`: the application writes it at offset {} (std140), {who} reads it at offset {}",
+            "`{block}.{name}`: the application writes it at offset {} (std140), {who} reads it \
+                at offset {}",
             s.offset, ir.offset
         )
     } else if s.layout.array_stride.is_some() && s.layout.array_stride != ir.array_stride {
         format!(
-            "`{block}.{name}`: std140 array stride {}, {who} uses {}: every element after the first is read from the wrong place",
+            "`{block}.{name}`: std140 array stride {}, {who} uses {}: every element after the \
+                first is read from the wrong place",
             s.layout.array_stride.unwrap_or(0),
             ir.array_stride.map_or("none".into(), |x| x.to_string())
         )
@@ -106,6 +112,7 @@ fn compare_member(
         return None;
     };
     Some(Diagnostic::error(crate::diag::Code::LayoutMismatch, problem, loc.clone()).with_note(
-        "std140 rounds structs and array elements up to 16 bytes (GL 4.6, 7.6.2.2, rules 4 and 9); declare the member so that both agree, e.g. `vec4` elements",
+        "std140 rounds structs and array elements up to 16 bytes (GL 4.6, 7.6.2.2, rules 4 and \
+            9); declare the member so that both agree, e.g. `vec4` elements",
     ))
 }

@@ -107,7 +107,8 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
         let lone = groups.len() == 2 && minority.len() == 1 && majority.len() >= 2;
         let message = if lone {
             format!(
-                "`{block}.{name}` in {} disagrees with all {} other shaders that declare it: `{ot}` at offset {oo} there, `{mt}` at offset {mo} elsewhere",
+                "`{block}.{name}` in {} disagrees with all {} other shaders that declare it: \
+                    `{ot}` at offset {oo} there, `{mt}` at offset {mo} elsewhere",
                 outlier.file,
                 majority.len()
             )
@@ -149,7 +150,10 @@ fn member_conflicts(block: &str, ds: &[Declaration]) -> Vec<Diagnostic> {
                 variants.join("; ")
             ));
         }
-        d = d.with_note("an application that fills one buffer for all of these shaders writes this member where some of them do not read it");
+        d = d.with_note(
+            "an application that fills one buffer for all of these shaders writes \
+            this member where some of them do not read it",
+        );
         cause = Some(d);
     }
     if let Some(mut d) = cause {

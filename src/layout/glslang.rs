@@ -189,7 +189,21 @@ mod tests {
 
     #[test]
     fn parses_members_nested_members_and_blocks() {
-        let text = "a.vert\nUniform reflection:\nB.s.a: offset 0, type 1406, size 1, index 0, binding -1, stages 16\nB.b: offset 16, type 1406, size 1, index 0, binding -1, stages 16\nB.arr[0].a: offset 48, type 1406, size 1, index 0, binding -1, stages 0, topLevelArrayStride 16\ndiffuse: offset 0, type 8b51, size 1, index 1, binding -1, stages 16\n\nUniform block reflection:\nB: offset -1, type ffffffff, size 84, index 0, binding 0, stages 16, numMembers 7\ngl_DefaultUniformBlock: offset -1, type ffffffff, size 12, index 1, binding 0, stages 16, numMembers 1\n";
+        let text = concat!(
+            "a.vert\n",
+            "Uniform reflection:\n",
+            "B.s.a: offset 0, type 1406, size 1, index 0, binding -1, stages 16\n",
+            "B.b: offset 16, type 1406, size 1, index 0, binding -1, stages 16\n",
+            "B.arr[0].a: offset 48, type 1406, size 1, index 0, binding -1, stages \
+                           0, topLevelArrayStride 16\n",
+            "diffuse: offset 0, type 8b51, size 1, index 1, binding -1, stages 16\n",
+            "\n",
+            "Uniform block reflection:\n",
+            "B: offset -1, type ffffffff, size 84, index 0, binding 0, stages 16, \
+                           numMembers 7\n",
+            "gl_DefaultUniformBlock: offset -1, type ffffffff, size 12, index 1, \
+                           binding 0, stages 16, numMembers 1\n",
+        );
         let r = parse(text);
         let b = &r["B"];
         assert_eq!(b.size, 84);

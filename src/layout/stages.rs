@@ -35,7 +35,8 @@ pub(super) fn compare_stages(
         Diagnostic::error(
             crate::diag::Code::LayoutStageMismatch,
             format!(
-                "block `{}` differs between the stages: member {} is {} in the vertex shader but {} in the fragment shader",
+                "block `{}` differs between the stages: member {} is {} in the vertex shader \
+                    but {} in the fragment shader",
                 vs.id.name,
                 first,
                 describe(&a),

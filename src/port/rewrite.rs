@@ -98,7 +98,8 @@ pub(super) fn run(
     let (text, map) = p.ed.apply().map_err(|at| {
         vec![Diagnostic::error(
             crate::diag::Code::PortInternal,
-            "the port rewrote this text twice (a bug of shadercheck: please report it with this shader)",
+            "the port rewrote this text twice (a bug of shadercheck: please report it with \
+                this shader)",
             Location::new(src, at..at + 1),
         )]
     })?;
@@ -190,10 +191,16 @@ impl Porter<'_> {
                     self.errors.push(
                         Diagnostic::error(
                             crate::diag::Code::PortLegacyBuiltin,
-                            format!("`{name}` is fixed-function state with no core-profile equivalent"),
+                            format!(
+                                "`{name}` is fixed-function state with no core-profile \
+                                equivalent"
+                            ),
                             self.loc(range.clone()),
                         )
-                        .with_note("declare it yourself (a uniform block member or a vertex input) and have the application supply it"),
+                        .with_note(
+                            "declare it yourself (a uniform block member or a vertex \
+                            input) and have the application supply it",
+                        ),
                     );
                 }
             }
@@ -217,7 +224,10 @@ impl Porter<'_> {
         found.unwrap_or_else(|| {
             self.errors.push(Diagnostic::error(
                 crate::diag::Code::PortInternal,
-                format!("the link plan assigned no {what} to `{key}` (a bug of shadercheck: please report it with this shader)"),
+                format!(
+                    "the link plan assigned no {what} to `{key}` (a bug of shadercheck: \
+                    please report it with this shader)"
+                ),
                 self.loc(at..at + 1),
             ));
             0
@@ -247,10 +257,14 @@ impl Porter<'_> {
                 let internal = if collides {
                     let new = self.fresh(&format!("{}_{}", b.name, m.name));
                     self.ed.replace(m.name_range.clone(), new.clone());
-                    self.log(m.name_range.start, format!(
-                        "member `{}.{}` renamed `{new}`: naga puts block members in the global scope, where `{}` would shadow or be shadowed by another global",
+                    self.log(
+                        m.name_range.start,
+                        format!(
+                        "member `{}.{}` renamed `{new}`: naga puts block members in the global \
+                            scope, where `{}` would shadow or be shadowed by another global",
                         b.name, m.name, m.name
-                    ));
+                    ),
+                    );
                     self.rewrite_member_uses(
                         b.instance.as_deref().unwrap_or_default(),
                         &m.name,
@@ -326,7 +340,11 @@ impl Porter<'_> {
                 self.errors.push(
                     Diagnostic::error(
                         crate::diag::Code::PortUnsupported,
-                        format!("loose uniform `{}` has an initializer, which a uniform block cannot hold", u.name),
+                        format!(
+                            "loose uniform `{}` has an initializer, which a uniform block \
+                            cannot hold",
+                            u.name
+                        ),
                         self.loc(u.range.clone()),
                     )
                     .with_note("remove it and have the application write the value"),
@@ -503,9 +521,13 @@ impl Porter<'_> {
                     Some(i) => format!("{i}.{}", m.name),
                     None => m.name.clone(),
                 };
-                self.log(m.decl_range.start, format!(
-                    "I/O block member `{shown}` flattened to `{dir} {internal}` at location {location} (naga mis-scopes block members)"
-                ));
+                self.log(
+                    m.decl_range.start,
+                    format!(
+                        "I/O block member `{shown}` flattened to `{dir} {internal}` at location \
+                        {location} (naga mis-scopes block members)"
+                    ),
+                );
                 if let Some(inst) = &b.instance {
                     self.rewrite_member_uses(inst, &m.name, &internal, true);
                 }
@@ -547,10 +569,14 @@ impl Porter<'_> {
             .replace(v.range.clone(), format!("vec3 {};", v.name));
         self.prelude
             .push_str(&format!("\nlayout(location = {location}) out vec4 {wide};"));
-        self.log(v.range.start, format!(
-            "`out vec3 {}` widened to `out vec4 {wide}` (alpha 1.0) at location {location}: WebGPU needs every component of an RGBA target",
-            v.name
-        ));
+        self.log(
+            v.range.start,
+            format!(
+                "`out vec3 {}` widened to `out vec4 {wide}` (alpha 1.0) at location {location}: \
+                WebGPU needs every component of an RGBA target",
+                v.name
+            ),
+        );
         if let Some(o) = self.outputs.iter_mut().find(|o| o.name == v.name) {
             o.internal = wide.clone();
             o.ty = GlslType::vector(crate::types::Scalar::Float, 4);
@@ -591,7 +617,8 @@ impl Porter<'_> {
                         None => {
                             self.errors.push(Diagnostic::error(
                                 crate::diag::Code::PortUnsupported,
-                                "`gl_FragData` indexed by a non-constant expression cannot be ported",
+                                "`gl_FragData` indexed by a non-constant expression cannot be \
+                                    ported",
                                 self.loc(range.clone()),
                             ));
                             continue;

@@ -341,7 +341,10 @@ impl Scanner<'_> {
                 "std140" | "column_major" | "binding" | "set" => {}
                 "row_major" => self.unsupported(
                     range.clone(),
-                    format!("`row_major` on block `{name}`: naga and WGSL only have column-major matrices"),
+                    format!(
+                        "`row_major` on block `{name}`: naga and WGSL only have \
+                        column-major matrices"
+                    ),
                     "transpose the matrices in the application and drop `row_major`",
                 ),
                 "shared" | "packed" => self.out.warnings.push(
@@ -350,11 +353,17 @@ impl Scanner<'_> {
                         format!("block `{name}` is `{l}`; it is ported as std140"),
                         self.loc(range.clone()),
                     )
-                    .with_note("a `shared`/`packed` layout is chosen by the GL driver: the application must query offsets; std140 is the layout it can rely on"),
+                    .with_note(
+                        "a `shared`/`packed` layout is chosen by the GL driver: the \
+                        application must query offsets; std140 is the layout it can rely on",
+                    ),
                 ),
                 other => self.unsupported(
                     range.clone(),
-                    format!("layout qualifier `{other}` on uniform block `{name}` is not supported"),
+                    format!(
+                        "layout qualifier `{other}` on uniform block `{name}` is not \
+                        supported"
+                    ),
                     "",
                 ),
             }
@@ -364,13 +373,14 @@ impl Scanner<'_> {
             .iter()
             .any(|l| l == "std140" || l == "shared" || l == "packed")
         {
-            self.out.warnings.push(
-                Diagnostic::warning(
-                    crate::diag::Code::PortPacking,
-                    format!("block `{name}` declares no layout (GL's default is `shared`); it is ported as std140"),
-                    self.loc(range.clone()),
+            self.out.warnings.push(Diagnostic::warning(
+                crate::diag::Code::PortPacking,
+                format!(
+                    "block `{name}` declares no layout (GL's default is `shared`); it \
+                        is ported as std140"
                 ),
-            );
+                self.loc(range.clone()),
+            ));
         }
         for m in members {
             self.out.errors.extend(std140_member_errors(self.src, m));
@@ -440,8 +450,12 @@ impl Scanner<'_> {
                     if ty.is_opaque() {
                         self.unsupported(
                             range.clone(),
-                            format!("opaque uniform `{name}` of type `{ty}` is not supported by the port yet"),
-                            "naga's GLSL front end needs separate `texture2D` and `sampler` uniforms with explicit bindings",
+                            format!(
+                                "opaque uniform `{name}` of type `{ty}` is not supported \
+                                by the port yet"
+                            ),
+                            "naga's GLSL front end needs separate `texture2D` and `sampler` \
+                                uniforms with explicit bindings",
                         );
                         continue;
                     }
@@ -765,28 +779,70 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
         t => (t, false),
     };
     match base {
-            GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(
+        GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(
+            range,
+            format!(
+                "member `{}` of type `{}`: std140 pads each 2-row column to 16 bytes, \
+                    which naga rejects and WGSL's `mat{{C}}x2` (8-byte columns) cannot express",
+                m.name, m.ty
+            ),
+            "store it as `vec4` columns (e.g. `vec4 m[2]`) and rebuild the matrix in the \
+                    shader",
+        )),
+        GlslType::Scalar { .. } | GlslType::Vector { size: 2, .. } if arrayed => {
+            out.extend(unsupported(
                 range,
-                format!("member `{}` of type `{}`: std140 pads each 2-row column to 16 bytes, which naga rejects and WGSL's `mat{{C}}x2` (8-byte columns) cannot express", m.name, m.ty),
-                "store it as `vec4` columns (e.g. `vec4 m[2]`) and rebuild the matrix in the shader",
-            )),
-            GlslType::Scalar { .. } | GlslType::Vector { size: 2, .. } if arrayed => out.extend(unsupported(
-                range,
-                format!("member `{}` of type `{}`: std140 gives each element a 16-byte stride, which a WGSL uniform array of `{}` cannot express", m.name, m.ty, base),
+                format!(
+                    "member `{}` of type `{}`: std140 gives each element a 16-byte stride, \
+                    which a WGSL uniform array of `{}` cannot express",
+                    m.name, m.ty, base
+                ),
                 "declare it as `vec4` elements (same bytes) and read `.x` / `.xy`",
-            )),
-            GlslType::Scalar { scalar: Scalar::Bool } | GlslType::Vector { scalar: Scalar::Bool, .. } => out.extend(unsupported(
-                range,
-                format!("member `{}` of type `{}`: WGSL has no booleans in uniform buffers", m.name, m.ty),
-                "use `int`/`uint` and compare with 0",
-            )),
-            GlslType::Scalar { scalar: Scalar::Double } | GlslType::Vector { scalar: Scalar::Double, .. } | GlslType::Matrix { scalar: Scalar::Double, .. } => out.extend(unsupported(
-                range,
-                format!("member `{}` of type `{}`: WGSL has no 64-bit floats", m.name, m.ty),
-                "",
-            )),
-            t if t.is_opaque() => out.extend(unsupported(range, format!("opaque member `{}` in a uniform block", m.name), "")),
-            _ => {}
+            ))
         }
+        GlslType::Scalar {
+            scalar: Scalar::Bool,
+        }
+        | GlslType::Vector {
+            scalar: Scalar::Bool,
+            ..
+        } => out.extend(unsupported(
+            range,
+            format!(
+                "member `{}` of type `{}`: WGSL has no booleans in uniform \
+                    buffers",
+                m.name, m.ty
+            ),
+            "use `int`/`uint` and compare with 0",
+        )),
+        GlslType::Scalar {
+            scalar: Scalar::Double,
+        }
+        | GlslType::Vector {
+            scalar: Scalar::Double,
+            ..
+        }
+        | GlslType::Matrix {
+            scalar: Scalar::Double,
+            ..
+        } => out.extend(unsupported(
+            range,
+            format!(
+                "member `{}` of type `{}`: WGSL has no 64-bit floats",
+                m.name, m.ty
+            ),
+            "",
+        )),
+        t if t.is_opaque() => out.extend(unsupported(
+            range,
+            format!(
+                "opaque member `{}` in \
+                a uniform block",
+                m.name
+            ),
+            "",
+        )),
+        _ => {}
+    }
     out
 }

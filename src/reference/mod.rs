@@ -38,7 +38,8 @@ impl std::fmt::Display for RefError {
         match self {
             RefError::Clipped { triangle } => write!(
                 f,
-                "triangle {triangle} crosses the near or far plane; the reference does not clip: move the camera or the planes so the mesh lies between them"
+                "triangle {triangle} crosses the near or far plane; the reference does not \
+                    clip: move the camera or the planes so the mesh lies between them"
             ),
             RefError::Quantity(e) => write!(f, "{e}"),
         }

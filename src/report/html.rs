@@ -48,7 +48,9 @@ pub fn pixels_js(id: &str, width: u32, height: u32, t: &PixelTable) -> String {
     let index: Vec<u8> = t.index.iter().flat_map(|i| i.to_le_bytes()).collect();
     let values: Vec<u8> = t.values.iter().flat_map(|v| v.to_le_bytes()).collect();
     format!(
-        "(window.SC = window.SC || {{}})[{id:?}] = {{ w: {width}, h: {height}, stride: {TABLE_STRIDE}, index: \"{}\", values: \"{}\", cls: \"{}\" }};\n",
+        "(window.SC = window.SC || {{}})[{id:?}] = \
+            {{ w: {width}, h: {height}, stride: {TABLE_STRIDE}, index: \"{}\", values: \"{}\", \
+                cls: \"{}\" }};\n",
         base64(&index),
         base64(&values),
         base64(&t.class)
@@ -92,8 +94,10 @@ fn summary_table(out: &mut String, results: &[&CheckResult]) {
         let id = esc(&result_id(r));
         let _ = write!(
             out,
-            "<tr class=\"result {v}\" data-id=\"{id}\"><td>{}</td><td><a href=\"#r-{id}\">{}</a></td><td class=\"verdict\">{v}</td>\
-             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3e}</td><td>{:.3}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td></tr>",
+            "<tr class=\"result {v}\" data-id=\"{id}\"><td>{}</td><td>\
+             <a href=\"#r-{id}\">{}</a></td><td class=\"verdict\">{v}</td>\
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3e}</td>\
+             <td>{:.3}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td></tr>",
             esc(&r.program),
             esc(&r.scene),
             p.compared,
@@ -121,10 +125,12 @@ fn result_section(out: &mut String, r: &CheckResult) {
     let id = esc(&result_id(r));
     let _ = write!(
         out,
-        "<section class=\"result {v}\" id=\"r-{id}\" data-id=\"{id}\"><h2><span class=\"verdict\">{v}</span> {} <small>{}</small></h2>\
-         <p>{}x{} px, {} triangles; effects: {}</p>",
+        "<section class=\"result {v}\" id=\"r-{id}\" data-id=\"{id}\"><h2>\
+         <span class=\"verdict\">{v}</span> {} <small>{}</small></h2>\
+         <p>{}. {}x{} px, {} triangles; effects: {}</p>",
         esc(&r.program),
         esc(&r.scene),
+        esc(&r.title),
         r.size[0],
         r.size[1],
         r.triangles,
@@ -136,7 +142,9 @@ fn result_section(out: &mut String, r: &CheckResult) {
         for name in ["gpu", "reference", "heatmap", "mask"] {
             let _ = write!(
                 out,
-                "<figure><div class=\"frame\"><img class=\"px\" data-kind=\"{name}\" src=\"{id}/{name}.png\" alt=\"{name}\"><div class=\"mark\"></div></div><figcaption>{name}</figcaption></figure>"
+                "<figure><div class=\"frame\"><img class=\"px\" data-kind=\"{name}\" \
+                    src=\"{id}/{name}.png\" alt=\"{name}\"><div \
+                        class=\"mark\"></div></div><figcaption>{name}</figcaption></figure>"
             );
         }
         out.push_str(
@@ -145,13 +153,20 @@ fn result_section(out: &mut String, r: &CheckResult) {
         let _ = write!(out, "<script src=\"{id}/pixels.js\"></script>");
     }
     if !r.worst.is_empty() {
-        out.push_str("<h3>worst pixels</h3><table class=\"worst\"><thead><tr><th>pixel</th><th>class</th><th>gpu</th><th>reference</th><th>difference</th><th>bound</th><th>error/bound</th><th>n.l</th><th>n.h</th><th>spot</th></tr></thead><tbody>");
+        out.push_str(
+            "<h3>worst pixels</h3><table \
+            class=\"worst\"><thead><tr><th>pixel</th><th>class</th><th>gpu</th>\
+                <th>reference</th><th>difference</th><th>bound</th><th>error/bound</th>\
+                <th>n.l</th><th>n.h</th><th>spot</th></tr></thead><tbody>",
+        );
         for w in &r.worst {
             let f = |v: &Option<[f64; 4]>| v.as_ref().map_or("-".to_string(), fmt4);
             let t = w.terms.unwrap_or_default();
             let _ = write!(
                 out,
-                "<tr><td><a href=\"#r-{id}\" class=\"goto\" data-x=\"{}\" data-y=\"{}\">({}, {})</a></td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3e}</td><td>{:.6}</td><td>{:.6}</td><td>{:.6}</td></tr>",
+                "<tr><td><a href=\"#r-{id}\" class=\"goto\" data-x=\"{}\" data-y=\"{}\">({}, \
+                    {})</a></td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                    <td>{:.3e}</td><td>{:.6}</td><td>{:.6}</td><td>{:.6}</td></tr>",
                 w.x,
                 w.y,
                 w.x,
@@ -174,7 +189,9 @@ fn result_section(out: &mut String, r: &CheckResult) {
         for b in &l.blocks {
             let _ = write!(
                 out,
-                "<table class=\"layout\"><caption>{} (binding {}, std140 {} bytes, WGSL {} bytes; {})</caption><thead><tr><th>member</th><th>type</th><th>line</th><th>std140</th><th>naga</th><th>WGSL</th><th>agrees</th></tr></thead><tbody>",
+                "<table class=\"layout\"><caption>{} (binding {}, std140 {} bytes, WGSL {} \
+                    bytes; {})</caption><thead><tr><th>member</th><th>type</th><th>line</th>\
+                    <th>std140</th><th>naga</th><th>WGSL</th><th>agrees</th></tr></thead><tbody>",
                 esc(&b.id.name),
                 b.id.binding,
                 b.std140_size,
@@ -184,7 +201,8 @@ fn result_section(out: &mut String, r: &CheckResult) {
             for m in &b.members {
                 let _ = write!(
                     out,
-                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                        <td>{}</td></tr>",
                     esc(&m.name),
                     esc(&m.ty),
                     m.line,
@@ -210,7 +228,8 @@ fn result_section(out: &mut String, r: &CheckResult) {
 const STYLE: &str = r#"
 body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #fafafa; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1em; }
-th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; font-variant-numeric: tabular-nums; }
+th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right;
+  font-variant-numeric: tabular-nums; }
 td:first-child, td:nth-child(2), td:last-child { text-align: left; }
 th { background: #eee; cursor: pointer; }
 tr.fail td, section.fail h2 .verdict { color: #b00; font-weight: bold; }
@@ -220,7 +239,8 @@ section { border-top: 2px solid #ddd; margin-top: 1.5em; }
 figure { margin: 0; }
 .frame { position: relative; line-height: 0; }
 img.px { image-rendering: pixelated; cursor: crosshair; border: 1px solid #999; }
-.mark { position: absolute; display: none; border: 1px solid #f0f; pointer-events: none; box-sizing: border-box; }
+.mark { position: absolute; display: none; border: 1px solid #f0f; pointer-events: none;
+  box-sizing: border-box; }
 pre.pixel { background: #fff; border: 1px solid #ccc; padding: 6px; min-height: 3em; }
 caption { text-align: left; font-weight: bold; }
 .legend span { display: inline-block; padding: 0 6px; margin-right: 4px; color: #fff; }
@@ -249,26 +269,31 @@ function show(section, x, y) {
     const img = fr.querySelector("img"), m = fr.querySelector(".mark");
     const s = img.clientWidth / img.naturalWidth;
     if (!img.naturalWidth || x >= img.naturalWidth) return;
-    Object.assign(m.style, { display: "block", left: (x * s) + "px", top: (y * s) + "px", width: Math.max(s, 3) + "px", height: Math.max(s, 3) + "px" });
+    Object.assign(m.style, { display: "block", left: (x * s) + "px", top: (y * s) + "px",
+      width: Math.max(s, 3) + "px", height: Math.max(s, 3) + "px" });
   });
   const d = window.SC && window.SC[id];
   if (!d) { pre.textContent = `pixel (${x}, ${y}): no per-pixel table for this result`; return; }
   const t = decode(d), i = t.at.get(y * d.w + x);
-  if (i === undefined) { pre.textContent = `pixel (${x}, ${y}): background in both images`; return; }
+  if (i === undefined) { pre.textContent = `pixel (${x}, ${y}): background in both images`;
+    return; }
   const o = i * d.stride, a = t.values;
   pre.textContent = `pixel (${x}, ${y}): ${CLASSES[t.cls[i]]}\n` +
     `gpu       ${v4(a, o)}\nreference ${v4(a, o + 4)}\nbound     ${v4(a, o + 8)}\n` +
     `n.l ${f(a[o + 12])}   n.h ${f(a[o + 13])}   spot ${f(a[o + 14])}`;
 }
 function sizeImages() {
-  document.querySelectorAll("img.px").forEach(img => { if (img.naturalWidth) img.style.width = (img.naturalWidth * zoom) + "px"; });
+  document.querySelectorAll("img.px").forEach(img => {
+    if (img.naturalWidth) img.style.width = (img.naturalWidth * zoom) + "px"; });
 }
 function sortBy(table, col) {
   const body = table.tBodies[0], rows = Array.from(body.rows);
   const dir = table.dataset.col == col && table.dataset.dir == "asc" ? "desc" : "asc";
   table.dataset.col = col; table.dataset.dir = dir;
-  const key = r => { const t = r.cells[col].textContent; const n = parseFloat(t); return Number.isNaN(n) ? t : n; };
-  rows.sort((a, b) => { const x = key(a), y = key(b); const c = x < y ? -1 : x > y ? 1 : 0; return dir == "asc" ? c : -c; });
+  const key = r => { const t = r.cells[col].textContent; const n = parseFloat(t);
+    return Number.isNaN(n) ? t : n; };
+  rows.sort((a, b) => { const x = key(a), y = key(b); const c = x < y ? -1 : x > y ? 1 : 0;
+    return dir == "asc" ? c : -c; });
   rows.forEach(r => body.appendChild(r));
 }
 function pixelOf(img, ev) {
@@ -279,20 +304,23 @@ window.addEventListener("load", () => {
   sizeImages();
   document.querySelectorAll("img.px").forEach(img => {
     img.dataset.natural = img.naturalWidth + "x" + img.naturalHeight;
-    img.addEventListener("click", ev => { const [x, y] = pixelOf(img, ev); show(img.closest("section"), x, y); });
+    img.addEventListener("click", ev => { const [x, y] = pixelOf(img, ev);
+      show(img.closest("section"), x, y); });
   });
   document.querySelectorAll("table.sortable th").forEach(th =>
     th.addEventListener("click", () => sortBy(th.closest("table"), +th.dataset.col)));
   document.querySelectorAll("a.goto").forEach(a => a.addEventListener("click", () =>
     show(a.closest("section"), +a.dataset.x, +a.dataset.y)));
-  document.getElementById("zoom").addEventListener("change", e => { zoom = +e.target.value; sizeImages(); });
+  document.getElementById("zoom").addEventListener("change", e => { zoom = +e.target.value;
+    sizeImages(); });
   // `#click=ID,X,Y`: click that pixel of that result's GPU image, as a
   // person would (used by the browser test).
   const m = location.hash.match(/^#click=([^,]+),(\d+),(\d+)$/);
   if (m) {
     const img = document.querySelector(`section[data-id="${m[1]}"] img[data-kind="gpu"]`);
     const r = img.getBoundingClientRect(), s = img.clientWidth / img.naturalWidth;
-    img.dispatchEvent(new MouseEvent("click", { bubbles: true, clientX: r.left + (+m[2] + 0.5) * s, clientY: r.top + (+m[3] + 0.5) * s }));
+    img.dispatchEvent(new MouseEvent("click", { bubbles: true,
+      clientX: r.left + (+m[2] + 0.5) * s, clientY: r.top + (+m[3] + 0.5) * s }));
   }
   document.body.dataset.ready = "1";
 });
@@ -311,14 +339,19 @@ pub fn index_html(report: &CheckReport) -> String {
     let mut out = String::new();
     let _ = write!(
         out,
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>shadercheck check</title><style>{STYLE}</style></head><body>\
-         <h1>shadercheck check</h1><p id=\"totals\">{} checked: {} passed, {} failed, {} expected failure; {} mismatched pixels. Device: {}.</p>",
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <title>shadercheck check</title><style>{STYLE}</style></head><body>\
+         <h1>shadercheck check</h1><p id=\"totals\">{} checked: {} passed, {} failed, {} \
+             expected failure; {} mismatched pixels. Device: {}.</p>",
         s.results,
         s.passed,
         s.failed,
         s.expected,
         s.mismatched_pixels,
-        s.adapter.as_ref().map_or("-".into(), |a| esc(&format!("{} ({})", a.name, a.driver_info)))
+        s.adapter.as_ref().map_or("-".into(), |a| esc(&format!(
+            "{} ({})",
+            a.name, a.driver_info
+        )))
     );
     out.push_str("<p class=\"legend\">mask: ");
     for (c, name) in [
@@ -335,7 +368,10 @@ pub fn index_html(report: &CheckReport) -> String {
             "<span style=\"background: rgb({r},{g},{b})\">{name}</span>"
         );
     }
-    out.push_str(" &nbsp; zoom <select id=\"zoom\"><option value=\"1\">1x</option><option value=\"2\" selected>2x</option><option value=\"4\">4x</option></select></p>");
+    out.push_str(
+        " &nbsp; zoom <select id=\"zoom\"><option value=\"1\">1x</option><option \
+        value=\"2\" selected>2x</option><option value=\"4\">4x</option></select></p>",
+    );
     summary_table(&mut out, &results);
     for r in &results {
         result_section(&mut out, r);

@@ -113,7 +113,10 @@ impl MeshSpec {
                     || *rings < 2
                     || count(*segments + 1, *rings + 1) > MAX_VERTICES
                 {
-                    return bad(format!("sphere needs radius > 0, segments >= 3, rings >= 2 and at most {MAX_VERTICES} vertices"));
+                    return bad(format!(
+                        "sphere needs radius > 0, segments >= 3, rings >= 2 and \
+                        at most {MAX_VERTICES} vertices"
+                    ));
                 }
             }
             MeshSpec::Torus {

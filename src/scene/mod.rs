@@ -300,7 +300,12 @@ impl Scene {
         let eye = DVec3::from(self.camera.eye);
         let dir = DVec3::from(self.camera.target) - eye;
         if dir.length() == 0.0 || dir.cross(DVec3::from(self.camera.up)).length() == 0.0 {
-            return Err(Diagnostic::error(crate::diag::Code::SceneRange, "camera: eye, target and up must span a view (target != eye, up not along the view)", Location::file(src.name())));
+            return Err(Diagnostic::error(
+                crate::diag::Code::SceneRange,
+                "camera: eye, target \
+                and up must span a view (target != eye, up not along the view)",
+                Location::file(src.name()),
+            ));
         }
         for (i, l) in self.lights.iter().enumerate() {
             let path = format!("light[{i}]");
