@@ -99,18 +99,12 @@ fn order(table: &CaseTable, vars: &[PortedVar], file: &str) -> Result<Vec<Case>,
                 ));
             }
             vars.iter()
-                .map(|v| {
-                    let want = v.ty.components();
-                    match c.get(&v.name) {
-                        Some(x) if x.len() == want => Ok(x.clone()),
-                        Some(x) => Err(format!(
-                            "case[{i}].\"{}\" has {} components, `{}` needs {want}",
-                            v.name,
-                            x.len(),
-                            v.ty
-                        )),
-                        None => Err(format!("case[{i}] gives no value for input `{}`", v.name)),
-                    }
+                .map(|v| match c.get(&v.name) {
+                    Some(x) => match v.ty.count_mismatch(x.len()) {
+                        None => Ok(x.clone()),
+                        Some(why) => Err(format!("case[{i}].\"{}\" {why}", v.name)),
+                    },
+                    None => Err(format!("case[{i}] gives no value for input `{}`", v.name)),
                 })
                 .collect::<Result<Case, String>>()
                 .map_err(|e| {

@@ -83,9 +83,12 @@ fn streams(
             let n = v.ty.components();
             let mut data = Vec::with_capacity(cases.len() * n * 4);
             for (i, c) in cases.iter().enumerate() {
-                let value = c.get(k).filter(|x| x.len() == n).ok_or_else(|| {
-                    GpuError::Device(format!("case {i}: `{}` needs {n} components", v.name))
+                let value = c.get(k).ok_or_else(|| {
+                    GpuError::Device(format!("case {i}: no value for `{}`", v.name))
                 })?;
+                if let Some(why) = v.ty.count_mismatch(value.len()) {
+                    return Err(GpuError::Device(format!("case {i}: `{}` {why}", v.name)));
+                }
                 match v.ty {
                     GlslType::Scalar {
                         scalar: Scalar::Int,

@@ -91,6 +91,13 @@ impl GlslType {
         }
     }
 
+    /// Why `given` values cannot fill a variable of this type, if they
+    /// cannot (the one component-count check of case tables and probes).
+    pub fn count_mismatch(&self, given: usize) -> Option<String> {
+        let want = self.components();
+        (given != want).then(|| format!("has {given} components, `{self}` needs {want}"))
+    }
+
     /// Components of a scalar or vector (1 for a scalar).
     pub fn components(&self) -> usize {
         match self {
