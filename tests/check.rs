@@ -4,28 +4,14 @@
 //! fails these tests; elsewhere they skip.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
+mod common;
+
+use common::{gpu, scene_variant};
 use shadercheck::check::{self, CheckResult, Options, Verdict};
 use shadercheck::gpu::Gpu;
 use shadercheck::port::PortOptions;
 use shadercheck::render::Faults;
-
-fn gpu() -> Option<&'static Gpu> {
-    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
-    GPU.get_or_init(|| match Gpu::new(None) {
-        Ok(g) => Some(g),
-        Err(e) => {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "CI=true needs a Vulkan adapter: {e}"
-            );
-            eprintln!("skipping GPU test: {e}");
-            None
-        }
-    })
-    .as_ref()
-}
 
 fn run(gpu: &Gpu, scene: &str, faults: Faults) -> CheckResult {
     let o = Options {
@@ -151,20 +137,13 @@ fn a_light_moved_by_the_model_matrix_fails_once_the_model_rotates() {
 #[test]
 fn the_defective_listing_is_an_expected_failure() {
     let Some(gpu) = gpu() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("blinn-phong-gouraud.toml");
-    let text = std::fs::read_to_string("scenes/sphere-blinn-phong-gouraud-fixed.toml")
-        .unwrap()
-        .replace(
+    let (_dir, scene) = scene_variant(
+        "scenes/sphere-blinn-phong-gouraud-fixed.toml",
+        &[(
             "program = \"blinn-phong-gouraud-fixed\"",
             "program = \"blinn-phong-gouraud\"",
-        );
-    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
-    std::fs::write(
-        &scene,
-        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
-    )
-    .unwrap();
+        )],
+    );
     let r = run(gpu, scene.to_str().unwrap(), Faults::default());
     assert_eq!(r.verdict, Verdict::Expected, "{:#?}", r.diagnostics);
 }
@@ -260,17 +239,10 @@ fn check_cli_writes_json_and_images_and_exits_by_verdict() {
 #[test]
 fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
     let Some(gpu) = gpu() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("inside.toml");
-    let text = std::fs::read_to_string("scenes/sphere-phong-directional.toml")
-        .unwrap()
-        .replace("eye = [0.0, 0.0, 4.0]", "eye = [0.0, 0.0, 1.2]");
-    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
-    std::fs::write(
-        &scene,
-        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
-    )
-    .unwrap();
+    let (_dir, scene) = scene_variant(
+        "scenes/sphere-phong-directional.toml",
+        &[("eye = [0.0, 0.0, 4.0]", "eye = [0.0, 0.0, 1.2]")],
+    );
     let o = Options {
         worst: 1,
         out_dir: None,
@@ -281,7 +253,10 @@ fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
         err[0].message.contains("crosses the near or far plane"),
         "{err:#?}"
     );
-    assert!(err[0].location.file.ends_with("inside.toml"));
+    assert!(err[0]
+        .location
+        .file
+        .ends_with("sphere-phong-directional.toml"));
 }
 
 #[test]

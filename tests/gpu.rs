@@ -4,31 +4,16 @@
 //! Under `CI=true` a missing adapter fails these tests; elsewhere they skip.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
+mod common;
+
+use common::gpu;
 use glam::{DMat3, DVec3, DVec4};
 use shadercheck::corpus::{Ambient, LightKind, Manifest, Term};
 use shadercheck::gpu::Gpu;
 use shadercheck::probe::{self, Case};
 use shadercheck::program::{self, ReadyProgram};
 use shadercheck::render;
-
-/// One device for the whole test binary, as for a corpus run.
-fn gpu() -> Option<&'static Gpu> {
-    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
-    GPU.get_or_init(|| match Gpu::new(None) {
-        Ok(g) => Some(g),
-        Err(e) => {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "CI=true needs a Vulkan adapter: {e}"
-            );
-            eprintln!("skipping GPU test: {e}");
-            None
-        }
-    })
-    .as_ref()
-}
 
 fn scenes(prefix: &str) -> Vec<std::path::PathBuf> {
     let mut v: Vec<_> = std::fs::read_dir("scenes")

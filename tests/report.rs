@@ -3,6 +3,8 @@
 //! asserted on the page's DOM after it has loaded its images and a pixel
 //! has been clicked.
 
+mod common;
+
 use std::process::Command;
 
 fn chromium() -> Option<&'static str> {
@@ -49,11 +51,7 @@ fn dump_dom(browser: &str, url: &str) -> String {
 #[test]
 fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
     let Some(browser) = chromium() else { return };
-    if shadercheck::gpu::Gpu::new(None).is_err() {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "CI=true needs a Vulkan adapter"
-        );
+    if common::gpu().is_none() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

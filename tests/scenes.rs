@@ -181,34 +181,17 @@ fn render_cli_exit_codes() {
 
 #[test]
 fn render_cli_writes_png_and_pfm() {
-    if shadercheck::gpu::Gpu::new(None).is_err() {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "CI=true needs a Vulkan adapter"
-        );
+    if common::gpu().is_none() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let png = dir.path().join("s.png");
-    let pfm = dir.path().join("s.pfm");
-    let o = run(
-        &[
-            "render",
-            "--scene",
-            "scenes/sphere-phong-directional.toml",
-            "--out",
-            png.to_str().unwrap(),
-            "--raw",
-            pfm.to_str().unwrap(),
-        ],
-        &[],
+    let o = common::render_to(
+        "scenes/sphere-phong-directional.toml",
+        dir.path(),
+        "s.png",
+        "s.pfm",
     );
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let (png, pfm) = (dir.path().join("s.png"), dir.path().join("s.pfm"));
     assert!(
         String::from_utf8_lossy(&o.stdout).contains("llvmpipe") || std::env::var("CI").is_err()
     );
@@ -241,34 +224,18 @@ fn render_cli_writes_png_and_pfm() {
 
 #[test]
 fn an_unlit_pixel_is_opaque_black_in_the_png() {
-    if shadercheck::gpu::Gpu::new(None).is_err() {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "CI=true needs a Vulkan adapter"
-        );
+    if common::gpu().is_none() {
         return;
     }
     // Section 3's shader writes alpha = intensity * diffuse.a: 0 where unlit.
     let dir = tempfile::tempdir().unwrap();
-    let (png, pfm) = (dir.path().join("d.png"), dir.path().join("d.pfm"));
-    let o = run(
-        &[
-            "render",
-            "--scene",
-            "scenes/sphere-directional-diffuse.toml",
-            "--out",
-            png.to_str().unwrap(),
-            "--raw",
-            pfm.to_str().unwrap(),
-        ],
-        &[],
+    common::render_to(
+        "scenes/sphere-directional-diffuse.toml",
+        dir.path(),
+        "d.png",
+        "d.pfm",
     );
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let png = dir.path().join("d.png");
     let alpha = std::fs::read(dir.path().join("d.alpha.pfm")).unwrap();
     let header = "Pf\n257 257\n-1.0\n".len();
     let a: Vec<f32> = alpha[header..]
@@ -288,27 +255,18 @@ fn an_unlit_pixel_is_opaque_black_in_the_png() {
 
 #[test]
 fn a_frame_over_the_devices_limits_is_refused_naming_the_limit() {
-    if shadercheck::gpu::Gpu::new(None).is_err() {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "CI=true needs a Vulkan adapter"
-        );
+    if common::gpu().is_none() {
         return;
     }
     // 8192 x 8192 is a valid scene, but its 1 GiB Rgba32Float readback is
     // over wgpu's default max_buffer_size: an error before any allocation.
-    let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("huge.toml");
-    let text = std::fs::read_to_string("scenes/sphere-phong-directional.toml")
-        .unwrap()
-        .replace("width = 257", "width = 8192")
-        .replace("height = 257", "height = 8192");
-    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
-    std::fs::write(
-        &scene,
-        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
-    )
-    .unwrap();
+    let (_dir, scene) = common::scene_variant(
+        "scenes/sphere-phong-directional.toml",
+        &[
+            ("width = 257", "width = 8192"),
+            ("height = 257", "height = 8192"),
+        ],
+    );
     let o = run(&["render", "--scene", scene.to_str().unwrap()], &[]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);

@@ -60,3 +60,63 @@ pub fn require_tool(name: &str) -> bool {
 pub fn snap_name(prefix: &str, file: &str) -> String {
     format!("{prefix}__{}", file.replace(['.', '/'], "_"))
 }
+
+/// One device for a whole test binary, as for a corpus run. Under `CI=true`
+/// a missing adapter fails the test; elsewhere GPU tests skip with a message.
+pub fn gpu() -> Option<&'static shadercheck::gpu::Gpu> {
+    use shadercheck::gpu::Gpu;
+    static GPU: std::sync::OnceLock<Option<Gpu>> = std::sync::OnceLock::new();
+    GPU.get_or_init(|| match Gpu::new(None) {
+        Ok(g) => Some(g),
+        Err(e) => {
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "CI=true needs a Vulkan adapter: {e}"
+            );
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    })
+    .as_ref()
+}
+
+/// A copy of a scene file with text replaced, in a temporary folder, naming
+/// the corpus manifest by its absolute path (so that it loads from there).
+pub fn scene_variant(
+    base: &str,
+    edits: &[(&str, &str)],
+) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = std::fs::read_to_string(base).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{base} has no `{from}`");
+        text = text.replace(from, to);
+    }
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    let name = Path::new(base).file_name().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(
+        &path,
+        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+    )
+    .unwrap();
+    (dir, path)
+}
+
+/// Runs the `render` command on a scene into `png` and `pfm` under `dir`.
+pub fn render_to(scene: &str, dir: &Path, png: &str, pfm: &str) -> std::process::Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["render", "--scene", scene, "--out"])
+        .arg(dir.join(png))
+        .arg("--raw")
+        .arg(dir.join(pfm))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
