@@ -12,6 +12,7 @@ use shadercheck::corpus::{Manifest, UniformSource};
 use shadercheck::diag;
 use shadercheck::pack;
 use shadercheck::render;
+use shadercheck::scene::{MeshSpec, Scene};
 
 #[test]
 fn malformed_scenes_match_snapshots() {
@@ -290,4 +291,152 @@ fn a_typo_in_a_uniform_source_is_an_error_at_its_manifest_line() {
         d.message
     );
     assert!(d.message.contains("diffuse, ambient"), "{}", d.message);
+}
+
+/// Every number of a scene is finite and in its range, and every degenerate
+/// camera or transform is refused: at the file, the line of its table and
+/// the field (each of these rendered an empty or black image with exit 0).
+#[test]
+fn degenerate_and_non_finite_scenes_are_errors_at_their_table() {
+    let base = "scenes/sphere-phong-directional.toml";
+    let model = |m: &str| format!("shininess = 100.0\n\n[model]\n{m}");
+    let cases: Vec<(Vec<(&str, String)>, &str, &str)> = vec![
+        (
+            vec![(
+                "shininess = 100.0",
+                model("rotation = { axis = [0.0, 0.0, 0.0], degrees = 0.0 }"),
+            )],
+            "[model]",
+            "model.rotation.axis",
+        ),
+        (
+            vec![("shininess = 100.0", model("scale = [1.0, 0.0, 1.0]"))],
+            "[model]",
+            "model.scale",
+        ),
+        (
+            vec![("shininess = 100.0", model("translation = [nan, 0.0, 0.0]"))],
+            "[model]",
+            "model.translation",
+        ),
+        (
+            vec![("far = 10.0", "far = inf".into())],
+            "[camera]",
+            "camera.projection",
+        ),
+        (
+            vec![("near = 0.5", "near = 0.0".into())],
+            "[camera]",
+            "camera.projection",
+        ),
+        (
+            vec![("near = 0.5", "near = 20.0".into())],
+            "[camera]",
+            "camera.projection",
+        ),
+        (
+            vec![("fov_y = 40.0", "fov_y = 1e-300".into())],
+            "[camera]",
+            "camera.projection.fov_y",
+        ),
+        (
+            vec![("eye = [0.0, 0.0, 4.0]", "eye = [nan, 0.0, 4.0]".into())],
+            "[camera]",
+            "camera.eye",
+        ),
+        (
+            vec![("eye = [0.0, 0.0, 4.0]", "eye = [0.0, 0.0, 0.0]".into())],
+            "[camera]",
+            "camera",
+        ),
+        (
+            vec![(
+                "target = [0.0, 0.0, 0.0]",
+                "target = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, 1.0]".into(),
+            )],
+            "[camera]",
+            "camera",
+        ),
+        (
+            vec![("radius = 1.0", "radius = inf".into())],
+            "[mesh]",
+            "mesh",
+        ),
+        (
+            vec![("segments = 96", "segments = 4294967295".into())],
+            "[mesh]",
+            "mesh",
+        ),
+        (
+            vec![(
+                "direction = [1.0, 1.0, 1.0]",
+                "direction = [1.0, nan, 1.0]".into(),
+            )],
+            "[[light]]",
+            "light[0].direction",
+        ),
+        (
+            vec![(
+                "diffuse = [0.6, 0.8, 0.6, 1.0]",
+                "diffuse = [0.6, inf, 0.6, 1.0]".into(),
+            )],
+            "[material]",
+            "material.diffuse",
+        ),
+        (
+            vec![(
+                "background = [0.0, 0.0, 0.0, 1.0]",
+                "background = [0.0, 0.0, -inf, 1.0]".into(),
+            )],
+            "[image]",
+            "image.background",
+        ),
+    ];
+    for (edits, table, field) in cases {
+        let edits: Vec<(&str, &str)> = edits.iter().map(|(a, b)| (*a, b.as_str())).collect();
+        let (_dir, path) = common::scene_variant(base, &edits);
+        let text = std::fs::read_to_string(&path).unwrap();
+        // The projection is an inline table with a span of its own.
+        let at = |l: &str| {
+            if field.starts_with("camera.projection") {
+                l.starts_with("projection =")
+            } else {
+                l.trim() == table
+            }
+        };
+        let line = text.lines().position(at).unwrap() + 1;
+        let d = Scene::load(&path).unwrap_err();
+        assert_eq!(
+            d.code,
+            shadercheck::diag::Code::SceneRange,
+            "{edits:?}: {d:#?}"
+        );
+        assert_eq!(d.location.line, line, "{edits:?}: {}", d.message);
+        assert!(d.message.starts_with(field), "{edits:?}: {}", d.message);
+    }
+    // No light at all.
+    let (_dir, path) = common::scene_variant(
+        base,
+        &[(
+            "[[light]]\nkind = \"directional\"\nspace = \"world\"\ndirection = [1.0, 1.0, 1.0]\n",
+            "",
+        )],
+    );
+    let d = Scene::load(&path).unwrap_err();
+    assert!(d.message.contains("no `[[light]]`"), "{}", d.message);
+}
+
+#[test]
+fn an_obj_mesh_must_be_a_regular_file() {
+    let spec = MeshSpec::Obj {
+        path: "/dev/zero".into(),
+    };
+    let e = spec.build(Path::new(".")).unwrap_err();
+    assert!(e.contains("/dev/zero: not a regular file"), "{e}");
+    let e = MeshSpec::Obj {
+        path: "tests/fixtures".into(),
+    }
+    .build(Path::new("."))
+    .unwrap_err();
+    assert!(e.contains("not a regular file"), "{e}");
 }

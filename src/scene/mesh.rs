@@ -75,9 +75,9 @@ fn sixty_four() -> u32 {
     64
 }
 
-/// `x > 0`, false for NaN (which scene files can hold).
+/// `0 < x < inf`, false for NaN (which scene files can hold).
 fn positive(x: f64) -> bool {
-    x > 0.0
+    x > 0.0 && x.is_finite()
 }
 
 /// Triangles with per-vertex normals.
@@ -93,15 +93,17 @@ pub struct Mesh {
 const MAX_VERTICES: u64 = 16_000_000;
 
 impl MeshSpec {
-    pub fn validate(&self, src: &SourceFile) -> Result<(), Diagnostic> {
+    /// `at`: where the scene's `[mesh]` table is.
+    pub fn validate(&self, _src: &SourceFile, at: Location) -> Result<(), Diagnostic> {
         let bad = |msg: String| {
             Err(Diagnostic::error(
                 crate::diag::Code::SceneRange,
                 format!("mesh: {msg}"),
-                Location::file(src.name()),
+                at.clone(),
             ))
         };
-        let count = |a: u32, b: u32| u64::from(a) * u64::from(b);
+        // (a + 1) (b + 1) vertices, in u64: `a + 1` would wrap in u32.
+        let count = |a: u32, b: u32| (u64::from(a) + 1) * (u64::from(b) + 1);
         match self {
             MeshSpec::Sphere {
                 radius,
@@ -111,10 +113,10 @@ impl MeshSpec {
                 if !positive(*radius)
                     || *segments < 3
                     || *rings < 2
-                    || count(*segments + 1, *rings + 1) > MAX_VERTICES
+                    || count(*segments, *rings) > MAX_VERTICES
                 {
                     return bad(format!(
-                        "sphere needs radius > 0, segments >= 3, rings >= 2 and \
+                        "sphere needs a finite radius > 0, segments >= 3, rings >= 2 and \
                         at most {MAX_VERTICES} vertices"
                     ));
                 }
@@ -125,25 +127,31 @@ impl MeshSpec {
                 segments,
                 sides,
             } => {
-                if !(*major > 0.0 && *minor > 0.0)
+                if !(positive(*major) && positive(*minor))
                     || *segments < 3
                     || *sides < 3
-                    || count(*segments + 1, *sides + 1) > MAX_VERTICES
+                    || count(*segments, *sides) > MAX_VERTICES
                 {
-                    return bad("torus needs major, minor > 0 and segments, sides >= 3".into());
+                    return bad(format!(
+                        "torus needs finite major, minor > 0, segments, sides >= 3 and \
+                         at most {MAX_VERTICES} vertices"
+                    ));
                 }
             }
             MeshSpec::Plane { size, subdivisions } => {
                 if !positive(*size)
                     || *subdivisions == 0
-                    || count(*subdivisions + 1, *subdivisions + 1) > MAX_VERTICES
+                    || count(*subdivisions, *subdivisions) > MAX_VERTICES
                 {
-                    return bad("plane needs size > 0 and subdivisions >= 1".into());
+                    return bad(format!(
+                        "plane needs a finite size > 0, subdivisions >= 1 and at most \
+                         {MAX_VERTICES} vertices"
+                    ));
                 }
             }
             MeshSpec::Cube { size } => {
                 if !positive(*size) {
-                    return bad("cube needs size > 0".into());
+                    return bad("cube needs a finite size > 0".into());
                 }
             }
             MeshSpec::Teapot { tessellation } => {
@@ -378,7 +386,23 @@ pub fn teapot(tessellation: u32) -> Mesh {
 }
 
 /// An OBJ file, triangulated; faces without normals get smooth averaged ones.
+/// The largest OBJ file read (a mesh of millions of triangles is smaller).
+const MAX_OBJ_BYTES: u64 = 256 << 20;
+
 pub fn obj(path: &std::path::Path) -> Result<Mesh, String> {
+    // Only a regular file of bounded size: `/dev/zero` would grow without
+    // end, a FIFO would block forever.
+    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(format!("{}: not a regular file", path.display()));
+    }
+    if meta.len() > MAX_OBJ_BYTES {
+        return Err(format!(
+            "{}: {} bytes, over the {MAX_OBJ_BYTES}-byte limit for an OBJ mesh",
+            path.display(),
+            meta.len()
+        ));
+    }
     let (models, _) = tobj::load_obj(
         path,
         &tobj::LoadOptions {

@@ -176,6 +176,25 @@ fn default_shininess() -> Spanned<f64> {
     Spanned::new(0..0, 1.0)
 }
 
+/// The line of a scene's `[name]` table (or the `nth` `[[name]]`), for
+/// errors about its values; the file when it is written another way.
+fn table_location(src: &SourceFile, name: &str, nth: usize) -> Location {
+    let mut offset = 0;
+    let mut seen = 0;
+    for line in src.text.split_inclusive('\n') {
+        let header: String = line.trim().chars().filter(|c| !c.is_whitespace()).collect();
+        if header == format!("[{name}]") || header == format!("[[{name}]]") {
+            if seen == nth {
+                let start = offset + (line.len() - line.trim_start().len());
+                return Location::new(src, start..start + line.trim().len());
+            }
+            seen += 1;
+        }
+        offset += line.len();
+    }
+    Location::file(src.name())
+}
+
 /// The matrices a scene's shaders read, in f64.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrices {
@@ -270,53 +289,121 @@ impl Scene {
                 format!("{} must be a finite number >= 0", s.get_ref()),
             ));
         }
-        match self.camera.projection.get_ref() {
+        let table = |name: &str, nth: usize| table_location(src, name, nth);
+        let range = |loc: Location, path: &str, msg: String| {
+            Diagnostic::error(crate::diag::Code::SceneRange, format!("{path}: {msg}"), loc)
+        };
+        let finite = |v: &[f64], loc: Location, path: &str| -> Result<(), Diagnostic> {
+            match v.iter().find(|x| !x.is_finite()) {
+                Some(x) => Err(range(loc, path, format!("{x} is not a finite number"))),
+                None => Ok(()),
+            }
+        };
+        finite(
+            &self.image.background,
+            table("image", 0),
+            "image.background",
+        )?;
+        let cam = || table("camera", 0);
+        finite(&self.camera.eye, cam(), "camera.eye")?;
+        finite(&self.camera.target, cam(), "camera.target")?;
+        finite(&self.camera.up, cam(), "camera.up")?;
+        let (near, far) = match *self.camera.projection.get_ref() {
             Projection::Perspective { fov_y, near, far } => {
-                if !(*fov_y > 0.0 && *fov_y < 180.0) {
+                // Below 0.01 degrees 1 / tan(fov / 2) leaves f32's range of
+                // useful precision: every vertex would project to the centre.
+                if !(0.01..180.0).contains(&fov_y) {
                     return Err(at(
                         self.camera.projection.span(),
                         "camera.projection.fov_y",
-                        format!("{fov_y} is outside (0, 180) degrees"),
+                        format!("{fov_y} is outside [0.01, 180) degrees"),
                     ));
                 }
-                if !(*near > 0.0 && far > near) {
-                    return Err(at(
-                        self.camera.projection.span(),
-                        "camera.projection",
-                        "needs 0 < near < far".into(),
-                    ));
-                }
+                (near, far)
             }
             Projection::Orthographic { height, near, far } => {
-                if !(*height > 0.0 && far > near) {
+                if !(height > 0.0 && height.is_finite()) {
                     return Err(at(
                         self.camera.projection.span(),
-                        "camera.projection",
-                        "needs height > 0 and near < far".into(),
+                        "camera.projection.height",
+                        format!("{height} must be a finite number > 0"),
                     ));
                 }
+                (near, far)
             }
+        };
+        let perspective = matches!(
+            self.camera.projection.get_ref(),
+            Projection::Perspective { .. }
+        );
+        if !(near.is_finite() && far.is_finite() && near < far && (!perspective || near > 0.0)) {
+            return Err(at(
+                self.camera.projection.span(),
+                "camera.projection",
+                format!(
+                    "near = {near}, far = {far}: needs finite {}near < far",
+                    if perspective { "0 < " } else { "" }
+                ),
+            ));
         }
         let eye = DVec3::from(self.camera.eye);
         let dir = DVec3::from(self.camera.target) - eye;
         if dir.length() == 0.0 || dir.cross(DVec3::from(self.camera.up)).length() == 0.0 {
+            return Err(range(
+                cam(),
+                "camera",
+                "eye, target and up must span a view (target != eye, up not along the view)".into(),
+            ));
+        }
+        let model = || table("model", 0);
+        finite(&self.model.translation, model(), "model.translation")?;
+        finite(&self.model.scale, model(), "model.scale")?;
+        if self.model.scale.contains(&0.0) {
+            return Err(range(
+                model(),
+                "model.scale",
+                "a zero scale flattens the mesh (and has no normal matrix)".into(),
+            ));
+        }
+        if let Some(r) = &self.model.rotation {
+            finite(&r.axis, model(), "model.rotation.axis")?;
+            finite(&[r.degrees], model(), "model.rotation.degrees")?;
+            if DVec3::from(r.axis).length() == 0.0 {
+                return Err(range(
+                    model(),
+                    "model.rotation.axis",
+                    "must not be zero (even at 0 degrees)".into(),
+                ));
+            }
+        }
+        let mat = || table("material", 0);
+        let m = &self.material;
+        for (v, path) in [
+            (&m.diffuse, "material.diffuse"),
+            (&m.ambient, "material.ambient"),
+            (&m.specular, "material.specular"),
+            (&m.emissive, "material.emissive"),
+        ] {
+            finite(v, mat(), path)?;
+        }
+        if self.lights.is_empty() {
             return Err(Diagnostic::error(
                 crate::diag::Code::SceneRange,
-                "camera: eye, target \
-                and up must span a view (target != eye, up not along the view)",
+                "the scene has no `[[light]]`: every program of the notes is lit by one",
                 Location::file(src.name()),
             ));
         }
         for (i, l) in self.lights.iter().enumerate() {
             let path = format!("light[{i}]");
+            let here = || table("light", i);
             let need = |what: &str, ok: bool| -> Result<(), Diagnostic> {
                 if ok {
                     Ok(())
                 } else {
-                    Err(Diagnostic::error(
-                        crate::diag::Code::SceneRange,
-                        format!("{path}: a {:?} light needs `{what}`", l.kind).to_lowercase(),
-                        Location::file(src.name()),
+                    Err(range(
+                        here(),
+                        &path,
+                        format!("a {:?} light needs `{what}`", l.kind).to_lowercase(),
                     ))
                 }
             };
@@ -338,15 +425,24 @@ impl Scene {
                     ));
                 }
             }
+            for (v, field) in [
+                (l.direction, "direction"),
+                (l.position, "position"),
+                (Some(l.color), "color"),
+            ] {
+                if let Some(v) = v {
+                    finite(&v, here(), &format!("{path}.{field}"))?;
+                }
+            }
             if l.direction.is_some_and(|d| DVec3::from(d).length() == 0.0) {
-                return Err(Diagnostic::error(
-                    crate::diag::Code::SceneRange,
-                    format!("{path}.direction: must not be zero"),
-                    Location::file(src.name()),
+                return Err(range(
+                    here(),
+                    &format!("{path}.direction"),
+                    "must not be zero".into(),
                 ));
             }
         }
-        self.mesh.validate(src)
+        self.mesh.validate(src, table("mesh", 0))
     }
 
     pub fn width(&self) -> u32 {
