@@ -300,7 +300,9 @@ fn a_typo_in_a_uniform_source_is_an_error_at_its_manifest_line() {
 fn degenerate_and_non_finite_scenes_are_errors_at_their_table() {
     let base = "scenes/sphere-phong-directional.toml";
     let model = |m: &str| format!("shininess = 100.0\n\n[model]\n{m}");
-    let cases: Vec<(Vec<(&str, String)>, &str, &str)> = vec![
+    // (edits, the table the error points at, the field it names)
+    type Case<'a> = (Vec<(&'a str, String)>, &'a str, &'a str);
+    let cases: Vec<Case> = vec![
         (
             vec![(
                 "shininess = 100.0",
