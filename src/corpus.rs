@@ -245,6 +245,9 @@ impl Manifest {
                 Location::file(src.name()),
             )
         };
+        if self.programs.is_empty() {
+            return Err(err("the manifest declares no `[[program]]`".to_string()));
+        }
         let mut seen = std::collections::BTreeSet::new();
         for p in &self.programs {
             if !seen.insert(&p.name) {

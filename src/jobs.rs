@@ -51,6 +51,13 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
                 .filter(|p| p.is_file() && Stage::from_path(p).is_some())
                 .collect();
             files.sort();
+            if files.is_empty() {
+                return Err(Diagnostic::error(
+                    crate::diag::Code::InputMissing,
+                    "no shaders (.vert, .frag) in this directory",
+                    Location::file(path.display().to_string()),
+                ));
+            }
             for f in files {
                 let stage = Stage::from_path(&f).expect("filtered above");
                 jobs.push(ShaderJob {
@@ -78,14 +85,28 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
                 manifest,
             });
         } else {
-            return Err(Diagnostic::error(
-                crate::diag::Code::InputMissing,
-                "no such file or directory",
-                Location::file(path.display().to_string()),
-            ));
+            return Err(not_readable(path));
         }
     }
     Ok(jobs)
+}
+
+/// Why a path is neither a file nor a directory: missing, a symlink loop,
+/// a device or a FIFO (each says so, not "no such file").
+pub fn not_readable(path: &Path) -> Diagnostic {
+    let why = match std::fs::metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            "no such file or directory".to_string()
+        }
+        Err(e) => format!("cannot read: {e}"),
+        Ok(m) if m.file_type().is_dir() || m.file_type().is_file() => "cannot read".to_string(),
+        Ok(_) => "not a regular file or a directory (a device, a FIFO or a socket)".to_string(),
+    };
+    Diagnostic::error(
+        crate::diag::Code::InputMissing,
+        why,
+        Location::file(path.display().to_string()),
+    )
 }
 
 fn io_error(path: &Path, e: std::io::Error) -> Diagnostic {

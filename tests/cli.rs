@@ -111,3 +111,73 @@ fn explain_lists_rewrites_at_original_lines() {
         "{out}"
     );
 }
+
+/// Bad input exits 2 and names the file, whatever the command: each of
+/// these exited 0 or 1 before, or said "no such file" of a file that exists.
+#[test]
+fn bad_input_exits_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name);
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    // A shader that is not UTF-8.
+    std::fs::write(
+        p("latin1.vert"),
+        b"#version 330\n// caf\xe9\nvoid main() {}\n",
+    )
+    .unwrap();
+    let o = shadercheck(&["translate", &s(&p("latin1.vert"))]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(stdout(&o).contains("latin1.vert"), "{}", stdout(&o));
+    // A directory without shaders.
+    std::fs::create_dir(p("empty")).unwrap();
+    let o = shadercheck(&["translate", &s(&p("empty"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no shaders"), "{}", stderr(&o));
+    // An empty manifest.
+    std::fs::write(p("programs.toml"), "").unwrap();
+    let o = shadercheck(&["layout", "--manifest", &s(&p("programs.toml"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("declares no `[[program]]`"),
+        "{}",
+        stderr(&o)
+    );
+    // A device and a symlink loop are not "no such file".
+    let o = shadercheck(&["translate", "/dev/null"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    std::os::unix::fs::symlink(p("loop"), p("loop")).unwrap();
+    let o = shadercheck(&["translate", &s(&p("loop"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!stderr(&o).contains("no such file"), "{}", stderr(&o));
+    // --out-dir naming a file.
+    std::fs::write(p("file"), "x").unwrap();
+    let o = shadercheck(&["translate", "glsl", "--out-dir", &s(&p("file"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("names a file, not a folder"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn render_writes_all_its_outputs_or_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("ok.png");
+    let o = shadercheck(&[
+        "render",
+        "--scene",
+        "scenes/sphere-phong-directional.toml",
+        "--out",
+        png.to_str().unwrap(),
+        "--raw",
+        // The parent is a file: this output cannot be written.
+        "/dev/null/out.pfm",
+    ]);
+    if std::env::var("CI").as_deref() != Ok("true") && stderr(&o).contains("no Vulkan adapter") {
+        return;
+    }
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!png.exists(), "ok.png was left behind");
+}

@@ -190,6 +190,13 @@ fn fatal(d: &diag::Diagnostic) -> i32 {
 }
 
 fn translate(a: &TranslateArgs) -> i32 {
+    if let Some(d) = a.out_dir.as_ref().filter(|d| d.exists() && !d.is_dir()) {
+        return fatal(&Diagnostic::error(
+            crate::diag::Code::OutputIo,
+            "--out-dir names a file, not a folder",
+            Location::file(d.display().to_string()),
+        ));
+    }
     let jobs = match jobs::collect(&a.paths) {
         Ok(j) => j,
         Err(d) => return fatal(&d),
@@ -235,10 +242,20 @@ fn translate(a: &TranslateArgs) -> i32 {
             );
         }
     }
-    if outcomes.iter().any(|o| o.status == Status::Failed) {
-        EXIT_FINDINGS
-    } else {
-        EXIT_OK
+    // A shader that could not be read (not UTF-8, say) is bad input (2),
+    // one that does not translate a finding (1).
+    let failed: Vec<Diagnostic> = outcomes
+        .iter()
+        .filter(|o| o.status == Status::Failed)
+        .flat_map(|o| o.diagnostics.iter().cloned())
+        .collect();
+    match (
+        outcomes.iter().any(|o| o.status == Status::Failed),
+        diag::exit_status(&failed),
+    ) {
+        (false, _) => EXIT_OK,
+        (true, EXIT_USAGE) => EXIT_USAGE,
+        (true, _) => EXIT_FINDINGS,
     }
 }
 
