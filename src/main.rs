@@ -1,3 +1,3 @@
 fn main() {
-    std::process::exit(shadercheck::cli::main());
+    std::process::exit(shadercheck::cli::run_with_stack());
 }

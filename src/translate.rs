@@ -61,22 +61,43 @@ pub fn to_ir(p: &Ported) -> Result<(naga::Module, ModuleInfo), Vec<Diagnostic>> 
 }
 
 /// naga IR of the ported GLSL, before validation.
+/// Stack for naga's GLSL front end, which recurses once per nesting level
+/// and operator: the port's limits keep a shader well inside it.
+const PARSER_STACK: usize = 64 << 20;
+
 pub fn parse(p: &Ported) -> Result<naga::Module, Vec<Diagnostic>> {
     let opts = naga::front::glsl::Options::from(p.stage.naga());
-    naga::front::glsl::Frontend::default()
-        .parse(&opts, &p.text)
-        .map_err(|e| {
-            e.errors
-                .iter()
-                .map(|err| {
-                    let loc = match err.meta.to_range() {
-                        Some(r) => p.original_location(r),
-                        None => Location::file(p.source.name()),
-                    };
-                    Diagnostic::error(crate::diag::Code::NagaGlsl, err.kind.to_string(), loc)
-                })
-                .collect::<Vec<_>>()
-        })
+    let parsed = std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .name("naga-glsl".into())
+            .stack_size(PARSER_STACK)
+            .spawn_scoped(s, || {
+                naga::front::glsl::Frontend::default().parse(&opts, &p.text)
+            })
+            .map(|h| h.join())
+    });
+    let parsed = match parsed {
+        Ok(Ok(r)) => r,
+        _ => {
+            return Err(vec![whole_file(
+                p,
+                crate::diag::Code::NagaGlsl,
+                "naga's GLSL front end could not run (no thread, or it panicked)".into(),
+            )])
+        }
+    };
+    parsed.map_err(|e| {
+        e.errors
+            .iter()
+            .map(|err| {
+                let loc = match err.meta.to_range() {
+                    Some(r) => p.original_location(r),
+                    None => Location::file(p.source.name()),
+                };
+                Diagnostic::error(crate::diag::Code::NagaGlsl, err.kind.to_string(), loc)
+            })
+            .collect::<Vec<_>>()
+    })
 }
 
 fn validation_diagnostic(

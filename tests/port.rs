@@ -305,3 +305,66 @@ fn a_binding_or_location_the_plan_did_not_assign_is_an_internal_error() {
         "{err:#?}"
     );
 }
+
+/// Deep nesting and long expressions overflowed the stack (an abort) in
+/// naga's recursive GLSL front end; the port now refuses them at a located
+/// limit well before, and naga runs on a thread with a stack sized for it.
+#[test]
+fn nesting_and_expression_limits_hold_just_under_and_just_over() {
+    use shadercheck::port::limits::{MAX_ELSE_IF, MAX_NESTING, MAX_OPERATORS};
+    let shader = |body: String| format!("#version 450\nout vec4 c;\nvoid main() {{\n{body}\n}}\n");
+    // main's body is one level: n - 1 more braces reach the limit.
+    let braces = |n: usize| format!("{}c.x = 1.0;{}", "{".repeat(n - 1), "}".repeat(n - 1));
+    let parens = |n: usize| format!("c = vec4{}1.0{};", "(".repeat(n - 1), ")".repeat(n - 1));
+    let sum = |n: usize| {
+        format!(
+            "float x = 0.5;\nc = vec4({});",
+            vec!["x"; n].join(" + ")
+        )
+    };
+    let ifs = |n: usize| {
+        let links: Vec<String> = (0..=n)
+            .map(|k| format!("if (c.x > {k}.0) c = vec4(1.0);"))
+            .collect();
+        format!("c = vec4(0.0);\n{}", links.join(" else "))
+    };
+    type Case = (&'static str, Box<dyn Fn(usize) -> String>, usize);
+    let cases: Vec<Case> = vec![
+        ("braces", Box::new(braces), MAX_NESTING),
+        ("parens", Box::new(parens), MAX_NESTING),
+        ("sum", Box::new(sum), MAX_OPERATORS),
+        ("else-if", Box::new(ifs), MAX_ELSE_IF),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (name, body, limit) in cases {
+        for (n, over) in [(limit, false), (limit + 1, true)] {
+            let path = dir.path().join(format!("{name}-{n}.frag"));
+            std::fs::write(&path, shader(body(n))).unwrap();
+            // In process, on an ordinary test thread: no overflow either way.
+            let src = SourceFile::read(&path).unwrap();
+            let scanned = port::scan(&src, Stage::Fragment);
+            assert_eq!(scanned.is_err(), over, "{name} {n}");
+            if let Err(d) = &scanned {
+                assert_eq!(d[0].code, shadercheck::diag::Code::PortLimit);
+                assert!(d[0].location.line >= 4, "{name}: {:?}", d[0].location);
+            } else if let Ok(p) =
+                port::port_standalone(&src, Stage::Fragment, PortOptions::default())
+            {
+                let _ = translate::translate(&p);
+            }
+            // The command exits with a status, never a signal.
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+                .arg("translate")
+                .arg(&path)
+                .output()
+                .unwrap();
+            assert!(o.status.code().is_some(), "{name} {n}: killed by a signal");
+            if over {
+                assert!(
+                    String::from_utf8_lossy(&o.stdout).contains("port::limit"),
+                    "{name} {n}"
+                );
+            }
+        }
+    }
+}

@@ -161,6 +161,22 @@ pub struct TranslateArgs {
     pub no_flatten: bool,
 }
 
+/// Stack for the command: glsl-lang's tree of a shader at the port's
+/// nesting and operator limits is deep, and dropping it recurses.
+const STACK: usize = 64 << 20;
+
+/// Runs the command line on a thread with a stack sized for the port's
+/// limits, and returns the process exit code.
+pub fn run_with_stack() -> i32 {
+    std::thread::Builder::new()
+        .name("shadercheck".into())
+        .stack_size(STACK)
+        .spawn(main)
+        .ok()
+        .and_then(|h| h.join().ok())
+        .unwrap_or(EXIT_FINDINGS)
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn main() -> i32 {
     // Mesa warns on every device when this is unset; nothing here uses it.

@@ -93,6 +93,7 @@ codes! {
     PackValue = "pack::value", Shader;
     PortInternal = "port::internal", Internal;
     PortLayout = "port::layout", Shader;
+    PortLimit = "port::limit", Shader;
     PortLegacyBuiltin = "port::legacy-builtin", Shader;
     PortPacking = "port::packing", Shader;
     PortSyntax = "port::syntax", Shader;

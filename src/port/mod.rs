@@ -25,6 +25,7 @@
 //! the rewrite passes in `rewrite.rs`.
 
 pub mod edit;
+pub mod limits;
 mod model;
 mod plan;
 mod rewrite;

@@ -153,6 +153,7 @@ pub struct Scanned {
 /// the only diagnostic, at its place in the original file.
 pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> {
     use glsl_lang::parse::DefaultParse;
+    super::limits::check(src).map_err(|d| vec![d])?;
     let tu = ast::TranslationUnit::parse(src.text.as_str()).map_err(|e| {
         let r = e.pos();
         let range = usize::from(r.start())..usize::from(r.end());

@@ -1,0 +1,154 @@
+//! Size limits checked on the raw text before anything parses it: the
+//! parsers and naga's front end recurse once per nesting level, operator or
+//! `else if`, and overflow the stack (an abort, not an error) at a few
+//! thousand. The limits sit far below that and at naga's own WGSL front end
+//! limits (127 nested braces), whose round trip a deeper shader fails anyway.
+
+use crate::diag::{Code, Diagnostic, Location};
+use crate::source::SourceFile;
+
+/// Nested `(`, `[` and `{`.
+pub const MAX_NESTING: usize = 128;
+/// Binary operators, commas and assignments in one statement (a flat sum of
+/// N terms is a tree N deep).
+pub const MAX_OPERATORS: usize = 512;
+/// `else if` links in one chain.
+pub const MAX_ELSE_IF: usize = 128;
+
+fn too_deep(src: &SourceFile, at: usize, what: String) -> Diagnostic {
+    Diagnostic::error(Code::PortLimit, what, Location::new(src, at..at + 1))
+        .with_note("split the code into functions or shorter statements")
+}
+
+/// The first limit the text exceeds, at the token that exceeds it.
+pub fn check(src: &SourceFile) -> Result<(), Diagnostic> {
+    let b = src.text.as_bytes();
+    let (mut depth, mut ops, mut chain) = (0usize, 0usize, 0usize);
+    let mut i = 0;
+    let word_at = |i: usize, w: &[u8]| {
+        b[i..].starts_with(w)
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
+            && b.get(i + w.len())
+                .is_none_or(|c| !(c.is_ascii_alphanumeric() || *c == b'_'))
+    };
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
+                    i += 1;
+                }
+                i += 2;
+                continue;
+            }
+            b'#' => {
+                // A preprocessor line (continued with `\`).
+                while i < b.len() && !(b[i] == b'\n' && b[i.saturating_sub(1)] != b'\\') {
+                    i += 1;
+                }
+                continue;
+            }
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(too_deep(
+                        src,
+                        i,
+                        format!("nested more than {MAX_NESTING} levels deep"),
+                    ));
+                }
+                if b[i] == b'{' {
+                    ops = 0;
+                }
+            }
+            b')' | b']' | b'}' => {
+                depth = depth.saturating_sub(1);
+                if b[i] == b'}' {
+                    ops = 0;
+                }
+            }
+            b';' => {
+                ops = 0;
+            }
+            b'+' | b'-' | b'*' | b'/' | b'%' | b'<' | b'>' | b'=' | b'&' | b'|' | b'^' | b'?'
+            | b',' => {
+                // A run of operator characters is one operator (`+=`, `<<`).
+                let start = i;
+                while i + 1 < b.len() && b"+-*/%<>=&|^!".contains(&b[i + 1]) {
+                    i += 1;
+                }
+                ops += 1;
+                if ops > MAX_OPERATORS {
+                    return Err(too_deep(
+                        src,
+                        start,
+                        format!("more than {MAX_OPERATORS} operators in one statement"),
+                    ));
+                }
+            }
+            _ if word_at(i, b"else") => {
+                let mut j = i + 4;
+                while j < b.len() && b[j].is_ascii_whitespace() {
+                    j += 1;
+                }
+                if word_at(j, b"if") {
+                    chain += 1;
+                    if chain > MAX_ELSE_IF {
+                        return Err(too_deep(
+                            src,
+                            i,
+                            format!("more than {MAX_ELSE_IF} `else if` in one chain"),
+                        ));
+                    }
+                } else {
+                    chain = 0;
+                }
+                i += 4;
+                continue;
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn src(body: &str) -> SourceFile {
+        SourceFile::new(
+            "t.frag",
+            format!("#version 450\nvoid main() {{\n{body}\n}}\n"),
+        )
+    }
+
+    #[test]
+    fn just_under_passes_and_just_over_fails_at_its_line() {
+        let nest = |n: usize| format!("{}x = 1.0;{}", "{".repeat(n), "}".repeat(n));
+        assert!(check(&src(&nest(MAX_NESTING - 1))).is_ok());
+        let e = check(&src(&nest(MAX_NESTING))).unwrap_err();
+        assert_eq!(e.location.line, 3);
+        let sum = |n: usize| format!("x = {};", vec!["y"; n].join(" + "));
+        // `=` and n - 1 `+`.
+        assert!(check(&src(&sum(MAX_OPERATORS))).is_ok());
+        assert!(check(&src(&sum(MAX_OPERATORS + 1))).is_err());
+        let ifs = |n: usize| {
+            (0..=n)
+                .map(|k| format!("if (a) b = {k};"))
+                .collect::<Vec<_>>()
+                .join(" else ")
+        };
+        assert!(check(&src(&ifs(MAX_ELSE_IF))).is_ok());
+        assert!(check(&src(&ifs(MAX_ELSE_IF + 1))).is_err());
+        // Comments and preprocessor lines do not count.
+        assert!(check(&src(&format!("// {}\nx = 1.0;", "(".repeat(1000)))).is_ok());
+    }
+}
