@@ -316,12 +316,7 @@ fn nesting_and_expression_limits_hold_just_under_and_just_over() {
     // main's body is one level: n - 1 more braces reach the limit.
     let braces = |n: usize| format!("{}c.x = 1.0;{}", "{".repeat(n - 1), "}".repeat(n - 1));
     let parens = |n: usize| format!("c = vec4{}1.0{};", "(".repeat(n - 1), ")".repeat(n - 1));
-    let sum = |n: usize| {
-        format!(
-            "float x = 0.5;\nc = vec4({});",
-            vec!["x"; n].join(" + ")
-        )
-    };
+    let sum = |n: usize| format!("float x = 0.5;\nc = vec4({});", vec!["x"; n].join(" + "));
     let ifs = |n: usize| {
         let links: Vec<String> = (0..=n)
             .map(|k| format!("if (c.x > {k}.0) c = vec4(1.0);"))
@@ -366,5 +361,30 @@ fn nesting_and_expression_limits_hold_just_under_and_just_over() {
                 );
             }
         }
+    }
+}
+
+/// A member declared twice, or an output declared twice, translated before
+/// (a 304-byte block; two outputs, location 0 never written): each is an
+/// error at the second declaration, pointing at the first.
+#[test]
+fn redefinitions_are_errors_at_the_second_declaration() {
+    let vert = std::fs::read_to_string("glsl/3-directional-diffuse.vert").unwrap();
+    let twice_member = vert.replacen("    vec4 specular;\n", "    vec4 specular;\n    vec4 specular;\n", 1);
+    let frag = std::fs::read_to_string("glsl/3-color-passthrough.frag").unwrap();
+    let twice_out = frag.replacen("out vec4 colorOut;\n", "out vec4 colorOut;\nout vec4 colorOut;\n", 1);
+    for (name, text, stage, what, line) in [
+        ("member.vert", twice_member, Stage::Vertex, "member of `Materials` `specular`", 14),
+        ("out.frag", twice_out, Stage::Fragment, "variable `colorOut`", 8),
+    ] {
+        let src = SourceFile::new(name, text);
+        let err = port::port_standalone(&src, stage, PortOptions::default()).unwrap_err();
+        let d = err
+            .iter()
+            .find(|d| d.code == shadercheck::diag::Code::PortRedefinition)
+            .unwrap_or_else(|| panic!("{name}: {err:#?}"));
+        assert_eq!(d.message, format!("{what} is declared twice"));
+        assert_eq!(d.location.line, line, "{name}");
+        assert_eq!(d.related[0].location.line, line - 1, "{name}");
     }
 }

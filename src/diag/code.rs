@@ -94,6 +94,7 @@ codes! {
     PortInternal = "port::internal", Internal;
     PortLayout = "port::layout", Shader;
     PortLimit = "port::limit", Shader;
+    PortRedefinition = "port::redefinition", Shader;
     PortLegacyBuiltin = "port::legacy-builtin", Shader;
     PortPacking = "port::packing", Shader;
     PortSyntax = "port::syntax", Shader;

@@ -179,7 +179,90 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     }
     s.out.uses = uses.uses;
     s.out.end = src.text.len();
+    let redefined = redefinitions(&s.out, src);
+    s.out.errors.extend(redefined);
     Ok(s.out)
+}
+
+/// A name declared twice where GLSL allows it once: a member of one block,
+/// or a global of the interface (an input, an output, a uniform, a block
+/// name, an instance). The error is at the second declaration and points
+/// at the first. (Uncaught, naga laid out a duplicated member twice and made
+/// a redeclared output two outputs.)
+fn redefinitions(s: &Scanned, src: &SourceFile) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let mut twice = |what: &str, name: &str, first: &Range<usize>, again: &Range<usize>| {
+        out.push(
+            Diagnostic::error(
+                crate::diag::Code::PortRedefinition,
+                format!("{what} `{name}` is declared twice"),
+                Location::new(src, again.clone()),
+            )
+            .with_related(Location::new(src, first.clone()), "first declared here"),
+        );
+    };
+    let members = s
+        .uniform_blocks
+        .iter()
+        .map(|b| (&b.name, &b.members))
+        .chain(s.io_blocks.iter().map(|b| (&b.name, &b.members)));
+    for (block, ms) in members {
+        let mut seen: BTreeMap<&str, &Range<usize>> = BTreeMap::new();
+        for m in ms {
+            match seen.get(m.name.as_str()) {
+                Some(first) => twice(
+                    &format!("member of `{block}`"),
+                    &m.name,
+                    first,
+                    &m.decl_range,
+                ),
+                None => {
+                    seen.insert(&m.name, &m.decl_range);
+                }
+            }
+        }
+    }
+    // Interface globals: variables and instances by name; block names per
+    // interface (a uniform block and an output block may share a name).
+    let mut declare = |name: &'_ str,
+                       at: &'_ Range<usize>,
+                       what: &str,
+                       globals: &mut BTreeMap<String, Range<usize>>| {
+        if let Some(first) = globals.get(name) {
+            twice(what, name, first, at);
+        } else {
+            globals.insert(name.to_string(), at.clone());
+        }
+    };
+    let mut names: BTreeMap<String, Range<usize>> = BTreeMap::new();
+    for v in &s.io_vars {
+        declare(&v.name, &v.range, "variable", &mut names);
+    }
+    for u in &s.loose_uniforms {
+        declare(&u.name, &u.range, "uniform", &mut names);
+    }
+    let mut blocks: BTreeMap<String, Range<usize>> = BTreeMap::new();
+    for b in &s.uniform_blocks {
+        declare(&b.name, &b.range, "uniform block", &mut blocks);
+    }
+    for b in &s.uniform_blocks {
+        if let Some(i) = &b.instance {
+            declare(i, &b.range, "block instance", &mut names);
+        }
+    }
+    let (mut ins, mut outs) = (BTreeMap::new(), BTreeMap::new());
+    for b in &s.io_blocks {
+        let interface = if b.direction == Direction::In {
+            &mut ins
+        } else {
+            &mut outs
+        };
+        declare(&b.name, &b.range, "interface block", interface);
+        if let Some(i) = &b.instance {
+            declare(i, &b.range, "block instance", &mut names);
+        }
+    }
+    out
 }
 
 struct Scanner<'a> {
