@@ -370,12 +370,32 @@ fn nesting_and_expression_limits_hold_just_under_and_just_over() {
 #[test]
 fn redefinitions_are_errors_at_the_second_declaration() {
     let vert = std::fs::read_to_string("glsl/3-directional-diffuse.vert").unwrap();
-    let twice_member = vert.replacen("    vec4 specular;\n", "    vec4 specular;\n    vec4 specular;\n", 1);
+    let twice_member = vert.replacen(
+        "    vec4 specular;\n",
+        "    vec4 specular;\n    vec4 specular;\n",
+        1,
+    );
     let frag = std::fs::read_to_string("glsl/3-color-passthrough.frag").unwrap();
-    let twice_out = frag.replacen("out vec4 colorOut;\n", "out vec4 colorOut;\nout vec4 colorOut;\n", 1);
+    let twice_out = frag.replacen(
+        "out vec4 colorOut;\n",
+        "out vec4 colorOut;\nout vec4 colorOut;\n",
+        1,
+    );
     for (name, text, stage, what, line) in [
-        ("member.vert", twice_member, Stage::Vertex, "member of `Materials` `specular`", 14),
-        ("out.frag", twice_out, Stage::Fragment, "variable `colorOut`", 8),
+        (
+            "member.vert",
+            twice_member,
+            Stage::Vertex,
+            "member of `Materials` `specular`",
+            14,
+        ),
+        (
+            "out.frag",
+            twice_out,
+            Stage::Fragment,
+            "variable `colorOut`",
+            8,
+        ),
     ] {
         let src = SourceFile::new(name, text);
         let err = port::port_standalone(&src, stage, PortOptions::default()).unwrap_err();
