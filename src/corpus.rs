@@ -324,10 +324,32 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
 ) -> Result<T, Diagnostic> {
     let de = toml::Deserializer::new(&src.text);
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
+        // A `Spanned` field adds serde's private key to the path: the user
+        // wrote `image.height`, not `image.height.$__serde_spanned_private_value`.
+        let path = e
+            .path()
+            .to_string()
+            .replace(".$__serde_spanned_private_value", "")
+            .replace("$__serde_spanned_private_value", "");
         let inner = e.into_inner();
         let range = inner.span().unwrap_or(0..0);
-        let mut msg = inner.message().to_string();
+        let mut msg = inner.message().trim().to_string();
+        if msg.is_empty() {
+            // Some syntax errors carry no message of their own (`rings = `
+            // at the end of the file): say what the parser expected.
+            // toml's full text ends with what it expected (`expected ...`).
+            let full = inner.to_string();
+            msg = full
+                .lines()
+                .rev()
+                .map(str::trim)
+                .find(|l| !l.is_empty() && !l.contains('|') && !l.starts_with('^'))
+                .unwrap_or_default()
+                .to_string();
+        }
+        if msg.is_empty() || msg.starts_with("TOML parse error") {
+            msg = "expected a value here: the TOML is incomplete or invalid".into();
+        }
         if path != "." && !path.is_empty() {
             msg = format!("{path}: {msg}");
         }

@@ -442,3 +442,25 @@ fn an_obj_mesh_must_be_a_regular_file() {
     .unwrap_err();
     assert!(e.contains("not a regular file"), "{e}");
 }
+
+#[test]
+fn field_paths_are_as_written_and_every_parse_error_says_something() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "program = \"x\"\n[image]\nwidth = 10\nheight = \"a\"\n",
+    )
+    .unwrap();
+    let d = Scene::load(&bad).unwrap_err();
+    assert!(
+        d.message.starts_with("image.height: invalid type"),
+        "{}",
+        d.message
+    );
+    assert!(!d.message.contains("serde"), "{}", d.message);
+    std::fs::write(&bad, "program = \"x\"\n[mesh]\nkind = \"sphere\"\nrings = ").unwrap();
+    let d = Scene::load(&bad).unwrap_err();
+    assert_eq!(d.location.line, 4);
+    assert!(d.message.contains("expected a value"), "{}", d.message);
+}
