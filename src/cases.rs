@@ -20,9 +20,9 @@ use serde::{Deserialize, Serialize};
 use crate::corpus::{parse_toml, Manifest};
 use crate::diag::{Diagnostic, Location};
 use crate::gpu::Gpu;
-use crate::pack::SceneValues;
 use crate::port::PortedVar;
 use crate::probe::{self, Case};
+use crate::scene::values::SceneValues;
 use crate::source::SourceFile;
 use crate::Stage;
 

@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 use crate::corpus::{Manifest, UniformSource};
 use crate::diag::{Diagnostic, Location};
 use crate::gpu::{self, Draw, Image, UniformBuffer, VertexStream};
-use crate::pack::{self, SceneValues};
+use crate::pack;
 use crate::port::PortOptions;
 use crate::program::{self, ReadyProgram};
+use crate::scene::values::SceneValues;
 use crate::scene::{Mesh, Scene};
 use crate::translate::ENTRY_POINT;
 

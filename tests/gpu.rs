@@ -184,7 +184,7 @@ fn fragment_probe_of_the_per_pixel_shader_matches_f64() {
         shadercheck::scene::Scene::load(Path::new("scenes/sphere-phong-directional.toml")).unwrap();
     let mut material = scene.material.clone();
     material.shininess = toml::Spanned::new(0..0, 20.0);
-    let values = shadercheck::pack::SceneValues {
+    let values = shadercheck::scene::values::SceneValues {
         matrices: scene.matrices(),
         lights: scene.world_lights(),
         material: material.clone(),
@@ -261,7 +261,7 @@ fn vertex_probe_returns_the_transformed_vectors() {
     // Rotation and non-uniform scale: the normal matrix is not the model matrix.
     let scene =
         shadercheck::scene::Scene::load(Path::new("scenes/fig-2.1-nonuniform-scale.toml")).unwrap();
-    let values = shadercheck::pack::SceneValues::of(&scene);
+    let values = shadercheck::scene::values::SceneValues::of(&scene);
     let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
     let vs = &p.vertex;
     let mut rng = Rng(0x0dd_ba11_cafe_f00d);
@@ -346,7 +346,7 @@ fn every_shader_of_the_corpus_can_be_probed() {
             spec.name
         )))
         .unwrap();
-        let values = shadercheck::pack::SceneValues::of(&scene);
+        let values = shadercheck::scene::values::SceneValues::of(&scene);
         let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
         let mut rng = Rng(0x1234_5678);
         let case = |vars: &[shadercheck::port::PortedVar], rng: &mut Rng| -> Case {

@@ -15,8 +15,8 @@ pub mod shade;
 use glam::DVec3;
 
 use crate::corpus::{LightingModel, Shading};
-use crate::pack::{SceneValues, Value};
 use crate::scene::effects::Effects;
+use crate::scene::values::{SceneValues, Value};
 use crate::scene::Mesh;
 pub use num::{Bounded, Num, Profile};
 use raster::{BandCandidates, Tri, Visible, WindowVertex, BAND};
@@ -132,7 +132,7 @@ fn f32s(v: &Value) -> Vec<f32> {
 
 impl Uniforms {
     /// The uniform values by the same quantity names the packer feeds
-    /// (`pack::SceneValues::quantity`), cast to f32 as they are packed.
+    /// (`SceneValues::quantity`), cast to f32 as they are packed.
     pub fn of(values: &SceneValues) -> Result<Uniforms, RefError> {
         let q = |name: &str| {
             let q: crate::scene::quantity::Quantity = name.parse().map_err(RefError::Quantity)?;

@@ -8,6 +8,7 @@
 pub mod effects;
 pub mod mesh;
 pub mod quantity;
+pub mod values;
 
 use std::collections::BTreeMap;
 use std::path::Path;
