@@ -34,11 +34,8 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("translate-corpus");
     g.measurement_time(Duration::from_secs(5));
     g.bench_function(format!("shadercheck/{n}-shaders"), |b| {
-        b.iter(|| {
-            for j in &jobs {
-                black_box(jobs::translate_job(j, PortOptions::default()));
-            }
-        })
+        // As `shadercheck translate glsl` does: every program built once.
+        b.iter(|| black_box(jobs::translate_jobs(&jobs, PortOptions::default())))
     });
     let tmp = std::env::temp_dir().join("shadercheck-bench.spv");
     let tmp = tmp.to_str().expect("utf-8 temp path");
