@@ -163,56 +163,59 @@ pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>
     Ok(out)
 }
 
-/// Checks one scene. `Err`: the scene is bad input (diagnostics say why).
-pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, Vec<Diagnostic>> {
+impl CheckResult {
+    /// A result not yet judged (a failure until the comparison says otherwise).
+    fn new(path: &Path, spec: &crate::corpus::ProgramSpec, size: [u32; 2]) -> Self {
+        CheckResult {
+            scene: path.display().to_string(),
+            program: spec.name.clone(),
+            title: format!("section {}: {}", spec.section, spec.title),
+            verdict: Verdict::Fail,
+            effects: Vec::new(),
+            size,
+            triangles: 0,
+            pixels: PixelCounts::default(),
+            error: ErrorStats::default(),
+            worst: Vec::new(),
+            ulp_histogram: Vec::new(),
+            timings_ms: Timings::default(),
+            images: BTreeMap::new(),
+            diagnostics: Vec::new(),
+            layout: None,
+        }
+    }
+}
+
+/// A scene whose program does not port or translate: a failure, or the
+/// failure the manifest expects (the scene and manifest parsed, or
+/// preparing would have reported bad input).
+fn failed_to_prepare(path: &Path, diags: Vec<Diagnostic>) -> Result<CheckResult, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&render::scene_manifest(&scene, path)).map_err(|d| vec![d])?;
-    let name = scene.program.get_ref().clone();
-    let mut result = CheckResult {
-        scene: path.display().to_string(),
-        program: name.clone(),
-        title: manifest
-            .program(&name)
-            .map(|p| format!("section {}: {}", p.section, p.title))
-            .unwrap_or_default(),
-        verdict: Verdict::Fail,
-        effects: Vec::new(),
-        size: [scene.width(), scene.height()],
-        triangles: 0,
-        pixels: PixelCounts::default(),
-        error: ErrorStats::default(),
-        worst: Vec::new(),
-        ulp_histogram: Vec::new(),
-        timings_ms: Timings::default(),
-        images: BTreeMap::new(),
-        diagnostics: Vec::new(),
-        layout: None,
+    let spec = manifest
+        .program(scene.program.get_ref())
+        .ok_or_else(|| diags.clone())?;
+    let mut result = CheckResult::new(path, spec, [scene.width(), scene.height()]);
+    let expected = spec.expect.as_ref().is_some_and(|e| e.is_met_by(&diags));
+    result.verdict = if expected {
+        Verdict::Expected
+    } else {
+        Verdict::Fail
     };
+    result.diagnostics = diags;
+    Ok(result)
+}
+
+/// Checks one scene. `Err`: the scene is bad input (diagnostics say why).
+pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, Vec<Diagnostic>> {
     let prepared = match render::prepare_with(path, &o.faults) {
         Ok(p) => p,
         Err(diags) if crate::diag::is_bad_input(&diags) => return Err(diags),
-        Err(diags) => {
-            let expected = manifest
-                .program(&name)
-                .and_then(|p| p.expect.as_ref())
-                .is_some_and(|e| {
-                    diags.iter().any(|d| {
-                        d.is_error()
-                            && d.code == e.code
-                            && d.location.line == e.line
-                            && d.location.file.ends_with(&e.file)
-                    })
-                });
-            result.verdict = if expected {
-                Verdict::Expected
-            } else {
-                Verdict::Fail
-            };
-            result.diagnostics = diags;
-            return Ok(result);
-        }
+        Err(diags) => return failed_to_prepare(path, diags),
     };
+    let scene = &prepared.scene;
     let spec = &prepared.program.spec;
+    let mut result = CheckResult::new(path, spec, [scene.width(), scene.height()]);
     let layout = crate::layout::check_program(
         &spec.name,
         &prepared.program.vertex.reflection,

@@ -217,6 +217,19 @@ pub struct Expectation {
     pub reason: String,
 }
 
+impl Expectation {
+    /// Whether a shader's diagnostics are the expected failure: this code at
+    /// this line of this file.
+    pub fn is_met_by(&self, diags: &[Diagnostic]) -> bool {
+        diags.iter().any(|d| {
+            d.is_error()
+                && d.code == self.code
+                && d.location.line == self.line
+                && d.location.file.ends_with(&self.file)
+        })
+    }
+}
+
 impl Manifest {
     /// Reads a manifest. Errors name the file, the line and the field path.
     pub fn load(path: &Path) -> Result<Manifest, Diagnostic> {

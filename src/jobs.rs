@@ -250,10 +250,7 @@ fn judge_expectation(out: &mut ShaderOutcome) {
     let Some(e) = out.job.expectation().cloned() else {
         return;
     };
-    let hit = out
-        .diagnostics
-        .iter()
-        .any(|d| d.is_error() && d.code == e.code && d.location.line == e.line);
+    let hit = e.is_met_by(&out.diagnostics);
     let loc = Location::file(out.job.path.display().to_string());
     match out.status {
         Status::Failed if hit => out.status = Status::ExpectedFailure,
