@@ -96,7 +96,7 @@ pub struct Band {
     pub rows: u32,
     pub pixels: Vec<RefPixel>,
     pub alts: Vec<Alt>,
-    cands: Option<BandCandidates>,
+    cands: BandCandidates,
     visible: Visible,
 }
 
@@ -319,10 +319,7 @@ impl Reference {
         out.rows = BAND.min(self.height - out.y0);
         out.pixels.clear();
         out.alts.clear();
-        let mut cands = out.cands.take().unwrap_or(BandCandidates {
-            heads: Vec::new(),
-            list: Vec::new(),
-        });
+        let mut cands = std::mem::take(&mut out.cands);
         raster::band_candidates(
             &self.tris,
             &self.bins[b],
@@ -341,7 +338,7 @@ impl Reference {
             }
         }
         out.visible = visible;
-        out.cands = Some(cands);
+        out.cands = cands;
     }
 
     fn pixel(&self, px: u32, py: u32, vis: &Visible, alts: &mut Vec<Alt>) -> RefPixel {

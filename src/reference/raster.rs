@@ -260,9 +260,12 @@ pub struct Candidate {
 /// Every triangle of `bin` (in draw order) that may cover a pixel of the
 /// band starting at row `y0`, as a list per pixel (heads + next links, so
 /// no allocation per pixel).
+#[derive(Default)]
 pub struct BandCandidates {
     pub heads: Vec<u32>,
     pub list: Vec<(Candidate, u32)>,
+    /// Each pixel's last candidate, so appending keeps draw order.
+    tails: Vec<u32>,
 }
 
 pub const NONE: u32 = u32::MAX;
@@ -305,8 +308,8 @@ pub fn band_candidates(
     out.heads.clear();
     out.heads.resize((width * rows) as usize, NONE);
     out.list.clear();
-    // Appending keeps draw order: walk to the tail via a per-pixel tail.
-    let mut tails = vec![NONE; (width * rows) as usize];
+    out.tails.clear();
+    out.tails.resize((width * rows) as usize, NONE);
     for &ti in bin {
         let t = &tris[ti as usize];
         let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
@@ -333,11 +336,11 @@ pub fn band_candidates(
                 let pixel = ((py - y0) * width + px) as usize;
                 let at = out.list.len() as u32;
                 out.list.push((c, NONE));
-                match tails[pixel] {
+                match out.tails[pixel] {
                     NONE => out.heads[pixel] = at,
                     tail => out.list[tail as usize].1 = at,
                 }
-                tails[pixel] = at;
+                out.tails[pixel] = at;
             }
         }
     }
