@@ -344,15 +344,15 @@ fn render(a: &RenderArgs) -> i32 {
         }
         written.push(path.display().to_string());
     }
-    let summary = serde_json::json!({
-        "scene": a.scene.display().to_string(),
-        "program": prepared.program.spec.name,
-        "adapter": gpu.adapter,
-        "width": img.width,
-        "height": img.height,
-        "non_finite_pixels": non_finite,
-        "outputs": written,
-    });
+    let summary = report::RenderSummary {
+        adapter: gpu.adapter.clone(),
+        height: img.height,
+        non_finite_pixels: non_finite,
+        outputs: written,
+        program: prepared.program.spec.name.clone(),
+        scene: a.scene.display().to_string(),
+        width: img.width,
+    };
     match a.format {
         Format::Json => println!(
             "{}",

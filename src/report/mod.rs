@@ -480,32 +480,34 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
 }
 pub mod html;
 
-/// One line for a rendered scene (from the same summary `--format json` prints).
-pub fn render_text(summary: &serde_json::Value) -> String {
-    let str_of = |k: &str| summary[k].as_str().unwrap_or_default().to_string();
-    let outputs: Vec<String> = summary["outputs"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str().map(str::to_string))
-                .collect()
-        })
-        .unwrap_or_default();
+/// What `render` reports, as JSON (fields in alphabetical order, as they
+/// always printed) or as one line of text.
+#[derive(Debug, Clone, Serialize)]
+pub struct RenderSummary {
+    pub adapter: crate::gpu::AdapterSummary,
+    pub height: u32,
+    pub non_finite_pixels: usize,
+    pub outputs: Vec<String>,
+    pub program: String,
+    pub scene: String,
+    pub width: u32,
+}
+
+/// One line for a rendered scene.
+pub fn render_text(r: &RenderSummary) -> String {
     format!(
         "rendered {} (program {}) on {} ({}): {}x{}, {} non-finite pixels{}\n",
-        str_of("scene"),
-        str_of("program"),
-        summary["adapter"]["name"].as_str().unwrap_or_default(),
-        summary["adapter"]["driver_info"]
-            .as_str()
-            .unwrap_or_default(),
-        summary["width"],
-        summary["height"],
-        summary["non_finite_pixels"],
-        if outputs.is_empty() {
+        r.scene,
+        r.program,
+        r.adapter.name,
+        r.adapter.driver_info,
+        r.width,
+        r.height,
+        r.non_finite_pixels,
+        if r.outputs.is_empty() {
             String::new()
         } else {
-            format!(" -> {}", outputs.join(", "))
+            format!(" -> {}", r.outputs.join(", "))
         }
     )
 }
