@@ -39,19 +39,8 @@ pub use model::{
     PortedVar, Rewrite,
 };
 pub use plan::{plan_program, plan_standalone};
-use scan::Scanned;
+pub use rewrite::port;
 pub use scan::{scan, Packing};
-
-/// Ports one scanned shader under a link plan.
-pub fn port(
-    src: &SourceFile,
-    stage: Stage,
-    s: &Scanned,
-    plan: &LinkPlan,
-    opts: PortOptions,
-) -> Result<Ported, Vec<Diagnostic>> {
-    rewrite::run(src, stage, s, plan, opts)
-}
 
 /// Scans and ports a shader on its own.
 pub fn port_standalone(

@@ -56,8 +56,8 @@ const LEGACY_BUILTINS: &[&str] = &[
     "ftransform",
 ];
 
-/// Runs every pass over one scanned shader under a link plan.
-pub(super) fn run(
+/// Ports one scanned shader under a link plan: every rewrite pass in turn.
+pub fn port(
     src: &SourceFile,
     stage: Stage,
     s: &Scanned,
