@@ -166,6 +166,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
                 &stage.reflection.inputs,
                 &uniforms,
                 &cases,
+                None,
             )
             .map_err(gpu_err)?;
             let name = stage
@@ -183,6 +184,7 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
                 &stage.reflection.outputs,
                 &uniforms,
                 &cases,
+                None,
             )
             .map_err(gpu_err)?;
             stage

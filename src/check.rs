@@ -105,6 +105,9 @@ pub struct Options {
     /// Where the images go; `None`: none are written.
     pub out_dir: Option<PathBuf>,
     pub faults: Faults,
+    /// Check every scene with this program of its manifest instead of the
+    /// one it names (a variant with the same lighting model).
+    pub program: Option<String>,
 }
 
 /// The scene files of the targets: scene files as given, a program name
@@ -189,11 +192,15 @@ impl CheckResult {
 /// A scene whose program does not port or translate: a failure, or the
 /// failure the manifest expects (the scene and manifest parsed, or
 /// preparing would have reported bad input).
-fn failed_to_prepare(path: &Path, diags: Vec<Diagnostic>) -> Result<CheckResult, Vec<Diagnostic>> {
+fn failed_to_prepare(
+    path: &Path,
+    program: Option<&str>,
+    diags: Vec<Diagnostic>,
+) -> Result<CheckResult, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&render::scene_manifest(&scene, path)).map_err(|d| vec![d])?;
     let spec = manifest
-        .program(scene.program.get_ref())
+        .program(program.unwrap_or(scene.program.get_ref()))
         .ok_or_else(|| diags.clone())?;
     let mut result = CheckResult::new(path, spec, [scene.width(), scene.height()]);
     let expected = spec.expect.as_ref().is_some_and(|e| e.is_met_by(&diags));
@@ -208,10 +215,10 @@ fn failed_to_prepare(path: &Path, diags: Vec<Diagnostic>) -> Result<CheckResult,
 
 /// Checks one scene. `Err`: the scene is bad input (diagnostics say why).
 pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, Vec<Diagnostic>> {
-    let prepared = match render::prepare_with(path, &o.faults) {
+    let prepared = match render::prepare_as(path, &o.faults, o.program.as_deref()) {
         Ok(p) => p,
         Err(diags) if crate::diag::is_bad_input(&diags) => return Err(diags),
-        Err(diags) => return failed_to_prepare(path, diags),
+        Err(diags) => return failed_to_prepare(path, o.program.as_deref(), diags),
     };
     let scene = &prepared.scene;
     let spec = &prepared.program.spec;

@@ -174,6 +174,24 @@ pub struct LightingModel {
     /// What the program writes to alpha.
     #[serde(default)]
     pub alpha: AlphaOut,
+    /// The guarded forms the shader uses where the plain function is
+    /// undefined on some inputs (the stable variants of `glsl/stable/`).
+    #[serde(default)]
+    pub guards: Vec<Guard>,
+}
+
+/// A guarded form of a function, as engines write it (docs/precision.md,
+/// hard cases). The reference evaluates exactly this form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Guard {
+    /// `y = x / max(max(|x.x|, |x.y|), max(|x.z|, 1e-30)); y * inversesqrt(max(dot(y, y), 1e-20))`:
+    /// no overflow, no underflow, 0 for a zero vector.
+    SafeNormalize,
+    /// `pow(max(x, 1e-6), max(s, 1e-4))`: never `pow(0, 0)`.
+    SafePow,
+    /// `acos(clamp(d, -1.0, 1.0))`: never outside the domain.
+    ClampAcos,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]

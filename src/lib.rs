@@ -32,6 +32,7 @@ pub mod report;
 pub mod rules;
 pub mod scene;
 pub mod source;
+pub mod stability;
 pub mod translate;
 pub mod types;
 

@@ -155,13 +155,15 @@ fn grid(n: usize) -> (u32, u32) {
 }
 
 /// Runs a fragment shader on exact inputs: one result per case.
-/// `inputs` are the shader's reflected inputs; `uniforms` its packed blocks.
+/// `inputs` are the shader's reflected inputs; `uniforms` its packed blocks;
+/// `pipeline` names the shader so that repeated probes share a pipeline.
 pub fn probe_fragment(
     gpu: &Gpu,
     fragment: &naga::Module,
     inputs: &[PortedVar],
     uniforms: &[UniformBuffer],
     cases: &[Case],
+    pipeline: Option<&str>,
 ) -> Result<Vec<[f32; 4]>, GpuError> {
     let mut outs = String::from("struct ProbeOut {\n    @builtin(position) position: vec4<f32>,\n");
     let mut args = String::from("@location(0) pixel: vec2<f32>");
@@ -196,7 +198,7 @@ pub fn probe_fragment(
         data: bytemuck::cast_slice(&pixels).to_vec(),
     }];
     all.extend(streams(inputs, cases, |k, _| k as u32 + 1)?);
-    let img = gpu.render(&points(
+    let draw = points(
         vertex,
         fragment.clone(),
         all,
@@ -204,7 +206,11 @@ pub fn probe_fragment(
         uniforms,
         (w, h),
         Vec::new(),
-    ))?;
+    );
+    let img = gpu.render(&Draw {
+        pipeline: pipeline.map(|p| format!("{p} (fragment probe)")),
+        ..draw
+    })?;
     (0..cases.len() as u32)
         .map(|i| {
             let p = img.at(i % w, i / w);
@@ -228,13 +234,14 @@ pub fn probe_vertex(
     outputs: &[PortedVar],
     uniforms: &[UniformBuffer],
     cases: &[Case],
+    pipeline: Option<&str>,
 ) -> Result<Vec<Vec<Option<[f32; 4]>>>, GpuError> {
     let (w, h) = grid(cases.len());
     let streams = streams(inputs, cases, |_, v| v.location)?;
     let viewports: Vec<(u32, u32, u32)> =
         (0..cases.len() as u32).map(|i| (i % w, i / w, i)).collect();
     let mut result = Vec::new();
-    for o in outputs {
+    for (k, o) in outputs.iter().enumerate() {
         let t = wgsl_type(&o.ty)?;
         let n = o.ty.components();
         let v = match (t.contains("f32"), n) {
@@ -253,7 +260,7 @@ pub fn probe_vertex(
             interpolation(o)
         );
         let fragment = parse_wgsl(&src)?;
-        let img = gpu.render(&points(
+        let draw = points(
             vertex.clone(),
             fragment,
             streams.clone(),
@@ -261,7 +268,11 @@ pub fn probe_vertex(
             uniforms,
             (w, h),
             viewports.clone(),
-        ))?;
+        );
+        let img = gpu.render(&Draw {
+            pipeline: pipeline.map(|p| format!("{p} (vertex probe, output {k})")),
+            ..draw
+        })?;
         result.push(
             (0..cases.len() as u32)
                 .map(|i| {

@@ -213,9 +213,29 @@ pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
 }
 
 pub fn prepare_with(path: &Path, faults: &Faults) -> Result<PreparedScene, Vec<Diagnostic>> {
+    prepare_as(path, faults, None)
+}
+
+/// Prepares a scene with another program of its manifest than the one it
+/// names (a variant of it: `check --program`).
+pub fn prepare_as(
+    path: &Path,
+    faults: &Faults,
+    program: Option<&str>,
+) -> Result<PreparedScene, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
-    let name = scene.program.get_ref();
+    if let Some(p) = program.filter(|p| manifest.program(p).is_none()) {
+        let at = scene_manifest(&scene, path);
+        return Err(vec![program::unknown_program(
+            &manifest,
+            &at,
+            p,
+            crate::diag::Code::InputProgram,
+            Location::file(at.display().to_string()),
+        )]);
+    }
+    let name = program.unwrap_or(scene.program.get_ref());
     if manifest.program(name).is_none() {
         let src = crate::source::SourceFile::read(path).map_err(|e| {
             vec![Diagnostic::error(

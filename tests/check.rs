@@ -18,6 +18,7 @@ fn run(gpu: &Gpu, scene: &str, faults: Faults) -> CheckResult {
         worst: 20,
         out_dir: None,
         faults,
+        program: None,
     };
     check::check_scene(gpu, Path::new(scene), &o).unwrap_or_else(|d| panic!("{scene}: {d:#?}"))
 }
@@ -247,6 +248,7 @@ fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
         worst: 1,
         out_dir: None,
         faults: Faults::default(),
+        program: None,
     };
     let err = check::check_scene(gpu, &scene, &o).unwrap_err();
     assert!(

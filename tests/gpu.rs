@@ -213,8 +213,8 @@ fn fragment_probe_of_the_per_pixel_shader_matches_f64() {
         cases.push(vec![f32s(n), f32s(e), f32s(l)]);
         vectors.push((nn, ln, en));
     }
-    let got =
-        probe::probe_fragment(gpu, &fs.translation.module, inputs, &uniforms, &cases).unwrap();
+    let got = probe::probe_fragment(gpu, &fs.translation.module, inputs, &uniforms, &cases, None)
+        .unwrap();
     let (kd, ka, ks) = (
         DVec4::from(material.diffuse),
         DVec4::from(material.ambient),
@@ -283,6 +283,7 @@ fn vertex_probe_returns_the_transformed_vectors() {
         &vs.reflection.outputs,
         &uniforms,
         &cases,
+        None,
     )
     .unwrap();
     let keys: Vec<&str> = vs
@@ -370,6 +371,7 @@ fn every_shader_of_the_corpus_can_be_probed() {
             &p.vertex.reflection.outputs,
             &uniforms,
             &vs_cases,
+            None,
         )
         .unwrap();
         assert_eq!(out.len(), p.vertex.reflection.outputs.len());
@@ -388,6 +390,7 @@ fn every_shader_of_the_corpus_can_be_probed() {
             &p.fragment.reflection.inputs,
             &uniforms,
             &fs_cases,
+            None,
         )
         .unwrap();
         assert!(

@@ -99,14 +99,15 @@ fn uniforms(rng: &mut Rng, m: &Material) -> Uniforms {
 
 /// One point lit in `N`, every side of an unsure branch for `Bounded`.
 fn lit<N: Num>(fx: &Effects, u: &Uniforms, p: [f32; 3], n: [f32; 3], flips: u8) -> ([N; 4], Ctx) {
-    let [nn, e, l] = shade::vertex_vectors::<N>(u, fx, p, n);
+    let mut ctx = Ctx::with_flips(flips);
+    let [nn, e, l] = shade::vertex_vectors::<N>(u, fx, p, n, &mut ctx);
+    let g = &fx.guards;
     let v: [V3<N>; 3] = [
-        shade::normalize(nn),
-        shade::normalize(e),
-        shade::normalize(l),
+        shade::unit(nn, g, &mut ctx),
+        shade::unit(e, g, &mut ctx),
+        shade::unit(l, g, &mut ctx),
     ];
     let frame = Frame::<N>::new(u, fx);
-    let mut ctx = Ctx::with_flips(flips);
     let c = shade::shader::<N>(fx)(
         fx,
         &frame,

@@ -54,6 +54,23 @@ pub enum Command {
     /// Render scenes on the GPU and compare every pixel with the CPU
     /// reference of the program's lighting model.
     Check(CheckArgs),
+    /// Probe every program's hard cases (precision notes) on the GPU and
+    /// classify each as stable, unstable or undefined by the specification.
+    Stability(StabilityArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct StabilityArgs {
+    /// Program names, or folders of shaders (every program with a shader
+    /// there). Default: every program of the manifest.
+    pub targets: Vec<String>,
+    #[arg(long, default_value = "glsl/programs.toml")]
+    pub manifest: PathBuf,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Adapter to use, by case-insensitive substring of its name.
+    #[arg(long)]
+    pub adapter: Option<String>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -78,6 +95,10 @@ pub struct CheckArgs {
     /// The folder of scenes that program names and the default refer to.
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
+    /// Check the scenes with this program of their manifest instead of the
+    /// one each names (e.g. a stable variant: same lighting model).
+    #[arg(long)]
+    pub program: Option<String>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -197,6 +218,7 @@ pub fn main() -> i32 {
         Command::Render(a) => render(&a),
         Command::Probe(a) => probe(&a),
         Command::Check(a) => check(&a),
+        Command::Stability(a) => stability(&a),
     }
 }
 
@@ -423,6 +445,7 @@ fn check(a: &CheckArgs) -> i32 {
         worst: a.worst,
         out_dir: (!a.no_images).then(|| a.out_dir.clone()),
         faults: Default::default(),
+        program: a.program.clone(),
     };
     let bar = report::progress(scenes.len());
     let mut results = Vec::new();
@@ -465,6 +488,37 @@ fn check(a: &CheckArgs) -> i32 {
         return EXIT_USAGE;
     }
     if report.ok() {
+        EXIT_OK
+    } else {
+        EXIT_FINDINGS
+    }
+}
+
+fn stability(a: &StabilityArgs) -> i32 {
+    let m = match crate::corpus::Manifest::load(&a.manifest) {
+        Ok(m) => m,
+        Err(d) => return fatal(&d),
+    };
+    let names = match crate::stability::select(&m, &a.targets, &a.manifest) {
+        Ok(n) => n,
+        Err(d) => return fatal(&d),
+    };
+    let gpu = match open_gpu(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    let r = match crate::stability::run(&gpu, &m, &names) {
+        Ok(r) => r,
+        Err(diags) => return report_failure(&diags),
+    };
+    match a.format {
+        Format::Text => print!("{}", report::stability_text(&r)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain data serialises")
+        ),
+    }
+    if r.ok() {
         EXIT_OK
     } else {
         EXIT_FINDINGS

@@ -110,6 +110,7 @@ codes! {
     SceneParse = "scene::parse", Input;
     SceneProgram = "scene::program", Input;
     SceneRange = "scene::range", Input;
+    StabilityRole = "stability::role", Shader;
     GpuProbe = "gpu::probe", Gpu;
 }
 

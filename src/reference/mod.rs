@@ -20,8 +20,9 @@ use crate::scene::values::{SceneValues, Value};
 use crate::scene::Mesh;
 pub use num::{Bounded, Num, Profile};
 use raster::{BandCandidates, Tri, Visible, WindowVertex, BAND};
+pub use shade::Ctx;
 pub use shade::{hard, Terms, Uniforms};
-use shade::{Ctx, Frame, ShadeFn, V3, V4};
+use shade::{Frame, ShadeFn, V3, V4};
 
 /// Why a scene cannot be evaluated.
 #[derive(Debug, Clone, PartialEq)]
@@ -189,8 +190,89 @@ fn lit_all(
         let mut alt = Ctx::with_flips(s);
         let mut t = Terms::default();
         sink(shade(fx, f, v, p, &mut alt, &mut t), t);
+        // Either side may be what the device runs: its open rules count.
+        ctx.open |= alt.open;
     }
     ctx
+}
+
+/// The reference of one probed point: every way the device may compute
+/// it (the sides of its unsure branches, the first the most likely) and
+/// what the evaluation met (hard cases, open rules).
+#[derive(Debug, Clone)]
+pub struct PointRef {
+    /// Per alternative, the stage's output components with their bounds.
+    pub alts: Vec<Vec<Bounded>>,
+    pub ctx: Ctx,
+}
+
+/// What a point's stage takes: a fragment stage's raw (interpolated)
+/// camera-space vectors, or a vertex stage's attributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PointInputs {
+    Vectors {
+        normal: [f32; 3],
+        eye: [f32; 3],
+        light: [f32; 3],
+    },
+    Attributes {
+        position: [f32; 3],
+        normal: [f32; 3],
+    },
+}
+
+/// What a point's stage outputs: the lit colour, or (a Phong vertex
+/// stage) the camera-space normal, eye and light vectors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PointOutput {
+    Colour,
+    Vectors,
+}
+
+/// Evaluates one point as a probe runs it: the same equations the frame
+/// reference evaluates, on exact stage inputs.
+pub fn evaluate_point(
+    u: &Uniforms,
+    fx: &Effects,
+    profile: &Profile,
+    inputs: PointInputs,
+    output: PointOutput,
+) -> PointRef {
+    let input = |v: [f32; 3]| v.map(Bounded::input);
+    let mut ctx = Ctx::default();
+    let raw = match inputs {
+        PointInputs::Vectors { normal, eye, light } => [input(normal), input(eye), input(light)],
+        PointInputs::Attributes { position, normal } => {
+            shade::vertex_vectors::<Bounded>(u, fx, position, normal, &mut ctx)
+        }
+    };
+    if output == PointOutput::Vectors {
+        return PointRef {
+            alts: vec![raw.iter().flatten().copied().collect()],
+            ctx,
+        };
+    }
+    let g = &fx.guards;
+    let n = match inputs {
+        // The vertex stage has normalised its normal already.
+        PointInputs::Attributes { .. } => raw[0],
+        PointInputs::Vectors { .. } => shade::unit(raw[0], g, &mut ctx),
+    };
+    shade::flag_vectors(raw[1], raw[2], fx, &mut ctx);
+    let unit = [
+        n,
+        shade::unit(raw[1], g, &mut ctx),
+        shade::unit(raw[2], g, &mut ctx),
+    ];
+    let frame = Frame::<Bounded>::new(u, fx);
+    let mut alts = Vec::new();
+    let lit = lit_all(shade::shader(fx), fx, &frame, unit, profile, |c, _| {
+        alts.push(c.to_vec())
+    });
+    ctx.hard |= lit.hard;
+    ctx.open |= lit.open;
+    ctx.unsure |= lit.unsure;
+    PointRef { alts, ctx }
 }
 
 impl Reference {
@@ -220,7 +302,10 @@ impl Reference {
             .positions
             .iter()
             .zip(&mesh.normals)
-            .map(|(p, n)| shade::vertex_vectors::<Bounded>(&u, &effects, f32v(*p), f32v(*n)))
+            .map(|(p, n)| {
+                let mut ctx = Ctx::default();
+                shade::vertex_vectors::<Bounded>(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
+            })
             .collect();
         let varyings = match model.shading {
             Shading::Phong => Varyings::Vectors(vectors),
@@ -228,14 +313,19 @@ impl Reference {
                 vectors
                     .iter()
                     .map(|&[n, e, l]| {
-                        let unit = [n, shade::normalize(e), shade::normalize(l)];
+                        let mut vctx = Ctx::default();
+                        let g = &effects.guards;
+                        let unit = [
+                            n,
+                            shade::unit(e, g, &mut vctx),
+                            shade::unit(l, g, &mut vctx),
+                        ];
                         let mut out = VertexColours {
                             n: 0,
                             c: [[Bounded::default(); 4]; 4],
                             terms: Terms::default(),
                             hard: 0,
                         };
-                        let mut vctx = Ctx::default();
                         shade::flag_vectors(e, l, &effects, &mut vctx);
                         let ctx = lit_all(shade, &effects, &frame, unit, &profile, |c, t| {
                             if out.n == 0 {
@@ -410,10 +500,11 @@ impl Reference {
                 }
                 let mut ctx = Ctx::default();
                 shade::flag_vectors(e, l, &self.effects, &mut ctx);
+                let g = &self.effects.guards;
                 let unit = [
-                    shade::normalize(n),
-                    shade::normalize(e),
-                    shade::normalize(l),
+                    shade::unit(n, g, &mut ctx),
+                    shade::unit(e, g, &mut ctx),
+                    shade::unit(l, g, &mut ctx),
                 ];
                 let c = lit_all(
                     self.shade,

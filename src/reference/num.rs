@@ -15,6 +15,9 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 /// The unit roundoff of f32: half an ULP relative to the result.
 pub const U: f64 = 1.0 / (1u64 << 24) as f64;
 
+/// Half the spacing of f32 denormals (2^-150).
+const DENORMAL_ULP: f64 = 7.006_492_321_624_085e-46;
+
 /// Measured function errors of a device family (docs/precision.md):
 /// lavapipe computes `pow(x, y)` as `exp2(y * log2(x))` with polynomials,
 /// relative error roughly `8e-7 + 1.3e-7 * y` on (0, 1], and `acos` as
@@ -171,10 +174,23 @@ impl Bounded {
 
     /// Half an ULP of `v`: the rounding of one correctly rounded operation.
     fn rounded(v: f64, e: f64) -> Self {
-        Self {
-            v,
-            e: e + v.abs() * U,
-        }
+        Self::within(v, e, U)
+    }
+
+    /// A result `v` computed to within `k` relative error, beside the
+    /// propagated error `e`. Beyond f32's range the device holds an
+    /// infinity: no bound. Below the smallest normal it may hold 0 (Vulkan
+    /// lets every denormal be flushed), so the whole value is in the bound.
+    fn within(v: f64, e: f64, k: f64) -> Self {
+        let a = v.abs();
+        let e = if a > f64::from(f32::MAX) {
+            f64::INFINITY
+        } else if a < f64::from(f32::MIN_POSITIVE) && a > 0.0 {
+            e + a + DENORMAL_ULP
+        } else {
+            e + a * k
+        };
+        Self { v, e }
     }
 }
 
@@ -208,10 +224,7 @@ impl Div for Bounded {
         // smallest; then 2.5 ULP (5 U) for the division itself.
         let den = (o.v.abs() - o.e).max(0.0);
         let e = (self.e + v.abs() * o.e) / den;
-        Self {
-            v,
-            e: e + 5.0 * U * v.abs(),
-        }
+        Self::within(v, e, 5.0 * U)
     }
 }
 
@@ -227,7 +240,14 @@ impl Neg for Bounded {
 
 impl Num for Bounded {
     fn input(x: f32) -> Self {
-        Self::new(f64::from(x), 0.0)
+        // Vulkan lets a denormal input be flushed to 0 before it is used.
+        let x = f64::from(x);
+        let flush = if x.abs() < f64::from(f32::MIN_POSITIVE) {
+            x.abs()
+        } else {
+            0.0
+        };
+        Self::new(x, flush)
     }
     fn constant(x: f64) -> Self {
         // The shader holds the constant rounded to f32.
@@ -270,7 +290,13 @@ impl Num for Bounded {
         } else if o.v - o.e > self.v + self.e {
             o
         } else {
-            Self::new(self.v.max(o.v), self.e.max(o.e))
+            // Either may win: the result lies in [max of the lows, max of
+            // the highs] (never below the larger low: a guard such as
+            // `max(x, 1e-6)` keeps its floor).
+            let v = self.v.max(o.v);
+            let lo = (self.v - self.e).max(o.v - o.e);
+            let hi = (self.v + self.e).max(o.v + o.e);
+            Self::new(v, (v - lo).max(hi - v))
         }
     }
     fn pow(self, y: Self, p: &Profile) -> Self {

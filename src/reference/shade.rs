@@ -8,7 +8,7 @@
 
 use super::num::{Cond, Num, Profile};
 use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, SpecularGate};
-use crate::scene::effects::Effects;
+use crate::scene::effects::{Effects, Guards};
 
 pub type V3<N> = [N; 3];
 pub type V4<N> = [N; 4];
@@ -58,6 +58,9 @@ pub mod hard {
     /// interpolation alone may be off by more than 1e-3 of the values, so
     /// a 1/1000 error could not be told from rounding there.
     pub const SLIVER: u16 = 128;
+    /// A vector whose `dot(x, x)` exceeds f32's range (a light at 1e20, a
+    /// normal matrix of a near-singular model): the device gets infinity.
+    pub const OVERFLOW: u16 = 256;
 
     pub fn names(flags: u16) -> Vec<&'static str> {
         [
@@ -69,6 +72,31 @@ pub mod hard {
             (FAR_LIGHT, "far-light"),
             (SHORT_VECTOR, "short-vector"),
             (SLIVER, "sliver-triangle"),
+            (OVERFLOW, "f32-overflow"),
+        ]
+        .iter()
+        .filter(|(f, _)| flags & f != 0)
+        .map(|(_, n)| *n)
+        .collect()
+    }
+}
+
+/// Rules the specification leaves open (GLSL 4.60 section 8, the Vulkan
+/// precision appendix): where an input may reach one, the device may return
+/// anything, NaN included, and another device something else.
+pub mod open {
+    /// `normalize(x)` of a vector whose length may be 0.
+    pub const NORMALIZE_ZERO: u8 = 1;
+    /// `pow(x, y)` with `x = 0` and `y <= 0` possible.
+    pub const POW_ZERO: u8 = 2;
+    /// `acos(x)` with `|x| > 1` possible.
+    pub const ACOS_DOMAIN: u8 = 4;
+
+    pub fn names(flags: u8) -> Vec<&'static str> {
+        [
+            (NORMALIZE_ZERO, "normalize(0)"),
+            (POW_ZERO, "pow(0, y <= 0)"),
+            (ACOS_DOMAIN, "acos(|x| > 1)"),
         ]
         .iter()
         .filter(|(f, _)| flags & f != 0)
@@ -89,6 +117,8 @@ pub struct Ctx {
     pub flips: u8,
     pub unsure: u8,
     pub hard: u16,
+    /// The [`open`] rules the evaluation may have met.
+    pub open: u8,
 }
 
 impl Ctx {
@@ -147,7 +177,7 @@ impl<N: Num> Frame<N> {
                 Some(s) => N::constant(s),
                 None => N::input(u.shininess),
             },
-            spot_axis: normalize(sd),
+            spot_axis: unit(sd, &fx.guards, &mut Ctx::default()),
             cutoff: match fx.cutoff {
                 CutoffTest::Angle => N::input(u.cutoff),
                 CutoffTest::Cosine => N::input(u.cos_cutoff),
@@ -167,6 +197,42 @@ pub fn add<N: Num>(a: V3<N>, b: V3<N>) -> V3<N> {
 /// `x * (1 / sqrt(dot(x, x)))`, as lavapipe computes it.
 pub fn normalize<N: Num>(x: V3<N>) -> V3<N> {
     let k = dot(x, x).inversesqrt();
+    [x[0] * k, x[1] * k, x[2] * k]
+}
+
+fn abs<N: Num>(x: N) -> N {
+    x.max(-x)
+}
+
+fn min<N: Num>(a: N, b: N) -> N {
+    -(-a).max(-b)
+}
+
+/// The guarded normalize ([`crate::corpus::Guard::SafeNormalize`]):
+/// scaled by its largest component first, so `dot` neither overflows nor
+/// underflows, and 0 for a zero vector.
+pub fn safe_normalize<N: Num>(x: V3<N>) -> V3<N> {
+    let m = abs(x[0])
+        .max(abs(x[1]))
+        .max(abs(x[2]).max(N::constant(1e-30)));
+    let y = [x[0] / m, x[1] / m, x[2] / m];
+    let k = dot(y, y).max(N::constant(1e-20)).inversesqrt();
+    [y[0] * k, y[1] * k, y[2] * k]
+}
+
+/// `normalize(x)` as the shader writes it: the plain form (open where the
+/// length may be 0) or the guarded one.
+pub fn unit<N: Num>(x: V3<N>, g: &Guards, ctx: &mut Ctx) -> V3<N> {
+    if g.normalize {
+        return safe_normalize(x);
+    }
+    let d = dot(x, x);
+    if d.value() > f64::from(f32::MAX) {
+        ctx.hard |= hard::OVERFLOW;
+    } else if d.value() - d.bound() <= 0.0 {
+        ctx.open |= open::NORMALIZE_ZERO;
+    }
+    let k = d.inversesqrt();
     [x[0] * k, x[1] * k, x[2] * k]
 }
 
@@ -197,9 +263,10 @@ pub fn vertex_vectors<N: Num>(
     fx: &Effects,
     position: [f32; 3],
     normal: [f32; 3],
+    ctx: &mut Ctx,
 ) -> [V3<N>; 3] {
     let p = [position[0], position[1], position[2], 1.0].map(N::input);
-    let n = normalize(mat3_mul(&u.normal, normal.map(N::input)));
+    let n = unit(mat3_mul(&u.normal, normal.map(N::input)), &fx.guards, ctx);
     let pos = mat4_mul(&u.view_model, p);
     let eye = [-pos[0], -pos[1], -pos[2]];
     let light = match fx.light {
@@ -262,7 +329,17 @@ fn light_point<N: Num, const SPEC: bool, const SPOT: bool>(
             ctx.hard |= hard::SPOT_CENTRE;
         }
         let c = match fx.cutoff {
-            CutoffTest::Angle => f.cutoff.gt(d.acos(p)),
+            CutoffTest::Angle => {
+                let d = if fx.guards.acos {
+                    min(d.max(N::constant(-1.0)), N::constant(1.0))
+                } else {
+                    if d.value().abs() + d.bound() >= 1.0 {
+                        ctx.open |= open::ACOS_DOMAIN;
+                    }
+                    d
+                };
+                f.cutoff.gt(d.acos(p))
+            }
             CutoffTest::Cosine => d.gt(f.cutoff),
         };
         ctx.branch(BRANCH_SPOT, c)
@@ -284,13 +361,23 @@ fn light_point<N: Num, const SPEC: bool, const SPOT: bool>(
             if length2(values(le)).sqrt() < 1e-3 {
                 ctx.hard |= hard::HALF_VECTOR;
             }
-            let h = normalize(le);
+            let h = unit(le, &fx.guards, ctx);
             let nh = dot(h, n).max(zero);
             t.n_dot_h = nh.value();
             if f.shininess.value() <= 1e-3 && nh.value() <= 1e-6 {
                 ctx.hard |= hard::POW_ZERO;
             }
-            let k = nh.pow(f.shininess, p);
+            let k = if fx.guards.pow {
+                let s = f.shininess.max(N::constant(1e-4));
+                nh.max(N::constant(1e-6)).pow(s, p)
+            } else {
+                if nh.value() - nh.bound() <= 0.0
+                    && f.shininess.value() - f.shininess.bound() <= 0.0
+                {
+                    ctx.open |= open::POW_ZERO;
+                }
+                nh.pow(f.shininess, p)
+            };
             spec = f.ks.map(|s| s * k);
         }
     }

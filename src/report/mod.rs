@@ -551,3 +551,44 @@ pub fn probe_text(r: &crate::cases::ProbeReport) -> String {
     }
     out
 }
+
+/// The stability table: one row per (program, stage, case).
+pub fn stability_text(r: &crate::stability::StabilityReport) -> String {
+    use std::fmt::Write;
+    let mut out = format!(
+        "stability on {} ({}): {} stable, {} undefined by the specification, {} unstable\n",
+        r.adapter.name, r.adapter.driver, r.counts.stable, r.counts.undefined, r.counts.unstable
+    );
+    let fmt_f32 = |v: &[f32]| {
+        let s: Vec<String> = v.iter().take(4).map(|x| format!("{x:.4}")).collect();
+        format!("[{}]", s.join(", "))
+    };
+    let fmt_f64 = |v: &[f64]| {
+        let s: Vec<String> = v.iter().take(4).map(|x| format!("{x:.4}")).collect();
+        format!("[{}]", s.join(", "))
+    };
+    let _ = writeln!(
+        out,
+        "{:<26} {:<4} {:<26} {:<9} {:<36} {:<36} {:>9}  reason",
+        "program", "stg", "case", "class", "gpu", "reference", "bound"
+    );
+    for row in &r.rows {
+        let bound = row.bound.iter().copied().fold(0.0, f64::max);
+        let _ = writeln!(
+            out,
+            "{:<26} {:<4} {:<26} {:<9} {:<36} {:<36} {:>9.2e}  {}",
+            row.program,
+            &row.stage.name()[..4],
+            row.case,
+            format!("{:?}", row.class).to_lowercase(),
+            fmt_f32(&row.gpu),
+            fmt_f64(&row.reference),
+            bound,
+            row.reason
+        );
+    }
+    for s in &r.skipped {
+        let _ = writeln!(out, "skipped {}: {}", s.program, s.reason);
+    }
+    out
+}

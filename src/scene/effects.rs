@@ -5,7 +5,9 @@
 
 use serde::Serialize;
 
-use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, LightingModel, SpecularGate, Term};
+use crate::corpus::{
+    AlphaOut, Ambient, CutoffTest, Guard, LightKind, LightingModel, SpecularGate, Term,
+};
 use crate::scene::Material;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -22,6 +24,25 @@ pub struct Effects {
     pub cutoff: CutoffTest,
     pub alpha: AlphaOut,
     pub fixed_shininess: Option<f64>,
+    pub guards: Guards,
+}
+
+/// The model's guarded forms (see [`Guard`]), as flags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Guards {
+    pub normalize: bool,
+    pub pow: bool,
+    pub acos: bool,
+}
+
+impl Guards {
+    pub fn of(guards: &[Guard]) -> Guards {
+        Guards {
+            normalize: guards.contains(&Guard::SafeNormalize),
+            pow: guards.contains(&Guard::SafePow),
+            acos: guards.contains(&Guard::ClampAcos),
+        }
+    }
 }
 
 fn nonzero(c: &[f64; 4]) -> bool {
@@ -57,6 +78,7 @@ impl Effects {
             cutoff: model.cutoff,
             alpha: model.alpha,
             fixed_shininess: model.fixed_shininess,
+            guards: Guards::of(&model.guards),
         }
     }
 
