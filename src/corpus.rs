@@ -315,12 +315,32 @@ impl Manifest {
     }
 
     /// Reads `dir/programs.toml` if there is one.
+    /// The manifest of a folder of shaders: in it, or in its parent (a
+    /// folder of variants such as `glsl/stable/` beside the corpus).
     pub fn find(dir: &Path) -> Result<Option<Manifest>, Diagnostic> {
-        let path = dir.join(MANIFEST_NAME);
-        if path.is_file() {
-            Self::load(&path).map(Some)
-        } else {
-            Ok(None)
+        let here = dir.join(MANIFEST_NAME);
+        let parent = match dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+            Some(p) => p.join(MANIFEST_NAME),
+            None => dir.join("..").join(MANIFEST_NAME),
+        };
+        if here.is_file() {
+            return Self::load(&here).map(Some);
+        }
+        match Self::load(&parent) {
+            Ok(m) if parent.is_file() => {
+                // Only if it names a shader of this folder.
+                let name = dir.file_name().map(|n| n.to_string_lossy().into_owned());
+                let names_one = name.is_some_and(|n| {
+                    let prefix = format!("{n}/");
+                    m.programs
+                        .iter()
+                        .any(|p| p.vertex.starts_with(&prefix) || p.fragment.starts_with(&prefix))
+                });
+                Ok(names_one.then_some(m))
+            }
+            Ok(_) => Ok(None),
+            Err(_) if !parent.is_file() => Ok(None),
+            Err(d) => Err(d),
         }
     }
 

@@ -28,13 +28,29 @@ impl ShaderJob {
             .unwrap_or_default()
     }
 
+    /// The file as its manifest names it: relative to the manifest's folder
+    /// (`stable/3.3-phong.frag`), else its file name.
+    pub fn manifest_name(&self) -> String {
+        self.manifest
+            .as_ref()
+            .and_then(|m| {
+                let dir = std::fs::canonicalize(&m.dir).ok()?;
+                let file = std::fs::canonicalize(&self.path).ok()?;
+                let rel = file.strip_prefix(dir).ok()?;
+                Some(rel.to_string_lossy().replace('\\', "/"))
+            })
+            .unwrap_or_else(|| self.file_name())
+    }
+
     /// The program (first in manifest order) whose context the shader is ported in.
     pub fn program(&self) -> Option<&crate::corpus::ProgramSpec> {
-        self.manifest.as_ref()?.program_of(&self.file_name())
+        self.manifest.as_ref()?.program_of(&self.manifest_name())
     }
 
     pub fn expectation(&self) -> Option<&Expectation> {
-        self.manifest.as_ref()?.expectation_for(&self.file_name())
+        self.manifest
+            .as_ref()?
+            .expectation_for(&self.manifest_name())
     }
 }
 

@@ -342,9 +342,10 @@ fn every_shader_of_the_corpus_can_be_probed() {
     let mut probed = std::collections::BTreeSet::new();
     for spec in m.programs.iter().filter(|p| p.expect.is_none()) {
         let p = program::ready_program(&m, &spec.name, Default::default()).unwrap();
+        // A stable variant runs with its original's scene.
         let scene = shadercheck::scene::Scene::load(Path::new(&format!(
             "scenes/sphere-{}.toml",
-            spec.name
+            spec.name.trim_end_matches("-stable")
         )))
         .unwrap();
         let values = shadercheck::scene::values::SceneValues::of(&scene);

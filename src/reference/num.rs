@@ -77,6 +77,11 @@ pub trait Num:
     fn max(self, o: Self) -> Self;
     fn pow(self, y: Self, p: &Profile) -> Self;
     fn acos(self, p: &Profile) -> Self;
+    /// The value, known only to lie in `[lo, hi]` on a device (an
+    /// indeterminate direction): plain numbers keep their value.
+    fn anywhere_in(self, _lo: f64, _hi: f64) -> Self {
+        self
+    }
     /// `self > o`.
     fn gt(self, o: Self) -> Cond {
         let (a, b) = (self.value(), o.value());
@@ -183,7 +188,8 @@ impl Bounded {
     /// lets every denormal be flushed), so the whole value is in the bound.
     fn within(v: f64, e: f64, k: f64) -> Self {
         let a = v.abs();
-        let e = if a > f64::from(f32::MAX) {
+        // A NaN bound (0 times an unbounded error) is no bound at all.
+        let e = if a > f64::from(f32::MAX) || e.is_nan() {
             f64::INFINITY
         } else if a < f64::from(f32::MIN_POSITIVE) && a > 0.0 {
             e + a + DENORMAL_ULP
@@ -293,6 +299,9 @@ impl Num for Bounded {
             // Either may win: the result lies in [max of the lows, max of
             // the highs] (never below the larger low: a guard such as
             // `max(x, 1e-6)` keeps its floor).
+            if self.e.is_nan() || o.e.is_nan() {
+                return Self::new(self.v.max(o.v), f64::INFINITY);
+            }
             let v = self.v.max(o.v);
             let lo = (self.v - self.e).max(o.v - o.e);
             let hi = (self.v + self.e).max(o.v + o.e);
@@ -320,6 +329,10 @@ impl Num for Bounded {
         };
         let rel = p.pow_rel_base + p.pow_rel_per_exponent * s.abs();
         Self::new(v, dx + ds + rel * v.abs())
+    }
+    fn anywhere_in(self, lo: f64, hi: f64) -> Self {
+        let v = self.v.clamp(lo, hi);
+        Self::new(v, (v - lo).max(hi - v))
     }
     fn acos(self, p: &Profile) -> Self {
         let x = self.v;

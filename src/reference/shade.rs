@@ -229,7 +229,8 @@ pub fn unit<N: Num>(x: V3<N>, g: &Guards, ctx: &mut Ctx) -> V3<N> {
     let d = dot(x, x);
     if d.value() > f64::from(f32::MAX) {
         ctx.hard |= hard::OVERFLOW;
-    } else if d.value() - d.bound() <= 0.0 {
+    } else if d.value() - d.bound() <= 0.0 && d.bound().is_finite() {
+        // (An unbounded length is an earlier failure's consequence.)
         ctx.open |= open::NORMALIZE_ZERO;
     }
     let k = d.inversesqrt();
@@ -333,7 +334,7 @@ fn light_point<N: Num, const SPEC: bool, const SPOT: bool>(
                 let d = if fx.guards.acos {
                     min(d.max(N::constant(-1.0)), N::constant(1.0))
                 } else {
-                    if d.value().abs() + d.bound() >= 1.0 {
+                    if d.value().abs() + d.bound() >= 1.0 && d.bound().is_finite() {
                         ctx.open |= open::ACOS_DOMAIN;
                     }
                     d
@@ -363,6 +364,15 @@ fn light_point<N: Num, const SPEC: bool, const SPOT: bool>(
             }
             let h = unit(le, &fx.guards, ctx);
             let nh = dot(h, n).max(zero);
+            let d = dot(le, le);
+            // The guarded normalize of a sum that may be rounding noise: a
+            // vector of length <= 1 in any direction, so n.h is anywhere
+            // in [0, 1] (finite, but not determined).
+            let nh = if fx.guards.normalize && d.value() - d.bound() <= 0.0 {
+                nh.anywhere_in(0.0, 1.0)
+            } else {
+                nh
+            };
             t.n_dot_h = nh.value();
             if f.shininess.value() <= 1e-3 && nh.value() <= 1e-6 {
                 ctx.hard |= hard::POW_ZERO;

@@ -1,0 +1,165 @@
+//! Metamorphic GPU tests in the spirit of GraphicsFuzz: semantics-preserving
+//! rewrites of corpus shaders must pass `check` like the originals; a
+//! rewrite that changes the meaning must fail it. Each rewrite is applied
+//! to a copy of `glsl/` in a temporary folder, and the original's scene is
+//! checked against that copy's manifest.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use shadercheck::check::{self, Options, Verdict};
+
+/// A copy of `glsl/` with `file` rewritten by `edits` (each must apply),
+/// and `scene` pointed at the copy's manifest.
+fn variant(file: &str, edits: &[(&str, &str)], scene: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let glsl = dir.path().join("glsl");
+    copy_dir(Path::new("glsl"), &glsl);
+    let path = glsl.join(file);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{file} has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    std::fs::write(&path, text).unwrap();
+    let scene_text = std::fs::read_to_string(scene).unwrap();
+    let manifest = glsl.join("programs.toml");
+    let out = dir.path().join("scene.toml");
+    std::fs::write(
+        &out,
+        format!(
+            "manifest = {:?}\n{scene_text}",
+            manifest.display().to_string()
+        ),
+    )
+    .unwrap();
+    (dir, out)
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, u64)> {
+    let gpu = common::gpu()?;
+    let (_dir, scene) = variant(file, edits, scene);
+    let o = Options {
+        worst: 1,
+        out_dir: None,
+        faults: Default::default(),
+        program: None,
+    };
+    let r = check::check_scene(gpu, &scene, &o).unwrap_or_else(|d| panic!("{d:#?}"));
+    Some((r.verdict, r.pixels.mismatched))
+}
+
+const PHONG: &str = "3.3-phong.frag";
+const PHONG_SCENE: &str = "scenes/sphere-phong-directional.toml";
+const GOURAUD: &str = "3.2-blinn-phong-gouraud-fixed.vert";
+const GOURAUD_SCENE: &str = "scenes/sphere-blinn-phong-gouraud-fixed.toml";
+
+/// The rewrites that keep the meaning: (name, file, edits, scene).
+#[allow(clippy::type_complexity)]
+fn preserving() -> Vec<(
+    &'static str,
+    &'static str,
+    Vec<(&'static str, &'static str)>,
+    &'static str,
+)> {
+    vec![
+        (
+            "operand swaps",
+            PHONG,
+            vec![
+                ("max(dot(n,l), 0.0)", "max(0.0, dot(l,n))"),
+                ("intensity * Material.diffuse + spec", "spec + Material.diffuse * intensity"),
+            ],
+            PHONG_SCENE,
+        ),
+        (
+            "x * 1.0",
+            PHONG,
+            vec![("normalize(DataIn.normal)", "normalize(DataIn.normal * 1.0)")],
+            PHONG_SCENE,
+        ),
+        (
+            "+ 0.0",
+            PHONG,
+            vec![("float intSpec = max(dot(h,n), 0.0);", "float intSpec = max(dot(h,n), 0.0) + 0.0;")],
+            PHONG_SCENE,
+        ),
+        (
+            "if/else with the negated condition",
+            PHONG,
+            vec![
+                ("if (intensity > 0.0) {", "if (!(intensity > 0.0)) {\n    } else {"),
+            ],
+            PHONG_SCENE,
+        ),
+        (
+            "a redundant normalize",
+            PHONG,
+            vec![("vec3 l = normalize(DataIn.lightDir);", "vec3 l = normalize(normalize(DataIn.lightDir));")],
+            PHONG_SCENE,
+        ),
+        (
+            "a dead loop",
+            GOURAUD,
+            vec![(
+                "    DataOut.color = max(",
+                "    for (int i = 0; i < 0; i++) {\n        spec = vec4(1.0);\n    }\n    DataOut.color = max(",
+            )],
+            GOURAUD_SCENE,
+        ),
+        (
+            "operand swap in the vertex stage",
+            GOURAUD,
+            vec![("float intensity = max(dot(n, l), 0.0);", "float intensity = max(dot(l, n), 0.0);")],
+            GOURAUD_SCENE,
+        ),
+    ]
+}
+
+#[test]
+fn semantics_preserving_rewrites_pass_check_like_the_original() {
+    for (name, file, edits, scene) in preserving() {
+        let Some((v, mismatched)) = verdict(file, &edits, scene) else {
+            return;
+        };
+        assert_eq!(v, Verdict::Pass, "{name}: {mismatched} mismatched pixels");
+    }
+}
+
+#[test]
+fn a_rewrite_that_changes_the_meaning_fails_check() {
+    for (name, file, edits, scene) in [
+        (
+            "a flipped sign",
+            PHONG,
+            vec![("max(dot(n,l), 0.0)", "max(dot(n,-l), 0.0)")],
+            PHONG_SCENE,
+        ),
+        (
+            "a flipped sign in the vertex stage",
+            GOURAUD,
+            vec![("vec3 eye = normalize(-pos);", "vec3 eye = normalize(pos);")],
+            GOURAUD_SCENE,
+        ),
+    ] {
+        let Some((v, mismatched)) = verdict(file, &edits, scene) else {
+            return;
+        };
+        assert_eq!(v, Verdict::Fail, "{name}");
+        assert!(mismatched > 100, "{name}: only {mismatched} pixels");
+    }
+}
