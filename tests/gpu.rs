@@ -404,8 +404,8 @@ fn every_shader_of_the_corpus_can_be_probed() {
     }
     assert_eq!(
         probed.len(),
-        11,
-        "every shader but the defective 3.2 listing: {probed:?}"
+        21,
+        "every shader but the defective 3.2 listing, and the 10 stable variants: {probed:?}"
     );
 }
 

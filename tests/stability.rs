@@ -179,3 +179,33 @@ fn an_unknown_target_is_a_usage_error() {
         "{err}"
     );
 }
+
+#[test]
+fn every_stable_variant_passes_check_on_its_originals_scenes() {
+    let Some(gpu) = common::gpu() else { return };
+    let m = Manifest::load("glsl/programs.toml".as_ref()).unwrap();
+    for v in m.programs.iter().filter(|p| p.name.ends_with("-stable")) {
+        let original = v.name.trim_end_matches("-stable").to_string();
+        let scenes =
+            shadercheck::check::scene_files(&[original.clone()], "scenes".as_ref()).unwrap();
+        assert!(!scenes.is_empty(), "{original} has no scene");
+        let o = shadercheck::check::Options {
+            worst: 1,
+            out_dir: None,
+            faults: Default::default(),
+            program: Some(v.name.clone()),
+        };
+        for s in scenes {
+            let r = shadercheck::check::check_scene(gpu, &s, &o).unwrap();
+            assert_eq!(r.program, v.name);
+            assert_eq!(
+                r.verdict,
+                shadercheck::check::Verdict::Pass,
+                "{} on {}: {} mismatched",
+                v.name,
+                s.display(),
+                r.pixels.mismatched
+            );
+        }
+    }
+}

@@ -1082,6 +1082,964 @@ pub mod spotlight {
     }
 }
 
+/// Program `directional-diffuse-stable`: glsl/stable/3-directional-diffuse.vert + glsl/3-color-passthrough.frag.
+pub mod directional_diffuse_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:15.
+    /// A GL application writes 72 bytes; WGSL binds at least 80, so the struct carries 8 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `vec4 emissive` at offset 48
+        pub emissive: glam::Vec4,
+        /// `float shininess` at offset 64
+        pub shininess: f32,
+        /// `int texCount` at offset 68
+        pub texCount: i32,
+        pub _pad0: [u8; 8],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, emissive) == 48);
+        assert!(core::mem::offset_of!(Materials, shininess) == 64);
+        assert!(core::mem::offset_of!(Materials, texCount) == 68);
+        assert!(core::mem::size_of::<Materials>() == 80);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "emissive" => Some(bytemuck::bytes_of_mut(&mut self.emissive)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                "texCount" => Some(bytemuck::bytes_of_mut(&mut self.texCount)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:24.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `ambient-additive-stable`: glsl/stable/3.1-ambient-additive.vert + glsl/3-color-passthrough.frag.
+pub mod ambient_additive_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::size_of::<Materials>() == 32);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:20.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `ambient-scaled-stable`: glsl/stable/3.1-ambient-scaled.vert + glsl/3-color-passthrough.frag.
+pub mod ambient_scaled_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::size_of::<Materials>() == 32);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:20.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `ambient-floor-stable`: glsl/stable/3.1-ambient-floor.vert + glsl/3-color-passthrough.frag.
+pub mod ambient_floor_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::size_of::<Materials>() == 32);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:20.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `ambient-scaled-floor-stable`: glsl/stable/3.1-ambient-scaled-floor.vert + glsl/3-color-passthrough.frag.
+pub mod ambient_scaled_floor_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::size_of::<Materials>() == 32);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:20.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `blinn-phong-gouraud-fixed-stable`: glsl/stable/3.2-blinn-phong-gouraud-fixed.vert + glsl/3-color-passthrough.frag.
+pub mod blinn_phong_gouraud_fixed_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:15.
+    /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `float shininess` at offset 48
+        pub shininess: f32,
+        pub _pad0: [u8; 12],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(core::mem::size_of::<Materials>() == 64);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:22.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `phong-directional-stable`: glsl/stable/3.3-phong.vert + glsl/stable/3.3-phong.frag.
+pub mod phong_directional_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 1) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 2) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.frag:8.
+    /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `float shininess` at offset 48
+        pub shininess: f32,
+        pub _pad0: [u8; 12],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(core::mem::size_of::<Materials>() == 64);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `point-light-stable`: glsl/stable/4-point-light.vert + glsl/stable/3.3-phong.frag.
+pub mod point_light_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `point-light-stable`, declared at glsl/stable/4-point-light.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 1) of program `point-light-stable`, declared at glsl/stable/4-point-light.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 pos` at offset 0
+        pub pos: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, pos) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 2) of program `point-light-stable`, declared at glsl/stable/3.3-phong.frag:8.
+    /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `float shininess` at offset 48
+        pub shininess: f32,
+        pub _pad0: [u8; 12],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(core::mem::size_of::<Materials>() == 64);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `spotlight-stable`: glsl/stable/4-point-light.vert + glsl/stable/5-spotlight.frag.
+pub mod spotlight_stable {
+    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-stable`, declared at glsl/stable/4-point-light.vert:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 1) of program `spotlight-stable`, declared at glsl/stable/4-point-light.vert:15.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 pos` at offset 0
+        pub pos: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, pos) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-stable`, declared at glsl/stable/5-spotlight.frag:8.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct FragmentUniforms {
+        /// `vec3 diffuse` at offset 0
+        pub diffuse: glam::Vec3,
+        pub _pad0: [u8; 4],
+        /// `vec3 specular` at offset 16
+        pub specular: glam::Vec3,
+        pub _pad1: [u8; 4],
+        /// `vec3 spotDir` at offset 32
+        pub spotDir: glam::Vec3,
+        /// `float cutOffAngle` at offset 44
+        pub cutOffAngle: f32,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
+        assert!(core::mem::offset_of!(FragmentUniforms, specular) == 16);
+        assert!(core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
+        assert!(core::mem::offset_of!(FragmentUniforms, cutOffAngle) == 44);
+        assert!(core::mem::size_of::<FragmentUniforms>() == 48);
+    };
+
+    impl super::HostBlock for FragmentUniforms {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "spotDir" => Some(bytemuck::bytes_of_mut(&mut self.spotDir)),
+                "cutOffAngle" => Some(bytemuck::bytes_of_mut(&mut self.cutOffAngle)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
 /// A zeroed block of a program, by program and block name.
 pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
     match (program, block) {
@@ -1115,6 +2073,33 @@ pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
         ("spotlight", "Matrices") => Some(Box::new(<spotlight::Matrices as bytemuck::Zeroable>::zeroed())),
         ("spotlight", "Lights") => Some(Box::new(<spotlight::Lights as bytemuck::Zeroable>::zeroed())),
         ("spotlight", "FragmentUniforms") => Some(Box::new(<spotlight::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse-stable", "Matrices") => Some(Box::new(<directional_diffuse_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse-stable", "Materials") => Some(Box::new(<directional_diffuse_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse-stable", "Lights") => Some(Box::new(<directional_diffuse_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive-stable", "Matrices") => Some(Box::new(<ambient_additive_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive-stable", "Materials") => Some(Box::new(<ambient_additive_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive-stable", "Lights") => Some(Box::new(<ambient_additive_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-stable", "Matrices") => Some(Box::new(<ambient_scaled_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-stable", "Materials") => Some(Box::new(<ambient_scaled_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-stable", "Lights") => Some(Box::new(<ambient_scaled_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor-stable", "Matrices") => Some(Box::new(<ambient_floor_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor-stable", "Materials") => Some(Box::new(<ambient_floor_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor-stable", "Lights") => Some(Box::new(<ambient_floor_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor-stable", "Matrices") => Some(Box::new(<ambient_scaled_floor_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor-stable", "Materials") => Some(Box::new(<ambient_scaled_floor_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor-stable", "Lights") => Some(Box::new(<ambient_scaled_floor_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed-stable", "Matrices") => Some(Box::new(<blinn_phong_gouraud_fixed_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed-stable", "Materials") => Some(Box::new(<blinn_phong_gouraud_fixed_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed-stable", "Lights") => Some(Box::new(<blinn_phong_gouraud_fixed_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("phong-directional-stable", "Matrices") => Some(Box::new(<phong_directional_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("phong-directional-stable", "Lights") => Some(Box::new(<phong_directional_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("phong-directional-stable", "Materials") => Some(Box::new(<phong_directional_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("point-light-stable", "Matrices") => Some(Box::new(<point_light_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("point-light-stable", "Lights") => Some(Box::new(<point_light_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("point-light-stable", "Materials") => Some(Box::new(<point_light_stable::Materials as bytemuck::Zeroable>::zeroed())),
+        ("spotlight-stable", "Matrices") => Some(Box::new(<spotlight_stable::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("spotlight-stable", "Lights") => Some(Box::new(<spotlight_stable::Lights as bytemuck::Zeroable>::zeroed())),
+        ("spotlight-stable", "FragmentUniforms") => Some(Box::new(<spotlight_stable::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
         _ => None,
     }
 }
