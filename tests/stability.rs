@@ -187,7 +187,8 @@ fn every_stable_variant_passes_check_on_its_originals_scenes() {
     for v in m.programs.iter().filter(|p| p.name.ends_with("-stable")) {
         let original = v.name.trim_end_matches("-stable").to_string();
         let scenes =
-            shadercheck::check::scene_files(&[original.clone()], "scenes".as_ref()).unwrap();
+            shadercheck::check::scene_files(std::slice::from_ref(&original), "scenes".as_ref())
+                .unwrap();
         assert!(!scenes.is_empty(), "{original} has no scene");
         let o = shadercheck::check::Options {
             worst: 1,
