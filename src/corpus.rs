@@ -120,6 +120,9 @@ pub enum LightKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Shading {
+    /// Lighting per vertex, one colour per triangle: the provoking (first)
+    /// vertex's, through a `flat` varying (GL's `glShadeModel(GL_FLAT)`).
+    Flat,
     /// Lighting per vertex, colours interpolated.
     Gouraud,
     /// Lighting per fragment from interpolated vectors.

@@ -49,17 +49,19 @@ impl std::fmt::Display for RefError {
 
 /// Up to four values of a Gouraud vertex (the sides of unsure branches).
 #[derive(Debug, Clone, Copy)]
-struct VertexColours {
+struct VertexColours<N> {
     n: u8,
-    c: [V4<Bounded>; 4],
+    c: [V4<N>; 4],
     terms: Terms,
     hard: u16,
 }
 
-enum Varyings {
-    Colour(Vec<VertexColours>),
+enum Varyings<N> {
+    /// Per-vertex colours, interpolated (Gouraud) or the provoking
+    /// vertex's (flat).
+    Colour { vertices: Vec<VertexColours<N>>, flat: bool },
     /// Normal, eye, light per vertex.
-    Vectors(Vec<[V3<Bounded>; 3]>),
+    Vectors(Vec<[V3<N>; 3]>),
 }
 
 /// One way the device may compute a pixel.
@@ -108,17 +110,19 @@ impl Band {
 }
 
 /// A frame set up for evaluation: vertices transformed, triangles set up
-/// and binned into bands.
-pub struct Reference {
+/// and binned into bands. `N` is the number type of the equations:
+/// [`Bounded`] (values with their error bound: what `check` gates on), or
+/// plain `f64` / `f32` (the accuracy-versus-time study).
+pub struct Reference<N: Num = Bounded> {
     pub effects: Effects,
     pub profile: Profile,
     pub width: u32,
     pub height: u32,
     pub clear: [f32; 4],
-    frame: Frame<Bounded>,
-    shade: ShadeFn<Bounded>,
+    frame: Frame<N>,
+    shade: ShadeFn<N>,
     window: Vec<WindowVertex>,
-    varyings: Varyings,
+    varyings: Varyings<N>,
     tris: Vec<Tri>,
     bins: Vec<Vec<u32>>,
 }
@@ -175,13 +179,13 @@ fn submasks(mask: u8) -> impl Iterator<Item = u8> {
 }
 
 /// Evaluates a lighting function and every side of its unsure branches.
-fn lit_all(
-    shade: ShadeFn<Bounded>,
+fn lit_all<N: Num>(
+    shade: ShadeFn<N>,
     fx: &Effects,
-    f: &Frame<Bounded>,
-    v: [V3<Bounded>; 3],
+    f: &Frame<N>,
+    v: [V3<N>; 3],
     p: &Profile,
-    mut sink: impl FnMut(V4<Bounded>, Terms),
+    mut sink: impl FnMut(V4<N>, Terms),
 ) -> Ctx {
     let mut ctx = Ctx::default();
     let mut terms = Terms::default();
@@ -275,8 +279,25 @@ pub fn evaluate_point(
     PointRef { alts, ctx }
 }
 
-impl Reference {
+impl Reference<Bounded> {
+    /// The reference `check` gates on: every value with its error bound.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
+        model: &LightingModel,
+        effects: Effects,
+        values: &SceneValues,
+        mesh: &Mesh,
+        size: (u32, u32),
+        clear: [f64; 4],
+        profile: Profile,
+    ) -> Result<Reference, RefError> {
+        Self::build(model, effects, values, mesh, size, clear, profile)
+    }
+}
+
+impl<N: Num> Reference<N> {
+    /// The reference in number type `N` (`Reference::<f64>::build`).
+    pub fn build(
         model: &LightingModel,
         effects: Effects,
         values: &SceneValues,
@@ -284,7 +305,7 @@ impl Reference {
         (width, height): (u32, u32),
         clear: [f64; 4],
         profile: Profile,
-    ) -> Result<Reference, RefError> {
+    ) -> Result<Reference<N>, RefError> {
         let u = Uniforms::of(values)?;
         let f32v = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
         let window: Vec<WindowVertex> = mesh
@@ -296,21 +317,22 @@ impl Reference {
                 raster::window(clip, width, height)
             })
             .collect();
-        let shade = shade::shader::<Bounded>(&effects);
-        let frame = Frame::<Bounded>::new(&u, &effects);
-        let vectors: Vec<[V3<Bounded>; 3]> = mesh
+        let shade = shade::shader::<N>(&effects);
+        let frame = Frame::<N>::new(&u, &effects);
+        let vectors: Vec<[V3<N>; 3]> = mesh
             .positions
             .iter()
             .zip(&mesh.normals)
             .map(|(p, n)| {
                 let mut ctx = Ctx::default();
-                shade::vertex_vectors::<Bounded>(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
+                shade::vertex_vectors::<N>(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
             })
             .collect();
         let varyings = match model.shading {
             Shading::Phong => Varyings::Vectors(vectors),
-            Shading::Gouraud => Varyings::Colour(
-                vectors
+            Shading::Gouraud | Shading::Flat => Varyings::Colour {
+                flat: model.shading == Shading::Flat,
+                vertices: vectors
                     .iter()
                     .map(|&[n, e, l]| {
                         let mut vctx = Ctx::default();
@@ -322,7 +344,7 @@ impl Reference {
                         ];
                         let mut out = VertexColours {
                             n: 0,
-                            c: [[Bounded::default(); 4]; 4],
+                            c: [[N::constant(0.0); 4]; 4],
                             terms: Terms::default(),
                             hard: 0,
                         };
@@ -340,7 +362,7 @@ impl Reference {
                         out
                     })
                     .collect(),
-            ),
+            },
         };
         let mut tris = Vec::with_capacity(mesh.indices.len() / 3);
         for (i, t) in mesh.indices.chunks_exact(3).enumerate() {
@@ -474,26 +496,27 @@ impl Reference {
             0
         };
         let k = raster::PLANE_K * num::U;
-        let interp = |a: [Bounded; 3]| -> Bounded {
-            let v = b[0] * a[0].v + b[1] * a[1].v + b[2] * a[2].v;
-            let e = b[0].abs() * a[0].e
-                + b[1].abs() * a[1].e
-                + b[2].abs() * a[2].e
-                + k * (g[0] * a[0].v.abs()
-                    + g[1] * a[1].v.abs()
-                    + g[2] * a[2].v.abs()
+        let interp = |a: [N; 3]| -> N {
+            let a = a.map(|a| (a.value(), a.bound()));
+            let v = b[0] * a[0].0 + b[1] * a[1].0 + b[2] * a[2].0;
+            let e = b[0].abs() * a[0].1
+                + b[1].abs() * a[1].1
+                + b[2].abs() * a[2].1
+                + k * (g[0] * a[0].0.abs()
+                    + g[1] * a[1].0.abs()
+                    + g[2] * a[2].0.abs()
                     + v.abs() * gw);
-            Bounded::new(v, e)
+            N::approx(v, e)
         };
         match &self.varyings {
             Varyings::Vectors(vv) => {
                 let vs = t.v.map(|v| &vv[v as usize]);
-                let vector = |k: usize| -> V3<Bounded> {
+                let vector = |k: usize| -> V3<N> {
                     std::array::from_fn(|c| interp([vs[0][k][c], vs[1][k][c], vs[2][k][c]]))
                 };
                 let (n, e, l) = (vector(0), vector(1), vector(2));
                 let mut hard = 0;
-                let len = |v: &V3<Bounded>| v.iter().map(|c| c.v * c.v).sum::<f64>().sqrt();
+                let len = |v: &V3<N>| v.iter().map(|c| c.value().powi(2)).sum::<f64>().sqrt();
                 let longest = vs.iter().map(|v| len(&v[0])).fold(0.0, f64::max);
                 if len(&n) < 1e-3 * longest {
                     hard |= shade::hard::SHORT_NORMAL;
@@ -514,16 +537,29 @@ impl Reference {
                     &self.profile,
                     |c, terms| {
                         alts.push(Alt {
-                            value: c.map(|c| c.v),
-                            bound: c.map(|c| c.e),
+                            value: c.map(N::value),
+                            bound: c.map(N::bound),
                             terms,
                         })
                     },
                 );
                 (c.unsure != 0, hard | ctx.hard | c.hard | sliver)
             }
-            Varyings::Colour(vc) => {
-                let vs = t.v.map(|v| &vc[v as usize]);
+            Varyings::Colour { vertices, flat } => {
+                let vs = t.v.map(|v| &vertices[v as usize]);
+                if *flat {
+                    // The provoking vertex (Vulkan: the triangle's first,
+                    // which set-up keeps first when it turns a triangle).
+                    let p = vs[0];
+                    for c in &p.c[..p.n as usize] {
+                        alts.push(Alt {
+                            value: c.map(N::value),
+                            bound: c.map(N::bound),
+                            terms: p.terms,
+                        });
+                    }
+                    return (p.n > 1, sliver | p.hard);
+                }
                 let terms = Terms {
                     n_dot_l: (0..3).map(|i| b[i] * vs[i].terms.n_dot_l).sum(),
                     n_dot_h: (0..3).map(|i| b[i] * vs[i].terms.n_dot_h).sum(),
@@ -533,12 +569,12 @@ impl Reference {
                 for i0 in 0..vs[0].n as usize {
                     for i1 in 0..vs[1].n as usize {
                         for i2 in 0..vs[2].n as usize {
-                            let c: [Bounded; 4] = std::array::from_fn(|ch| {
+                            let c: [N; 4] = std::array::from_fn(|ch| {
                                 interp([vs[0].c[i0][ch], vs[1].c[i1][ch], vs[2].c[i2][ch]])
                             });
                             alts.push(Alt {
-                                value: c.map(|c| c.v),
-                                bound: c.map(|c| c.e),
+                                value: c.map(N::value),
+                                bound: c.map(N::bound),
                                 terms,
                             });
                         }

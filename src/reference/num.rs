@@ -59,6 +59,8 @@ pub enum Cond {
 /// The arithmetic the equations need.
 pub trait Num:
     Copy
+    + Send
+    + Sync
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<Output = Self>
@@ -69,6 +71,9 @@ pub trait Num:
     fn input(x: f32) -> Self;
     /// A constant written in the shader or the model (rounded to f32 there).
     fn constant(x: f64) -> Self;
+    /// A value computed outside the equations (interpolation) with its
+    /// bound; plain numbers drop the bound.
+    fn approx(v: f64, e: f64) -> Self;
     fn value(self) -> f64;
     /// The error bound (0 for plain numbers).
     fn bound(self) -> f64;
@@ -101,6 +106,9 @@ impl Num for f64 {
     fn constant(x: f64) -> Self {
         f64::from(x as f32)
     }
+    fn approx(v: f64, _: f64) -> Self {
+        v
+    }
     fn value(self) -> f64 {
         self
     }
@@ -130,6 +138,9 @@ impl Num for f32 {
     }
     fn constant(x: f64) -> Self {
         x as f32
+    }
+    fn approx(v: f64, _: f64) -> Self {
+        v as f32
     }
     fn value(self) -> f64 {
         f64::from(self)
@@ -258,6 +269,9 @@ impl Num for Bounded {
     fn constant(x: f64) -> Self {
         // The shader holds the constant rounded to f32.
         Self::new(x, (x - f64::from(x as f32)).abs())
+    }
+    fn approx(v: f64, e: f64) -> Self {
+        Self::new(v, e)
     }
     fn value(self) -> f64 {
         self.v

@@ -71,7 +71,7 @@ fn ordinary() -> Point {
 pub fn catalogue(model: &LightingModel, stage: Stage) -> Vec<HardCase> {
     let lighting = match model.shading {
         Shading::Phong => Stage::Fragment,
-        Shading::Gouraud => Stage::Vertex,
+        Shading::Gouraud | Shading::Flat => Stage::Vertex,
     };
     let mut out = Vec::new();
     if stage == lighting {
