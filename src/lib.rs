@@ -33,6 +33,7 @@ pub mod rules;
 pub mod scene;
 pub mod source;
 pub mod stability;
+pub mod tradeoff;
 pub mod translate;
 pub mod types;
 

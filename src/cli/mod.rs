@@ -57,6 +57,34 @@ pub enum Command {
     /// Probe every program's hard cases (precision notes) on the GPU and
     /// classify each as stable, unstable or undefined by the specification.
     Stability(StabilityArgs),
+    /// Measure what accuracy costs in time: a sweep of shading frequency,
+    /// tessellation, image size and reference kinds against the ideal image.
+    Tradeoff(TradeoffArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct TradeoffArgs {
+    /// Base scene of the directional-light points (default: the built-in
+    /// `scenes/sphere-phong-directional.toml`).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    #[arg(long, default_value = "glsl/programs.toml")]
+    pub manifest: PathBuf,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Write the error-against-time plot (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Timed runs per point, after a warm-up run.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Only the points of these groups (`shading x tessellation`, `image
+    /// size`, `teapot`, `reference`, `spot cutoff`).
+    #[arg(long)]
+    pub group: Vec<String>,
+    /// Adapter to use, by case-insensitive substring of its name.
+    #[arg(long)]
+    pub adapter: Option<String>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -219,6 +247,7 @@ pub fn main() -> i32 {
         Command::Probe(a) => probe(&a),
         Command::Check(a) => check(&a),
         Command::Stability(a) => stability(&a),
+        Command::Tradeoff(a) => tradeoff(&a),
     }
 }
 
@@ -523,4 +552,85 @@ fn stability(a: &StabilityArgs) -> i32 {
     } else {
         EXIT_FINDINGS
     }
+}
+
+fn tradeoff(a: &TradeoffArgs) -> i32 {
+    let all = crate::tradeoff::default_sweep();
+    let points: Vec<_> = all
+        .iter()
+        .filter(|p| a.group.is_empty() || a.group.iter().any(|g| g == p.group))
+        .cloned()
+        .collect();
+    if points.is_empty() {
+        let mut groups: Vec<&str> = all.iter().map(|p| p.group).collect();
+        groups.dedup();
+        return fatal(
+            &Diagnostic::error(
+                crate::diag::Code::InputProgram,
+                format!("no point of the sweep is in group {:?}", a.group),
+                Location::file("--group"),
+            )
+            .with_note(format!("groups: {}", groups.join(", "))),
+        );
+    }
+    if let Some(p) = &a.plot {
+        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
+            return fatal(&Diagnostic::error(
+                crate::diag::Code::OutputIo,
+                "the plot is written as SVG: name a `.svg` file",
+                Location::file(p.display().to_string()),
+            ));
+        }
+    }
+    let gpu = match open_gpu(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    let opts = crate::tradeoff::Options {
+        scene: a.scene.clone(),
+        manifest: a.manifest.clone(),
+        runs: a.runs.max(1),
+    };
+    let bar = report::progress(points.len());
+    let r = crate::tradeoff::run(&gpu, &points, &opts, |p| {
+        if let Some(b) = &bar {
+            b.set_message(p.label.clone());
+            b.inc(1);
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let r = match r {
+        Ok(r) => r,
+        Err(diags) => return report_failure(&diags),
+    };
+    if let Some(path) = &a.plot {
+        let title = format!("what accuracy costs in time, on {}", r.adapter.name);
+        let svg = match crate::tradeoff::plot_svg(&r.points, &title) {
+            Ok(s) => s,
+            Err(e) => {
+                return fatal(&Diagnostic::error(
+                    crate::diag::Code::OutputIo,
+                    format!("cannot draw the plot: {e}"),
+                    Location::file(path.display().to_string()),
+                ))
+            }
+        };
+        if let Err(e) = report::write_atomic(path, svg.as_bytes()) {
+            return fatal(&Diagnostic::error(
+                crate::diag::Code::OutputIo,
+                format!("cannot write: {e}"),
+                Location::file(path.display().to_string()),
+            ));
+        }
+    }
+    match a.format {
+        Format::Text => print!("{}", report::tradeoff_text(&r)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain data serialises")
+        ),
+    }
+    EXIT_OK
 }

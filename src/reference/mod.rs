@@ -59,7 +59,10 @@ struct VertexColours<N> {
 enum Varyings<N> {
     /// Per-vertex colours, interpolated (Gouraud) or the provoking
     /// vertex's (flat).
-    Colour { vertices: Vec<VertexColours<N>>, flat: bool },
+    Colour {
+        vertices: Vec<VertexColours<N>>,
+        flat: bool,
+    },
     /// Normal, eye, light per vertex.
     Vectors(Vec<[V3<N>; 3]>),
 }

@@ -600,3 +600,61 @@ pub fn stability_text(r: &crate::stability::StabilityReport) -> String {
     }
     out
 }
+
+/// The trade-off table, then the findings.
+pub fn tradeoff_text(r: &crate::tradeoff::TradeoffReport) -> String {
+    use std::fmt::Write;
+    let mut out = format!(
+        "tradeoff on {} ({}); GPU time: {}\n",
+        r.adapter.name, r.adapter.driver, r.timer
+    );
+    let _ = writeln!(
+        out,
+        "{:<24} {:<28} {:>6} {:>7} {:>17} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}  pareto",
+        "group",
+        "point",
+        "size",
+        "tris",
+        "gpu ms (min-max)",
+        "ref ms",
+        "max err",
+        "mean",
+        "p99",
+        "peak",
+        "shift"
+    );
+    for p in &r.points {
+        let what = match &p.spec.subject {
+            crate::tradeoff::Subject::Gpu { program } => {
+                format!("{program} {}", p.spec.mesh.name())
+            }
+            crate::tradeoff::Subject::Reference { reference } => {
+                format!("reference {}", crate::tradeoff::sweep_kind(*reference))
+            }
+        };
+        let gpu = p.gpu_ms.map_or("-".to_string(), |t| {
+            format!("{:.2} ({:.2}-{:.2})", t.median, t.min, t.max)
+        });
+        let _ = writeln!(
+            out,
+            "{:<24} {:<28} {:>6} {:>7} {:>17} {:>9.2} {:>8.5} {:>8.5} {:>8.5} {:>+8.4} {:>6.1}  {}",
+            p.spec.group,
+            what,
+            p.spec.size,
+            p.triangles,
+            gpu,
+            p.reference_ms.median,
+            p.error.max,
+            p.error.mean,
+            p.error.p99,
+            p.error.peak_error,
+            p.error.peak_shift,
+            if p.pareto { "*" } else { "" }
+        );
+    }
+    let _ = writeln!(out, "\nfindings:");
+    for f in &r.findings {
+        let _ = writeln!(out, "- {f}");
+    }
+    out
+}

@@ -82,6 +82,25 @@ impl Effects {
         }
     }
 
+    /// Every term of the model, whatever the scene's values: what a
+    /// reference that does not specialise on the scene evaluates.
+    pub fn full(model: &LightingModel) -> Effects {
+        let has = |t: Term| model.terms.contains(&t);
+        Effects {
+            light: model.light,
+            emissive: has(Term::Emissive),
+            diffuse: has(Term::Diffuse),
+            ambient: model.ambient,
+            specular: has(Term::Specular),
+            spot: model.light == LightKind::Spot,
+            gate: model.specular_gate,
+            cutoff: model.cutoff,
+            alpha: model.alpha,
+            fixed_shininess: model.fixed_shininess,
+            guards: Guards::of(&model.guards),
+        }
+    }
+
     /// Only the diffuse term (the benchmark's cheap end).
     pub fn diffuse_only(&self) -> Effects {
         Effects {
