@@ -68,6 +68,7 @@ pub struct PointSpec {
     /// The question a group of points answers.
     pub group: &'static str,
     pub label: String,
+    #[serde(flatten)]
     pub subject: Subject,
     pub base: Base,
     pub mesh: MeshChoice,

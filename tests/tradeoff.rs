@@ -1,0 +1,119 @@
+//! `tradeoff` on lavapipe: a reduced sweep through the library and the CLI.
+
+mod common;
+
+use std::process::Command;
+
+use shadercheck::tradeoff::{self, MeshChoice, PointSpec, Subject};
+
+fn opts() -> tradeoff::Options {
+    tradeoff::Options {
+        scene: None,
+        manifest: "glsl/programs.toml".into(),
+        runs: 1,
+    }
+}
+
+fn gpu_point(program: &str, segments: u32) -> PointSpec {
+    PointSpec {
+        group: "shading x tessellation",
+        label: format!("{program} {segments}"),
+        subject: Subject::Gpu {
+            program: program.to_string(),
+        },
+        base: tradeoff::Base::Directional,
+        mesh: MeshChoice::Sphere { segments },
+        size: 256,
+    }
+}
+
+/// The ray-cast ideal and a finely tessellated per-pixel frame agree, and
+/// coarse Gouraud is far from both: the ideal measures the technique.
+#[test]
+fn the_ideal_sphere_agrees_with_fine_per_pixel_shading() {
+    let Some(gpu) = common::gpu() else { return };
+    let points = [
+        gpu_point("phong-directional", 128),
+        gpu_point("blinn-phong-gouraud-fixed", 16),
+    ];
+    let r = tradeoff::run(gpu, &points, &opts(), |_| {}).unwrap();
+    let (fine, coarse) = (&r.points[0].error, &r.points[1].error);
+    // 128 segments: the interpolated normals are within ~1e-3 of the
+    // sphere's (p99 1.2e-3 at 512 px in the README's run).
+    assert!(fine.p99 < 3e-3, "{fine:?}");
+    assert!(fine.peak_error.abs() < 1.0 / 255.0, "{fine:?}");
+    assert!(fine.compared > 10_000, "{fine:?}");
+    assert!(coarse.p99 > 0.1 && coarse.peak_error < -0.1, "{coarse:?}");
+    assert!(r.points.iter().all(|p| p.gpu_ms.is_some()));
+    assert!(r.points.iter().any(|p| p.pareto));
+}
+
+#[test]
+fn the_command_prints_json_and_writes_the_plot() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let plot = dir.path().join("plot.svg");
+    let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args([
+            "tradeoff",
+            "--group",
+            "spot cutoff",
+            "--runs",
+            "1",
+            "--format",
+            "json",
+            "--plot",
+        ])
+        .arg(&plot)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["adapter"]["name"].is_string());
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    assert_eq!(points[0]["program"], "spotlight");
+    assert_eq!(points[1]["program"], "spotlight-cosine");
+    for p in points {
+        assert!(p["gpu_ms"]["median"].as_f64().unwrap() > 0.0);
+        assert!(p["error"]["p99"].as_f64().unwrap() < 0.01, "{p}");
+    }
+    assert!(!v["findings"].as_array().unwrap().is_empty());
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("Pareto front"),
+        "{}",
+        &svg[..200]
+    );
+}
+
+#[test]
+fn bad_arguments_are_usage_errors() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .arg("tradeoff")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--group", "nope"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("groups: shading x tessellation"));
+    let o = run(&["--plot", "plot.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("SVG"));
+    let o = run(&["--scene", "no/such/scene.toml", "--group", "spot cutoff"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
