@@ -88,7 +88,7 @@ fn the_command_prints_json_and_writes_the_plot() {
     assert!(!v["findings"].as_array().unwrap().is_empty());
     let svg = std::fs::read_to_string(&plot).unwrap();
     assert!(
-        svg.starts_with("<svg") && svg.contains("Pareto front"),
+        svg.starts_with("<svg") && svg.contains("spotlight-cosine"),
         "{}",
         &svg[..200]
     );
