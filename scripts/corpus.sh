@@ -16,3 +16,10 @@ $bin layout
 # Every scene on the GPU against the CPU reference, every pixel; images
 # (GPU, reference, error heatmap, class mask) under out/check/<scene>/.
 $bin check --out-dir out/check
+# The hard cases of every lighting model, probed on the GPU: the notes' own
+# programs have unstable ones (exit 1 is that finding, printed in full), the
+# stable variants of glsl/stable/ none (exit 0).
+status=0
+$bin stability || status=$?
+[ "$status" -le 1 ]
+$bin stability glsl/stable
