@@ -255,3 +255,89 @@ fn mutated_shaders_scenes_and_case_tables_never_crash() {
     );
     eprintln!("fuzz: {n} cases, {failures} refused with diagnostics, no crash");
 }
+
+/// Of mutated corpus shaders that glslang rejects, none translates: the
+/// port and naga must not accept invalid GLSL (a bounded sample; the
+/// mutations that keep the text parseable: deleted, duplicated and swapped
+/// lines, a token replaced by another of the file).
+#[test]
+fn of_mutated_shaders_glslang_rejects_none_translates() {
+    if !common::require_tool("glslangValidator") {
+        return;
+    }
+    let n: usize = std::env::var("SHADERCHECK_GLSLANG_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(120);
+    let shaders: Vec<std::path::PathBuf> = jobs::collect(&["glsl".into()])
+        .unwrap()
+        .into_iter()
+        .map(|j| j.path)
+        .filter(|p| !p.ends_with("3.2-blinn-phong-gouraud.vert"))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let (mut rejected, mut accepted_wrongly) = (0, Vec::new());
+    for i in 0..n {
+        let src = &shaders[rng.below(shaders.len())];
+        let text = std::fs::read(src).unwrap();
+        let mut m = text.clone();
+        // One to three parse-preserving mutations (kinds 0 to 3).
+        for _ in 0..1 + rng.below(3) {
+            let mut r = Rng(rng.next() | 1);
+            let kind = r.below(4);
+            m = mutate_kind(&m, &mut r, kind);
+        }
+        let path = dir.path().join(format!(
+            "{i}-{}",
+            src.file_name().unwrap().to_string_lossy()
+        ));
+        std::fs::write(&path, &m).unwrap();
+        let glslang = std::process::Command::new("glslangValidator")
+            .arg(&path)
+            .output()
+            .unwrap();
+        if glslang.status.success() {
+            continue;
+        }
+        rejected += 1;
+        let job = jobs::collect(std::slice::from_ref(&path)).unwrap();
+        let out = jobs::translate_job(&job[0], PortOptions::default());
+        if out.translation.is_some() {
+            accepted_wrongly.push(format!(
+                "{}: glslang says {}\n{}",
+                path.display(),
+                String::from_utf8_lossy(&[glslang.stdout.clone(), glslang.stderr.clone()].concat())
+                    .trim(),
+                String::from_utf8_lossy(&m)
+            ));
+        }
+    }
+    assert!(
+        rejected > n / 4,
+        "only {rejected} of {n} mutants were invalid"
+    );
+    assert!(
+        accepted_wrongly.is_empty(),
+        "{} invalid shaders translated:\n{}",
+        accepted_wrongly.len(),
+        accepted_wrongly.join("\n----\n")
+    );
+}
+
+/// `mutate` restricted to one kind (0 delete, 1 duplicate, 2 swap lines,
+/// 3 replace a token).
+fn mutate_kind(text: &[u8], rng: &mut Rng, kind: usize) -> Vec<u8> {
+    // `mutate` draws the line first, then the kind: search for a seed that
+    // draws this kind, so the edit is otherwise `mutate`'s own.
+    for _ in 0..64 {
+        let seed = rng.next() | 1;
+        let mut probe = Rng(seed);
+        let lines = String::from_utf8_lossy(text).lines().count().max(1);
+        probe.below(lines);
+        if probe.below(9) == kind {
+            return mutate(text, &mut Rng(seed));
+        }
+    }
+    text.to_vec()
+}

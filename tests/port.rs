@@ -408,3 +408,120 @@ fn redefinitions_are_errors_at_the_second_declaration() {
         assert_eq!(d.related[0].location.line, line - 1, "{name}");
     }
 }
+
+/// The port's errors for a shader text (a fragment or vertex file), as
+/// (code, line) pairs.
+fn port_errors(text: &str, stage: Stage) -> Vec<(String, usize, String)> {
+    let name = match stage {
+        Stage::Vertex => "t.vert",
+        Stage::Fragment => "t.frag",
+    };
+    let src = SourceFile::new(name, text.to_string());
+    match port::port_standalone(&src, stage, PortOptions::default()) {
+        Ok(_) => Vec::new(),
+        Err(d) => d
+            .iter()
+            .map(|d| (d.code.to_string(), d.location.line, d.message.clone()))
+            .collect(),
+    }
+}
+
+const LIGHTS: &str = "#version 330\nlayout(std140) uniform Lights { vec4 dir; vec4 pos; } Light;\n";
+
+/// naga binds an undeclared name to a member of an instance-named block
+/// (its scoping bug); the port resolves names by GLSL's rules first.
+#[test]
+fn an_undeclared_name_is_an_error_even_when_a_block_member_has_it() {
+    let e = port_errors(
+        &format!("{LIGHTS}out vec4 c;\nvoid main() {{\n    c = dir;\n}}\n"),
+        Stage::Fragment,
+    );
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert_eq!((e[0].0.as_str(), e[0].1), ("port::undeclared", 5), "{e:?}");
+    // Its own initializer: `pos` is not in scope yet (GLSL 4.60 4.2.2).
+    let e = port_errors(
+        &format!(
+            "{LIGHTS}out vec4 c;\nvoid main() {{\n    vec4 pos = 2.0 * pos;\n    c = pos;\n}}\n"
+        ),
+        Stage::Fragment,
+    );
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert_eq!((e[0].0.as_str(), e[0].1), ("port::undeclared", 5), "{e:?}");
+    // Used before its declaration, and out of its block's scope.
+    let e = port_errors(
+        "#version 330\nout vec4 c;\nvoid main() {\n    c = vec4(x);\n    float x = 1.0;\n    { float y = 2.0; }\n    c += vec4(y);\n}\n",
+        Stage::Fragment,
+    );
+    let lines: Vec<usize> = e.iter().map(|e| e.1).collect();
+    assert_eq!(lines, vec![4, 7], "{e:?}");
+    // Parameters, loop variables, struct fields and built-ins resolve.
+    let ok = port_errors(
+        "#version 330\nstruct S { float a; };\nuniform float k;\nout vec4 c;\nfloat f(float t) { return t * k; }\nvoid main() {\n    S s = S(1.0);\n    for (int i = 0; i < 3; i++) { c += vec4(f(s.a) + float(i)); }\n    c += gl_FragCoord;\n}\n",
+        Stage::Fragment,
+    );
+    assert!(ok.is_empty(), "{ok:?}");
+}
+
+#[test]
+fn a_variable_declared_twice_in_one_scope_is_an_error() {
+    let e = port_errors(
+        "#version 330\nin vec3 normal;\nvec3 normal;\nvoid main() { gl_Position = vec4(normal, 1.0); }\n",
+        Stage::Vertex,
+    );
+    assert!(
+        e.iter().any(|e| e.0 == "port::redefinition" && e.1 == 3),
+        "{e:?}"
+    );
+    let e = port_errors(
+        "#version 330\nout vec4 c;\nvoid main() {\n    float a = 1.0;\n    float a = 2.0;\n    c = vec4(a);\n}\n",
+        Stage::Fragment,
+    );
+    assert!(
+        e.iter().any(|e| e.0 == "port::redefinition" && e.1 == 5),
+        "{e:?}"
+    );
+    // Shadowing in an inner scope is allowed.
+    let ok = port_errors(
+        "#version 330\nout vec4 c;\nvoid main() {\n    float a = 1.0;\n    { float a = 2.0; c = vec4(a); }\n}\n",
+        Stage::Fragment,
+    );
+    assert!(ok.is_empty(), "{ok:?}");
+}
+
+/// Features newer than the declared version (or GLSL 1.10 without one)
+/// are errors, as glslang reports them; so are two storage qualifiers.
+#[test]
+fn features_newer_than_the_version_are_errors_at_their_line() {
+    let block =
+        "in Data {\n    vec4 color;\n} DataIn;\nout vec4 c;\nvoid main() { c = DataIn.color; }\n";
+    let e = port_errors(block, Stage::Fragment);
+    assert!(
+        e.iter()
+            .any(|e| e.0 == "port::version" && e.1 == 1 && e.2.contains("GLSL 1.10")),
+        "{e:?}"
+    );
+    let e = port_errors(&format!("#version 140\n{block}"), Stage::Fragment);
+    assert!(
+        e.iter()
+            .any(|e| e.0 == "port::version" && e.2.contains("#version 150")),
+        "{e:?}"
+    );
+    assert!(port_errors(&format!("#version 150\n{block}"), Stage::Fragment).is_empty());
+    let e = port_errors(
+        "#version 120\nlayout(location = 0) in vec4 p;\nvoid main() { gl_Position = p; }\n",
+        Stage::Vertex,
+    );
+    assert!(
+        e.iter().any(|e| e.0 == "port::version" && e.1 == 2),
+        "{e:?}"
+    );
+    let e = port_errors(
+        "#version 330\nuniform\nout Data { vec4 color; } D;\nvoid main() { D.color = vec4(1.0); gl_Position = vec4(0.0); }\n",
+        Stage::Vertex,
+    );
+    assert!(
+        e.iter()
+            .any(|e| e.2.contains("too many storage qualifiers")),
+        "{e:?}"
+    );
+}

@@ -98,6 +98,8 @@ codes! {
     PortLegacyBuiltin = "port::legacy-builtin", Shader;
     PortPacking = "port::packing", Shader;
     PortSyntax = "port::syntax", Shader;
+    PortUndeclared = "port::undeclared", Shader;
+    PortVersion = "port::version", Shader;
     PortUnsupported = "port::unsupported", Shader;
     ProbeCase = "probe::case", Input;
     ProbeIo = "probe::io", Input;

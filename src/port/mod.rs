@@ -30,6 +30,7 @@ mod model;
 mod plan;
 mod rewrite;
 pub mod scan;
+mod scope;
 
 use crate::diag::Diagnostic;
 use crate::source::SourceFile;

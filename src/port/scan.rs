@@ -167,6 +167,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         src,
         stage,
         out: Scanned::default(),
+        es: false,
     };
     for decl in &tu.0 {
         s.external(decl);
@@ -181,6 +182,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     s.out.end = src.text.len();
     let redefined = redefinitions(&s.out, src);
     s.out.errors.extend(redefined);
+    s.out.errors.extend(super::scope::undeclared(&tu, src));
     Ok(s.out)
 }
 
@@ -269,11 +271,66 @@ struct Scanner<'a> {
     src: &'a SourceFile,
     stage: Stage,
     out: Scanned,
+    /// The `#version` line says `es`.
+    es: bool,
 }
 
 impl Scanner<'_> {
     fn loc(&self, range: Range<usize>) -> Location {
         Location::new(self.src, range)
+    }
+
+    /// The desktop GLSL version whose features the shader may use: its
+    /// `#version`, or 1.10 without one (GLSL's rule); an ES version as the
+    /// desktop version with its features.
+    fn version(&self) -> u16 {
+        match (self.out.version.as_ref().map(|v| v.0), self.es) {
+            (None, _) => 110,
+            (Some(v), true) if v >= 310 => 430,
+            (Some(v), true) if v >= 300 => 330,
+            (Some(v), _) => v,
+        }
+    }
+
+    /// An error where the shader uses a feature newer than its version
+    /// (glslang rejects these; naga, fed GLSL 450, would not).
+    fn needs(&mut self, min: u16, range: Range<usize>, what: &str) {
+        if self.version() >= min {
+            return;
+        }
+        let has = match &self.out.version {
+            Some((v, _)) => format!("the shader declares `#version {v}`"),
+            None => "the shader has no `#version` line, so it is GLSL 1.10".to_string(),
+        };
+        self.out.errors.push(
+            Diagnostic::error(
+                crate::diag::Code::PortVersion,
+                format!("{what} needs `#version {min}` or later; {has}"),
+                self.loc(range),
+            )
+            .with_note(
+                "declare the version the shader is written for (e.g. `#version 330`), \
+                or use that version's forms (`attribute`, `varying`, `gl_FragColor`)",
+            ),
+        );
+    }
+
+    /// The version gates and the one-storage-qualifier rule of a global's
+    /// qualifiers.
+    fn check_qualifiers(&mut self, q: &Qualifiers, range: Range<usize>) {
+        if q.storages > 1 {
+            self.out.errors.push(Diagnostic::error(
+                crate::diag::Code::PortSyntax,
+                "too many storage qualifiers: a declaration takes one of `const`, `in`, \
+                `out`, `uniform`, `buffer`, `attribute`, `varying`",
+                self.loc(range.clone()),
+            ));
+        }
+        for (word, min) in [("std140", 140), ("location", 330), ("binding", 420)] {
+            if q.layout.iter().any(|l| l == word) {
+                self.needs(min, range.clone(), &format!("`layout({word})`"));
+            }
+        }
     }
 
     fn unsupported(&mut self, range: Range<usize>, what: impl Into<String>, hint: &str) {
@@ -303,6 +360,10 @@ impl Scanner<'_> {
         match &pp.content {
             P::Version(v) => {
                 self.out.version = Some((v.version, range.clone()));
+                self.es = v
+                    .profile
+                    .as_ref()
+                    .is_some_and(|p| matches!(p.content, ast::PreprocessorVersionProfileData::Es));
                 self.out.prelude_end = range.end;
             }
             P::Extension(_) | P::Pragma(_) => self.out.prelude_end = range.end,
@@ -348,8 +409,10 @@ impl Scanner<'_> {
             self.out.globals.insert(i.clone());
         }
         let qualifier_range = span(&b.qualifier);
+        self.check_qualifiers(&q, qualifier_range.clone());
         match q.storage.as_deref() {
             Some("uniform") => {
+                self.needs(140, qualifier_range.clone(), "a uniform block");
                 self.check_uniform_layout(&q, &members, qualifier_range.clone(), &b.name.0);
                 if instance.is_none() {
                     self.out
@@ -371,6 +434,7 @@ impl Scanner<'_> {
                 });
             }
             Some(dir @ ("in" | "out")) => {
+                self.needs(150, qualifier_range.clone(), "an interface block");
                 let direction = if dir == "in" {
                     Direction::In
                 } else {
@@ -503,6 +567,12 @@ impl Scanner<'_> {
             .as_ref()
             .map(Qualifiers::read)
             .unwrap_or_default();
+        if let Some(qr) = head.ty.qualifier.as_ref().map(span) {
+            self.check_qualifiers(&q, qr.clone());
+            if matches!(q.storage.as_deref(), Some("in" | "out")) {
+                self.needs(130, qr, "`in` and `out` on a global");
+            }
+        }
         let names: Vec<(&ast::Identifier, Option<&ast::ArraySpecifier>, bool)> = head
             .name
             .iter()
@@ -696,6 +766,8 @@ impl Scanner<'_> {
 struct Qualifiers {
     /// `uniform`, `in`, `out`, `attribute`, `varying`, ...
     storage: Option<String>,
+    /// How many storage words (besides `centroid`, `sample`, `patch`).
+    storages: usize,
     storage_range: Range<usize>,
     /// Layout identifiers (`std140`, `location`, `binding`, `shared`, ...).
     layout: Vec<String>,
@@ -720,6 +792,7 @@ impl Qualifiers {
                         _ => {
                             out.storage = Some(word.to_string());
                             out.storage_range = span(spec);
+                            out.storages += 1;
                         }
                     }
                     out.all.push(word.to_string());
