@@ -126,7 +126,9 @@ fn sphere_centre_pixel_matches_the_lighting_equation() {
         }
         checked += 1;
     }
-    assert_eq!(checked, 7, "every directional program");
+    // (The flat program passes too: the triangle covering the centre
+    // pixel has the centre vertex as its provoking vertex.)
+    assert_eq!(checked, 8, "every directional program");
 }
 
 #[test]
@@ -404,8 +406,9 @@ fn every_shader_of_the_corpus_can_be_probed() {
     }
     assert_eq!(
         probed.len(),
-        21,
-        "every shader but the defective 3.2 listing, and the 10 stable variants: {probed:?}"
+        24,
+        "every shader but the defective 3.2 listing, the 10 stable variants and the 3 \
+        trade-off variants: {probed:?}"
     );
 }
 

@@ -525,3 +525,24 @@ fn features_newer_than_the_version_are_errors_at_their_line() {
         "{e:?}"
     );
 }
+
+/// naga reports these without a place; the port names the declarations.
+#[test]
+fn a_shared_location_and_a_missing_main_are_errors_at_lines() {
+    let e = port_errors(
+        "#version 330\nlayout(location = 0) out vec4 a;\nlayout(location = 0) out vec4 b;\nvoid main() { a = vec4(1.0); b = vec4(0.0); }\n",
+        Stage::Fragment,
+    );
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert_eq!(
+        (e[0].0.as_str(), e[0].1),
+        ("interface::location", 3),
+        "{e:?}"
+    );
+    let e = port_errors(
+        "#version 330\nout vec4 a;\nvoid notmain() { a = vec4(1.0); }\n",
+        Stage::Fragment,
+    );
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].2.contains("no `void main()`"), "{e:?}");
+}

@@ -264,6 +264,47 @@ fn redefinitions(s: &Scanned, src: &SourceFile) -> Vec<Diagnostic> {
             declare(i, &b.range, "block instance", &mut names);
         }
     }
+    out.extend(shared_locations(s, src));
+    if s.main_name.is_none() && s.errors.is_empty() {
+        // (naga says only "Missing entry point", with no place.)
+        let end = src.text.len();
+        out.push(Diagnostic::error(
+            crate::diag::Code::PortSyntax,
+            "the shader has no `void main()`: a stage needs its entry point",
+            Location::new(src, end..end),
+        ));
+    }
+    out
+}
+
+/// Two variables of one direction given the same explicit location: an
+/// error at the second, pointing at the first (naga's "multiple bindings
+/// at location N" has no place).
+fn shared_locations(s: &Scanned, src: &SourceFile) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let mut seen: BTreeMap<(bool, u32), &IoVar> = BTreeMap::new();
+    for v in &s.io_vars {
+        let Some(loc) = v.location else { continue };
+        match seen.get(&(v.direction == Direction::In, loc)) {
+            Some(first) => out.push(
+                Diagnostic::error(
+                    crate::diag::Code::InterfaceLocation,
+                    format!(
+                        "`{}` and `{}` are both at location {loc}",
+                        first.name, v.name
+                    ),
+                    Location::new(src, v.range.clone()),
+                )
+                .with_related(
+                    Location::new(src, first.range.clone()),
+                    "location taken here",
+                ),
+            ),
+            None => {
+                seen.insert((v.direction == Direction::In, loc), v);
+            }
+        }
+    }
     out
 }
 
