@@ -63,6 +63,9 @@ pub struct Image {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<[f32; 4]>,
+    /// The render pass's GPU time from timestamp queries, milliseconds,
+    /// where the device has them.
+    pub gpu_ms: Option<f64>,
 }
 
 impl Image {
@@ -162,6 +165,8 @@ pub struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     pipelines: std::sync::Mutex<std::collections::HashMap<PipelineKey, std::sync::Arc<Compiled>>>,
+    /// The device was opened with timestamp queries.
+    timestamps: bool,
 }
 
 impl Gpu {
@@ -204,8 +209,12 @@ impl Gpu {
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
         let info = adapter.get_info();
+        // Timestamps where the adapter has them: the trade-off study times
+        // the render pass itself, not only the wall clock.
+        let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("shadercheck"),
+            required_features: features,
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(format!("cannot open {}: {e}", info.name)))?;
@@ -220,7 +229,13 @@ impl Gpu {
             device,
             queue,
             pipelines: Default::default(),
+            timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
         })
+    }
+
+    /// Whether renders report their pass time ([`Image::gpu_ms`]).
+    pub fn timestamps(&self) -> bool {
+        self.timestamps
     }
 
     /// How many pipelines this device has compiled and kept.
@@ -503,6 +518,13 @@ impl Gpu {
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
         let mut encoder = self.device.create_command_encoder(&Default::default());
+        let queries = self.timestamps.then(|| {
+            self.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass time"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            })
+        });
         {
             let [r, g, b, a] = d.clear;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -524,7 +546,11 @@ impl Gpu {
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: None,
+                timestamp_writes: queries.as_ref().map(|q| wgpu::RenderPassTimestampWrites {
+                    query_set: q,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: Some(1),
+                }),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -574,7 +600,27 @@ impl Gpu {
             },
             size,
         );
+        let stamps = queries.as_ref().map(|q| {
+            let resolve = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 16,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let read = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps readback"),
+                size: 16,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            encoder.resolve_query_set(q, 0..2, &resolve, 0);
+            encoder.copy_buffer_to_buffer(&resolve, 0, &read, 0, 16);
+            read
+        });
         self.queue.submit([encoder.finish()]);
+        if let Some(read) = &stamps {
+            read.map_async(wgpu::MapMode::Read, .., |_| {});
+        }
         // The targets are no longer needed once the copy is queued: freeing
         // them before the readback is mapped keeps a large frame's peak memory
         // at one copy of the image on each side (wgpu keeps them alive until
@@ -595,10 +641,22 @@ impl Gpu {
         }
         drop(view);
         readback.unmap();
+        let gpu_ms = match &stamps {
+            Some(read) => {
+                let v = read
+                    .get_mapped_range(..)
+                    .map_err(|e| GpuError::Device(format!("reading timestamps: {e}")))?;
+                let t: &[u64] = bytemuck::cast_slice(&v[..]);
+                let ticks = t[1].saturating_sub(t[0]) as f64;
+                Some(ticks * f64::from(self.queue.get_timestamp_period()) / 1e6)
+            }
+            None => None,
+        };
         Ok(Image {
             width: d.width,
             height: d.height,
             pixels,
+            gpu_ms,
         })
     }
 }

@@ -610,12 +610,13 @@ pub fn tradeoff_text(r: &crate::tradeoff::TradeoffReport) -> String {
     );
     let _ = writeln!(
         out,
-        "{:<24} {:<28} {:>6} {:>7} {:>17} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}  pareto",
+        "{:<24} {:<28} {:>6} {:>7} {:>17} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}  pareto",
         "group",
         "point",
         "size",
         "tris",
         "gpu ms (min-max)",
+        "wall ms",
         "ref ms",
         "max err",
         "mean",
@@ -637,12 +638,13 @@ pub fn tradeoff_text(r: &crate::tradeoff::TradeoffReport) -> String {
         });
         let _ = writeln!(
             out,
-            "{:<24} {:<28} {:>6} {:>7} {:>17} {:>9.2} {:>8.5} {:>8.5} {:>8.5} {:>+8.4} {:>6.1}  {}",
+            "{:<24} {:<28} {:>6} {:>7} {:>17} {:>8} {:>9.2} {:>8.5} {:>8.5} {:>8.5} {:>+8.4} {:>6.1}  {}",
             p.spec.group,
             what,
             p.spec.size,
             p.triangles,
             gpu,
+            p.wall_ms.map_or("-".to_string(), |t| format!("{:.2}", t.median)),
             p.reference_ms.median,
             p.error.max,
             p.error.mean,

@@ -15,6 +15,19 @@ pub struct Timing {
     pub runs: usize,
 }
 
+impl Timing {
+    /// The median and range of values in milliseconds.
+    pub fn of(mut ms: Vec<f64>) -> Timing {
+        ms.sort_by(f64::total_cmp);
+        Timing {
+            median: ms[ms.len() / 2],
+            min: ms[0],
+            max: ms[ms.len() - 1],
+            runs: ms.len(),
+        }
+    }
+}
+
 /// Times `f` after `warm` untimed runs.
 pub fn time<T>(warm: usize, runs: usize, mut f: impl FnMut() -> T) -> (Timing, T) {
     let mut last = None;

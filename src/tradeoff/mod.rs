@@ -45,8 +45,11 @@ pub struct PointResult {
     #[serde(flatten)]
     pub spec: PointSpec,
     pub triangles: usize,
-    /// GPU time per frame: render and readback (GPU points).
+    /// GPU time per frame (GPU points): the render pass by timestamp
+    /// queries where the device has them, else `wall_ms`.
     pub gpu_ms: Option<Timing>,
+    /// Wall time of render and readback (GPU points).
+    pub wall_ms: Option<Timing>,
     /// The reference's time for the same frame (set-up and evaluation).
     pub reference_ms: Timing,
     /// The point's image (the GPU's, or the reference's own) against the
@@ -279,12 +282,20 @@ impl Runner<'_> {
                     )]
                 };
                 render::render(self.gpu, &prepared).map_err(gpu_err)?;
-                let (t, img) =
-                    measure::time(1, self.opts.runs, || render::render(self.gpu, &prepared));
+                let mut stamps = Vec::new();
+                let (wall, img) = measure::time(0, self.opts.runs, || {
+                    let img = render::render(self.gpu, &prepared);
+                    if let Ok(i) = &img {
+                        stamps.extend(i.gpu_ms);
+                    }
+                    img
+                });
                 let img = img.map_err(gpu_err)?;
+                let pass = (stamps.len() == wall.runs).then(|| Timing::of(stamps));
                 let got = measure::gpu_picture(&img, prepared.scene.image.background);
                 let (rt, _) = self.reference_time(&prepared, RefKind::Bounded)?;
-                (Some(t), measure::errors(&got, &ideal, p.size), rt)
+                let times = (pass.unwrap_or(wall), wall);
+                (Some(times), measure::errors(&got, &ideal, p.size), rt)
             }
             Subject::Reference { reference } => {
                 let (rt, img) = self.reference_time(&prepared, *reference)?;
@@ -294,7 +305,8 @@ impl Runner<'_> {
         Ok(PointResult {
             spec: p.clone(),
             triangles,
-            gpu_ms,
+            gpu_ms: gpu_ms.map(|t| t.0),
+            wall_ms: gpu_ms.map(|t| t.1),
             reference_ms,
             error,
             pareto: false,
@@ -355,7 +367,11 @@ pub fn run(
     let findings = findings(&results);
     Ok(TradeoffReport {
         adapter: gpu.adapter.clone(),
-        timer: "wall time of render and readback (median of the timed runs)",
+        timer: if gpu.timestamps() {
+            "the render pass, by timestamp queries (median of the timed runs)"
+        } else {
+            "wall time of render and readback (median of the timed runs): no timestamp queries"
+        },
         points: results,
         findings,
     })

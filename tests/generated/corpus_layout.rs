@@ -2040,6 +2040,226 @@ pub mod spotlight_stable {
     }
 }
 
+/// Program `blinn-phong-flat`: glsl/variants/3.2-blinn-phong-flat.vert + glsl/variants/3-color-flat.frag.
+pub mod blinn_phong_flat {
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:6.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:13.
+    /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `float shininess` at offset 48
+        pub shininess: f32,
+        pub _pad0: [u8; 12],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(core::mem::size_of::<Materials>() == 64);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:20.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
+/// Program `spotlight-cosine`: glsl/4-point-light.vert + glsl/variants/5-spotlight-cosine.frag.
+pub mod spotlight_cosine {
+    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-cosine`, declared at glsl/4-point-light.vert:3.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 1) of program `spotlight-cosine`, declared at glsl/4-point-light.vert:10.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 pos` at offset 0
+        pub pos: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, pos) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-cosine`, declared at glsl/variants/5-spotlight-cosine.frag:6.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct FragmentUniforms {
+        /// `vec3 diffuse` at offset 0
+        pub diffuse: glam::Vec3,
+        pub _pad0: [u8; 4],
+        /// `vec3 specular` at offset 16
+        pub specular: glam::Vec3,
+        pub _pad1: [u8; 4],
+        /// `vec3 spotDir` at offset 32
+        pub spotDir: glam::Vec3,
+        /// `float cosCutOff` at offset 44
+        pub cosCutOff: f32,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
+        assert!(core::mem::offset_of!(FragmentUniforms, specular) == 16);
+        assert!(core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
+        assert!(core::mem::offset_of!(FragmentUniforms, cosCutOff) == 44);
+        assert!(core::mem::size_of::<FragmentUniforms>() == 48);
+    };
+
+    impl super::HostBlock for FragmentUniforms {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "spotDir" => Some(bytemuck::bytes_of_mut(&mut self.spotDir)),
+                "cosCutOff" => Some(bytemuck::bytes_of_mut(&mut self.cosCutOff)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
 /// A zeroed block of a program, by program and block name.
 pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
     match (program, block) {
@@ -2100,6 +2320,12 @@ pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
         ("spotlight-stable", "Matrices") => Some(Box::new(<spotlight_stable::Matrices as bytemuck::Zeroable>::zeroed())),
         ("spotlight-stable", "Lights") => Some(Box::new(<spotlight_stable::Lights as bytemuck::Zeroable>::zeroed())),
         ("spotlight-stable", "FragmentUniforms") => Some(Box::new(<spotlight_stable::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-flat", "Matrices") => Some(Box::new(<blinn_phong_flat::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-flat", "Materials") => Some(Box::new(<blinn_phong_flat::Materials as bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-flat", "Lights") => Some(Box::new(<blinn_phong_flat::Lights as bytemuck::Zeroable>::zeroed())),
+        ("spotlight-cosine", "Matrices") => Some(Box::new(<spotlight_cosine::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("spotlight-cosine", "Lights") => Some(Box::new(<spotlight_cosine::Lights as bytemuck::Zeroable>::zeroed())),
+        ("spotlight-cosine", "FragmentUniforms") => Some(Box::new(<spotlight_cosine::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
         _ => None,
     }
 }
