@@ -367,3 +367,46 @@ fn layout_with_glslang_leaves_the_working_directory_untouched() {
         .collect();
     assert!(left.is_empty(), "layout wrote {left:?}");
 }
+
+/// `bool` / `bvecN` members are stored as `uint` / `uvecN`: std140 and
+/// glslang agree on every offset, naga's IR holds them as u32, the report
+/// shows the type the user wrote.
+#[test]
+fn bool_members_keep_their_std140_offsets() {
+    if !require_tool("glslangValidator") {
+        return;
+    }
+    let pp = Program::build(
+        "bools",
+        Path::new("glsl/3-directional-diffuse.vert"),
+        Path::new("tests/fixtures/port/bool-members.frag"),
+        &BTreeMap::new(),
+        PortOptions::default(),
+    );
+    let r = jobs::layout_report(&[pp], true);
+    let p = &r.programs[0];
+    let flags = p.blocks.iter().find(|b| b.id.name == "Flags").unwrap();
+    let at: Vec<(&str, u32, String, Option<u32>)> = flags
+        .members
+        .iter()
+        .map(|m| (m.name.as_str(), m.std140.offset, m.ty.clone(), m.glslang))
+        .collect();
+    assert_eq!(
+        at.iter()
+            .map(|m| (m.0, m.1, m.2.as_str()))
+            .collect::<Vec<_>>(),
+        vec![
+            ("tint", 0, "vec4"),
+            ("lit", 16, "bool"),
+            ("mask", 32, "bvec3"),
+            ("gain", 44, "float")
+        ]
+    );
+    assert!(at.iter().all(|m| m.3 == Some(m.1)), "{at:?}");
+    assert!(flags.members.iter().all(|m| m.agrees));
+    assert!(
+        p.diagnostics.iter().all(|d| !d.is_error()),
+        "{:#?}",
+        p.diagnostics
+    );
+}

@@ -42,6 +42,7 @@ fn ported_fixtures_match_snapshots() {
         "collide.vert",
         "anon-block.vert",
         "fragdata.frag",
+        "bool-members.frag",
     ] {
         let p = ported(&format!("tests/fixtures/port/{f}"));
         snapshot!(common::snap_name("port", f), explain(&p));

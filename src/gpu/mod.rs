@@ -58,7 +58,7 @@ impl std::fmt::Display for GpuError {
 }
 
 /// A float image read back from the GPU, rows top to bottom.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Image {
     pub width: u32,
     pub height: u32,
@@ -66,6 +66,14 @@ pub struct Image {
     /// The render pass's GPU time from timestamp queries, milliseconds,
     /// where the device has them.
     pub gpu_ms: Option<f64>,
+}
+
+/// Two images are equal when their pixels are (how long the pass took is
+/// not part of the image).
+impl PartialEq for Image {
+    fn eq(&self, o: &Self) -> bool {
+        (self.width, self.height) == (o.width, o.height) && self.pixels == o.pixels
+    }
 }
 
 impl Image {

@@ -13,7 +13,7 @@ use super::plan::FreeNumbers;
 use super::scan::{self, Direction, Packing, Scanned, Use};
 use crate::diag::{Diagnostic, Location};
 use crate::source::SourceFile;
-use crate::types::GlslType;
+use crate::types::{GlslType, Scalar};
 use crate::Stage;
 
 /// Fixed-function built-ins removed from the core profile: there is nothing
@@ -251,7 +251,24 @@ impl Porter<'_> {
                 format!("uniform block `{}`: set = 0, binding = {binding}", b.name),
             );
             let mut members = Vec::new();
+            let mut retyped: Vec<Range<usize>> = Vec::new();
             for m in &b.members {
+                let boolean = uint_for_bool(&m.ty);
+                if let Some((uint, _)) = &boolean {
+                    if !retyped.contains(&m.ty_range) {
+                        self.ed.replace(m.ty_range.clone(), uint.clone());
+                        retyped.push(m.ty_range.clone());
+                    }
+                    self.log(
+                        m.decl_range.start,
+                        format!(
+                            "member `{}.{}`: `{}` stored as `{uint}` (std140 gives a bool 4 \
+                            bytes; WGSL has no bool in a uniform buffer), each read compared \
+                            with 0",
+                            b.name, m.name, m.ty
+                        ),
+                    );
+                }
                 let collides = b.instance.is_some()
                     && (self.s.globals.contains(&m.name) || others.get(m.name.as_str()) > Some(&1));
                 let internal = if collides {
@@ -265,16 +282,21 @@ impl Porter<'_> {
                         b.name, m.name, m.name
                     ),
                     );
-                    self.rewrite_member_uses(
-                        b.instance.as_deref().unwrap_or_default(),
-                        &m.name,
-                        &new,
-                        false,
-                    );
+                    if boolean.is_none() {
+                        self.rewrite_member_uses(
+                            b.instance.as_deref().unwrap_or_default(),
+                            &m.name,
+                            &new,
+                            false,
+                        );
+                    }
                     new
                 } else {
                     m.name.clone()
                 };
+                if let Some((_, size)) = boolean {
+                    self.rewrite_bool_reads(b.instance.as_deref(), &m.name, &internal, size);
+                }
                 members.push(PortedMember {
                     name: m.name.clone(),
                     internal,
@@ -293,6 +315,45 @@ impl Porter<'_> {
                 members,
                 location: self.loc(b.range.clone()),
             });
+        }
+    }
+
+    /// Every read of a boolean stored as `uint`: `instance.member` (or the
+    /// bare name of an instance-less block's member) becomes the boolean
+    /// again, `(x != 0u)` or `notEqual(x, uvecN(0u))`.
+    fn rewrite_bool_reads(
+        &mut self,
+        instance: Option<&str>,
+        member: &str,
+        internal: &str,
+        size: Option<u32>,
+    ) {
+        let read = |e: String| match size {
+            None => format!("({e} != 0u)"),
+            Some(n) => format!("notEqual({e}, uvec{n}(0u))"),
+        };
+        let mut edits = Vec::new();
+        for u in &self.s.uses {
+            match (u, instance) {
+                (
+                    Use::Member {
+                        base,
+                        member: m,
+                        range,
+                        ..
+                    },
+                    Some(i),
+                ) if base == i && m == member => {
+                    edits.push((range.clone(), read(format!("{i}.{internal}"))));
+                }
+                (Use::Var { name, range }, None) if name == member => {
+                    edits.push((range.clone(), read(internal.to_string())));
+                }
+                _ => {}
+            }
+        }
+        for (range, text) in edits {
+            self.ed.replace(range, text);
         }
     }
 
@@ -332,10 +393,18 @@ impl Porter<'_> {
                 ty: u.ty.clone(),
                 name_range: u.name_range.clone(),
                 decl_range: u.range.clone(),
+                ty_range: u.range.clone(),
                 qualifiers: Vec::new(),
             };
             self.errors.extend(scan::std140_member_errors(self.src, &m));
-            pieces.push((format!(" {} {};", u.ty, u.name), u.name_range.start));
+            let stored = match uint_for_bool(&u.ty) {
+                Some((uint, size)) => {
+                    self.rewrite_bool_reads(None, &u.name, &u.name, size);
+                    uint
+                }
+                None => u.ty.to_string(),
+            };
+            pieces.push((format!(" {stored} {};", u.name), u.name_range.start));
             if u.has_initializer {
                 self.errors.push(
                     Diagnostic::error(
@@ -697,5 +766,20 @@ impl JoinPieces for Vec<(String, usize)> {
             out.push((text, origin));
         }
         out
+    }
+}
+
+/// How a boolean uniform member is stored: `bool` as `uint`, `bvecN` as
+/// `uvecN` (with N), the same 4 bytes per component std140 gives a bool.
+fn uint_for_bool(t: &GlslType) -> Option<(String, Option<u32>)> {
+    match t {
+        GlslType::Scalar {
+            scalar: Scalar::Bool,
+        } => Some(("uint".into(), None)),
+        GlslType::Vector {
+            scalar: Scalar::Bool,
+            size,
+        } => Some((format!("uvec{size}"), Some(*size))),
+        _ => None,
     }
 }

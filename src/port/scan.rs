@@ -39,6 +39,8 @@ pub struct Member {
     pub name_range: Range<usize>,
     /// The whole member declaration (`vec3 normal;`).
     pub decl_range: Range<usize>,
+    /// Its type as written (`bool`), shared by `bool a, b;`.
+    pub ty_range: Range<usize>,
     /// Interpolation/auxiliary qualifiers written on the member (`flat`).
     pub qualifiers: Vec<String>,
 }
@@ -593,6 +595,7 @@ impl Scanner<'_> {
                     ty,
                     name_range: span(&id.ident),
                     decl_range: span(f),
+                    ty_range: span(&f.ty),
                     qualifiers: qualifiers.clone(),
                 });
             }
@@ -998,21 +1001,8 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
                 "declare it as `vec4` elements (same bytes) and read `.x` / `.xy`",
             ))
         }
-        GlslType::Scalar {
-            scalar: Scalar::Bool,
-        }
-        | GlslType::Vector {
-            scalar: Scalar::Bool,
-            ..
-        } => out.extend(unsupported(
-            range,
-            format!(
-                "member `{}` of type `{}`: WGSL has no booleans in uniform \
-                    buffers",
-                m.name, m.ty
-            ),
-            "use `int`/`uint` and compare with 0",
-        )),
+        // (A lone `bool`/`bvecN` member is ported as `uint`/`uvecN`, the
+        // same 4 bytes per component in std140; see `rewrite`.)
         GlslType::Scalar {
             scalar: Scalar::Double,
         }
