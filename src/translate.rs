@@ -184,24 +184,73 @@ fn whole_file(p: &Ported, code: crate::diag::Code, msg: String) -> Diagnostic {
 }
 
 /// The WGSL must mean something to naga's own WGSL front end and validator.
+/// A failure is reported at the GLSL declaration the failing WGSL came from
+/// (a block's struct, a function), with the WGSL excerpt as a note.
 fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
-    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
-        vec![whole_file(
-            p,
+    let at = |range: Option<std::ops::Range<usize>>, what: &str, note: String| {
+        let location = range
+            .and_then(|r| declaration_of(p, wgsl, r.start))
+            .unwrap_or_else(|| Location::file(p.source.name()));
+        vec![Diagnostic::error(
             crate::diag::Code::NagaWgslRoundtrip,
-            "the emitted WGSL does not parse".into(),
+            format!("the emitted WGSL does not {what}"),
+            location,
         )
-        .with_note(e.emit_to_string(wgsl))]
+        .with_note(note)]
+    };
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
+        let range = e.labels().next().and_then(|(s, _)| s.to_range());
+        at(range, "parse", e.emit_to_string(wgsl))
     })?;
     validator().validate(&module).map_err(|e| {
-        vec![whole_file(
-            p,
-            crate::diag::Code::NagaWgslRoundtrip,
-            "the emitted WGSL does not validate".into(),
-        )
-        .with_note(e.emit_to_string(wgsl))]
+        let range = e.spans().next().and_then(|(s, _)| s.to_range());
+        at(range, "validate", e.emit_to_string(wgsl))
     })?;
     Ok(())
+}
+
+/// The GLSL declaration a byte of the emitted WGSL belongs to: the item
+/// (`struct NAME`, `fn NAME`) it lies in, found by name in the original
+/// (naga names the GLSL `main` `main_1`).
+pub fn declaration_of(p: &Ported, wgsl: &str, offset: usize) -> Option<Location> {
+    let before = wgsl.get(..offset.min(wgsl.len()))?;
+    let item = before
+        .rmatch_indices(|c| c == '\n')
+        .map(|(i, _)| &wgsl[i + 1..])
+        .chain(std::iter::once(wgsl))
+        .find_map(|line| {
+            let line = line.lines().next().unwrap_or("");
+            let name = |kw: &str| {
+                line.strip_prefix(kw).map(|rest| {
+                    rest.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                        .next()
+                        .unwrap_or("")
+                        .to_string()
+                })
+            };
+            name("struct ")
+                .map(|n| (true, n))
+                .or_else(|| name("fn ").map(|n| (false, n)))
+        })?;
+    let (is_struct, name) = item;
+    let text = &p.source.text;
+    let found = |at: usize, len: usize| Some(Location::new(&p.source, at..at + len));
+    if is_struct {
+        if let Some(b) = p.blocks.iter().find(|b| b.id.name == name) {
+            return Some(b.location.clone());
+        }
+        let decl = format!("struct {name}");
+        return text.find(&decl).and_then(|i| found(i, decl.len()));
+    }
+    // A function definition: its name after a type, before `(`.
+    let glsl_name = name.strip_suffix("_1").unwrap_or(&name);
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    let (i, _) = text.match_indices(glsl_name).find(|(i, _)| {
+        let after = text[i + glsl_name.len()..].trim_start();
+        let before = text[..*i].trim_end();
+        !text[..*i].ends_with(word) && after.starts_with('(') && before.ends_with(word)
+    })?;
+    found(i, glsl_name.len())
 }
 
 /// SPIR-V for Vulkan. naga's default options flip Y

@@ -46,3 +46,27 @@ fn the_3_2_defect_diagnostic_matches_snapshot() {
     snapshot!("diag__corpus_3_2", diag::render(&o.diagnostics, &sources));
     snapshot_json!("diag__corpus_3_2_json", &o.diagnostics);
 }
+
+/// A WGSL round-trip failure is reported at the GLSL declaration its WGSL
+/// item came from (naga's WGSL spans mean nothing in the user's file).
+#[test]
+fn wgsl_round_trip_failures_name_the_glsl_declaration() {
+    use shadercheck::port::{self, PortOptions};
+    use shadercheck::source::SourceFile;
+    let src = SourceFile::read("glsl/3.3-phong.frag".as_ref()).unwrap();
+    let p =
+        port::port_standalone(&src, shadercheck::Stage::Fragment, PortOptions::default()).unwrap();
+    let t = shadercheck::translate::translate(&p).unwrap();
+    let wgsl = &t.wgsl;
+    // A byte inside the `Materials` struct, and one inside `fn main_1`.
+    let in_struct = wgsl.find("struct Materials").unwrap() + 20;
+    let d = shadercheck::translate::declaration_of(&p, wgsl, in_struct).unwrap();
+    assert_eq!(
+        (d.file.as_str(), d.line),
+        ("glsl/3.3-phong.frag", 3),
+        "{d:?}"
+    );
+    let in_main = wgsl.find("fn main_1").unwrap() + 12;
+    let d = shadercheck::translate::declaration_of(&p, wgsl, in_main).unwrap();
+    assert_eq!(d.line, 18, "{d:?}");
+}
