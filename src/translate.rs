@@ -215,7 +215,7 @@ fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
 pub fn declaration_of(p: &Ported, wgsl: &str, offset: usize) -> Option<Location> {
     let before = wgsl.get(..offset.min(wgsl.len()))?;
     let item = before
-        .rmatch_indices(|c| c == '\n')
+        .rmatch_indices('\n')
         .map(|(i, _)| &wgsl[i + 1..])
         .chain(std::iter::once(wgsl))
         .find_map(|line| {
