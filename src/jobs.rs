@@ -357,6 +357,8 @@ pub fn layout_program(
     use crate::layout;
     let (vs, fs) = (&p.vertex, &p.fragment);
     let mut pl = match (&vs.reflection, &fs.reflection) {
+        (Some(v), None) if fs.is_absent() => layout::check_shader(&p.name, v, Stage::Vertex),
+        (None, Some(f)) if vs.is_absent() => layout::check_shader(&p.name, f, Stage::Fragment),
         (Some(v), Some(f)) => layout::check_program(&p.name, v, f, &p.varyings),
         _ => layout::ProgramLayout {
             name: p.name.clone(),
@@ -370,14 +372,26 @@ pub fn layout_program(
         },
     };
     pl.diagnostics.splice(0..0, p.layout_notes());
-    if use_glslang && vs.reflection.is_some() && fs.reflection.is_some() {
-        match layout::glslang::reflect(&vs.path, &fs.path) {
+    let present: Vec<&Path> = [vs, fs]
+        .iter()
+        .filter(|s| !s.is_absent())
+        .map(|s| s.path.as_path())
+        .collect();
+    let all_reflected = [vs, fs]
+        .iter()
+        .all(|s| s.is_absent() || s.reflection.is_some());
+    if use_glslang && all_reflected {
+        match layout::glslang::reflect_files(&present) {
             Ok(g) => layout::compare_with_glslang(&mut pl, &g),
             Err(e) => pl.diagnostics.push(Diagnostic::new(
                 crate::diag::Severity::Note,
                 crate::diag::Code::LayoutGlslang,
                 format!("glslang cannot compile the program, so its offsets are not compared: {e}"),
-                Location::file(vs.path.display().to_string()),
+                Location::file(
+                    present
+                        .first()
+                        .map_or(String::new(), |p| p.display().to_string()),
+                ),
             )),
         }
     }

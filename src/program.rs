@@ -71,6 +71,24 @@ impl ProgramStage {
         s
     }
 
+    /// The stage a program checked alone does not have.
+    fn absent() -> Self {
+        ProgramStage {
+            path: PathBuf::new(),
+            source: None,
+            ported: None,
+            translation: None,
+            reflection: None,
+            diagnostics: Vec::new(),
+            unreadable: false,
+        }
+    }
+
+    /// Whether this is the missing stage of a shader checked alone.
+    pub fn is_absent(&self) -> bool {
+        self.path.as_os_str().is_empty()
+    }
+
     /// Translated, with its reflection: ready to run.
     fn into_ready(self) -> Result<ReadyStage, Vec<Diagnostic>> {
         match (self.ported, self.translation, self.reflection) {
@@ -177,6 +195,38 @@ impl Program {
             vertex: ProgramStage::build(&pp.vertex.path, pp.vertex.ported),
             fragment: ProgramStage::build(&pp.fragment.path, pp.fragment.ported),
             varyings: varyings.clone(),
+            sources: BTreeMap::new(),
+            attributes: BTreeMap::new(),
+            dir: PathBuf::new(),
+        }
+    }
+
+    /// One shader alone (for `layout FILE`): ported standalone, the other
+    /// stage absent.
+    pub fn single(path: &Path, stage: crate::Stage, opts: PortOptions) -> Program {
+        let ported = crate::source::SourceFile::read(path)
+            .map_err(|e| {
+                PortFailure::Io(Diagnostic::error(
+                    Code::InputIo,
+                    e,
+                    Location::file(path.display().to_string()),
+                ))
+            })
+            .and_then(|src| {
+                crate::port::port_standalone(&src, stage, opts)
+                    .map_err(|d| PortFailure::Shader(src, d))
+            });
+        let built = ProgramStage::build(path, ported);
+        let (vertex, fragment) = match stage {
+            crate::Stage::Vertex => (built, ProgramStage::absent()),
+            crate::Stage::Fragment => (ProgramStage::absent(), built),
+        };
+        Program {
+            name: path.display().to_string(),
+            spec: None,
+            vertex,
+            fragment,
+            varyings: BTreeMap::new(),
             sources: BTreeMap::new(),
             attributes: BTreeMap::new(),
             dir: PathBuf::new(),

@@ -410,3 +410,51 @@ fn bool_members_keep_their_std140_offsets() {
         p.diagnostics
     );
 }
+
+/// `layout FILE`: one shader alone, its blocks against std140, naga, WGSL
+/// and glslang's reflection of that shader, no interface check.
+#[test]
+fn one_shader_alone_is_laid_out_without_an_interface() {
+    let o = run(&["layout", "glsl/3.3-phong.frag", "--format", "json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = &v["programs"][0];
+    assert_eq!(p["fragment"], "glsl/3.3-phong.frag");
+    assert_eq!(p["vertex"], "");
+    assert!(p["interface"].as_array().unwrap().is_empty());
+    let m = &p["blocks"][0];
+    assert_eq!(m["name"], "Materials");
+    let shininess = m["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "shininess")
+        .unwrap();
+    assert_eq!(shininess["std140"]["offset"], 48);
+    assert_eq!(shininess["agrees"], true);
+    if require_tool("glslangValidator") {
+        assert_eq!(p["glslang"], true);
+        assert_eq!(shininess["glslang"], 48);
+    }
+    let text = run(&["layout", "glsl/3.3-phong.vert"]);
+    assert!(String::from_utf8_lossy(&text.stdout)
+        .starts_with("shader glsl/3.3-phong.vert (vertex, alone: no interface check)"));
+    // Two shaders of one stage are still not a program.
+    let two = run(&["layout", "glsl/3.3-phong.vert", "glsl/4-point-light.vert"]);
+    assert_eq!(two.status.code(), Some(2));
+    let missing = run(&["layout", "no/such.frag"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such.frag"));
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(args)
+        .output()
+        .unwrap()
+}

@@ -67,10 +67,20 @@ pub(super) fn layout_targets(
                 .collect::<Vec<_>>()
         };
         let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
+        // One shader alone: its blocks, no interface (as glslang reflects it).
+        if files.len() == 1 {
+            let path = Path::new(files[0].as_str());
+            if !path.is_file() {
+                return Err(crate::jobs::not_readable(path));
+            }
+            let stage = crate::Stage::from_path(path).expect("partitioned by stage");
+            programs.push(Program::single(path, stage, opts));
+            return Ok(programs);
+        }
         if v.len() != 1 || f.len() != 1 {
             return Err(Diagnostic::error(
                 crate::diag::Code::InputPair,
-                "give one vertex (.vert) and one fragment (.frag) shader, or program names",
+                "give one shader, one vertex (.vert) and one fragment (.frag) shader, or program names",
                 Location::file(
                     files
                         .iter()

@@ -41,9 +41,15 @@ pub fn available() -> bool {
 /// glslang writes `vert.spv` and `frag.spv` into its working directory,
 /// so it runs in a temporary one that is removed afterwards.
 pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, String> {
+    reflect_files(&[vertex, fragment])
+}
+
+/// glslang's reflection of the stages given (one shader alone, or a
+/// program's two), linked as one program.
+pub fn reflect_files(files: &[&Path]) -> Result<GlslangReflection, String> {
     let abs = |p: &Path| std::fs::canonicalize(p).map_err(|e| format!("{}: {e}", p.display()));
-    let (given_v, given_f) = (vertex, fragment);
-    let (vertex, fragment) = (abs(vertex)?, abs(fragment)?);
+    let absolute: Vec<std::path::PathBuf> =
+        files.iter().map(|f| abs(f)).collect::<Result<_, _>>()?;
     let scratch =
         tempfile::tempdir().map_err(|e| format!("cannot make a temporary directory: {e}"))?;
     let out = Command::new(PROGRAM)
@@ -57,20 +63,14 @@ pub fn reflect(vertex: &Path, fragment: &Path) -> Result<GlslangReflection, Stri
             "-q",
             "--reflect-all-block-variables",
         ])
-        .arg(&vertex)
-        .arg(&fragment)
+        .args(&absolute)
         .output()
         .map_err(|e| format!("cannot run {PROGRAM}: {e}"))?;
     // glslang names the files as it was given them: name them as the user did.
-    let text = String::from_utf8_lossy(&out.stdout)
-        .replace(
-            &vertex.display().to_string(),
-            &given_v.display().to_string(),
-        )
-        .replace(
-            &fragment.display().to_string(),
-            &given_f.display().to_string(),
-        );
+    let mut text = String::from_utf8_lossy(&out.stdout).into_owned();
+    for (a, given) in absolute.iter().zip(files) {
+        text = text.replace(&a.display().to_string(), &given.display().to_string());
+    }
     if !out.status.success() {
         let first = text
             .lines()

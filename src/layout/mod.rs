@@ -67,6 +67,7 @@ pub struct BlockTable {
 #[derive(Debug, Clone, Serialize)]
 pub struct ProgramLayout {
     pub name: String,
+    /// The stages' files; one is empty for a shader checked alone.
     pub vertex: String,
     pub fragment: String,
     pub blocks: Vec<BlockTable>,
@@ -101,6 +102,33 @@ impl LayoutReport {
 
 /// Checks one program: its blocks, both stages against each other, and the
 /// stage interface (`renames`: fragment input key to vertex output key).
+/// One shader alone: its blocks (std140 against naga and WGSL), no
+/// interface (there is no other stage to match), as glslang reflects a
+/// single shader.
+pub fn check_shader(name: &str, shader: &ShaderReflection, stage: Stage) -> ProgramLayout {
+    let mut diags = Vec::new();
+    let mut blocks = Vec::new();
+    for b in &shader.blocks {
+        let (table, d) = block_table(shader, b);
+        diags.extend(d);
+        blocks.push(table);
+    }
+    let (vertex, fragment) = match stage {
+        Stage::Vertex => (shader.file.clone(), String::new()),
+        Stage::Fragment => (String::new(), shader.file.clone()),
+    };
+    ProgramLayout {
+        name: name.to_string(),
+        vertex,
+        fragment,
+        blocks,
+        interface: Vec::new(),
+        unused_outputs: Vec::new(),
+        glslang: false,
+        diagnostics: diags,
+    }
+}
+
 pub fn check_program(
     name: &str,
     vs: &ShaderReflection,

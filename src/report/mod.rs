@@ -216,10 +216,14 @@ fn opt(v: Option<u32>) -> String {
 pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
     let mut s = String::new();
     for p in &r.programs {
-        s.push_str(&format!(
-            "program {}: {} + {}\n",
-            p.name, p.vertex, p.fragment
-        ));
+        s.push_str(&match (p.vertex.is_empty(), p.fragment.is_empty()) {
+            (false, true) => format!("shader {} (vertex, alone: no interface check)\n", p.vertex),
+            (true, false) => format!(
+                "shader {} (fragment, alone: no interface check)\n",
+                p.fragment
+            ),
+            _ => format!("program {}: {} + {}\n", p.name, p.vertex, p.fragment),
+        });
         for b in &p.blocks {
             let stages: Vec<&str> = b.stages.iter().map(|st| st.name()).collect();
             let what = if b.id.gathered {
