@@ -458,3 +458,44 @@ fn run(args: &[&str]) -> std::process::Output {
         .output()
         .unwrap()
 }
+
+/// Array members sized by constant expressions (`vec4 pos[N]`, `M + 1`)
+/// are sized by their value, as glslang sizes them.
+#[test]
+fn arrays_sized_by_constant_expressions() {
+    let o = run(&[
+        "layout",
+        "tests/fixtures/port/const-array.frag",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = &v["programs"][0]["blocks"][0];
+    assert_eq!(b["members"][0]["type"], "vec4[4]");
+    assert_eq!(b["members"][1]["type"], "vec4[6]");
+    assert_eq!(b["members"][1]["std140"]["offset"], 64);
+    assert_eq!(b["std140_size"], 160);
+    if require_tool("glslangValidator") {
+        assert_eq!(b["glslang_size"], 160);
+    }
+    // A size that is not a constant expression is an error at its line.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.frag");
+    std::fs::write(
+        &f,
+        "#version 330\nuniform int n;\nlayout(std140) uniform B { vec4 v[n]; } b;\nout vec4 c;\nvoid main() { c = b.v[0]; }\n",
+    )
+    .unwrap();
+    let o = run(&["layout", f.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("bad.frag:3:") && text.contains("constant expression"),
+        "{text}"
+    );
+}

@@ -170,6 +170,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         stage,
         out: Scanned::default(),
         es: false,
+        consts: BTreeMap::new(),
     };
     for decl in &tu.0 {
         s.external(decl);
@@ -316,6 +317,8 @@ struct Scanner<'a> {
     out: Scanned,
     /// The `#version` line says `es`.
     es: bool,
+    /// Global integer constants seen so far (array sizes may name them).
+    consts: BTreeMap<String, i64>,
 }
 
 impl Scanner<'_> {
@@ -611,6 +614,22 @@ impl Scanner<'_> {
             .as_ref()
             .map(Qualifiers::read)
             .unwrap_or_default();
+        if q.storage.as_deref() == Some("const") {
+            let int = matches!(
+                head.ty.ty.ty.content,
+                ast::TypeSpecifierNonArrayData::Int | ast::TypeSpecifierNonArrayData::UInt
+            );
+            let value = match (&head.name, &head.initializer) {
+                (Some(n), Some(i)) if int && head.array_specifier.is_none() => match &i.content {
+                    ast::InitializerData::Simple(e) => self.const_int(e).map(|v| (n, v)),
+                    _ => None,
+                },
+                _ => None,
+            };
+            if let Some((n, v)) = value {
+                self.consts.insert(n.0.to_string(), v);
+            }
+        }
         if let Some(qr) = head.ty.qualifier.as_ref().map(span) {
             self.check_qualifiers(&q, qr.clone());
             if matches!(q.storage.as_deref(), Some("in" | "out")) {
@@ -728,18 +747,23 @@ impl Scanner<'_> {
             for dim in arr.dimensions.iter().rev() {
                 let len = match &dim.content {
                     ast::ArraySpecifierDimensionData::Unsized => None,
-                    ast::ArraySpecifierDimensionData::ExplicitlySized(e) => match &e.content {
-                        ast::ExprData::IntConst(n) if *n > 0 => Some(*n as u32),
-                        ast::ExprData::UIntConst(n) if *n > 0 => Some(*n),
-                        _ => {
-                            self.unsupported(
-                                span(dim),
-                                "array sizes must be integer literals for the port",
-                                "",
-                            );
-                            return None;
+                    ast::ArraySpecifierDimensionData::ExplicitlySized(e) => {
+                        match self
+                            .const_int(e)
+                            .filter(|n| (1..=i64::from(u32::MAX)).contains(n))
+                        {
+                            Some(n) => Some(n as u32),
+                            None => {
+                                self.unsupported(
+                                    span(dim),
+                                    "an array size must be a positive integer constant \
+                                    expression (literals and earlier `const int`s)",
+                                    "",
+                                );
+                                return None;
+                            }
                         }
-                    },
+                    }
                 };
                 t = GlslType::Array {
                     element: Box::new(t),
@@ -748,6 +772,35 @@ impl Scanner<'_> {
             }
         }
         Some(t)
+    }
+
+    /// The value of an integer constant expression: literals, earlier
+    /// global `const int`/`const uint`s, and `+ - * / %`, unary minus and
+    /// parentheses over them (GLSL 4.60 section 4.3.3); `None` otherwise.
+    fn const_int(&self, e: &ast::Expr) -> Option<i64> {
+        use ast::ExprData as E;
+        Some(match &e.content {
+            E::IntConst(n) => i64::from(*n),
+            E::UIntConst(n) => i64::from(*n),
+            E::Variable(id) => *self.consts.get(id.0.as_str())?,
+            E::Unary(op, a) => match op.content {
+                ast::UnaryOpData::Minus => -self.const_int(a)?,
+                ast::UnaryOpData::Add => self.const_int(a)?,
+                _ => return None,
+            },
+            E::Binary(op, a, b) => {
+                let (a, b) = (self.const_int(a)?, self.const_int(b)?);
+                match op.content {
+                    ast::BinaryOpData::Add => a.checked_add(b)?,
+                    ast::BinaryOpData::Sub => a.checked_sub(b)?,
+                    ast::BinaryOpData::Mult => a.checked_mul(b)?,
+                    ast::BinaryOpData::Div => a.checked_div(b)?,
+                    ast::BinaryOpData::Mod => a.checked_rem(b)?,
+                    _ => return None,
+                }
+            }
+            _ => return None,
+        })
     }
 
     fn non_array(&mut self, t: &ast::TypeSpecifierNonArray) -> Result<GlslType, String> {
