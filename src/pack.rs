@@ -79,6 +79,34 @@ fn write(
                 }
             }
         }
+        // An array of scalars or vectors from one flat list, element by
+        // element at std140's stride (16 bytes for `float[N]`: the port
+        // stores it as `vec4[N]`).
+        (
+            GlslType::Array {
+                element,
+                len: Some(n),
+            },
+            Value::Vector(v),
+        ) if matches!(**element, GlslType::Scalar { .. } | GlslType::Vector { .. }) => {
+            let comps = element.components();
+            if v.len() != *n as usize * comps {
+                return Err(format!(
+                    "{} values for a `{ty}` ({} needed)",
+                    v.len(),
+                    *n as usize * comps
+                ));
+            }
+            let stride = layout_of(ty, Rules::Std140).array_stride.unwrap_or(16) as usize;
+            for (i, chunk) in v.chunks(comps).enumerate() {
+                let value = if comps == 1 {
+                    Value::Scalar(chunk[0])
+                } else {
+                    Value::Vector(chunk.to_vec())
+                };
+                write(buf, offset + i * stride, element, matrix_stride, &value)?;
+            }
+        }
         (t, v) => return Err(format!("cannot write {} into a `{t}`", describe(v))),
     }
     Ok(())

@@ -499,3 +499,89 @@ fn arrays_sized_by_constant_expressions() {
         "{text}"
     );
 }
+
+/// `float[N]`, `vec2[N]`, `int[N]` members (and a loose `float[N]`) are
+/// stored as 16-byte elements: std140, naga, WGSL and glslang agree.
+#[test]
+fn padded_arrays_keep_their_std140_offsets() {
+    let o = run(&[
+        "layout",
+        "tests/fixtures/port/padded-arrays.frag",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = &v["programs"][0]["blocks"][0];
+    let rows: Vec<(String, u64, u64, bool)> = b["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["type"].as_str().unwrap().to_string(),
+                m["std140"]["offset"].as_u64().unwrap(),
+                m["std140"]["array_stride"].as_u64().unwrap_or(0),
+                m["agrees"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        rows,
+        vec![
+            ("float[3]".into(), 0, 16, true),
+            ("vec2[2]".into(), 48, 16, true),
+            ("int[2]".into(), 80, 16, true),
+            ("float".into(), 112, 0, true),
+        ]
+    );
+    if require_tool("glslangValidator") {
+        assert_eq!(v["programs"][0]["glslang"], true);
+        for m in b["members"].as_array().unwrap() {
+            assert_eq!(m["glslang"], m["std140"]["offset"], "{m}");
+        }
+    }
+}
+
+/// The packer writes a padded array element by element at std140's
+/// 16-byte stride, where the ported `vec4[N]` reads them.
+#[test]
+fn the_packer_writes_padded_arrays_at_their_stride() {
+    use shadercheck::corpus::UniformSource;
+    let p = Program::single(
+        Path::new("tests/fixtures/port/padded-arrays.frag"),
+        shadercheck::Stage::Fragment,
+        PortOptions::default(),
+    );
+    let r = p.fragment.reflection.as_ref().expect("reflected");
+    let block = r.blocks.iter().find(|b| b.id.name == "Weights").unwrap();
+    let sources: BTreeMap<String, UniformSource> = [
+        ("Weights.w", UniformSource::Vector(vec![1.0, 2.0, 3.0])),
+        (
+            "Weights.offsets",
+            UniformSource::Vector(vec![4.0, 5.0, 6.0, 7.0]),
+        ),
+        ("Weights.ids", UniformSource::Vector(vec![8.0, 9.0])),
+        ("Weights.tail", UniformSource::Number(10.0)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let bytes = shadercheck::pack::pack_block(block, &sources, None).unwrap();
+    let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    let i = |at: usize| i32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!((f(0), f(16), f(32)), (1.0, 2.0, 3.0));
+    assert_eq!((f(48), f(52), f(64), f(68)), (4.0, 5.0, 6.0, 7.0));
+    assert_eq!((i(80), i(96)), (8, 9));
+    assert_eq!(f(112), 10.0);
+    // A wrong count is an error naming the member, not a short write.
+    let mut short = sources.clone();
+    short.insert("Weights.w".into(), UniformSource::Vector(vec![1.0, 2.0]));
+    let e = shadercheck::pack::pack_block(block, &short, None).unwrap_err();
+    assert!(e[0].message.contains("Weights.w"), "{e:?}");
+}

@@ -43,6 +43,7 @@ fn ported_fixtures_match_snapshots() {
         "anon-block.vert",
         "fragdata.frag",
         "bool-members.frag",
+        "padded-arrays.frag",
     ] {
         let p = ported(&format!("tests/fixtures/port/{f}"));
         snapshot!(common::snap_name("port", f), explain(&p));
@@ -546,4 +547,17 @@ fn a_shared_location_and_a_missing_main_are_errors_at_lines() {
     );
     assert_eq!(e.len(), 1, "{e:?}");
     assert!(e[0].2.contains("no `void main()`"), "{e:?}");
+}
+
+/// A padded array used whole (passed on, assigned) cannot be rewritten
+/// element by element: an error at the use.
+#[test]
+fn a_padded_array_used_whole_is_an_error_at_the_use() {
+    let e = port_errors(
+        "#version 330\nlayout(std140) uniform W { float w[2]; } B;\nout vec4 c;\nfloat sum(float a[2]) { return a[0] + a[1]; }\nvoid main() {\n    c = vec4(sum(B.w));\n}\n",
+        Stage::Fragment,
+    );
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert_eq!(e[0].1, 6, "{e:?}");
+    assert!(e[0].2.contains("whole array"), "{e:?}");
 }

@@ -297,6 +297,16 @@ impl Porter<'_> {
                 if let Some((_, size)) = boolean {
                     self.rewrite_bool_reads(b.instance.as_deref(), &m.name, &internal, size);
                 }
+                if let GlslType::Array { element, .. } = &m.ty {
+                    if let Some((padded, swizzle)) = scan::padded_element(element) {
+                        let shared = b
+                            .members
+                            .iter()
+                            .filter(|o| o.ty_range == m.ty_range)
+                            .count();
+                        self.pad_array(b, m, padded, swizzle, shared > 1);
+                    }
+                }
                 members.push(PortedMember {
                     name: m.name.clone(),
                     internal,
@@ -315,6 +325,111 @@ impl Porter<'_> {
                 members,
                 location: self.loc(b.range.clone()),
             });
+        }
+    }
+
+    /// A `float[N]` (`int`, `uint`, `vec2`...) member becomes `vec4[N]`, the
+    /// bytes std140 gives it (16 per element), each element read through
+    /// `.x` / `.xy`; a use of the whole array cannot be rewritten.
+    fn pad_array(
+        &mut self,
+        b: &scan::UniformBlock,
+        m: &scan::Member,
+        padded: &str,
+        swizzle: &str,
+        shared: bool,
+    ) {
+        if shared {
+            self.errors.push(Diagnostic::error(
+                crate::diag::Code::PortUnsupported,
+                format!(
+                    "array member `{}` shares its type with another member: declare it on \
+                    its own so it can be stored as `{padded}` elements",
+                    m.name
+                ),
+                self.loc(m.decl_range.clone()),
+            ));
+            return;
+        }
+        // The type's base keyword (`float` of `float` or `float[4]`).
+        let ty_text = &self.src.text[m.ty_range.clone()];
+        let word = ty_text
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(ty_text.len());
+        self.ed.replace(
+            m.ty_range.start..m.ty_range.start + word,
+            padded.to_string(),
+        );
+        self.log(
+            m.decl_range.start,
+            format!(
+                "member `{}.{}`: `{}` stored as `{padded}` elements (std140's 16-byte \
+                stride), each element read as `{swizzle}`",
+                b.name, m.name, m.ty
+            ),
+        );
+        self.pad_array_reads(b.instance.as_deref(), &m.name, padded, swizzle);
+    }
+
+    /// Every element read of a padded array gets its swizzle; a use of the
+    /// whole array is an error at its line.
+    fn pad_array_reads(&mut self, instance: Option<&str>, name: &str, padded: &str, swizzle: &str) {
+        let mut inserts = Vec::new();
+        let mut indexed_starts = Vec::new();
+        for u in &self.s.uses {
+            match (u, instance) {
+                (
+                    Use::IndexedMember {
+                        base,
+                        member,
+                        range,
+                    },
+                    Some(i),
+                ) if base == i && member == name => {
+                    inserts.push(range.end);
+                    indexed_starts.push(range.start);
+                }
+                (Use::Indexed { name: n, range, .. }, None) if n == name => {
+                    inserts.push(range.end);
+                    indexed_starts.push(range.start);
+                }
+                _ => {}
+            }
+        }
+        let whole: Vec<Range<usize>> = self
+            .s
+            .uses
+            .iter()
+            .filter_map(|u| match (u, instance) {
+                (
+                    Use::Member {
+                        base,
+                        member,
+                        range,
+                        ..
+                    },
+                    Some(i),
+                ) if base == i && member == name => Some(range.clone()),
+                (Use::Var { name: n, range }, None) if n == name => Some(range.clone()),
+                _ => None,
+            })
+            .filter(|r| !indexed_starts.contains(&r.start))
+            .collect();
+        for r in whole {
+            self.errors.push(
+                Diagnostic::error(
+                    crate::diag::Code::PortUnsupported,
+                    format!(
+                        "`{name}` is used as a whole array; it is stored as `{padded}` elements, \
+                        so only its elements can be read"
+                    ),
+                    self.loc(r),
+                )
+                .with_note("index it (`a[i]`) where it is read"),
+            );
+        }
+        for at in inserts {
+            self.ed.insert(at, swizzle.to_string(), at);
         }
     }
 
@@ -397,14 +512,25 @@ impl Porter<'_> {
                 qualifiers: Vec::new(),
             };
             self.errors.extend(scan::std140_member_errors(self.src, &m));
-            let stored = match uint_for_bool(&u.ty) {
-                Some((uint, size)) => {
-                    self.rewrite_bool_reads(None, &u.name, &u.name, size);
-                    uint
+            let padded = match &u.ty {
+                GlslType::Array { element, len } => {
+                    scan::padded_element(element).map(|(p, sw)| (p, sw, *len))
                 }
-                None => u.ty.to_string(),
+                _ => None,
             };
-            pieces.push((format!(" {stored} {};", u.name), u.name_range.start));
+            let stored = match (uint_for_bool(&u.ty), padded) {
+                (Some((uint, size)), _) => {
+                    self.rewrite_bool_reads(None, &u.name, &u.name, size);
+                    format!("{uint} {}", u.name)
+                }
+                (None, Some((p, swizzle, len))) => {
+                    self.pad_array_reads(None, &u.name, p, swizzle);
+                    let n = len.map_or(String::new(), |n| n.to_string());
+                    format!("{p} {}[{n}]", u.name)
+                }
+                (None, None) => format!("{} {}", u.ty, u.name),
+            };
+            pieces.push((format!(" {stored};"), u.name_range.start));
             if u.has_initializer {
                 self.errors.push(
                     Diagnostic::error(

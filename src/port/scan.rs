@@ -127,6 +127,12 @@ pub enum Use {
         index: Option<u32>,
         range: Range<usize>,
     },
+    /// `base.member[index]`, the range of the whole expression.
+    IndexedMember {
+        base: String,
+        member: String,
+        range: Range<usize>,
+    },
 }
 
 #[derive(Debug, Clone, Default)]
@@ -984,6 +990,15 @@ impl Visitor for UseCollector {
                 }
             }
             ast::ExprData::Bracket(base, index) => {
+                if let ast::ExprData::Dot(b, member) = &base.content {
+                    if let ast::ExprData::Variable(b) = &b.content {
+                        self.uses.push(Use::IndexedMember {
+                            base: b.0.to_string(),
+                            member: member.0.to_string(),
+                            range: span(e),
+                        });
+                    }
+                }
                 if let ast::ExprData::Variable(b) = &base.content {
                     let index = match &index.content {
                         ast::ExprData::IntConst(i) => u32::try_from(*i).ok(),
@@ -1001,6 +1016,24 @@ impl Visitor for UseCollector {
         }
         Visit::Children
     }
+}
+
+/// The 16-byte element type std140 gives an array element of type `t`
+/// (a float, int or uint scalar or 2-vector): `vec4`, `ivec4`, `uvec4`, and
+/// the swizzle that reads the original back (`.x`, `.xy`).
+pub fn padded_element(t: &GlslType) -> Option<(&'static str, &'static str)> {
+    let (scalar, swizzle) = match t {
+        GlslType::Scalar { scalar } => (scalar, ".x"),
+        GlslType::Vector { scalar, size: 2 } => (scalar, ".xy"),
+        _ => return None,
+    };
+    let ty = match scalar {
+        Scalar::Float => "vec4",
+        Scalar::Int => "ivec4",
+        Scalar::Uint => "uvec4",
+        _ => return None,
+    };
+    Some((ty, swizzle))
 }
 
 pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
@@ -1043,6 +1076,9 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
             "store it as `vec4` columns (e.g. `vec4 m[2]`) and rebuild the matrix in the \
                     shader",
         )),
+        // (`float[N]`, `int[N]`, `uint[N]`, `vec2[N]`... are ported as
+        // `vec4[N]`, the same std140 bytes; see `rewrite`.)
+        t if arrayed && padded_element(t).is_some() => {}
         GlslType::Scalar { .. } | GlslType::Vector { size: 2, .. } if arrayed => {
             out.extend(unsupported(
                 range,
