@@ -296,7 +296,7 @@ fn unrepresentable_block_is_an_error_naming_the_member() {
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("member `uvRotation` of type `mat2`"),
+        text.contains("member `uvRotation` of type `mat2[2]`"),
         "{text}"
     );
     assert!(
@@ -584,4 +584,72 @@ fn the_packer_writes_padded_arrays_at_their_stride() {
     short.insert("Weights.w".into(), UniformSource::Vector(vec![1.0, 2.0]));
     let e = shadercheck::pack::pack_block(block, &short, None).unwrap_err();
     assert!(e[0].message.contains("Weights.w"), "{e:?}");
+}
+
+/// `mat2` / `mat3x2` members (and a loose `mat2`) are stored as `vec4`
+/// columns: std140, naga, WGSL and glslang agree, and the packer writes
+/// the columns 16 bytes apart.
+#[test]
+fn two_row_matrices_keep_their_std140_offsets() {
+    use shadercheck::corpus::UniformSource;
+    let o = run(&[
+        "layout",
+        "tests/fixtures/port/two-row-matrices.frag",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = &v["programs"][0]["blocks"][0];
+    let offsets: Vec<(String, u64, bool)> = b["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["type"].as_str().unwrap().to_string(),
+                m["std140"]["offset"].as_u64().unwrap(),
+                m["agrees"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        offsets,
+        vec![
+            ("mat2".into(), 0, true),
+            ("mat3x2".into(), 32, true),
+            ("vec2".into(), 80, true)
+        ]
+    );
+    if require_tool("glslangValidator") {
+        for m in b["members"].as_array().unwrap() {
+            assert_eq!(m["glslang"], m["std140"]["offset"], "{m}");
+        }
+    }
+    let p = Program::single(
+        Path::new("tests/fixtures/port/two-row-matrices.frag"),
+        shadercheck::Stage::Fragment,
+        PortOptions::default(),
+    );
+    let r = p.fragment.reflection.as_ref().expect("reflected");
+    let block = r.blocks.iter().find(|b| b.id.name == "Transforms").unwrap();
+    let sources: BTreeMap<String, UniformSource> = [
+        (
+            "Transforms.rot",
+            UniformSource::Vector(vec![1.0, 2.0, 3.0, 4.0]),
+        ),
+        ("Transforms.affine", UniformSource::Vector(vec![0.0; 6])),
+        ("Transforms.bias", UniformSource::Vector(vec![5.0, 6.0])),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    // A matrix value is its columns; a flat list is refused by name.
+    let e = shadercheck::pack::pack_block(block, &sources, None).unwrap_err();
+    assert!(e.iter().all(|d| d.message.contains("Transforms.")), "{e:?}");
 }

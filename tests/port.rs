@@ -44,6 +44,7 @@ fn ported_fixtures_match_snapshots() {
         "fragdata.frag",
         "bool-members.frag",
         "padded-arrays.frag",
+        "two-row-matrices.frag",
     ] {
         let p = ported(&format!("tests/fixtures/port/{f}"));
         snapshot!(common::snap_name("port", f), explain(&p));

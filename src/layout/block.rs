@@ -102,7 +102,11 @@ fn compare_member(
             s.layout.array_stride.unwrap_or(0),
             ir.array_stride.map_or("none".into(), |x| x.to_string())
         )
-    } else if s.layout.matrix_stride.is_some() && s.layout.matrix_stride != ir.matrix_stride {
+    } else if s.layout.matrix_stride.is_some()
+        // A matrix the port stores as an array of columns (`mat2` as
+        // `vec4[2]`) has its column stride as the array's.
+        && s.layout.matrix_stride != ir.matrix_stride.or(ir.array_stride)
+    {
         format!(
             "`{block}.{name}`: std140 matrix column stride {}, {who} uses {}",
             s.layout.matrix_stride.unwrap_or(0),

@@ -254,6 +254,7 @@ impl Porter<'_> {
             let mut retyped: Vec<Range<usize>> = Vec::new();
             for m in &b.members {
                 let boolean = uint_for_bool(&m.ty);
+                let columns = two_row_columns(&m.ty);
                 if let Some((uint, _)) = &boolean {
                     if !retyped.contains(&m.ty_range) {
                         self.ed.replace(m.ty_range.clone(), uint.clone());
@@ -282,7 +283,7 @@ impl Porter<'_> {
                         b.name, m.name, m.name
                     ),
                     );
-                    if boolean.is_none() {
+                    if boolean.is_none() && columns.is_none() {
                         self.rewrite_member_uses(
                             b.instance.as_deref().unwrap_or_default(),
                             &m.name,
@@ -296,6 +297,14 @@ impl Porter<'_> {
                 };
                 if let Some((_, size)) = boolean {
                     self.rewrite_bool_reads(b.instance.as_deref(), &m.name, &internal, size);
+                }
+                if let Some(c) = columns {
+                    let shared = b
+                        .members
+                        .iter()
+                        .filter(|o| o.ty_range == m.ty_range)
+                        .count();
+                    self.columns_as_array(b, m, &internal, c, shared > 1);
                 }
                 if let GlslType::Array { element, .. } = &m.ty {
                     if let Some((padded, swizzle)) = scan::padded_element(element) {
@@ -369,6 +378,86 @@ impl Porter<'_> {
             ),
         );
         self.pad_array_reads(b.instance.as_deref(), &m.name, padded, swizzle);
+    }
+
+    /// A `mat2` / `matCx2` member becomes `vec4 m[C]` (std140 pads each
+    /// 2-row column to 16 bytes, which WGSL's `matCx2` cannot express), and
+    /// every read rebuilds the matrix: `matCx2(m[0].xy, ...)`.
+    fn columns_as_array(
+        &mut self,
+        b: &scan::UniformBlock,
+        m: &scan::Member,
+        internal: &str,
+        columns: u32,
+        shared: bool,
+    ) {
+        if shared {
+            self.errors.push(Diagnostic::error(
+                crate::diag::Code::PortUnsupported,
+                format!(
+                    "matrix member `{}` shares its type with another member: declare it on \
+                    its own so its columns can be stored as `vec4`",
+                    m.name
+                ),
+                self.loc(m.decl_range.clone()),
+            ));
+            return;
+        }
+        self.ed.replace(m.ty_range.clone(), "vec4");
+        self.ed
+            .insert(m.name_range.end, format!("[{columns}]"), m.name_range.end);
+        self.log(
+            m.decl_range.start,
+            format!(
+                "member `{}.{}`: `{}` stored as `vec4 {}[{columns}]` (std140's 16-byte \
+                columns), each read rebuilt as `{}(...)`",
+                b.name, m.name, m.ty, m.name, m.ty
+            ),
+        );
+        self.rebuild_matrix_reads(
+            b.instance.as_deref(),
+            &m.name,
+            internal,
+            &m.ty.to_string(),
+            columns,
+        );
+    }
+
+    fn rebuild_matrix_reads(
+        &mut self,
+        instance: Option<&str>,
+        name: &str,
+        internal: &str,
+        ty: &str,
+        columns: u32,
+    ) {
+        let whole = |e: &str| {
+            let cols: Vec<String> = (0..columns).map(|c| format!("{e}[{c}].xy")).collect();
+            format!("{ty}({})", cols.join(", "))
+        };
+        let mut edits = Vec::new();
+        for u in &self.s.uses {
+            match (u, instance) {
+                (
+                    Use::Member {
+                        base,
+                        member,
+                        range,
+                        ..
+                    },
+                    Some(i),
+                ) if base == i && member == name => {
+                    edits.push((range.clone(), whole(&format!("{i}.{internal}"))));
+                }
+                (Use::Var { name: n, range }, None) if n == name => {
+                    edits.push((range.clone(), whole(internal)));
+                }
+                _ => {}
+            }
+        }
+        for (range, text) in edits {
+            self.ed.replace(range, text);
+        }
     }
 
     /// Every element read of a padded array gets its swizzle; a use of the
@@ -519,6 +608,11 @@ impl Porter<'_> {
                 _ => None,
             };
             let stored = match (uint_for_bool(&u.ty), padded) {
+                _ if two_row_columns(&u.ty).is_some() => {
+                    let c = two_row_columns(&u.ty).unwrap_or(2);
+                    self.rebuild_matrix_reads(None, &u.name, &u.name, &u.ty.to_string(), c);
+                    format!("vec4 {}[{c}]", u.name)
+                }
                 (Some((uint, size)), _) => {
                     self.rewrite_bool_reads(None, &u.name, &u.name, size);
                     format!("{uint} {}", u.name)
@@ -906,6 +1000,18 @@ fn uint_for_bool(t: &GlslType) -> Option<(String, Option<u32>)> {
             scalar: Scalar::Bool,
             size,
         } => Some((format!("uvec{size}"), Some(*size))),
+        _ => None,
+    }
+}
+
+/// The column count of a `mat2` / `matCx2` of floats (2-row columns).
+fn two_row_columns(t: &GlslType) -> Option<u32> {
+    match t {
+        GlslType::Matrix {
+            scalar: Scalar::Float,
+            columns,
+            rows: 2,
+        } => Some(*columns),
         _ => None,
     }
 }

@@ -1066,6 +1066,8 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
         t => (t, false),
     };
     match base {
+        // (A lone `mat2`/`matCx2` is ported as `vec4[C]` columns; see `rewrite`.)
+        GlslType::Matrix { rows: 2, .. } if !arrayed => {}
         GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(
             range,
             format!(
@@ -1087,7 +1089,19 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
                     which a WGSL uniform array of `{}` cannot express",
                     m.name, m.ty, base
                 ),
-                "declare it as `vec4` elements (same bytes) and read `.x` / `.xy`",
+                if matches!(
+                    base,
+                    GlslType::Scalar {
+                        scalar: Scalar::Bool
+                    } | GlslType::Vector {
+                        scalar: Scalar::Bool,
+                        ..
+                    }
+                ) {
+                    "declare it as `uvec4` elements (same bytes) and compare `.x` with 0u"
+                } else {
+                    "declare it as `vec4` elements (same bytes) and read `.x` / `.xy`"
+                },
             ))
         }
         // (A lone `bool`/`bvecN` member is ported as `uint`/`uvecN`, the
