@@ -363,16 +363,17 @@ fn light_point<N: Num, const SPEC: bool, const SPOT: bool>(
                 ctx.hard |= hard::HALF_VECTOR;
             }
             let h = unit(le, &fx.guards, ctx);
-            let nh = dot(h, n).max(zero);
-            let d = dot(le, le);
+            let mut nh = dot(h, n).max(zero);
             // The guarded normalize of a sum that may be rounding noise: a
             // vector of length <= 1 in any direction, so n.h is anywhere
-            // in [0, 1] (finite, but not determined).
-            let nh = if fx.guards.normalize && d.value() - d.bound() <= 0.0 {
-                nh.anywhere_in(0.0, 1.0)
-            } else {
-                nh
-            };
+            // in [0, 1] (finite, but not determined). Only guarded models
+            // pay for the test.
+            if fx.guards.normalize {
+                let d = dot(le, le);
+                if d.value() - d.bound() <= 0.0 {
+                    nh = nh.anywhere_in(0.0, 1.0);
+                }
+            }
             t.n_dot_h = nh.value();
             if f.shininess.value() <= 1e-3 && nh.value() <= 1e-6 {
                 ctx.hard |= hard::POW_ZERO;
