@@ -435,28 +435,12 @@ impl Porter<'_> {
             let cols: Vec<String> = (0..columns).map(|c| format!("{e}[{c}].xy")).collect();
             format!("{ty}({})", cols.join(", "))
         };
-        let mut edits = Vec::new();
-        for u in &self.s.uses {
-            match (u, instance) {
-                (
-                    Use::Member {
-                        base,
-                        member,
-                        range,
-                        ..
-                    },
-                    Some(i),
-                ) if base == i && member == name => {
-                    edits.push((range.clone(), whole(&format!("{i}.{internal}"))));
-                }
-                (Use::Var { name: n, range }, None) if n == name => {
-                    edits.push((range.clone(), whole(internal)));
-                }
-                _ => {}
-            }
-        }
-        for (range, text) in edits {
-            self.ed.replace(range, text);
+        let read = match instance {
+            Some(i) => whole(&format!("{i}.{internal}")),
+            None => whole(internal),
+        };
+        for range in self.member_reads(instance, name) {
+            self.ed.replace(range, read.clone());
         }
     }
 
@@ -486,22 +470,8 @@ impl Porter<'_> {
             }
         }
         let whole: Vec<Range<usize>> = self
-            .s
-            .uses
-            .iter()
-            .filter_map(|u| match (u, instance) {
-                (
-                    Use::Member {
-                        base,
-                        member,
-                        range,
-                        ..
-                    },
-                    Some(i),
-                ) if base == i && member == name => Some(range.clone()),
-                (Use::Var { name: n, range }, None) if n == name => Some(range.clone()),
-                _ => None,
-            })
+            .member_reads(instance, name)
+            .into_iter()
             .filter(|r| !indexed_starts.contains(&r.start))
             .collect();
         for r in whole {
@@ -536,9 +506,22 @@ impl Porter<'_> {
             None => format!("({e} != 0u)"),
             Some(n) => format!("notEqual({e}, uvec{n}(0u))"),
         };
-        let mut edits = Vec::new();
-        for u in &self.s.uses {
-            match (u, instance) {
+        let text = match instance {
+            Some(i) => read(format!("{i}.{internal}")),
+            None => read(internal.to_string()),
+        };
+        for range in self.member_reads(instance, member) {
+            self.ed.replace(range, text.clone());
+        }
+    }
+
+    /// The ranges of every read of a uniform block member: `instance.member`,
+    /// or the bare name of an instance-less block's member.
+    fn member_reads(&self, instance: Option<&str>, member: &str) -> Vec<Range<usize>> {
+        self.s
+            .uses
+            .iter()
+            .filter_map(|u| match (u, instance) {
                 (
                     Use::Member {
                         base,
@@ -547,18 +530,11 @@ impl Porter<'_> {
                         ..
                     },
                     Some(i),
-                ) if base == i && m == member => {
-                    edits.push((range.clone(), read(format!("{i}.{internal}"))));
-                }
-                (Use::Var { name, range }, None) if name == member => {
-                    edits.push((range.clone(), read(internal.to_string())));
-                }
-                _ => {}
-            }
-        }
-        for (range, text) in edits {
-            self.ed.replace(range, text);
-        }
+                ) if base == i && m == member => Some(range.clone()),
+                (Use::Var { name, range }, None) if name == member => Some(range.clone()),
+                _ => None,
+            })
+            .collect()
     }
 
     /// Rewrites every use `instance.member`: the member's name alone

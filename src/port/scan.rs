@@ -942,6 +942,15 @@ impl Qualifiers {
     }
 }
 
+/// Whether qualifiers declare part of the stage's interface (an input,
+/// output, uniform or buffer), not a plain or `const` variable.
+pub(super) fn is_interface(q: &ast::TypeQualifier) -> bool {
+    matches!(
+        Qualifiers::read(q).storage.as_deref(),
+        Some("in" | "out" | "inout" | "uniform" | "buffer" | "attribute" | "varying" | "shared")
+    )
+}
+
 fn storage_word(s: &ast::StorageQualifierData) -> &'static str {
     use ast::StorageQualifierData as S;
     match s {

@@ -95,18 +95,11 @@ impl Resolver<'_> {
         match &d.content {
             ast::DeclarationData::InitDeclaratorList(list) => {
                 let head = &list.head;
-                let interface = head.ty.qualifier.as_ref().is_some_and(|q| {
-                    q.qualifiers.iter().any(|s| match &s.content {
-                        ast::TypeQualifierSpecData::Storage(st) => !matches!(
-                            st.content,
-                            ast::StorageQualifierData::Const
-                                | ast::StorageQualifierData::Centroid
-                                | ast::StorageQualifierData::Sample
-                                | ast::StorageQualifierData::Patch
-                        ),
-                        _ => false,
-                    })
-                });
+                let interface = head
+                    .ty
+                    .qualifier
+                    .as_ref()
+                    .is_some_and(super::scan::is_interface);
                 self.array(head.array_specifier.as_ref());
                 self.array(head.ty.ty.array_specifier.as_ref());
                 // A name is in scope after its initializer (section 4.2.2).
