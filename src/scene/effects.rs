@@ -54,13 +54,13 @@ impl Effects {
     /// a zero specular colour, a zero emissive colour, zero ambient in the
     /// additive form, or in the floor form where every lit value is >= 0.
     pub fn derive(model: &LightingModel, material: &Material) -> Effects {
-        let has = |t: Term| model.terms.contains(&t);
+        let full = Effects::full(model);
         let non_negative = material
             .diffuse
             .iter()
             .chain(&material.specular)
             .all(|x| *x >= 0.0);
-        let ambient = match model.ambient {
+        let ambient = match full.ambient {
             Ambient::Additive if !nonzero(&material.ambient) => Ambient::None,
             Ambient::Floor if non_negative && material.ambient.iter().all(|x| *x <= 0.0) => {
                 Ambient::None
@@ -68,17 +68,11 @@ impl Effects {
             a => a,
         };
         Effects {
-            light: model.light,
-            emissive: has(Term::Emissive) && nonzero(&material.emissive),
-            diffuse: has(Term::Diffuse) && nonzero(&material.diffuse),
+            emissive: full.emissive && nonzero(&material.emissive),
+            diffuse: full.diffuse && nonzero(&material.diffuse),
             ambient,
-            specular: has(Term::Specular) && nonzero(&material.specular),
-            spot: model.light == LightKind::Spot,
-            gate: model.specular_gate,
-            cutoff: model.cutoff,
-            alpha: model.alpha,
-            fixed_shininess: model.fixed_shininess,
-            guards: Guards::of(&model.guards),
+            specular: full.specular && nonzero(&material.specular),
+            ..full
         }
     }
 

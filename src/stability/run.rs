@@ -246,34 +246,32 @@ fn classify(gpu: &[f32], r: &PointRef) -> Verdict {
             alt: 0,
         };
     }
-    let ratio_of = |alt: &[Bounded]| -> Option<f64> {
-        let mut worst: f64 = 0.0;
-        for (g, b) in gpu.iter().zip(alt) {
-            if !b.v.is_finite() || !b.e.is_finite() {
-                return None;
-            }
-            let d = (f64::from(*g) - b.v).abs();
-            let q = if d == 0.0 {
-                0.0
-            } else if b.e > 0.0 {
-                d / b.e
-            } else {
-                f64::INFINITY
-            };
-            worst = worst.max(q);
-        }
-        Some(worst)
+    // Every bound is finite here (the unbounded case returned above).
+    let ratio_of = |alt: &[Bounded]| -> f64 {
+        gpu.iter()
+            .zip(alt)
+            .map(|(g, b)| {
+                let d = (f64::from(*g) - b.v).abs();
+                if d == 0.0 {
+                    0.0
+                } else if b.e > 0.0 {
+                    d / b.e
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(0.0, f64::max)
     };
     let best = r
         .alts
         .iter()
         .enumerate()
-        .filter_map(|(i, a)| ratio_of(a).map(|q| (i, q)))
+        .map(|(i, a)| (i, ratio_of(a)))
         .min_by(|a, b| a.1.total_cmp(&b.1));
     match best {
         None => Verdict {
             class: Class::Unstable,
-            reason: format!("the reference has no finite error bound{hard_note}"),
+            reason: "the reference gave no value for the point".to_string(),
             ratio: None,
             alt: 0,
         },

@@ -1,6 +1,6 @@
 //! What a point of the sweep costs and how far it is from the ideal image.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use serde::Serialize;
 
@@ -34,20 +34,13 @@ pub fn time<T>(warm: usize, runs: usize, mut f: impl FnMut() -> T) -> (Timing, T
     for _ in 0..warm {
         last = Some(f());
     }
-    let mut t: Vec<Duration> = Vec::with_capacity(runs);
+    let mut ms = Vec::with_capacity(runs.max(1));
     for _ in 0..runs.max(1) {
         let s = Instant::now();
         last = Some(f());
-        t.push(s.elapsed());
+        ms.push(s.elapsed().as_secs_f64() * 1e3);
     }
-    t.sort();
-    let ms = |d: Duration| d.as_secs_f64() * 1e3;
-    let timing = Timing {
-        median: ms(t[t.len() / 2]),
-        min: ms(t[0]),
-        max: ms(t[t.len() - 1]),
-        runs: t.len(),
-    };
+    let timing = Timing::of(ms);
     (timing, last.expect("ran at least once"))
 }
 
