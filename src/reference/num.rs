@@ -189,6 +189,7 @@ impl Bounded {
     }
 
     /// Half an ULP of `v`: the rounding of one correctly rounded operation.
+    #[inline(always)]
     fn rounded(v: f64, e: f64) -> Self {
         Self::within(v, e, U)
     }
@@ -197,17 +198,31 @@ impl Bounded {
     /// propagated error `e`. Beyond f32's range the device holds an
     /// infinity: no bound. Below the smallest normal it may hold 0 (Vulkan
     /// lets every denormal be flushed), so the whole value is in the bound.
+    #[inline(always)]
     fn within(v: f64, e: f64, k: f64) -> Self {
         let a = v.abs();
-        // A NaN bound (0 times an unbounded error) is no bound at all.
-        let e = if a > f64::from(f32::MAX) || e.is_nan() {
+        // The common case first: a normal f32 result with a finite bound
+        // (NaN fails the comparisons, so it takes the slow path too).
+        if (f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&a) && e == e {
+            return Self { v, e: e + a * k };
+        }
+        Self {
+            v,
+            e: Self::unusual(a, e, k),
+        }
+    }
+
+    /// The bound of a result outside f32's normal range, or of a NaN bound
+    /// (0 times an unbounded error): no bound at all beyond the range.
+    #[cold]
+    fn unusual(a: f64, e: f64, k: f64) -> f64 {
+        if a > f64::from(f32::MAX) || e.is_nan() {
             f64::INFINITY
         } else if a < f64::from(f32::MIN_POSITIVE) && a > 0.0 {
             e + a + DENORMAL_ULP
         } else {
             e + a * k
-        };
-        Self { v, e }
+        }
     }
 }
 
