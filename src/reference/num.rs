@@ -203,7 +203,7 @@ impl Bounded {
         let a = v.abs();
         // The common case first: a normal f32 result with a finite bound
         // (NaN fails the comparisons, so it takes the slow path too).
-        if (f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&a) && e == e {
+        if (f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&a) && !e.is_nan() {
             return Self { v, e: e + a * k };
         }
         Self {
