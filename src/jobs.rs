@@ -142,13 +142,12 @@ pub enum PortFailure {
     Shader(SourceFile, Vec<Diagnostic>),
 }
 
-fn read(path: &Path) -> Result<SourceFile, PortFailure> {
-    SourceFile::read(path).map_err(|e| {
-        PortFailure::Io(Diagnostic::error(
-            crate::diag::Code::InputIo,
-            e,
-            Location::file(path.display().to_string()),
-        ))
+/// Reads and preprocesses a shader.
+pub fn read(path: &Path, opts: &PortOptions) -> Result<SourceFile, PortFailure> {
+    use crate::preprocess::{self, ReadError};
+    preprocess::read(path, &opts.preprocess).map_err(|e| match e {
+        ReadError::Io(d) => PortFailure::Io(d),
+        ReadError::Shader(src, d) => PortFailure::Shader(src, d),
     })
 }
 
@@ -199,13 +198,13 @@ pub fn translate_jobs(jobs: &[ShaderJob], opts: PortOptions) -> Vec<ShaderOutcom
                             built.push((
                                 m.dir.clone(),
                                 spec.name.clone(),
-                                Program::of_spec(m, spec, opts),
+                                Program::of_spec(m, spec, opts.clone()),
                             ));
                             built.len() - 1
                         });
                     outcome_of(job, built[at].2.stage(job.stage))
                 }
-                _ => standalone(job, opts),
+                _ => standalone(job, opts.clone()),
             };
             judge_expectation(&mut out);
             out
@@ -237,7 +236,7 @@ fn standalone(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
         translation: None,
         diagnostics: Vec::new(),
     };
-    let ported = read(&job.path).and_then(|src| {
+    let ported = read(&job.path, &opts).and_then(|src| {
         port::port_standalone(&src, job.stage, opts).map_err(|d| PortFailure::Shader(src, d))
     });
     match ported {
@@ -258,6 +257,9 @@ fn standalone(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
             }
             out.ported = Some(p);
         }
+    }
+    if let Some(src) = &out.source {
+        crate::preprocess::explain(&mut out.diagnostics, src);
     }
     out
 }
@@ -315,7 +317,7 @@ pub fn port_program(
 ) -> PortedProgram {
     let read_scan =
         |path: &Path, stage: Stage| -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
-            let src = read(path)?;
+            let src = read(path, &opts)?;
             let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
             Ok((src, s))
         };
@@ -332,7 +334,7 @@ pub fn port_program(
             let plan = plan
                 .clone()
                 .unwrap_or_else(|| port::plan_standalone(&s, st));
-            port::port(&src, st, &s, &plan, opts).map_err(|d| PortFailure::Shader(src, d))
+            port::port(&src, st, &s, &plan, opts.clone()).map_err(|d| PortFailure::Shader(src, d))
         });
         PortedStage {
             path: path.to_path_buf(),

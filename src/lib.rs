@@ -23,6 +23,7 @@ pub mod jobs;
 pub mod layout;
 pub mod pack;
 pub mod port;
+pub mod preprocess;
 pub mod probe;
 pub mod program;
 pub mod reference;

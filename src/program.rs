@@ -68,6 +68,9 @@ impl ProgramStage {
                 s.ported = Some(p);
             }
         }
+        if let Some(src) = &s.source {
+            crate::preprocess::explain(&mut s.diagnostics, src);
+        }
         s
     }
 
@@ -204,18 +207,9 @@ impl Program {
     /// One shader alone (for `layout FILE`): ported standalone, the other
     /// stage absent.
     pub fn single(path: &Path, stage: crate::Stage, opts: PortOptions) -> Program {
-        let ported = crate::source::SourceFile::read(path)
-            .map_err(|e| {
-                PortFailure::Io(Diagnostic::error(
-                    Code::InputIo,
-                    e,
-                    Location::file(path.display().to_string()),
-                ))
-            })
-            .and_then(|src| {
-                crate::port::port_standalone(&src, stage, opts)
-                    .map_err(|d| PortFailure::Shader(src, d))
-            });
+        let ported = jobs::read(path, &opts).and_then(|src| {
+            crate::port::port_standalone(&src, stage, opts).map_err(|d| PortFailure::Shader(src, d))
+        });
         let built = ProgramStage::build(path, ported);
         let (vertex, fragment) = match stage {
             crate::Stage::Vertex => (built, ProgramStage::absent()),
@@ -270,7 +264,7 @@ impl Program {
         m.programs
             .iter()
             .filter(|p| names.is_none_or(|n| n.contains(&p.name)))
-            .map(|p| Self::of_spec(m, p, opts))
+            .map(|p| Self::of_spec(m, p, opts.clone()))
             .collect()
     }
 

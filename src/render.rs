@@ -252,7 +252,7 @@ pub fn prepare_as(
             Location::new(&src, scene.program.span()),
         )]);
     }
-    let program = program::ready_program(&manifest, name, faults.port)?;
+    let program = program::ready_program(&manifest, name, faults.port.clone())?;
     let values = SceneValues::of(&scene);
     let in_scene = |d: Vec<Diagnostic>| -> Vec<Diagnostic> {
         d.into_iter()

@@ -6,13 +6,18 @@
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-/// A shader file as the user wrote it.
+use crate::diag::Location;
+
+/// A shader file as the user wrote it, or as the preprocessor expanded it
+/// (then `origin` says where each byte was written).
 #[derive(Debug, Clone)]
 pub struct SourceFile {
     /// Path as given by the user (used verbatim in diagnostics).
     pub path: PathBuf,
     pub text: String,
+    pub origin: Option<Arc<Origin>>,
 }
 
 impl SourceFile {
@@ -20,6 +25,16 @@ impl SourceFile {
         Self {
             path: path.into(),
             text: text.into(),
+            origin: None,
+        }
+    }
+
+    /// The files as the user wrote them: itself, or the files its
+    /// preprocessed text came from (it and its includes).
+    pub fn originals(&self) -> Vec<&SourceFile> {
+        match &self.origin {
+            Some(o) => o.files.iter().collect(),
+            None => vec![self],
         }
     }
 
@@ -48,6 +63,95 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = offset - before.rfind('\n').map_or(0, |i| i + 1) + 1;
     (line, col)
+}
+
+/// A macro the preprocessor expanded somewhere.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MacroRecord {
+    pub name: String,
+    /// Where it is defined: index into [`Origin::files`], byte offset.
+    pub file: u32,
+    pub at: usize,
+}
+
+/// A piece of preprocessed text and where it was written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OriginSpan {
+    pub out: Range<usize>,
+    pub file: u32,
+    pub at: usize,
+    /// Copied byte for byte (else generated for the place `at`: a macro's
+    /// expansion at its invocation, or a separator).
+    pub copied: bool,
+    /// The macro whose expansion produced it.
+    pub expansion: Option<u32>,
+}
+
+/// Where each byte of a preprocessed text was written: in the file
+/// itself (`files[0]`) or in one it includes.
+#[derive(Debug, Clone, Default)]
+pub struct Origin {
+    pub files: Vec<SourceFile>,
+    pub spans: Vec<OriginSpan>,
+    pub macros: Vec<MacroRecord>,
+}
+
+impl Origin {
+    fn span(&self, offset: usize) -> Option<&OriginSpan> {
+        let i = self.spans.partition_point(|s| s.out.end <= offset);
+        self.spans.get(i).or(self.spans.last())
+    }
+
+    /// The file and offset a preprocessed offset was written at.
+    pub fn original(&self, offset: usize) -> (u32, usize) {
+        match self.span(offset) {
+            Some(s) if s.copied => {
+                let d = offset.saturating_sub(s.out.start).min(s.out.len());
+                (s.file, s.at + d)
+            }
+            Some(s) => (s.file, s.at),
+            None => (0, 0),
+        }
+    }
+
+    /// The length of what an expansion's location covers: the macro's
+    /// name at its call.
+    fn call_len(&self, offset: usize) -> Option<usize> {
+        let s = self.span(offset).filter(|s| !s.copied)?;
+        Some(self.macros.get(s.expansion? as usize)?.name.len())
+    }
+
+    /// The original location of a preprocessed range: the physical line
+    /// of the file the user wrote (a `#line` renumbers `__LINE__` only,
+    /// so that the line reported is the line of the excerpt shown).
+    pub fn locate(&self, range: Range<usize>) -> Location {
+        let (file, start) = self.original(range.start);
+        let (end_file, end) = self.original(range.end.saturating_sub(1).max(range.start));
+        let f = &self.files[file as usize];
+        let end = match self.call_len(range.start) {
+            Some(n) => start + n,
+            None if end_file == file && end >= start => end + 1,
+            None => start + 1,
+        };
+        Location::new(f, start..end.min(f.text.len()).max(start))
+    }
+
+    /// The macro whose expansion a location (in an original file) is in.
+    pub fn macro_at(&self, loc: &Location) -> Option<(&MacroRecord, Location)> {
+        let file = self.files.iter().position(|f| f.name() == loc.file)? as u32;
+        let at = loc.range.start;
+        let s = self.spans.iter().find(|s| {
+            let here = if s.copied {
+                (s.at..s.at + s.out.len()).contains(&at)
+            } else {
+                s.at == at
+            };
+            s.expansion.is_some() && s.file == file && here
+        })?;
+        let m = &self.macros[s.expansion? as usize];
+        let f = &self.files[m.file as usize];
+        Some((m, Location::new(f, m.at..m.at + m.name.len())))
+    }
 }
 
 /// One piece of rewritten text and where it came from.

@@ -60,6 +60,7 @@ fn naga_io_block_miscompile_fails_the_check() {
     let faults = Faults {
         port: PortOptions {
             flatten_io_blocks: false,
+            ..PortOptions::default()
         },
         ..Faults::default()
     };

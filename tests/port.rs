@@ -239,6 +239,7 @@ fn naga_io_block_scoping_bug_is_avoided_by_flattening() {
     // member of the output block `DataOut`, silently.
     let broken = normal_operand(PortOptions {
         flatten_io_blocks: false,
+        ..PortOptions::default()
     });
     assert_eq!(
         broken, "DataOut",

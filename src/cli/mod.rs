@@ -186,6 +186,30 @@ pub struct LayoutArgs {
     /// Do not compare with glslangValidator even when it is installed.
     #[arg(long)]
     pub no_glslang: bool,
+    #[command(flatten)]
+    pub preprocess: PreprocessArgs,
+}
+
+/// The preprocessor's options, as `glslangValidator` and C compilers
+/// spell them.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PreprocessArgs {
+    /// A folder searched for `#include` (after the including file's own).
+    #[arg(short = 'I', long = "include", value_name = "DIR")]
+    pub include: Vec<PathBuf>,
+    /// Define a macro before the first line: NAME (as 1) or NAME=VALUE.
+    #[arg(short = 'D', long = "define", value_name = "NAME[=VALUE]",
+          value_parser = crate::preprocess::Options::define)]
+    pub defines: Vec<(String, String)>,
+}
+
+impl PreprocessArgs {
+    pub fn options(&self) -> crate::preprocess::Options {
+        crate::preprocess::Options {
+            include: self.include.clone(),
+            defines: self.defines.clone(),
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -208,6 +232,8 @@ pub struct TranslateArgs {
     /// Keep I/O blocks as blocks (shows naga's block-member scoping bug).
     #[arg(long, hide = true)]
     pub no_flatten: bool,
+    #[command(flatten)]
+    pub preprocess: PreprocessArgs,
 }
 
 /// Stack for the command: glsl-lang's tree of a shader at the port's
@@ -270,6 +296,7 @@ fn translate(a: &TranslateArgs) -> i32 {
     };
     let opts = PortOptions {
         flatten_io_blocks: !a.no_flatten,
+        preprocess: a.preprocess.options(),
     };
     let outcomes = jobs::translate_jobs(&jobs, opts);
     let targets = Targets {
@@ -327,7 +354,13 @@ fn translate(a: &TranslateArgs) -> i32 {
 }
 
 fn layout(a: &LayoutArgs) -> i32 {
-    let programs = match targets::layout_targets(a, PortOptions::default()) {
+    let programs = match targets::layout_targets(
+        a,
+        PortOptions {
+            preprocess: a.preprocess.options(),
+            ..PortOptions::default()
+        },
+    ) {
         Ok(p) => p,
         Err(d) => return fatal(&d),
     };

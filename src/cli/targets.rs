@@ -35,7 +35,7 @@ pub(super) fn layout_targets(
                     Location::file(t.clone()),
                 )
             })?;
-            programs.extend(Program::all(&m, None, opts));
+            programs.extend(Program::all(&m, None, opts.clone()));
         } else {
             program_names.push(t.clone());
         }
@@ -57,7 +57,7 @@ pub(super) fn layout_targets(
                 ));
             }
         }
-        programs.extend(Program::all(&m, Some(&program_names), opts));
+        programs.extend(Program::all(&m, Some(&program_names), opts.clone()));
     }
     if !files.is_empty() {
         let pick = |st| {

@@ -101,6 +101,9 @@ codes! {
     PortUndeclared = "port::undeclared", Shader;
     PortVersion = "port::version", Shader;
     PortUnsupported = "port::unsupported", Shader;
+    Preprocess = "preprocess::directive", Shader;
+    PreprocessError = "preprocess::error", Shader;
+    PreprocessInclude = "preprocess::include", Input;
     ProbeCase = "probe::case", Input;
     ProbeIo = "probe::io", Input;
     ProbeParse = "probe::parse", Input;

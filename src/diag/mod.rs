@@ -34,6 +34,9 @@ pub struct Location {
 
 impl Location {
     pub fn new(src: &SourceFile, range: Range<usize>) -> Self {
+        if let Some(o) = &src.origin {
+            return o.locate(range);
+        }
         let (line, column) = src.line_col(range.start);
         Self {
             file: src.name(),
@@ -159,10 +162,13 @@ pub fn is_bad_input(diags: &[Diagnostic]) -> bool {
 /// output is also what snapshots record). `sources` supplies the excerpts.
 pub fn render(diags: &[Diagnostic], sources: &[&SourceFile]) -> String {
     let mut files = SimpleFiles::new();
-    let ids: Vec<(String, usize)> = sources
-        .iter()
-        .map(|s| (s.name(), files.add(s.name(), s.text.clone())))
-        .collect();
+    let mut ids: Vec<(String, usize)> = Vec::new();
+    // A preprocessed source shows the files the user wrote.
+    for s in sources.iter().flat_map(|s| s.originals()) {
+        if !ids.iter().any(|(n, _)| *n == s.name()) {
+            ids.push((s.name(), files.add(s.name(), s.text.clone())));
+        }
+    }
     let id_of = |name: &str| ids.iter().find(|(n, _)| n == name).map(|(_, id)| *id);
     let mut out = String::new();
     for d in diags {

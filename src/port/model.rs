@@ -13,15 +13,19 @@ use crate::Stage;
 
 /// Switches of the port. Everything is on by default; turning a rewrite off
 /// exists to show what naga does without it (regression tests).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct PortOptions {
     pub flatten_io_blocks: bool,
+    /// Include path and predefined macros of the preprocessor, which runs
+    /// before the port.
+    pub preprocess: crate::preprocess::Options,
 }
 
 impl Default for PortOptions {
     fn default() -> Self {
         Self {
             flatten_io_blocks: true,
+            preprocess: Default::default(),
         }
     }
 }

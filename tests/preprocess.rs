@@ -1,0 +1,256 @@
+//! The preprocessor: macros, conditionals, `#include`, `#line`, expanded
+//! line for line before the port, with every diagnostic at the line the
+//! user wrote, inside a macro's expansion and inside an included file too.
+
+#[macro_use]
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use shadercheck::diag::{self, Diagnostic};
+use shadercheck::jobs::{self, Status};
+use shadercheck::port::PortOptions;
+use shadercheck::preprocess::{self, Options};
+use shadercheck::source::SourceFile;
+
+const DIR: &str = "tests/fixtures/preprocess";
+
+fn options() -> Options {
+    Options {
+        include: vec![PathBuf::from(DIR).join("include")],
+        defines: Vec::new(),
+    }
+}
+
+fn expand(text: &str) -> Result<SourceFile, Vec<Diagnostic>> {
+    preprocess::preprocess(&SourceFile::new("t.frag", text), &Options::default())
+}
+
+fn expanded(text: &str) -> String {
+    expand(text)
+        .unwrap_or_else(|d| panic!("{d:#?}"))
+        .text
+        .lines()
+        .map(str::trim_end)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn translate(path: &str, opts: Options) -> jobs::ShaderOutcome {
+    let job = &jobs::collect(&[PathBuf::from(path)]).expect("job")[0];
+    jobs::translate_job(
+        job,
+        PortOptions {
+            preprocess: opts,
+            ..PortOptions::default()
+        },
+    )
+}
+
+fn rendered(out: &jobs::ShaderOutcome) -> String {
+    let src: Vec<&SourceFile> = out.source.iter().collect();
+    diag::render(&out.diagnostics, &src)
+}
+
+#[test]
+fn a_shader_of_macros_and_includes_translates_line_for_line() {
+    let path = format!("{DIR}/macros.frag");
+    let out = translate(&path, options());
+    assert_eq!(out.status, Status::Translated, "{}", rendered(&out));
+    let original = std::fs::read_to_string(&path).unwrap();
+    let src = out.source.as_ref().unwrap();
+    // One line of the expansion per line written.
+    assert_eq!(src.text.lines().count(), original.lines().count());
+    let mut continued = false;
+    for (o, e) in original.lines().zip(src.text.lines()) {
+        let directive = continued || o.trim_start().starts_with('#');
+        continued = o.ends_with('\\');
+        // (A line a conditional excludes is empty.)
+        if !directive
+            && !e.is_empty()
+            && !["SATURATE", "MIX3", "SHININESS"]
+                .iter()
+                .any(|m| o.contains(m))
+        {
+            assert_eq!(o, e, "an unexpanded line is kept byte for byte");
+        }
+    }
+    let ported = out.ported.as_ref().unwrap();
+    snapshot!("preprocess__macros.frag", ported.text.clone());
+    // The included helpers are in the module, once (the include guard).
+    let wgsl = &out.translation.as_ref().unwrap().wgsl;
+    assert_eq!(wgsl.matches("fn lambert(").count(), 1, "{wgsl}");
+    assert!(wgsl.contains("32f"), "SHININESS expanded: {wgsl}");
+}
+
+#[test]
+fn a_naga_error_inside_a_macro_expansion_is_at_the_call_with_the_definition() {
+    let out = translate(&format!("{DIR}/expansion-error.frag"), Options::default());
+    assert_eq!(out.status, Status::Failed);
+    let d = &out.diagnostics[0];
+    assert_eq!(d.location.line, 8, "{d:#?}");
+    assert!(d.location.file.ends_with("expansion-error.frag"));
+    assert!(
+        d.related
+            .iter()
+            .any(|r| r.message.contains("macro `SHADE`") && r.location.line == 3),
+        "{d:#?}"
+    );
+    snapshot!("preprocess__expansion-error", rendered(&out));
+}
+
+#[test]
+fn an_error_in_an_included_file_is_at_its_own_line() {
+    let out = translate(&format!("{DIR}/included-error.frag"), Options::default());
+    assert_eq!(out.status, Status::Failed);
+    let d = &out.diagnostics[0];
+    assert!(d.location.file.ends_with("broken.glsl"), "{d:#?}");
+    assert_eq!((d.location.line, d.location.column), (3, 16));
+    let text = rendered(&out);
+    assert!(text.contains("return x * missing;"), "{text}");
+}
+
+#[test]
+fn rescanning_argument_expansion_and_self_reference_follow_c() {
+    let e = expanded(
+        "#define f(x) x + 1\n#define g f\n#define X X * 2\n#define P(a, b) a ## b\n\
+         int a = g(2);\nint b = X;\nint P(na, me) = f(f(3));\n",
+    );
+    let lines: Vec<&str> = e.lines().collect();
+    assert_eq!(lines.len(), 7);
+    assert_eq!(lines[4], "int a = 2 + 1;");
+    assert_eq!(lines[5], "int b = X * 2;");
+    assert_eq!(lines[6], "int name = 3 + 1 + 1;");
+}
+
+#[test]
+fn a_call_over_several_lines_keeps_the_lines_after_it() {
+    let e = expanded("#define ADD(a, b) (a + b)\nfloat x = ADD(1.0,\n  2.0);\nfloat y;\n");
+    assert_eq!(e, "\nfloat x = (1.0 + 2.0);\n\nfloat y;");
+}
+
+#[test]
+fn conditionals_nest_and_skip_what_they_exclude() {
+    let e = expanded(
+        "#define A 2\n#if A == 1\nbad1\n#elif A == 2\n#ifdef B\nbad2\n#else\ngood\n#endif\n\
+         #else\nbad3\n#endif\n#if !defined A || (A << 1) != 4\nbad4\n#endif\n",
+    );
+    assert_eq!(e.split_whitespace().collect::<Vec<_>>(), ["good"]);
+    assert_eq!(e.matches('\n').count(), 14);
+}
+
+#[test]
+fn line_renumbers_line_macro_but_diagnostics_stay_physical() {
+    let e = expanded("int a = __LINE__;\n#line 100\nint b = __LINE__;\n");
+    assert_eq!(e, "int a = 1;\n\nint b = 100;");
+}
+
+#[test]
+fn defines_from_the_command_line() {
+    let src = SourceFile::new("t.frag", "float k = LEVEL * SCALE;\n");
+    let opts = Options {
+        defines: vec![
+            Options::define("LEVEL=3").unwrap(),
+            Options::define("SCALE").unwrap(),
+        ],
+        ..Options::default()
+    };
+    assert_eq!(
+        preprocess::preprocess(&src, &opts).unwrap().text,
+        "float k = 3 * 1;\n"
+    );
+    assert!(Options::define("2x=1").is_err());
+}
+
+/// Each directive that cannot be expanded is an error at its own line.
+#[test]
+fn what_cannot_be_expanded_is_an_error_at_its_line() {
+    let cases: &[(&str, &str, usize)] = &[
+        ("#if FOO\n#endif\n", "`FOO` is not a macro", 1),
+        ("\n#if 1\nint a;\n", "has no `#endif`", 2),
+        ("#endif\n", "`#endif` without `#if`", 1),
+        ("#if 1\n#else\n#else\n#endif\n", "`#else` after `#else`", 3),
+        ("\n\n#error needs X\n", "#error needs X", 3),
+        ("#define A 1\n#define A 2\n", "redefined differently", 2),
+        (
+            "#define F(a, b) a\nint x = F(1);\n",
+            "takes 2 argument(s), but 1",
+            2,
+        ),
+        ("#define F(a) a\nint x = F(1;\n", "no closing `)`", 2),
+        ("#define GL_FOO 1\n", "reserved", 1),
+        (
+            "#include \"nowhere.glsl\"\n",
+            "cannot find `nowhere.glsl`",
+            1,
+        ),
+        ("#include nowhere\n", "needs a \"file\" or <file>", 1),
+        ("#line x\n", "needs a line number", 1),
+        ("#frobnicate\n", "unknown preprocessor directive", 1),
+        ("#if 1 / 0\n#endif\n", "division by zero", 1),
+    ];
+    for (text, message, line) in cases {
+        let d = expand(text).expect_err(text);
+        assert!(
+            d.iter()
+                .any(|d| d.message.contains(message) && d.location.line == *line),
+            "{text:?}: {d:#?}"
+        );
+    }
+}
+
+#[test]
+fn an_include_cycle_ends_with_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.glsl"), "#include \"b.glsl\"\n").unwrap();
+    std::fs::write(dir.path().join("b.glsl"), "#include \"a.glsl\"\n").unwrap();
+    let main = dir.path().join("main.frag");
+    std::fs::write(&main, "#version 330\n#include \"a.glsl\"\nvoid main() {}\n").unwrap();
+    let src = SourceFile::read(&main).unwrap();
+    let d = preprocess::preprocess(&src, &Options::default()).unwrap_err();
+    assert!(
+        d.iter().any(|d| d.message.contains("nested more than")),
+        "{d:#?}"
+    );
+}
+
+#[test]
+fn a_shader_without_directives_is_not_touched() {
+    let src = SourceFile::read(Path::new("glsl/3.3-phong.frag")).unwrap();
+    let out = preprocess::preprocess(&src, &Options::default()).unwrap();
+    assert!(out.origin.is_none());
+    assert_eq!(out.text, src.text);
+}
+
+#[test]
+fn the_cli_takes_include_folders_and_defines_and_a_missing_include_is_bad_input() {
+    let bin = env!("CARGO_BIN_EXE_shadercheck");
+    let ok = Command::new(bin)
+        .args(["translate", &format!("{DIR}/macros.frag"), "-I"])
+        .arg(format!("{DIR}/include"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stdout)
+    );
+    let missing = Command::new(bin)
+        .args(["translate", &format!("{DIR}/macros.frag")])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&missing.stdout);
+    assert_eq!(missing.status.code(), Some(2), "{text}");
+    assert!(text.contains("lighting.glsl:4:1"), "{text}");
+    assert!(
+        text.contains("cannot find `shared/constants.glsl`"),
+        "{text}"
+    );
+    let bad = Command::new(bin)
+        .args(["translate", &format!("{DIR}/macros.frag"), "-D", "1x"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
