@@ -367,6 +367,7 @@ pub fn layout_program(
             vertex: vs.path.display().to_string(),
             fragment: fs.path.display().to_string(),
             blocks: Vec::new(),
+            resources: Vec::new(),
             interface: Vec::new(),
             unused_outputs: Vec::new(),
             glslang: false,

@@ -10,9 +10,100 @@
 use serde::Serialize;
 
 use crate::diag::Location;
-use crate::port::{BlockId, Ported, PortedVar};
+use crate::port::{BlockId, Ported, PortedTexture, PortedVar};
 use crate::types::GlslType;
 use crate::Stage;
+
+/// A combined sampler as the port split it, and what naga's IR holds at
+/// its two bindings (WGSL's spelling: `texture_2d<f32>`, `sampler`).
+#[derive(Debug, Clone, Serialize)]
+pub struct TextureReflection {
+    #[serde(flatten)]
+    pub ported: PortedTexture,
+    pub ir_texture: Option<String>,
+    pub ir_sampler: Option<String>,
+}
+
+impl TextureReflection {
+    /// The IR holds a texture of the declared kind and a sampler of the
+    /// declared comparison at the two bindings.
+    pub fn agrees(&self) -> bool {
+        let t = &self.ported.ty;
+        let dims = t
+            .trim_start_matches(['i', 'u'])
+            .trim_start_matches("texture");
+        let (dim, arrayed) = match dims.strip_suffix("Array") {
+            Some(d) => (d, true),
+            None => (dims, false),
+        };
+        let want = format!(
+            "texture_{}{}{}",
+            if self.ported.shadow { "depth_" } else { "" },
+            dim.to_lowercase(),
+            if arrayed { "_array" } else { "" }
+        );
+        let sampler = if self.ported.shadow {
+            "sampler_comparison"
+        } else {
+            "sampler"
+        };
+        self.ir_texture
+            .as_deref()
+            .is_some_and(|ir| ir.split('<').next() == Some(want.as_str()))
+            && self.ir_sampler.as_deref() == Some(sampler)
+    }
+}
+
+/// WGSL's name of a texture or sampler type of naga's IR.
+fn resource_type(inner: &naga::TypeInner) -> Option<String> {
+    use naga::{ImageClass, ImageDimension as D, ScalarKind as K};
+    match inner {
+        naga::TypeInner::Sampler { comparison } => Some(
+            if *comparison {
+                "sampler_comparison"
+            } else {
+                "sampler"
+            }
+            .into(),
+        ),
+        naga::TypeInner::Image {
+            dim,
+            arrayed,
+            class,
+        } => {
+            let dim = match dim {
+                D::D1 => "1d",
+                D::D2 => "2d",
+                D::D3 => "3d",
+                D::Cube => "cube",
+            };
+            let array = if *arrayed { "_array" } else { "" };
+            Some(match class {
+                ImageClass::Depth { .. } => format!("texture_depth_{dim}{array}"),
+                ImageClass::Sampled { kind, .. } => {
+                    let k = match kind {
+                        K::Sint => "i32",
+                        K::Uint => "u32",
+                        _ => "f32",
+                    };
+                    format!("texture_{dim}{array}<{k}>")
+                }
+                _ => format!("storage_texture_{dim}{array}"),
+            })
+        }
+        _ => None,
+    }
+}
+
+fn resource_at(m: &naga::Module, binding: u32) -> Option<String> {
+    let gv = m.global_variables.iter().map(|(_, g)| g).find(|g| {
+        g.space == naga::AddressSpace::Handle
+            && g.binding
+                .as_ref()
+                .is_some_and(|b| b.group == 0 && b.binding == binding)
+    })?;
+    resource_type(&m.types[gv.ty].inner)
+}
 
 /// A member as one IR view places it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -57,6 +148,7 @@ pub struct ShaderReflection {
     pub file: String,
     pub stage: Stage,
     pub blocks: Vec<BlockReflection>,
+    pub textures: Vec<TextureReflection>,
     pub inputs: Vec<PortedVar>,
     pub outputs: Vec<PortedVar>,
 }
@@ -129,10 +221,20 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
             }
         })
         .collect();
+    let textures = p
+        .textures
+        .iter()
+        .map(|t| TextureReflection {
+            ported: t.clone(),
+            ir_texture: module.and_then(|m| resource_at(m, t.texture_binding)),
+            ir_sampler: module.and_then(|m| resource_at(m, t.sampler_binding)),
+        })
+        .collect();
     ShaderReflection {
         file: p.source.name(),
         stage: p.stage,
         blocks,
+        textures,
         inputs: p.inputs.clone(),
         outputs: p.outputs.clone(),
     }

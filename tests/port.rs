@@ -45,6 +45,8 @@ fn ported_fixtures_match_snapshots() {
         "bool-members.frag",
         "padded-arrays.frag",
         "two-row-matrices.frag",
+        "samplers.frag",
+        "samplers330.frag",
     ] {
         let p = ported(&format!("tests/fixtures/port/{f}"));
         snapshot!(common::snap_name("port", f), explain(&p));
@@ -562,4 +564,101 @@ fn a_padded_array_used_whole_is_an_error_at_the_use() {
     assert_eq!(e.len(), 1, "{e:?}");
     assert_eq!(e[0].1, 6, "{e:?}");
     assert!(e[0].2.contains("whole array"), "{e:?}");
+}
+
+#[test]
+fn combined_samplers_split_into_textures_and_samplers_with_their_own_bindings() {
+    let p = ported("tests/fixtures/port/samplers.frag");
+    let t: Vec<_> = p
+        .textures
+        .iter()
+        .map(|t| {
+            (
+                t.name.as_str(),
+                t.ty.as_str(),
+                t.texture_binding,
+                t.sampler_binding,
+                t.shadow,
+            )
+        })
+        .collect();
+    assert_eq!(
+        t,
+        [
+            ("diffuseMap", "texture2D", 0, 1, false),
+            ("environment", "textureCube", 2, 3, false),
+            ("shadowMap", "texture2D", 4, 5, true),
+            ("layers[0]", "texture2D", 6, 7, false),
+            ("layers[1]", "texture2D", 8, 9, false),
+        ]
+    );
+    assert!(p
+        .text
+        .contains("texture(sampler2D(diffuseMap, diffuseMap_sampler), uv)"));
+    assert!(p
+        .text
+        .contains("texture(samplerCube(environment, environment_sampler), reflected)"));
+    // shadow2DProj's vec4 result, rebuilt from the core function's float.
+    assert!(p.text.contains(
+        "vec4(vec3(textureProj(sampler2DShadow(shadowMap, shadowMap_sampler), shadowCoord)), 1.0).r"
+    ));
+    assert!(p
+        .text
+        .contains("texture(sampler2D(layers_0, layers_0_sampler), uv * 4.0)"));
+    // The IR holds what the port declared (a depth texture for the shadow map).
+    let r = shadercheck::reflect::reflect(&p, Some(&translate::translate(&p).unwrap().module));
+    assert!(r.textures.iter().all(|t| t.agrees()), "{:#?}", r.textures);
+    assert_eq!(
+        r.textures[2].ir_texture.as_deref(),
+        Some("texture_depth_2d")
+    );
+}
+
+#[test]
+fn an_array_texture_layer_is_rounded_as_glsl_does_not_truncated_as_naga_does() {
+    let p = ported("tests/fixtures/port/samplers330.frag");
+    assert!(p.text.contains(
+        "texture(sampler2DArray(atlas, atlas_sampler), shadercheck_layer3z(vec3(uv, 1.0)))"
+    ));
+    assert!(p
+        .text
+        .contains("vec3 shadercheck_layer3z(vec3 p) { p.z = floor(p.z + 0.5); return p; }"));
+    let wgsl = translate::translate(&p).unwrap().wgsl;
+    assert!(wgsl.contains("floor("), "{wgsl}");
+}
+
+#[test]
+fn sampler_uses_the_port_cannot_split_are_errors_at_their_lines() {
+    let cases = [
+        (
+            "uniform isampler2D ids;\nin vec2 uv;\nout vec4 c;\nvoid main() { c = vec4(texture(ids, uv)); }\n",
+            "integer texture `ids`",
+            4,
+        ),
+        (
+            "uniform sampler2D t[2];\nuniform int k;\nin vec2 uv;\nout vec4 c;\nvoid main() { c = texture(t[k], uv); }\n",
+            "indexed by other than a constant",
+            5,
+        ),
+        (
+            "uniform sampler2D t[2];\nin vec2 uv;\nout vec4 c;\nvoid main() { c = texture(t[2], uv); }\n",
+            "indexed by other than a constant in range",
+            4,
+        ),
+        (
+            "uniform sampler2D t;\nin vec2 uv;\nout vec4 c;\nvec4 f(sampler2D s) { return texture(s, uv); }\nvoid main() { c = f(t); }\n",
+            "takes a combined sampler",
+            4,
+        ),
+    ];
+    for (body, message, line) in cases {
+        let src = SourceFile::new("t.frag", format!("#version 330\n{body}"));
+        let d =
+            port::port_standalone(&src, Stage::Fragment, PortOptions::default()).expect_err(body);
+        assert!(
+            d.iter()
+                .any(|d| d.message.contains(message) && d.location.line == line + 1),
+            "{body}: {d:#?}"
+        );
+    }
 }

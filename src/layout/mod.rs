@@ -71,12 +71,79 @@ pub struct ProgramLayout {
     pub vertex: String,
     pub fragment: String,
     pub blocks: Vec<BlockTable>,
+    /// Textures and samplers (split from combined samplers), beside the blocks.
+    pub resources: Vec<ResourceRow>,
     pub interface: Vec<InterfaceRow>,
     /// Vertex outputs no fragment input reads.
     pub unused_outputs: Vec<String>,
     /// Whether glslang's reflection was compared (false: not installed, or it failed).
     pub glslang: bool,
     pub diagnostics: Vec<Diagnostic>,
+}
+
+/// A combined sampler's texture and sampler bindings, in the stages that
+/// declare it, and what naga's IR holds there.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResourceRow {
+    pub name: String,
+    pub combined: String,
+    pub texture: String,
+    pub texture_binding: u32,
+    pub sampler: String,
+    pub sampler_binding: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unit: Option<u32>,
+    pub stages: Vec<Stage>,
+    pub ir_texture: Option<String>,
+    pub ir_sampler: Option<String>,
+    pub agrees: bool,
+}
+
+/// The resource rows of a program's stages, one per name.
+fn resources(shaders: &[(&ShaderReflection, Stage)]) -> (Vec<ResourceRow>, Vec<Diagnostic>) {
+    let mut rows: Vec<ResourceRow> = Vec::new();
+    let mut diags = Vec::new();
+    for (shader, stage) in shaders {
+        for t in &shader.textures {
+            let p = &t.ported;
+            if let Some(r) = rows.iter_mut().find(|r| r.name == p.name) {
+                r.stages.push(*stage);
+                continue;
+            }
+            if !t.agrees() {
+                diags.push(Diagnostic::error(
+                    crate::diag::Code::LayoutMismatch,
+                    format!(
+                        "naga's IR holds {} and {} at the bindings of `{} {}` (expected its \
+                        texture and sampler)",
+                        t.ir_texture.as_deref().unwrap_or("nothing"),
+                        t.ir_sampler.as_deref().unwrap_or("nothing"),
+                        p.combined,
+                        p.name
+                    ),
+                    p.location.clone(),
+                ));
+            }
+            rows.push(ResourceRow {
+                name: p.name.clone(),
+                combined: p.combined.clone(),
+                texture: p.ty.clone(),
+                texture_binding: p.texture_binding,
+                sampler: if p.shadow {
+                    "samplerShadow".into()
+                } else {
+                    "sampler".into()
+                },
+                sampler_binding: p.sampler_binding,
+                unit: p.unit,
+                stages: vec![*stage],
+                ir_texture: t.ir_texture.clone(),
+                ir_sampler: t.ir_sampler.clone(),
+                agrees: t.agrees(),
+            });
+        }
+    }
+    (rows, diags)
 }
 
 /// Everything `shadercheck layout` reports.
@@ -117,11 +184,14 @@ pub fn check_shader(name: &str, shader: &ShaderReflection, stage: Stage) -> Prog
         Stage::Vertex => (shader.file.clone(), String::new()),
         Stage::Fragment => (String::new(), shader.file.clone()),
     };
+    let (resources, d) = resources(&[(shader, stage)]);
+    diags.extend(d);
     ProgramLayout {
         name: name.to_string(),
         vertex,
         fragment,
         blocks,
+        resources,
         interface: Vec::new(),
         unused_outputs: Vec::new(),
         glslang: false,
@@ -165,11 +235,14 @@ pub fn check_program(
     }
     let (interface, unused, idiags) = crate::interface::check_interface(vs, fs, renames);
     diags.extend(idiags);
+    let (resources, d) = resources(&[(vs, Stage::Vertex), (fs, Stage::Fragment)]);
+    diags.extend(d);
     ProgramLayout {
         name: name.to_string(),
         vertex: vs.file.clone(),
         fragment: fs.file.clone(),
         blocks,
+        resources,
         interface,
         unused_outputs: unused,
         glslang: false,

@@ -37,9 +37,9 @@ use crate::source::SourceFile;
 use crate::Stage;
 pub use model::{
     gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
-    PortedVar, Rewrite,
+    PortedTexture, PortedVar, Rewrite,
 };
-pub use plan::{plan_program, plan_standalone};
+pub use plan::{plan_program, plan_standalone, sampler_key, texture_key};
 pub use rewrite::port;
 pub use scan::{scan, Packing};
 

@@ -89,6 +89,27 @@ pub struct PortedVar {
     pub source: Location,
 }
 
+/// A combined sampler split into a texture and a sampler (Vulkan GLSL).
+#[derive(Debug, Clone, Serialize)]
+pub struct PortedTexture {
+    /// As written: `tex`, or an element `tex[1]`.
+    pub name: String,
+    /// The texture's and the sampler's names in the ported GLSL.
+    pub texture: String,
+    pub sampler: String,
+    /// `texture2D`, and the combined type as written (`sampler2D`).
+    pub ty: String,
+    pub combined: String,
+    /// A depth-comparison sampler.
+    pub shadow: bool,
+    pub texture_binding: u32,
+    pub sampler_binding: u32,
+    /// The GL texture unit the declaration names (`layout(binding = N)`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unit: Option<u32>,
+    pub location: Location,
+}
+
 /// One rewrite, for `translate --explain`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Rewrite {
@@ -105,6 +126,7 @@ pub struct Ported {
     pub map: SourceMap,
     pub rewrites: Vec<Rewrite>,
     pub blocks: Vec<PortedBlock>,
+    pub textures: Vec<PortedTexture>,
     pub inputs: Vec<PortedVar>,
     pub outputs: Vec<PortedVar>,
     pub warnings: Vec<Diagnostic>,

@@ -91,7 +91,25 @@ fn block_names(s: &Scanned, stage: Stage) -> Vec<(String, Option<u32>)> {
     if !s.loose_uniforms.is_empty() {
         names.push((gathered_block_name(stage).to_string(), None));
     }
+    // After the blocks: a GL texture unit (`layout(binding)` on a sampler)
+    // is not a uniform-buffer binding, so it is not honoured here.
+    for sampler in &s.samplers {
+        for e in sampler.elements() {
+            names.push((texture_key(&e), None));
+            names.push((sampler_key(&e), None));
+        }
+    }
     names
+}
+
+/// The link plan's key of a combined sampler's texture (`tex`, `tex[1]`).
+pub fn texture_key(element: &str) -> String {
+    format!("texture {element}")
+}
+
+/// The link plan's key of a combined sampler's sampler.
+pub fn sampler_key(element: &str) -> String {
+    format!("sampler {element}")
 }
 
 fn assign_bindings(

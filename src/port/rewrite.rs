@@ -7,7 +7,7 @@ use std::ops::Range;
 use super::edit::Editor;
 use super::model::{
     gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
-    PortedVar, Rewrite,
+    PortedTexture, PortedVar, Rewrite,
 };
 use super::plan::FreeNumbers;
 use super::scan::{self, Direction, Packing, Scanned, Use};
@@ -56,6 +56,35 @@ const LEGACY_BUILTINS: &[&str] = &[
     "ftransform",
 ];
 
+/// Generated text, each piece attributed to an original offset.
+type Pieces = Vec<(String, usize)>;
+
+/// GLSL 1.x texture functions by glsl-lang's (lowercased) name, their core
+/// name, and whether the result was a `vec4` the core function returns as
+/// a `float` (the shadow functions).
+const LEGACY_TEXTURE_FUNCTIONS: &[(&str, &str, bool)] = &[
+    ("texture1d", "texture", false),
+    ("texture2d", "texture", false),
+    ("texture3d", "texture", false),
+    ("texturecube", "texture", false),
+    ("texture1dproj", "textureProj", false),
+    ("texture2dproj", "textureProj", false),
+    ("texture3dproj", "textureProj", false),
+    ("texture1dlod", "textureLod", false),
+    ("texture2dlod", "textureLod", false),
+    ("texture3dlod", "textureLod", false),
+    ("texturecubelod", "textureLod", false),
+    ("texture1dprojlod", "textureProjLod", false),
+    ("texture2dprojlod", "textureProjLod", false),
+    ("texture3dprojlod", "textureProjLod", false),
+    ("shadow1d", "texture", true),
+    ("shadow2d", "texture", true),
+    ("shadow1dproj", "textureProj", true),
+    ("shadow2dproj", "textureProj", true),
+    ("shadow1dlod", "textureLod", true),
+    ("shadow2dlod", "textureLod", true),
+];
+
 /// Ports one scanned shader under a link plan: every rewrite pass in turn.
 pub fn port(
     src: &SourceFile,
@@ -74,16 +103,20 @@ pub fn port(
         rewrites: Vec::new(),
         errors: s.errors.clone(),
         blocks: Vec::new(),
+        textures: Vec::new(),
         inputs: Vec::new(),
         outputs: Vec::new(),
         prelude: String::new(),
         taken: s.globals.clone(),
         widened: Vec::new(),
+        helpers: BTreeMap::new(),
     };
     p.version();
     p.legacy_builtins();
     p.uniform_blocks();
     p.loose_uniforms();
+    p.samplers();
+    p.legacy_texture_functions();
     p.io_vars();
     p.io_blocks();
     p.frag_outputs();
@@ -116,6 +149,7 @@ pub fn port(
         map,
         rewrites,
         blocks: p.blocks,
+        textures: p.textures,
         inputs,
         outputs,
         warnings: s.warnings.clone(),
@@ -132,6 +166,7 @@ struct Porter<'a> {
     rewrites: Vec<Rewrite>,
     errors: Vec<Diagnostic>,
     blocks: Vec<PortedBlock>,
+    textures: Vec<PortedTexture>,
     inputs: Vec<PortedVar>,
     outputs: Vec<PortedVar>,
     /// Declarations generated after `#version` (fragment outputs).
@@ -140,6 +175,8 @@ struct Porter<'a> {
     taken: BTreeSet<String>,
     /// Fragment outputs widened from vec3 to vec4: (private name, output name).
     widened: Vec<(String, String)>,
+    /// Generated helper functions by what they do, with their names.
+    helpers: BTreeMap<String, String>,
 }
 
 impl Porter<'_> {
@@ -651,6 +688,291 @@ impl Porter<'_> {
             members,
             location: self.loc(first.range.clone()),
         });
+    }
+
+    /// Combined samplers become a texture and a sampler (naga's GLSL
+    /// front end takes only Vulkan GLSL's separate ones), each use the
+    /// combined constructor `sampler2D(tex, tex_sampler)`, which every
+    /// texture function takes. An array becomes one pair per element
+    /// (WGSL has no arrays of textures without `binding_array`), indexed
+    /// by constants only.
+    fn samplers(&mut self) {
+        let s = self.s;
+        // One replacement per declaration statement (`uniform sampler2D a, b;`).
+        let mut decls: BTreeMap<usize, (Range<usize>, Pieces)> = BTreeMap::new();
+        for d in &s.samplers {
+            let mut pairs = Vec::new();
+            for (i, element) in d.elements().iter().enumerate() {
+                let base = match d.array {
+                    Some(_) => format!("{}_{i}", d.name),
+                    None => d.name.clone(),
+                };
+                let texture = if d.array.is_some() {
+                    self.fresh(&base)
+                } else {
+                    base.clone()
+                };
+                let sampler = self.fresh(&format!("{base}_sampler"));
+                let at = d.name_range.start;
+                let tb = self.binding(&super::plan::texture_key(element), at);
+                let sb = self.binding(&super::plan::sampler_key(element), at);
+                let kind = if d.shadow { "samplerShadow" } else { "sampler" };
+                pairs.push((
+                    format!(
+                        "layout(set = 0, binding = {tb}) uniform {} {texture}; \
+                        layout(set = 0, binding = {sb}) uniform {kind} {sampler};",
+                        d.texture
+                    ),
+                    at,
+                ));
+                self.log(
+                    at,
+                    format!(
+                        "`{} {element}` split into `{} {texture}` (binding {tb}) and `{kind} \
+                        {sampler}` (binding {sb})",
+                        d.combined, d.texture
+                    ),
+                );
+                self.textures.push(PortedTexture {
+                    name: element.clone(),
+                    texture: texture.clone(),
+                    sampler: sampler.clone(),
+                    ty: d.texture.clone(),
+                    combined: d.combined.clone(),
+                    shadow: d.shadow,
+                    texture_binding: tb,
+                    sampler_binding: sb,
+                    unit: d.unit,
+                    location: self.loc(d.range.clone()),
+                });
+            }
+            let entry = decls
+                .entry(d.range.start)
+                .or_insert_with(|| (d.range.clone(), Vec::new()));
+            entry.1.extend(pairs.join_pieces(" "));
+        }
+        for (range, pieces) in decls.into_values() {
+            self.ed.replace_pieces(range, pieces);
+        }
+        self.sampler_uses();
+    }
+
+    /// Every use of a combined sampler, as the combined constructor.
+    fn sampler_uses(&mut self) {
+        let by_name: BTreeMap<&str, &scan::SamplerDecl> = self
+            .s
+            .samplers
+            .iter()
+            .map(|d| (d.name.as_str(), d))
+            .collect();
+        let pair = |p: &Porter, element: &str| {
+            p.textures
+                .iter()
+                .find(|t| t.name == element)
+                .map(|t| format!("{}({}, {})", t.combined, t.texture, t.sampler))
+        };
+        let indexed: Vec<Range<usize>> = self
+            .s
+            .uses
+            .iter()
+            .filter_map(|u| match u {
+                Use::Indexed { name, range, .. } if by_name.contains_key(name.as_str()) => {
+                    Some(range.clone())
+                }
+                _ => None,
+            })
+            .collect();
+        for u in &self.s.uses {
+            match u {
+                Use::Indexed { name, index, range } => {
+                    let Some(d) = by_name.get(name.as_str()) else {
+                        continue;
+                    };
+                    let element = index
+                        .filter(|i| d.array.is_some_and(|n| *i < n))
+                        .and_then(|i| pair(self, &format!("{name}[{i}]")));
+                    if element.is_some() {
+                        self.round_array_layer(d, range);
+                    }
+                    match element {
+                        Some(with) => self.ed.replace(range.clone(), with),
+                        None => self.errors.push(
+                            Diagnostic::error(
+                                crate::diag::Code::PortUnsupported,
+                                format!(
+                                    "sampler array `{name}` indexed by other than a constant \
+                                    in range"
+                                ),
+                                self.loc(range.clone()),
+                            )
+                            .with_note(
+                                "WGSL has no arrays of textures (without `binding_array`): \
+                                the port splits the array into one texture per element, \
+                                so each use needs a constant index",
+                            ),
+                        ),
+                    }
+                }
+                Use::Var { name, range } => {
+                    let Some(d) = by_name.get(name.as_str()) else {
+                        continue;
+                    };
+                    if indexed
+                        .iter()
+                        .any(|r| r.start <= range.start && range.end <= r.end)
+                    {
+                        continue;
+                    }
+                    if let Some(f) = self.filtered_integer_sampling(d, range) {
+                        self.errors.push(
+                            Diagnostic::error(
+                                crate::diag::Code::PortUnsupported,
+                                format!(
+                                    "`{f}` of the integer texture `{name}`: WGSL samples \
+                                    only float textures"
+                                ),
+                                self.loc(range.clone()),
+                            )
+                            .with_note(
+                                "read it with `texelFetch` (GL samples integer textures \
+                                with nearest filtering only)",
+                            ),
+                        );
+                        continue;
+                    }
+                    self.round_array_layer(d, range);
+                    match (d.array, pair(self, name)) {
+                        (None, Some(with)) => self.ed.replace(range.clone(), with),
+                        _ => self.errors.push(Diagnostic::error(
+                            crate::diag::Code::PortUnsupported,
+                            format!("sampler array `{name}` used whole: index it by a constant"),
+                            self.loc(range.clone()),
+                        )),
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// The sampling function (not `texelFetch`, `textureSize`) an integer
+    /// sampler at `at` is the first argument of, if any.
+    fn filtered_integer_sampling(
+        &self,
+        d: &scan::SamplerDecl,
+        at: &Range<usize>,
+    ) -> Option<String> {
+        if !(d.texture.starts_with('i') || d.texture.starts_with('u')) {
+            return None;
+        }
+        self.sampling_call(at).map(|(name, _)| name.to_string())
+    }
+
+    /// The sampling call (not `texelFetch`, `textureSize`) whose first
+    /// argument is at `at`: its name and argument ranges.
+    fn sampling_call(&self, at: &Range<usize>) -> Option<(&str, &[Range<usize>])> {
+        self.s.uses.iter().find_map(|u| match u {
+            Use::Call { name, args, .. } => {
+                let first = args.first().is_some_and(|a| a == at);
+                let lower = name.to_lowercase();
+                let sampling = (lower.starts_with("texture") || lower.starts_with("shadow"))
+                    && ![
+                        "texturesize",
+                        "texturequerylevels",
+                        "texturesamples",
+                        "texelfetch",
+                    ]
+                    .contains(&lower.as_str());
+                (first && sampling).then_some((name.as_str(), args.as_slice()))
+            }
+            _ => None,
+        })
+    }
+
+    /// GLSL picks an array texture's layer as `floor(layer + 0.5)` (GLSL
+    /// 4.60 section 8.9); naga's `i32(layer)` truncates, so `0.7` would
+    /// read layer 0 instead of 1. The coordinate is rounded first.
+    fn round_array_layer(&mut self, d: &scan::SamplerDecl, at: &Range<usize>) {
+        let Some(size_and_layer) = (match (d.texture.trim_start_matches(['i', 'u']), d.shadow) {
+            ("texture1DArray", false) => Some((2, 'y')),
+            ("texture1DArray", true) | ("texture2DArray", false) => {
+                Some((3, if d.shadow { 'y' } else { 'z' }))
+            }
+            ("texture2DArray", true) | ("textureCubeArray", false) => {
+                Some((4, if d.shadow { 'z' } else { 'w' }))
+            }
+            _ => None,
+        }) else {
+            return;
+        };
+        let Some(coord) = self
+            .sampling_call(at)
+            .and_then(|(_, args)| args.get(1).cloned())
+        else {
+            return;
+        };
+        let (n, c) = size_and_layer;
+        let key = format!("shadercheck_layer{n}{c}");
+        let helper = match self.helpers.get(&key) {
+            Some(h) => h.clone(),
+            None => {
+                let h = self.fresh(&key);
+                self.prelude.push_str(&format!(
+                    "\nvec{n} {h}(vec{n} p) {{ p.{c} = floor(p.{c} + 0.5); return p; }}"
+                ));
+                self.helpers.insert(key, h.clone());
+                h
+            }
+        };
+        self.ed
+            .insert(coord.start, format!("{helper}("), coord.start);
+        self.ed.insert(coord.end, ")", coord.start);
+        self.log(
+            coord.start,
+            format!(
+                "array layer of `{}` rounded as GLSL does (naga truncates it)",
+                d.name
+            ),
+        );
+    }
+
+    /// `texture2D`, `textureCube`, `shadow2D`, ... (GLSL 1.x, removed from
+    /// the core profile) become `texture`, `textureProj`, `textureLod`; a
+    /// shadow function's `vec4` result is rebuilt from the core `float`
+    /// (GL's default depth mode, luminance: `(r, r, r, 1)`).
+    fn legacy_texture_functions(&mut self) {
+        for u in &self.s.uses {
+            let Use::Call {
+                name,
+                name_range,
+                range,
+                ..
+            } = u
+            else {
+                continue;
+            };
+            let lower = name.to_lowercase();
+            let Some((_, core, shadow)) = LEGACY_TEXTURE_FUNCTIONS
+                .iter()
+                .find(|(legacy, _, _)| *legacy == lower)
+            else {
+                continue;
+            };
+            if self.s.globals.contains(name.as_str()) {
+                continue; // the shader's own function of that name
+            }
+            self.ed.replace(name_range.clone(), *core);
+            if *shadow {
+                self.ed.insert(range.start, "vec4(vec3(", range.start);
+                self.ed.insert(range.end, "), 1.0)", range.start);
+            }
+            let what = if *shadow {
+                format!("`{name}` -> `vec4(vec3({core}(...)), 1.0)` (its GLSL 1.x result)")
+            } else {
+                format!("`{name}` -> `{core}`")
+            };
+            self.log(range.start, what);
+        }
     }
 
     fn is_varying(&self, dir: Direction) -> bool {

@@ -109,9 +109,76 @@ pub struct LooseUniform {
     pub name_range: Range<usize>,
 }
 
+/// The texture and sampler types a combined sampler splits into, by
+/// glsl-lang's (lowercased) type name: `(texture, combined, shadow)`.
+pub fn sampler_kind(lower: &str) -> Option<(String, String, bool)> {
+    let (prefix, rest) = match lower.as_bytes().first() {
+        Some(b'i') | Some(b'u') if lower[1..].starts_with("sampler") => (&lower[..1], &lower[8..]),
+        _ => ("", lower.strip_prefix("sampler")?),
+    };
+    let (dims, shadow) = match rest.strip_suffix("shadow") {
+        Some(d) => (d, true),
+        None => (rest, false),
+    };
+    let dims = match dims {
+        "1d" => "1D",
+        "2d" => "2D",
+        "3d" => "3D",
+        "cube" => "Cube",
+        "1darray" => "1DArray",
+        "2darray" => "2DArray",
+        "cubearray" => "CubeArray",
+        _ => return None,
+    };
+    if shadow && (!prefix.is_empty() || dims == "3D") {
+        return None;
+    }
+    let combined = format!(
+        "{prefix}sampler{dims}{}",
+        if shadow { "Shadow" } else { "" }
+    );
+    Some((format!("{prefix}texture{dims}"), combined, shadow))
+}
+
+/// A combined sampler uniform (`uniform sampler2D tex;`, `tex[2]`).
+#[derive(Debug, Clone)]
+pub struct SamplerDecl {
+    pub name: String,
+    /// The texture type it splits into (`texture2D`).
+    pub texture: String,
+    /// The combined type, which is also its constructor (`sampler2D`).
+    pub combined: String,
+    /// A depth-comparison sampler (`sampler2DShadow`).
+    pub shadow: bool,
+    pub array: Option<u32>,
+    /// `layout(binding = N)` as written: a GL texture unit.
+    pub unit: Option<u32>,
+    /// The whole declaration statement, including its `;`.
+    pub range: Range<usize>,
+    pub name_range: Range<usize>,
+}
+
+impl SamplerDecl {
+    /// The names of its textures: itself, or one per array element.
+    pub fn elements(&self) -> Vec<String> {
+        match self.array {
+            None => vec![self.name.clone()],
+            Some(n) => (0..n).map(|i| format!("{}[{i}]", self.name)).collect(),
+        }
+    }
+}
+
 /// A name used in a function body.
 #[derive(Debug, Clone)]
 pub enum Use {
+    /// A call of a function by name (`texture2D(...)`): the range of the
+    /// name and of the whole call.
+    Call {
+        name: String,
+        name_range: Range<usize>,
+        range: Range<usize>,
+        args: Vec<Range<usize>>,
+    },
     /// `base.member`, with the range of the whole expression and of `member`.
     Member {
         base: String,
@@ -142,6 +209,7 @@ pub struct Scanned {
     pub prelude_end: usize,
     pub uniform_blocks: Vec<UniformBlock>,
     pub loose_uniforms: Vec<LooseUniform>,
+    pub samplers: Vec<SamplerDecl>,
     pub io_vars: Vec<IoVar>,
     pub io_blocks: Vec<IoBlock>,
     /// Every name declared at global scope (variables, functions, structs, instances).
@@ -385,6 +453,29 @@ impl Scanner<'_> {
         }
     }
 
+    /// A combined sampler as a function parameter: naga cannot take one
+    /// (it needs the texture and the sampler apart).
+    fn sampler_parameters(&mut self, p: &ast::FunctionPrototype) {
+        for param in &p.parameters {
+            let ty = match &param.content {
+                ast::FunctionParameterDeclarationData::Named(_, d) => &d.ty,
+                ast::FunctionParameterDeclarationData::Unnamed(_, t) => t,
+            };
+            let lower = format!("{:?}", ty.ty.content).to_lowercase();
+            if sampler_kind(&lower).is_some() {
+                self.unsupported(
+                    span(param),
+                    format!(
+                        "function `{}` takes a combined sampler, which the port cannot split",
+                        p.name.0
+                    ),
+                    "use the sampler uniform in the function body directly, or pass the \
+                    texture coordinates instead",
+                );
+            }
+        }
+    }
+
     fn unsupported(&mut self, range: Range<usize>, what: impl Into<String>, hint: &str) {
         let mut d = Diagnostic::error(crate::diag::Code::PortUnsupported, what, self.loc(range));
         if !hint.is_empty() {
@@ -401,6 +492,7 @@ impl Scanner<'_> {
                 if f.prototype.name.0 == "main" {
                     self.out.main_name = Some(span(&f.prototype.name));
                 }
+                self.sampler_parameters(&f.prototype);
                 self.out.globals.insert(f.prototype.name.0.to_string());
             }
             ast::ExternalDeclarationData::Declaration(d) => self.declaration(d, range),
@@ -670,6 +762,35 @@ impl Scanner<'_> {
             };
             match q.storage.as_deref() {
                 Some("uniform") => {
+                    let kind = match &ty {
+                        GlslType::Opaque { name } => sampler_kind(name).map(|k| (k, None)),
+                        GlslType::Array { element, len } => match &**element {
+                            GlslType::Opaque { name } => sampler_kind(name).map(|k| (k, *len)),
+                            _ => None,
+                        },
+                        _ => None,
+                    };
+                    if let Some(((texture, combined, shadow), len)) = kind {
+                        if matches!(ty, GlslType::Array { .. }) && len.is_none() {
+                            self.unsupported(
+                                range.clone(),
+                                format!("sampler array `{name}` has no size"),
+                                "give the array its size",
+                            );
+                            continue;
+                        }
+                        self.out.samplers.push(SamplerDecl {
+                            name,
+                            texture,
+                            combined,
+                            shadow,
+                            array: len,
+                            unit: q.binding,
+                            range: range.clone(),
+                            name_range: span(ident),
+                        });
+                        continue;
+                    }
                     if ty.is_opaque() {
                         self.unsupported(
                             range.clone(),
@@ -984,6 +1105,31 @@ struct UseCollector {
 impl Visitor for UseCollector {
     fn visit_expr(&mut self, e: &ast::Expr) -> Visit {
         match &e.content {
+            ast::ExprData::FunCall(f, args) => {
+                let name = match &f.content {
+                    ast::FunIdentifierData::Expr(x) => match &x.content {
+                        ast::ExprData::Variable(id) => Some(id.0.to_string()),
+                        _ => None,
+                    },
+                    ast::FunIdentifierData::TypeSpecifier(t) if t.array_specifier.is_none() => {
+                        match &t.ty.content {
+                            ast::TypeSpecifierNonArrayData::TypeName(n) => Some(n.0.to_string()),
+                            // `texture2D(...)` reads as a constructor of the
+                            // Vulkan type `texture2D`.
+                            other => Some(format!("{other:?}")),
+                        }
+                    }
+                    _ => None,
+                };
+                if let Some(name) = name {
+                    self.uses.push(Use::Call {
+                        name,
+                        name_range: span(f),
+                        range: span(e),
+                        args: args.iter().map(span).collect(),
+                    });
+                }
+            }
             ast::ExprData::Variable(id) => self.uses.push(Use::Var {
                 name: id.0.to_string(),
                 range: span(e),

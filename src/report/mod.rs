@@ -277,6 +277,38 @@ pub fn layout_text(r: &crate::layout::LayoutReport) -> String {
             }
             s.push_str(&table(&rows, "    "));
         }
+        if !p.resources.is_empty() {
+            s.push_str("  textures and samplers (split from combined samplers)\n");
+            let mut rows = vec![[
+                "binding".to_string(),
+                "declared".into(),
+                "as".into(),
+                "naga IR".into(),
+                "stages".into(),
+                "".into(),
+            ]];
+            for r in &p.resources {
+                let stages: Vec<&str> = r.stages.iter().map(|st| st.name()).collect();
+                let unit = r.unit.map_or(String::new(), |u| format!(" (GL unit {u})"));
+                rows.push([
+                    format!("{} + {}", r.texture_binding, r.sampler_binding),
+                    format!("{} {}{unit}", r.combined, r.name),
+                    format!("{} + {}", r.texture, r.sampler),
+                    format!(
+                        "{} + {}",
+                        r.ir_texture.as_deref().unwrap_or("-"),
+                        r.ir_sampler.as_deref().unwrap_or("-")
+                    ),
+                    stages.join(" + "),
+                    if r.agrees {
+                        "ok".into()
+                    } else {
+                        "MISMATCH".into()
+                    },
+                ]);
+            }
+            s.push_str(&table(&rows, "    "));
+        }
         if !p.interface.is_empty() || !p.unused_outputs.is_empty() {
             s.push_str("  interface (fragment input <- vertex output)\n");
             let mut rows = vec![[
