@@ -252,6 +252,25 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
         Profile::for_adapter(&gpu.adapter.name),
     )
     .map_err(|e| at_scene(e.to_string()))?;
+    let reference = match &spec.model.texture {
+        None => reference,
+        Some(t) => {
+            let bound = prepared
+                .draw
+                .textures
+                .iter()
+                .find(|d| d.image.sampler == t.sampler);
+            match bound {
+                Some(d) => reference.with_texture(d.image.clone(), &prepared.mesh.texcoords),
+                None => {
+                    return Err(at_scene(format!(
+                        "the model applies texture `{}`, which the program does not sample",
+                        t.sampler
+                    )))
+                }
+            }
+        }
+    };
     let setup = t0.elapsed();
     result.triangles = reference.triangles();
     gpu.warm(&prepared.draw);

@@ -181,6 +181,29 @@ pub struct LightingModel {
     /// undefined on some inputs (the stable variants of `glsl/stable/`).
     #[serde(default)]
     pub guards: Vec<Guard>,
+    /// A texture the fragment stage applies to the lit colour, sampled at
+    /// the mesh's texture coordinates.
+    #[serde(default)]
+    pub texture: Option<TextureModel>,
+}
+
+/// How a program applies a texture (fixed-function GL's texture
+/// environment).
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureModel {
+    /// The sampler uniform, as the shader names it.
+    pub sampler: String,
+    #[serde(default)]
+    pub mode: TextureMode,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TextureMode {
+    /// `GL_MODULATE`: the colour times the texel, every channel.
+    #[default]
+    Modulate,
 }
 
 /// A guarded form of a function, as engines write it (docs/precision.md,

@@ -116,6 +116,45 @@ fn streams(
         .collect()
 }
 
+/// A white 1x1 texture for each texture and sampler pair the modules
+/// declare (the port declares each texture just before its sampler): a
+/// probe evaluates the lighting, and a modulating texture that is white
+/// leaves it as it is.
+fn white_textures(modules: [&naga::Module; 2]) -> Vec<crate::gpu::DrawTexture> {
+    let mut images = Vec::new();
+    let mut samplers = Vec::new();
+    for m in modules {
+        for (_, g) in m.global_variables.iter() {
+            let Some(b) = &g.binding else { continue };
+            match m.types[g.ty].inner {
+                naga::TypeInner::Image { .. } if !images.contains(&b.binding) => {
+                    images.push(b.binding)
+                }
+                naga::TypeInner::Sampler { .. } if !samplers.contains(&b.binding) => {
+                    samplers.push(b.binding)
+                }
+                _ => {}
+            }
+        }
+    }
+    images
+        .into_iter()
+        .zip(samplers)
+        .map(|(t, s)| crate::gpu::DrawTexture {
+            texture_binding: t,
+            sampler_binding: s,
+            image: crate::scene::texture::TexImage {
+                sampler: "white".into(),
+                width: 1,
+                height: 1,
+                texels: vec![255; 4],
+                filter: Default::default(),
+                wrap: Default::default(),
+            },
+        })
+        .collect()
+}
+
 /// A draw of `n` points on a `size` target cleared to the sentinel, with no
 /// depth test (each case owns its pixel).
 fn points(
@@ -127,6 +166,7 @@ fn points(
     (width, height): (u32, u32),
     point_viewports: Vec<(u32, u32, u32)>,
 ) -> Draw {
+    let textures = white_textures([&vertex, &fragment]);
     Draw {
         vertex,
         fragment,
@@ -134,6 +174,7 @@ fn points(
         vertex_count: n as u32,
         indices: None,
         uniforms: uniforms.to_vec(),
+        textures,
         topology: wgpu::PrimitiveTopology::PointList,
         width,
         height,

@@ -148,6 +148,7 @@ pub struct ShaderReflection {
     pub file: String,
     pub stage: Stage,
     pub blocks: Vec<BlockReflection>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub textures: Vec<TextureReflection>,
     pub inputs: Vec<PortedVar>,
     pub outputs: Vec<PortedVar>,

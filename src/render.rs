@@ -77,10 +77,23 @@ impl ReadyProgram {
             let (data, w) = match attr.as_str() {
                 "position" => (&mesh.positions, 1.0),
                 "normal" => (&mesh.normals, 0.0),
+                "texcoord" if !mesh.texcoords.is_empty() => (&mesh.texcoords, 1.0),
+                "texcoord" => {
+                    errors.push(Diagnostic::error(
+                        crate::diag::Code::RenderAttribute,
+                        format!(
+                            "vertex input `{}` reads texture coordinates, which this mesh \
+                             does not have (the sphere and the plane do)",
+                            input.name
+                        ),
+                        input.source.clone(),
+                    ));
+                    continue;
+                }
                 other => {
                     let msg = format!(
                         "vertex input `{}` reads mesh attribute `{other}`, which meshes do not \
-                         have (position, normal)",
+                         have (position, normal, texcoord)",
                         input.name
                     );
                     errors.push(
@@ -276,6 +289,7 @@ pub fn prepare_as(
             )]
         })?;
     let streams = program.streams(&mesh).map_err(in_scene)?;
+    let textures = bind_textures(&program, &scene, path)?;
     let draw = Draw {
         vertex: program.vertex.translation.module.clone(),
         fragment: program.fragment.translation.module.clone(),
@@ -283,6 +297,7 @@ pub fn prepare_as(
         vertex_count: mesh.positions.len() as u32,
         indices: Some(mesh.indices.clone()),
         uniforms,
+        textures,
         topology: wgpu::PrimitiveTopology::TriangleList,
         width: scene.width(),
         height: scene.height(),
@@ -305,6 +320,79 @@ pub fn prepare_as(
         values,
         draw,
     })
+}
+
+/// The scene's textures at the bindings of the program's samplers: each
+/// sampler needs one, and each texture names a sampler the program has.
+fn bind_textures(
+    program: &ReadyProgram,
+    scene: &Scene,
+    path: &Path,
+) -> Result<Vec<crate::gpu::DrawTexture>, Vec<Diagnostic>> {
+    let at = || Location::file(path.display().to_string());
+    let err = |msg: String| Diagnostic::error(crate::diag::Code::SceneTexture, msg, at());
+    let mut seen: Vec<&str> = Vec::new();
+    let mut out = Vec::new();
+    let mut errors = Vec::new();
+    let samplers = program
+        .vertex
+        .reflection
+        .textures
+        .iter()
+        .chain(&program.fragment.reflection.textures)
+        .map(|t| &t.ported);
+    for t in samplers {
+        if seen.contains(&t.name.as_str()) {
+            continue;
+        }
+        seen.push(&t.name);
+        if t.ty != "texture2D" || t.shadow {
+            errors.push(
+                Diagnostic::error(
+                    crate::diag::Code::SceneTexture,
+                    format!(
+                        "`{} {}`: `render` and `check` bind 2D colour textures only",
+                        t.combined, t.name
+                    ),
+                    t.location.clone(),
+                )
+                .with_note("translate and layout handle every sampler type"),
+            );
+            continue;
+        }
+        match scene.textures.iter().find(|s| s.sampler == t.name) {
+            Some(spec) => match spec.image(path) {
+                Ok(image) => out.push(crate::gpu::DrawTexture {
+                    texture_binding: t.texture_binding,
+                    sampler_binding: t.sampler_binding,
+                    image,
+                }),
+                Err(d) => errors.push(d),
+            },
+            None => errors.push(err(format!(
+                "the program samples `{}`, but the scene binds no `[[texture]]` to it",
+                t.name
+            ))),
+        }
+    }
+    for s in &scene.textures {
+        if !seen.contains(&s.sampler.as_str()) {
+            let names = if seen.is_empty() {
+                "none".to_string()
+            } else {
+                seen.join(", ")
+            };
+            errors.push(err(format!(
+                "`[[texture]]` binds `{}`, which program `{}` does not sample (it samples: {names})",
+                s.sampler, program.spec.name
+            )));
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
 }
 
 /// Moves a member's bytes within its block (a deliberate layout fault).

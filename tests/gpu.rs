@@ -80,7 +80,10 @@ fn sphere_centre_pixel_matches_the_lighting_equation() {
     let mut checked = 0;
     for path in scenes("sphere-") {
         let p = render::prepare(&path).unwrap();
-        if p.program.spec.model.light != LightKind::Directional {
+        // (A textured program is checked whole, by `check`.)
+        if p.program.spec.model.light != LightKind::Directional
+            || p.program.spec.model.texture.is_some()
+        {
             continue;
         }
         let img = render::render(gpu, &p).unwrap();
@@ -360,6 +363,9 @@ fn every_shader_of_the_corpus_can_be_probed() {
                     (_, shadercheck::types::GlslType::Vector { size: 4, .. }) => {
                         [f32s(rng.unit()), vec![1.0]].concat()
                     }
+                    (_, shadercheck::types::GlslType::Vector { size: 2, .. }) => {
+                        f32s(rng.unit())[..2].to_vec()
+                    }
                     _ => f32s(rng.unit()),
                 })
                 .collect()
@@ -406,9 +412,9 @@ fn every_shader_of_the_corpus_can_be_probed() {
     }
     assert_eq!(
         probed.len(),
-        24,
-        "every shader but the defective 3.2 listing, the 10 stable variants and the 3 \
-        trade-off variants: {probed:?}"
+        26,
+        "every shader but the defective 3.2 listing (11), the 10 stable variants and the 5 \
+        variants (3 trade-off, 2 textured): {probed:?}"
     );
 }
 

@@ -41,7 +41,7 @@ fn every_program_matches_its_snapshots() {
         return;
     }
     let r = corpus_report(true);
-    assert_eq!(r.programs.len(), 21);
+    assert_eq!(r.programs.len(), 22);
     for p in &r.programs {
         let one = LayoutReport {
             programs: vec![p.clone()],
@@ -150,7 +150,7 @@ fn mat3_view_outlier_is_named() {
         .expect("reported");
     assert!(
         d.message.contains("3.2-blinn-phong-gouraud.vert")
-            && d.message.contains("all 17 other shaders"),
+            && d.message.contains("all 18 other shaders"),
         "{}",
         d.message
     );
@@ -158,7 +158,7 @@ fn mat3_view_outlier_is_named() {
     assert!(d
         .notes
         .iter()
-        .any(|n| n.contains("`normal` at offset 192 in 17 shaders, 176")));
+        .any(|n| n.contains("`normal` at offset 192 in 18 shaders, 176")));
     let m = r
         .corpus
         .iter()
@@ -321,7 +321,7 @@ fn layout_cli_exit_codes_and_json() {
         String::from_utf8_lossy(&o.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["programs"].as_array().unwrap().len(), 21);
+    assert_eq!(v["programs"].as_array().unwrap().len(), 22);
     assert_eq!(
         v["programs"][0]["blocks"][1]["members"][5]["std140"]["offset"],
         68

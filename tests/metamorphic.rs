@@ -163,3 +163,49 @@ fn a_rewrite_that_changes_the_meaning_fails_check() {
         assert!(mismatched > 100, "{name}: only {mismatched} pixels");
     }
 }
+
+const TEXTURED: &str = "variants/3.3-phong-textured.frag";
+const NEAREST: &str = "scenes/sphere-phong-textured.toml";
+const LINEAR: &str = "scenes/sphere-phong-textured-linear.toml";
+
+/// Textured programs: the reference samples the texels the device does
+/// (nearest exactly, linear within the filtering bound), so a shader that
+/// samples elsewhere fails, by part of a texel or mirrored.
+#[test]
+fn a_textured_program_passes_and_a_shifted_or_swapped_lookup_fails() {
+    for scene in [NEAREST, LINEAR] {
+        let Some((v, mismatched)) = verdict(TEXTURED, &[], scene) else {
+            return;
+        };
+        assert_eq!((v, mismatched), (Verdict::Pass, 0), "{scene}");
+    }
+    for (name, edit, scene) in [
+        (
+            "half a texel along u, nearest",
+            "DataIn.texCoord + vec2(0.5 / 64.0, 0.0)",
+            NEAREST,
+        ),
+        (
+            "a quarter texel along u, linear",
+            "DataIn.texCoord + vec2(0.25 / 64.0, 0.0)",
+            LINEAR,
+        ),
+        // (Swapping u and v would keep this checkerboard: 8 squares on
+        // each axis. Mirroring u moves every square by one.)
+        (
+            "u mirrored",
+            "vec2(1.0 - DataIn.texCoord.x, DataIn.texCoord.y)",
+            NEAREST,
+        ),
+    ] {
+        let edits = [(
+            "texture(texUnit, DataIn.texCoord)",
+            &*format!("texture(texUnit, {edit})"),
+        )];
+        let Some((v, mismatched)) = verdict(TEXTURED, &edits, scene) else {
+            return;
+        };
+        assert_eq!(v, Verdict::Fail, "{name}");
+        assert!(mismatched > 50, "{name}: only {mismatched} pixels");
+    }
+}

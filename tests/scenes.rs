@@ -464,3 +464,62 @@ fn field_paths_are_as_written_and_every_parse_error_says_something() {
     assert_eq!(d.location.line, 4);
     assert!(d.message.contains("expected a value"), "{}", d.message);
 }
+
+/// A scene's textures must match the program's samplers, one to one, and
+/// each say where its texels come from.
+#[test]
+fn textures_are_checked_against_the_samplers_of_the_program() {
+    let base = std::fs::read_to_string("scenes/sphere-phong-textured.toml").unwrap();
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "sampler = \"texUnit\"",
+            "sampler = \"other\"",
+            "does not sample",
+        ),
+        (
+            "checkerboard = {",
+            "file = \"t.png\"\ncheckerboard = {",
+            "not both",
+        ),
+        ("squares = 8", "squares = 0", "squares 0 is outside"),
+        (
+            "[0.25, 0.5, 1.0, 1.0]",
+            "[0.25, 0.5, 2.0, 1.0]",
+            "outside [0, 1]",
+        ),
+    ];
+    for (from, to, message) in cases {
+        let path = dir.path().join("scene.toml");
+        let text = format!(
+            "manifest = {:?}\n{}",
+            manifest.display().to_string(),
+            base.replacen(from, to, 1)
+        );
+        std::fs::write(&path, text).unwrap();
+        let d = match shadercheck::render::prepare(&path) {
+            Ok(_) => panic!("{to}: prepared"),
+            Err(d) => d,
+        };
+        assert!(
+            d.iter().any(|d| d.message.contains(message)),
+            "{to}: {d:#?}"
+        );
+    }
+    // No texture at all for a program that samples one.
+    let path = dir.path().join("scene.toml");
+    let cut = base.find("[[texture]]").unwrap();
+    let text = format!(
+        "manifest = {:?}\n{}",
+        manifest.display().to_string(),
+        &base[..cut]
+    );
+    std::fs::write(&path, text).unwrap();
+    let d = shadercheck::render::prepare(&path).err().expect("refused");
+    assert!(
+        d.iter()
+            .any(|d| d.message.contains("binds no `[[texture]]` to it")),
+        "{d:#?}"
+    );
+}

@@ -115,6 +115,7 @@ codes! {
     SceneParse = "scene::parse", Input;
     SceneProgram = "scene::program", Input;
     SceneRange = "scene::range", Input;
+    SceneTexture = "scene::texture", Input;
     StabilityRole = "stability::role", Shader;
     GpuProbe = "gpu::probe", Gpu;
 }

@@ -98,6 +98,14 @@ pub struct UniformBuffer {
     pub bytes: Vec<u8>,
 }
 
+/// A texture and its sampler at their bindings.
+#[derive(Debug, Clone)]
+pub struct DrawTexture {
+    pub texture_binding: u32,
+    pub sampler_binding: u32,
+    pub image: crate::scene::texture::TexImage,
+}
+
 /// Everything one draw needs, as plain data.
 #[derive(Debug, Clone)]
 pub struct Draw {
@@ -107,6 +115,8 @@ pub struct Draw {
     pub vertex_count: u32,
     pub indices: Option<Vec<u32>>,
     pub uniforms: Vec<UniformBuffer>,
+    /// 2D textures with their samplers (set 0, the bindings the port gave).
+    pub textures: Vec<DrawTexture>,
     pub topology: wgpu::PrimitiveTopology,
     pub width: u32,
     pub height: u32,
@@ -130,6 +140,8 @@ pub struct PipelineKey {
     pub entry_points: [String; 2],
     pub inputs: Vec<(u32, wgpu::VertexFormat)>,
     pub bindings: Vec<u32>,
+    /// (texture binding, sampler binding) of each texture.
+    pub textures: Vec<(u32, u32)>,
     pub topology: wgpu::PrimitiveTopology,
     pub depth_test: bool,
 }
@@ -144,6 +156,13 @@ impl Draw {
         b
     }
 
+    pub fn texture_bindings(&self) -> Vec<(u32, u32)> {
+        self.textures
+            .iter()
+            .map(|t| (t.texture_binding, t.sampler_binding))
+            .collect()
+    }
+
     fn key(&self) -> Option<PipelineKey> {
         Some(PipelineKey {
             program: self.pipeline.clone()?,
@@ -154,6 +173,7 @@ impl Draw {
                 .map(|s| (s.location, s.format))
                 .collect(),
             bindings: self.bindings(),
+            textures: self.texture_bindings(),
             topology: self.topology,
             depth_test: self.depth_test,
         })
@@ -368,19 +388,39 @@ impl Gpu {
         // An explicit layout of every uniform binding either stage declares:
         // a derived one would hold only the bindings each stage uses.
         let bindings = d.bindings();
-        let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        let entry = |binding: u32, ty: wgpu::BindingType| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty,
+            count: None,
+        };
+        let mut entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
             .iter()
-            .map(|b| wgpu::BindGroupLayoutEntry {
-                binding: *b,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
+            .map(|b| {
+                entry(
+                    *b,
+                    wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                )
             })
             .collect();
+        for (t, s) in d.texture_bindings() {
+            entries.push(entry(
+                t,
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+            ));
+            entries.push(entry(
+                s,
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            ));
+        }
         let bgl = self
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -442,6 +482,61 @@ impl Gpu {
         }
     }
 
+    /// Uploads a texture (RGBA8 UNORM, one mip level) and makes its sampler.
+    fn texture(&self, img: &crate::scene::texture::TexImage) -> (wgpu::TextureView, wgpu::Sampler) {
+        use crate::scene::texture::{Filter, Wrap};
+        let size = wgpu::Extent3d {
+            width: img.width,
+            height: img.height,
+            depth_or_array_layers: 1,
+        };
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&img.sampler),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        self.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &img.texels,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * img.width),
+                rows_per_image: Some(img.height),
+            },
+            size,
+        );
+        let filter = match img.filter {
+            Filter::Nearest => wgpu::FilterMode::Nearest,
+            Filter::Linear => wgpu::FilterMode::Linear,
+        };
+        let wrap = match img.wrap {
+            Wrap::Repeat => wgpu::AddressMode::Repeat,
+            Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+            Wrap::MirrorRepeat => wgpu::AddressMode::MirrorRepeat,
+        };
+        let sampler = self.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some(&img.sampler),
+            address_mode_u: wrap,
+            address_mode_v: wrap,
+            address_mode_w: wrap,
+            mag_filter: filter,
+            min_filter: filter,
+            mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+            ..Default::default()
+        });
+        (texture.create_view(&Default::default()), sampler)
+    }
+
     fn encode_and_read(&self, d: &Draw) -> Result<Image, GpuError> {
         use wgpu::util::DeviceExt;
         let Compiled {
@@ -476,14 +571,32 @@ impl Gpu {
                 (u.binding, buf)
             })
             .collect();
-        let bind_group = (!uniforms.is_empty()).then(|| {
-            let entries: Vec<wgpu::BindGroupEntry> = uniforms
+        let textures: Vec<(u32, wgpu::TextureView, u32, wgpu::Sampler)> = d
+            .textures
+            .iter()
+            .map(|t| {
+                let (view, sampler) = self.texture(&t.image);
+                (t.texture_binding, view, t.sampler_binding, sampler)
+            })
+            .collect();
+        let bind_group = (!uniforms.is_empty() || !textures.is_empty()).then(|| {
+            let mut entries: Vec<wgpu::BindGroupEntry> = uniforms
                 .iter()
                 .map(|(b, buf)| wgpu::BindGroupEntry {
                     binding: *b,
                     resource: buf.as_entire_binding(),
                 })
                 .collect();
+            for (tb, view, sb, sampler) in &textures {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: *tb,
+                    resource: wgpu::BindingResource::TextureView(view),
+                });
+                entries.push(wgpu::BindGroupEntry {
+                    binding: *sb,
+                    resource: wgpu::BindingResource::Sampler(sampler),
+                });
+            }
             self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("uniforms"),
                 layout: bgl,

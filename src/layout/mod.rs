@@ -72,6 +72,7 @@ pub struct ProgramLayout {
     pub fragment: String,
     pub blocks: Vec<BlockTable>,
     /// Textures and samplers (split from combined samplers), beside the blocks.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub resources: Vec<ResourceRow>,
     pub interface: Vec<InterfaceRow>,
     /// Vertex outputs no fragment input reads.

@@ -11,6 +11,7 @@
 pub mod num;
 pub mod raster;
 pub mod shade;
+pub mod texture;
 
 use glam::DVec3;
 
@@ -128,6 +129,8 @@ pub struct Reference<N: Num = Bounded> {
     varyings: Varyings<N>,
     tris: Vec<Tri>,
     bins: Vec<Vec<u32>>,
+    /// The texture the model applies to the lit colour, if any.
+    texture: Option<texture::RefTexture>,
 }
 
 fn f32s(v: &Value) -> Vec<f32> {
@@ -404,7 +407,20 @@ impl<N: Num> Reference<N> {
             varyings,
             tris,
             bins,
+            texture: None,
         })
+    }
+
+    /// Applies a texture to every lit value (the model's `texture`),
+    /// sampled at the mesh's texture coordinates cast to f32.
+    pub fn with_texture(
+        mut self,
+        image: crate::scene::texture::TexImage,
+        texcoords: &[DVec3],
+    ) -> Self {
+        let uv = texcoords.iter().map(|t| [t.x as f32, t.y as f32]).collect();
+        self.texture = Some(texture::RefTexture { image, uv });
+        self
     }
 
     /// Evaluates every band (in parallel) and returns the number of covered
@@ -479,9 +495,59 @@ impl<N: Num> Reference<N> {
         p
     }
 
-    /// The values of one triangle at a pixel centre; returns whether a
-    /// branch was unsure and the hard cases met.
+    /// The values of one triangle at a pixel centre, textured where the
+    /// model says so; returns whether a branch was unsure and the hard
+    /// cases met.
     fn shade_at(&self, t: &Tri, x: f64, y: f64, alts: &mut Vec<Alt>) -> (bool, u16) {
+        let start = alts.len();
+        let (unsure, hard) = self.lit_at(t, x, y, alts);
+        let Some(tex) = &self.texture else {
+            return (unsure, hard);
+        };
+        let (b, g, gw) = self.barycentrics(t, x, y);
+        let k = raster::PLANE_K * num::U;
+        // A texture coordinate: an f32 input interpolated (its bound is
+        // the interpolation's alone).
+        let coord = |c: usize| {
+            let a = t.v.map(|v| f64::from(tex.uv[v as usize][c]));
+            let v = b[0] * a[0] + b[1] * a[1] + b[2] * a[2];
+            let e = k * (g[0] * a[0].abs() + g[1] * a[1].abs() + g[2] * a[2].abs() + v.abs() * gw);
+            (v, e)
+        };
+        let mut texels = Vec::with_capacity(4);
+        tex.sample(coord(0), coord(1), &mut texels);
+        let lit: Vec<Alt> = alts.drain(start..).collect();
+        for a in &lit {
+            for t in &texels {
+                let value = std::array::from_fn(|c| a.value[c] * t.value[c]);
+                let bound = std::array::from_fn(|c| {
+                    let (av, ae, tv, te) = (a.value[c].abs(), a.bound[c], t.value[c], t.bound[c]);
+                    av * te + tv * ae + ae * te + num::U * av * tv
+                });
+                alts.push(Alt {
+                    value,
+                    bound,
+                    terms: a.terms,
+                });
+            }
+        }
+        (unsure || texels.len() > 1, hard)
+    }
+
+    /// Perspective-correct barycentrics at a pixel centre, and the terms of
+    /// the device's plane-evaluation rounding (per vertex, and their sum).
+    fn barycentrics(&self, t: &Tri, x: f64, y: f64) -> ([f64; 3], [f64; 3], f64) {
+        let inv_w = t.v.map(|v| f64::from(self.window[v as usize].inv_w));
+        let lambda = t.lambda.map(|l| l.at(x, y));
+        let q: [f64; 3] = std::array::from_fn(|i| lambda[i] * inv_w[i]);
+        let rw = 1.0 / (q[0] + q[1] + q[2]);
+        let g: [f64; 3] =
+            std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) * rw.abs());
+        (q.map(|q| q * rw), g, g.iter().sum())
+    }
+
+    /// The lit values of one triangle at a pixel centre.
+    fn lit_at(&self, t: &Tri, x: f64, y: f64, alts: &mut Vec<Alt>) -> (bool, u16) {
         let inv_w = t.v.map(|v| f64::from(self.window[v as usize].inv_w));
         let lambda = t.lambda.map(|l| l.at(x, y));
         let q: [f64; 3] = std::array::from_fn(|i| lambda[i] * inv_w[i]);

@@ -25,6 +25,8 @@ pub struct Effects {
     pub alpha: AlphaOut,
     pub fixed_shininess: Option<f64>,
     pub guards: Guards,
+    /// The lit colour is modulated by a texture.
+    pub texture: bool,
 }
 
 /// The model's guarded forms (see [`Guard`]), as flags.
@@ -92,6 +94,7 @@ impl Effects {
             alpha: model.alpha,
             fixed_shininess: model.fixed_shininess,
             guards: Guards::of(&model.guards),
+            texture: model.texture.is_some(),
         }
     }
 
@@ -132,6 +135,9 @@ impl Effects {
         }
         if self.spot {
             out.push(format!("spot:{}", kebab(&self.cutoff)));
+        }
+        if self.texture {
+            out.push("texture:modulate".into());
         }
         out
     }

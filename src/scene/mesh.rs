@@ -85,6 +85,9 @@ fn positive(x: f64) -> bool {
 pub struct Mesh {
     pub positions: Vec<DVec3>,
     pub normals: Vec<DVec3>,
+    /// `(u, v, 0)` per vertex, for the meshes that have texture
+    /// coordinates (sphere, plane); empty for the others.
+    pub texcoords: Vec<DVec3>,
     pub indices: Vec<u32>,
 }
 
@@ -216,6 +219,13 @@ pub fn sphere(radius: f64, segments: u32, rings: u32) -> Mesh {
             );
             m.positions.push(n * radius);
             m.normals.push(n);
+            // u around the axis, v from the north pole (GL's convention
+            // for gluSphere, t flipped so the image is upright).
+            m.texcoords.push(DVec3::new(
+                f64::from(s) / f64::from(segments),
+                f64::from(r) / f64::from(rings),
+                0.0,
+            ));
         }
     }
     grid_indices(segments, rings, 0, &mut m.indices);
@@ -247,6 +257,8 @@ pub fn plane(size: f64, subdivisions: u32) -> Mesh {
             let y = (0.5 - f64::from(r) / n) * size;
             m.positions.push(DVec3::new(x, y, 0.0));
             m.normals.push(DVec3::Z);
+            m.texcoords
+                .push(DVec3::new(f64::from(c) / n, f64::from(r) / n, 0.0));
         }
     }
     grid_indices(subdivisions, subdivisions, 0, &mut m.indices);

@@ -8,6 +8,7 @@
 pub mod effects;
 pub mod mesh;
 pub mod quantity;
+pub mod texture;
 pub mod values;
 
 use std::collections::BTreeMap;
@@ -39,6 +40,9 @@ pub struct Scene {
     #[serde(default, rename = "light")]
     pub lights: Vec<Light>,
     pub material: Material,
+    /// Textures bound to the program's samplers, by sampler name.
+    #[serde(default, rename = "texture")]
+    pub textures: Vec<texture::TextureSpec>,
     /// Overrides of the manifest's uniform sources (`"Block.member" = source`).
     #[serde(default)]
     pub uniforms: BTreeMap<String, UniformSource>,
@@ -305,6 +309,10 @@ impl Scene {
             table("image", 0),
             "image.background",
         )?;
+        for (i, t) in self.textures.iter().enumerate() {
+            t.check()
+                .map_err(|e| range(table("texture", i), &format!("texture[{i}]"), e))?;
+        }
         let cam = || table("camera", 0);
         finite(&self.camera.eye, cam(), "camera.eye")?;
         finite(&self.camera.target, cam(), "camera.target")?;

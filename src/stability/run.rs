@@ -68,6 +68,8 @@ enum Role {
     Light,
     Position,
     Colour,
+    /// A texture coordinate: any value (a probe binds white textures).
+    TexCoord,
 }
 
 /// The role of a variable by its name (`DataIn.lightDir`, `normalV`), or
@@ -78,6 +80,7 @@ fn role(v: &PortedVar, attributes: &BTreeMap<String, String>) -> Option<Role> {
     match attr {
         Some("position") => return Some(Role::Position),
         Some("normal") => return Some(Role::Normal),
+        Some("texcoord") => return Some(Role::TexCoord),
         _ => {}
     }
     if name.contains("normal") {
@@ -88,6 +91,8 @@ fn role(v: &PortedVar, attributes: &BTreeMap<String, String>) -> Option<Role> {
         Some(Role::Light)
     } else if name.contains("colo") {
         Some(Role::Colour)
+    } else if name.contains("texcoord") || name == "uv" {
+        Some(Role::TexCoord)
     } else {
         None
     }
@@ -173,6 +178,7 @@ fn input(role: Role, p: &Point, position: [f32; 3], ty_components: usize) -> Vec
         Role::Light => p.l,
         Role::Position => position,
         Role::Colour => [0.0; 3],
+        Role::TexCoord => [0.5; 3],
     };
     let mut out = v.to_vec();
     // A vec4 position gets w = 1.

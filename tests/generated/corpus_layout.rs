@@ -2260,6 +2260,116 @@ pub mod spotlight_cosine {
     }
 }
 
+/// Program `phong-textured`: glsl/variants/3.3-phong-textured.vert + glsl/variants/3.3-phong-textured.frag.
+pub mod phong_textured {
+    /// std140 block `Matrices` (set 0, binding 0) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.vert:5.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Matrices {
+        /// `mat4 pvm` at offset 0
+        pub pvm: glam::Mat4,
+        /// `mat4 viewModel` at offset 64
+        pub viewModel: glam::Mat4,
+        /// `mat4 view` at offset 128
+        pub view: glam::Mat4,
+        /// `mat3 normal` at offset 192
+        pub normal: glam::Mat3A,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(core::mem::offset_of!(Matrices, view) == 128);
+        assert!(core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(core::mem::size_of::<Matrices>() == 240);
+    };
+
+    impl super::HostBlock for Matrices {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Lights` (set 0, binding 1) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.vert:12.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Lights {
+        /// `vec4 dir` at offset 0
+        pub dir: glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Lights, dir) == 0);
+        assert!(core::mem::size_of::<Lights>() == 16);
+    };
+
+    impl super::HostBlock for Lights {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `Materials` (set 0, binding 2) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.frag:5.
+    /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct Materials {
+        /// `vec4 diffuse` at offset 0
+        pub diffuse: glam::Vec4,
+        /// `vec4 ambient` at offset 16
+        pub ambient: glam::Vec4,
+        /// `vec4 specular` at offset 32
+        pub specular: glam::Vec4,
+        /// `float shininess` at offset 48
+        pub shininess: f32,
+        pub _pad0: [u8; 12],
+    }
+
+    const _: () = {
+        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(core::mem::offset_of!(Materials, specular) == 32);
+        assert!(core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(core::mem::size_of::<Materials>() == 64);
+    };
+
+    impl super::HostBlock for Materials {
+        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+            match member {
+                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => None,
+            }
+        }
+
+        fn bytes(&self) -> &[u8] {
+            bytemuck::bytes_of(self)
+        }
+    }
+}
+
 /// A zeroed block of a program, by program and block name.
 pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
     match (program, block) {
@@ -2326,6 +2436,9 @@ pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
         ("spotlight-cosine", "Matrices") => Some(Box::new(<spotlight_cosine::Matrices as bytemuck::Zeroable>::zeroed())),
         ("spotlight-cosine", "Lights") => Some(Box::new(<spotlight_cosine::Lights as bytemuck::Zeroable>::zeroed())),
         ("spotlight-cosine", "FragmentUniforms") => Some(Box::new(<spotlight_cosine::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
+        ("phong-textured", "Matrices") => Some(Box::new(<phong_textured::Matrices as bytemuck::Zeroable>::zeroed())),
+        ("phong-textured", "Lights") => Some(Box::new(<phong_textured::Lights as bytemuck::Zeroable>::zeroed())),
+        ("phong-textured", "Materials") => Some(Box::new(<phong_textured::Materials as bytemuck::Zeroable>::zeroed())),
         _ => None,
     }
 }
