@@ -13,6 +13,10 @@ cargo build --locked -q
 bin=target/debug/shadercheck
 $bin translate glsl --explain
 $bin layout
+# The legacy corpus: GLSL 1.10/1.20 with fixed-function state, macros and
+# an #include, ported the same way.
+$bin translate glsl/legacy --explain
+$bin layout --manifest glsl/legacy/programs.toml
 # Every scene on the GPU against the CPU reference, every pixel; images
 # (GPU, reference, error heatmap, class mask) under out/check/<scene>/.
 $bin check --out-dir out/check

@@ -185,6 +185,21 @@ pub struct LightingModel {
     /// the mesh's texture coordinates.
     #[serde(default)]
     pub texture: Option<TextureModel>,
+    /// OpenGL 2.1's lighting equation over the fixed-function state (the
+    /// legacy programs of `glsl/legacy/`); `light`, `terms` and `ambient`
+    /// then describe light 0 for the other commands.
+    #[serde(default)]
+    pub gl: Option<GlModel>,
+}
+
+/// A GL 2.1 model: how many lights the shader sums, and whether it lights
+/// with a local viewer (`e = normalize(-p)`) or an infinite one (`(0, 0, 1)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GlModel {
+    pub lights: u32,
+    #[serde(default)]
+    pub local_viewer: bool,
 }
 
 /// How a program applies a texture (fixed-function GL's texture

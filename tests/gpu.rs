@@ -193,6 +193,7 @@ fn fragment_probe_of_the_per_pixel_shader_matches_f64() {
         matrices: scene.matrices(),
         lights: scene.world_lights(),
         material: material.clone(),
+        light_model_ambient: scene.light_model.ambient,
     };
     let uniforms = p.uniforms(Some(&values), &Default::default()).unwrap();
     let fs = &p.fragment;

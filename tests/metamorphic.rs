@@ -209,3 +209,70 @@ fn a_textured_program_passes_and_a_shifted_or_swapped_lookup_fails() {
         assert!(mismatched > 50, "{name}: only {mismatched} pixels");
     }
 }
+
+/// A copy of `glsl/` with the legacy corpus's `file` rewritten, and the
+/// legacy scene pointed at the copy's legacy manifest.
+fn legacy_verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, u64)> {
+    let gpu = common::gpu()?;
+    let dir = tempfile::tempdir().unwrap();
+    let glsl = dir.path().join("glsl");
+    copy_dir(Path::new("glsl"), &glsl);
+    let path = glsl.join("legacy").join(file);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{file} has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    std::fs::write(&path, text).unwrap();
+    let manifest = glsl.join("legacy").join("programs.toml");
+    let scene_text = std::fs::read_to_string(scene).unwrap().replace(
+        "manifest = \"../glsl/legacy/programs.toml\"",
+        &format!("manifest = {:?}", manifest.display().to_string()),
+    );
+    let out = dir.path().join("scene.toml");
+    std::fs::write(&out, scene_text).unwrap();
+    let o = Options {
+        worst: 1,
+        out_dir: None,
+        faults: Default::default(),
+        program: None,
+    };
+    let r = check::check_scene(gpu, &out, &o).unwrap_or_else(|d| panic!("{d:#?}"));
+    Some((r.verdict, r.pixels.mismatched))
+}
+
+/// The GL 2.1 reference bites: a wrong attenuation, a spot exponent
+/// ignored, the second light dropped, each fails its legacy scene.
+#[test]
+fn a_wrong_term_of_the_gl_equation_fails_check() {
+    const LIGHTING: &str = "gl21-lighting.glsl";
+    for (name, edits, scene) in [
+        (
+            "linear instead of quadratic attenuation",
+            vec![(
+                "quadraticAttenuation * dist * dist",
+                "quadraticAttenuation * dist",
+            )],
+            "scenes/legacy-gouraud-point.toml",
+        ),
+        (
+            "the spot exponent ignored",
+            vec![(
+                "pow(max(sd, 0.0), gl_LightSource[i].spotExponent)",
+                "max(sd, 0.0)",
+            )],
+            "scenes/legacy-phong-spot.toml",
+        ),
+        (
+            "one light of two",
+            vec![("i < LIGHTS", "i < 1")],
+            "scenes/legacy-phong-two-lights.toml",
+        ),
+    ] {
+        let Some((v, mismatched)) = legacy_verdict(LIGHTING, &edits, scene) else {
+            return;
+        };
+        assert_eq!(v, Verdict::Fail, "{name}");
+        assert!(mismatched > 100, "{name}: only {mismatched} pixels");
+    }
+}

@@ -662,3 +662,91 @@ fn sampler_uses_the_port_cannot_split_are_errors_at_their_lines() {
         );
     }
 }
+
+/// A legacy shader (preprocessed: it includes the GL 2.1 equation), ported.
+fn ported_legacy(path: &str) -> Ported {
+    let src = shadercheck::preprocess::read(Path::new(path), &Default::default())
+        .unwrap_or_else(|_| panic!("{path} preprocesses"));
+    let stage = Stage::from_path(Path::new(path)).expect("stage");
+    let p = port::port_standalone(&src, stage, PortOptions::default())
+        .unwrap_or_else(|d| panic!("{path}: {d:#?}"));
+    translate::translate(&p).unwrap_or_else(|d| panic!("{path}: {d:#?}\n{}", p.text));
+    p
+}
+
+#[test]
+fn fixed_function_state_becomes_blocks_inputs_and_varyings() {
+    let p = ported_legacy("glsl/legacy/gouraud-two-lights.vert");
+    snapshot!("port__legacy-gouraud-two-lights_vert", explain(&p));
+    let blocks: Vec<(&str, Vec<&str>)> = p
+        .blocks
+        .iter()
+        .map(|b| {
+            (
+                b.id.name.as_str(),
+                b.members.iter().map(|m| m.name.as_str()).collect(),
+            )
+        })
+        .collect();
+    assert!(blocks.contains(&(
+        "FixedFunction",
+        vec![
+            "modelViewMatrix",
+            "modelViewProjectionMatrix",
+            "normalMatrix"
+        ]
+    )));
+    assert!(blocks.contains(&("FrontMaterial", vec!["diffuse", "shininess"])));
+    let light = p
+        .blocks
+        .iter()
+        .find(|b| b.id.name == "LightSource")
+        .unwrap();
+    // Every light of GL's eight, a scalar field as std140 stores `float[8]`.
+    assert_eq!(light.members[2].ty.to_string(), "float[8]");
+    assert!(p.text.contains("vec4 spotExponent[8];"));
+    assert!(p.text.contains("lightSource.spotExponent[i].x"));
+    let inputs: Vec<&str> = p.inputs.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(inputs, ["gl_Normal", "gl_Vertex"]);
+    assert_eq!(p.outputs[0].key, "gl_FrontColor");
+    assert!(p
+        .text
+        .contains("gl_Position = (fixedFunction.modelViewProjectionMatrix * Vertex);"));
+    // The fragment stage reads gl_Color as the same varying.
+    let f = ported_legacy("glsl/legacy/color.frag");
+    assert_eq!(f.inputs[0].key, "gl_FrontColor");
+    assert_eq!(f.inputs[0].name, "gl_Color");
+}
+
+#[test]
+fn fixed_function_state_the_port_does_not_rewrite_is_an_error_at_its_line() {
+    for (body, message) in [
+        (
+            "gl_Position = gl_TextureMatrix[0] * gl_Vertex;",
+            "`gl_TextureMatrix` is fixed-function",
+        ),
+        (
+            "gl_Position = gl_Vertex; float f = gl_Fog.density;",
+            "`gl_Fog` is fixed-function",
+        ),
+        (
+            "gl_Position = gl_LightSource[0].nothing;",
+            "has no member `nothing`",
+        ),
+        (
+            "int k = 1; gl_TexCoord[k] = gl_Vertex; gl_Position = gl_Vertex;",
+            "indexed by other than a constant",
+        ),
+    ] {
+        let src = SourceFile::new(
+            "t.vert",
+            format!("#version 120\nvoid main() {{\n    {body}\n}}\n"),
+        );
+        let d = port::port_standalone(&src, Stage::Vertex, PortOptions::default()).expect_err(body);
+        assert!(
+            d.iter()
+                .any(|d| d.message.contains(message) && d.location.line == 3),
+            "{body}: {d:#?}"
+        );
+    }
+}

@@ -254,3 +254,80 @@ fn the_cli_takes_include_folders_and_defines_and_a_missing_include_is_bad_input(
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// Whatever the text, the preprocessor returns (text or located errors):
+/// the fixture cut, spliced and sprinkled with directive characters.
+#[test]
+fn mutated_directives_never_panic() {
+    let base = std::fs::read_to_string(format!("{DIR}/macros.frag")).unwrap();
+    let pieces = [
+        "#",
+        "##",
+        "(",
+        ")",
+        ",",
+        "\\\n",
+        "\n",
+        "#define ",
+        "#if ",
+        "#endif\n",
+        "#else\n",
+        "defined",
+        "__LINE__",
+        "SATURATE(",
+        "MIX3(",
+        "/*",
+        "*/",
+        "//",
+        "\"",
+        "<",
+        ">",
+        "#include ",
+        "#line ",
+        "0x",
+        "9999999999999999999",
+        "é",
+    ];
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n as u64) as usize
+    };
+    let opts = options();
+    for _ in 0..3000 {
+        let mut text = base.clone();
+        for _ in 0..1 + next(4) {
+            let mut at = next(text.len() + 1);
+            while !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            match next(3) {
+                0 => text.insert_str(at, pieces[next(pieces.len())]),
+                1 => {
+                    let mut end = (at + next(40)).min(text.len());
+                    while !text.is_char_boundary(end) {
+                        end -= 1;
+                    }
+                    text.replace_range(at..end, "");
+                }
+                _ => {
+                    let copy: String = text[at..].chars().take(next(30)).collect();
+                    text.insert_str(at, &copy);
+                }
+            }
+        }
+        let src = SourceFile::new(format!("{DIR}/m.frag"), text);
+        match preprocess::preprocess(&src, &opts) {
+            Ok(out) => {
+                // Line for line: one line out per line in (includes inline).
+                assert_eq!(
+                    out.text.matches('\n').count(),
+                    src.text.matches('\n').count()
+                );
+            }
+            Err(d) => assert!(d.iter().all(|d| d.location.line > 0), "{d:#?}"),
+        }
+    }
+}

@@ -94,6 +94,7 @@ fn uniforms(rng: &mut Rng, m: &Material) -> Uniforms {
         specular: f(m.specular),
         emissive: f(m.emissive),
         shininess: *m.shininess.get_ref() as f32,
+        ..Uniforms::default()
     }
 }
 

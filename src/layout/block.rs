@@ -69,7 +69,7 @@ pub fn block_table(
     let table = BlockTable {
         id: b.id.clone(),
         stages: vec![shader.stage],
-        declared: vec![format!("{}:{}", shader.file, b.location.line)],
+        declared: vec![format!("{}:{}", b.location.file, b.location.line)],
         std140_size: std.size,
         wgsl_size: b.wgsl_size,
         naga_size: b.naga_size,

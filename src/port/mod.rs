@@ -25,6 +25,7 @@
 //! the rewrite passes in `rewrite.rs`.
 
 pub mod edit;
+pub mod fixed;
 pub mod limits;
 mod model;
 mod plan;

@@ -39,6 +39,9 @@ pub struct LinkPlan {
     pub locations: BTreeMap<String, u32>,
     /// Fragment input key to the vertex output key it reads (from the manifest).
     pub renames: BTreeMap<String, String>,
+    /// The fixed-function state the program reads (both stages).
+    #[serde(skip_serializing_if = "super::fixed::FixedUse::is_empty")]
+    pub fixed: super::fixed::FixedUse,
 }
 
 /// What names a uniform block, from the port through reflection to the

@@ -3,6 +3,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
+use super::fixed::{self, FixedUse};
 use super::model::{gathered_block_name, LinkPlan};
 use super::scan::{Direction, Scanned};
 use crate::Stage;
@@ -16,7 +17,7 @@ struct Varying {
 
 /// The varyings a stage shares with the other stage: vertex outputs or
 /// fragment inputs, in declaration order.
-fn varyings(s: &Scanned, stage: Stage) -> Vec<Varying> {
+fn varyings(s: &Scanned, stage: Stage, fixed: &FixedUse) -> Vec<Varying> {
     let dir = Direction::of_varyings(stage);
     let mut out: Vec<Varying> = s
         .io_vars
@@ -38,6 +39,14 @@ fn varyings(s: &Scanned, stage: Stage) -> Vec<Varying> {
         }
     }
     out.sort_by_key(|v| v.pos);
+    // Built-in varyings after the declared ones.
+    for (i, key) in fixed.varyings.iter().enumerate() {
+        out.push(Varying {
+            key: key.clone(),
+            explicit: None,
+            pos: usize::MAX - fixed.varyings.len() + i,
+        });
+    }
     out
 }
 
@@ -82,7 +91,7 @@ fn assign_locations(vars: &[Varying], fixed: &BTreeMap<String, u32>) -> BTreeMap
         .collect()
 }
 
-fn block_names(s: &Scanned, stage: Stage) -> Vec<(String, Option<u32>)> {
+fn block_names(s: &Scanned, stage: Stage, fixed: &FixedUse) -> Vec<(String, Option<u32>)> {
     let mut names: Vec<(String, Option<u32>)> = s
         .uniform_blocks
         .iter()
@@ -91,6 +100,7 @@ fn block_names(s: &Scanned, stage: Stage) -> Vec<(String, Option<u32>)> {
     if !s.loose_uniforms.is_empty() {
         names.push((gathered_block_name(stage).to_string(), None));
     }
+    names.extend(fixed.blocks.keys().map(|b| (b.clone(), None)));
     // After the blocks: a GL texture unit (`layout(binding)` on a sampler)
     // is not a uniform-buffer binding, so it is not honoured here.
     for sampler in &s.samplers {
@@ -127,10 +137,12 @@ fn assign_bindings(
 
 /// The plan for a shader on its own: its own blocks and varyings in order.
 pub fn plan_standalone(s: &Scanned, stage: Stage) -> LinkPlan {
+    let fixed = fixed::used(s, stage);
     LinkPlan {
-        bindings: assign_bindings(block_names(s, stage)),
-        locations: assign_locations(&varyings(s, stage), &BTreeMap::new()),
+        bindings: assign_bindings(block_names(s, stage, &fixed)),
+        locations: assign_locations(&varyings(s, stage, &fixed), &BTreeMap::new()),
         renames: BTreeMap::new(),
+        fixed,
     }
 }
 
@@ -139,26 +151,32 @@ pub fn plan_standalone(s: &Scanned, stage: Stage) -> LinkPlan {
 /// (the manifest's `varyings`). Unmatched fragment inputs get fresh locations;
 /// the stage-interface check reports them.
 pub fn plan_program(vs: &Scanned, fs: &Scanned, renames: &BTreeMap<String, String>) -> LinkPlan {
-    let bindings = assign_bindings(
-        block_names(vs, Stage::Vertex)
-            .into_iter()
-            .chain(block_names(fs, Stage::Fragment)),
+    let (vfixed, ffixed) = (
+        fixed::used(vs, Stage::Vertex),
+        fixed::used(fs, Stage::Fragment),
     );
-    let mut locations = assign_locations(&varyings(vs, Stage::Vertex), &BTreeMap::new());
-    let fs_vars = varyings(fs, Stage::Fragment);
-    let fixed: BTreeMap<String, u32> = fs_vars
+    let fixed = vfixed.union(&ffixed);
+    let bindings = assign_bindings(
+        block_names(vs, Stage::Vertex, &fixed)
+            .into_iter()
+            .chain(block_names(fs, Stage::Fragment, &fixed)),
+    );
+    let mut locations = assign_locations(&varyings(vs, Stage::Vertex, &vfixed), &BTreeMap::new());
+    let fs_vars = varyings(fs, Stage::Fragment, &ffixed);
+    let matched: BTreeMap<String, u32> = fs_vars
         .iter()
         .filter_map(|v| {
             let key = renames.get(&v.key).unwrap_or(&v.key);
             locations.get(key).map(|l| (v.key.clone(), *l))
         })
         .collect();
-    for (k, l) in assign_locations(&fs_vars, &fixed) {
+    for (k, l) in assign_locations(&fs_vars, &matched) {
         locations.entry(k).or_insert(l);
     }
     LinkPlan {
         bindings,
         locations,
         renames: renames.clone(),
+        fixed,
     }
 }

@@ -194,6 +194,13 @@ pub enum Use {
         index: Option<u32>,
         range: Range<usize>,
     },
+    /// `base[index].member`: the ranges of the index and of the whole.
+    IndexedThenMember {
+        base: String,
+        member: String,
+        index_range: Range<usize>,
+        range: Range<usize>,
+    },
     /// `base.member[index]`, the range of the whole expression.
     IndexedMember {
         base: String,
@@ -1142,6 +1149,16 @@ impl Visitor for UseCollector {
                         range: span(e),
                         member_range: span(member),
                     });
+                }
+                if let ast::ExprData::Bracket(b, index) = &base.content {
+                    if let ast::ExprData::Variable(b) = &b.content {
+                        self.uses.push(Use::IndexedThenMember {
+                            base: b.0.to_string(),
+                            member: member.0.to_string(),
+                            index_range: span(index),
+                            range: span(e),
+                        });
+                    }
                 }
             }
             ast::ExprData::Bracket(base, index) => {

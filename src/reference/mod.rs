@@ -8,6 +8,7 @@
 //! comparison) can stream a frame of any size through a fixed amount of
 //! memory, in parallel.
 
+pub mod gl;
 pub mod num;
 pub mod raster;
 pub mod shade;
@@ -175,6 +176,7 @@ impl Uniforms {
             specular: v4(q("material.specular")?),
             emissive: v4(q("material.emissive")?),
             shininess: q("material.shininess")?[0],
+            gl: gl::GlUniforms::of(values)?,
         })
     }
 }
@@ -312,6 +314,16 @@ impl<N: Num> Reference<N> {
         clear: [f64; 4],
         profile: Profile,
     ) -> Result<Reference<N>, RefError> {
+        if let Some(g) = effects
+            .gl
+            .filter(|g| g.lights == 0 || g.lights > gl::GL_LIGHTS)
+        {
+            return Err(RefError::Quantity(format!(
+                "the model sums {} GL lights; the reference evaluates 1 to {}",
+                g.lights,
+                gl::GL_LIGHTS
+            )));
+        }
         let u = Uniforms::of(values)?;
         let f32v = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
         let window: Vec<WindowVertex> = mesh
@@ -343,11 +355,17 @@ impl<N: Num> Reference<N> {
                     .map(|&[n, e, l]| {
                         let mut vctx = Ctx::default();
                         let g = &effects.guards;
-                        let unit = [
-                            n,
-                            shade::unit(e, g, &mut vctx),
-                            shade::unit(l, g, &mut vctx),
-                        ];
+                        // GL 2.1's equation takes the vector to the eye as
+                        // it is (it needs the position).
+                        let unit = if effects.gl.is_some() {
+                            [n, e, l]
+                        } else {
+                            [
+                                n,
+                                shade::unit(e, g, &mut vctx),
+                                shade::unit(l, g, &mut vctx),
+                            ]
+                        };
                         let mut out = VertexColours {
                             n: 0,
                             c: [[N::constant(0.0); 4]; 4],
@@ -593,11 +611,15 @@ impl<N: Num> Reference<N> {
                 let mut ctx = Ctx::default();
                 shade::flag_vectors(e, l, &self.effects, &mut ctx);
                 let g = &self.effects.guards;
-                let unit = [
-                    shade::unit(n, g, &mut ctx),
-                    shade::unit(e, g, &mut ctx),
-                    shade::unit(l, g, &mut ctx),
-                ];
+                let unit = if self.effects.gl.is_some() {
+                    [shade::unit(n, g, &mut ctx), e, l]
+                } else {
+                    [
+                        shade::unit(n, g, &mut ctx),
+                        shade::unit(e, g, &mut ctx),
+                        shade::unit(l, g, &mut ctx),
+                    ]
+                };
                 let c = lit_all(
                     self.shade,
                     &self.effects,

@@ -35,6 +35,8 @@ pub struct Uniforms {
     pub specular: [f32; 4],
     pub emissive: [f32; 4],
     pub shininess: f32,
+    /// Fixed-function GL state (the GL 2.1 models).
+    pub gl: super::gl::GlUniforms,
 }
 
 /// Hard-case inputs (docs/precision.md): where they occur a device may
@@ -129,7 +131,7 @@ impl Ctx {
         }
     }
 
-    fn branch(&mut self, id: u8, c: Cond) -> bool {
+    pub(super) fn branch(&mut self, id: u8, c: Cond) -> bool {
         match c {
             Cond::Sure(b) => b,
             Cond::Unsure(b) => {
@@ -162,6 +164,7 @@ pub struct Frame<N> {
     /// `normalize(-spotDir)`, camera space.
     pub spot_axis: V3<N>,
     pub cutoff: N,
+    pub gl: super::gl::GlFrame<N>,
 }
 
 impl<N: Num> Frame<N> {
@@ -182,6 +185,7 @@ impl<N: Num> Frame<N> {
                 CutoffTest::Angle => N::input(u.cutoff),
                 CutoffTest::Cosine => N::input(u.cos_cutoff),
             },
+            gl: super::gl::GlFrame::new(&u.gl),
         }
     }
 }
@@ -302,6 +306,9 @@ pub type ShadeFn<N> = fn(&Effects, &Frame<N>, [V3<N>; 3], &Profile, &mut Ctx, &m
 
 /// The lighting function for a scene's effect set, chosen once per scene.
 pub fn shader<N: Num>(fx: &Effects) -> ShadeFn<N> {
+    if fx.gl.is_some() {
+        return super::gl::gl_point::<N>;
+    }
     match (fx.specular, fx.spot) {
         (true, true) => light_point::<N, true, true>,
         (true, false) => light_point::<N, true, false>,

@@ -27,6 +27,15 @@ pub struct Effects {
     pub guards: Guards,
     /// The lit colour is modulated by a texture.
     pub texture: bool,
+    /// OpenGL 2.1's equation instead of the notes' (the legacy programs).
+    pub gl: Option<GlEffects>,
+}
+
+/// What a GL 2.1 model evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct GlEffects {
+    pub lights: usize,
+    pub local_viewer: bool,
 }
 
 /// The model's guarded forms (see [`Guard`]), as flags.
@@ -57,6 +66,11 @@ impl Effects {
     /// additive form, or in the floor form where every lit value is >= 0.
     pub fn derive(model: &LightingModel, material: &Material) -> Effects {
         let full = Effects::full(model);
+        if full.gl.is_some() {
+            // GL's equation is evaluated whole (its products carry the
+            // scene's values).
+            return full;
+        }
         let non_negative = material
             .diffuse
             .iter()
@@ -95,6 +109,10 @@ impl Effects {
             fixed_shininess: model.fixed_shininess,
             guards: Guards::of(&model.guards),
             texture: model.texture.is_some(),
+            gl: model.gl.map(|g| GlEffects {
+                lights: g.lights as usize,
+                local_viewer: g.local_viewer,
+            }),
         }
     }
 
@@ -111,6 +129,14 @@ impl Effects {
 
     /// The set as names, for every report.
     pub fn names(&self) -> Vec<String> {
+        if let Some(g) = self.gl {
+            let viewer = if g.local_viewer { "local" } else { "infinite" };
+            let mut out = vec![format!("gl2.1:{}-lights:{viewer}-viewer", g.lights)];
+            if self.texture {
+                out.push("texture:modulate".into());
+            }
+            return out;
+        }
         let mut out = vec![format!("light:{}", kebab(&self.light))];
         if self.emissive {
             out.push("emissive".into());

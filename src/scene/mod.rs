@@ -40,6 +40,8 @@ pub struct Scene {
     #[serde(default, rename = "light")]
     pub lights: Vec<Light>,
     pub material: Material,
+    #[serde(default)]
+    pub light_model: LightModel,
     /// Textures bound to the program's samplers, by sampler name.
     #[serde(default, rename = "texture")]
     pub textures: Vec<texture::TextureSpec>,
@@ -153,10 +155,44 @@ pub struct Light {
     pub cutoff: Option<Spanned<f64>>,
     #[serde(default = "white")]
     pub color: [f64; 3],
+    /// GL's per-light ambient colour (`gl_LightSource[i].ambient`).
+    #[serde(default)]
+    pub ambient: [f64; 3],
+    /// A spot's exponent (`spotExponent`: the cone's falloff, GL's 0..=128).
+    #[serde(default)]
+    pub exponent: f64,
+    /// Constant, linear and quadratic attenuation (GL's `(1, 0, 0)`: none).
+    #[serde(default = "no_attenuation")]
+    pub attenuation: [f64; 3],
 }
 
 fn white() -> [f64; 3] {
     [1.0; 3]
+}
+
+fn no_attenuation() -> [f64; 3] {
+    [1.0, 0.0, 0.0]
+}
+
+/// `[light_model]`: GL's scene-wide light state.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightModel {
+    /// `gl_LightModel.ambient` (GL's default: 0.2 grey).
+    #[serde(default = "gl_scene_ambient")]
+    pub ambient: [f64; 4],
+}
+
+impl Default for LightModel {
+    fn default() -> Self {
+        Self {
+            ambient: gl_scene_ambient(),
+        }
+    }
+}
+
+fn gl_scene_ambient() -> [f64; 4] {
+    [0.2, 0.2, 0.2, 1.0]
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -244,6 +280,11 @@ pub struct WorldLight {
     /// Radians.
     pub cutoff: f64,
     pub color: DVec3,
+    /// GL's per-light ambient colour, spot exponent and the constant,
+    /// linear and quadratic attenuation factors.
+    pub ambient: DVec3,
+    pub exponent: f64,
+    pub attenuation: [f64; 3],
 }
 
 impl Scene {
@@ -535,6 +576,9 @@ impl Scene {
                         .as_ref()
                         .map_or(std::f64::consts::PI, |c| c.get_ref().to_radians()),
                     color: DVec3::from(l.color),
+                    ambient: DVec3::from(l.ambient),
+                    exponent: l.exponent,
+                    attenuation: l.attenuation,
                 }
             })
             .collect()

@@ -50,6 +50,68 @@ pub enum Quantity {
         space: ReadSpace,
     },
     Material(MaterialField),
+    /// Fixed-function GL state ([`GlState`]).
+    Gl(GlState),
+}
+
+/// Fixed-function GL state as GLSL 1.20's built-ins read it (section
+/// 7.5): each field of every one of `gl_MaxLights` (8) lights, in eye
+/// space as GL stores it, as one flat list (a light the scene does not
+/// have holds GL's defaults for lights 1-7: black, no attenuation, no
+/// spot), the light and material products, and the light model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GlState {
+    /// `gl.light_source.FIELD`, an index into [`GL_LIGHT_FIELDS`].
+    LightSource(usize),
+    /// `gl.front_light_product.FIELD`, an index into [`GL_PRODUCT_FIELDS`].
+    Product(usize),
+    /// `gl.light_model.ambient`.
+    LightModelAmbient,
+    /// `gl.front_light_model_product.scene_color`.
+    SceneColor,
+}
+
+pub const GL_LIGHT_FIELDS: [&str; 12] = [
+    "ambient",
+    "diffuse",
+    "specular",
+    "position",
+    "half_vector",
+    "spot_direction",
+    "spot_exponent",
+    "spot_cutoff",
+    "spot_cos_cutoff",
+    "constant_attenuation",
+    "linear_attenuation",
+    "quadratic_attenuation",
+];
+
+pub const GL_PRODUCT_FIELDS: [&str; 3] = ["ambient", "diffuse", "specular"];
+
+fn gl_state(base: &str) -> Option<GlState> {
+    let find = |t: &[&str], f: &str| t.iter().position(|n| *n == f);
+    if let Some(f) = base.strip_prefix("gl.light_source.") {
+        return find(&GL_LIGHT_FIELDS, f).map(GlState::LightSource);
+    }
+    if let Some(f) = base.strip_prefix("gl.front_light_product.") {
+        return find(&GL_PRODUCT_FIELDS, f).map(GlState::Product);
+    }
+    match base {
+        "gl.light_model.ambient" => Some(GlState::LightModelAmbient),
+        "gl.front_light_model_product.scene_color" => Some(GlState::SceneColor),
+        _ => None,
+    }
+}
+
+impl fmt::Display for GlState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GlState::LightSource(i) => write!(f, "gl.light_source.{}", GL_LIGHT_FIELDS[*i]),
+            GlState::Product(i) => write!(f, "gl.front_light_product.{}", GL_PRODUCT_FIELDS[*i]),
+            GlState::LightModelAmbient => f.write_str("gl.light_model.ambient"),
+            GlState::SceneColor => f.write_str("gl.front_light_model_product.scene_color"),
+        }
+    }
 }
 
 const MATRICES: [(&str, Quantity); 6] = [
@@ -122,6 +184,17 @@ impl FromStr for Quantity {
         if space == ReadSpace::Camera {
             return Err(format!("`{name}`: only light vectors take a space"));
         }
+        if base.starts_with("gl.") {
+            return gl_state(base).map(Quantity::Gl).ok_or_else(|| {
+                format!(
+                    "unknown GL state `{name}` (gl.light_source.{{{}}}, \
+                     gl.front_light_product.{{{}}}, gl.light_model.ambient, \
+                     gl.front_light_model_product.scene_color)",
+                    GL_LIGHT_FIELDS.join(","),
+                    GL_PRODUCT_FIELDS.join(",")
+                )
+            });
+        }
         if let Some(field) = base.strip_prefix("material.") {
             return MATERIAL_FIELDS
                 .iter()
@@ -184,6 +257,7 @@ impl fmt::Display for Quantity {
                     .map_or("?", |(n, _)| *n);
                 write!(f, "material.{name}")
             }
+            Quantity::Gl(g) => write!(f, "{g}"),
             q => f.write_str(find(q).unwrap_or("?")),
         }
     }
@@ -201,6 +275,9 @@ mod tests {
             "light[0].direction",
             "light[2].spot_direction@camera",
             "material.shininess",
+            "gl.light_source.spot_cos_cutoff",
+            "gl.front_light_product.diffuse",
+            "gl.front_light_model_product.scene_color",
         ] {
             let q: Quantity = s.parse().unwrap();
             assert_eq!(q.to_string(), s);

@@ -3,8 +3,8 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
-use super::quantity::{LightField, MaterialField, Quantity};
-use super::{Material, Matrices, WorldLight};
+use super::quantity::{GlState, LightField, MaterialField, Quantity};
+use super::{LightKind, Material, Matrices, WorldLight};
 
 /// A value before it is cast to the member's type (f64 until packed).
 #[derive(Debug, Clone, PartialEq)]
@@ -21,6 +21,8 @@ pub struct SceneValues {
     pub matrices: Matrices,
     pub lights: Vec<WorldLight>,
     pub material: Material,
+    /// `gl_LightModel.ambient`.
+    pub light_model_ambient: [f64; 4],
 }
 
 fn mat4(m: DMat4) -> Value {
@@ -46,6 +48,7 @@ impl SceneValues {
             matrices: scene.matrices(),
             lights: scene.world_lights(),
             material: scene.material.clone(),
+            light_model_ambient: scene.light_model.ambient,
         }
     }
 
@@ -92,6 +95,89 @@ impl SceneValues {
                 MaterialField::Shininess => Value::Scalar(*mat.shininess.get_ref()),
             },
             Quantity::Light { .. } => unreachable!("handled above"),
+            Quantity::Gl(g) => self.gl_state(*g),
         })
+    }
+}
+
+/// GL's `gl_MaxLights`.
+pub const GL_MAX_LIGHTS: usize = 8;
+
+impl SceneValues {
+    /// One field of GL's light state for every light, flat.
+    fn gl_state(&self, g: GlState) -> Value {
+        let mat = &self.material;
+        let mul = |a: [f64; 4], b: [f64; 4]| -> [f64; 4] { std::array::from_fn(|c| a[c] * b[c]) };
+        match g {
+            GlState::LightModelAmbient => Value::Vector(self.light_model_ambient.to_vec()),
+            GlState::SceneColor => {
+                let a = mul(self.light_model_ambient, mat.ambient);
+                Value::Vector((0..4).map(|c| mat.emissive[c] + a[c]).collect())
+            }
+            GlState::LightSource(f) => Value::Vector(
+                (0..GL_MAX_LIGHTS)
+                    .flat_map(|i| self.gl_light(i)[f].clone())
+                    .collect(),
+            ),
+            GlState::Product(f) => {
+                let m = [mat.ambient, mat.diffuse, mat.specular][f];
+                Value::Vector(
+                    (0..GL_MAX_LIGHTS)
+                        .flat_map(|i| {
+                            let l = &self.gl_light(i)[f];
+                            mul([l[0], l[1], l[2], l[3]], m)
+                        })
+                        .collect(),
+                )
+            }
+        }
+    }
+
+    /// Light `i` as GL stores it, in the order of `GL_LIGHT_FIELDS`.
+    pub fn gl_light(&self, i: usize) -> [Vec<f64>; 12] {
+        let v4 = |v: DVec3, w: f64| vec![v.x, v.y, v.z, w];
+        let Some(l) = self.lights.get(i) else {
+            // GL's defaults for lights 1-7 (a light the scene lacks).
+            return [
+                vec![0.0, 0.0, 0.0, 1.0],
+                vec![0.0, 0.0, 0.0, 1.0],
+                vec![0.0, 0.0, 0.0, 1.0],
+                vec![0.0, 0.0, 1.0, 0.0],
+                vec![0.0, 0.0, 1.0, 0.0],
+                vec![0.0, 0.0, -1.0],
+                vec![0.0],
+                vec![180.0],
+                vec![-1.0],
+                vec![1.0],
+                vec![0.0],
+                vec![0.0],
+            ];
+        };
+        let view = self.matrices.view;
+        let (position, w) = match l.kind {
+            LightKind::Directional => (view.transform_vector3(l.direction), 0.0),
+            _ => (view.transform_point3(l.position), 1.0),
+        };
+        let spot = l.kind == LightKind::Spot;
+        // The half vector of an infinite viewer (Mesa's): normalize(L + (0, 0, 1)).
+        let half = (position.normalize_or_zero() + DVec3::Z).normalize_or_zero();
+        [
+            v4(l.ambient, 1.0),
+            v4(l.color, 1.0),
+            v4(l.color, 1.0),
+            v4(position, w),
+            v4(half, 0.0),
+            if spot {
+                view.transform_vector3(l.spot_direction).to_array().to_vec()
+            } else {
+                vec![0.0, 0.0, -1.0]
+            },
+            vec![l.exponent],
+            vec![if spot { l.cutoff.to_degrees() } else { 180.0 }],
+            vec![if spot { l.cutoff.cos() } else { -1.0 }],
+            vec![l.attenuation[0]],
+            vec![l.attenuation[1]],
+            vec![l.attenuation[2]],
+        ]
     }
 }

@@ -116,6 +116,17 @@ pub fn run(gpu: &Gpu, m: &Manifest, names: &[String]) -> Result<StabilityReport,
     let mut errors = Vec::new();
     for name in names {
         let program = Program::of_manifest(m, name, Default::default()).map_err(|d| vec![d])?;
+        if program.spec.as_ref().is_some_and(|s| s.model.gl.is_some()) {
+            // The catalogue's points are the notes' vectors (one light);
+            // GL 2.1's equation reads its lights from the GL state.
+            skipped.push(Skipped {
+                program: name.clone(),
+                reason: "a GL 2.1 model: the hard-case catalogue covers the notes' \
+                         one-light models (`check` verifies it)"
+                    .into(),
+            });
+            continue;
+        }
         if let Some(e) = program.spec.as_ref().and_then(|s| s.expect.clone()) {
             let diags: Vec<Diagnostic> = [&program.vertex, &program.fragment]
                 .iter()

@@ -154,6 +154,9 @@ fn values(kind: LightKind, case: &HardCase, p: &Point) -> (SceneValues, [f32; 3]
         spot_direction: DVec3::from(SPOT_AXIS),
         cutoff: SPOT_CUTOFF,
         color: DVec3::ONE,
+        ambient: DVec3::ZERO,
+        exponent: 0.0,
+        attenuation: [1.0, 0.0, 0.0],
     };
     let material = Material {
         diffuse: [0.8, 0.6, 0.4, 1.0],
@@ -166,6 +169,7 @@ fn values(kind: LightKind, case: &HardCase, p: &Point) -> (SceneValues, [f32; 3]
         matrices,
         lights: vec![light],
         material,
+        light_model_ambient: [0.2, 0.2, 0.2, 1.0],
     };
     (v, position.to_array().map(|c| c as f32))
 }

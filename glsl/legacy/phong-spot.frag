@@ -1,0 +1,12 @@
+#version 120
+// Per-pixel lighting, a spot light with an exponent, a local viewer.
+#define LIGHTS 1
+#define VIEWER(e) normalize(e)
+#include "gl21-lighting.glsl"
+
+varying vec3 normal;
+varying vec3 eye;
+
+void main() {
+    gl_FragColor = glLighting(normalize(normal), eye);
+}
