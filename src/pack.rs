@@ -141,7 +141,12 @@ pub fn pack_block(
             ));
             continue;
         };
-        let Some(source) = sources.get(&key) else {
+        // A loose uniform's initializer is its value until a source is given.
+        let initial = m.default.as_ref().map(|d| match d.as_slice() {
+            [x] => UniformSource::Number(*x),
+            v => UniformSource::Vector(v.to_vec()),
+        });
+        let Some(source) = sources.get(&key).or(initial.as_ref()) else {
             errors.push(
                 Diagnostic::error(
                     crate::diag::Code::PackNoSource,

@@ -129,6 +129,9 @@ pub struct MemberReflection {
     pub naga: Option<IrPlacement>,
     /// WGSL's natural layout of the translated struct.
     pub wgsl: Option<IrPlacement>,
+    /// A loose uniform's initializer: its value when no source is given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub default: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -191,6 +194,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
                                     natural_strides(m, &layouter, members[i].ty, &mut pl);
                                     pl
                                 }),
+                                default: pm.default.clone(),
                             }
                         })
                         .collect();
@@ -207,6 +211,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
                             location: pm.location.clone(),
                             naga: None,
                             wgsl: None,
+                            default: pm.default.clone(),
                         })
                         .collect(),
                     None,

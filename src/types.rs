@@ -132,10 +132,20 @@ impl fmt::Display for GlslType {
                     write!(f, "{p}mat{columns}x{rows}")
                 }
             }
-            GlslType::Array { element, len } => match len {
-                Some(n) => write!(f, "{element}[{n}]"),
-                None => write!(f, "{element}[]"),
-            },
+            GlslType::Array { .. } => {
+                // GLSL writes the outer size first: `float[2][3]` is two
+                // arrays of three floats.
+                let mut t = self;
+                let mut dims = String::new();
+                while let GlslType::Array { element, len } = t {
+                    match len {
+                        Some(n) => dims.push_str(&format!("[{n}]")),
+                        None => dims.push_str("[]"),
+                    }
+                    t = element;
+                }
+                write!(f, "{t}{dims}")
+            }
             GlslType::Struct { name, .. } => write!(f, "{name}"),
             GlslType::Opaque { name } => write!(f, "{name}"),
         }

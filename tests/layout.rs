@@ -653,3 +653,49 @@ fn two_row_matrices_keep_their_std140_offsets() {
     let e = shadercheck::pack::pack_block(block, &sources, None).unwrap_err();
     assert!(e.iter().all(|d| d.message.contains("Transforms.")), "{e:?}");
 }
+
+/// `bool[N]` and `bvec2[N]` (in a block and loose) keep std140's offsets:
+/// 16 bytes an element; naga, WGSL and glslang agree.
+#[test]
+fn boolean_arrays_keep_their_std140_offsets() {
+    let o = run(&[
+        "layout",
+        "tests/fixtures/port/bool-arrays.frag",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = &v["programs"][0]["blocks"][0];
+    let offsets: Vec<(String, u64)> = b["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["name"].as_str().unwrap().to_string(),
+                m["std140"]["offset"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        offsets,
+        [
+            ("on".to_string(), 0),
+            ("pairs".into(), 48),
+            ("gain".into(), 80)
+        ]
+    );
+    for m in b["members"].as_array().unwrap() {
+        assert_eq!(m["naga"]["offset"], m["std140"]["offset"], "{m}");
+        assert_eq!(m["wgsl"]["offset"], m["std140"]["offset"], "{m}");
+        if require_tool("glslangValidator") {
+            assert_eq!(m["glslang"], m["std140"]["offset"], "{m}");
+        }
+    }
+}

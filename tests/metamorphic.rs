@@ -23,17 +23,21 @@ fn variant(file: &str, edits: &[(&str, &str)], scene: &str) -> (tempfile::TempDi
         text = text.replacen(from, to, 1);
     }
     std::fs::write(&path, text).unwrap();
+    // The scene's manifest in the copy: the one it names under `glsl/`
+    // (the legacy corpus's), else the corpus's.
     let scene_text = std::fs::read_to_string(scene).unwrap();
-    let manifest = glsl.join("programs.toml");
+    let named = scene_text
+        .lines()
+        .find_map(|l| l.strip_prefix("manifest = \"../glsl/"))
+        .map(|m| m.trim_end_matches('"').to_string());
+    let manifest = glsl.join(named.as_deref().unwrap_or("programs.toml"));
+    let manifest_line = format!("manifest = {:?}", manifest.display().to_string());
+    let text = match &named {
+        Some(m) => scene_text.replace(&format!("manifest = \"../glsl/{m}\""), &manifest_line),
+        None => format!("{manifest_line}\n{scene_text}"),
+    };
     let out = dir.path().join("scene.toml");
-    std::fs::write(
-        &out,
-        format!(
-            "manifest = {:?}\n{scene_text}",
-            manifest.display().to_string()
-        ),
-    )
-    .unwrap();
+    std::fs::write(&out, text).unwrap();
     (dir, out)
 }
 
@@ -210,42 +214,11 @@ fn a_textured_program_passes_and_a_shifted_or_swapped_lookup_fails() {
     }
 }
 
-/// A copy of `glsl/` with the legacy corpus's `file` rewritten, and the
-/// legacy scene pointed at the copy's legacy manifest.
-fn legacy_verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, u64)> {
-    let gpu = common::gpu()?;
-    let dir = tempfile::tempdir().unwrap();
-    let glsl = dir.path().join("glsl");
-    copy_dir(Path::new("glsl"), &glsl);
-    let path = glsl.join("legacy").join(file);
-    let mut text = std::fs::read_to_string(&path).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "{file} has no `{from}`");
-        text = text.replacen(from, to, 1);
-    }
-    std::fs::write(&path, text).unwrap();
-    let manifest = glsl.join("legacy").join("programs.toml");
-    let scene_text = std::fs::read_to_string(scene).unwrap().replace(
-        "manifest = \"../glsl/legacy/programs.toml\"",
-        &format!("manifest = {:?}", manifest.display().to_string()),
-    );
-    let out = dir.path().join("scene.toml");
-    std::fs::write(&out, scene_text).unwrap();
-    let o = Options {
-        worst: 1,
-        out_dir: None,
-        faults: Default::default(),
-        program: None,
-    };
-    let r = check::check_scene(gpu, &out, &o).unwrap_or_else(|d| panic!("{d:#?}"));
-    Some((r.verdict, r.pixels.mismatched))
-}
-
 /// The GL 2.1 reference bites: a wrong attenuation, a spot exponent
 /// ignored, the second light dropped, each fails its legacy scene.
 #[test]
 fn a_wrong_term_of_the_gl_equation_fails_check() {
-    const LIGHTING: &str = "gl21-lighting.glsl";
+    const LIGHTING: &str = "legacy/gl21-lighting.glsl";
     for (name, edits, scene) in [
         (
             "linear instead of quadratic attenuation",
@@ -269,7 +242,7 @@ fn a_wrong_term_of_the_gl_equation_fails_check() {
             "scenes/legacy-phong-two-lights.toml",
         ),
     ] {
-        let Some((v, mismatched)) = legacy_verdict(LIGHTING, &edits, scene) else {
+        let Some((v, mismatched)) = verdict(LIGHTING, &edits, scene) else {
             return;
         };
         assert_eq!(v, Verdict::Fail, "{name}");

@@ -11,7 +11,9 @@ use shadercheck::source::SourceFile;
 use shadercheck::{translate, Stage};
 
 fn port_file(path: &str, opts: PortOptions) -> Ported {
-    let src = SourceFile::read(Path::new(path)).expect("fixture");
+    // (Through the preprocessor, as every command reads a shader.)
+    let src = shadercheck::preprocess::read(Path::new(path), &Default::default())
+        .unwrap_or_else(|_| panic!("{path} preprocesses"));
     let stage = Stage::from_path(Path::new(path)).expect("stage");
     port::port_standalone(&src, stage, opts).unwrap_or_else(|d| panic!("{path}: {d:#?}"))
 }
@@ -47,6 +49,9 @@ fn ported_fixtures_match_snapshots() {
         "two-row-matrices.frag",
         "samplers.frag",
         "samplers330.frag",
+        "bool-arrays.frag",
+        "struct-samplers.frag",
+        "instanced.vert",
     ] {
         let p = ported(&format!("tests/fixtures/port/{f}"));
         snapshot!(common::snap_name("port", f), explain(&p));
@@ -749,4 +754,82 @@ fn fixed_function_state_the_port_does_not_rewrite_is_an_error_at_its_line() {
             "{body}: {d:#?}"
         );
     }
+}
+
+#[test]
+fn boolean_arrays_are_uvec4_elements_read_back_as_booleans() {
+    let p = ported("tests/fixtures/port/bool-arrays.frag");
+    assert!(p.text.contains("uvec4 on[3];"), "{}", p.text);
+    assert!(p.text.contains("uvec4 pairs[2];"));
+    assert!(p.text.contains("(S.on[0].x != 0u) && !(S.on[2].x != 0u)"));
+    assert!(p.text.contains("any(notEqual(S.pairs[1].xy, uvec2(0u)))"));
+    assert!(p.text.contains("(mask[1].x != 0u)"));
+}
+
+#[test]
+fn struct_samplers_newer_keywords_and_uniform_initializers() {
+    let p = ported("tests/fixtures/port/struct-samplers.frag");
+    let names: Vec<&str> = p.textures.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, ["material.albedo", "material.gloss"]);
+    assert!(p
+        .text
+        .contains("texture(sampler2D(material_albedo, material_albedo_sampler), uv)"));
+    // The struct keeps its other members; a block holds it.
+    assert!(p.text.contains("float shininess;"));
+    assert!(!p.text.contains("sampler2D albedo;"));
+    // `sample` is a keyword since GLSL 4.00: renamed.
+    assert!(p.text.contains("vec3 sample_ ="));
+    // The initializer is the uniform's value until the application writes one.
+    let block = &p.blocks[0];
+    let w = block.members.iter().find(|m| m.name == "weights").unwrap();
+    // (f32 literals, as the GPU holds them.)
+    let f = |x: f32| f64::from(x);
+    assert_eq!(w.default, Some(vec![f(0.5), f(0.3), f(0.2)]));
+    // naga places the structs where std140 does (padding before `material`).
+    let r = shadercheck::reflect::reflect(&p, Some(&translate::translate(&p).unwrap().module));
+    let offsets: Vec<(&str, u32)> = r.blocks[0]
+        .members
+        .iter()
+        .map(|m| (m.name.as_str(), m.naga.unwrap().offset))
+        .collect();
+    assert_eq!(
+        offsets,
+        [
+            ("eyePos", 0),
+            ("material", 16),
+            ("light", 32),
+            ("weights", 64)
+        ]
+    );
+    // Without a source, the packer writes the initializer.
+    let src = SourceFile::new(
+        "w.frag",
+        "#version 330\nuniform float w[2] = float[](0.25, 0.75);\nout vec4 c;\n\
+         void main() { c = vec4(w[0] + w[1]); }\n",
+    );
+    let p = port::port_standalone(&src, Stage::Fragment, PortOptions::default()).unwrap();
+    let r = shadercheck::reflect::reflect(&p, Some(&translate::translate(&p).unwrap().module));
+    let bytes = shadercheck::pack::pack_block(&r.blocks[0], &Default::default(), None).unwrap();
+    let at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    assert_eq!((at(0), at(16)), (0.25, 0.75));
+}
+
+#[test]
+fn matrix_inputs_instance_index_and_point_size() {
+    let p = ported("tests/fixtures/port/instanced.vert");
+    assert!(p
+        .text
+        .contains("layout(location = 3) in vec4 instanceModel_column0;"));
+    assert!(p
+        .text
+        .contains("layout(location = 6) in vec4 instanceModel_column3;"));
+    assert!(p.text.contains(
+        "instanceModel = mat4(instanceModel_column0, instanceModel_column1, instanceModel_column2, instanceModel_column3);"
+    ));
+    assert!(p.text.contains("offsets[gl_InstanceIndex]"));
+    assert!(!p.text.contains("gl_PointSize ="));
+    assert!(p
+        .warnings
+        .iter()
+        .any(|w| w.message.contains("gl_PointSize")));
 }

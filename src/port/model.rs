@@ -75,6 +75,9 @@ pub struct PortedMember {
     pub internal: String,
     pub ty: GlslType,
     pub location: Location,
+    /// The value a loose uniform's initializer gives it (flat).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub default: Option<Vec<f64>>,
 }
 
 /// A stage input or output with its assigned location.

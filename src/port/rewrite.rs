@@ -103,6 +103,7 @@ pub fn port(
         ed: Editor::new(&src.text),
         rewrites: Vec::new(),
         errors: s.errors.clone(),
+        warnings: s.warnings.clone(),
         blocks: Vec::new(),
         textures: Vec::new(),
         inputs: Vec::new(),
@@ -111,9 +112,12 @@ pub fn port(
         taken: s.globals.clone(),
         widened: Vec::new(),
         helpers: BTreeMap::new(),
+        prologue: Vec::new(),
     };
     p.version();
     p.legacy_builtins();
+    p.vertex_indices();
+    p.point_size();
     p.uniform_blocks();
     p.loose_uniforms();
     p.samplers();
@@ -154,7 +158,7 @@ pub fn port(
         textures: p.textures,
         inputs,
         outputs,
-        warnings: s.warnings.clone(),
+        warnings: p.warnings,
     })
 }
 
@@ -167,6 +171,7 @@ struct Porter<'a> {
     ed: Editor<'a>,
     rewrites: Vec<Rewrite>,
     errors: Vec<Diagnostic>,
+    warnings: Vec<Diagnostic>,
     blocks: Vec<PortedBlock>,
     textures: Vec<PortedTexture>,
     inputs: Vec<PortedVar>,
@@ -179,6 +184,8 @@ struct Porter<'a> {
     widened: Vec<(String, String)>,
     /// Generated helper functions by what they do, with their names.
     helpers: BTreeMap<String, String>,
+    /// Statements `main` runs before the user's (matrix inputs rebuilt).
+    prologue: Vec<String>,
 }
 
 impl Porter<'_> {
@@ -253,6 +260,72 @@ impl Porter<'_> {
         }
     }
 
+    /// `gl_PointSize = ...;` has no WGSL equivalent (WebGPU draws points a
+    /// pixel wide): the assignment is dropped, with a warning at its line.
+    fn point_size(&mut self) {
+        for u in &self.s.uses {
+            let Use::Var { name, range } = u else {
+                continue;
+            };
+            if name != "gl_PointSize" {
+                continue;
+            }
+            let text = &self.src.text;
+            let rest = &text[range.end..];
+            let assigned =
+                rest.trim_start().starts_with('=') && !rest.trim_start().starts_with("==");
+            let end = rest.find(';').map(|i| range.end + i + 1);
+            match (assigned, end) {
+                (true, Some(end)) => {
+                    self.ed.replace(
+                        range.start..end,
+                        "/* gl_PointSize: WebGPU draws points 1 pixel wide */",
+                    );
+                    let d = Diagnostic::warning(
+                        crate::diag::Code::PortUnsupported,
+                        "`gl_PointSize` has no WGSL equivalent: the assignment is dropped \
+                        (WebGPU draws points 1 pixel wide)",
+                        self.loc(range.clone()),
+                    );
+                    self.warnings.push(d);
+                    self.log(
+                        range.start,
+                        "`gl_PointSize = ...;` dropped (no WGSL equivalent)",
+                    );
+                }
+                _ => self.errors.push(Diagnostic::error(
+                    crate::diag::Code::PortUnsupported,
+                    "`gl_PointSize` read: WGSL has no point size",
+                    self.loc(range.clone()),
+                )),
+            }
+        }
+    }
+
+    /// `gl_VertexID` and `gl_InstanceID` are Vulkan GLSL's `gl_VertexIndex`
+    /// and `gl_InstanceIndex` (which add the base vertex and instance; the
+    /// draws here have none).
+    fn vertex_indices(&mut self) {
+        let mut logged = BTreeSet::new();
+        for u in &self.s.uses {
+            let Use::Var { name, range } = u else {
+                continue;
+            };
+            let vulkan = match name.as_str() {
+                "gl_VertexID" => "gl_VertexIndex",
+                "gl_InstanceID" => "gl_InstanceIndex",
+                _ => continue,
+            };
+            if self.stage != Stage::Vertex {
+                continue;
+            }
+            self.ed.replace(range.clone(), vulkan);
+            if logged.insert(name.clone()) {
+                self.log(range.start, format!("`{name}` -> `{vulkan}` (Vulkan GLSL)"));
+            }
+        }
+    }
+
     fn binding(&mut self, block: &str, at: usize) -> u32 {
         let found = self.plan.bindings.get(block).copied();
         self.planned("binding", block, found, at)
@@ -298,7 +371,24 @@ impl Porter<'_> {
             );
             let mut members = Vec::new();
             let mut retyped: Vec<Range<usize>> = Vec::new();
-            for m in &b.members {
+            let pads = struct_pads(b.members.iter().map(|m| m.ty.clone()));
+            for (m, pad) in b.members.iter().zip(pads) {
+                if pad > 0 {
+                    let names: Vec<String> = (0..pad)
+                        .map(|k| self.fresh(&format!("shadercheck_pad{k}_")))
+                        .collect();
+                    let text: String = names.iter().map(|n| format!("float {n}; ")).collect();
+                    self.ed.insert(m.decl_range.start, text, m.decl_range.start);
+                    self.log(
+                        m.decl_range.start,
+                        format!(
+                            "member `{}.{}`: {pad} padding float(s) before it, so naga places \
+                            it where std140 does (naga does not round a struct's alignment \
+                            to 16)",
+                            b.name, m.name
+                        ),
+                    );
+                }
                 let boolean = uint_for_bool(&m.ty);
                 let columns = two_row_columns(&m.ty);
                 if let Some((uint, _)) = &boolean {
@@ -367,6 +457,7 @@ impl Porter<'_> {
                     internal,
                     ty: m.ty.clone(),
                     location: self.loc(m.decl_range.clone()),
+                    default: None,
                 });
             }
             self.blocks.push(PortedBlock {
@@ -533,9 +624,52 @@ impl Porter<'_> {
                 .with_note("index it (`a[i]`) where it is read"),
             );
         }
-        for at in inserts {
-            self.ed.insert(at, swizzle.to_string(), at);
+        // A boolean element is the boolean again: `(b[i].x != 0u)`,
+        // `notEqual(b[i].xy, uvec2(0u))`.
+        let width = swizzle.len() - 1;
+        let boolean = padded == "uvec4" && self.is_bool_array(instance, name);
+        for (at, start) in inserts.into_iter().zip(indexed_starts) {
+            if !boolean {
+                self.ed.insert(at, swizzle.to_string(), at);
+            } else if width == 1 {
+                self.ed.insert(start, "(", start);
+                self.ed.insert(at, format!("{swizzle} != 0u)"), at);
+            } else {
+                self.ed.insert(start, "notEqual(", start);
+                self.ed
+                    .insert(at, format!("{swizzle}, uvec{width}(0u))"), at);
+            }
         }
+    }
+
+    /// Whether a uniform (a block member, or a loose uniform) is an array
+    /// of `bool`/`bvecN`.
+    fn is_bool_array(&self, instance: Option<&str>, name: &str) -> bool {
+        let bool_array = |t: &GlslType| match t {
+            GlslType::Array { element, .. } => matches!(
+                **element,
+                GlslType::Scalar {
+                    scalar: Scalar::Bool
+                } | GlslType::Vector {
+                    scalar: Scalar::Bool,
+                    ..
+                }
+            ),
+            _ => false,
+        };
+        let in_block = self.s.uniform_blocks.iter().any(|b| {
+            b.instance.as_deref() == instance
+                && b.members
+                    .iter()
+                    .any(|m| m.name == name && bool_array(&m.ty))
+        });
+        let loose = instance.is_none()
+            && self
+                .s
+                .loose_uniforms
+                .iter()
+                .any(|u| u.name == name && bool_array(&u.ty));
+        in_block || loose
     }
 
     /// Every read of a boolean stored as `uint`: `instance.member` (or the
@@ -604,8 +738,19 @@ impl Porter<'_> {
     }
 
     fn loose_uniforms(&mut self) {
-        let us = &self.s.loose_uniforms;
-        let Some(first) = us.first() else { return };
+        // A struct uniform of samplers only has nothing left to gather.
+        let (us, emptied): (Vec<&scan::LooseUniform>, Vec<&scan::LooseUniform>) =
+            self.s.loose_uniforms.iter().partition(|u| {
+                !matches!(scan::without_samplers(&u.ty), GlslType::Struct { fields, .. } if fields.is_empty())
+            });
+        for u in &emptied {
+            if !us.iter().any(|o| o.range == u.range) {
+                self.ed.replace(u.range.clone(), "");
+            }
+        }
+        let Some(first) = us.first().copied() else {
+            return;
+        };
         let name = gathered_block_name(self.stage);
         let binding = self.binding(name, first.range.start);
         let mut pieces = vec![(
@@ -613,10 +758,13 @@ impl Porter<'_> {
             first.range.start,
         )];
         let mut members = Vec::new();
-        for u in us {
+        let pads = struct_pads(us.iter().map(|u| scan::without_samplers(&u.ty)));
+        for (u, pad) in us.iter().zip(pads) {
+            // (A struct's samplers are textures of their own.)
+            let held = scan::without_samplers(&u.ty);
             let m = scan::Member {
                 name: u.name.clone(),
-                ty: u.ty.clone(),
+                ty: held.clone(),
                 name_range: u.name_range.clone(),
                 decl_range: u.range.clone(),
                 ty_range: u.range.clone(),
@@ -646,8 +794,24 @@ impl Porter<'_> {
                 }
                 (None, None) => format!("{} {}", u.ty, u.name),
             };
+            for k in 0..pad {
+                let name = self.fresh(&format!("shadercheck_pad{k}_"));
+                pieces.push((format!(" float {name};"), u.name_range.start));
+            }
             pieces.push((format!(" {stored};"), u.name_range.start));
-            if u.has_initializer {
+            let default = u.default.as_ref().and_then(|d| default_value(d, &held));
+            if let Some(d) = &default {
+                self.log(
+                    u.range.start,
+                    format!(
+                        "loose uniform `{}`: its initializer ({} value(s)) is the value the \
+                        block holds until the application writes one",
+                        u.name,
+                        d.len()
+                    ),
+                );
+            }
+            if u.has_initializer && default.is_none() {
                 self.errors.push(
                     Diagnostic::error(
                         crate::diag::Code::PortUnsupported,
@@ -658,14 +822,19 @@ impl Porter<'_> {
                         ),
                         self.loc(u.range.clone()),
                     )
-                    .with_note("remove it and have the application write the value"),
+                    .with_note(
+                        "only a constant initializer (literals and constructors of them) \
+                        is kept as the uniform's value; remove it and have the application \
+                        write the value",
+                    ),
                 );
             }
             members.push(PortedMember {
                 name: u.name.clone(),
                 internal: u.name.clone(),
-                ty: u.ty.clone(),
+                ty: held,
                 location: self.loc(u.range.clone()),
+                default,
             });
         }
         pieces.push((" };".to_string(), first.range.start));
@@ -714,9 +883,9 @@ impl Porter<'_> {
             for (i, element) in d.elements().iter().enumerate() {
                 let base = match d.array {
                     Some(_) => format!("{}_{i}", d.name),
-                    None => d.name.clone(),
+                    None => d.name.replace('.', "_"),
                 };
-                let texture = if d.array.is_some() {
+                let texture = if d.array.is_some() || d.in_struct {
                     self.fresh(&base)
                 } else {
                     base.clone()
@@ -755,6 +924,15 @@ impl Porter<'_> {
                     location: self.loc(d.range.clone()),
                 });
             }
+            if d.in_struct {
+                // The struct uniform's own statement is the gathered
+                // block's; its samplers are declared after `#version`.
+                for (text, _) in pairs {
+                    self.prelude.push('\n');
+                    self.prelude.push_str(&text);
+                }
+                continue;
+            }
             let entry = decls
                 .entry(d.range.start)
                 .or_insert_with(|| (d.range.clone(), Vec::new()));
@@ -763,7 +941,40 @@ impl Porter<'_> {
         for (range, pieces) in decls.into_values() {
             self.ed.replace_pieces(range, pieces);
         }
+        self.struct_sampler_members();
         self.sampler_uses();
+    }
+
+    /// A struct's sampler members leave its declaration (they are
+    /// textures and samplers of their own); a struct of samplers only
+    /// leaves its whole statement, as a comment.
+    fn struct_sampler_members(&mut self) {
+        for (name, (range, members)) in &self.s.sampler_structs {
+            let samplers: Vec<&scan::Member> = members
+                .iter()
+                .filter(|m| scan::sampler_of(&m.ty).is_some())
+                .collect();
+            if samplers.len() == members.len() {
+                self.ed.replace(
+                    range.clone(),
+                    format!(
+                        "/* struct {name}: its samplers are textures and samplers of their own */"
+                    ),
+                );
+            } else {
+                let mut done: Vec<Range<usize>> = Vec::new();
+                for m in &samplers {
+                    if !done.contains(&m.decl_range) {
+                        self.ed.replace(m.decl_range.clone(), "");
+                        done.push(m.decl_range.clone());
+                    }
+                }
+            }
+            self.log(
+                range.start,
+                format!("struct `{name}`: its sampler members moved out (naga holds no sampler in a struct)"),
+            );
+        }
     }
 
     /// Every use of a combined sampler, as the combined constructor.
@@ -820,6 +1031,20 @@ impl Porter<'_> {
                                 so each use needs a constant index",
                             ),
                         ),
+                    }
+                }
+                Use::Member {
+                    base,
+                    member,
+                    range,
+                    ..
+                } => {
+                    let element = format!("{base}.{member}");
+                    if !by_name.get(element.as_str()).is_some_and(|d| d.in_struct) {
+                        continue;
+                    }
+                    if let Some(with) = pair(self, &element) {
+                        self.ed.replace(range.clone(), with);
                     }
                 }
                 Use::Var { name, range } => {
@@ -1047,6 +1272,7 @@ impl Porter<'_> {
                     internal: m.to_string(),
                     ty: fixed::glsl_type(t, per_light),
                     location: self.loc(at..at + builtin.len()),
+                    default: None,
                 });
             }
             decl.push_str(&format!(" }} {inst};"));
@@ -1251,12 +1477,14 @@ impl Porter<'_> {
 
     fn io_vars(&mut self) {
         // Non-varying I/O (vertex inputs, fragment outputs): declaration order.
+        // (A matrix input takes a location per column.)
         let mut own = FreeNumbers::new(
             self.s
                 .io_vars
                 .iter()
                 .filter(|v| !self.is_varying(v.direction))
-                .filter_map(|v| v.location),
+                .filter_map(|v| v.location.map(|l| (l, columns_of(&v.ty).unwrap_or(1))))
+                .flat_map(|(l, c)| l..l + c),
         );
         let mut groups: BTreeMap<usize, Vec<&scan::IoVar>> = BTreeMap::new();
         for v in &self.s.io_vars {
@@ -1304,8 +1532,17 @@ impl Porter<'_> {
                 decls.push((v, location, dir));
             }
             let (v0, loc0, dir0) = decls[0];
+            let matrix_input = self.stage == Stage::Vertex && v0.direction == Direction::In;
             if decls.len() == 1 && self.widens(v0) {
                 self.widen_output(v0, loc0);
+            } else if let (1, true, Some(c)) = (decls.len(), matrix_input, columns_of(&v0.ty)) {
+                let more: Vec<u32> = (1..c)
+                    .map(|k| match v0.location {
+                        Some(l) => l + k,
+                        None => own.take(),
+                    })
+                    .collect();
+                self.matrix_input(v0, loc0, &more);
             } else if decls.len() == 1 {
                 let text = match v0.location {
                     Some(_) => dir0.to_string(),
@@ -1441,18 +1678,59 @@ impl Porter<'_> {
         self.widened.push((v.name.clone(), wide));
     }
 
-    /// Renames the user's `main` and appends a `main` that calls it, then
-    /// writes the widened outputs.
+    /// A matrix vertex input (`in mat4 m;` at location L, a column a
+    /// location): WGSL takes only scalars and vectors as stage inputs, so
+    /// each column is an input of its own and `main` first rebuilds the
+    /// matrix (a private global of the same name).
+    fn matrix_input(&mut self, v: &scan::IoVar, first: u32, more: &[u32]) {
+        let (GlslType::Matrix { rows, columns, .. }, Some(_)) = (&v.ty, self.s.main_name.as_ref())
+        else {
+            return;
+        };
+        let locations: Vec<u32> = std::iter::once(first).chain(more.iter().copied()).collect();
+        let names: Vec<String> = (0..*columns)
+            .map(|c| self.fresh(&format!("{}_column{c}", v.name)))
+            .collect();
+        let mut text = String::new();
+        for (n, l) in names.iter().zip(&locations) {
+            text.push_str(&format!("layout(location = {l}) in vec{rows} {n}; "));
+        }
+        text.push_str(&format!("{} {};", v.ty, v.name));
+        self.ed.replace(v.range.clone(), text);
+        self.prologue
+            .push(format!("{} = {}({});", v.name, v.ty, names.join(", ")));
+        self.log(
+            v.range.start,
+            format!(
+                "`in {} {}`: one `vec{rows}` input a column (locations {}), the matrix \
+                rebuilt at the start of `main` (WGSL has no matrix stage inputs)",
+                v.ty,
+                v.name,
+                locations
+                    .iter()
+                    .map(|l| l.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        );
+    }
+
+    /// Renames the user's `main` and appends a `main` that rebuilds the
+    /// matrix inputs, calls it, then writes the widened outputs.
     fn finish_widening(&mut self) {
         let Some(main) = self.s.main_name.clone() else {
             return;
         };
-        if self.widened.is_empty() {
+        if self.widened.is_empty() && self.prologue.is_empty() {
             return;
         }
         let user_main = self.fresh("main_ported");
         self.ed.replace(main.clone(), user_main.clone());
-        let mut epilogue = format!("\nvoid main() {{\n    {user_main}();\n");
+        let mut epilogue = "\nvoid main() {\n".to_string();
+        for p in &self.prologue {
+            epilogue.push_str(&format!("    {p}\n"));
+        }
+        epilogue.push_str(&format!("    {user_main}();\n"));
         for (name, wide) in &self.widened {
             epilogue.push_str(&format!("    {wide} = vec4({name}, 1.0);\n"));
         }
@@ -1557,6 +1835,60 @@ impl JoinPieces for Vec<(String, usize)> {
     }
 }
 
+/// The 4-byte padding members to put before each member of a block so
+/// that naga places a struct member where std140 does. naga's GLSL front
+/// end rounds neither a struct's alignment nor its size up to 16 (std140's
+/// rule 9 rounds both), so a struct of floats after a `vec3` would land
+/// early; padding floats before it move naga's offset onto std140's.
+fn struct_pads(types: impl Iterator<Item = GlslType>) -> Vec<u32> {
+    use crate::rules::{layout_of, Rules};
+    let round = |x: u32, a: u32| x.div_ceil(a.max(1)) * a.max(1);
+    let (mut std_end, mut naga_end) = (0u32, 0u32);
+    let mut after_struct = false;
+    types
+        .map(|t| {
+            let l = layout_of(&t, Rules::Std140);
+            let (naga_align, naga_size) = naga_layout(&t);
+            let at = round(std_end, l.align);
+            // (Right after a struct a padding float would itself break
+            // WGSL's rule that the next member starts 16-aligned past it:
+            // there the translation fails at its line, as naga reports.)
+            let pad = if round(naga_end, naga_align) < at && !after_struct {
+                (at - naga_end) / 4
+            } else {
+                0
+            };
+            std_end = at + l.size;
+            naga_end = at + naga_size;
+            after_struct = matches!(t, GlslType::Struct { .. });
+            pad
+        })
+        .collect()
+}
+
+/// Alignment and size naga's GLSL front end gives a type in a std140
+/// block: std140's, except that a struct keeps its members' largest
+/// alignment and its unrounded size (arrays keep std140's 16-byte stride).
+fn naga_layout(t: &GlslType) -> (u32, u32) {
+    use crate::rules::{layout_of, Rules};
+    match t {
+        GlslType::Struct { fields, .. } => {
+            let mut end = 0u32;
+            let mut align = 1u32;
+            for (_, f) in fields {
+                let (a, s) = naga_layout(f);
+                end = end.div_ceil(a) * a + s;
+                align = align.max(a);
+            }
+            (align, end.div_ceil(align) * align)
+        }
+        t => {
+            let l = layout_of(t, Rules::Std140);
+            (l.align, l.size)
+        }
+    }
+}
+
 /// How a boolean uniform member is stored: `bool` as `uint`, `bvecN` as
 /// `uvecN` (with N), the same 4 bytes per component std140 gives a bool.
 fn uint_for_bool(t: &GlslType) -> Option<(String, Option<u32>)> {
@@ -1568,6 +1900,34 @@ fn uint_for_bool(t: &GlslType) -> Option<(String, Option<u32>)> {
             scalar: Scalar::Bool,
             size,
         } => Some((format!("uvec{size}"), Some(*size))),
+        _ => None,
+    }
+}
+
+/// An initializer's flat values for a type: as many as its components
+/// (one value fills a vector, `vec3(1.0)`), else none.
+fn default_value(values: &[f64], t: &GlslType) -> Option<Vec<f64>> {
+    let n = match t {
+        GlslType::Scalar { .. } | GlslType::Vector { .. } => t.components(),
+        GlslType::Array {
+            element,
+            len: Some(len),
+        } if matches!(**element, GlslType::Scalar { .. } | GlslType::Vector { .. }) => {
+            element.components() * *len as usize
+        }
+        _ => return None,
+    };
+    match values.len() {
+        l if l == n => Some(values.to_vec()),
+        1 if matches!(t, GlslType::Vector { .. }) => Some(vec![values[0]; n]),
+        _ => None,
+    }
+}
+
+/// The column count of a matrix type.
+fn columns_of(t: &GlslType) -> Option<u32> {
+    match t {
+        GlslType::Matrix { columns, .. } => Some(*columns),
         _ => None,
     }
 }

@@ -104,6 +104,9 @@ pub struct LooseUniform {
     pub name: String,
     pub ty: GlslType,
     pub has_initializer: bool,
+    /// The initializer's value, flat, where it is a constant (GL's value of
+    /// the uniform until the application writes one).
+    pub default: Option<Vec<f64>>,
     /// The whole declaration statement, including its `;`.
     pub range: Range<usize>,
     pub name_range: Range<usize>,
@@ -140,6 +143,33 @@ pub fn sampler_kind(lower: &str) -> Option<(String, String, bool)> {
     Some((format!("{prefix}texture{dims}"), combined, shadow))
 }
 
+/// The split of a sampler type (not an array of them).
+pub fn sampler_of(t: &GlslType) -> Option<(String, String, bool)> {
+    match t {
+        GlslType::Opaque { name } => sampler_kind(name),
+        _ => None,
+    }
+}
+
+/// A struct type without its sampler members (what a block holds of it).
+pub fn without_samplers(t: &GlslType) -> GlslType {
+    match t {
+        GlslType::Struct { name, fields } => GlslType::Struct {
+            name: name.clone(),
+            fields: fields
+                .iter()
+                .filter(|(_, f)| sampler_of(f).is_none())
+                .map(|(n, f)| (n.clone(), without_samplers(f)))
+                .collect(),
+        },
+        GlslType::Array { element, len } => GlslType::Array {
+            element: Box::new(without_samplers(element)),
+            len: *len,
+        },
+        t => t.clone(),
+    }
+}
+
 /// A combined sampler uniform (`uniform sampler2D tex;`, `tex[2]`).
 #[derive(Debug, Clone)]
 pub struct SamplerDecl {
@@ -156,6 +186,9 @@ pub struct SamplerDecl {
     /// The whole declaration statement, including its `;`.
     pub range: Range<usize>,
     pub name_range: Range<usize>,
+    /// A member of a struct uniform (`material.diffuse`): declared apart
+    /// rather than in place of its statement.
+    pub in_struct: bool,
 }
 
 impl SamplerDecl {
@@ -228,6 +261,10 @@ pub struct Scanned {
     pub end: usize,
     /// Struct types declared at global scope, by name.
     pub structs: BTreeMap<String, GlslType>,
+    /// Struct declarations whose members include samplers: the statement
+    /// and those members (the port moves them out, naga cannot hold a
+    /// sampler in a struct).
+    pub sampler_structs: BTreeMap<String, (Range<usize>, Vec<Member>)>,
     pub errors: Vec<Diagnostic>,
     pub warnings: Vec<Diagnostic>,
 }
@@ -457,6 +494,49 @@ impl Scanner<'_> {
             if q.layout.iter().any(|l| l == word) {
                 self.needs(min, range.clone(), &format!("`layout({word})`"));
             }
+        }
+    }
+
+    /// The sampler members of a struct uniform (`uniform Material m;`
+    /// with `sampler2D diffuse;` in `Material`), each a sampler of its own
+    /// named `m.diffuse`.
+    fn struct_samplers(
+        &mut self,
+        name: &str,
+        ty: &GlslType,
+        range: &Range<usize>,
+        name_range: Range<usize>,
+    ) {
+        let fields = match ty {
+            GlslType::Struct { fields, .. } => fields,
+            GlslType::Array { element, .. }
+                if matches!(&**element, GlslType::Struct { fields, .. }
+                    if fields.iter().any(|(_, t)| sampler_of(t).is_some())) =>
+            {
+                self.unsupported(
+                    range.clone(),
+                    format!("an array of structs with samplers (`{name}`)"),
+                    "declare the samplers as uniforms of their own",
+                );
+                return;
+            }
+            _ => return,
+        };
+        for (field, t) in fields {
+            let Some((texture, combined, shadow)) = sampler_of(t) else {
+                continue;
+            };
+            self.out.samplers.push(SamplerDecl {
+                name: format!("{name}.{field}"),
+                texture,
+                combined,
+                shadow,
+                array: None,
+                unit: None,
+                range: range.clone(),
+                name_range: name_range.clone(),
+                in_struct: true,
+            });
         }
     }
 
@@ -741,15 +821,20 @@ impl Scanner<'_> {
                 self.needs(130, qr, "`in` and `out` on a global");
             }
         }
-        let names: Vec<(&ast::Identifier, Option<&ast::ArraySpecifier>, bool)> = head
+        type Declared<'a> = (
+            &'a ast::Identifier,
+            Option<&'a ast::ArraySpecifier>,
+            Option<&'a ast::Initializer>,
+        );
+        let names: Vec<Declared> = head
             .name
             .iter()
-            .map(|n| (n, head.array_specifier.as_ref(), head.initializer.is_some()))
+            .map(|n| (n, head.array_specifier.as_ref(), head.initializer.as_ref()))
             .chain(list.tail.iter().map(|t| {
                 (
                     &t.ident.ident,
                     t.ident.array_spec.as_ref(),
-                    t.initializer.is_some(),
+                    t.initializer.as_ref(),
                 )
             }))
             .collect();
@@ -758,6 +843,12 @@ impl Scanner<'_> {
                 self.out.globals.insert(n.0.to_string());
                 if let Ok(t) = self.non_array(&head.ty.ty.ty) {
                     self.out.structs.insert(n.0.to_string(), t);
+                }
+                let members = self.members(&s.fields);
+                if members.iter().any(|m| sampler_of(&m.ty).is_some()) {
+                    self.out
+                        .sampler_structs
+                        .insert(n.0.to_string(), (range.clone(), members));
                 }
             }
         }
@@ -795,9 +886,11 @@ impl Scanner<'_> {
                             unit: q.binding,
                             range: range.clone(),
                             name_range: span(ident),
+                            in_struct: false,
                         });
                         continue;
                     }
+                    self.struct_samplers(&name, &ty, &range, span(ident));
                     if ty.is_opaque() {
                         self.unsupported(
                             range.clone(),
@@ -810,10 +903,12 @@ impl Scanner<'_> {
                         );
                         continue;
                     }
+                    let default = init.and_then(|i| self.const_values(i));
                     self.out.loose_uniforms.push(LooseUniform {
                         name,
                         ty,
-                        has_initializer: init,
+                        has_initializer: init.is_some(),
+                        default,
                         range: range.clone(),
                         name_range: span(ident),
                     });
@@ -911,6 +1006,42 @@ impl Scanner<'_> {
     /// The value of an integer constant expression: literals, earlier
     /// global `const int`/`const uint`s, and `+ - * / %`, unary minus and
     /// parentheses over them (GLSL 4.60 section 4.3.3); `None` otherwise.
+    /// The components of a constant initializer, flat: literals, their
+    /// negation, integer constants, and constructors of those
+    /// (`vec3(1.0)`, `float[](0.2, 0.1)`).
+    fn const_values(&self, i: &ast::Initializer) -> Option<Vec<f64>> {
+        match &i.content {
+            ast::InitializerData::Simple(e) => self.const_expr_values(e),
+            ast::InitializerData::List(items) => {
+                let mut out = Vec::new();
+                for item in items {
+                    out.extend(self.const_values(item)?);
+                }
+                Some(out)
+            }
+        }
+    }
+
+    fn const_expr_values(&self, e: &ast::Expr) -> Option<Vec<f64>> {
+        use ast::ExprData as E;
+        match &e.content {
+            E::FloatConst(x) => Some(vec![f64::from(*x)]),
+            E::DoubleConst(x) => Some(vec![*x]),
+            E::BoolConst(b) => Some(vec![f64::from(u8::from(*b))]),
+            E::Unary(op, a) if op.content == ast::UnaryOpData::Minus => {
+                Some(self.const_expr_values(a)?.into_iter().map(|x| -x).collect())
+            }
+            E::FunCall(_, args) => {
+                let mut out = Vec::new();
+                for a in args {
+                    out.extend(self.const_expr_values(a)?);
+                }
+                Some(out)
+            }
+            _ => self.const_int(e).map(|i| vec![i as f64]),
+        }
+    }
+
     fn const_int(&self, e: &ast::Expr) -> Option<i64> {
         use ast::ExprData as E;
         Some(match &e.content {
@@ -1197,8 +1328,22 @@ pub fn padded_element(t: &GlslType) -> Option<(&'static str, &'static str)> {
     let (scalar, swizzle) = match t {
         GlslType::Scalar { scalar } => (scalar, ".x"),
         GlslType::Vector { scalar, size: 2 } => (scalar, ".xy"),
+        // A boolean array of any width: `uvec4` elements (std140 gives a
+        // bool 4 bytes and each array element 16; WGSL has no bool in a
+        // uniform buffer), each read compared with 0.
+        GlslType::Vector {
+            scalar: Scalar::Bool,
+            size: 3,
+        } => return Some(("uvec4", ".xyz")),
+        GlslType::Vector {
+            scalar: Scalar::Bool,
+            size: 4,
+        } => return Some(("uvec4", ".xyzw")),
         _ => return None,
     };
+    if *scalar == Scalar::Bool {
+        return Some(("uvec4", swizzle));
+    }
     let ty = match scalar {
         Scalar::Float => "vec4",
         Scalar::Int => "ivec4",
@@ -1238,6 +1383,22 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
         t => (t, false),
     };
     match base {
+        GlslType::Array { element, .. }
+            if !matches!(
+                **element,
+                GlslType::Vector { size: 4, .. } | GlslType::Matrix { rows: 4, .. }
+            ) =>
+        {
+            out.extend(unsupported(
+                range,
+                format!(
+                    "member `{}` of type `{}`: an array of arrays, whose inner elements std140 \
+                    pads to 16 bytes, which the port does not rewrite",
+                    m.name, m.ty
+                ),
+                "flatten it into one array of `vec4` (same bytes) and index it `[i * M + j].x`",
+            ))
+        }
         // (A lone `mat2`/`matCx2` is ported as `vec4[C]` columns; see `rewrite`.)
         GlslType::Matrix { rows: 2, .. } if !arrayed => {}
         GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(

@@ -52,6 +52,37 @@ pub struct Pp<'o> {
     line_delta: i64,
     /// The expansion being emitted (for the spans).
     expansion: Option<u32>,
+    /// Inside `layout(...)`: its depth (qualifier names are not renamed).
+    layout_depth: usize,
+    after_layout: bool,
+}
+
+/// Words that are identifiers in older GLSL and keywords since a version
+/// (GLSL 4.60 section 3.6): the port targets 450, so an older shader's
+/// variable `sample` would no longer parse. Such a word becomes `word_`.
+const NEWER_KEYWORDS: &[(&str, i64)] = &[
+    ("sample", 400),
+    ("patch", 400),
+    ("subroutine", 400),
+    ("precise", 400),
+    ("coherent", 420),
+    ("volatile", 420),
+    ("restrict", 420),
+    ("readonly", 420),
+    ("writeonly", 420),
+    ("buffer", 430),
+    ("shared", 430),
+];
+
+/// Whether the text has a word that is a keyword only in newer GLSL.
+pub fn has_newer_keyword(text: &str) -> bool {
+    NEWER_KEYWORDS.iter().any(|(w, _)| {
+        text.match_indices(w).any(|(i, _)| {
+            let b = text.as_bytes();
+            let ident = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+            (i == 0 || !ident(b[i - 1])) && b.get(i + w.len()).is_none_or(|c| !ident(*c))
+        })
+    })
 }
 
 fn none() -> Rc<[u32]> {
@@ -72,6 +103,8 @@ impl<'o> Pp<'o> {
             depth: 0,
             line_delta: 0,
             expansion: None,
+            layout_depth: 0,
+            after_layout: false,
         };
         for (name, value) in &opts.defines {
             let body = lex::lex(value, 0)
@@ -151,9 +184,34 @@ impl<'o> Pp<'o> {
             || (t.kind == Kind::Space && t.text.starts_with('/'));
         if inline && separator {
             self.push_raw(" ", t.file, t.at, false);
+        } else if let Some(renamed) = self.renamed(t) {
+            self.push(&renamed, t.file, t.at, false);
         } else {
             self.push(&t.text.clone(), t.file, t.at, !t.generated);
         }
+    }
+
+    /// A word that is a keyword in GLSL 450 but an identifier in the
+    /// shader's version, outside `layout(...)`: renamed `word_`.
+    fn renamed(&mut self, t: &Tok) -> Option<String> {
+        match t.kind {
+            Kind::Ident if &*t.text == "layout" => self.after_layout = true,
+            Kind::Punct if t.is("(") && (self.after_layout || self.layout_depth > 0) => {
+                self.layout_depth += 1;
+                self.after_layout = false;
+            }
+            Kind::Punct if t.is(")") && self.layout_depth > 0 => self.layout_depth -= 1,
+            Kind::Ident if self.layout_depth == 0 => {
+                self.after_layout = false;
+                let newer = NEWER_KEYWORDS
+                    .iter()
+                    .any(|(w, since)| **w == *t.text && self.version < *since);
+                return newer.then(|| format!("{}_", t.text));
+            }
+            Kind::Space | Kind::Comment | Kind::Newline | Kind::Splice => {}
+            _ => self.after_layout = false,
+        }
+        None
     }
 
     fn emit_breaks(&mut self, toks: &[Tok], inline: bool) {

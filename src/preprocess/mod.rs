@@ -10,6 +10,9 @@
 //! to the file and line the user wrote, so every later diagnostic (the
 //! port's, naga's) is reported there, inside a macro's expansion too.
 //! `#version`, `#extension` and `#pragma` are passed through as written.
+//! A word that is an identifier in the shader's version but a keyword in
+//! the GLSL 450 the port targets (`sample` before 4.00, `buffer` before
+//! 4.30, ...) is renamed `word_` here, where the tokens are.
 
 mod expand;
 mod expr;
@@ -52,6 +55,7 @@ impl Options {
 fn needs(text: &str, opts: &Options) -> bool {
     !opts.defines.is_empty()
         || text.contains("__")
+        || expand::has_newer_keyword(text)
         || text.lines().any(|l| {
             let l = l.trim_start();
             l.starts_with('#') && {
