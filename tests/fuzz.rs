@@ -164,17 +164,29 @@ fn guarded(what: &str, input: &[u8], f: impl FnOnce()) {
 fn mutated_shaders_scenes_and_case_tables_never_crash() {
     let n = cases();
     let manifest = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
-    let shaders: Vec<std::path::PathBuf> = jobs::collect(&["glsl".into()])
-        .unwrap()
-        .into_iter()
-        .map(|j| j.path)
-        .collect();
+    // The corpus, the legacy corpus (fixed-function state, macros, an
+    // include) and the port's fixtures (samplers, struct samplers, ...).
+    let shaders: Vec<std::path::PathBuf> = jobs::collect(&[
+        "glsl".into(),
+        "glsl/legacy".into(),
+        "tests/fixtures/port".into(),
+    ])
+    .unwrap()
+    .into_iter()
+    .map(|j| j.path)
+    .collect();
     let scenes = shadercheck::check::scene_files(&[], Path::new("scenes")).unwrap();
     let tables = [
         "tests/fixtures/probes/phong-fragment.toml",
         "tests/fixtures/probes/phong-vertex.toml",
     ];
     let dir = tempfile::tempdir().unwrap();
+    // What the legacy shaders include, beside the mutants.
+    std::fs::copy(
+        "glsl/legacy/gl21-lighting.glsl",
+        dir.path().join("gl21-lighting.glsl"),
+    )
+    .unwrap();
     let mut rng = Rng(0x5eed_1234_abcd_ef01);
     let mut failures = 0;
     for case in 0..n {
