@@ -452,6 +452,18 @@ fn one_shader_alone_is_laid_out_without_an_interface() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such.frag"));
 }
 
+/// `shadercheck layout FILE --format json`, which must exit 0.
+fn layout_json(file: &str) -> serde_json::Value {
+    let o = run(&["layout", file, "--format", "json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 fn run(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_shadercheck"))
         .args(args)
@@ -463,19 +475,7 @@ fn run(args: &[&str]) -> std::process::Output {
 /// are sized by their value, as glslang sizes them.
 #[test]
 fn arrays_sized_by_constant_expressions() {
-    let o = run(&[
-        "layout",
-        "tests/fixtures/port/const-array.frag",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = layout_json("tests/fixtures/port/const-array.frag");
     let b = &v["programs"][0]["blocks"][0];
     assert_eq!(b["members"][0]["type"], "vec4[4]");
     assert_eq!(b["members"][1]["type"], "vec4[6]");
@@ -504,19 +504,7 @@ fn arrays_sized_by_constant_expressions() {
 /// stored as 16-byte elements: std140, naga, WGSL and glslang agree.
 #[test]
 fn padded_arrays_keep_their_std140_offsets() {
-    let o = run(&[
-        "layout",
-        "tests/fixtures/port/padded-arrays.frag",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = layout_json("tests/fixtures/port/padded-arrays.frag");
     let b = &v["programs"][0]["blocks"][0];
     let rows: Vec<(String, u64, u64, bool)> = b["members"]
         .as_array()
@@ -592,19 +580,7 @@ fn the_packer_writes_padded_arrays_at_their_stride() {
 #[test]
 fn two_row_matrices_keep_their_std140_offsets() {
     use shadercheck::corpus::UniformSource;
-    let o = run(&[
-        "layout",
-        "tests/fixtures/port/two-row-matrices.frag",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = layout_json("tests/fixtures/port/two-row-matrices.frag");
     let b = &v["programs"][0]["blocks"][0];
     let offsets: Vec<(String, u64, bool)> = b["members"]
         .as_array()
@@ -658,19 +634,7 @@ fn two_row_matrices_keep_their_std140_offsets() {
 /// 16 bytes an element; naga, WGSL and glslang agree.
 #[test]
 fn boolean_arrays_keep_their_std140_offsets() {
-    let o = run(&[
-        "layout",
-        "tests/fixtures/port/bool-arrays.frag",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = layout_json("tests/fixtures/port/bool-arrays.frag");
     let b = &v["programs"][0]["blocks"][0];
     let offsets: Vec<(String, u64)> = b["members"]
         .as_array()
