@@ -293,3 +293,40 @@ fn probe_honours_the_case_tables_manifest_and_refuses_bad_tables() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("unknown-program-cases.toml:1:"), "{err}");
 }
+
+/// GL 2.1's equation specialises on the scene too: without a specular
+/// colour the term is not evaluated (and not listed), and the frame still
+/// passes; with one it is.
+#[test]
+fn a_gl_scene_without_specular_evaluates_no_specular_term() {
+    let Some(gpu) = gpu() else { return };
+    let with = run(gpu, "scenes/legacy-phong-spot.toml", Faults::default());
+    assert!(
+        with.effects.contains(&"specular".to_string()),
+        "{:?}",
+        with.effects
+    );
+    let text = std::fs::read_to_string("scenes/legacy-phong-spot.toml")
+        .unwrap()
+        .replace(
+            "specular = [0.8, 0.8, 0.8, 1.0]",
+            "specular = [0.0, 0.0, 0.0, 1.0]",
+        )
+        .replace(
+            "manifest = \"../glsl/legacy/programs.toml\"",
+            &format!(
+                "manifest = {:?}",
+                std::fs::canonicalize("glsl/legacy/programs.toml")
+                    .unwrap()
+                    .display()
+                    .to_string()
+            ),
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("no-specular.toml");
+    std::fs::write(&path, text).unwrap();
+    let without = run(gpu, path.to_str().unwrap(), Faults::default());
+    assert_eq!(without.effects, ["gl2.1:1-lights:local-viewer"]);
+    assert_eq!(without.verdict, shadercheck::check::Verdict::Pass);
+    assert_eq!(without.pixels.mismatched, 0);
+}

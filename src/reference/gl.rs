@@ -152,6 +152,7 @@ pub fn gl_point<N: Num>(
     let gl = fx.gl.unwrap_or(crate::scene::effects::GlEffects {
         lights: 0,
         local_viewer: false,
+        specular: false,
     });
     let zero = N::constant(0.0);
     let one = N::constant(1.0);
@@ -195,20 +196,32 @@ pub fn gl_point<N: Num>(
         };
         let nl = dot(n, vp);
         let diffuse = nl.max(zero);
-        let lit = ctx.branch(id + 1, nl.gt(zero));
-        let h = normalize(add(vp, viewer));
-        let spec = if lit {
-            dot(n, h).max(zero).pow(f.shininess, p)
-        } else {
-            zero
-        };
         if i == 0 {
             t.n_dot_l = nl.value();
-            t.n_dot_h = dot(n, h).value();
         }
+        // Only where the scene has a specular colour (else its product
+        // with the light is 0, and so is the term).
+        let spec = if gl.specular {
+            let lit = ctx.branch(id + 1, nl.gt(zero));
+            let h = normalize(add(vp, viewer));
+            if i == 0 {
+                t.n_dot_h = dot(n, h).value();
+            }
+            Some(if lit {
+                dot(n, h).max(zero).pow(f.shininess, p)
+            } else {
+                zero
+            })
+        } else {
+            None
+        };
         let w = att * spot;
         for (c, out) in colour.iter_mut().enumerate() {
-            let term = l.ambient[c] + diffuse * l.diffuse[c] + spec * l.specular[c];
+            let lit = l.ambient[c] + diffuse * l.diffuse[c];
+            let term = match spec {
+                Some(s) => lit + s * l.specular[c],
+                None => lit,
+            };
             *out = *out + w * term;
         }
     }

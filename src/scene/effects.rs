@@ -36,6 +36,9 @@ pub struct Effects {
 pub struct GlEffects {
     pub lights: usize,
     pub local_viewer: bool,
+    /// The specular term contributes (a zero material specular colour
+    /// makes every light's specular product zero).
+    pub specular: bool,
 }
 
 /// The model's guarded forms (see [`Guard`]), as flags.
@@ -66,10 +69,17 @@ impl Effects {
     /// additive form, or in the floor form where every lit value is >= 0.
     pub fn derive(model: &LightingModel, material: &Material) -> Effects {
         let full = Effects::full(model);
-        if full.gl.is_some() {
-            // GL's equation is evaluated whole (its products carry the
-            // scene's values).
-            return full;
+        if let Some(g) = full.gl {
+            // GL's products carry the scene's values: a zero material
+            // specular colour zeroes every light's specular product (its
+            // alpha does not count: GL's alpha is the diffuse alpha).
+            return Effects {
+                gl: Some(GlEffects {
+                    specular: material.specular[..3].iter().any(|x| *x != 0.0),
+                    ..g
+                }),
+                ..full
+            };
         }
         let non_negative = material
             .diffuse
@@ -112,6 +122,7 @@ impl Effects {
             gl: model.gl.map(|g| GlEffects {
                 lights: g.lights as usize,
                 local_viewer: g.local_viewer,
+                specular: true,
             }),
         }
     }
@@ -132,6 +143,9 @@ impl Effects {
         if let Some(g) = self.gl {
             let viewer = if g.local_viewer { "local" } else { "infinite" };
             let mut out = vec![format!("gl2.1:{}-lights:{viewer}-viewer", g.lights)];
+            if g.specular {
+                out.push("specular".into());
+            }
             if self.texture {
                 out.push("texture:modulate".into());
             }
