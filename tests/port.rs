@@ -30,7 +30,10 @@ fn explain(p: &Ported) -> String {
     let mut s = p.text.clone();
     s.push_str("\n----- rewrites -----\n");
     for r in &p.rewrites {
-        s.push_str(&format!("{}: {}\n", r.line, r.what));
+        match &r.file {
+            Some(f) => s.push_str(&format!("{f}:{}: {}\n", r.line, r.what)),
+            None => s.push_str(&format!("{}: {}\n", r.line, r.what)),
+        }
     }
     s
 }

@@ -120,6 +120,10 @@ pub struct PortedTexture {
 #[derive(Debug, Clone, Serialize)]
 pub struct Rewrite {
     pub line: usize,
+    /// The file the line is in, when it is not the shader itself (an
+    /// included file).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
     pub what: String,
 }
 

@@ -143,7 +143,7 @@ pub fn port(
         )]
     })?;
     let mut rewrites = p.rewrites;
-    rewrites.sort_by_key(|r| r.line);
+    rewrites.sort_by(|a, b| (&a.file, a.line).cmp(&(&b.file, b.line)));
     let mut inputs = p.inputs;
     let mut outputs = p.outputs;
     inputs.sort_by_key(|v| v.location);
@@ -194,9 +194,12 @@ impl Porter<'_> {
     }
 
     fn log(&mut self, at: usize, what: impl Into<String>) {
-        let (line, _) = self.src.line_col(at);
+        // The line the user wrote (in an included file, that file's).
+        let loc = self.loc(at..at + 1);
+        let file = (loc.file != self.src.name()).then_some(loc.file);
         self.rewrites.push(Rewrite {
-            line,
+            line: loc.line.max(1),
+            file,
             what: what.into(),
         });
     }

@@ -166,7 +166,10 @@ pub fn translate_text(
         if explain {
             if let Some(p) = &o.ported {
                 for r in &p.rewrites {
-                    s.push_str(&format!("    {file}:{}: {}\n", r.line, r.what));
+                    match &r.file {
+                        Some(f) => s.push_str(&format!("    {f}:{}: {}\n", r.line, r.what)),
+                        None => s.push_str(&format!("    {file}:{}: {}\n", r.line, r.what)),
+                    }
                 }
             }
         }
