@@ -26,6 +26,32 @@ pub use shade::Ctx;
 pub use shade::{hard, Terms, Uniforms};
 use shade::{Frame, ShadeFn, V3, V4};
 
+/// The barycentrics of a pixel centre in one triangle, and the terms of
+/// the device's plane-evaluation rounding (per vertex, and their sum).
+struct Barycentrics {
+    b: [f64; 3],
+    g: [f64; 3],
+    gw: f64,
+}
+
+impl Barycentrics {
+    /// A vertex value (with its bound) interpolated, and the bound of the
+    /// device's interpolation of it.
+    fn interpolate(&self, a: [(f64, f64); 3]) -> (f64, f64) {
+        let (b, g) = (self.b, self.g);
+        let k = raster::PLANE_K * num::U;
+        let v = b[0] * a[0].0 + b[1] * a[1].0 + b[2] * a[2].0;
+        let e = b[0].abs() * a[0].1
+            + b[1].abs() * a[1].1
+            + b[2].abs() * a[2].1
+            + k * (g[0] * a[0].0.abs()
+                + g[1] * a[1].0.abs()
+                + g[2] * a[2].0.abs()
+                + v.abs() * self.gw);
+        (v, e)
+    }
+}
+
 /// Why a scene cannot be evaluated.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RefError {
@@ -518,20 +544,15 @@ impl<N: Num> Reference<N> {
     /// cases met.
     fn shade_at(&self, t: &Tri, x: f64, y: f64, alts: &mut Vec<Alt>) -> (bool, u16) {
         let start = alts.len();
-        let (unsure, hard) = self.lit_at(t, x, y, alts);
+        let bary = self.barycentrics(t, x, y);
+        let (unsure, hard) = self.lit_at(t, &bary, alts);
         let Some(tex) = &self.texture else {
             return (unsure, hard);
         };
-        let (b, g, gw) = self.barycentrics(t, x, y);
-        let k = raster::PLANE_K * num::U;
         // A texture coordinate: an f32 input interpolated (its bound is
         // the interpolation's alone).
-        let coord = |c: usize| {
-            let a = t.v.map(|v| f64::from(tex.uv[v as usize][c]));
-            let v = b[0] * a[0] + b[1] * a[1] + b[2] * a[2];
-            let e = k * (g[0] * a[0].abs() + g[1] * a[1].abs() + g[2] * a[2].abs() + v.abs() * gw);
-            (v, e)
-        };
+        let coord =
+            |c: usize| bary.interpolate(t.v.map(|v| (f64::from(tex.uv[v as usize][c]), 0.0)));
         let mut texels = Vec::with_capacity(4);
         tex.sample(coord(0), coord(1), &mut texels);
         let lit: Vec<Alt> = alts.drain(start..).collect();
@@ -552,47 +573,34 @@ impl<N: Num> Reference<N> {
         (unsure || texels.len() > 1, hard)
     }
 
-    /// Perspective-correct barycentrics at a pixel centre, and the terms of
-    /// the device's plane-evaluation rounding (per vertex, and their sum).
-    fn barycentrics(&self, t: &Tri, x: f64, y: f64) -> ([f64; 3], [f64; 3], f64) {
+    /// Perspective-correct barycentrics at a pixel centre, with the terms of
+    /// the device's plane-evaluation rounding.
+    fn barycentrics(&self, t: &Tri, x: f64, y: f64) -> Barycentrics {
         let inv_w = t.v.map(|v| f64::from(self.window[v as usize].inv_w));
         let lambda = t.lambda.map(|l| l.at(x, y));
         let q: [f64; 3] = std::array::from_fn(|i| lambda[i] * inv_w[i]);
         let rw = 1.0 / (q[0] + q[1] + q[2]);
-        let g: [f64; 3] =
-            std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) * rw.abs());
-        (q.map(|q| q * rw), g, g.iter().sum())
-    }
-
-    /// The lit values of one triangle at a pixel centre.
-    fn lit_at(&self, t: &Tri, x: f64, y: f64, alts: &mut Vec<Alt>) -> (bool, u16) {
-        let inv_w = t.v.map(|v| f64::from(self.window[v as usize].inv_w));
-        let lambda = t.lambda.map(|l| l.at(x, y));
-        let q: [f64; 3] = std::array::from_fn(|i| lambda[i] * inv_w[i]);
-        let w = q[0] + q[1] + q[2];
-        let rw = 1.0 / w;
-        let b = q.map(|q| q * rw);
         // Rounding of the device's plane evaluation, per unit of |a_i|
         // (triangle inequality over the barycentric planes), over 1/w.
         let g: [f64; 3] =
             std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) * rw.abs());
-        let gw: f64 = g.iter().sum();
+        Barycentrics {
+            b: q.map(|q| q * rw),
+            g,
+            gw: g.iter().sum(),
+        }
+    }
+
+    /// The lit values of one triangle at a pixel centre.
+    fn lit_at(&self, t: &Tri, bary: &Barycentrics, alts: &mut Vec<Alt>) -> (bool, u16) {
+        let (b, gw) = (bary.b, bary.gw);
         let sliver = if raster::PLANE_K * num::U * gw > 1e-3 {
             shade::hard::SLIVER
         } else {
             0
         };
-        let k = raster::PLANE_K * num::U;
         let interp = |a: [N; 3]| -> N {
-            let a = a.map(|a| (a.value(), a.bound()));
-            let v = b[0] * a[0].0 + b[1] * a[1].0 + b[2] * a[2].0;
-            let e = b[0].abs() * a[0].1
-                + b[1].abs() * a[1].1
-                + b[2].abs() * a[2].1
-                + k * (g[0] * a[0].0.abs()
-                    + g[1] * a[1].0.abs()
-                    + g[2] * a[2].0.abs()
-                    + v.abs() * gw);
+            let (v, e) = bary.interpolate(a.map(|a| (a.value(), a.bound())));
             N::approx(v, e)
         };
         match &self.varyings {
