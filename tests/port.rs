@@ -3,7 +3,7 @@
 
 mod common;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use shadercheck::port::{self, PortOptions, Ported};
@@ -835,4 +835,92 @@ fn matrix_inputs_instance_index_and_point_size() {
         .warnings
         .iter()
         .any(|w| w.message.contains("gl_PointSize")));
+}
+
+/// The locations of a translated entry point's varyings by name: the
+/// vertex stage's outputs or the fragment stage's inputs.
+fn varying_locations(p: &Ported) -> BTreeMap<String, (u32, String)> {
+    let m = translate::translate(p).unwrap().module;
+    let ep = &m.entry_points[0];
+    let loc = |b: &Option<naga::Binding>| match b {
+        Some(naga::Binding::Location { location, .. }) => Some(*location),
+        _ => None,
+    };
+    let ty = |t: naga::Handle<naga::Type>| format!("{:?}", m.types[t].inner);
+    let mut out = BTreeMap::new();
+    if ep.stage == naga::ShaderStage::Vertex {
+        let r = ep.function.result.as_ref().unwrap();
+        if let naga::TypeInner::Struct { members, .. } = &m.types[r.ty].inner {
+            for mem in members {
+                if let Some(l) = loc(&mem.binding) {
+                    out.insert(mem.name.clone().unwrap(), (l, ty(mem.ty)));
+                }
+            }
+        }
+    } else {
+        for a in &ep.function.arguments {
+            if let Some(l) = loc(&a.binding) {
+                out.insert(a.name.clone().unwrap(), (l, ty(a.ty)));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn matrix_varyings_pass_a_column_a_location() {
+    let (vp, fp) = (
+        "tests/fixtures/port/matrix-varyings.vert",
+        "tests/fixtures/port/matrix-varyings.frag",
+    );
+    let (vs, fs) = (scan(vp), scan(fp));
+    let plan = port::plan_program(&vs, &fs, &BTreeMap::new());
+    let stage = |path: &str, s: &port::scan::Scanned, st| {
+        let src = SourceFile::read(Path::new(path)).unwrap();
+        port::port(&src, st, s, &plan, PortOptions::default()).unwrap()
+    };
+    let v = stage(vp, &vs, Stage::Vertex);
+    let f = stage(fp, &fs, Stage::Fragment);
+    // The vertex stage writes the columns after the user's `main` (which
+    // may return early); the fragment stage rebuilds the matrix first.
+    assert!(
+        v.text.contains("VS_OUT_TBN_column2 = VS_OUT_TBN[2];"),
+        "{}",
+        v.text
+    );
+    assert!(f.text.contains(
+        "VS_OUT_TBN = mat3(VS_OUT_TBN_column0, VS_OUT_TBN_column1, VS_OUT_TBN_column2);"
+    ));
+    let (out, inp) = (varying_locations(&v), varying_locations(&f));
+    // Matched by name, each column a location of its own, in both stages
+    // (the fragment stage declares them in another order).
+    let trim = |m: BTreeMap<String, (u32, String)>| -> BTreeMap<String, (u32, String)> {
+        m.into_iter()
+            .map(|(k, v)| (k.trim_end_matches('_').to_string(), v))
+            .collect()
+    };
+    let (out, inp) = (trim(out), trim(inp));
+    assert_eq!(out, inp);
+    let locs: BTreeSet<u32> = out.values().map(|(l, _)| *l).collect();
+    assert_eq!(locs.len(), 6, "{out:?}");
+    for c in 0..3 {
+        assert!(
+            out[&format!("VS_OUT_TBN_column{c}")].1.contains("Tri"),
+            "{out:?}"
+        );
+    }
+    for c in 0..2 {
+        assert!(
+            out[&format!("twoByTwo_column{c}")].1.contains("Bi"),
+            "{out:?}"
+        );
+    }
+    let log = v
+        .rewrites
+        .iter()
+        .map(|r| r.what.clone())
+        .collect::<Vec<_>>();
+    assert!(log
+        .iter()
+        .any(|w| w.contains("`out mat3 vs_out.TBN`: one `vec3` varying a column")));
 }

@@ -6,6 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use super::fixed::{self, FixedUse};
 use super::model::{gathered_block_name, LinkPlan};
 use super::scan::{Direction, Scanned};
+use crate::types::GlslType;
 use crate::Stage;
 
 /// A varying of one stage in declaration order, before locations are known.
@@ -23,19 +24,12 @@ fn varyings(s: &Scanned, stage: Stage, fixed: &FixedUse) -> Vec<Varying> {
         .io_vars
         .iter()
         .filter(|v| v.direction == dir)
-        .map(|v| Varying {
-            key: v.name.clone(),
-            explicit: v.location,
-            pos: v.range.start,
-        })
+        .flat_map(|v| split(v.name.clone(), &v.ty, v.location, v.range.start))
         .collect();
     for b in s.io_blocks.iter().filter(|b| b.direction == dir) {
         for m in &b.members {
-            out.push(Varying {
-                key: format!("{}.{}", b.name, m.name),
-                explicit: None,
-                pos: m.decl_range.start,
-            });
+            let key = format!("{}.{}", b.name, m.name);
+            out.extend(split(key, &m.ty, None, m.decl_range.start));
         }
     }
     out.sort_by_key(|v| v.pos);
@@ -48,6 +42,26 @@ fn varyings(s: &Scanned, stage: Stage, fixed: &FixedUse) -> Vec<Varying> {
         });
     }
     out
+}
+
+/// A varying, or a matrix varying's columns (a location each, the port
+/// splits them: WGSL's stage interface has no matrices).
+fn split(key: String, ty: &GlslType, explicit: Option<u32>, pos: usize) -> Vec<Varying> {
+    match ty {
+        GlslType::Matrix { columns, .. } => (0..*columns)
+            .map(|c| Varying {
+                key: column_key(&key, c),
+                explicit: explicit.map(|l| l + c),
+                pos,
+            })
+            .collect(),
+        _ => vec![Varying { key, explicit, pos }],
+    }
+}
+
+/// The link plan's key of column `c` of matrix varying `key`.
+pub fn column_key(key: &str, c: u32) -> String {
+    format!("{key}[column {c}]")
 }
 
 /// Hands out the lowest numbers (locations, bindings) not already taken.

@@ -10,7 +10,7 @@ use super::model::{
     gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
     PortedTexture, PortedVar, Rewrite,
 };
-use super::plan::FreeNumbers;
+use super::plan::{self, FreeNumbers};
 use super::scan::{self, Direction, Packing, Scanned, Use};
 use crate::diag::{Diagnostic, Location};
 use crate::source::SourceFile;
@@ -110,7 +110,7 @@ pub fn port(
         outputs: Vec::new(),
         prelude: String::new(),
         taken: s.globals.clone(),
-        widened: Vec::new(),
+        epilogue: Vec::new(),
         helpers: BTreeMap::new(),
         prologue: Vec::new(),
     };
@@ -180,8 +180,9 @@ struct Porter<'a> {
     prelude: String,
     /// Global names in use, so that generated names do not collide.
     taken: BTreeSet<String>,
-    /// Fragment outputs widened from vec3 to vec4: (private name, output name).
-    widened: Vec<(String, String)>,
+    /// Statements `main` runs after the user's (widened outputs, matrix
+    /// varyings written a column an output).
+    epilogue: Vec<String>,
     /// Generated helper functions by what they do, with their names.
     helpers: BTreeMap<String, String>,
     /// Statements `main` runs before the user's (matrix inputs rebuilt).
@@ -1494,8 +1495,35 @@ impl Porter<'_> {
             groups.entry(v.range.start).or_default().push(v);
         }
         for vars in groups.values() {
+            if let ([v], true) = (vars.as_slice(), vars.iter().any(|v| self.matrix_varying(v))) {
+                let columns = self.column_locations(&v.name, &v.ty, v.range.start);
+                let m = MatrixVarying {
+                    key: v.name.clone(),
+                    shown: v.name.clone(),
+                    internal: v.name.clone(),
+                    ty: v.ty.clone(),
+                    dir: v.direction,
+                    qualifiers: v.qualifiers.clone(),
+                    at: v.range.start,
+                };
+                let text = self.split_matrix(&m, &columns);
+                self.ed.replace(v.range.clone(), text);
+                continue;
+            }
             let mut decls = Vec::new();
             for v in vars {
+                if self.matrix_varying(v) {
+                    self.errors.push(Diagnostic::error(
+                        crate::diag::Code::PortUnsupported,
+                        format!(
+                            "matrix varying `{}` declared with others in one statement: \
+                            declare it on its own so its columns can become varyings",
+                            v.name
+                        ),
+                        self.loc(v.range.clone()),
+                    ));
+                    continue;
+                }
                 let varying = self.is_varying(v.direction);
                 let location = match (v.location, varying) {
                     (Some(l), _) => l,
@@ -1599,13 +1627,34 @@ impl Porter<'_> {
             let mut pieces = Vec::new();
             for m in &b.members {
                 let key = format!("{}.{}", b.name, m.name);
-                let location = self.location(&key, b.range.start);
                 let internal = match &b.instance {
                     Some(_) => self.fresh(&format!("{}_{}", b.name, m.name)),
                     None => m.name.clone(),
                 };
                 let mut quals = b.qualifiers.clone();
                 quals.extend(m.qualifiers.iter().cloned());
+                let shown = match &b.instance {
+                    Some(i) => format!("{i}.{}", m.name),
+                    None => m.name.clone(),
+                };
+                if columns_of(&m.ty).is_some() {
+                    let columns = self.column_locations(&key, &m.ty, m.decl_range.start);
+                    let mv = MatrixVarying {
+                        key,
+                        shown,
+                        internal: internal.clone(),
+                        ty: m.ty.clone(),
+                        dir: b.direction,
+                        qualifiers: quals,
+                        at: m.decl_range.start,
+                    };
+                    pieces.push((self.split_matrix(&mv, &columns), m.decl_range.start));
+                    if let Some(inst) = &b.instance {
+                        self.rewrite_member_uses(inst, &m.name, &internal, true);
+                    }
+                    continue;
+                }
+                let location = self.location(&key, b.range.start);
                 let q = qualifier_prefix(&quals);
                 pieces.push((
                     format!(
@@ -1614,10 +1663,6 @@ impl Porter<'_> {
                     ),
                     m.decl_range.start,
                 ));
-                let shown = match &b.instance {
-                    Some(i) => format!("{i}.{}", m.name),
-                    None => m.name.clone(),
-                };
                 self.log(
                     m.decl_range.start,
                     format!(
@@ -1678,7 +1723,93 @@ impl Porter<'_> {
             o.internal = wide.clone();
             o.ty = GlslType::vector(crate::types::Scalar::Float, 4);
         }
-        self.widened.push((v.name.clone(), wide));
+        self.epilogue
+            .push(format!("{wide} = vec4({}, 1.0);", v.name));
+    }
+
+    /// A matrix passed between the stages (`out mat3 tbn;`): WGSL's stage
+    /// interface holds only scalars and vectors.
+    fn matrix_varying(&self, v: &scan::IoVar) -> bool {
+        self.is_varying(v.direction) && columns_of(&v.ty).is_some()
+    }
+
+    /// The planned location of each column of matrix varying `key`.
+    fn column_locations(&mut self, key: &str, ty: &GlslType, at: usize) -> Vec<u32> {
+        let c = columns_of(ty).unwrap_or(1);
+        (0..c)
+            .map(|i| self.location(&plan::column_key(key, i), at))
+            .collect()
+    }
+
+    /// The declarations of a matrix varying split into one `vecR` varying a
+    /// column, at `locations`: a vertex output keeps the matrix as a private
+    /// global the new `main` copies out column by column after the user's;
+    /// a fragment input gets the matrix rebuilt before it. Records each
+    /// column as a ported variable, as the IR declares them.
+    fn split_matrix(&mut self, m: &MatrixVarying, locations: &[u32]) -> String {
+        let MatrixVarying {
+            key,
+            shown,
+            internal,
+            ty,
+            dir,
+            qualifiers,
+            at,
+        } = m;
+        let (dir, at) = (*dir, *at);
+        let GlslType::Matrix { rows, .. } = ty else {
+            return String::new();
+        };
+        let names: Vec<String> = (0..locations.len())
+            .map(|c| self.fresh(&format!("{internal}_column{c}")))
+            .collect();
+        let word = if dir == Direction::In { "in" } else { "out" };
+        let q = qualifier_prefix(qualifiers);
+        let mut text = String::new();
+        for (c, (n, l)) in names.iter().zip(locations).enumerate() {
+            text.push_str(&format!("layout(location = {l}) {q}{word} vec{rows} {n}; "));
+            let var = PortedVar {
+                key: plan::column_key(key, c as u32),
+                name: format!("{shown}[{c}]"),
+                internal: n.clone(),
+                ty: GlslType::vector(crate::types::Scalar::Float, *rows),
+                location: *l,
+                qualifiers: qualifiers.clone(),
+                source: self.loc(at..at + 1),
+            };
+            match dir {
+                Direction::In => {
+                    self.inputs.push(var);
+                }
+                Direction::Out => {
+                    self.outputs.push(var);
+                    self.epilogue.push(format!("{n} = {internal}[{c}];"));
+                }
+            }
+        }
+        text.push_str(&format!("{ty} {internal};"));
+        if dir == Direction::In {
+            self.prologue
+                .push(format!("{internal} = {ty}({});", names.join(", ")));
+        }
+        let list = locations
+            .iter()
+            .map(|l| l.to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        self.log(
+            at,
+            format!(
+                "`{word} {ty} {shown}`: one `vec{rows}` varying a column (locations {list}), {} \
+                (WGSL's stage interface has no matrices)",
+                if dir == Direction::In {
+                    "the matrix rebuilt at the start of `main`"
+                } else {
+                    "written from the matrix at the end of `main`"
+                }
+            ),
+        );
+        text
     }
 
     /// A matrix vertex input (`in mat4 m;` at location L, a column a
@@ -1719,12 +1850,13 @@ impl Porter<'_> {
     }
 
     /// Renames the user's `main` and appends a `main` that rebuilds the
-    /// matrix inputs, calls it, then writes the widened outputs.
+    /// matrix inputs, calls it, then writes the widened outputs and the
+    /// columns of matrix varyings.
     fn finish_widening(&mut self) {
         let Some(main) = self.s.main_name.clone() else {
             return;
         };
-        if self.widened.is_empty() && self.prologue.is_empty() {
+        if self.epilogue.is_empty() && self.prologue.is_empty() {
             return;
         }
         let user_main = self.fresh("main_ported");
@@ -1734,8 +1866,8 @@ impl Porter<'_> {
             epilogue.push_str(&format!("    {p}\n"));
         }
         epilogue.push_str(&format!("    {user_main}();\n"));
-        for (name, wide) in &self.widened {
-            epilogue.push_str(&format!("    {wide} = vec4({name}, 1.0);\n"));
+        for e in &self.epilogue {
+            epilogue.push_str(&format!("    {e}\n"));
         }
         epilogue.push_str("}\n");
         self.ed.insert(self.s.end, epilogue, main.start);
@@ -1928,6 +2060,21 @@ fn default_value(values: &[f64], t: &GlslType) -> Option<Vec<f64>> {
 }
 
 /// The column count of a matrix type.
+/// A matrix varying to split into columns: a loose one or a flattened
+/// I/O block member.
+struct MatrixVarying {
+    /// The link plan's key (`tbn`, `VS_OUT.TBN`).
+    key: String,
+    /// As the user reads it (`vs_out.TBN`).
+    shown: String,
+    /// The private global that holds the matrix.
+    internal: String,
+    ty: GlslType,
+    dir: Direction,
+    qualifiers: Vec<String>,
+    at: usize,
+}
+
 fn columns_of(t: &GlslType) -> Option<u32> {
     match t {
         GlslType::Matrix { columns, .. } => Some(*columns),
