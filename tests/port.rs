@@ -924,3 +924,54 @@ fn matrix_varyings_pass_a_column_a_location() {
         .iter()
         .any(|w| w.contains("`out mat3 vs_out.TBN`: one `vec3` varying a column")));
 }
+
+#[test]
+fn struct_bools_held_by_uniforms_become_uints() {
+    let p = ported("tests/fixtures/port/struct-bools.frag");
+    assert!(p.text.contains("    uint on;"), "{}", p.text);
+    assert!(p.text.contains("    uvec2 axes;"));
+    assert!(p.text.contains("if ((lamp.on != 0u)) c += lamp.color;"));
+    assert!(p
+        .text
+        .contains("if ((lamps[i].on != 0u) && notEqual(lamps[i].axes, uvec2(0u)).y)"));
+    // The block follows the struct it needs, not the first uniform.
+    let block = p.text.find("uniform FragmentUniforms").unwrap();
+    assert!(p.text.find("struct Lamp").unwrap() < block);
+    // naga places the members where std140 does (bool and uint: 4 bytes
+    // each; `Lamp` is 32 bytes: color 0, on 12, axes 16, rounded to 16).
+    let m = translate::translate(&p).unwrap().module;
+    let r = shadercheck::reflect::reflect(&p, Some(&m));
+    let offsets: Vec<(&str, u32)> = r.blocks[0]
+        .members
+        .iter()
+        .map(|m| (m.name.as_str(), m.naga.unwrap().offset))
+        .collect();
+    assert_eq!(offsets, [("tint", 0), ("lamp", 16), ("lamps", 48)]);
+}
+
+#[test]
+fn struct_bools_refused_where_the_struct_serves_otherwise() {
+    let src = SourceFile::new(
+        "local.frag",
+        "#version 330\nstruct S { bool on; };\nuniform S s;\nout vec4 c;\n\
+         void main() { S t = s; c = vec4(t.on ? 1.0 : 0.0); }\n",
+    );
+    let e = port::port_standalone(&src, Stage::Fragment, PortOptions::default()).unwrap_err();
+    let d = e
+        .iter()
+        .find(|d| d.message.contains("holds a `bool`"))
+        .unwrap();
+    assert_eq!(d.location.line, 5, "{d:?}");
+    // A read before the struct the gathered block needs cannot see it.
+    let src = SourceFile::new(
+        "early.frag",
+        "#version 330\nuniform float k;\nfloat f() { return k; }\nstruct S { float x; };\n\
+         uniform S s;\nout vec4 c;\nvoid main() { c = vec4(f() + s.x); }\n",
+    );
+    let e = port::port_standalone(&src, Stage::Fragment, PortOptions::default()).unwrap_err();
+    let d = e
+        .iter()
+        .find(|d| d.message.contains("is read before"))
+        .unwrap();
+    assert_eq!(d.location.line, 3, "{d:?}");
+}

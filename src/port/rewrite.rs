@@ -120,6 +120,7 @@ pub fn port(
     p.point_size();
     p.uniform_blocks();
     p.loose_uniforms();
+    p.struct_bools();
     p.samplers();
     p.legacy_texture_functions();
     p.io_vars();
@@ -842,9 +843,16 @@ impl Porter<'_> {
             });
         }
         pieces.push((" };".to_string(), first.range.start));
-        self.ed.replace_pieces(first.range.clone(), pieces);
-        let mut done = vec![first.range.clone()];
-        for u in &us[1..] {
+        let at = self.gathered_block_position(&us);
+        let mut done = vec![];
+        if at == first.range.start {
+            self.ed.replace_pieces(first.range.clone(), pieces);
+            done.push(first.range.clone());
+        } else {
+            let text: String = pieces.iter().map(|(t, _)| t.as_str()).collect();
+            self.ed.insert(at, format!("\n{text}"), first.range.start);
+        }
+        for u in &us {
             if !done.contains(&u.range) {
                 self.ed.replace(u.range.clone(), "");
                 done.push(u.range.clone());
@@ -870,6 +878,141 @@ impl Porter<'_> {
             members,
             location: self.loc(first.range.clone()),
         });
+    }
+
+    /// Where the gathered block goes: at the first loose uniform, unless a
+    /// member's struct type is declared after it (GLSL lets a struct follow
+    /// the first uniform; a block member needs its type declared first),
+    /// then right after the last such struct. A read of a gathered uniform
+    /// before that point could not see the block: an error at the read.
+    fn gathered_block_position(&mut self, us: &[&scan::LooseUniform]) -> usize {
+        let first = us[0].range.start;
+        let at = us
+            .iter()
+            .flat_map(|u| struct_names(&u.ty))
+            .filter_map(|n| self.s.struct_ends.get(&n).copied())
+            .fold(first, usize::max);
+        if at == first {
+            return at;
+        }
+        let names: BTreeSet<&str> = us.iter().map(|u| u.name.as_str()).collect();
+        for u in &self.s.uses {
+            let (name, range) = match u {
+                Use::Var { name, range } => (name.as_str(), range),
+                Use::Member { base, range, .. } => (base.as_str(), range),
+                _ => continue,
+            };
+            if names.contains(name) && range.start < at {
+                self.errors.push(Diagnostic::error(
+                    crate::diag::Code::PortUnsupported,
+                    format!(
+                        "loose uniform `{name}` is read before the struct declarations its \
+                        block needs: the gathered block cannot be placed before this read"
+                    ),
+                    self.loc(range.clone()),
+                ));
+                break;
+            }
+        }
+        at
+    }
+
+    /// A struct that a uniform holds stores its `bool` fields as `uint`
+    /// (std140's 4 bytes; naga's uniforms cannot hold a bool): the field's
+    /// type changes in the declaration and each read `u.flag` /
+    /// `u[i].flag` of a loose uniform becomes `(u.flag != 0u)`. The struct
+    /// must serve only as the uniform's type: any other use of its name (a
+    /// local, a parameter, a constructor) would read a `uint` as a `bool`,
+    /// so it is refused at that use.
+    fn struct_bools(&mut self) {
+        let s = self.s;
+        let held: Vec<(&str, Vec<Range<usize>>)> = s
+            .loose_uniforms
+            .iter()
+            .flat_map(|u| struct_names(&u.ty).into_iter().map(move |n| (n, u)))
+            .filter_map(|(n, u)| {
+                s.struct_fields
+                    .get_key_value(&n)
+                    .map(|(k, _)| (k.as_str(), u))
+            })
+            .fold(
+                Vec::new(),
+                |mut acc: Vec<(&str, Vec<Range<usize>>)>, (n, u)| {
+                    match acc.iter_mut().find(|(k, _)| *k == n) {
+                        Some((_, r)) => r.push(u.range.clone()),
+                        None => acc.push((n, vec![u.range.clone()])),
+                    }
+                    acc
+                },
+            );
+        for (name, uniform_ranges) in held {
+            let (decl, fields) = &s.struct_fields[name];
+            let bools: Vec<(&scan::Member, String, Option<u32>)> = fields
+                .iter()
+                .filter_map(|f| uint_for_bool(&f.ty).map(|(u, n)| (f, u, n)))
+                .collect();
+            if bools.is_empty() {
+                continue;
+            }
+            let mut ok_ranges = uniform_ranges.clone();
+            ok_ranges.push(decl.clone());
+            if let Some(at) = other_use(&self.src.text, name, &ok_ranges) {
+                self.errors.push(
+                    Diagnostic::error(
+                        crate::diag::Code::PortUnsupported,
+                        format!(
+                            "struct `{name}` holds a `bool` and is the type of a uniform, which \
+                        stores it as a `uint`: it cannot also serve here"
+                        ),
+                        self.loc(at..at + name.len()),
+                    )
+                    .with_note("declare a struct of its own for the uniform"),
+                );
+                continue;
+            }
+            let users: Vec<&str> = s
+                .loose_uniforms
+                .iter()
+                .filter(|u| struct_names(&u.ty).iter().any(|n| n == name))
+                .map(|u| u.name.as_str())
+                .collect();
+            for (f, uint, size) in bools {
+                self.ed.replace(f.ty_range.clone(), uint.clone());
+                self.log(
+                    f.decl_range.start,
+                    format!(
+                        "struct `{name}`: `{}` stored as `{uint}` (a uniform holds it; std140 \
+                        stores a bool in 4 bytes), each read compared with 0",
+                        f.name
+                    ),
+                );
+                let test = match size {
+                    None => (String::from("("), String::from(" != 0u)")),
+                    Some(n) => (String::from("notEqual("), format!(", uvec{n}(0u))")),
+                };
+                for u in &s.uses {
+                    let (base, member, range) = match u {
+                        Use::Member {
+                            base,
+                            member,
+                            range,
+                            ..
+                        }
+                        | Use::IndexedThenMember {
+                            base,
+                            member,
+                            range,
+                            ..
+                        } => (base, member, range),
+                        _ => continue,
+                    };
+                    if users.contains(&base.as_str()) && *member == f.name {
+                        self.ed.insert(range.start, test.0.clone(), range.start);
+                        self.ed.insert(range.end, test.1.clone(), range.end);
+                    }
+                }
+            }
+        }
     }
 
     /// Combined samplers become a texture and a sampler (naga's GLSL
@@ -2073,6 +2216,41 @@ struct MatrixVarying {
     dir: Direction,
     qualifiers: Vec<String>,
     at: usize,
+}
+
+/// The first use of identifier `name` in `text` outside `allowed` ranges
+/// and comments.
+fn other_use(text: &str, name: &str, allowed: &[Range<usize>]) -> Option<usize> {
+    let b = text.as_bytes();
+    let ident = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    let mut i = 0;
+    while i < b.len() {
+        if b[i..].starts_with(b"//") {
+            i += text[i..].find('\n').unwrap_or(b.len() - i);
+        } else if b[i..].starts_with(b"/*") {
+            i += text[i..].find("*/").map_or(b.len() - i, |e| e + 2);
+        } else if ident(b[i]) {
+            let start = i;
+            while i < b.len() && ident(b[i]) {
+                i += 1;
+            }
+            if &text[start..i] == name && !allowed.iter().any(|r| r.contains(&start)) {
+                return Some(start);
+            }
+        } else {
+            i += 1;
+        }
+    }
+    None
+}
+
+/// The struct types a type names, at any depth of arrays.
+fn struct_names(t: &GlslType) -> Vec<String> {
+    match t {
+        GlslType::Struct { name, .. } => vec![name.clone()],
+        GlslType::Array { element, .. } => struct_names(element),
+        _ => Vec::new(),
+    }
 }
 
 fn columns_of(t: &GlslType) -> Option<u32> {

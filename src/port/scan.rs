@@ -261,6 +261,10 @@ pub struct Scanned {
     pub end: usize,
     /// Struct types declared at global scope, by name.
     pub structs: BTreeMap<String, GlslType>,
+    /// Where each global struct's declaration ends.
+    pub struct_ends: BTreeMap<String, usize>,
+    /// Each global struct's declaration and fields.
+    pub struct_fields: BTreeMap<String, (Range<usize>, Vec<Member>)>,
     /// Struct declarations whose members include samplers: the statement
     /// and those members (the port moves them out, naga cannot hold a
     /// sampler in a struct).
@@ -844,7 +848,11 @@ impl Scanner<'_> {
                 if let Ok(t) = self.non_array(&head.ty.ty.ty) {
                     self.out.structs.insert(n.0.to_string(), t);
                 }
+                self.out.struct_ends.insert(n.0.to_string(), range.end);
                 let members = self.members(&s.fields);
+                self.out
+                    .struct_fields
+                    .insert(n.0.to_string(), (range.clone(), members.clone()));
                 if members.iter().any(|m| sampler_of(&m.ty).is_some()) {
                     self.out
                         .sampler_structs
