@@ -68,6 +68,15 @@ fn main() {
         )
         .unwrap()
     };
+    // `SHADERCHECK_PROFILE=reference` runs the reference alone (for a
+    // profiler), nothing is timed.
+    if std::env::var("SHADERCHECK_PROFILE").as_deref() == Ok("reference") {
+        let r = build(full.clone());
+        for _ in 0..40 {
+            std::hint::black_box(r.evaluate());
+        }
+        return;
+    }
     let gpu_t = median(|| {
         std::hint::black_box(render::render(&gpu, &p).unwrap());
     });
