@@ -86,7 +86,8 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
             let stage = Stage::from_path(path).ok_or_else(|| {
                 Diagnostic::error(
                     crate::diag::Code::InputStage,
-                    "cannot tell the shader stage: use the extension .vert or .frag",
+                    "cannot tell the shader stage: use the extension .vert or .frag (also read: \
+                    .vs/.fs, .vsh/.fsh, .vertexshader/.fragmentshader)",
                     Location::file(path.display().to_string()),
                 )
             })?;

@@ -55,8 +55,8 @@ impl Stage {
     /// The stage a file's extension names (`.vert`, `.frag`, and the common `.vs`/`.fs`).
     pub fn from_path(path: &Path) -> Option<Stage> {
         match path.extension()?.to_str()? {
-            "vert" | "vs" | "vsh" => Some(Stage::Vertex),
-            "frag" | "fs" | "fsh" => Some(Stage::Fragment),
+            "vert" | "vs" | "vsh" | "vertexshader" => Some(Stage::Vertex),
+            "frag" | "fs" | "fsh" | "fragmentshader" => Some(Stage::Fragment),
             _ => None,
         }
     }
@@ -73,5 +73,24 @@ impl Stage {
             Stage::Vertex => naga::ShaderStage::Vertex,
             Stage::Fragment => naga::ShaderStage::Fragment,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Stage;
+    use std::path::Path;
+
+    #[test]
+    fn the_stage_comes_from_the_extensions_tutorial_code_uses() {
+        let stage = |p: &str| Stage::from_path(Path::new(p));
+        for p in ["a.vert", "a.vs", "a.vsh", "Simple.vertexshader"] {
+            assert_eq!(stage(p), Some(Stage::Vertex), "{p}");
+        }
+        for p in ["a.frag", "a.fs", "a.fsh", "Simple.fragmentshader"] {
+            assert_eq!(stage(p), Some(Stage::Fragment), "{p}");
+        }
+        assert_eq!(stage("a.glsl"), None);
+        assert_eq!(stage("a.gs"), None);
     }
 }
