@@ -480,3 +480,85 @@ fn a_program_pipeline_is_compiled_once_per_device() {
     assert_eq!(gpu.cached_pipelines(), 1);
     assert_eq!(first, second, "the same draw twice gives the same image");
 }
+
+/// Matrix varyings, split into a varying a column by the port: on the GPU
+/// the vertex stage writes each column (also when its `main` returns
+/// early) and the fragment stage rebuilds the matrix from them.
+#[test]
+fn matrix_varyings_carry_their_columns_on_the_gpu() {
+    use shadercheck::port::{self, PortOptions};
+    use shadercheck::source::SourceFile;
+    use shadercheck::{translate, Stage};
+    let Some(gpu) = gpu() else { return };
+    let stage = |name: &str, text: &str, st| {
+        let p = port::port_standalone(&SourceFile::new(name, text), st, PortOptions::default())
+            .unwrap();
+        let t = translate::translate(&p).unwrap();
+        let r = shadercheck::reflect::reflect(&p, Some(&t.module));
+        (t, r)
+    };
+    let (vt, vr) = stage(
+        "m.vert",
+        "#version 330 core\nlayout(location = 0) in vec3 a;\nlayout(location = 1) in vec3 b;\n\
+         out Block { mat3 m; } o;\nout mat2 k;\nvoid main() {\n    o.m = mat3(a, b, a + b);\n\
+         \x20   k = mat2(a.xy, b.yz);\n    gl_Position = vec4(0.0, 0.0, 0.5, 1.0);\n\
+         \x20   if (a.x > 0.5) return;\n    k[0] = vec2(7.0);\n}\n",
+        Stage::Vertex,
+    );
+    let names: Vec<&str> = vr.outputs.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["o.m[0]", "o.m[1]", "o.m[2]", "k[0]", "k[1]"]);
+    let mut rng = Rng(0x7b9_3a11_05e1_c0de);
+    let cases: Vec<Case> = (0..64)
+        .map(|_| {
+            let v = |r: &mut Rng| vec![r.next() as f32, r.next() as f32, r.next() as f32];
+            vec![v(&mut rng), v(&mut rng)]
+        })
+        .collect();
+    let out =
+        probe::probe_vertex(gpu, &vt.module, &vr.inputs, &vr.outputs, &[], &cases, None).unwrap();
+    for (i, c) in cases.iter().enumerate() {
+        let (a, b) = (&c[0], &c[1]);
+        let sum: Vec<f32> = (0..3).map(|j| a[j] + b[j]).collect();
+        // The early return skips the last statement, not the columns.
+        let k0 = if a[0] > 0.5 {
+            vec![a[0], a[1]]
+        } else {
+            vec![7.0, 7.0]
+        };
+        let want = [a.clone(), b.clone(), sum, k0, vec![b[1], b[2]]];
+        for (k, w) in want.iter().enumerate() {
+            let got = out[k][i].unwrap();
+            assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
+        }
+    }
+    let (ft, fr) = stage(
+        "m.frag",
+        "#version 330 core\nin Block { mat3 m; } i;\nin mat2 k;\nout vec4 c;\n\
+         void main() { c = vec4(i.m * vec3(1.0, 2.0, 4.0), k[1].y); }\n",
+        Stage::Fragment,
+    );
+    // Each column's value at its location; the matrix times (1, 2, 4) is
+    // exact in f32 for these small dyadic values.
+    let col = |j: f32| vec![j, 2.0 * j, 0.5 * j];
+    let cases: Vec<Case> = (1..=16)
+        .map(|n| {
+            let n = n as f32 / 8.0;
+            fr.inputs
+                .iter()
+                .map(|v| match v.name.as_str() {
+                    "i.m[0]" => col(n),
+                    "i.m[1]" => col(2.0 * n),
+                    "i.m[2]" => col(4.0 * n),
+                    "k[0]" => vec![0.0, 1.0],
+                    _ => vec![3.0, n],
+                })
+                .collect()
+        })
+        .collect();
+    let got = probe::probe_fragment(gpu, &ft.module, &fr.inputs, &[], &cases, None).unwrap();
+    for (i, g) in got.iter().enumerate() {
+        let n = (i + 1) as f32 / 8.0;
+        // m * (1, 2, 4) = col(n) + 2 col(2n) + 4 col(4n) = 21 col(n).
+        assert_eq!(*g, [21.0 * n, 42.0 * n, 10.5 * n, n], "case {i}");
+    }
+}
