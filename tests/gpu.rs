@@ -562,3 +562,79 @@ fn matrix_varyings_carry_their_columns_on_the_gpu() {
         assert_eq!(*g, [21.0 * n, 42.0 * n, 10.5 * n, n], "case {i}");
     }
 }
+
+/// Arrays as varyings (GLSL 1.x per-light vectors, `varying vec3
+/// lightDir[2];`), split into a varying an element: written by the vertex
+/// stage, rebuilt and indexed by a loop variable in the fragment stage.
+#[test]
+fn array_varyings_carry_their_elements_on_the_gpu() {
+    use shadercheck::port::{self, PortOptions};
+    use shadercheck::source::SourceFile;
+    use shadercheck::{translate, Stage};
+    let Some(gpu) = gpu() else { return };
+    let stage = |name: &str, text: &str, st| {
+        let p = port::port_standalone(&SourceFile::new(name, text), st, PortOptions::default())
+            .unwrap();
+        let t = translate::translate(&p).unwrap();
+        let r = shadercheck::reflect::reflect(&p, Some(&t.module));
+        (t, r)
+    };
+    let (vt, vr) = stage(
+        "a.vert",
+        "#version 120\nattribute vec3 p;\nvarying vec3 lightDir[2];\nvarying float w[3];\n\
+         void main() {\n    lightDir[0] = p;\n    lightDir[1] = -p;\n\
+         \x20   for (int i = 0; i < 3; i++) w[i] = float(i) * p.x;\n\
+         \x20   gl_Position = vec4(0.0, 0.0, 0.5, 1.0);\n}\n",
+        Stage::Vertex,
+    );
+    let names: Vec<&str> = vr.outputs.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["lightDir[0]", "lightDir[1]", "w[0]", "w[1]", "w[2]"]
+    );
+    let cases: Vec<Case> = (1..=8)
+        .map(|n| vec![vec![n as f32 / 4.0, 0.5, -1.0]])
+        .collect();
+    let out =
+        probe::probe_vertex(gpu, &vt.module, &vr.inputs, &vr.outputs, &[], &cases, None).unwrap();
+    for (i, c) in cases.iter().enumerate() {
+        let p = &c[0];
+        let want: [Vec<f32>; 5] = [
+            p.clone(),
+            p.iter().map(|x| -x).collect(),
+            vec![0.0],
+            vec![p[0]],
+            vec![2.0 * p[0]],
+        ];
+        for (k, w) in want.iter().enumerate() {
+            let got = out[k][i].unwrap();
+            assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
+        }
+    }
+    let (ft, fr) = stage(
+        "a.frag",
+        "#version 120\nvarying vec3 lightDir[2];\nvarying float w[3];\nvoid main() {\n\
+         \x20   vec3 s = vec3(0.0);\n    for (int i = 0; i < 2; i++) s += lightDir[i];\n\
+         \x20   gl_FragColor = vec4(s, w[2]);\n}\n",
+        Stage::Fragment,
+    );
+    let cases: Vec<Case> = (1..=8)
+        .map(|n| {
+            let n = n as f32 / 8.0;
+            fr.inputs
+                .iter()
+                .map(|v| match v.name.as_str() {
+                    "lightDir[0]" => vec![n, 1.0, 0.25],
+                    "lightDir[1]" => vec![n, 2.0, 0.5],
+                    "w[2]" => vec![3.0 * n],
+                    _ => vec![99.0],
+                })
+                .collect()
+        })
+        .collect();
+    let got = probe::probe_fragment(gpu, &ft.module, &fr.inputs, &[], &cases, None).unwrap();
+    for (i, g) in got.iter().enumerate() {
+        let n = (i + 1) as f32 / 8.0;
+        assert_eq!(*g, [2.0 * n, 3.0, 0.75, 3.0 * n], "case {i}");
+    }
+}

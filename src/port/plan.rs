@@ -44,24 +44,44 @@ fn varyings(s: &Scanned, stage: Stage, fixed: &FixedUse) -> Vec<Varying> {
     out
 }
 
-/// A varying, or a matrix varying's columns (a location each, the port
-/// splits them: WGSL's stage interface has no matrices).
+/// A varying, or the pieces of one the port splits (a location each:
+/// WGSL's stage interface holds only scalars and vectors).
 fn split(key: String, ty: &GlslType, explicit: Option<u32>, pos: usize) -> Vec<Varying> {
-    match ty {
-        GlslType::Matrix { columns, .. } => (0..*columns)
+    match varying_pieces(ty) {
+        Some((n, _)) => (0..n)
             .map(|c| Varying {
                 key: column_key(&key, c),
                 explicit: explicit.map(|l| l + c),
                 pos,
             })
             .collect(),
-        _ => vec![Varying { key, explicit, pos }],
+        None => vec![Varying { key, explicit, pos }],
     }
 }
 
-/// The link plan's key of column `c` of matrix varying `key`.
+/// How a varying of type `ty` splits into stage-interface variables: a
+/// matrix into its columns, an array of scalars or vectors (`vec3 l[2]`,
+/// sized) into its elements; the count and the piece's type.
+pub fn varying_pieces(ty: &GlslType) -> Option<(u32, GlslType)> {
+    match ty {
+        GlslType::Matrix { columns, rows, .. } => Some((
+            *columns,
+            GlslType::vector(crate::types::Scalar::Float, *rows),
+        )),
+        GlslType::Array {
+            element,
+            len: Some(n),
+        } if matches!(**element, GlslType::Scalar { .. } | GlslType::Vector { .. }) => {
+            Some((*n, (**element).clone()))
+        }
+        _ => None,
+    }
+}
+
+/// The link plan's key of piece `c` (a column or an element) of a split
+/// varying `key`.
 pub fn column_key(key: &str, c: u32) -> String {
-    format!("{key}[column {c}]")
+    format!("{key}[piece {c}]")
 }
 
 /// Hands out the lowest numbers (locations, bindings) not already taken.

@@ -1780,7 +1780,7 @@ impl Porter<'_> {
                     Some(i) => format!("{i}.{}", m.name),
                     None => m.name.clone(),
                 };
-                if columns_of(&m.ty).is_some() {
+                if plan::varying_pieces(&m.ty).is_some() {
                     let columns = self.column_locations(&key, &m.ty, m.decl_range.start);
                     let mv = MatrixVarying {
                         key,
@@ -1873,12 +1873,13 @@ impl Porter<'_> {
     /// A matrix passed between the stages (`out mat3 tbn;`): WGSL's stage
     /// interface holds only scalars and vectors.
     fn matrix_varying(&self, v: &scan::IoVar) -> bool {
-        self.is_varying(v.direction) && columns_of(&v.ty).is_some()
+        self.is_varying(v.direction) && plan::varying_pieces(&v.ty).is_some()
     }
 
-    /// The planned location of each column of matrix varying `key`.
+    /// The planned location of each piece (column, element) of split
+    /// varying `key`.
     fn column_locations(&mut self, key: &str, ty: &GlslType, at: usize) -> Vec<u32> {
-        let c = columns_of(ty).unwrap_or(1);
+        let c = plan::varying_pieces(ty).map_or(1, |(n, _)| n);
         (0..c)
             .map(|i| self.location(&plan::column_key(key, i), at))
             .collect()
@@ -1900,22 +1901,26 @@ impl Porter<'_> {
             at,
         } = m;
         let (dir, at) = (*dir, *at);
-        let GlslType::Matrix { rows, .. } = ty else {
+        let Some((_, piece)) = plan::varying_pieces(ty) else {
             return String::new();
         };
+        let (what, whole) = match ty {
+            GlslType::Matrix { .. } => ("column", "matrix"),
+            _ => ("element", "array"),
+        };
         let names: Vec<String> = (0..locations.len())
-            .map(|c| self.fresh(&format!("{internal}_column{c}")))
+            .map(|c| self.fresh(&format!("{internal}_{what}{c}")))
             .collect();
         let word = if dir == Direction::In { "in" } else { "out" };
         let q = qualifier_prefix(qualifiers);
         let mut text = String::new();
         for (c, (n, l)) in names.iter().zip(locations).enumerate() {
-            text.push_str(&format!("layout(location = {l}) {q}{word} vec{rows} {n}; "));
+            text.push_str(&format!("layout(location = {l}) {q}{word} {piece} {n}; "));
             let var = PortedVar {
                 key: plan::column_key(key, c as u32),
                 name: format!("{shown}[{c}]"),
                 internal: n.clone(),
-                ty: GlslType::vector(crate::types::Scalar::Float, *rows),
+                ty: piece.clone(),
                 location: *l,
                 qualifiers: qualifiers.clone(),
                 source: self.loc(at..at + 1),
@@ -1930,6 +1935,7 @@ impl Porter<'_> {
                 }
             }
         }
+        // (`vec3[2] l;`: the array type first, as GLSL allows since 1.20.)
         text.push_str(&format!("{ty} {internal};"));
         if dir == Direction::In {
             self.prologue
@@ -1943,12 +1949,13 @@ impl Porter<'_> {
         self.log(
             at,
             format!(
-                "`{word} {ty} {shown}`: one `vec{rows}` varying a column (locations {list}), {} \
-                (WGSL's stage interface has no matrices)",
+                "`{word} {ty} {shown}`: one `{piece}` varying a{} {what} (locations {list}), {} \
+                (WGSL's stage interface holds only scalars and vectors)",
+                if what == "element" { "n" } else { "" },
                 if dir == Direction::In {
-                    "the matrix rebuilt at the start of `main`"
+                    format!("the {whole} rebuilt at the start of `main`")
                 } else {
-                    "written from the matrix at the end of `main`"
+                    format!("written from the {whole} at the end of `main`")
                 }
             ),
         );
