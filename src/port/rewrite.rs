@@ -849,8 +849,10 @@ impl Porter<'_> {
             self.ed.replace_pieces(first.range.clone(), pieces);
             done.push(first.range.clone());
         } else {
-            let text: String = pieces.iter().map(|(t, _)| t.as_str()).collect();
-            self.ed.insert(at, format!("\n{text}"), first.range.start);
+            // (Each member keeps its own line in the source map.)
+            let mut pieces = pieces;
+            pieces.insert(0, ("\n".to_string(), first.range.start));
+            self.ed.replace_pieces(at..at, pieces);
         }
         for u in &us {
             if !done.contains(&u.range) {
