@@ -481,23 +481,32 @@ fn a_program_pipeline_is_compiled_once_per_device() {
     assert_eq!(first, second, "the same draw twice gives the same image");
 }
 
+/// A shader ported and translated on its own, with its reflection (the
+/// stage's inputs and outputs as the probes feed them).
+fn alone(
+    name: &str,
+    text: &str,
+    stage: shadercheck::Stage,
+) -> (
+    shadercheck::translate::Translation,
+    shadercheck::reflect::ShaderReflection,
+) {
+    use shadercheck::port::{self, PortOptions};
+    let src = shadercheck::source::SourceFile::new(name, text);
+    let p = port::port_standalone(&src, stage, PortOptions::default()).unwrap();
+    let t = shadercheck::translate::translate(&p).unwrap();
+    let r = shadercheck::reflect::reflect(&p, Some(&t.module));
+    (t, r)
+}
+
 /// Matrix varyings, split into a varying a column by the port: on the GPU
 /// the vertex stage writes each column (also when its `main` returns
 /// early) and the fragment stage rebuilds the matrix from them.
 #[test]
 fn matrix_varyings_carry_their_columns_on_the_gpu() {
-    use shadercheck::port::{self, PortOptions};
-    use shadercheck::source::SourceFile;
-    use shadercheck::{translate, Stage};
+    use shadercheck::Stage;
     let Some(gpu) = gpu() else { return };
-    let stage = |name: &str, text: &str, st| {
-        let p = port::port_standalone(&SourceFile::new(name, text), st, PortOptions::default())
-            .unwrap();
-        let t = translate::translate(&p).unwrap();
-        let r = shadercheck::reflect::reflect(&p, Some(&t.module));
-        (t, r)
-    };
-    let (vt, vr) = stage(
+    let (vt, vr) = alone(
         "m.vert",
         "#version 330 core\nlayout(location = 0) in vec3 a;\nlayout(location = 1) in vec3 b;\n\
          out Block { mat3 m; } o;\nout mat2 k;\nvoid main() {\n    o.m = mat3(a, b, a + b);\n\
@@ -531,7 +540,7 @@ fn matrix_varyings_carry_their_columns_on_the_gpu() {
             assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
         }
     }
-    let (ft, fr) = stage(
+    let (ft, fr) = alone(
         "m.frag",
         "#version 330 core\nin Block { mat3 m; } i;\nin mat2 k;\nout vec4 c;\n\
          void main() { c = vec4(i.m * vec3(1.0, 2.0, 4.0), k[1].y); }\n",
@@ -568,18 +577,9 @@ fn matrix_varyings_carry_their_columns_on_the_gpu() {
 /// stage, rebuilt and indexed by a loop variable in the fragment stage.
 #[test]
 fn array_varyings_carry_their_elements_on_the_gpu() {
-    use shadercheck::port::{self, PortOptions};
-    use shadercheck::source::SourceFile;
-    use shadercheck::{translate, Stage};
+    use shadercheck::Stage;
     let Some(gpu) = gpu() else { return };
-    let stage = |name: &str, text: &str, st| {
-        let p = port::port_standalone(&SourceFile::new(name, text), st, PortOptions::default())
-            .unwrap();
-        let t = translate::translate(&p).unwrap();
-        let r = shadercheck::reflect::reflect(&p, Some(&t.module));
-        (t, r)
-    };
-    let (vt, vr) = stage(
+    let (vt, vr) = alone(
         "a.vert",
         "#version 120\nattribute vec3 p;\nvarying vec3 lightDir[2];\nvarying float w[3];\n\
          void main() {\n    lightDir[0] = p;\n    lightDir[1] = -p;\n\
@@ -611,7 +611,7 @@ fn array_varyings_carry_their_elements_on_the_gpu() {
             assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
         }
     }
-    let (ft, fr) = stage(
+    let (ft, fr) = alone(
         "a.frag",
         "#version 120\nvarying vec3 lightDir[2];\nvarying float w[3];\nvoid main() {\n\
          \x20   vec3 s = vec3(0.0);\n    for (int i = 0; i < 2; i++) s += lightDir[i];\n\
