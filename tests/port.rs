@@ -975,3 +975,24 @@ fn struct_bools_refused_where_the_struct_serves_otherwise() {
         .unwrap();
     assert_eq!(d.location.line, 3, "{d:?}");
 }
+
+#[test]
+fn unsplittable_varyings_are_refused_at_their_line() {
+    let src = SourceFile::new(
+        "v.vert",
+        "#version 330 core\nlayout(location = 0) in vec3 a;\nout mat3 m[2];\n\
+         out Block { vec3 n; mat2 k[2]; } o;\nvoid main() { gl_Position = vec4(a, 1.0); }\n",
+    );
+    let e = port::port_standalone(&src, Stage::Vertex, PortOptions::default()).unwrap_err();
+    let lines: Vec<(usize, &str)> = e
+        .iter()
+        .map(|d| (d.location.line, d.message.as_str()))
+        .collect();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert_eq!(lines[0].0, 3);
+    assert!(lines[0]
+        .1
+        .contains("varying `m` of type `mat3[2]` cannot be ported"));
+    assert_eq!(lines[1].0, 4);
+    assert!(lines[1].1.contains("varying `o.k` of type `mat2[2]`"));
+}

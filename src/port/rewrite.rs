@@ -1661,13 +1661,16 @@ impl Porter<'_> {
                     self.errors.push(Diagnostic::error(
                         crate::diag::Code::PortUnsupported,
                         format!(
-                            "matrix varying `{}` declared with others in one statement: \
-                            declare it on its own so its columns can become varyings",
+                            "matrix or array varying `{}` declared with others in one \
+                            statement: declare it on its own so its pieces can become varyings",
                             v.name
                         ),
                         self.loc(v.range.clone()),
                     ));
                     continue;
+                }
+                if self.is_varying(v.direction) {
+                    self.unsplittable_varying(&v.name, &v.ty, v.range.clone());
                 }
                 let varying = self.is_varying(v.direction);
                 let location = match (v.location, varying) {
@@ -1799,6 +1802,7 @@ impl Porter<'_> {
                     }
                     continue;
                 }
+                self.unsplittable_varying(&shown, &m.ty, m.decl_range.clone());
                 let location = self.location(&key, b.range.start);
                 let q = qualifier_prefix(&quals);
                 pieces.push((
@@ -1870,6 +1874,28 @@ impl Porter<'_> {
         }
         self.epilogue
             .push(format!("{wide} = vec4({}, 1.0);", v.name));
+    }
+
+    /// A varying the port cannot split (an array of matrices or structs, an
+    /// unsized array, a struct): naga would refuse it without a line.
+    fn unsplittable_varying(&mut self, name: &str, ty: &GlslType, at: Range<usize>) {
+        if !matches!(ty, GlslType::Array { .. } | GlslType::Struct { .. }) {
+            return;
+        }
+        self.errors.push(
+            Diagnostic::error(
+                crate::diag::Code::PortUnsupported,
+                format!(
+                    "varying `{name}` of type `{ty}` cannot be ported: WGSL's stage \
+                    interface holds only scalars and vectors"
+                ),
+                self.loc(at),
+            )
+            .with_note(
+                "the port splits a matrix into its columns and a sized array of scalars or \
+                vectors into its elements; declare this one's pieces as varyings of their own",
+            ),
+        );
     }
 
     /// A matrix passed between the stages (`out mat3 tbn;`): WGSL's stage
