@@ -2256,27 +2256,9 @@ struct MatrixVarying {
 /// The first use of identifier `name` in `text` outside `allowed` ranges
 /// and comments.
 fn other_use(text: &str, name: &str, allowed: &[Range<usize>]) -> Option<usize> {
-    let b = text.as_bytes();
-    let ident = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
-    let mut i = 0;
-    while i < b.len() {
-        if b[i..].starts_with(b"//") {
-            i += text[i..].find('\n').unwrap_or(b.len() - i);
-        } else if b[i..].starts_with(b"/*") {
-            i += text[i..].find("*/").map_or(b.len() - i, |e| e + 2);
-        } else if ident(b[i]) {
-            let start = i;
-            while i < b.len() && ident(b[i]) {
-                i += 1;
-            }
-            if &text[start..i] == name && !allowed.iter().any(|r| r.contains(&start)) {
-                return Some(start);
-            }
-        } else {
-            i += 1;
-        }
-    }
-    None
+    crate::preprocess::identifier_positions(text, name)
+        .into_iter()
+        .find(|at| !allowed.iter().any(|r| r.contains(at)))
 }
 
 /// The struct types a type names, at any depth of arrays.

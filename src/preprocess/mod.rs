@@ -128,3 +128,13 @@ pub fn explain(diags: &mut [Diagnostic], src: &SourceFile) {
         }
     }
 }
+
+/// Where identifier `name` is written in `text`, comments skipped, by the
+/// preprocessor's own tokens (for a later pass that looks for a name).
+pub fn identifier_positions(text: &str, name: &str) -> Vec<usize> {
+    lex::lex(text, 0)
+        .iter()
+        .filter(|t| t.kind == lex::Kind::Ident && &*t.text == name)
+        .map(|t| t.at)
+        .collect()
+}
