@@ -650,18 +650,7 @@ impl Porter<'_> {
     /// Whether a uniform (a block member, or a loose uniform) is an array
     /// of `bool`/`bvecN`.
     fn is_bool_array(&self, instance: Option<&str>, name: &str) -> bool {
-        let bool_array = |t: &GlslType| match t {
-            GlslType::Array { element, .. } => matches!(
-                **element,
-                GlslType::Scalar {
-                    scalar: Scalar::Bool
-                } | GlslType::Vector {
-                    scalar: Scalar::Bool,
-                    ..
-                }
-            ),
-            _ => false,
-        };
+        let bool_array = |t: &GlslType| matches!(t, GlslType::Array { element, .. } if uint_for_bool(element).is_some());
         let in_block = self.s.uniform_blocks.iter().any(|b| {
             b.instance.as_deref() == instance
                 && b.members
@@ -928,26 +917,16 @@ impl Porter<'_> {
     /// so it is refused at that use.
     fn struct_bools(&mut self) {
         let s = self.s;
-        let held: Vec<(&str, Vec<Range<usize>>)> = s
-            .loose_uniforms
-            .iter()
-            .flat_map(|u| struct_names(&u.ty).into_iter().map(move |n| (n, u)))
-            .filter_map(|(n, u)| {
-                s.struct_fields
-                    .get_key_value(&n)
-                    .map(|(k, _)| (k.as_str(), u))
-            })
-            .fold(
-                Vec::new(),
-                |mut acc: Vec<(&str, Vec<Range<usize>>)>, (n, u)| {
-                    match acc.iter_mut().find(|(k, _)| *k == n) {
-                        Some((_, r)) => r.push(u.range.clone()),
-                        None => acc.push((n, vec![u.range.clone()])),
-                    }
-                    acc
-                },
-            );
-        for (name, uniform_ranges) in held {
+        // The loose uniforms each global struct is the type of.
+        let mut held: BTreeMap<&str, Vec<&scan::LooseUniform>> = BTreeMap::new();
+        for u in &s.loose_uniforms {
+            for n in struct_names(&u.ty) {
+                if let Some((k, _)) = s.struct_fields.get_key_value(&n) {
+                    held.entry(k.as_str()).or_default().push(u);
+                }
+            }
+        }
+        for (name, uniforms) in held {
             let (decl, fields) = &s.struct_fields[name];
             let bools: Vec<(&scan::Member, String, Option<u32>)> = fields
                 .iter()
@@ -956,7 +935,8 @@ impl Porter<'_> {
             if bools.is_empty() {
                 continue;
             }
-            let mut ok_ranges = uniform_ranges.clone();
+            let mut ok_ranges: Vec<Range<usize>> =
+                uniforms.iter().map(|u| u.range.clone()).collect();
             ok_ranges.push(decl.clone());
             if let Some(at) = other_use(&self.src.text, name, &ok_ranges) {
                 self.errors.push(
@@ -972,12 +952,7 @@ impl Porter<'_> {
                 );
                 continue;
             }
-            let users: Vec<&str> = s
-                .loose_uniforms
-                .iter()
-                .filter(|u| struct_names(&u.ty).iter().any(|n| n == name))
-                .map(|u| u.name.as_str())
-                .collect();
+            let users: Vec<&str> = uniforms.iter().map(|u| u.name.as_str()).collect();
             for (f, uint, size) in bools {
                 self.ed.replace(f.ty_range.clone(), uint.clone());
                 self.log(
