@@ -50,7 +50,7 @@ fn split(key: String, ty: &GlslType, explicit: Option<u32>, pos: usize) -> Vec<V
     match varying_pieces(ty) {
         Some((n, _)) => (0..n)
             .map(|c| Varying {
-                key: column_key(&key, c),
+                key: piece_key(&key, c),
                 explicit: explicit.map(|l| l + c),
                 pos,
             })
@@ -80,7 +80,7 @@ pub fn varying_pieces(ty: &GlslType) -> Option<(u32, GlslType)> {
 
 /// The link plan's key of piece `c` (a column or an element) of a split
 /// varying `key`.
-pub fn column_key(key: &str, c: u32) -> String {
+pub fn piece_key(key: &str, c: u32) -> String {
     format!("{key}[piece {c}]")
 }
 

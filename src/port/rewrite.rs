@@ -181,12 +181,13 @@ struct Porter<'a> {
     prelude: String,
     /// Global names in use, so that generated names do not collide.
     taken: BTreeSet<String>,
-    /// Statements `main` runs after the user's (widened outputs, matrix
-    /// varyings written a column an output).
+    /// Statements `main` runs after the user's (widened outputs, split
+    /// varyings written a piece an output).
     epilogue: Vec<String>,
     /// Generated helper functions by what they do, with their names.
     helpers: BTreeMap<String, String>,
-    /// Statements `main` runs before the user's (matrix inputs rebuilt).
+    /// Statements `main` runs before the user's (matrix inputs and split
+    /// fragment inputs rebuilt).
     prologue: Vec<String>,
 }
 
@@ -1615,9 +1616,9 @@ impl Porter<'_> {
             groups.entry(v.range.start).or_default().push(v);
         }
         for vars in groups.values() {
-            if let ([v], true) = (vars.as_slice(), vars.iter().any(|v| self.matrix_varying(v))) {
-                let columns = self.column_locations(&v.name, &v.ty, v.range.start);
-                let m = MatrixVarying {
+            if let ([v], true) = (vars.as_slice(), vars.iter().any(|v| self.split_varying(v))) {
+                let columns = self.piece_locations(&v.name, &v.ty, v.range.start);
+                let m = SplitVarying {
                     key: v.name.clone(),
                     shown: v.name.clone(),
                     internal: v.name.clone(),
@@ -1626,13 +1627,13 @@ impl Porter<'_> {
                     qualifiers: v.qualifiers.clone(),
                     at: v.range.start,
                 };
-                let text = self.split_matrix(&m, &columns);
+                let text = self.split_pieces(&m, &columns);
                 self.ed.replace(v.range.clone(), text);
                 continue;
             }
             let mut decls = Vec::new();
             for v in vars {
-                if self.matrix_varying(v) {
+                if self.split_varying(v) {
                     self.errors.push(Diagnostic::error(
                         crate::diag::Code::PortUnsupported,
                         format!(
@@ -1761,8 +1762,8 @@ impl Porter<'_> {
                     None => m.name.clone(),
                 };
                 if plan::varying_pieces(&m.ty).is_some() {
-                    let columns = self.column_locations(&key, &m.ty, m.decl_range.start);
-                    let mv = MatrixVarying {
+                    let columns = self.piece_locations(&key, &m.ty, m.decl_range.start);
+                    let mv = SplitVarying {
                         key,
                         shown,
                         internal: internal.clone(),
@@ -1771,7 +1772,7 @@ impl Porter<'_> {
                         qualifiers: quals,
                         at: m.decl_range.start,
                     };
-                    pieces.push((self.split_matrix(&mv, &columns), m.decl_range.start));
+                    pieces.push((self.split_pieces(&mv, &columns), m.decl_range.start));
                     if let Some(inst) = &b.instance {
                         self.rewrite_member_uses(inst, &m.name, &internal, true);
                     }
@@ -1873,28 +1874,29 @@ impl Porter<'_> {
         );
     }
 
-    /// A matrix passed between the stages (`out mat3 tbn;`): WGSL's stage
-    /// interface holds only scalars and vectors.
-    fn matrix_varying(&self, v: &scan::IoVar) -> bool {
+    /// A matrix or a sized array passed between the stages (`out mat3
+    /// tbn;`, `varying vec3 l[2];`): WGSL's stage interface holds only
+    /// scalars and vectors, so the port splits it.
+    fn split_varying(&self, v: &scan::IoVar) -> bool {
         self.is_varying(v.direction) && plan::varying_pieces(&v.ty).is_some()
     }
 
     /// The planned location of each piece (column, element) of split
     /// varying `key`.
-    fn column_locations(&mut self, key: &str, ty: &GlslType, at: usize) -> Vec<u32> {
+    fn piece_locations(&mut self, key: &str, ty: &GlslType, at: usize) -> Vec<u32> {
         let c = plan::varying_pieces(ty).map_or(1, |(n, _)| n);
         (0..c)
-            .map(|i| self.location(&plan::column_key(key, i), at))
+            .map(|i| self.location(&plan::piece_key(key, i), at))
             .collect()
     }
 
-    /// The declarations of a matrix varying split into one `vecR` varying a
-    /// column, at `locations`: a vertex output keeps the matrix as a private
-    /// global the new `main` copies out column by column after the user's;
-    /// a fragment input gets the matrix rebuilt before it. Records each
-    /// column as a ported variable, as the IR declares them.
-    fn split_matrix(&mut self, m: &MatrixVarying, locations: &[u32]) -> String {
-        let MatrixVarying {
+    /// The declarations of a split varying: one varying a piece (a column,
+    /// an element) at `locations`; a vertex output keeps the whole as a
+    /// private global the new `main` copies out piece by piece after the
+    /// user's, a fragment input gets it rebuilt before. Records each piece
+    /// as a ported variable, as the IR declares them.
+    fn split_pieces(&mut self, m: &SplitVarying, locations: &[u32]) -> String {
+        let SplitVarying {
             key,
             shown,
             internal,
@@ -1920,7 +1922,7 @@ impl Porter<'_> {
         for (c, (n, l)) in names.iter().zip(locations).enumerate() {
             text.push_str(&format!("layout(location = {l}) {q}{word} {piece} {n}; "));
             let var = PortedVar {
-                key: plan::column_key(key, c as u32),
+                key: plan::piece_key(key, c as u32),
                 name: format!("{shown}[{c}]"),
                 internal: n.clone(),
                 ty: piece.clone(),
@@ -2004,7 +2006,7 @@ impl Porter<'_> {
 
     /// Renames the user's `main` and appends a `main` that rebuilds the
     /// matrix inputs, calls it, then writes the widened outputs and the
-    /// columns of matrix varyings.
+    /// pieces of split varyings.
     fn finish_widening(&mut self) {
         let Some(main) = self.s.main_name.clone() else {
             return;
@@ -2212,15 +2214,14 @@ fn default_value(values: &[f64], t: &GlslType) -> Option<Vec<f64>> {
     }
 }
 
-/// The column count of a matrix type.
-/// A matrix varying to split into columns: a loose one or a flattened
-/// I/O block member.
-struct MatrixVarying {
+/// A varying to split into pieces (a matrix's columns, an array's
+/// elements): a loose one or a flattened I/O block member.
+struct SplitVarying {
     /// The link plan's key (`tbn`, `VS_OUT.TBN`).
     key: String,
     /// As the user reads it (`vs_out.TBN`).
     shown: String,
-    /// The private global that holds the matrix.
+    /// The private global that holds the whole matrix or array.
     internal: String,
     ty: GlslType,
     dir: Direction,
@@ -2245,6 +2246,7 @@ fn struct_names(t: &GlslType) -> Vec<String> {
     }
 }
 
+/// The column count of a matrix type.
 fn columns_of(t: &GlslType) -> Option<u32> {
     match t {
         GlslType::Matrix { columns, .. } => Some(*columns),
