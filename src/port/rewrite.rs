@@ -882,7 +882,7 @@ impl Porter<'_> {
         let at = us
             .iter()
             .flat_map(|u| struct_names(&u.ty))
-            .filter_map(|n| self.s.struct_ends.get(&n).copied())
+            .filter_map(|n| self.s.struct_fields.get(&n).map(|(decl, _)| decl.end))
             .fold(first, usize::max);
         if at == first {
             return at;
@@ -1074,11 +1074,14 @@ impl Porter<'_> {
     /// textures and samplers of their own); a struct of samplers only
     /// leaves its whole statement, as a comment.
     fn struct_sampler_members(&mut self) {
-        for (name, (range, members)) in &self.s.sampler_structs {
+        for (name, (range, members)) in &self.s.struct_fields {
             let samplers: Vec<&scan::Member> = members
                 .iter()
                 .filter(|m| scan::sampler_of(&m.ty).is_some())
                 .collect();
+            if samplers.is_empty() {
+                continue;
+            }
             if samplers.len() == members.len() {
                 self.ed.replace(
                     range.clone(),

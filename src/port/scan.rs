@@ -261,14 +261,10 @@ pub struct Scanned {
     pub end: usize,
     /// Struct types declared at global scope, by name.
     pub structs: BTreeMap<String, GlslType>,
-    /// Where each global struct's declaration ends.
-    pub struct_ends: BTreeMap<String, usize>,
-    /// Each global struct's declaration and fields.
+    /// Each global struct's declaration statement and fields (the port
+    /// moves sampler fields out, naga holds no sampler in a struct, and
+    /// places the gathered uniform block after the structs it needs).
     pub struct_fields: BTreeMap<String, (Range<usize>, Vec<Member>)>,
-    /// Struct declarations whose members include samplers: the statement
-    /// and those members (the port moves them out, naga cannot hold a
-    /// sampler in a struct).
-    pub sampler_structs: BTreeMap<String, (Range<usize>, Vec<Member>)>,
     pub errors: Vec<Diagnostic>,
     pub warnings: Vec<Diagnostic>,
 }
@@ -848,16 +844,10 @@ impl Scanner<'_> {
                 if let Ok(t) = self.non_array(&head.ty.ty.ty) {
                     self.out.structs.insert(n.0.to_string(), t);
                 }
-                self.out.struct_ends.insert(n.0.to_string(), range.end);
                 let members = self.members(&s.fields);
                 self.out
                     .struct_fields
-                    .insert(n.0.to_string(), (range.clone(), members.clone()));
-                if members.iter().any(|m| sampler_of(&m.ty).is_some()) {
-                    self.out
-                        .sampler_structs
-                        .insert(n.0.to_string(), (range.clone(), members));
-                }
+                    .insert(n.0.to_string(), (range.clone(), members));
             }
         }
         for (ident, arr, init) in names {
