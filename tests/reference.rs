@@ -206,3 +206,81 @@ fn the_bound_is_not_vacuous_on_an_ordinary_lit_point() {
         }
     }
 }
+
+/// Every pixel of a frame, lit in lane groups and by the scalar path.
+fn bands_agree(scene: &std::path::Path) -> (usize, usize) {
+    use shadercheck::reference::{Band, Reference};
+    use shadercheck::render;
+    let p = render::prepare(scene).expect("the scene prepares");
+    let spec = &p.program.spec;
+    let build = || {
+        Reference::new(
+            &spec.model,
+            Effects::derive(&spec.model, &p.scene.material),
+            &p.values,
+            &p.mesh,
+            (p.scene.width(), p.scene.height()),
+            p.scene.image.background,
+            Profile::LAVAPIPE,
+        )
+        .unwrap()
+    };
+    let (lanes, scalar) = (build(), build().scalar_only());
+    if !lanes.lanes() {
+        return (0, 0);
+    }
+    let (mut a, mut b) = (Band::default(), Band::default());
+    let (mut lit, mut laned) = (0, 0);
+    for band in 0..lanes.bands() {
+        lanes.band(band, &mut a);
+        scalar.band(band, &mut b);
+        assert_eq!(a.pixels.len(), b.pixels.len());
+        for (i, (pa, pb)) in a.pixels.iter().zip(&b.pixels).enumerate() {
+            let at = format!("{}: band {band} pixel {i}", scene.display());
+            let strip = |p: &shadercheck::reference::RefPixel| {
+                (
+                    p.covered,
+                    p.background_ok,
+                    p.likely_background,
+                    p.edge,
+                    p.ambiguous,
+                    p.hard,
+                )
+            };
+            assert_eq!(strip(pa), strip(pb), "{at}");
+            let (xa, xb) = (a.alts_of(pa), b.alts_of(pb));
+            assert_eq!(xa.len(), xb.len(), "{at}");
+            for (x, y) in xa.iter().zip(xb) {
+                // Bit for bit: the same operations in the same order.
+                assert_eq!(x.value.map(f64::to_bits), y.value.map(f64::to_bits), "{at}");
+                assert_eq!(x.bound.map(f64::to_bits), y.bound.map(f64::to_bits), "{at}");
+                assert_eq!(x.terms, y.terms, "{at}");
+            }
+            lit += usize::from(pa.covered);
+        }
+        laned += a.lane_lit as usize;
+        assert_eq!(b.lane_lit, 0);
+    }
+    (lit, laned)
+}
+
+#[test]
+fn lane_groups_light_every_pixel_as_the_scalar_path_does() {
+    let mut scenes: Vec<_> = std::fs::read_dir("scenes")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    scenes.sort();
+    let mut checked = 0;
+    for s in &scenes {
+        let (lit, laned) = bands_agree(s);
+        eprintln!(
+            "{}: {laned} of {lit} covered pixels lit in lanes",
+            s.display()
+        );
+        checked += usize::from(lit > 0);
+    }
+    // Every per-pixel scene of the notes' models takes the lane path.
+    assert!(checked >= 10, "{checked} scenes took the lane path");
+}

@@ -117,6 +117,27 @@ pub struct GlFrame<N> {
     pub scene_color: V4<N>,
 }
 
+impl<N: Copy> GlFrame<N> {
+    /// The same lights in another number type.
+    pub fn map<M: Copy>(&self, f: impl Fn(N) -> M + Copy) -> GlFrame<M> {
+        let v4 = |v: V4<N>| v.map(f);
+        GlFrame {
+            lights: self.lights.map(|l| GlLight {
+                position: v4(l.position),
+                spot_direction: l.spot_direction.map(f),
+                spot_exponent: f(l.spot_exponent),
+                spot_cos_cutoff: f(l.spot_cos_cutoff),
+                spot: l.spot,
+                attenuation: l.attenuation.map(f),
+                ambient: v4(l.ambient),
+                diffuse: v4(l.diffuse),
+                specular: v4(l.specular),
+            }),
+            scene_color: v4(self.scene_color),
+        }
+    }
+}
+
 impl<N: Num> GlFrame<N> {
     pub fn new(u: &GlUniforms) -> Self {
         let v4 = |a: [f32; 4]| a.map(N::input);

@@ -9,6 +9,7 @@
 //! memory, in parallel.
 
 pub mod gl;
+pub mod lanes;
 pub mod num;
 pub mod raster;
 pub mod shade;
@@ -20,26 +21,29 @@ use crate::corpus::{LightingModel, Shading};
 use crate::scene::effects::Effects;
 use crate::scene::values::{SceneValues, Value};
 use crate::scene::Mesh;
-pub use num::{Bounded, Num, Profile};
+pub use num::{Arith, Bounded, Num, Profile};
 use raster::{BandCandidates, Tri, Visible, WindowVertex, BAND};
 pub use shade::Ctx;
 pub use shade::{hard, Terms, Uniforms};
 use shade::{Frame, ShadeFn, V3, V4};
 
 /// The barycentrics of a pixel centre in one triangle, and the terms of
-/// the device's plane-evaluation rounding (per vertex, and their sum).
-struct Barycentrics {
-    b: [f64; 3],
-    g: [f64; 3],
-    gw: f64,
+/// the device's plane-evaluation rounding (per vertex, and their sum); per
+/// lane in [`lanes::F64s`].
+#[derive(Debug, Clone, Copy)]
+struct Barycentrics<F = f64> {
+    b: [F; 3],
+    g: [F; 3],
+    gw: F,
 }
 
-impl Barycentrics {
+impl<F: num::Real> Barycentrics<F> {
     /// A vertex value (with its bound) interpolated, and the bound of the
     /// device's interpolation of it.
-    fn interpolate(&self, a: [(f64, f64); 3]) -> (f64, f64) {
+    #[inline(always)]
+    fn interpolate(&self, a: [(F, F); 3]) -> (F, F) {
         let (b, g) = (self.b, self.g);
-        let k = raster::PLANE_K * num::U;
+        let k = F::splat(raster::PLANE_K * num::U);
         let v = b[0] * a[0].0 + b[1] * a[1].0 + b[2] * a[2].0;
         let e = b[0].abs() * a[0].1
             + b[1].abs() * a[1].1
@@ -50,6 +54,165 @@ impl Barycentrics {
                 + v.abs() * self.gw);
         (v, e)
     }
+}
+
+impl<F: num::Real> Barycentrics<F> {
+    /// Vector `k` of the vertices' `vs`, interpolated component by
+    /// component (with the interpolation's bound).
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn vector<A: Arith<F = F>>(&self, vs: &[[V3<A>; 3]; 3], k: usize) -> V3<A> {
+        let mut out = [A::constant(0.0); 3];
+        for (c, out) in out.iter_mut().enumerate() {
+            let a = [vs[0][k][c], vs[1][k][c], vs[2][k][c]];
+            let (v, e) = self.interpolate([
+                (a[0].value(), a[0].bound()),
+                (a[1].value(), a[1].bound()),
+                (a[2].value(), a[2].bound()),
+            ]);
+            *out = A::approx(v, e);
+        }
+        out
+    }
+}
+
+impl Barycentrics<lanes::F64s> {
+    fn gather(each: &[Barycentrics; lanes::LANES]) -> Self {
+        let zero = lanes::F64s([0.0; lanes::LANES]);
+        let mut g = Barycentrics {
+            b: [zero; 3],
+            g: [zero; 3],
+            gw: zero,
+        };
+        for (i, x) in each.iter().enumerate() {
+            for k in 0..3 {
+                g.b[k].0[i] = x.b[k];
+                g.g[k].0[i] = x.g[k];
+            }
+            g.gw.0[i] = x.gw;
+        }
+        g
+    }
+}
+
+/// The unit vectors a per-pixel (Phong) point is lit from: the vertices'
+/// `[n, e, l]` interpolated at `bary` and normalised (GL 2.1 keeps `e` and
+/// `l` as they are), with their hard cases in `ctx`.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn phong_vectors<A: Arith>(
+    fx: &Effects,
+    vs: [[V3<A>; 3]; 3],
+    bary: &Barycentrics<A::F>,
+    ctx: &mut A::Ctx,
+) -> [V3<A>; 3] {
+    use num::{Real, Track};
+    let (n, e, l) = (
+        bary.vector(&vs, 0),
+        bary.vector(&vs, 1),
+        bary.vector(&vs, 2),
+    );
+    let len = |v: &V3<A>| {
+        let x = shade::v3(|c| v[c].value());
+        (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
+    };
+    let longest = (A::F::splat(0.0).max(len(&vs[0][0])))
+        .max(len(&vs[1][0]))
+        .max(len(&vs[2][0]));
+    ctx.hard(
+        len(&n).below(A::F::splat(1e-3) * longest),
+        shade::hard::SHORT_NORMAL,
+    );
+    shade::flag_vectors(e, l, fx, ctx);
+    let g = &fx.guards;
+    if fx.gl.is_some() {
+        [shade::unit(n, g, ctx), e, l]
+    } else {
+        [
+            shade::unit(n, g, ctx),
+            shade::unit(e, g, ctx),
+            shade::unit(l, g, ctx),
+        ]
+    }
+}
+
+/// A lane group's per-pixel vectors and lighting: the equations every
+/// scalar pixel runs, monomorphised for [`lanes::Lanes`] and one effect set
+/// so that the whole group inlines into one function of moderate size (for
+/// [`light_lanes_widest`]; debug builds keep the calls, and small stack
+/// frames).
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn light_lanes<const SPEC: bool, const SPOT: bool>(
+    fx: &Effects,
+    f: &Frame<lanes::Lanes>,
+    vs: &[[V3<lanes::Lanes>; 3]; 3],
+    bary: &Barycentrics<lanes::F64s>,
+    p: &Profile,
+    ctx: &mut lanes::LaneCtx,
+    t: &mut [Terms; lanes::LANES],
+) -> V4<lanes::Lanes> {
+    let unit = phong_vectors::<lanes::Lanes>(fx, *vs, bary, ctx);
+    shade::light_point::<lanes::Lanes, SPEC, SPOT>(fx, f, unit, p, ctx, t)
+}
+
+/// The arguments of [`light_lanes`], for its wider-vector builds.
+macro_rules! light_lanes_with {
+    ($name:ident, $features:literal) => {
+        /// [`light_lanes`] built for CPUs with these vector extensions.
+        ///
+        /// # Safety
+        /// The CPU must have them (checked at run time by the caller).
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        unsafe fn $name<const SPEC: bool, const SPOT: bool>(
+            fx: &Effects,
+            f: &Frame<lanes::Lanes>,
+            vs: &[[V3<lanes::Lanes>; 3]; 3],
+            bary: &Barycentrics<lanes::F64s>,
+            p: &Profile,
+            ctx: &mut lanes::LaneCtx,
+            t: &mut [Terms; lanes::LANES],
+        ) -> V4<lanes::Lanes> {
+            light_lanes::<SPEC, SPOT>(fx, f, vs, bary, p, ctx, t)
+        }
+    };
+}
+
+light_lanes_with!(light_lanes_avx512, "avx512f");
+light_lanes_with!(light_lanes_avx2, "avx2");
+
+/// [`light_lanes`] with the widest vectors this CPU has, chosen at run
+/// time so that one binary runs everywhere. The same IEEE operations in
+/// the same order whatever the width: the results do not depend on it.
+fn light_lanes_widest(
+    fx: &Effects,
+    f: &Frame<lanes::Lanes>,
+    vs: &[[V3<lanes::Lanes>; 3]; 3],
+    bary: &Barycentrics<lanes::F64s>,
+    p: &Profile,
+    ctx: &mut lanes::LaneCtx,
+    t: &mut [Terms; lanes::LANES],
+) -> V4<lanes::Lanes> {
+    macro_rules! variant {
+        ($k:ident) => {
+            match (fx.specular, fx.spot) {
+                (true, true) => $k::<true, true>(fx, f, vs, bary, p, ctx, t),
+                (true, false) => $k::<true, false>(fx, f, vs, bary, p, ctx, t),
+                (false, true) => $k::<false, true>(fx, f, vs, bary, p, ctx, t),
+                (false, false) => $k::<false, false>(fx, f, vs, bary, p, ctx, t),
+            }
+        };
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F.
+            return unsafe { variant!(light_lanes_avx512) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            return unsafe { variant!(light_lanes_avx2) };
+        }
+    }
+    variant!(light_lanes)
 }
 
 /// Why a scene cannot be evaluated.
@@ -96,7 +259,7 @@ enum Varyings<N> {
 }
 
 /// One way the device may compute a pixel.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Alt {
     pub value: [f64; 4],
     pub bound: [f64; 4],
@@ -130,8 +293,28 @@ pub struct Band {
     pub rows: u32,
     pub pixels: Vec<RefPixel>,
     pub alts: Vec<Alt>,
+    /// Pixels the lane path lit (the rest: the scalar path).
+    pub lane_lit: u32,
     cands: BandCandidates,
     visible: Visible,
+    pending: Vec<Pending>,
+}
+
+/// A pixel waiting for its lane group: its single triangle, its centre.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    pixel: u32,
+    tri: u32,
+    x: f64,
+    y: f64,
+}
+
+/// The lane path of a per-pixel model of the notes in [`Bounded`]:
+/// pixels covered by a single triangle are lit [`lanes::LANES`] at a time.
+struct LanePath {
+    frame: Frame<lanes::Lanes>,
+    /// The vertices' `[n, e, l]` (the same values as the frame's own).
+    vectors: Vec<[V3<Bounded>; 3]>,
 }
 
 impl Band {
@@ -158,6 +341,7 @@ pub struct Reference<N: Num = Bounded> {
     bins: Vec<Vec<u32>>,
     /// The texture the model applies to the lit colour, if any.
     texture: Option<texture::RefTexture>,
+    lanes: Option<LanePath>,
 }
 
 fn f32s(v: &Value) -> Vec<f32> {
@@ -414,6 +598,21 @@ impl<N: Num> Reference<N> {
                     .collect(),
             },
         };
+        let lanes =
+            (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none()).then(|| {
+                LanePath {
+                    frame: Frame::<Bounded>::new(&u, &effects).map(lanes::Lanes::splat),
+                    vectors: mesh
+                        .positions
+                        .iter()
+                        .zip(&mesh.normals)
+                        .map(|(p, n)| {
+                            let mut ctx = Ctx::default();
+                            shade::vertex_vectors(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
+                        })
+                        .collect(),
+                }
+            });
         let mut tris = Vec::with_capacity(mesh.indices.len() / 3);
         for (i, t) in mesh.indices.chunks_exact(3).enumerate() {
             let idx = [t[0], t[1], t[2]];
@@ -452,6 +651,7 @@ impl<N: Num> Reference<N> {
             tris,
             bins,
             texture: None,
+            lanes,
         })
     }
 
@@ -464,7 +664,21 @@ impl<N: Num> Reference<N> {
     ) -> Self {
         let uv = texcoords.iter().map(|t| [t.x as f32, t.y as f32]).collect();
         self.texture = Some(texture::RefTexture { image, uv });
+        // (Textured values are the scalar path's.)
+        self.lanes = None;
         self
+    }
+
+    /// The same reference with every pixel lit by the scalar path (what the
+    /// lane path must reproduce bit for bit; what it saves, in benches).
+    pub fn scalar_only(mut self) -> Self {
+        self.lanes = None;
+        self
+    }
+
+    /// Whether pixels covered by a single triangle are lit in lane groups.
+    pub fn lanes(&self) -> bool {
+        self.lanes.is_some()
     }
 
     /// Evaluates every band (in parallel) and returns the number of covered
@@ -494,6 +708,7 @@ impl<N: Num> Reference<N> {
         out.rows = BAND.min(self.height - out.y0);
         out.pixels.clear();
         out.alts.clear();
+        out.lane_lit = 0;
         let mut cands = std::mem::take(&mut out.cands);
         raster::band_candidates(
             &self.tris,
@@ -504,21 +719,48 @@ impl<N: Num> Reference<N> {
             &mut cands,
         );
         let mut visible = std::mem::take(&mut out.visible);
+        let mut pending = std::mem::take(&mut out.pending);
         for row in 0..out.rows {
             for px in 0..self.width {
                 let pixel = (row * self.width + px) as usize;
                 raster::resolve(cands.iter(pixel), &mut visible);
-                let p = self.pixel(px, out.y0 + row, &visible, &mut out.alts);
-                out.pixels.push(p);
+                let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
+                match (&self.lanes, visible.accepted.as_slice()) {
+                    (Some(lanes), &[tri]) => {
+                        // Lit later with its lane group, into this slot.
+                        let mut p = Self::coverage(&visible, out.alts.len());
+                        p.count = 1;
+                        out.alts.push(Alt::default());
+                        pending.push(Pending {
+                            pixel: out.pixels.len() as u32,
+                            tri,
+                            x,
+                            y,
+                        });
+                        out.pixels.push(p);
+                        if pending.len() == lanes::LANES {
+                            self.flush(lanes, &mut pending, out);
+                        }
+                    }
+                    _ => {
+                        let p = self.pixel(x, y, &visible, &mut out.alts);
+                        out.pixels.push(p);
+                    }
+                }
             }
+        }
+        if let Some(lanes) = &self.lanes {
+            self.flush(lanes, &mut pending, out);
         }
         out.visible = visible;
         out.cands = cands;
+        out.pending = pending;
     }
 
-    fn pixel(&self, px: u32, py: u32, vis: &Visible, alts: &mut Vec<Alt>) -> RefPixel {
+    /// A pixel's coverage flags, its alternatives to start at `first`.
+    fn coverage(vis: &Visible, first: usize) -> RefPixel {
         let mut p = RefPixel {
-            first: alts.len() as u32,
+            first: first as u32,
             ..RefPixel::default()
         };
         if vis.accepted.is_empty() {
@@ -529,7 +771,11 @@ impl<N: Num> Reference<N> {
         p.background_ok = vis.background || p.likely_background;
         p.edge = vis.edge;
         p.ambiguous = vis.depth_tie;
-        let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+        p
+    }
+
+    fn pixel(&self, x: f64, y: f64, vis: &Visible, alts: &mut Vec<Alt>) -> RefPixel {
+        let mut p = Self::coverage(vis, alts.len());
         for &t in &vis.accepted {
             let (unsure, hard) = self.shade_at(&self.tris[t as usize], x, y, alts);
             p.ambiguous |= unsure;
@@ -537,6 +783,63 @@ impl<N: Num> Reference<N> {
         }
         p.count = (alts.len() - p.first as usize) as u16;
         p
+    }
+
+    /// Lights the pending pixels as one lane group (the last repeated to
+    /// fill it) into their slots; a lane the group cannot decide (a hard
+    /// case, an open rule, an unsure branch) is lit by the scalar path, its alternatives appended to the band's list.
+    fn flush(&self, lp: &LanePath, pending: &mut Vec<Pending>, out: &mut Band) {
+        use lanes::{Lanes, LANES};
+        let Some(last) = pending.len().checked_sub(1) else {
+            return;
+        };
+        let at = |i: usize| pending[i.min(last)];
+        let tris: [&Tri; LANES] = std::array::from_fn(|i| &self.tris[at(i).tri as usize]);
+        let each: [Barycentrics; LANES] =
+            std::array::from_fn(|i| self.barycentrics(tris[i], at(i).x, at(i).y));
+        let bary = Barycentrics::gather(&each);
+        let mut vs = [[[Lanes::splat(Bounded::default()); 3]; 3]; 3];
+        for (i, t) in tris.iter().enumerate() {
+            for (k, vs) in vs.iter_mut().enumerate() {
+                let vertex = &lp.vectors[t.v[k] as usize];
+                for (j, vs) in vs.iter_mut().enumerate() {
+                    for (c, x) in vs.iter_mut().enumerate() {
+                        let b = vertex[j][c];
+                        (x.v.0[i], x.e.0[i]) = (b.v, b.e);
+                    }
+                }
+            }
+        }
+        let mut ctx = lanes::LaneCtx::default();
+        let mut terms = [Terms::default(); LANES];
+        let c = light_lanes_widest(
+            &self.effects,
+            &lp.frame,
+            &vs,
+            &bary,
+            &self.profile,
+            &mut ctx,
+            &mut terms,
+        );
+        for (i, q) in pending.drain(..).enumerate() {
+            let sliver = raster::PLANE_K * num::U * each[i].gw > 1e-3;
+            let p = &mut out.pixels[q.pixel as usize];
+            if ctx.slow.0[i] || sliver {
+                p.first = out.alts.len() as u32;
+                let t = &self.tris[q.tri as usize];
+                let (unsure, hard) = self.shade_at(t, q.x, q.y, &mut out.alts);
+                p.ambiguous |= unsure;
+                p.hard |= hard;
+                p.count = (out.alts.len() - p.first as usize) as u16;
+            } else {
+                out.lane_lit += 1;
+                out.alts[p.first as usize] = Alt {
+                    value: shade::v4(|k| c[k].v.0[i]),
+                    bound: shade::v4(|k| c[k].e.0[i]),
+                    terms: terms[i],
+                };
+            }
+        }
     }
 
     /// The values of one triangle at a pixel centre, textured where the
@@ -600,34 +903,14 @@ impl<N: Num> Reference<N> {
             0
         };
         let interp = |a: [N; 3]| -> N {
-            let (v, e) = bary.interpolate(a.map(|a| (a.value(), a.bound())));
+            let (v, e) = bary.interpolate(shade::v3(|i| (a[i].value(), a[i].bound())));
             N::approx(v, e)
         };
         match &self.varyings {
             Varyings::Vectors(vv) => {
-                let vs = t.v.map(|v| &vv[v as usize]);
-                let vector = |k: usize| -> V3<N> {
-                    std::array::from_fn(|c| interp([vs[0][k][c], vs[1][k][c], vs[2][k][c]]))
-                };
-                let (n, e, l) = (vector(0), vector(1), vector(2));
-                let mut hard = 0;
-                let len = |v: &V3<N>| v.iter().map(|c| c.value().powi(2)).sum::<f64>().sqrt();
-                let longest = vs.iter().map(|v| len(&v[0])).fold(0.0, f64::max);
-                if len(&n) < 1e-3 * longest {
-                    hard |= shade::hard::SHORT_NORMAL;
-                }
+                let vs = t.v.map(|v| vv[v as usize]);
                 let mut ctx = Ctx::default();
-                shade::flag_vectors(e, l, &self.effects, &mut ctx);
-                let g = &self.effects.guards;
-                let unit = if self.effects.gl.is_some() {
-                    [shade::unit(n, g, &mut ctx), e, l]
-                } else {
-                    [
-                        shade::unit(n, g, &mut ctx),
-                        shade::unit(e, g, &mut ctx),
-                        shade::unit(l, g, &mut ctx),
-                    ]
-                };
+                let unit = phong_vectors::<N>(&self.effects, vs, bary, &mut ctx);
                 let c = lit_all(
                     self.shade,
                     &self.effects,
@@ -642,7 +925,7 @@ impl<N: Num> Reference<N> {
                         })
                     },
                 );
-                (c.unsure != 0, hard | ctx.hard | c.hard | sliver)
+                (c.unsure != 0, ctx.hard | c.hard | sliver)
             }
             Varyings::Colour { vertices, flat } => {
                 let vs = t.v.map(|v| &vertices[v as usize]);

@@ -10,7 +10,7 @@
 //! bound in the specifications, so the device family's measured error is used
 //! ([`Profile`]).
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// The unit roundoff of f32: half an ULP relative to the result.
 pub const U: f64 = 1.0 / (1u64 << 24) as f64;
@@ -47,17 +47,131 @@ impl Profile {
     }
 }
 
-/// A branch condition's outcome: definite, or within the error bound of its
-/// operands (either side may be taken by an f32 device).
+/// A comparison's outcome: which way it went (by the f64 values), and
+/// where the margin is inside the operands' error bound (either side may be
+/// taken by an f32 device). Per lane for [`super::lanes::Lanes`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Cond {
-    Sure(bool),
-    /// The f64 value says `.0`, but the margin is inside the bound.
-    Unsure(bool),
+pub struct Cond<M = bool> {
+    pub holds: M,
+    pub unsure: M,
 }
 
-/// The arithmetic the equations need.
-pub trait Num:
+/// A truth value per lane (`bool` for scalars).
+pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    fn splat(b: bool) -> Self;
+    fn any(self) -> bool;
+}
+
+impl Mask for bool {
+    #[inline(always)]
+    fn splat(b: bool) -> Self {
+        b
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+}
+
+/// Plain f64 values per lane (`f64` for scalars): what the equations read
+/// of a number when they test it (hard cases, open rules) or record it.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    type Mask: Mask;
+    fn splat(x: f64) -> Self;
+    fn abs(self) -> Self;
+    fn sqrt(self) -> Self;
+    fn max(self, o: Self) -> Self;
+    /// `self < o`.
+    fn below(self, o: Self) -> Self::Mask;
+    /// `self > o`.
+    fn above(self, o: Self) -> Self::Mask;
+    /// `self <= o`.
+    fn at_most(self, o: Self) -> Self::Mask;
+    fn finite(self) -> Self::Mask;
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        f64::max(self, o)
+    }
+    #[inline(always)]
+    fn below(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn above(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn at_most(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+}
+
+/// What an evaluation of the equations records (per lane for lanes): hard
+/// cases, open rules, unsure branches; [`super::shade::Ctx`] for scalars.
+pub trait Track<M>: Default {
+    fn hard(&mut self, m: M, flag: u16);
+    fn open(&mut self, m: M, flag: u8);
+    /// The side a branch takes where `on` (the branch is evaluated there).
+    fn branch_where(&mut self, id: u8, c: Cond<M>, on: M) -> M;
+}
+
+/// The terms of a lit point the report shows, recorded per lane.
+pub trait Record<F, M>: Default {
+    fn set(&mut self, field: fn(&mut super::shade::Terms) -> &mut f64, v: F);
+    fn set_flag(&mut self, field: fn(&mut super::shade::Terms) -> &mut bool, m: M);
+}
+
+impl Record<f64, bool> for super::shade::Terms {
+    #[inline(always)]
+    fn set(&mut self, field: fn(&mut Self) -> &mut f64, v: f64) {
+        *field(self) = v;
+    }
+    #[inline(always)]
+    fn set_flag(&mut self, field: fn(&mut Self) -> &mut bool, m: bool) {
+        *field(self) = m;
+    }
+}
+
+/// The arithmetic the lighting equations are written over, once: a scalar
+/// [`Num`], or [`super::lanes::Lanes`] (several pixels at once, the same
+/// operations lane by lane).
+pub trait Arith:
     Copy
     + Send
     + Sync
@@ -67,42 +181,78 @@ pub trait Num:
     + Div<Output = Self>
     + Neg<Output = Self>
 {
-    /// A value the device holds exactly (an f32 input: uniform, attribute).
-    fn input(x: f32) -> Self;
+    type F: Real<Mask = Self::Mask>;
+    type Mask: Mask;
+    type Ctx: Track<Self::Mask>;
+    type Terms: Record<Self::F, Self::Mask>;
     /// A constant written in the shader or the model (rounded to f32 there).
     fn constant(x: f64) -> Self;
     /// A value computed outside the equations (interpolation) with its
     /// bound; plain numbers drop the bound.
-    fn approx(v: f64, e: f64) -> Self;
-    fn value(self) -> f64;
+    fn approx(v: Self::F, e: Self::F) -> Self;
+    fn value(self) -> Self::F;
     /// The error bound (0 for plain numbers).
-    fn bound(self) -> f64;
+    fn bound(self) -> Self::F;
     fn sqrt(self) -> Self;
     fn inversesqrt(self) -> Self;
     fn max(self, o: Self) -> Self;
     fn pow(self, y: Self, p: &Profile) -> Self;
     fn acos(self, p: &Profile) -> Self;
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// The value, known only to lie in `[lo, hi]` on a device (an
     /// indeterminate direction): plain numbers keep their value.
     fn anywhere_in(self, _lo: f64, _hi: f64) -> Self {
         self
     }
     /// `self > o`.
-    fn gt(self, o: Self) -> Cond {
+    fn gt(self, o: Self) -> Cond<Self::Mask> {
         let (a, b) = (self.value(), o.value());
         let margin = self.bound() + o.bound();
-        if (a - b).abs() <= margin && margin > 0.0 {
-            Cond::Unsure(a > b)
-        } else {
-            Cond::Sure(a > b)
+        Cond {
+            holds: a.above(b),
+            unsure: (a - b).abs().at_most(margin) & margin.above(Self::F::splat(0.0)),
         }
     }
+}
+
+/// A scalar number: what the frame set-up, the probes and the GL models
+/// compute with.
+pub trait Num:
+    Arith<F = f64, Mask = bool, Ctx = super::shade::Ctx, Terms = super::shade::Terms>
+{
+    /// Whether this is [`Bounded`] (the number `check` gates on, which the
+    /// lane path reproduces).
+    const BOUNDED: bool = false;
+    /// A value the device holds exactly (an f32 input: uniform, attribute).
+    fn input(x: f32) -> Self;
+}
+
+/// The `Arith` items every scalar type shares.
+macro_rules! scalar_arith {
+    () => {
+        type F = f64;
+        type Mask = bool;
+        type Ctx = super::shade::Ctx;
+        type Terms = super::shade::Terms;
+        #[inline(always)]
+        fn select(m: bool, a: Self, b: Self) -> Self {
+            if m {
+                a
+            } else {
+                b
+            }
+        }
+    };
 }
 
 impl Num for f64 {
     fn input(x: f32) -> Self {
         f64::from(x)
     }
+}
+
+impl Arith for f64 {
+    scalar_arith!();
     fn constant(x: f64) -> Self {
         f64::from(x as f32)
     }
@@ -136,6 +286,10 @@ impl Num for f32 {
     fn input(x: f32) -> Self {
         x
     }
+}
+
+impl Arith for f32 {
+    scalar_arith!();
     fn constant(x: f64) -> Self {
         x as f32
     }
@@ -199,7 +353,7 @@ impl Bounded {
     /// infinity: no bound. Below the smallest normal it may hold 0 (Vulkan
     /// lets every denormal be flushed), so the whole value is in the bound.
     #[inline(always)]
-    fn within(v: f64, e: f64, k: f64) -> Self {
+    pub(super) fn within(v: f64, e: f64, k: f64) -> Self {
         let a = v.abs();
         // The common case first: a normal f32 result with a finite bound
         // (NaN fails the comparisons, so it takes the slow path too).
@@ -271,6 +425,7 @@ impl Neg for Bounded {
 }
 
 impl Num for Bounded {
+    const BOUNDED: bool = true;
     fn input(x: f32) -> Self {
         // Vulkan lets a denormal input be flushed to 0 before it is used.
         let x = f64::from(x);
@@ -281,6 +436,10 @@ impl Num for Bounded {
         };
         Self::new(x, flush)
     }
+}
+
+impl Arith for Bounded {
+    scalar_arith!();
     fn constant(x: f64) -> Self {
         // The shader holds the constant rounded to f32.
         Self::new(x, (x - f64::from(x as f32)).abs())
@@ -401,8 +560,10 @@ mod tests {
     #[test]
     fn unsure_inside_the_bound() {
         let a = Bounded::new(1e-9, 1e-8);
-        assert_eq!(a.gt(Bounded::input(0.0)), Cond::Unsure(true));
-        assert_eq!(1e-9f64.gt(0.0), Cond::Sure(true));
+        let c = a.gt(Bounded::input(0.0));
+        assert!(c.holds && c.unsure);
+        let c = Arith::gt(1e-9f64, 0.0);
+        assert!(c.holds && !c.unsure);
     }
 
     #[test]

@@ -6,12 +6,25 @@
 //! code that does not contain them (as Mesa specialises its fixed-function
 //! shaders on a state key).
 
-use super::num::{Cond, Num, Profile};
+use super::num::{Arith, Cond, Mask, Num, Profile, Real, Record, Track};
 use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, SpecularGate};
 use crate::scene::effects::{Effects, Guards};
 
 pub type V3<N> = [N; 3];
 pub type V4<N> = [N; 4];
+
+/// `[f(0), f(1), f(2)]`, written out: `array::from_fn` and `map` are not
+/// always inlined, and a lane group's arrays are large to copy.
+#[inline(always)]
+pub fn v3<T>(f: impl Fn(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
+}
+
+/// [`v3`] for four components.
+#[inline(always)]
+pub fn v4<T>(f: impl Fn(usize) -> T) -> [T; 4] {
+    [f(0), f(1), f(2), f(3)]
+}
 
 /// The uniform values the shaders receive, as the f32 numbers the GPU
 /// receives (matrices as columns).
@@ -132,13 +145,32 @@ impl Ctx {
     }
 
     pub(super) fn branch(&mut self, id: u8, c: Cond) -> bool {
-        match c {
-            Cond::Sure(b) => b,
-            Cond::Unsure(b) => {
-                self.unsure |= 1 << id;
-                b ^ (self.flips >> id & 1 == 1)
-            }
+        if c.unsure {
+            self.unsure |= 1 << id;
+            c.holds ^ (self.flips >> id & 1 == 1)
+        } else {
+            c.holds
         }
+    }
+}
+
+impl Track<bool> for Ctx {
+    #[inline(always)]
+    fn hard(&mut self, m: bool, flag: u16) {
+        if m {
+            self.hard |= flag;
+        }
+    }
+    #[inline(always)]
+    fn open(&mut self, m: bool, flag: u8) {
+        if m {
+            self.open |= flag;
+        }
+    }
+    #[inline(always)]
+    fn branch_where(&mut self, id: u8, c: Cond, on: bool) -> bool {
+        // A branch not evaluated records nothing (its side is unused).
+        on && self.branch(id, c)
     }
 }
 
@@ -167,6 +199,23 @@ pub struct Frame<N> {
     pub gl: super::gl::GlFrame<N>,
 }
 
+impl<N: Copy> Frame<N> {
+    /// The same frame in another number type (scalars splat into lanes).
+    pub fn map<M: Copy>(&self, f: impl Fn(N) -> M + Copy) -> Frame<M> {
+        let v4 = |v: V4<N>| v.map(f);
+        Frame {
+            kd: v4(self.kd),
+            ka: v4(self.ka),
+            ks: v4(self.ks),
+            ke: v4(self.ke),
+            shininess: f(self.shininess),
+            spot_axis: self.spot_axis.map(f),
+            cutoff: f(self.cutoff),
+            gl: self.gl.map(f),
+        }
+    }
+}
+
 impl<N: Num> Frame<N> {
     pub fn new(u: &Uniforms, fx: &Effects) -> Self {
         let v4 = |a: [f32; 4]| a.map(N::input);
@@ -190,32 +239,38 @@ impl<N: Num> Frame<N> {
     }
 }
 
-pub fn dot<N: Num>(a: V3<N>, b: V3<N>) -> N {
+#[inline(always)]
+pub fn dot<N: Arith>(a: V3<N>, b: V3<N>) -> N {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-pub fn add<N: Num>(a: V3<N>, b: V3<N>) -> V3<N> {
+#[inline(always)]
+pub fn add<N: Arith>(a: V3<N>, b: V3<N>) -> V3<N> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 /// `x * (1 / sqrt(dot(x, x)))`, as lavapipe computes it.
-pub fn normalize<N: Num>(x: V3<N>) -> V3<N> {
+#[inline(always)]
+pub fn normalize<N: Arith>(x: V3<N>) -> V3<N> {
     let k = dot(x, x).inversesqrt();
     [x[0] * k, x[1] * k, x[2] * k]
 }
 
-fn abs<N: Num>(x: N) -> N {
+#[inline(always)]
+fn abs<N: Arith>(x: N) -> N {
     x.max(-x)
 }
 
-fn min<N: Num>(a: N, b: N) -> N {
+#[inline(always)]
+fn min<N: Arith>(a: N, b: N) -> N {
     -(-a).max(-b)
 }
 
 /// The guarded normalize ([`crate::corpus::Guard::SafeNormalize`]):
 /// scaled by its largest component first, so `dot` neither overflows nor
 /// underflows, and 0 for a zero vector.
-pub fn safe_normalize<N: Num>(x: V3<N>) -> V3<N> {
+#[cfg_attr(not(debug_assertions), inline(always))]
+pub fn safe_normalize<N: Arith>(x: V3<N>) -> V3<N> {
     let m = abs(x[0])
         .max(abs(x[1]))
         .max(abs(x[2]).max(N::constant(1e-30)));
@@ -226,27 +281,36 @@ pub fn safe_normalize<N: Num>(x: V3<N>) -> V3<N> {
 
 /// `normalize(x)` as the shader writes it: the plain form (open where the
 /// length may be 0) or the guarded one.
-pub fn unit<N: Num>(x: V3<N>, g: &Guards, ctx: &mut Ctx) -> V3<N> {
+#[cfg_attr(not(debug_assertions), inline(always))]
+pub fn unit<N: Arith>(x: V3<N>, g: &Guards, ctx: &mut N::Ctx) -> V3<N> {
+    unit_where(x, g, ctx, N::Mask::splat(true))
+}
+
+/// [`unit`] where `on` (the flags of the lanes that take it).
+#[cfg_attr(not(debug_assertions), inline(always))]
+pub fn unit_where<N: Arith>(x: V3<N>, g: &Guards, ctx: &mut N::Ctx, on: N::Mask) -> V3<N> {
     if g.normalize {
         return safe_normalize(x);
     }
     let d = dot(x, x);
-    if d.value() > f64::from(f32::MAX) {
-        ctx.hard |= hard::OVERFLOW;
-    } else if d.value() - d.bound() <= 0.0 && d.bound().is_finite() {
-        // (An unbounded length is an earlier failure's consequence.)
-        ctx.open |= open::NORMALIZE_ZERO;
-    }
+    let (v, e) = (d.value(), d.bound());
+    let over = v.above(N::F::splat(f64::from(f32::MAX)));
+    ctx.hard(on & over, hard::OVERFLOW);
+    // (An unbounded length is an earlier failure's consequence.)
+    let zero = (v - e).at_most(N::F::splat(0.0)) & e.finite();
+    ctx.open(on & !over & zero, open::NORMALIZE_ZERO);
     let k = d.inversesqrt();
     [x[0] * k, x[1] * k, x[2] * k]
 }
 
-fn length2(x: [f64; 3]) -> f64 {
+#[inline(always)]
+fn length2<F: Real>(x: [F; 3]) -> F {
     x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
 }
 
-fn values<N: Num>(x: V3<N>) -> [f64; 3] {
-    x.map(N::value)
+#[inline(always)]
+fn values<N: Arith>(x: V3<N>) -> [N::F; 3] {
+    v3(|c| x[c].value())
 }
 
 /// `m * v` for a column-major 4x4 matrix.
@@ -288,27 +352,38 @@ pub fn vertex_vectors<N: Num>(
 }
 
 /// Flags the hard cases of the vectors a point is lit from.
-pub fn flag_vectors<N: Num>(eye: V3<N>, light: V3<N>, fx: &Effects, ctx: &mut Ctx) {
+#[cfg_attr(not(debug_assertions), inline(always))]
+pub fn flag_vectors<N: Arith>(eye: V3<N>, light: V3<N>, fx: &Effects, ctx: &mut N::Ctx) {
     let (e2, l2) = (length2(values(eye)), length2(values(light)));
-    if l2.sqrt() > 1e19 {
-        ctx.hard |= hard::FAR_LIGHT;
-    }
-    if fx.light != LightKind::Directional && l2.sqrt() < 1e-3 * e2.sqrt() {
-        ctx.hard |= hard::LIGHT_AT_SURFACE;
-    }
-    if e2.sqrt() < 1e-6 || l2 == 0.0 {
-        ctx.hard |= hard::SHORT_VECTOR;
-    }
+    let (e, l) = (e2.sqrt(), l2.sqrt());
+    let c = N::F::splat;
+    ctx.hard(l.above(c(1e19)), hard::FAR_LIGHT);
+    let point = N::Mask::splat(fx.light != LightKind::Directional);
+    ctx.hard(point & l.below(c(1e-3) * e), hard::LIGHT_AT_SURFACE);
+    ctx.hard(e.below(c(1e-6)) | l2.at_most(c(0.0)), hard::SHORT_VECTOR);
 }
 
 /// The signature of a specialised lighting function.
-pub type ShadeFn<N> = fn(&Effects, &Frame<N>, [V3<N>; 3], &Profile, &mut Ctx, &mut Terms) -> V4<N>;
+pub type ShadeFn<N> = fn(
+    &Effects,
+    &Frame<N>,
+    [V3<N>; 3],
+    &Profile,
+    &mut <N as Arith>::Ctx,
+    &mut <N as Arith>::Terms,
+) -> V4<N>;
 
 /// The lighting function for a scene's effect set, chosen once per scene.
 pub fn shader<N: Num>(fx: &Effects) -> ShadeFn<N> {
     if fx.gl.is_some() {
         return super::gl::gl_point::<N>;
     }
+    lit_shader(fx)
+}
+
+/// [`shader`] for the models of the notes (not GL 2.1's), in any
+/// [`Arith`]: lanes run these.
+pub fn lit_shader<N: Arith>(fx: &Effects) -> ShadeFn<N> {
     match (fx.specular, fx.spot) {
         (true, true) => light_point::<N, true, true>,
         (true, false) => light_point::<N, true, false>,
@@ -319,114 +394,139 @@ pub fn shader<N: Num>(fx: &Effects) -> ShadeFn<N> {
 
 /// The colour of one point from unit vectors `[n, e, l]` in camera space:
 /// emissive + ambient form over (Lambert diffuse + Blinn-Phong specular),
-/// inside a spot's cone.
-fn light_point<N: Num, const SPEC: bool, const SPOT: bool>(
+/// inside a spot's cone. Branches are masks (lanes take both sides); a
+/// side no lane takes is not evaluated.
+#[cfg_attr(not(debug_assertions), inline(always))]
+pub fn light_point<N: Arith, const SPEC: bool, const SPOT: bool>(
     fx: &Effects,
     f: &Frame<N>,
     [n, e, l]: [V3<N>; 3],
     p: &Profile,
-    ctx: &mut Ctx,
-    t: &mut Terms,
+    ctx: &mut N::Ctx,
+    t: &mut N::Terms,
 ) -> V4<N> {
+    let all = N::Mask::splat(true);
+    let c = N::F::splat;
     let zero = N::constant(0.0);
     let inside = if SPOT {
         let d = dot(f.spot_axis, l);
-        t.spot_dot = d.value();
+        t.set(|t| &mut t.spot_dot, d.value());
         let eps = f64::from(f32::EPSILON);
-        if fx.cutoff == CutoffTest::Angle && 1.0 - d.value().abs() < 4.0 * eps {
-            ctx.hard |= hard::SPOT_CENTRE;
-        }
-        let c = match fx.cutoff {
+        let angle = N::Mask::splat(fx.cutoff == CutoffTest::Angle);
+        let centre = (c(1.0) - d.value().abs()).below(c(4.0 * eps));
+        ctx.hard(angle & centre, hard::SPOT_CENTRE);
+        let cmp = match fx.cutoff {
             CutoffTest::Angle => {
                 let d = if fx.guards.acos {
                     min(d.max(N::constant(-1.0)), N::constant(1.0))
                 } else {
-                    if d.value().abs() + d.bound() >= 1.0 && d.bound().is_finite() {
-                        ctx.open |= open::ACOS_DOMAIN;
-                    }
+                    let reach = c(1.0).at_most(d.value().abs() + d.bound());
+                    ctx.open(reach & d.bound().finite(), open::ACOS_DOMAIN);
                     d
                 };
                 f.cutoff.gt(d.acos(p))
             }
             CutoffTest::Cosine => d.gt(f.cutoff),
         };
-        ctx.branch(BRANCH_SPOT, c)
+        ctx.branch_where(BRANCH_SPOT, cmp, all)
     } else {
-        true
+        all
     };
-    t.inside_cone = inside;
+    t.set_flag(|t| &mut t.inside_cone, inside);
     let nl = dot(n, l);
-    t.n_dot_l = nl.value();
-    let i = if inside { nl.max(zero) } else { zero };
+    t.set(|t| &mut t.n_dot_l, nl.value());
+    let i = N::select(inside, nl.max(zero), zero);
     let mut spec = [zero; 4];
-    if SPEC && inside {
+    if SPEC {
         let gate = match fx.gate {
-            SpecularGate::Diffuse => ctx.branch(BRANCH_GATE, i.gt(zero)),
-            SpecularGate::None => true,
+            SpecularGate::Diffuse => ctx.branch_where(BRANCH_GATE, i.gt(zero), inside),
+            SpecularGate::None => inside,
         };
-        if gate {
-            let le = add(l, e);
-            if length2(values(le)).sqrt() < 1e-3 {
-                ctx.hard |= hard::HALF_VECTOR;
-            }
-            let h = unit(le, &fx.guards, ctx);
-            let mut nh = dot(h, n).max(zero);
-            // The guarded normalize of a sum that may be rounding noise: a
-            // vector of length <= 1 in any direction, so n.h is anywhere
-            // in [0, 1] (finite, but not determined). Only guarded models
-            // pay for the test.
-            if fx.guards.normalize {
-                let d = dot(le, le);
-                if d.value() - d.bound() <= 0.0 {
-                    nh = nh.anywhere_in(0.0, 1.0);
-                }
-            }
-            t.n_dot_h = nh.value();
-            if f.shininess.value() <= 1e-3 && nh.value() <= 1e-6 {
-                ctx.hard |= hard::POW_ZERO;
-            }
-            let k = if fx.guards.pow {
-                let s = f.shininess.max(N::constant(1e-4));
-                nh.max(N::constant(1e-6)).pow(s, p)
-            } else {
-                if nh.value() - nh.bound() <= 0.0
-                    && f.shininess.value() - f.shininess.bound() <= 0.0
-                {
-                    ctx.open |= open::POW_ZERO;
-                }
-                nh.pow(f.shininess, p)
-            };
-            spec = f.ks.map(|s| s * k);
+        if gate.any() {
+            spec = specular(fx, f, [n, e, l], p, ctx, t, gate);
         }
     }
-    let lit = |c: usize| {
-        let d = if fx.diffuse { i * f.kd[c] } else { zero };
-        if SPEC {
-            d + spec[c]
-        } else {
-            d
-        }
-    };
-    let mut out: V4<N> = std::array::from_fn(|c| match fx.ambient {
-        Ambient::None => lit(c),
-        Ambient::Additive => lit(c) + f.ka[c],
-        Ambient::Floor => lit(c).max(f.ka[c]),
-        Ambient::ScaledAdditive { factor } => {
-            let d = (i + N::constant(factor)) * f.kd[c];
-            if SPEC {
-                d + spec[c]
-            } else {
-                d
-            }
-        }
-        Ambient::ScaledFloor { factor } => lit(c).max(N::constant(factor) * f.kd[c]),
-    });
-    t.ambient_used = fx.ambient != Ambient::None;
+    let mut out = [zero; 4];
+    for (c, out) in out.iter_mut().enumerate() {
+        *out = channel::<N, SPEC>(fx, f, i, spec[c], c);
+    }
+    t.set_flag(
+        |t| &mut t.ambient_used,
+        N::Mask::splat(fx.ambient != Ambient::None),
+    );
     if fx.emissive {
-        out = std::array::from_fn(|c| out[c] + f.ke[c]);
+        for (out, ke) in out.iter_mut().zip(f.ke) {
+            *out = *out + ke;
+        }
     }
     if fx.alpha == AlphaOut::One {
         out[3] = N::constant(1.0);
     }
     out
+}
+
+/// Channel `c` of the ambient form over diffuse (`i = max(n.l, 0)` inside
+/// the cone) and specular.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn channel<N: Arith, const SPEC: bool>(fx: &Effects, f: &Frame<N>, i: N, spec: N, c: usize) -> N {
+    let zero = N::constant(0.0);
+    let with_spec = |d: N| if SPEC { d + spec } else { d };
+    let lit = with_spec(if fx.diffuse { i * f.kd[c] } else { zero });
+    match fx.ambient {
+        Ambient::None => lit,
+        Ambient::Additive => lit + f.ka[c],
+        Ambient::Floor => lit.max(f.ka[c]),
+        Ambient::ScaledAdditive { factor } => with_spec((i + N::constant(factor)) * f.kd[c]),
+        Ambient::ScaledFloor { factor } => lit.max(N::constant(factor) * f.kd[c]),
+    }
+}
+
+/// The Blinn-Phong term `ks * pow(max(n.h, 0), shininess)` where `on`
+/// (inside the cone, past the gate), zero elsewhere.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn specular<N: Arith>(
+    fx: &Effects,
+    f: &Frame<N>,
+    [n, e, l]: [V3<N>; 3],
+    p: &Profile,
+    ctx: &mut N::Ctx,
+    t: &mut N::Terms,
+    on: N::Mask,
+) -> V4<N> {
+    let c = N::F::splat;
+    let zero = N::constant(0.0);
+    let le = add(l, e);
+    ctx.hard(
+        on & length2(values(le)).sqrt().below(c(1e-3)),
+        hard::HALF_VECTOR,
+    );
+    let h = unit_where(le, &fx.guards, ctx, on);
+    let mut nh = dot(h, n).max(zero);
+    // The guarded normalize of a sum that may be rounding noise: a
+    // vector of length <= 1 in any direction, so n.h is anywhere
+    // in [0, 1] (finite, but not determined). Only guarded models
+    // pay for the test.
+    if fx.guards.normalize {
+        let d = dot(le, le);
+        let noise = (d.value() - d.bound()).at_most(c(0.0));
+        nh = N::select(noise, nh.anywhere_in(0.0, 1.0), nh);
+    }
+    t.set(|t| &mut t.n_dot_h, N::F::select(on, nh.value(), c(0.0)));
+    let s = f.shininess;
+    let pow_zero = s.value().at_most(c(1e-3)) & nh.value().at_most(c(1e-6));
+    ctx.hard(on & pow_zero, hard::POW_ZERO);
+    let k = if fx.guards.pow {
+        let s = s.max(N::constant(1e-4));
+        nh.max(N::constant(1e-6)).pow(s, p)
+    } else {
+        let zero_x = (nh.value() - nh.bound()).at_most(c(0.0));
+        let zero_s = (s.value() - s.bound()).at_most(c(0.0));
+        ctx.open(on & zero_x & zero_s, open::POW_ZERO);
+        nh.pow(s, p)
+    };
+    let mut spec = f.ks;
+    for s in &mut spec {
+        *s = N::select(on, *s * k, zero);
+    }
+    spec
 }

@@ -1,0 +1,498 @@
+//! [`Lanes`]: [`LANES`] pixels' bounded numbers at once, so that the one
+//! generic description of the equations ([`Arith`]) runs over several
+//! pixels in straight-line code the compiler vectorizes (lavapipe shades 8
+//! pixels per instruction; a scalar reference cannot keep up).
+//!
+//! Every operation is [`Bounded`]'s, lane by lane, with the same formulas
+//! in the same order (its rare cases too: results outside f32's normal
+//! range, unbounded errors), as blends rather than branches, so a lane's
+//! value and bound are bit for bit the scalar evaluation's. Where the
+//! equations meet a hard case, an open rule or an unsure branch,
+//! [`LaneCtx`] marks the lane slow: the caller evaluates that pixel with
+//! the scalar path, which records what it met and every alternative.
+
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+use super::num::{Arith, Bounded, Cond, Mask, Profile, Real, Record, Track, U};
+use super::shade::Terms;
+
+/// Pixels per lane group: 8 f64 is one AVX-512 register, two AVX ones.
+pub const LANES: usize = 8;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct F64s(pub [f64; LANES]);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bools(pub [bool; LANES]);
+
+#[inline(always)]
+fn each(f: impl Fn(usize) -> f64) -> F64s {
+    let mut r = [0.0; LANES];
+    for (i, r) in r.iter_mut().enumerate() {
+        *r = f(i);
+    }
+    F64s(r)
+}
+
+#[inline(always)]
+fn each_bool(f: impl Fn(usize) -> bool) -> Bools {
+    let mut r = [false; LANES];
+    for (i, r) in r.iter_mut().enumerate() {
+        *r = f(i);
+    }
+    Bools(r)
+}
+
+macro_rules! lanewise {
+    ($t:ident, $op:ident, $f:ident, $sym:tt) => {
+        impl $op for $t {
+            type Output = $t;
+            #[inline(always)]
+            // (`Bools` has no assigning operators to write `op=` with.)
+            #[allow(clippy::assign_op_pattern)]
+            fn $f(self, o: Self) -> Self {
+                let mut r = self.0;
+                for (r, o) in r.iter_mut().zip(o.0) {
+                    *r = *r $sym o;
+                }
+                $t(r)
+            }
+        }
+    };
+}
+
+lanewise!(F64s, Add, add, +);
+lanewise!(F64s, Sub, sub, -);
+lanewise!(F64s, Mul, mul, *);
+lanewise!(F64s, Div, div, /);
+lanewise!(Bools, BitAnd, bitand, &);
+lanewise!(Bools, BitOr, bitor, |);
+
+impl Neg for F64s {
+    type Output = F64s;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        each(|i| -self.0[i])
+    }
+}
+
+impl Not for Bools {
+    type Output = Bools;
+    #[inline(always)]
+    fn not(self) -> Self {
+        each_bool(|i| !self.0[i])
+    }
+}
+
+impl Mask for Bools {
+    #[inline(always)]
+    fn splat(b: bool) -> Self {
+        Bools([b; LANES])
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.iter().any(|b| *b)
+    }
+}
+
+impl Real for F64s {
+    type Mask = Bools;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        F64s([x; LANES])
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        each(|i| self.0[i].abs())
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        each(|i| self.0[i].sqrt())
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        each(|i| self.0[i].max(o.0[i]))
+    }
+    #[inline(always)]
+    fn below(self, o: Self) -> Bools {
+        each_bool(|i| self.0[i] < o.0[i])
+    }
+    #[inline(always)]
+    fn above(self, o: Self) -> Bools {
+        each_bool(|i| self.0[i] > o.0[i])
+    }
+    #[inline(always)]
+    fn at_most(self, o: Self) -> Bools {
+        each_bool(|i| self.0[i] <= o.0[i])
+    }
+    #[inline(always)]
+    fn finite(self) -> Bools {
+        each_bool(|i| self.0[i].is_finite())
+    }
+    #[inline(always)]
+    fn select(m: Bools, a: Self, b: Self) -> Self {
+        each(|i| if m.0[i] { a.0[i] } else { b.0[i] })
+    }
+}
+
+/// `LANES` bounded numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lanes {
+    pub v: F64s,
+    pub e: F64s,
+}
+
+impl Lanes {
+    pub fn splat(x: Bounded) -> Self {
+        Lanes {
+            v: F64s::splat(x.v),
+            e: F64s::splat(x.e),
+        }
+    }
+
+    pub fn gather(xs: impl Fn(usize) -> Bounded) -> Self {
+        let mut l = Lanes::splat(Bounded::default());
+        for i in 0..LANES {
+            let x = xs(i);
+            (l.v.0[i], l.e.0[i]) = (x.v, x.e);
+        }
+        l
+    }
+
+    pub fn lane(&self, i: usize) -> Bounded {
+        Bounded::new(self.v.0[i], self.e.0[i])
+    }
+
+    /// Both halves lane by lane from one function of the lane's operands
+    /// (a loop of straight-line code: the compiler vectorizes it).
+    #[inline(always)]
+    fn each(f: impl Fn(usize) -> (f64, f64)) -> Self {
+        let mut v = [0.0; LANES];
+        let mut e = [0.0; LANES];
+        for i in 0..LANES {
+            (v[i], e[i]) = f(i);
+        }
+        Lanes {
+            v: F64s(v),
+            e: F64s(e),
+        }
+    }
+}
+
+/// `if m { a } else { b }`: both sides computed, so that the compiler
+/// emits a blend, not a branch per lane.
+#[inline(always)]
+fn pick(m: bool, a: f64, b: f64) -> f64 {
+    if m {
+        a
+    } else {
+        b
+    }
+}
+
+/// `Bounded::within` lane by lane: the common case (a normal f32 result or
+/// 0, a bound that is a number) in vector code, and where any lane leaves
+/// it (rare: one predictable test) `Bounded`'s own rule for those lanes.
+#[inline(always)]
+fn within(v: F64s, e: F64s, k: f64) -> F64s {
+    let (min, max) = (f64::from(f32::MIN_POSITIVE), f64::from(f32::MAX));
+    let mut r = [0.0; LANES];
+    let mut rare = false;
+    for (r, (v, e)) in r.iter_mut().zip(v.0.into_iter().zip(e.0)) {
+        let a = v.abs();
+        *r = e + a * k;
+        rare |= !((a >= min) & (a <= max) | (a == 0.0)) | e.is_nan();
+    }
+    if rare {
+        within_rare(v, e, k, &mut r);
+    }
+    F64s(r)
+}
+
+#[cold]
+#[inline(never)]
+fn within_rare(v: F64s, e: F64s, k: f64, r: &mut [f64; LANES]) {
+    for (i, r) in r.iter_mut().enumerate() {
+        *r = Bounded::within(v.0[i], e.0[i], k).e;
+    }
+}
+
+impl Add for Lanes {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        let v = self.v + o.v;
+        Lanes {
+            v,
+            e: within(v, self.e + o.e, U),
+        }
+    }
+}
+
+impl Sub for Lanes {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        let v = self.v - o.v;
+        Lanes {
+            v,
+            e: within(v, self.e + o.e, U),
+        }
+    }
+}
+
+impl Mul for Lanes {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        let prop = Lanes::each(|i| {
+            let (av, ae, bv, be) = (self.v.0[i], self.e.0[i], o.v.0[i], o.e.0[i]);
+            (av * bv, av.abs() * be + bv.abs() * ae + ae * be)
+        });
+        Lanes {
+            v: prop.v,
+            e: within(prop.v, prop.e, U),
+        }
+    }
+}
+
+/// Division's own error: 2.5 ULP (5 half-ULPs), as `Bounded`'s.
+const DIVISION_K: f64 = 5.0 * U;
+
+/// The quotient and its propagated error (`Bounded`'s division: first
+/// order, the denominator at its smallest).
+#[inline(always)]
+fn quotient(av: f64, ae: f64, bv: f64, be: f64) -> (f64, f64) {
+    let v = av / bv;
+    let den = (bv.abs() - be).max(0.0);
+    (v, (ae + v.abs() * be) / den)
+}
+
+impl Div for Lanes {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        let prop = Lanes::each(|i| quotient(self.v.0[i], self.e.0[i], o.v.0[i], o.e.0[i]));
+        Lanes {
+            v: prop.v,
+            e: within(prop.v, prop.e, DIVISION_K),
+        }
+    }
+}
+
+impl Neg for Lanes {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Lanes {
+            v: -self.v,
+            e: self.e,
+        }
+    }
+}
+
+/// What a lane group's evaluation met: the lanes the scalar path must
+/// evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LaneCtx {
+    pub slow: Bools,
+}
+
+impl Default for LaneCtx {
+    fn default() -> Self {
+        LaneCtx {
+            slow: Bools::splat(false),
+        }
+    }
+}
+
+impl Track<Bools> for LaneCtx {
+    #[inline(always)]
+    fn hard(&mut self, m: Bools, _: u16) {
+        self.slow = self.slow | m;
+    }
+    #[inline(always)]
+    fn open(&mut self, m: Bools, _: u8) {
+        self.slow = self.slow | m;
+    }
+    #[inline(always)]
+    fn branch_where(&mut self, _: u8, c: Cond<Bools>, on: Bools) -> Bools {
+        self.slow = self.slow | (on & c.unsure);
+        c.holds & on
+    }
+}
+
+impl Record<F64s, Bools> for [Terms; LANES] {
+    #[inline(always)]
+    fn set(&mut self, field: fn(&mut Terms) -> &mut f64, v: F64s) {
+        for (t, v) in self.iter_mut().zip(v.0) {
+            *field(t) = v;
+        }
+    }
+    #[inline(always)]
+    fn set_flag(&mut self, field: fn(&mut Terms) -> &mut bool, m: Bools) {
+        for (t, m) in self.iter_mut().zip(m.0) {
+            *field(t) = m;
+        }
+    }
+}
+
+impl Arith for Lanes {
+    type F = F64s;
+    type Mask = Bools;
+    type Ctx = LaneCtx;
+    type Terms = [Terms; LANES];
+
+    fn constant(x: f64) -> Self {
+        Lanes::splat(Bounded::constant(x))
+    }
+    #[inline(always)]
+    fn approx(v: F64s, e: F64s) -> Self {
+        Lanes { v, e }
+    }
+    #[inline(always)]
+    fn value(self) -> F64s {
+        self.v
+    }
+    #[inline(always)]
+    fn bound(self) -> F64s {
+        self.e
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Lanes::each(|i| {
+            let (x, e) = (self.v.0[i], self.e.0[i]);
+            let v = x.max(0.0).sqrt();
+            let lo = (x - e).max(0.0).sqrt();
+            let d = pick(e == 0.0, 0.0, v - lo);
+            (v, d + 9.0 * U * v)
+        })
+    }
+    #[inline(always)]
+    fn inversesqrt(self) -> Self {
+        Lanes::each(|i| {
+            let (x, e) = (self.v.0[i], self.e.0[i]);
+            let v = 1.0 / x.sqrt();
+            let d = pick(x - e <= 0.0, f64::INFINITY, 0.5 * v * v * v * e);
+            let d = pick(e == 0.0, 0.0, d);
+            (v, d + 4.0 * U * v.abs())
+        })
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Lanes::each(|i| {
+            let (av, ae, bv, be) = (self.v.0[i], self.e.0[i], o.v.0[i], o.e.0[i]);
+            let v = av.max(bv);
+            let lo = (av - ae).max(bv - be);
+            let hi = (av + ae).max(bv + be);
+            // Either may win, unless one surely does; a NaN bound: none.
+            let nan = ae.is_nan() | be.is_nan();
+            let either = pick(nan, f64::INFINITY, (v - lo).max(hi - v));
+            let e = pick(bv - be > av + ae, be, either);
+            (v, pick(av - ae > bv + be, ae, e))
+        })
+    }
+    fn pow(self, y: Self, p: &Profile) -> Self {
+        // A library call per lane (lavapipe's own `pow` is a polynomial).
+        Lanes::gather(|i| self.lane(i).pow(y.lane(i), p))
+    }
+    fn acos(self, p: &Profile) -> Self {
+        Lanes::gather(|i| self.lane(i).acos(p))
+    }
+    #[inline(always)]
+    fn select(m: Bools, a: Self, b: Self) -> Self {
+        Lanes {
+            v: F64s::select(m, a.v, b.v),
+            e: F64s::select(m, a.e, b.e),
+        }
+    }
+    fn anywhere_in(self, lo: f64, hi: f64) -> Self {
+        Lanes::gather(|i| self.lane(i).anywhere_in(lo, hi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::num::Num;
+
+    /// Values the equations meet: signed, zero, tiny, huge, with bounds
+    /// from exact to large.
+    fn samples() -> Vec<Bounded> {
+        let vs = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.3,
+            -0.7,
+            1e-3,
+            2.5e-20,
+            1e-39,
+            -1e-39,
+            3e38,
+            1e39,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let es = [0.0, 1e-8, 0.2, 2.0, f64::INFINITY, f64::NAN];
+        vs.iter()
+            .flat_map(|&v| es.iter().map(move |&e| Bounded::new(v, e)))
+            .collect()
+    }
+
+    /// A lane result is the scalar one bit for bit.
+    fn agrees(op: &str, lane: Bounded, scalar: Bounded) {
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        assert!(
+            same(lane.v, scalar.v),
+            "{op}: value {lane:?} against {scalar:?}"
+        );
+        assert!(
+            same(lane.e, scalar.e),
+            "{op}: bound {lane:?} against {scalar:?}"
+        );
+    }
+
+    #[test]
+    fn every_operation_is_the_scalar_one_lane_by_lane() {
+        let xs = samples();
+        let p = Profile::LAVAPIPE;
+        for &a in &xs {
+            for &b in &xs {
+                let (la, lb) = (Lanes::splat(a), Lanes::splat(b));
+                let binary = [
+                    ("add", (la + lb).lane(0), a + b),
+                    ("sub", (la - lb).lane(0), a - b),
+                    ("mul", (la * lb).lane(0), a * b),
+                    ("div", (la / lb).lane(0), a / b),
+                    ("max", la.max(lb).lane(0), a.max(b)),
+                ];
+                for (op, l, s) in binary {
+                    agrees(op, l, s);
+                }
+                let (c, s) = (la.gt(lb), a.gt(b));
+                assert_eq!(
+                    (c.holds.0[0], c.unsure.0[0]),
+                    (s.holds, s.unsure),
+                    "gt {a:?} {b:?}"
+                );
+            }
+            let la = Lanes::splat(a);
+            agrees("sqrt", la.sqrt().lane(0), a.sqrt());
+            agrees("inversesqrt", la.inversesqrt().lane(0), a.inversesqrt());
+            agrees("neg", (-la).lane(0), -a);
+            agrees(
+                "pow",
+                la.pow(Lanes::splat(Bounded::input(32.0)), &p).lane(0),
+                a.pow(Bounded::input(32.0), &p),
+            );
+            agrees(
+                "anywhere",
+                la.anywhere_in(0.0, 1.0).lane(0),
+                a.anywhere_in(0.0, 1.0),
+            );
+            agrees("acos", la.acos(&p).lane(0), a.acos(&p));
+        }
+    }
+}
