@@ -556,6 +556,17 @@ impl<N: Num> Reference<N> {
                 shade::vertex_vectors::<N>(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
             })
             .collect();
+        let lanes =
+            (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none()).then(|| {
+                LanePath {
+                    frame: Frame::<Bounded>::new(&u, &effects).map(lanes::Lanes::splat),
+                    // (`N` is `Bounded` here: its value and bound are its own.)
+                    vectors: vectors
+                        .iter()
+                        .map(|v| v.map(|v| v.map(|c| Bounded::new(c.value(), c.bound()))))
+                        .collect(),
+                }
+            });
         let varyings = match model.shading {
             Shading::Phong => Varyings::Vectors(vectors),
             Shading::Gouraud | Shading::Flat => Varyings::Colour {
@@ -598,21 +609,6 @@ impl<N: Num> Reference<N> {
                     .collect(),
             },
         };
-        let lanes =
-            (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none()).then(|| {
-                LanePath {
-                    frame: Frame::<Bounded>::new(&u, &effects).map(lanes::Lanes::splat),
-                    vectors: mesh
-                        .positions
-                        .iter()
-                        .zip(&mesh.normals)
-                        .map(|(p, n)| {
-                            let mut ctx = Ctx::default();
-                            shade::vertex_vectors(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
-                        })
-                        .collect(),
-                }
-            });
         let mut tris = Vec::with_capacity(mesh.indices.len() / 3);
         for (i, t) in mesh.indices.chunks_exact(3).enumerate() {
             let idx = [t[0], t[1], t[2]];
@@ -795,11 +791,28 @@ impl<N: Num> Reference<N> {
         };
         let at = |i: usize| pending[i.min(last)];
         let tris: [&Tri; LANES] = std::array::from_fn(|i| &self.tris[at(i).tri as usize]);
-        let each: [Barycentrics; LANES] =
-            std::array::from_fn(|i| self.barycentrics(tris[i], at(i).x, at(i).y));
-        let bary = Barycentrics::gather(&each);
+        let one = tris.iter().all(|t| t.v == tris[0].v);
+        let bary = if one {
+            let centres = |f: fn(&Pending) -> f64| lanes::F64s(std::array::from_fn(|i| f(&at(i))));
+            self.barycentrics_in(tris[0], centres(|q| q.x), centres(|q| q.y))
+        } else {
+            let each: [Barycentrics; LANES] =
+                std::array::from_fn(|i| self.barycentrics(tris[i], at(i).x, at(i).y));
+            Barycentrics::gather(&each)
+        };
         let mut vs = [[[Lanes::splat(Bounded::default()); 3]; 3]; 3];
-        for (i, t) in tris.iter().enumerate() {
+        if one {
+            // The usual group: eight pixels of one triangle's span.
+            for (k, vs) in vs.iter_mut().enumerate() {
+                let vertex = &lp.vectors[tris[0].v[k] as usize];
+                for (j, vs) in vs.iter_mut().enumerate() {
+                    for (c, x) in vs.iter_mut().enumerate() {
+                        *x = Lanes::splat(vertex[j][c]);
+                    }
+                }
+            }
+        }
+        for (i, t) in tris.iter().enumerate().filter(|_| !one) {
             for (k, vs) in vs.iter_mut().enumerate() {
                 let vertex = &lp.vectors[t.v[k] as usize];
                 for (j, vs) in vs.iter_mut().enumerate() {
@@ -822,7 +835,7 @@ impl<N: Num> Reference<N> {
             &mut terms,
         );
         for (i, q) in pending.drain(..).enumerate() {
-            let sliver = raster::PLANE_K * num::U * each[i].gw > 1e-3;
+            let sliver = raster::PLANE_K * num::U * bary.gw.0[i] > 1e-3;
             let p = &mut out.pixels[q.pixel as usize];
             if ctx.slow.0[i] || sliver {
                 p.first = out.alts.len() as u32;
@@ -879,18 +892,26 @@ impl<N: Num> Reference<N> {
     /// Perspective-correct barycentrics at a pixel centre, with the terms of
     /// the device's plane-evaluation rounding.
     fn barycentrics(&self, t: &Tri, x: f64, y: f64) -> Barycentrics {
-        let inv_w = t.v.map(|v| f64::from(self.window[v as usize].inv_w));
-        let lambda = t.lambda.map(|l| l.at(x, y));
-        let q: [f64; 3] = std::array::from_fn(|i| lambda[i] * inv_w[i]);
-        let rw = 1.0 / (q[0] + q[1] + q[2]);
+        self.barycentrics_in(t, x, y)
+    }
+
+    /// [`Self::barycentrics`] at one pixel centre or at a lane group's.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn barycentrics_in<F: num::Real>(&self, t: &Tri, x: F, y: F) -> Barycentrics<F> {
+        let c = F::splat;
+        let inv_w = shade::v3(|i| c(f64::from(self.window[t.v[i] as usize].inv_w)));
+        let at = |l: &raster::Plane| c(l.a0) + c(l.dx) * x + c(l.dy) * y;
+        let q = shade::v3(|i| at(&t.lambda[i]) * inv_w[i]);
+        let rw = c(1.0) / (q[0] + q[1] + q[2]);
         // Rounding of the device's plane evaluation, per unit of |a_i|
         // (triangle inequality over the barycentric planes), over 1/w.
-        let g: [f64; 3] =
-            std::array::from_fn(|i| inv_w[i] * t.lambda[i].magnitude(x, y) * rw.abs());
+        let magnitude =
+            |l: &raster::Plane| c(l.a0.abs()) + (c(l.dx) * x).abs() + (c(l.dy) * y).abs();
+        let g = shade::v3(|i| inv_w[i] * magnitude(&t.lambda[i]) * rw.abs());
         Barycentrics {
-            b: q.map(|q| q * rw),
+            b: shade::v3(|i| q[i] * rw),
             g,
-            gw: g.iter().sum(),
+            gw: g[0] + g[1] + g[2],
         }
     }
 

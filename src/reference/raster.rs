@@ -108,6 +108,43 @@ impl Tri {
     }
 }
 
+impl Tri {
+    /// The pixels of row `py` (within the bounds) where no edge function
+    /// is below `-thr` (a superset by a pixel each side: the caller tests
+    /// each pixel), or `None` where there is none: the rows of a triangle
+    /// are walked from span to span, not across the whole bounding box.
+    fn span(&self, py: u32, thr: &[f64; 3]) -> Option<(u32, u32)> {
+        let (mut lo, mut hi) = (i64::from(self.x0), i64::from(self.x1));
+        let y = i64::from(py) << 8;
+        for (k, thr) in thr.iter().enumerate() {
+            // E = slope * px + base, integer; E >= -thr iff E >= least.
+            let (slope, base) = (self.a[k] << 8, self.b[k] * y + self.c[k]);
+            let least = (-thr).ceil() as i64;
+            match slope.signum() {
+                1 => lo = lo.max(div_ceil(least - base, slope) - 1),
+                -1 => hi = hi.min(div_floor(least - base, slope) + 1),
+                _ if base < least => return None,
+                _ => {}
+            }
+        }
+        (lo <= hi).then_some((lo as u32, hi as u32))
+    }
+}
+
+/// `n / d` rounded down (`d != 0`).
+fn div_floor(n: i64, d: i64) -> i64 {
+    let q = n / d;
+    if (n % d != 0) && ((n < 0) != (d < 0)) {
+        q - 1
+    } else {
+        q
+    }
+}
+
+fn div_ceil(n: i64, d: i64) -> i64 {
+    -div_floor(-n, d)
+}
+
 /// Sets up a triangle; `None` when it has zero area in fixed point or lies
 /// outside the image.
 pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Option<Tri> {
@@ -203,40 +240,30 @@ pub fn combine(lambda: &[Plane; 3], v: [f64; 3]) -> Plane {
 /// (by snapped endpoint positions, so patch borders with duplicated
 /// vertices count as shared).
 pub fn link_edges(tris: &mut [Tri], w: &[WindowVertex]) {
-    use std::collections::HashMap;
-    type Key = ((i64, i64), (i64, i64));
+    type Point = (i64, i64);
     let pos = |i: u32| (w[i as usize].fx, w[i as usize].fy);
-    let key = |t: &Tri, k: usize| -> Key {
-        let (a, b) = (pos(t.v[k]), pos(t.v[(k + 1) % 3]));
-        if a < b {
-            (a, b)
-        } else {
-            (b, a)
-        }
-    };
-    let mut by_edge: HashMap<Key, Vec<(usize, usize)>> = HashMap::new();
+    // Every edge by its endpoints (the smaller first), with where it runs
+    // from; sorted, the edges sharing endpoints are neighbours in the list.
+    let mut edges: Vec<((Point, Point), Point, u32, u8)> = Vec::with_capacity(tris.len() * 3);
     for (ti, t) in tris.iter().enumerate() {
         for k in 0..3 {
-            by_edge.entry(key(t, k)).or_default().push((ti, k));
+            let (a, b) = (pos(t.v[k]), pos(t.v[(k + 1) % 3]));
+            edges.push(((a.min(b), a.max(b)), a, ti as u32, k as u8));
         }
+    }
+    edges.sort_unstable_by_key(|e| e.0);
+    for t in tris.iter_mut() {
+        t.open = [true; 3];
     }
     // The side of the edge a triangle's third vertex lies on (all
     // triangles are oriented, so a neighbour across the edge runs it the
     // other way).
-    let mut open = vec![[true; 3]; tris.len()];
-    for list in by_edge.values() {
-        for &(ti, k) in list {
-            let from = pos(tris[ti].v[k]);
-            if list
-                .iter()
-                .any(|&(tj, kj)| tj != ti && pos(tris[tj].v[kj]) != from)
-            {
-                open[ti][k] = false;
+    for group in edges.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, from, ti, k) in group {
+            if group.iter().any(|&(_, f, tj, _)| tj != ti && f != from) {
+                tris[ti as usize].open[k as usize] = false;
             }
         }
-    }
-    for (t, o) in tris.iter_mut().zip(open) {
-        t.open = o;
     }
 }
 
@@ -314,7 +341,10 @@ pub fn band_candidates(
         let t = &tris[ti as usize];
         let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
         for py in t.y0.max(y0)..=t.y1.min(y0 + rows - 1) {
-            for px in t.x0..=t.x1 {
+            let Some((lo, hi)) = t.span(py, &thr) else {
+                continue;
+            };
+            for px in lo..=hi {
                 let e = t.edges(px, py);
                 let ef = e.map(|v| v as f64);
                 if (0..3).any(|k| ef[k] < -thr[k]) {
@@ -452,6 +482,44 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_row_span_holds_every_pixel_the_edge_test_keeps() {
+        // Triangles of every orientation and size, slivers and pixel-sized
+        // ones included (a fixed xorshift sequence).
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |m: f32| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 100_000) as f32 / 100_000.0 * m
+        };
+        let mut kept = 0;
+        for _ in 0..500 {
+            let s = if next(1.0) < 0.5 { 4.0 } else { 40.0 };
+            let (cx, cy) = (next(20.0), next(20.0));
+            let w = [0, 1, 2].map(|_| vert(cx + next(s), cy + next(s)));
+            let Some(t) = setup([0, 1, 2], &w, 64, 64) else {
+                continue;
+            };
+            let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+            for py in t.y0..=t.y1 {
+                let span = t.span(py, &thr);
+                for px in t.x0..=t.x1 {
+                    let e = t.edges(px, py).map(|v| v as f64);
+                    if (0..3).all(|k| e[k] >= -thr[k]) {
+                        kept += 1;
+                        let (lo, hi) = span.expect("a row with a kept pixel has a span");
+                        assert!(
+                            (lo..=hi).contains(&px),
+                            "pixel {px},{py} outside {lo}..={hi}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(kept > 10_000, "{kept}");
     }
 
     #[test]
