@@ -3,7 +3,8 @@
 //! `scenes/sphere-phong-directional.toml` at 1024 px), lavapipe's render and
 //! readback against the reference (with its error bound), the full model
 //! against the diffuse-only effect set on the same frame, and the whole
-//! streamed check (reference + comparison).
+//! streamed check (reference + comparison), and the same reference with
+//! every pixel on the scalar path (what the lane groups buy).
 //!
 //! Run: `cargo bench --bench reference`. Medians of 15 runs after 3
 //! warm-up runs; the device and the pipeline are created before timing.
@@ -69,9 +70,15 @@ fn main() {
         .unwrap()
     };
     // `SHADERCHECK_PROFILE=reference` runs the reference alone (for a
-    // profiler), nothing is timed.
-    if std::env::var("SHADERCHECK_PROFILE").as_deref() == Ok("reference") {
+    // profiler), nothing is timed; `reference-scalar` its scalar path.
+    let profile = std::env::var("SHADERCHECK_PROFILE");
+    if let Ok("reference" | "reference-scalar") = profile.as_deref() {
         let r = build(full.clone());
+        let r = if profile.as_deref() == Ok("reference-scalar") {
+            r.scalar_only()
+        } else {
+            r
+        };
         for _ in 0..40 {
             std::hint::black_box(r.evaluate());
         }
@@ -82,6 +89,9 @@ fn main() {
     });
     let full_t = median(|| {
         std::hint::black_box(build(full.clone()).evaluate());
+    });
+    let scalar_t = median(|| {
+        std::hint::black_box(build(full.clone()).scalar_only().evaluate());
     });
     let setup_t = median(|| {
         std::hint::black_box(build(full.clone()));
@@ -117,6 +127,7 @@ fn main() {
         "  of which set-up (vertices, triangles, bins)  {}",
         ms(setup_t)
     );
+    println!("reference, scalar path only      {}", ms(scalar_t));
     println!("reference, diffuse only          {}", ms(diffuse_t));
     println!("reference + comparison (check)   {}", ms(check_t));
     println!(
