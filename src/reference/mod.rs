@@ -134,26 +134,40 @@ fn phong_vectors<A: Arith>(
     }
 }
 
+/// What a lane group is lit from: its vertices' `[n, e, l]` (per vertex)
+/// and its barycentrics, with the frame's values.
+struct LaneInputs<'a> {
+    fx: &'a Effects,
+    frame: &'a Frame<lanes::Lanes>,
+    profile: &'a Profile,
+    vs: [[V3<lanes::Lanes>; 3]; 3],
+    bary: Barycentrics<lanes::F64s>,
+}
+
+/// A lane group's colours, what it met, and its terms.
+struct LaneOutput {
+    colour: V4<lanes::Lanes>,
+    ctx: lanes::LaneCtx,
+    terms: [Terms; lanes::LANES],
+}
+
 /// A lane group's per-pixel vectors and lighting: the equations every
 /// scalar pixel runs, monomorphised for [`lanes::Lanes`] and one effect set
 /// so that the whole group inlines into one function of moderate size (for
 /// [`light_lanes_widest`]; debug builds keep the calls, and small stack
 /// frames).
 #[cfg_attr(not(debug_assertions), inline(always))]
-fn light_lanes<const SPEC: bool, const SPOT: bool>(
-    fx: &Effects,
-    f: &Frame<lanes::Lanes>,
-    vs: &[[V3<lanes::Lanes>; 3]; 3],
-    bary: &Barycentrics<lanes::F64s>,
-    p: &Profile,
-    ctx: &mut lanes::LaneCtx,
-    t: &mut [Terms; lanes::LANES],
-) -> V4<lanes::Lanes> {
-    let unit = phong_vectors::<lanes::Lanes>(fx, *vs, bary, ctx);
-    shade::light_point::<lanes::Lanes, SPEC, SPOT>(fx, f, unit, p, ctx, t)
+fn light_lanes<const SPEC: bool, const SPOT: bool>(g: &LaneInputs) -> LaneOutput {
+    let mut ctx = lanes::LaneCtx::default();
+    let mut terms = [Terms::default(); lanes::LANES];
+    let unit = phong_vectors::<lanes::Lanes>(g.fx, g.vs, &g.bary, &mut ctx);
+    let colour = shade::light_point::<lanes::Lanes, SPEC, SPOT>(
+        g.fx, g.frame, unit, g.profile, &mut ctx, &mut terms,
+    );
+    LaneOutput { colour, ctx, terms }
 }
 
-/// The arguments of [`light_lanes`], for its wider-vector builds.
+/// [`light_lanes`] built for CPUs with the given vector extensions.
 macro_rules! light_lanes_with {
     ($name:ident, $features:literal) => {
         /// [`light_lanes`] built for CPUs with these vector extensions.
@@ -162,16 +176,8 @@ macro_rules! light_lanes_with {
         /// The CPU must have them (checked at run time by the caller).
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $features)]
-        unsafe fn $name<const SPEC: bool, const SPOT: bool>(
-            fx: &Effects,
-            f: &Frame<lanes::Lanes>,
-            vs: &[[V3<lanes::Lanes>; 3]; 3],
-            bary: &Barycentrics<lanes::F64s>,
-            p: &Profile,
-            ctx: &mut lanes::LaneCtx,
-            t: &mut [Terms; lanes::LANES],
-        ) -> V4<lanes::Lanes> {
-            light_lanes::<SPEC, SPOT>(fx, f, vs, bary, p, ctx, t)
+        unsafe fn $name<const SPEC: bool, const SPOT: bool>(g: &LaneInputs) -> LaneOutput {
+            light_lanes::<SPEC, SPOT>(g)
         }
     };
 }
@@ -182,22 +188,14 @@ light_lanes_with!(light_lanes_avx2, "avx2");
 /// [`light_lanes`] with the widest vectors this CPU has, chosen at run
 /// time so that one binary runs everywhere. The same IEEE operations in
 /// the same order whatever the width: the results do not depend on it.
-fn light_lanes_widest(
-    fx: &Effects,
-    f: &Frame<lanes::Lanes>,
-    vs: &[[V3<lanes::Lanes>; 3]; 3],
-    bary: &Barycentrics<lanes::F64s>,
-    p: &Profile,
-    ctx: &mut lanes::LaneCtx,
-    t: &mut [Terms; lanes::LANES],
-) -> V4<lanes::Lanes> {
+fn light_lanes_widest(g: &LaneInputs) -> LaneOutput {
     macro_rules! variant {
         ($k:ident) => {
-            match (fx.specular, fx.spot) {
-                (true, true) => $k::<true, true>(fx, f, vs, bary, p, ctx, t),
-                (true, false) => $k::<true, false>(fx, f, vs, bary, p, ctx, t),
-                (false, true) => $k::<false, true>(fx, f, vs, bary, p, ctx, t),
-                (false, false) => $k::<false, false>(fx, f, vs, bary, p, ctx, t),
+            match (g.fx.specular, g.fx.spot) {
+                (true, true) => $k::<true, true>(g),
+                (true, false) => $k::<true, false>(g),
+                (false, true) => $k::<false, true>(g),
+                (false, false) => $k::<false, false>(g),
             }
         };
     }
@@ -823,19 +821,20 @@ impl<N: Num> Reference<N> {
                 }
             }
         }
-        let mut ctx = lanes::LaneCtx::default();
-        let mut terms = [Terms::default(); LANES];
-        let c = light_lanes_widest(
-            &self.effects,
-            &lp.frame,
-            &vs,
-            &bary,
-            &self.profile,
-            &mut ctx,
-            &mut terms,
-        );
+        let gw = bary.gw;
+        let LaneOutput {
+            colour: c,
+            ctx,
+            terms,
+        } = light_lanes_widest(&LaneInputs {
+            fx: &self.effects,
+            frame: &lp.frame,
+            profile: &self.profile,
+            vs,
+            bary,
+        });
         for (i, q) in pending.drain(..).enumerate() {
-            let sliver = raster::PLANE_K * num::U * bary.gw.0[i] > 1e-3;
+            let sliver = raster::PLANE_K * num::U * gw.0[i] > 1e-3;
             let p = &mut out.pixels[q.pixel as usize];
             if ctx.slow.0[i] || sliver {
                 p.first = out.alts.len() as u32;
