@@ -499,6 +499,15 @@ fn alone(
     (t, r)
 }
 
+/// Case `i`'s vertex outputs (`out[output][case]`), each against the
+/// components it should start with.
+fn expect_outputs(out: &[Vec<Option<[f32; 4]>>], i: usize, names: &[&str], want: &[Vec<f32>]) {
+    for (k, w) in want.iter().enumerate() {
+        let got = out[k][i].unwrap();
+        assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
+    }
+}
+
 /// Matrix varyings, split into a varying a column by the port: on the GPU
 /// the vertex stage writes each column (also when its `main` returns
 /// early) and the fragment stage rebuilds the matrix from them.
@@ -535,10 +544,7 @@ fn matrix_varyings_carry_their_columns_on_the_gpu() {
             vec![7.0, 7.0]
         };
         let want = [a.clone(), b.clone(), sum, k0, vec![b[1], b[2]]];
-        for (k, w) in want.iter().enumerate() {
-            let got = out[k][i].unwrap();
-            assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
-        }
+        expect_outputs(&out, i, &names, &want);
     }
     let (ft, fr) = alone(
         "m.frag",
@@ -606,10 +612,7 @@ fn array_varyings_carry_their_elements_on_the_gpu() {
             vec![p[0]],
             vec![2.0 * p[0]],
         ];
-        for (k, w) in want.iter().enumerate() {
-            let got = out[k][i].unwrap();
-            assert_eq!(&got[..w.len()], &w[..], "case {i}, output {}", names[k]);
-        }
+        expect_outputs(&out, i, &names, &want);
     }
     let (ft, fr) = alone(
         "a.frag",

@@ -279,6 +279,13 @@ fn lane_groups_light_every_pixel_as_the_scalar_path_does() {
             "{}: {laned} of {lit} covered pixels lit in lanes",
             s.display()
         );
+        // Not vacuous: most pixels take the lane path (edges, depth ties and
+        // unsure branches are a minority); a scene off it gives (0, 0).
+        assert!(
+            lit == 0 || laned * 2 > lit,
+            "{}: {laned} of {lit} in lanes",
+            s.display()
+        );
         checked += usize::from(lit > 0);
     }
     // Every per-pixel scene of the notes' models takes the lane path.

@@ -57,21 +57,18 @@ impl<F: num::Real> Barycentrics<F> {
 }
 
 impl<F: num::Real> Barycentrics<F> {
-    /// Vector `k` of the vertices' `vs`, interpolated component by
-    /// component (with the interpolation's bound).
+    /// A vertex value of the equations interpolated, its bound the
+    /// vertices' carried through and the interpolation's own.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn at<A: Arith<F = F>>(&self, a: [A; 3]) -> A {
+        let (v, e) = self.interpolate(shade::v3(|i| (a[i].value(), a[i].bound())));
+        A::approx(v, e)
+    }
+
+    /// Vector `k` of the vertices' `vs`, interpolated component by component.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn vector<A: Arith<F = F>>(&self, vs: &[[V3<A>; 3]; 3], k: usize) -> V3<A> {
-        let mut out = [A::constant(0.0); 3];
-        for (c, out) in out.iter_mut().enumerate() {
-            let a = [vs[0][k][c], vs[1][k][c], vs[2][k][c]];
-            let (v, e) = self.interpolate([
-                (a[0].value(), a[0].bound()),
-                (a[1].value(), a[1].bound()),
-                (a[2].value(), a[2].bound()),
-            ]);
-            *out = A::approx(v, e);
-        }
-        out
+        shade::v3(|c| self.at([vs[0][k][c], vs[1][k][c], vs[2][k][c]]))
     }
 }
 
@@ -110,10 +107,7 @@ fn phong_vectors<A: Arith>(
         bary.vector(&vs, 1),
         bary.vector(&vs, 2),
     );
-    let len = |v: &V3<A>| {
-        let x = shade::v3(|c| v[c].value());
-        (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
-    };
+    let len = |v: &V3<A>| shade::length2(shade::values(*v)).sqrt();
     let longest = (A::F::splat(0.0).max(len(&vs[0][0])))
         .max(len(&vs[1][0]))
         .max(len(&vs[2][0]));
@@ -308,11 +302,10 @@ struct Pending {
 }
 
 /// The lane path of a per-pixel model of the notes in [`Bounded`]:
-/// pixels covered by a single triangle are lit [`lanes::LANES`] at a time.
+/// pixels covered by a single triangle are lit [`lanes::LANES`] at a time,
+/// from the frame's own vertex vectors.
 struct LanePath {
     frame: Frame<lanes::Lanes>,
-    /// The vertices' `[n, e, l]` (the same values as the frame's own).
-    vectors: Vec<[V3<Bounded>; 3]>,
 }
 
 impl Band {
@@ -558,11 +551,6 @@ impl<N: Num> Reference<N> {
             (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none()).then(|| {
                 LanePath {
                     frame: Frame::<Bounded>::new(&u, &effects).map(lanes::Lanes::splat),
-                    // (`N` is `Bounded` here: its value and bound are its own.)
-                    vectors: vectors
-                        .iter()
-                        .map(|v| v.map(|v| v.map(|c| Bounded::new(c.value(), c.bound()))))
-                        .collect(),
                 }
             });
         let varyings = match model.shading {
@@ -714,12 +702,16 @@ impl<N: Num> Reference<N> {
         );
         let mut visible = std::mem::take(&mut out.visible);
         let mut pending = std::mem::take(&mut out.pending);
+        let lanes = match (&self.lanes, &self.varyings) {
+            (Some(lp), Varyings::Vectors(vv)) => Some((lp, vv.as_slice())),
+            _ => None,
+        };
         for row in 0..out.rows {
             for px in 0..self.width {
                 let pixel = (row * self.width + px) as usize;
                 raster::resolve(cands.iter(pixel), &mut visible);
                 let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
-                match (&self.lanes, visible.accepted.as_slice()) {
+                match (lanes, visible.accepted.as_slice()) {
                     (Some(lanes), &[tri]) => {
                         // Lit later with its lane group, into this slot.
                         let mut p = Self::coverage(&visible, out.alts.len());
@@ -743,7 +735,7 @@ impl<N: Num> Reference<N> {
                 }
             }
         }
-        if let Some(lanes) = &self.lanes {
+        if let Some(lanes) = lanes {
             self.flush(lanes, &mut pending, out);
         }
         out.visible = visible;
@@ -782,7 +774,12 @@ impl<N: Num> Reference<N> {
     /// Lights the pending pixels as one lane group (the last repeated to
     /// fill it) into their slots; a lane the group cannot decide (a hard
     /// case, an open rule, an unsure branch) is lit by the scalar path, its alternatives appended to the band's list.
-    fn flush(&self, lp: &LanePath, pending: &mut Vec<Pending>, out: &mut Band) {
+    fn flush(
+        &self,
+        (lp, vectors): (&LanePath, &[[V3<N>; 3]]),
+        pending: &mut Vec<Pending>,
+        out: &mut Band,
+    ) {
         use lanes::{Lanes, LANES};
         let Some(last) = pending.len().checked_sub(1) else {
             return;
@@ -791,32 +788,29 @@ impl<N: Num> Reference<N> {
         let tris: [&Tri; LANES] = std::array::from_fn(|i| &self.tris[at(i).tri as usize]);
         let one = tris.iter().all(|t| t.v == tris[0].v);
         let bary = if one {
+            // The usual group: pixels of one triangle's span.
             let centres = |f: fn(&Pending) -> f64| lanes::F64s(std::array::from_fn(|i| f(&at(i))));
-            self.barycentrics_in(tris[0], centres(|q| q.x), centres(|q| q.y))
+            self.barycentrics(tris[0], centres(|q| q.x), centres(|q| q.y))
         } else {
             let each: [Barycentrics; LANES] =
                 std::array::from_fn(|i| self.barycentrics(tris[i], at(i).x, at(i).y));
             Barycentrics::gather(&each)
         };
+        // The vertices' vectors, the same in every lane when the group has
+        // one triangle (`N` is `Bounded` here: its value and bound are its
+        // own).
         let mut vs = [[[Lanes::splat(Bounded::default()); 3]; 3]; 3];
-        if one {
-            // The usual group: eight pixels of one triangle's span.
+        for (i, t) in tris.iter().enumerate().take(if one { 1 } else { LANES }) {
             for (k, vs) in vs.iter_mut().enumerate() {
-                let vertex = &lp.vectors[tris[0].v[k] as usize];
                 for (j, vs) in vs.iter_mut().enumerate() {
                     for (c, x) in vs.iter_mut().enumerate() {
-                        *x = Lanes::splat(vertex[j][c]);
-                    }
-                }
-            }
-        }
-        for (i, t) in tris.iter().enumerate().filter(|_| !one) {
-            for (k, vs) in vs.iter_mut().enumerate() {
-                let vertex = &lp.vectors[t.v[k] as usize];
-                for (j, vs) in vs.iter_mut().enumerate() {
-                    for (c, x) in vs.iter_mut().enumerate() {
-                        let b = vertex[j][c];
-                        (x.v.0[i], x.e.0[i]) = (b.v, b.e);
+                        let b = vectors[t.v[k] as usize][j][c];
+                        let b = Bounded::new(b.value(), b.bound());
+                        if one {
+                            *x = Lanes::splat(b);
+                        } else {
+                            (x.v.0[i], x.e.0[i]) = (b.v, b.e);
+                        }
                     }
                 }
             }
@@ -890,13 +884,9 @@ impl<N: Num> Reference<N> {
 
     /// Perspective-correct barycentrics at a pixel centre, with the terms of
     /// the device's plane-evaluation rounding.
-    fn barycentrics(&self, t: &Tri, x: f64, y: f64) -> Barycentrics {
-        self.barycentrics_in(t, x, y)
-    }
-
-    /// [`Self::barycentrics`] at one pixel centre or at a lane group's.
+    /// At one pixel centre, or at a lane group's.
     #[cfg_attr(not(debug_assertions), inline(always))]
-    fn barycentrics_in<F: num::Real>(&self, t: &Tri, x: F, y: F) -> Barycentrics<F> {
+    fn barycentrics<F: num::Real>(&self, t: &Tri, x: F, y: F) -> Barycentrics<F> {
         let c = F::splat;
         let inv_w = shade::v3(|i| c(f64::from(self.window[t.v[i] as usize].inv_w)));
         let at = |l: &raster::Plane| c(l.a0) + c(l.dx) * x + c(l.dy) * y;
@@ -921,10 +911,6 @@ impl<N: Num> Reference<N> {
             shade::hard::SLIVER
         } else {
             0
-        };
-        let interp = |a: [N; 3]| -> N {
-            let (v, e) = bary.interpolate(shade::v3(|i| (a[i].value(), a[i].bound())));
-            N::approx(v, e)
         };
         match &self.varyings {
             Varyings::Vectors(vv) => {
@@ -972,7 +958,7 @@ impl<N: Num> Reference<N> {
                     for i1 in 0..vs[1].n as usize {
                         for i2 in 0..vs[2].n as usize {
                             let c: [N; 4] = std::array::from_fn(|ch| {
-                                interp([vs[0].c[i0][ch], vs[1].c[i1][ch], vs[2].c[i2][ch]])
+                                bary.at([vs[0].c[i0][ch], vs[1].c[i1][ch], vs[2].c[i2][ch]])
                             });
                             alts.push(Alt {
                                 value: c.map(N::value),

@@ -304,12 +304,12 @@ pub fn unit_where<N: Arith>(x: V3<N>, g: &Guards, ctx: &mut N::Ctx, on: N::Mask)
 }
 
 #[inline(always)]
-fn length2<F: Real>(x: [F; 3]) -> F {
+pub(super) fn length2<F: Real>(x: [F; 3]) -> F {
     x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
 }
 
 #[inline(always)]
-fn values<N: Arith>(x: V3<N>) -> [N::F; 3] {
+pub(super) fn values<N: Arith>(x: V3<N>) -> [N::F; 3] {
     v3(|c| x[c].value())
 }
 
@@ -378,12 +378,6 @@ pub fn shader<N: Num>(fx: &Effects) -> ShadeFn<N> {
     if fx.gl.is_some() {
         return super::gl::gl_point::<N>;
     }
-    lit_shader(fx)
-}
-
-/// [`shader`] for the models of the notes (not GL 2.1's), in any
-/// [`Arith`]: lanes run these.
-pub fn lit_shader<N: Arith>(fx: &Effects) -> ShadeFn<N> {
     match (fx.specular, fx.spot) {
         (true, true) => light_point::<N, true, true>,
         (true, false) => light_point::<N, true, false>,
@@ -397,7 +391,7 @@ pub fn lit_shader<N: Arith>(fx: &Effects) -> ShadeFn<N> {
 /// inside a spot's cone. Branches are masks (lanes take both sides); a
 /// side no lane takes is not evaluated.
 #[cfg_attr(not(debug_assertions), inline(always))]
-pub fn light_point<N: Arith, const SPEC: bool, const SPOT: bool>(
+pub(super) fn light_point<N: Arith, const SPEC: bool, const SPOT: bool>(
     fx: &Effects,
     f: &Frame<N>,
     [n, e, l]: [V3<N>; 3],
