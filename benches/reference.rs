@@ -70,14 +70,15 @@ fn main() {
         .unwrap()
     };
     // `SHADERCHECK_PROFILE=reference` runs the reference alone (for a
-    // profiler), nothing is timed; `reference-scalar` its scalar path.
+    // profiler), nothing is timed; `reference-scalar` its scalar path,
+    // `reference-diffuse` the diffuse-only effect set.
     let profile = std::env::var("SHADERCHECK_PROFILE");
-    if let Ok("reference" | "reference-scalar") = profile.as_deref() {
-        let r = build(full.clone());
-        let r = if profile.as_deref() == Ok("reference-scalar") {
-            r.scalar_only()
-        } else {
-            r
+    if let Ok(which @ ("reference" | "reference-scalar" | "reference-diffuse")) = profile.as_deref()
+    {
+        let r = match which {
+            "reference-diffuse" => build(full.diffuse_only()),
+            "reference-scalar" => build(full.clone()).scalar_only(),
+            _ => build(full.clone()),
         };
         for _ in 0..40 {
             std::hint::black_box(r.evaluate());

@@ -291,6 +291,51 @@ impl Neg for Lanes {
     }
 }
 
+/// A lane type the lane path runs ([`Lanes`], or [`super::avx512::Lanes`]
+/// on CPUs that have AVX-512): [`LANES`] bounded numbers, built and read
+/// lane by lane outside the kernel.
+pub trait Wide: Arith<Terms = [Terms; LANES]> {
+    fn splat(b: Bounded) -> Self;
+    fn set_lane(&mut self, i: usize, b: Bounded);
+    fn lane(&self, i: usize) -> Bounded;
+    fn reals(a: [f64; LANES]) -> Self::F;
+    fn real(f: &Self::F, i: usize) -> f64;
+    /// The lanes whose bits are set in `m` (lane `i`: bit `i`).
+    fn mask(m: u8) -> Self::Mask;
+    /// Whether lane `i` met what only the scalar path records.
+    fn slow(ctx: &Self::Ctx, i: usize) -> bool;
+}
+
+impl Wide for Lanes {
+    fn splat(b: Bounded) -> Self {
+        Lanes::splat(b)
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, b: Bounded) {
+        (self.v.0[i], self.e.0[i]) = (b.v, b.e);
+    }
+    #[inline(always)]
+    fn lane(&self, i: usize) -> Bounded {
+        Lanes::lane(self, i)
+    }
+    #[inline(always)]
+    fn reals(a: [f64; LANES]) -> F64s {
+        F64s(a)
+    }
+    #[inline(always)]
+    fn real(f: &F64s, i: usize) -> f64 {
+        f.0[i]
+    }
+    #[inline(always)]
+    fn mask(m: u8) -> Bools {
+        Bools(std::array::from_fn(|i| m >> i & 1 != 0))
+    }
+    #[inline(always)]
+    fn slow(ctx: &LaneCtx, i: usize) -> bool {
+        ctx.slow.0[i]
+    }
+}
+
 /// What a lane group's evaluation met: the lanes the scalar path must
 /// evaluate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -454,13 +499,16 @@ mod tests {
         );
     }
 
-    #[test]
-    fn every_operation_is_the_scalar_one_lane_by_lane() {
+    /// Every operation of lane type `L` against `Bounded`'s, on every
+    /// pair of samples.
+    fn every_operation_agrees<L: Wide<F: std::fmt::Debug, Mask: std::fmt::Debug>>(
+        holds: impl Fn(&L::Mask) -> bool,
+    ) {
         let xs = samples();
         let p = Profile::LAVAPIPE;
         for &a in &xs {
             for &b in &xs {
-                let (la, lb) = (Lanes::splat(a), Lanes::splat(b));
+                let (la, lb) = (L::splat(a), L::splat(b));
                 let binary = [
                     ("add", (la + lb).lane(0), a + b),
                     ("sub", (la - lb).lane(0), a - b),
@@ -473,18 +521,18 @@ mod tests {
                 }
                 let (c, s) = (la.gt(lb), a.gt(b));
                 assert_eq!(
-                    (c.holds.0[0], c.unsure.0[0]),
+                    (holds(&c.holds), holds(&c.unsure)),
                     (s.holds, s.unsure),
                     "gt {a:?} {b:?}"
                 );
             }
-            let la = Lanes::splat(a);
+            let la = L::splat(a);
             agrees("sqrt", la.sqrt().lane(0), a.sqrt());
             agrees("inversesqrt", la.inversesqrt().lane(0), a.inversesqrt());
             agrees("neg", (-la).lane(0), -a);
             agrees(
                 "pow",
-                la.pow(Lanes::splat(Bounded::input(32.0)), &p).lane(0),
+                la.pow(L::splat(Bounded::input(32.0)), &p).lane(0),
                 a.pow(Bounded::input(32.0), &p),
             );
             agrees(
@@ -494,5 +542,22 @@ mod tests {
             );
             agrees("acos", la.acos(&p).lane(0), a.acos(&p));
         }
+    }
+
+    #[test]
+    fn every_operation_is_the_scalar_one_lane_by_lane() {
+        every_operation_agrees::<Lanes>(|m| m.0[0]);
+    }
+
+    /// The AVX-512 lanes where this CPU has them (the kernel runs them
+    /// only there); the test says when it could not run them.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn every_avx512_operation_is_the_scalar_one_lane_by_lane() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            eprintln!("this CPU has no AVX-512F: its lanes are never run here");
+            return;
+        }
+        every_operation_agrees::<super::super::avx512::Lanes>(|m| m.0 & 1 != 0);
     }
 }

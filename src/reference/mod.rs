@@ -8,6 +8,8 @@
 //! comparison) can stream a frame of any size through a fixed amount of
 //! memory, in parallel.
 
+#[cfg(target_arch = "x86_64")]
+pub mod avx512;
 pub mod gl;
 pub mod lanes;
 pub mod num;
@@ -22,7 +24,7 @@ use crate::scene::effects::Effects;
 use crate::scene::values::{SceneValues, Value};
 use crate::scene::Mesh;
 pub use num::{Arith, Bounded, Num, Profile};
-use raster::{BandCandidates, Tri, Visible, WindowVertex, BAND};
+use raster::{BandCoverage, Tri, Visible, WindowVertex, BAND};
 pub use shade::Ctx;
 pub use shade::{hard, Terms, Uniforms};
 use shade::{Frame, ShadeFn, V3, V4};
@@ -68,26 +70,53 @@ impl<F: num::Real> Barycentrics<F> {
     /// Vector `k` of the vertices' `vs`, interpolated component by component.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn vector<A: Arith<F = F>>(&self, vs: &[[V3<A>; 3]; 3], k: usize) -> V3<A> {
-        shade::v3(|c| self.at([vs[0][k][c], vs[1][k][c], vs[2][k][c]]))
+        // (Written out: a closure here is not always inlined into the lane
+        // kernel, and its call costs more than the interpolation.)
+        let c = |c: usize| [vs[0][k][c], vs[1][k][c], vs[2][k][c]];
+        [self.at(c(0)), self.at(c(1)), self.at(c(2))]
     }
 }
 
-impl Barycentrics<lanes::F64s> {
-    fn gather(each: &[Barycentrics; lanes::LANES]) -> Self {
-        let zero = lanes::F64s([0.0; lanes::LANES]);
-        let mut g = Barycentrics {
-            b: [zero; 3],
-            g: [zero; 3],
-            gw: zero,
-        };
-        for (i, x) in each.iter().enumerate() {
-            for k in 0..3 {
-                g.b[k].0[i] = x.b[k];
-                g.g[k].0[i] = x.g[k];
-            }
-            g.gw.0[i] = x.gw;
+/// What a triangle's barycentrics are computed from: `1/w` at its vertices
+/// and its barycentric planes `a0 + dx * x + dy * y`; per lane in a lane
+/// group that spans several triangles.
+#[derive(Debug, Clone, Copy)]
+struct Planes<F> {
+    inv_w: [F; 3],
+    a0: [F; 3],
+    dx: [F; 3],
+    dy: [F; 3],
+}
+
+impl<F: num::Real> Planes<F> {
+    /// Perspective-correct barycentrics at the pixel centre `(x, y)`, with
+    /// the terms of the device's plane-evaluation rounding.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn at(&self, x: F, y: F) -> Barycentrics<F> {
+        let q = shade::v3(|i| (self.a0[i] + self.dx[i] * x + self.dy[i] * y) * self.inv_w[i]);
+        let rw = F::splat(1.0) / (q[0] + q[1] + q[2]);
+        // Rounding of the device's plane evaluation, per unit of |a_i|
+        // (triangle inequality over the barycentric planes), over 1/w.
+        let magnitude =
+            |i: usize| self.a0[i].abs() + (self.dx[i] * x).abs() + (self.dy[i] * y).abs();
+        let g = shade::v3(|i| self.inv_w[i] * magnitude(i) * rw.abs());
+        Barycentrics {
+            b: shade::v3(|i| q[i] * rw),
+            g,
+            gw: g[0] + g[1] + g[2],
         }
-        g
+    }
+
+    /// `a` in the lanes of `m`, `b` elsewhere.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn select(m: F::Mask, a: Self, b: Self) -> Self {
+        let s = |a: [F; 3], b: [F; 3]| shade::v3(|i| F::select(m, a[i], b[i]));
+        Planes {
+            inv_w: s(a.inv_w, b.inv_w),
+            a0: s(a.a0, b.a0),
+            dx: s(a.dx, b.dx),
+            dy: s(a.dy, b.dy),
+        }
     }
 }
 
@@ -97,16 +126,12 @@ impl Barycentrics<lanes::F64s> {
 #[cfg_attr(not(debug_assertions), inline(always))]
 fn phong_vectors<A: Arith>(
     fx: &Effects,
-    vs: [[V3<A>; 3]; 3],
+    vs: &[[V3<A>; 3]; 3],
     bary: &Barycentrics<A::F>,
     ctx: &mut A::Ctx,
 ) -> [V3<A>; 3] {
     use num::{Real, Track};
-    let (n, e, l) = (
-        bary.vector(&vs, 0),
-        bary.vector(&vs, 1),
-        bary.vector(&vs, 2),
-    );
+    let (n, e, l) = (bary.vector(vs, 0), bary.vector(vs, 1), bary.vector(vs, 2));
     let len = |v: &V3<A>| shade::length2(shade::values(*v)).sqrt();
     let longest = (A::F::splat(0.0).max(len(&vs[0][0])))
         .max(len(&vs[1][0]))
@@ -130,81 +155,69 @@ fn phong_vectors<A: Arith>(
 
 /// What a lane group is lit from: its vertices' `[n, e, l]` (per vertex)
 /// and its barycentrics, with the frame's values.
-struct LaneInputs<'a> {
+struct LaneInputs<'a, L: lanes::Wide> {
     fx: &'a Effects,
-    frame: &'a Frame<lanes::Lanes>,
+    frame: &'a Frame<L>,
     profile: &'a Profile,
-    vs: [[V3<lanes::Lanes>; 3]; 3],
-    bary: Barycentrics<lanes::F64s>,
+    vs: &'a [[V3<L>; 3]; 3],
+    bary: Barycentrics<L::F>,
 }
 
 /// A lane group's colours, what it met, and its terms.
-struct LaneOutput {
-    colour: V4<lanes::Lanes>,
-    ctx: lanes::LaneCtx,
+struct LaneOutput<L: lanes::Wide> {
+    colour: V4<L>,
+    ctx: L::Ctx,
     terms: [Terms; lanes::LANES],
 }
 
 /// A lane group's per-pixel vectors and lighting: the equations every
-/// scalar pixel runs, monomorphised for [`lanes::Lanes`] and one effect set
-/// so that the whole group inlines into one function of moderate size (for
-/// [`light_lanes_widest`]; debug builds keep the calls, and small stack
+/// scalar pixel runs, monomorphised for a lane type and one effect set so
+/// that the whole group inlines into one function of moderate size (each
+/// `flush_with!` build; debug builds keep the calls, and small stack
 /// frames).
 #[cfg_attr(not(debug_assertions), inline(always))]
-fn light_lanes<const SPEC: bool, const SPOT: bool>(g: &LaneInputs) -> LaneOutput {
-    let mut ctx = lanes::LaneCtx::default();
+fn light_lanes<L: lanes::Wide, const SPEC: bool, const SPOT: bool>(
+    g: &LaneInputs<L>,
+) -> LaneOutput<L> {
+    let mut ctx = L::Ctx::default();
     let mut terms = [Terms::default(); lanes::LANES];
-    let unit = phong_vectors::<lanes::Lanes>(g.fx, g.vs, &g.bary, &mut ctx);
-    let colour = shade::light_point::<lanes::Lanes, SPEC, SPOT>(
-        g.fx, g.frame, unit, g.profile, &mut ctx, &mut terms,
-    );
+    let unit = phong_vectors::<L>(g.fx, g.vs, &g.bary, &mut ctx);
+    let colour =
+        shade::light_point::<L, SPEC, SPOT>(g.fx, g.frame, unit, g.profile, &mut ctx, &mut terms);
     LaneOutput { colour, ctx, terms }
 }
 
-/// [`light_lanes`] built for CPUs with the given vector extensions.
-macro_rules! light_lanes_with {
-    ($name:ident, $features:literal) => {
-        /// [`light_lanes`] built for CPUs with these vector extensions.
+/// A lane group's set-up, kernel and write-back ([`Reference::flush_in`])
+/// built for CPUs with the given vector extensions, in lane type `$lanes`.
+macro_rules! flush_with {
+    ($name:ident, $lanes:ty, $features:literal) => {
+        /// [`Reference::flush_in`] built for CPUs with these vector
+        /// extensions.
         ///
         /// # Safety
         /// The CPU must have them (checked at run time by the caller).
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $features)]
-        unsafe fn $name<const SPEC: bool, const SPOT: bool>(g: &LaneInputs) -> LaneOutput {
-            light_lanes::<SPEC, SPOT>(g)
+        unsafe fn $name<N: Num, const SPEC: bool, const SPOT: bool>(
+            r: &Reference<N>,
+            frame: &Frame<$lanes>,
+            group: Group<'_, N>,
+        ) {
+            // (A closure: it has this function's vector extensions, where
+            // the function item's `Fn` shim would not.)
+            r.flush_in(frame, |g| light_lanes::<$lanes, SPEC, SPOT>(g), group)
         }
     };
 }
 
-light_lanes_with!(light_lanes_avx512, "avx512f");
-light_lanes_with!(light_lanes_avx2, "avx2");
+flush_with!(flush_avx512, avx512::Lanes, "avx512f");
+flush_with!(flush_avx2, lanes::Lanes, "avx2");
 
-/// [`light_lanes`] with the widest vectors this CPU has, chosen at run
-/// time so that one binary runs everywhere. The same IEEE operations in
-/// the same order whatever the width: the results do not depend on it.
-fn light_lanes_widest(g: &LaneInputs) -> LaneOutput {
-    macro_rules! variant {
-        ($k:ident) => {
-            match (g.fx.specular, g.fx.spot) {
-                (true, true) => $k::<true, true>(g),
-                (true, false) => $k::<true, false>(g),
-                (false, true) => $k::<false, true>(g),
-                (false, false) => $k::<false, false>(g),
-            }
-        };
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F.
-            return unsafe { variant!(light_lanes_avx512) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2.
-            return unsafe { variant!(light_lanes_avx2) };
-        }
-    }
-    variant!(light_lanes)
+/// A pending lane group and where it goes.
+struct Group<'a, N> {
+    vectors: &'a [[V3<N>; 3]],
+    pending: &'a mut Vec<Pending>,
+    out: &'a mut Band,
 }
 
 /// Why a scene cannot be evaluated.
@@ -287,7 +300,7 @@ pub struct Band {
     pub alts: Vec<Alt>,
     /// Pixels the lane path lit (the rest: the scalar path).
     pub lane_lit: u32,
-    cands: BandCandidates,
+    coverage: BandCoverage,
     visible: Visible,
     pending: Vec<Pending>,
 }
@@ -306,6 +319,20 @@ struct Pending {
 /// from the frame's own vertex vectors.
 struct LanePath {
     frame: Frame<lanes::Lanes>,
+    /// The same frame in AVX-512 lanes, where the CPU has them.
+    #[cfg(target_arch = "x86_64")]
+    frame512: Option<Frame<avx512::Lanes>>,
+}
+
+impl LanePath {
+    fn new(frame: Frame<Bounded>) -> Self {
+        LanePath {
+            frame: frame.map(lanes::Lanes::splat),
+            #[cfg(target_arch = "x86_64")]
+            frame512: std::arch::is_x86_feature_detected!("avx512f")
+                .then(|| frame.map(<avx512::Lanes as lanes::Wide>::splat)),
+        }
+    }
 }
 
 impl Band {
@@ -547,12 +574,8 @@ impl<N: Num> Reference<N> {
                 shade::vertex_vectors::<N>(&u, &effects, f32v(*p), f32v(*n), &mut ctx)
             })
             .collect();
-        let lanes =
-            (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none()).then(|| {
-                LanePath {
-                    frame: Frame::<Bounded>::new(&u, &effects).map(lanes::Lanes::splat),
-                }
-            });
+        let lanes = (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none())
+            .then(|| LanePath::new(Frame::<Bounded>::new(&u, &effects)));
         let varyings = match model.shading {
             Shading::Phong => Varyings::Vectors(vectors),
             Shading::Gouraud | Shading::Flat => Varyings::Colour {
@@ -691,15 +714,9 @@ impl<N: Num> Reference<N> {
         out.pixels.clear();
         out.alts.clear();
         out.lane_lit = 0;
-        let mut cands = std::mem::take(&mut out.cands);
-        raster::band_candidates(
-            &self.tris,
-            &self.bins[b],
-            self.width,
-            out.y0,
-            out.rows,
-            &mut cands,
-        );
+        let mut cover = std::mem::take(&mut out.coverage);
+        cover.fill(&self.tris, &self.bins[b], self.width, out.y0, out.rows);
+        let mut next_extra = 0;
         let mut visible = std::mem::take(&mut out.visible);
         let mut pending = std::mem::take(&mut out.pending);
         let lanes = match (&self.lanes, &self.varyings) {
@@ -709,14 +726,13 @@ impl<N: Num> Reference<N> {
         for row in 0..out.rows {
             for px in 0..self.width {
                 let pixel = (row * self.width + px) as usize;
-                raster::resolve(cands.iter(pixel), &mut visible);
+                cover.resolve(pixel, &mut next_extra, &mut visible);
                 let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
                 match (lanes, visible.accepted.as_slice()) {
                     (Some(lanes), &[tri]) => {
-                        // Lit later with its lane group, into this slot.
-                        let mut p = Self::coverage(&visible, out.alts.len());
-                        p.count = 1;
-                        out.alts.push(Alt::default());
+                        // Lit later with its lane group (which gives it
+                        // its alternatives).
+                        let p = Self::coverage(&visible, 0);
                         pending.push(Pending {
                             pixel: out.pixels.len() as u32,
                             tri,
@@ -739,7 +755,7 @@ impl<N: Num> Reference<N> {
             self.flush(lanes, &mut pending, out);
         }
         out.visible = visible;
-        out.cands = cands;
+        out.coverage = cover;
         out.pending = pending;
     }
 
@@ -772,45 +788,120 @@ impl<N: Num> Reference<N> {
     }
 
     /// Lights the pending pixels as one lane group (the last repeated to
-    /// fill it) into their slots; a lane the group cannot decide (a hard
-    /// case, an open rule, an unsure branch) is lit by the scalar path, its alternatives appended to the band's list.
+    /// fill it), in the widest lanes this CPU has: the same IEEE operations
+    /// in the same order whatever the width, so the results do not depend
+    /// on it.
     fn flush(
         &self,
         (lp, vectors): (&LanePath, &[[V3<N>; 3]]),
         pending: &mut Vec<Pending>,
         out: &mut Band,
     ) {
-        use lanes::{Lanes, LANES};
+        if pending.is_empty() {
+            return;
+        }
+        let group = Group {
+            vectors,
+            pending,
+            out,
+        };
+        macro_rules! variant {
+            ($k:ident, $frame:expr) => {
+                match (self.effects.specular, self.effects.spot) {
+                    (true, true) => $k::<N, true, true>(self, $frame, group),
+                    (true, false) => $k::<N, true, false>(self, $frame, group),
+                    (false, true) => $k::<N, false, true>(self, $frame, group),
+                    (false, false) => $k::<N, false, false>(self, $frame, group),
+                }
+            };
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(frame) = &lp.frame512 {
+                // SAFETY: `frame512` is only set where the CPU has AVX-512F.
+                return unsafe { variant!(flush_avx512, frame) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2.
+                return unsafe { variant!(flush_avx2, &lp.frame) };
+            }
+        }
+        match (self.effects.specular, self.effects.spot) {
+            (true, true) => self.flush_in(&lp.frame, light_lanes::<_, true, true>, group),
+            (true, false) => self.flush_in(&lp.frame, light_lanes::<_, true, false>, group),
+            (false, true) => self.flush_in(&lp.frame, light_lanes::<_, false, true>, group),
+            (false, false) => self.flush_in(&lp.frame, light_lanes::<_, false, false>, group),
+        }
+    }
+
+    /// [`Self::flush`] in lane type `L` with its kernel: a lane the group
+    /// cannot decide (a hard case, an open rule, an unsure branch) is lit
+    /// by the scalar path, its alternatives appended to the band's list.
+    /// (Inlined into each `flush_with!` build, so that the group's set-up
+    /// and write-back are built for its vector extensions too.)
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn flush_in<L: lanes::Wide>(
+        &self,
+        frame: &Frame<L>,
+        kernel: impl Fn(&LaneInputs<L>) -> LaneOutput<L>,
+        Group {
+            vectors,
+            pending,
+            out,
+        }: Group<'_, N>,
+    ) {
+        use lanes::LANES;
         let Some(last) = pending.len().checked_sub(1) else {
             return;
         };
         let at = |i: usize| pending[i.min(last)];
-        let tris: [&Tri; LANES] = std::array::from_fn(|i| &self.tris[at(i).tri as usize]);
-        let one = tris.iter().all(|t| t.v == tris[0].v);
-        let bary = if one {
-            // The usual group: pixels of one triangle's span.
-            let centres = |f: fn(&Pending) -> f64| lanes::F64s(std::array::from_fn(|i| f(&at(i))));
-            self.barycentrics(tris[0], centres(|q| q.x), centres(|q| q.y))
-        } else {
-            let each: [Barycentrics; LANES] =
-                std::array::from_fn(|i| self.barycentrics(tris[i], at(i).x, at(i).y));
-            Barycentrics::gather(&each)
+        // The group's triangles (a row's group spans one to three, usually),
+        // each with the lanes it covers: a lane's values are its triangle's,
+        // blended in.
+        let mut spans: [(u32, u8); LANES] = [(0, 0); LANES];
+        let mut n = 0;
+        for i in 0..LANES {
+            let t = at(i).tri;
+            match spans[..n].iter_mut().find(|(u, _)| *u == t) {
+                Some((_, m)) => *m |= 1 << i,
+                None => {
+                    spans[n] = (t, 1 << i);
+                    n += 1;
+                }
+            }
+        }
+        let spans = &spans[..n];
+        let tri = |k: usize| &self.tris[spans[k].0 as usize];
+        // (In the portable lanes, which compile to vector code anywhere:
+        // the same IEEE operations lane by lane as any `L`.)
+        let mut planes = self.planes::<lanes::F64s>(tri(0));
+        for (k, &(_, m)) in spans.iter().enumerate().skip(1) {
+            planes = Planes::select(
+                <lanes::Lanes as lanes::Wide>::mask(m),
+                self.planes(tri(k)),
+                planes,
+            );
+        }
+        let centres = |f: fn(&Pending) -> f64| lanes::F64s(std::array::from_fn(|i| f(&at(i))));
+        let bary = planes.at(centres(|q| q.x), centres(|q| q.y));
+        let bary = Barycentrics {
+            b: bary.b.map(|x| L::reals(x.0)),
+            g: bary.g.map(|x| L::reals(x.0)),
+            gw: L::reals(bary.gw.0),
         };
-        // The vertices' vectors, the same in every lane when the group has
-        // one triangle (`N` is `Bounded` here: its value and bound are its
-        // own).
-        let mut vs = [[[Lanes::splat(Bounded::default()); 3]; 3]; 3];
-        for (i, t) in tris.iter().enumerate().take(if one { 1 } else { LANES }) {
-            for (k, vs) in vs.iter_mut().enumerate() {
-                for (j, vs) in vs.iter_mut().enumerate() {
-                    for (c, x) in vs.iter_mut().enumerate() {
-                        let b = vectors[t.v[k] as usize][j][c];
-                        let b = Bounded::new(b.value(), b.bound());
-                        if one {
-                            *x = Lanes::splat(b);
-                        } else {
-                            (x.v.0[i], x.e.0[i]) = (b.v, b.e);
-                        }
+        // The vertices' vectors (`N` is `Bounded` here: its value and bound
+        // are its own).
+        let vertex = |k: usize, v: usize, j: usize, c: usize| {
+            let b = vectors[tri(k).v[v] as usize][j][c];
+            L::splat(Bounded::new(b.value(), b.bound()))
+        };
+        let mut vs = [[[L::splat(Bounded::default()); 3]; 3]; 3];
+        for (v, vs) in vs.iter_mut().enumerate() {
+            for (j, vs) in vs.iter_mut().enumerate() {
+                for (c, x) in vs.iter_mut().enumerate() {
+                    *x = vertex(0, v, j, c);
+                    for (k, &(_, m)) in spans.iter().enumerate().skip(1) {
+                        *x = L::select(L::mask(m), vertex(k, v, j, c), *x);
                     }
                 }
             }
@@ -820,18 +911,18 @@ impl<N: Num> Reference<N> {
             colour: c,
             ctx,
             terms,
-        } = light_lanes_widest(&LaneInputs {
+        } = kernel(&LaneInputs {
             fx: &self.effects,
-            frame: &lp.frame,
+            frame,
             profile: &self.profile,
-            vs,
+            vs: &vs,
             bary,
         });
         for (i, q) in pending.drain(..).enumerate() {
-            let sliver = raster::PLANE_K * num::U * gw.0[i] > 1e-3;
+            let sliver = raster::PLANE_K * num::U * L::real(&gw, i) > 1e-3;
             let p = &mut out.pixels[q.pixel as usize];
-            if ctx.slow.0[i] || sliver {
-                p.first = out.alts.len() as u32;
+            p.first = out.alts.len() as u32;
+            if L::slow(&ctx, i) || sliver {
                 let t = &self.tris[q.tri as usize];
                 let (unsure, hard) = self.shade_at(t, q.x, q.y, &mut out.alts);
                 p.ambiguous |= unsure;
@@ -839,11 +930,12 @@ impl<N: Num> Reference<N> {
                 p.count = (out.alts.len() - p.first as usize) as u16;
             } else {
                 out.lane_lit += 1;
-                out.alts[p.first as usize] = Alt {
-                    value: shade::v4(|k| c[k].v.0[i]),
-                    bound: shade::v4(|k| c[k].e.0[i]),
+                out.alts.push(Alt {
+                    value: shade::v4(|k| c[k].lane(i).v),
+                    bound: shade::v4(|k| c[k].lane(i).e),
                     terms: terms[i],
-                };
+                });
+                p.count = 1;
             }
         }
     }
@@ -884,23 +976,20 @@ impl<N: Num> Reference<N> {
 
     /// Perspective-correct barycentrics at a pixel centre, with the terms of
     /// the device's plane-evaluation rounding.
-    /// At one pixel centre, or at a lane group's.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn barycentrics<F: num::Real>(&self, t: &Tri, x: F, y: F) -> Barycentrics<F> {
+        self.planes(t).at(x, y)
+    }
+
+    /// What a triangle's barycentrics are computed from, in every lane.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn planes<F: num::Real>(&self, t: &Tri) -> Planes<F> {
         let c = F::splat;
-        let inv_w = shade::v3(|i| c(f64::from(self.window[t.v[i] as usize].inv_w)));
-        let at = |l: &raster::Plane| c(l.a0) + c(l.dx) * x + c(l.dy) * y;
-        let q = shade::v3(|i| at(&t.lambda[i]) * inv_w[i]);
-        let rw = c(1.0) / (q[0] + q[1] + q[2]);
-        // Rounding of the device's plane evaluation, per unit of |a_i|
-        // (triangle inequality over the barycentric planes), over 1/w.
-        let magnitude =
-            |l: &raster::Plane| c(l.a0.abs()) + (c(l.dx) * x).abs() + (c(l.dy) * y).abs();
-        let g = shade::v3(|i| inv_w[i] * magnitude(&t.lambda[i]) * rw.abs());
-        Barycentrics {
-            b: shade::v3(|i| q[i] * rw),
-            g,
-            gw: g[0] + g[1] + g[2],
+        Planes {
+            inv_w: shade::v3(|i| c(f64::from(self.window[t.v[i] as usize].inv_w))),
+            a0: shade::v3(|i| c(t.lambda[i].a0)),
+            dx: shade::v3(|i| c(t.lambda[i].dx)),
+            dy: shade::v3(|i| c(t.lambda[i].dy)),
         }
     }
 
@@ -916,7 +1005,7 @@ impl<N: Num> Reference<N> {
             Varyings::Vectors(vv) => {
                 let vs = t.v.map(|v| vv[v as usize]);
                 let mut ctx = Ctx::default();
-                let unit = phong_vectors::<N>(&self.effects, vs, bary, &mut ctx);
+                let unit = phong_vectors::<N>(&self.effects, &vs, bary, &mut ctx);
                 let c = lit_all(
                     self.shade,
                     &self.effects,

@@ -205,6 +205,7 @@ pub trait Arith:
         self
     }
     /// `self > o`.
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn gt(self, o: Self) -> Cond<Self::Mask> {
         let (a, b) = (self.value(), o.value());
         let margin = self.bound() + o.bound();

@@ -267,111 +267,185 @@ pub fn link_edges(tris: &mut [Tri], w: &[WindowVertex]) {
     }
 }
 
-/// A triangle that may be visible at a pixel.
+/// One triangle's sample at a band pixel it may cover.
 #[derive(Debug, Clone, Copy)]
-pub struct Candidate {
-    pub tri: u32,
-    pub z: f64,
+struct Sample {
+    pixel: u32,
+    tri: u32,
+    z: f64,
     /// Depth error bound.
-    pub z_err: f64,
-    /// How much the depth changes over the edge margin.
-    pub z_slope: f64,
-    /// Covered under the top-left rule.
-    pub strict: bool,
+    z_err: f64,
     /// Within the margin of one of its edges.
-    pub near_edge: bool,
-    /// Within the margin of an open edge.
-    pub near_open: bool,
+    near_edge: bool,
 }
 
-/// Every triangle of `bin` (in draw order) that may cover a pixel of the
-/// band starting at row `y0`, as a list per pixel (heads + next links, so
-/// no allocation per pixel).
+/// A triangle the device may show at a pixel besides the winner.
+#[derive(Debug, Clone, Copy)]
+struct Extra {
+    pixel: u32,
+    tri: u32,
+    near_edge: bool,
+}
+
+const ANY: u8 = 1;
+/// Some triangle is within the margin of an open edge here.
+const OPEN: u8 = 2;
+const WINNER_NEAR_EDGE: u8 = 4;
+
+/// What every pixel of a band may show, from the triangles of its bin in
+/// draw order. Two passes instead of a list of candidates per pixel: the
+/// first keeps per pixel the strict winner and the depth that some
+/// triangle surely covers at (what [`Visible`] is decided by), the second
+/// keeps the few other triangles in front of that depth. All buffers are
+/// reused from band to band: no allocation per pixel.
 #[derive(Default)]
-pub struct BandCandidates {
-    pub heads: Vec<u32>,
-    pub list: Vec<(Candidate, u32)>,
-    /// Each pixel's last candidate, so appending keeps draw order.
-    tails: Vec<u32>,
+pub struct BandCoverage {
+    samples: Vec<Sample>,
+    winner: Vec<u32>,
+    winner_z: Vec<f64>,
+    sure_z: Vec<f64>,
+    flags: Vec<u8>,
+    /// Sorted by pixel, draw order within a pixel.
+    extras: Vec<Extra>,
 }
 
 pub const NONE: u32 = u32::MAX;
 
-impl BandCandidates {
-    pub fn iter(&self, pixel: usize) -> CandIter<'_> {
-        CandIter {
-            list: &self.list,
-            at: self.heads[pixel],
+impl BandCoverage {
+    /// Rasterizes the triangles of `bin` over the band of `rows` rows from
+    /// `y0`.
+    pub fn fill(&mut self, tris: &[Tri], bin: &[u32], width: u32, y0: u32, rows: u32) {
+        let n = (width * rows) as usize;
+        self.samples.clear();
+        self.extras.clear();
+        self.winner.clear();
+        self.winner.resize(n, NONE);
+        self.winner_z.clear();
+        self.winner_z.resize(n, f64::INFINITY);
+        self.sure_z.clear();
+        self.sure_z.resize(n, f64::INFINITY);
+        self.flags.clear();
+        self.flags.resize(n, 0);
+        for &ti in bin {
+            self.triangle(&tris[ti as usize], ti, width, y0, rows);
         }
+        for s in &self.samples {
+            let p = s.pixel as usize;
+            // (Not `a < b`: a NaN depth may show.)
+            let behind = s.z - s.z_err >= self.sure_z[p];
+            if s.tri != self.winner[p] && !behind {
+                self.extras.push(Extra {
+                    pixel: s.pixel,
+                    tri: s.tri,
+                    near_edge: s.near_edge,
+                });
+            }
+        }
+        // Stable: draw order within a pixel stays.
+        self.extras.sort_by_key(|e| e.pixel);
     }
-}
 
-/// The candidates of one pixel, in draw order.
-#[derive(Clone)]
-pub struct CandIter<'a> {
-    list: &'a [(Candidate, u32)],
-    at: u32,
-}
-
-impl<'a> Iterator for CandIter<'a> {
-    type Item = &'a Candidate;
-    fn next(&mut self) -> Option<&'a Candidate> {
-        (self.at != NONE).then(|| {
-            let (c, next) = &self.list[self.at as usize];
-            self.at = *next;
-            c
-        })
-    }
-}
-
-pub fn band_candidates(
-    tris: &[Tri],
-    bin: &[u32],
-    width: u32,
-    y0: u32,
-    rows: u32,
-    out: &mut BandCandidates,
-) {
-    out.heads.clear();
-    out.heads.resize((width * rows) as usize, NONE);
-    out.list.clear();
-    out.tails.clear();
-    out.tails.resize((width * rows) as usize, NONE);
-    for &ti in bin {
-        let t = &tris[ti as usize];
+    /// The first pass over one triangle's pixels.
+    fn triangle(&mut self, t: &Tri, ti: u32, width: u32, y0: u32, rows: u32) {
         let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+        // The tests of integer edge values against the real thresholds,
+        // exactly: `E >= -thr` iff `E >= ceil(-thr)`, `|E| < thr` iff
+        // `|E| < ceil(thr)`.
+        let least = thr.map(|t| (-t).ceil() as i64);
+        let near = thr.map(|t| t.ceil() as i64);
+        let z_slope = (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL);
         for py in t.y0.max(y0)..=t.y1.min(y0 + rows - 1) {
             let Some((lo, hi)) = t.span(py, &thr) else {
                 continue;
             };
+            let y = f64::from(py) + 0.5;
+            let row = (py - y0) * width;
+            let mut e = t.edges(lo, py);
+            let step = t.a.map(|a| a << 8);
             for px in lo..=hi {
-                let e = t.edges(px, py);
-                let ef = e.map(|v| v as f64);
-                if (0..3).any(|k| ef[k] < -thr[k]) {
+                let here = e;
+                for k in 0..3 {
+                    e[k] += step[k];
+                }
+                if (0..3).any(|k| here[k] < least[k]) {
                     continue;
                 }
-                let strict = (0..3).all(|k| e[k] > 0 || (e[k] == 0 && t.topleft[k]));
-                let near: [bool; 3] = std::array::from_fn(|k| ef[k].abs() < thr[k]);
-                let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+                let strict = (0..3).all(|k| here[k] > 0 || (here[k] == 0 && t.topleft[k]));
+                let nears: [bool; 3] = std::array::from_fn(|k| here[k].abs() < near[k]);
+                let near_edge = nears[0] | nears[1] | nears[2];
+                let near_open = (0..3).any(|k| nears[k] && t.open[k]);
+                let x = f64::from(px) + 0.5;
                 let z = t.z.at(x, y);
-                let c = Candidate {
+                let z_err = PLANE_K * super::num::U * t.z.magnitude(x, y);
+                let pixel = row + px;
+                let p = pixel as usize;
+                let mut flags = self.flags[p] | ANY;
+                if near_open {
+                    flags |= OPEN;
+                }
+                if strict {
+                    if z < self.winner_z[p] || self.winner[p] == NONE {
+                        self.winner[p] = ti;
+                        self.winner_z[p] = z;
+                        flags = if near_edge {
+                            flags | WINNER_NEAR_EDGE
+                        } else {
+                            flags & !WINNER_NEAR_EDGE
+                        };
+                    }
+                    // A strict sample whose near edges are all shared: it,
+                    // or its neighbour across the edge (at the same depth
+                    // there), surely covers.
+                    if !near_open {
+                        self.sure_z[p] = self.sure_z[p].min(z + z_err + z_slope);
+                    }
+                }
+                self.flags[p] = flags;
+                self.samples.push(Sample {
+                    pixel,
                     tri: ti,
                     z,
-                    z_err: PLANE_K * super::num::U * t.z.magnitude(x, y),
-                    z_slope: (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL),
-                    strict,
-                    near_edge: near.iter().any(|n| *n),
-                    near_open: (0..3).any(|k| near[k] && t.open[k]),
-                };
-                let pixel = ((py - y0) * width + px) as usize;
-                let at = out.list.len() as u32;
-                out.list.push((c, NONE));
-                match out.tails[pixel] {
-                    NONE => out.heads[pixel] = at,
-                    tail => out.list[tail as usize].1 = at,
-                }
-                out.tails[pixel] = at;
+                    z_err,
+                    near_edge,
+                });
             }
+        }
+    }
+
+    /// What the device may show at `pixel`; `next_extra` is the caller's
+    /// place in the band's extras (pixels are visited in order).
+    #[inline]
+    pub fn resolve(&self, pixel: usize, next_extra: &mut usize, out: &mut Visible) {
+        out.accepted.clear();
+        out.winner = None;
+        out.background = false;
+        out.edge = false;
+        out.depth_tie = false;
+        let flags = self.flags[pixel];
+        if flags & ANY == 0 {
+            return;
+        }
+        let w = self.winner[pixel];
+        if w != NONE {
+            out.winner = Some(w);
+            out.accepted.push(w);
+            out.edge = flags & WINNER_NEAR_EDGE != 0;
+        }
+        while let Some(e) = self.extras.get(*next_extra) {
+            if e.pixel as usize != pixel {
+                break;
+            }
+            *next_extra += 1;
+            out.accepted.push(e.tri);
+            if e.near_edge {
+                out.edge = true;
+            } else {
+                out.depth_tie = true;
+            }
+        }
+        out.background = self.sure_z[pixel].is_infinite() && flags & OPEN != 0;
+        if out.background {
+            out.edge = true;
         }
     }
 }
@@ -388,56 +462,6 @@ pub struct Visible {
     pub edge: bool,
     /// Several triangles at depths within their error: a depth-test branch.
     pub depth_tie: bool,
-}
-
-/// Resolves a pixel's candidates (draw order) into what may be visible.
-pub fn resolve<'a>(cands: impl Iterator<Item = &'a Candidate> + Clone, out: &mut Visible) {
-    out.accepted.clear();
-    out.winner = None;
-    out.background = false;
-    out.edge = false;
-    out.depth_tie = false;
-    let mut best: Option<&Candidate> = None;
-    let mut sure_z = f64::INFINITY;
-    let mut any = false;
-    let mut open = false;
-    for c in cands.clone() {
-        any = true;
-        if c.strict && best.is_none_or(|b| c.z < b.z) {
-            best = Some(c);
-        }
-        // A strict candidate whose near edges are all shared: it, or its
-        // neighbour across the edge (at the same depth there), surely covers.
-        if c.strict && !c.near_open {
-            sure_z = sure_z.min(c.z + c.z_err + c.z_slope);
-        }
-        open |= c.near_open;
-    }
-    if !any {
-        return;
-    }
-    out.winner = best.map(|b| b.tri);
-    if let Some(b) = best {
-        out.accepted.push(b.tri);
-    }
-    for c in cands {
-        if Some(c.tri) == out.winner || c.z - c.z_err >= sure_z {
-            continue;
-        }
-        out.accepted.push(c.tri);
-        if c.near_edge {
-            out.edge = true;
-        } else {
-            out.depth_tie = true;
-        }
-    }
-    if best.is_some_and(|b| b.near_edge) {
-        out.edge = true;
-    }
-    out.background = sure_z.is_infinite() && open;
-    if out.background {
-        out.edge = true;
-    }
 }
 
 #[cfg(test)]
