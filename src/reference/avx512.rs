@@ -18,7 +18,7 @@ use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use super::lanes::{Wide, LANES};
-use super::num::{Arith, Bounded, Cond, Mask, Profile, Real, Record, Track, U};
+use super::num::{lavapipe_pow, Arith, Bounded, Cond, Mask, Profile, Real, Record, Track, U};
 use super::shade::Terms;
 
 /// Eight f64 lanes, held as an array (so that they are built and read
@@ -408,9 +408,27 @@ impl Arith for Lanes {
             e: pick((av - ae).above(bv + be), ae, e),
         }
     }
+    #[inline(always)]
     fn pow(self, y: Self, p: &Profile) -> Self {
-        // A library call per lane (lavapipe's own `pow` is a polynomial).
-        self.each(|x, i| x.pow(y.lane(i), p))
+        // `Bounded::pow`: the value a library call per lane (lavapipe's own
+        // `pow` is a polynomial), the bound in vectors. An inexact exponent
+        // (never in the corpus: it is a uniform) takes `Bounded::pow` whole.
+        let (x, e, n) = (self.v, self.e, y.v);
+        if (y.e.above(s(0.0)) & x.above(s(0.0))).any() {
+            return self.each(|x, i| x.pow(y.lane(i), p));
+        }
+        let v = F64s(std::array::from_fn(|i| lavapipe_pow(x.0[i], n.0[i])));
+        let mut dx = pick(e.eq(s(0.0)), s(0.0), (n * v / (x - e) * e).abs());
+        // The bound reaches 0: x^n anywhere in [0, x + e].
+        let reach = !e.eq(s(0.0)) & (x - e).at_most(s(0.0));
+        for i in (0..LANES).filter(|&i| reach.lane(i)) {
+            dx.0[i] = lavapipe_pow(x.0[i] + e.0[i], n.0[i]);
+        }
+        let rel = s(p.pow_rel_base) + s(p.pow_rel_per_exponent) * n.abs();
+        Lanes {
+            v,
+            e: dx + s(0.0) + rel * v.abs(),
+        }
     }
     fn acos(self, p: &Profile) -> Self {
         self.each(|x, _| x.acos(p))

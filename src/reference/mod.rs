@@ -554,9 +554,12 @@ impl<N: Num> Reference<N> {
         }
         let u = Uniforms::of(values)?;
         let f32v = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        // (Per vertex and per triangle in parallel: set-up is part of every
+        // frame's cost.)
+        use rayon::prelude::*;
         let window: Vec<WindowVertex> = mesh
             .positions
-            .iter()
+            .par_iter()
             .map(|p| {
                 let p = f32v(*p);
                 let clip = shade::mat4_mul::<f32>(&u.pvm, [p[0], p[1], p[2], 1.0]);
@@ -567,7 +570,7 @@ impl<N: Num> Reference<N> {
         let frame = Frame::<N>::new(&u, &effects);
         let vectors: Vec<[V3<N>; 3]> = mesh
             .positions
-            .iter()
+            .par_iter()
             .zip(&mesh.normals)
             .map(|(p, n)| {
                 let mut ctx = Ctx::default();
@@ -581,7 +584,7 @@ impl<N: Num> Reference<N> {
             Shading::Gouraud | Shading::Flat => Varyings::Colour {
                 flat: model.shading == Shading::Flat,
                 vertices: vectors
-                    .iter()
+                    .par_iter()
                     .map(|&[n, e, l]| {
                         let mut vctx = Ctx::default();
                         let g = &effects.guards;
@@ -618,22 +621,28 @@ impl<N: Num> Reference<N> {
                     .collect(),
             },
         };
-        let mut tris = Vec::with_capacity(mesh.indices.len() / 3);
-        for (i, t) in mesh.indices.chunks_exact(3).enumerate() {
-            let idx = [t[0], t[1], t[2]];
-            let outside = |w: &WindowVertex| !(0.0..=1.0).contains(&w.z) || w.inv_w <= 0.0;
-            let n_out = idx
-                .iter()
-                .filter(|&&v| outside(&window[v as usize]))
-                .count();
-            match n_out {
-                0 => {}
-                3 if idx.iter().all(|&v| window[v as usize].inv_w > 0.0) => continue,
-                _ => return Err(RefError::Clipped { triangle: i }),
-            }
-            if let Some(tri) = raster::setup(idx, &window, width, height) {
-                tris.push(tri);
-            }
+        let set_up: Vec<Result<Option<Tri>, RefError>> = mesh
+            .indices
+            .par_chunks_exact(3)
+            .enumerate()
+            .map(|(i, t)| {
+                let idx = [t[0], t[1], t[2]];
+                let outside = |w: &WindowVertex| !(0.0..=1.0).contains(&w.z) || w.inv_w <= 0.0;
+                let n_out = idx
+                    .iter()
+                    .filter(|&&v| outside(&window[v as usize]))
+                    .count();
+                match n_out {
+                    0 => Ok(raster::setup(idx, &window, width, height)),
+                    3 if idx.iter().all(|&v| window[v as usize].inv_w > 0.0) => Ok(None),
+                    _ => Err(RefError::Clipped { triangle: i }),
+                }
+            })
+            .collect();
+        // The first clipped triangle is the one reported.
+        let mut tris = Vec::with_capacity(set_up.len());
+        for t in set_up {
+            tris.extend(t?);
         }
         raster::link_edges(&mut tris, &window);
         let bands = height.div_ceil(BAND) as usize;
@@ -726,6 +735,14 @@ impl<N: Num> Reference<N> {
         for row in 0..out.rows {
             for px in 0..self.width {
                 let pixel = (row * self.width + px) as usize;
+                if cover.empty(pixel) {
+                    // (Most of a frame, usually: no triangle comes near.)
+                    out.pixels.push(RefPixel {
+                        first: out.alts.len() as u32,
+                        ..RefPixel::default()
+                    });
+                    continue;
+                }
                 cover.resolve(pixel, &mut next_extra, &mut visible);
                 let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
                 match (lanes, visible.accepted.as_slice()) {

@@ -323,7 +323,7 @@ impl Arith for f32 {
 /// `pow` as the devices of the notes define it: `exp2(y * log2(x))`, so
 /// `pow(0, y) = 0` for every `y` (lavapipe; IEEE `powf(0, 0)` is 1, which is
 /// why `pow(0, 0)` is a hard case, undefined by the specification).
-fn lavapipe_pow(x: f64, y: f64) -> f64 {
+pub(super) fn lavapipe_pow(x: f64, y: f64) -> f64 {
     if x == 0.0 {
         0.0
     } else {

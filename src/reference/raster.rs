@@ -110,39 +110,31 @@ impl Tri {
 
 impl Tri {
     /// The pixels of row `py` (within the bounds) where no edge function
-    /// is below `-thr` (a superset by a pixel each side: the caller tests
-    /// each pixel), or `None` where there is none: the rows of a triangle
-    /// are walked from span to span, not across the whole bounding box.
+    /// is below `-thr` (a superset by up to two pixels each side: the caller
+    /// tests each pixel), or `None` where there is none: the rows of a
+    /// triangle are walked from span to span, not across the whole
+    /// bounding box.
     fn span(&self, py: u32, thr: &[f64; 3]) -> Option<(u32, u32)> {
         let (mut lo, mut hi) = (i64::from(self.x0), i64::from(self.x1));
         let y = i64::from(py) << 8;
         for (k, thr) in thr.iter().enumerate() {
-            // E = slope * px + base, integer; E >= -thr iff E >= least.
+            // E = slope * px + base, integer; E >= -thr iff E >= least,
+            // iff px >= (least - base) / slope for a rising E (<= for a
+            // falling one). The quotient in f64 (an integer division per
+            // edge and row costs more than the row's pixels) is within far
+            // less than a pixel of the exact one: the margin of 2 covers it.
             let (slope, base) = (self.a[k] << 8, self.b[k] * y + self.c[k]);
             let least = (-thr).ceil() as i64;
+            let q = (least - base) as f64 / slope as f64;
             match slope.signum() {
-                1 => lo = lo.max(div_ceil(least - base, slope) - 1),
-                -1 => hi = hi.min(div_floor(least - base, slope) + 1),
+                1 => lo = lo.max(q.ceil() as i64 - 2),
+                -1 => hi = hi.min(q.floor() as i64 + 2),
                 _ if base < least => return None,
                 _ => {}
             }
         }
         (lo <= hi).then_some((lo as u32, hi as u32))
     }
-}
-
-/// `n / d` rounded down (`d != 0`).
-fn div_floor(n: i64, d: i64) -> i64 {
-    let q = n / d;
-    if (n % d != 0) && ((n < 0) != (d < 0)) {
-        q - 1
-    } else {
-        q
-    }
-}
-
-fn div_ceil(n: i64, d: i64) -> i64 {
-    -div_floor(-n, d)
 }
 
 /// Sets up a triangle; `None` when it has zero area in fixed point or lies
@@ -401,6 +393,11 @@ impl BandCoverage {
                     }
                 }
                 self.flags[p] = flags;
+                // Behind what surely covers now, it is behind in the end
+                // (that depth only comes nearer): never shown, not kept.
+                if z - z_err >= self.sure_z[p] {
+                    continue;
+                }
                 self.samples.push(Sample {
                     pixel,
                     tri: ti,
@@ -410,6 +407,12 @@ impl BandCoverage {
                 });
             }
         }
+    }
+
+    /// Whether no triangle comes near `pixel` (it shows the background).
+    #[inline]
+    pub fn empty(&self, pixel: usize) -> bool {
+        self.flags[pixel] & ANY == 0
     }
 
     /// What the device may show at `pixel`; `next_extra` is the caller's
