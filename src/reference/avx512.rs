@@ -191,12 +191,7 @@ fn s(x: f64) -> F64s {
     F64s::splat(x)
 }
 
-/// `LANES` bounded numbers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Lanes {
-    pub v: F64s,
-    pub e: F64s,
-}
+super::lanes::bounded_lanes!();
 
 /// `Bounded::within` for 8 lanes: the common case (a normal f32 result or
 /// 0, a bound that is a number) as vector code, and where any lane leaves
@@ -229,30 +224,6 @@ fn pick(m: Bools, a: F64s, b: F64s) -> F64s {
     F64s::select(m, a, b)
 }
 
-impl Add for Lanes {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        let v = self.v + o.v;
-        Lanes {
-            v,
-            e: within(v, self.e + o.e, U),
-        }
-    }
-}
-
-impl Sub for Lanes {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        let v = self.v - o.v;
-        Lanes {
-            v,
-            e: within(v, self.e + o.e, U),
-        }
-    }
-}
-
 impl Mul for Lanes {
     type Output = Self;
     #[inline(always)]
@@ -278,46 +249,6 @@ impl Div for Lanes {
             // Division's own error: 2.5 ULP (5 half-ULPs), as `Bounded`'s.
             e: within(v, e, 5.0 * U),
         }
-    }
-}
-
-impl Neg for Lanes {
-    type Output = Self;
-    #[inline(always)]
-    fn neg(self) -> Self {
-        Lanes {
-            v: -self.v,
-            e: self.e,
-        }
-    }
-}
-
-/// What a lane group's evaluation met: the lanes the scalar path must
-/// evaluate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LaneCtx {
-    pub slow: Bools,
-}
-
-impl Default for LaneCtx {
-    fn default() -> Self {
-        LaneCtx { slow: Bools(0) }
-    }
-}
-
-impl Track<Bools> for LaneCtx {
-    #[inline(always)]
-    fn hard(&mut self, m: Bools, _: u16) {
-        self.slow = self.slow | m;
-    }
-    #[inline(always)]
-    fn open(&mut self, m: Bools, _: u8) {
-        self.slow = self.slow | m;
-    }
-    #[inline(always)]
-    fn branch_where(&mut self, _: u8, c: Cond<Bools>, on: Bools) -> Bools {
-        self.slow = self.slow | (on & c.unsure);
-        c.holds & on
     }
 }
 

@@ -19,6 +19,88 @@ use super::shade::Terms;
 /// Pixels per lane group: 8 f64 is one AVX-512 register, two AVX ones.
 pub const LANES: usize = 8;
 
+/// What both lane types ([`Lanes`] here, [`super::avx512::Lanes`]) define
+/// alike over their own `F64s`, `Bools` and `within`: the type, the
+/// operations whose bound is the sum of the operands', negation, and the
+/// context that marks lanes for the scalar path.
+macro_rules! bounded_lanes {
+    () => {
+        /// `LANES` bounded numbers.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Lanes {
+            pub v: F64s,
+            pub e: F64s,
+        }
+
+        impl Add for Lanes {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, o: Self) -> Self {
+                let v = self.v + o.v;
+                Lanes {
+                    v,
+                    e: within(v, self.e + o.e, U),
+                }
+            }
+        }
+
+        impl Sub for Lanes {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, o: Self) -> Self {
+                let v = self.v - o.v;
+                Lanes {
+                    v,
+                    e: within(v, self.e + o.e, U),
+                }
+            }
+        }
+
+        impl Neg for Lanes {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                Lanes {
+                    v: -self.v,
+                    e: self.e,
+                }
+            }
+        }
+
+        /// What a lane group's evaluation met: the lanes the scalar path
+        /// must evaluate.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub struct LaneCtx {
+            pub slow: Bools,
+        }
+
+        impl Default for LaneCtx {
+            fn default() -> Self {
+                LaneCtx {
+                    slow: Mask::splat(false),
+                }
+            }
+        }
+
+        impl Track<Bools> for LaneCtx {
+            #[inline(always)]
+            fn hard(&mut self, m: Bools, _: u16) {
+                self.slow = self.slow | m;
+            }
+            #[inline(always)]
+            fn open(&mut self, m: Bools, _: u8) {
+                self.slow = self.slow | m;
+            }
+            #[inline(always)]
+            fn branch_where(&mut self, _: u8, c: Cond<Bools>, on: Bools) -> Bools {
+                self.slow = self.slow | (on & c.unsure);
+                c.holds & on
+            }
+        }
+    };
+}
+pub(super) use bounded_lanes;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct F64s(pub [f64; LANES]);
 
@@ -135,12 +217,7 @@ impl Real for F64s {
     }
 }
 
-/// `LANES` bounded numbers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Lanes {
-    pub v: F64s,
-    pub e: F64s,
-}
+bounded_lanes!();
 
 impl Lanes {
     pub fn splat(x: Bounded) -> Self {
@@ -217,30 +294,6 @@ fn within_rare(v: F64s, e: F64s, k: f64, r: &mut [f64; LANES]) {
     }
 }
 
-impl Add for Lanes {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        let v = self.v + o.v;
-        Lanes {
-            v,
-            e: within(v, self.e + o.e, U),
-        }
-    }
-}
-
-impl Sub for Lanes {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        let v = self.v - o.v;
-        Lanes {
-            v,
-            e: within(v, self.e + o.e, U),
-        }
-    }
-}
-
 impl Mul for Lanes {
     type Output = Self;
     #[inline(always)]
@@ -276,17 +329,6 @@ impl Div for Lanes {
         Lanes {
             v: prop.v,
             e: within(prop.v, prop.e, DIVISION_K),
-        }
-    }
-}
-
-impl Neg for Lanes {
-    type Output = Self;
-    #[inline(always)]
-    fn neg(self) -> Self {
-        Lanes {
-            v: -self.v,
-            e: self.e,
         }
     }
 }
@@ -333,37 +375,6 @@ impl Wide for Lanes {
     #[inline(always)]
     fn slow(ctx: &LaneCtx, i: usize) -> bool {
         ctx.slow.0[i]
-    }
-}
-
-/// What a lane group's evaluation met: the lanes the scalar path must
-/// evaluate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LaneCtx {
-    pub slow: Bools,
-}
-
-impl Default for LaneCtx {
-    fn default() -> Self {
-        LaneCtx {
-            slow: Bools::splat(false),
-        }
-    }
-}
-
-impl Track<Bools> for LaneCtx {
-    #[inline(always)]
-    fn hard(&mut self, m: Bools, _: u16) {
-        self.slow = self.slow | m;
-    }
-    #[inline(always)]
-    fn open(&mut self, m: Bools, _: u8) {
-        self.slow = self.slow | m;
-    }
-    #[inline(always)]
-    fn branch_where(&mut self, _: u8, c: Cond<Bools>, on: Bools) -> Bools {
-        self.slow = self.slow | (on & c.unsure);
-        c.holds & on
     }
 }
 
