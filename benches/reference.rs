@@ -71,8 +71,15 @@ fn main() {
     };
     // `SHADERCHECK_PROFILE=reference` runs the reference alone (for a
     // profiler), nothing is timed; `reference-scalar` its scalar path,
-    // `reference-diffuse` the diffuse-only effect set.
+    // `reference-diffuse` the diffuse-only effect set, `setup` its set-up
+    // alone.
     let profile = std::env::var("SHADERCHECK_PROFILE");
+    if profile.as_deref() == Ok("setup") {
+        for _ in 0..200 {
+            std::hint::black_box(build(full.clone()));
+        }
+        return;
+    }
     if let Ok(which @ ("reference" | "reference-scalar" | "reference-diffuse")) = profile.as_deref()
     {
         let r = match which {

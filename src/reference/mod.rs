@@ -210,6 +210,17 @@ macro_rules! flush_with {
     };
 }
 
+/// [`Reference::band`] built for CPUs with AVX2 (the same IEEE operations:
+/// Rust never fuses a multiply and an add).
+///
+/// # Safety
+/// The CPU must have AVX2 (checked at run time by the caller).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn band_avx2<N: Num>(r: &Reference<N>, b: usize, out: &mut Band) {
+    r.band_in(b, out)
+}
+
 flush_with!(flush_avx512, avx512::Lanes, "avx512f");
 flush_with!(flush_avx2, lanes::Lanes, "avx2");
 
@@ -718,6 +729,19 @@ impl<N: Num> Reference<N> {
 
     /// Evaluates band `b` into `out` (reusing its buffers).
     pub fn band(&self, b: usize, out: &mut Band) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            return unsafe { band_avx2(self, b, out) };
+        }
+        self.band_in(b, out)
+    }
+
+    /// [`Self::band`], inlined into [`band_avx2`] so that the rasterizer's
+    /// loops and roundings (`ceil`, `floor`: a library call each without
+    /// SSE4.1) are built for the CPU's vector extensions.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn band_in(&self, b: usize, out: &mut Band) {
         out.y0 = b as u32 * BAND;
         out.rows = BAND.min(self.height - out.y0);
         out.pixels.clear();

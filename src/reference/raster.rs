@@ -110,10 +110,11 @@ impl Tri {
 
 impl Tri {
     /// The pixels of row `py` (within the bounds) where no edge function
-    /// is below `-thr` (a superset by up to two pixels each side: the caller
-    /// tests each pixel), or `None` where there is none: the rows of a
-    /// triangle are walked from span to span, not across the whole
+    /// is below `-thr` (exactly those, or a pixel more at an end: the
+    /// caller tests each pixel), or `None` where there is none: the rows of
+    /// a triangle are walked from span to span, not across the whole
     /// bounding box.
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn span(&self, py: u32, thr: &[f64; 3]) -> Option<(u32, u32)> {
         let (mut lo, mut hi) = (i64::from(self.x0), i64::from(self.x1));
         let y = i64::from(py) << 8;
@@ -121,14 +122,20 @@ impl Tri {
             // E = slope * px + base, integer; E >= -thr iff E >= least,
             // iff px >= (least - base) / slope for a rising E (<= for a
             // falling one). The quotient in f64 (an integer division per
-            // edge and row costs more than the row's pixels) is within far
-            // less than a pixel of the exact one: the margin of 2 covers it.
+            // edge and row costs more than the row's pixels): rounding is
+            // monotonic, so where both operands convert exactly (below
+            // 2^53) `ceil` of the rounded quotient is at most the exact
+            // one's and `floor` at least; elsewhere a pixel of margin covers
+            // the conversions (a relative 2^-52 of a quotient that matters
+            // only within the image).
             let (slope, base) = (self.a[k] << 8, self.b[k] * y + self.c[k]);
             let least = (-thr).ceil() as i64;
+            let exact = |v: i64| v.unsigned_abs() <= 1 << 53;
+            let m = i64::from(!(exact(least - base) && exact(slope)));
             let q = (least - base) as f64 / slope as f64;
             match slope.signum() {
-                1 => lo = lo.max(q.ceil() as i64 - 2),
-                -1 => hi = hi.min(q.floor() as i64 + 2),
+                1 => lo = lo.max(q.ceil() as i64 - m),
+                -1 => hi = hi.min(q.floor() as i64 + m),
                 _ if base < least => return None,
                 _ => {}
             }
@@ -279,6 +286,26 @@ struct Extra {
     near_edge: bool,
 }
 
+/// What the first pass keeps of a pixel.
+#[derive(Debug, Clone, Copy)]
+struct PixelState {
+    /// The strict winner so far, `NONE` before one.
+    winner: u32,
+    winner_z: f64,
+    winner_z_err: f64,
+    /// The depth some triangle surely covers the pixel at.
+    sure_z: f64,
+}
+
+impl PixelState {
+    const NEW: Self = Self {
+        winner: NONE,
+        winner_z: f64::INFINITY,
+        winner_z_err: 0.0,
+        sure_z: f64::INFINITY,
+    };
+}
+
 const ANY: u8 = 1;
 /// Some triangle is within the margin of an open edge here.
 const OPEN: u8 = 2;
@@ -292,10 +319,12 @@ const WINNER_NEAR_EDGE: u8 = 4;
 /// reused from band to band: no allocation per pixel.
 #[derive(Default)]
 pub struct BandCoverage {
+    /// Every sample but the winner's (a winner's is kept once displaced).
     samples: Vec<Sample>,
-    winner: Vec<u32>,
-    winner_z: Vec<f64>,
-    sure_z: Vec<f64>,
+    /// Per pixel, valid where its flags have `ANY` (set up when a triangle
+    /// first comes near: most of a band is background, and this is written
+    /// only where it is not).
+    px: Vec<PixelState>,
     flags: Vec<u8>,
     /// Sorted by pixel, draw order within a pixel.
     extras: Vec<Extra>,
@@ -305,17 +334,15 @@ pub const NONE: u32 = u32::MAX;
 
 impl BandCoverage {
     /// Rasterizes the triangles of `bin` over the band of `rows` rows from
-    /// `y0`.
+    /// `y0`. (Inlined into the band's build for the CPU's extensions.)
+    #[cfg_attr(not(debug_assertions), inline(always))]
     pub fn fill(&mut self, tris: &[Tri], bin: &[u32], width: u32, y0: u32, rows: u32) {
         let n = (width * rows) as usize;
         self.samples.clear();
         self.extras.clear();
-        self.winner.clear();
-        self.winner.resize(n, NONE);
-        self.winner_z.clear();
-        self.winner_z.resize(n, f64::INFINITY);
-        self.sure_z.clear();
-        self.sure_z.resize(n, f64::INFINITY);
+        if self.px.len() < n {
+            self.px.resize(n, PixelState::NEW);
+        }
         self.flags.clear();
         self.flags.resize(n, 0);
         for &ti in bin {
@@ -324,8 +351,8 @@ impl BandCoverage {
         for s in &self.samples {
             let p = s.pixel as usize;
             // (Not `a < b`: a NaN depth may show.)
-            let behind = s.z - s.z_err >= self.sure_z[p];
-            if s.tri != self.winner[p] && !behind {
+            let behind = s.z - s.z_err >= self.px[p].sure_z;
+            if !behind {
                 self.extras.push(Extra {
                     pixel: s.pixel,
                     tri: s.tri,
@@ -333,11 +360,13 @@ impl BandCoverage {
                 });
             }
         }
-        // Stable: draw order within a pixel stays.
-        self.extras.sort_by_key(|e| e.pixel);
+        // Draw order within a pixel (a displaced winner's sample comes
+        // after the ones drawn between): triangles are numbered in it.
+        self.extras.sort_unstable_by_key(|e| (e.pixel, e.tri));
     }
 
     /// The first pass over one triangle's pixels.
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn triangle(&mut self, t: &Tri, ti: u32, width: u32, y0: u32, rows: u32) {
         let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
         // The tests of integer edge values against the real thresholds,
@@ -371,14 +400,35 @@ impl BandCoverage {
                 let z_err = PLANE_K * super::num::U * t.z.magnitude(x, y);
                 let pixel = row + px;
                 let p = pixel as usize;
-                let mut flags = self.flags[p] | ANY;
+                let mut flags = self.flags[p];
+                if flags & ANY == 0 {
+                    self.px[p] = PixelState::NEW;
+                    flags = ANY;
+                }
+                let here = &mut self.px[p];
                 if near_open {
                     flags |= OPEN;
                 }
+                // The sample to keep (this one, or the winner it displaces).
+                let mut keep = Sample {
+                    pixel,
+                    tri: ti,
+                    z,
+                    z_err,
+                    near_edge,
+                };
                 if strict {
-                    if z < self.winner_z[p] || self.winner[p] == NONE {
-                        self.winner[p] = ti;
-                        self.winner_z[p] = z;
+                    if z < here.winner_z || here.winner == NONE {
+                        keep = Sample {
+                            pixel,
+                            tri: here.winner,
+                            z: here.winner_z,
+                            z_err: here.winner_z_err,
+                            near_edge: flags & WINNER_NEAR_EDGE != 0,
+                        };
+                        here.winner = ti;
+                        here.winner_z = z;
+                        here.winner_z_err = z_err;
                         flags = if near_edge {
                             flags | WINNER_NEAR_EDGE
                         } else {
@@ -389,22 +439,18 @@ impl BandCoverage {
                     // or its neighbour across the edge (at the same depth
                     // there), surely covers.
                     if !near_open {
-                        self.sure_z[p] = self.sure_z[p].min(z + z_err + z_slope);
+                        here.sure_z = here.sure_z.min(z + z_err + z_slope);
                     }
                 }
+                let sure_z = here.sure_z;
                 self.flags[p] = flags;
                 // Behind what surely covers now, it is behind in the end
                 // (that depth only comes nearer): never shown, not kept.
-                if z - z_err >= self.sure_z[p] {
+                // (A pixel's first winner displaces nothing.)
+                if keep.tri == NONE || keep.z - keep.z_err >= sure_z {
                     continue;
                 }
-                self.samples.push(Sample {
-                    pixel,
-                    tri: ti,
-                    z,
-                    z_err,
-                    near_edge,
-                });
+                self.samples.push(keep);
             }
         }
     }
@@ -428,7 +474,8 @@ impl BandCoverage {
         if flags & ANY == 0 {
             return;
         }
-        let w = self.winner[pixel];
+        let here = &self.px[pixel];
+        let w = here.winner;
         if w != NONE {
             out.winner = Some(w);
             out.accepted.push(w);
@@ -446,7 +493,7 @@ impl BandCoverage {
                 out.depth_tie = true;
             }
         }
-        out.background = self.sure_z[pixel].is_infinite() && flags & OPEN != 0;
+        out.background = here.sure_z.is_infinite() && flags & OPEN != 0;
         if out.background {
             out.edge = true;
         }
@@ -533,6 +580,7 @@ mod tests {
             let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
             for py in t.y0..=t.y1 {
                 let span = t.span(py, &thr);
+                let mut row = None;
                 for px in t.x0..=t.x1 {
                     let e = t.edges(px, py).map(|v| v as f64);
                     if (0..3).all(|k| e[k] >= -thr[k]) {
@@ -542,7 +590,12 @@ mod tests {
                             (lo..=hi).contains(&px),
                             "pixel {px},{py} outside {lo}..={hi}"
                         );
+                        row = Some((row.map_or(px, |(a, _)| a), px));
                     }
+                }
+                // And tight: at most a pixel more at an end.
+                if let (Some((lo, hi)), Some((a, b))) = (span, row) {
+                    assert!(a - lo <= 1 && hi - b <= 1, "{lo}..={hi} for {a}..={b}");
                 }
             }
         }
