@@ -18,7 +18,9 @@ use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use super::lanes::{Wide, LANES};
-use super::num::{lavapipe_pow, Arith, Bounded, Cond, Mask, Profile, Real, Record, Track, U};
+use super::num::{
+    lavapipe_pow, pow_core, Arith, Bounded, Cond, Mask, Pow, Profile, Real, Record, Track, U,
+};
 use super::shade::Terms;
 
 /// Eight f64 lanes, held as an array (so that they are built and read
@@ -145,9 +147,9 @@ impl Real for F64s {
         // SAFETY: see the module's safety note.
         st(unsafe { _mm512_sqrt_pd(ld(self)) })
     }
-    /// `f64::max` as x86-64 computes it (IEEE maxNum: the other operand
-    /// where one is NaN; `self` where they compare equal, signed zeros
-    /// included), so that lanes and scalars agree bit for bit.
+    /// [`super::num::maxnum`] (IEEE maxNum: the other operand where one
+    /// is NaN; `self` where they compare equal, signed zeros included), so
+    /// that lanes and scalars agree bit for bit.
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         let take_o = compare!(o, self, _CMP_GT_OQ) | compare!(self, self, _CMP_UNORD_Q);
@@ -173,6 +175,29 @@ impl Real for F64s {
     fn select(m: Bools, a: Self, b: Self) -> Self {
         // SAFETY: see the module's safety note.
         st(unsafe { _mm512_mask_blend_pd(m.0, ld(b), ld(a)) })
+    }
+}
+
+impl Pow for F64s {
+    #[inline(always)]
+    fn round_even(self) -> Self {
+        // SAFETY: see the module's safety note.
+        st(unsafe {
+            _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(ld(self))
+        })
+    }
+    #[inline(always)]
+    fn split(self) -> (Self, Self) {
+        // SAFETY: see the module's safety note.
+        unsafe {
+            let m = _mm512_getmant_pd::<_MM_MANT_NORM_1_2, _MM_MANT_SIGN_SRC>(ld(self));
+            (st(m), st(_mm512_getexp_pd(ld(self))))
+        }
+    }
+    #[inline(always)]
+    fn scale2(self, k: Self) -> Self {
+        // SAFETY: see the module's safety note.
+        st(unsafe { _mm512_scalef_pd(ld(self), ld(k)) })
     }
 }
 
@@ -341,14 +366,18 @@ impl Arith for Lanes {
     }
     #[inline(always)]
     fn pow(self, y: Self, p: &Profile) -> Self {
-        // `Bounded::pow`: the value a library call per lane (lavapipe's own
-        // `pow` is a polynomial), the bound in vectors. An inexact exponent
+        // `Bounded::pow` in vectors. An inexact exponent
         // (never in the corpus: it is a uniform) takes `Bounded::pow` whole.
         let (x, e, n) = (self.v, self.e, y.v);
         if (y.e.above(s(0.0)) & x.above(s(0.0))).any() {
             return self.each(|x, i| x.pow(y.lane(i), p));
         }
-        let v = F64s(std::array::from_fn(|i| lavapipe_pow(x.0[i], n.0[i])));
+        // `lavapipe_pow`: the same steps over 8 lanes, the library where
+        // they do not apply.
+        let (mut v, ok) = pow_core(x, n);
+        for i in (0..LANES).filter(|&i| !ok.lane(i)) {
+            v.0[i] = lavapipe_pow(x.0[i], n.0[i]);
+        }
         let mut dx = pick(e.eq(s(0.0)), s(0.0), (n * v / (x - e) * e).abs());
         // The bound reaches 0: x^n anywhere in [0, x + e].
         let reach = !e.eq(s(0.0)) & (x - e).at_most(s(0.0));

@@ -13,7 +13,7 @@
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-use super::num::{Arith, Bounded, Cond, Mask, Profile, Real, Record, Track, U};
+use super::num::{maxnum, Arith, Bounded, Cond, Mask, Profile, Real, Record, Track, U};
 use super::shade::Terms;
 
 /// Pixels per lane group: 8 f64 is one AVX-512 register, two AVX ones.
@@ -193,7 +193,7 @@ impl Real for F64s {
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        each(|i| self.0[i].max(o.0[i]))
+        each(|i| maxnum(self.0[i], o.0[i]))
     }
     #[inline(always)]
     fn below(self, o: Self) -> Bools {
@@ -317,7 +317,7 @@ const DIVISION_K: f64 = 5.0 * U;
 #[inline(always)]
 fn quotient(av: f64, ae: f64, bv: f64, be: f64) -> (f64, f64) {
     let v = av / bv;
-    let den = (bv.abs() - be).max(0.0);
+    let den = maxnum(bv.abs() - be, 0.0);
     (v, (ae + v.abs() * be) / den)
 }
 
@@ -418,8 +418,8 @@ impl Arith for Lanes {
     fn sqrt(self) -> Self {
         Lanes::each(|i| {
             let (x, e) = (self.v.0[i], self.e.0[i]);
-            let v = x.max(0.0).sqrt();
-            let lo = (x - e).max(0.0).sqrt();
+            let v = maxnum(x, 0.0).sqrt();
+            let lo = maxnum(x - e, 0.0).sqrt();
             let d = pick(e == 0.0, 0.0, v - lo);
             (v, d + 9.0 * U * v)
         })
@@ -438,12 +438,12 @@ impl Arith for Lanes {
     fn max(self, o: Self) -> Self {
         Lanes::each(|i| {
             let (av, ae, bv, be) = (self.v.0[i], self.e.0[i], o.v.0[i], o.e.0[i]);
-            let v = av.max(bv);
-            let lo = (av - ae).max(bv - be);
-            let hi = (av + ae).max(bv + be);
+            let v = maxnum(av, bv);
+            let lo = maxnum(av - ae, bv - be);
+            let hi = maxnum(av + ae, bv + be);
             // Either may win, unless one surely does; a NaN bound: none.
             let nan = ae.is_nan() | be.is_nan();
-            let either = pick(nan, f64::INFINITY, (v - lo).max(hi - v));
+            let either = pick(nan, f64::INFINITY, maxnum(v - lo, hi - v));
             let e = pick(bv - be > av + ae, be, either);
             (v, pick(av - ae > bv + be, ae, e))
         })

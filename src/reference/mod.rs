@@ -632,29 +632,26 @@ impl<N: Num> Reference<N> {
                     .collect(),
             },
         };
-        let set_up: Vec<Result<Option<Tri>, RefError>> = mesh
+        let outside = |v: &u32| {
+            let w = &window[*v as usize];
+            !(0.0..=1.0).contains(&w.z) || w.inv_w <= 0.0
+        };
+        // A triangle partly outside, or wholly outside but not wholly in
+        // front of the eye, would be clipped: the first one is reported.
+        let clipped = |t: &[u32]| match t.iter().filter(|v| outside(v)).count() {
+            0 => false,
+            3 => t.iter().any(|&v| window[v as usize].inv_w <= 0.0),
+            _ => true,
+        };
+        if let Some(triangle) = mesh.indices.par_chunks_exact(3).position_first(clipped) {
+            return Err(RefError::Clipped { triangle });
+        }
+        let mut tris: Vec<Tri> = mesh
             .indices
             .par_chunks_exact(3)
-            .enumerate()
-            .map(|(i, t)| {
-                let idx = [t[0], t[1], t[2]];
-                let outside = |w: &WindowVertex| !(0.0..=1.0).contains(&w.z) || w.inv_w <= 0.0;
-                let n_out = idx
-                    .iter()
-                    .filter(|&&v| outside(&window[v as usize]))
-                    .count();
-                match n_out {
-                    0 => Ok(raster::setup(idx, &window, width, height)),
-                    3 if idx.iter().all(|&v| window[v as usize].inv_w > 0.0) => Ok(None),
-                    _ => Err(RefError::Clipped { triangle: i }),
-                }
-            })
+            .filter(|t| !t.iter().any(outside))
+            .filter_map(|t| raster::setup([t[0], t[1], t[2]], &window, width, height))
             .collect();
-        // The first clipped triangle is the one reported.
-        let mut tris = Vec::with_capacity(set_up.len());
-        for t in set_up {
-            tris.extend(t?);
-        }
         raster::link_edges(&mut tris, &window);
         let bands = height.div_ceil(BAND) as usize;
         let mut bins = vec![Vec::new(); bands];

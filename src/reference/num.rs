@@ -114,7 +114,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        f64::max(self, o)
+        maxnum(self, o)
     }
     #[inline(always)]
     fn below(self, o: Self) -> bool {
@@ -273,7 +273,7 @@ impl Arith for f64 {
         1.0 / f64::sqrt(self)
     }
     fn max(self, o: Self) -> Self {
-        f64::max(self, o)
+        maxnum(self, o)
     }
     fn pow(self, y: Self, _: &Profile) -> Self {
         lavapipe_pow(self, y)
@@ -320,15 +320,112 @@ impl Arith for f32 {
     }
 }
 
+/// `max` as x86-64's `maxsd` with `o` second computes it: IEEE maxNum (the
+/// other operand where one is NaN) and `a` where they compare equal
+/// (signed zeros). `f64::max` leaves that choice to the compiler, which
+/// makes it differ between builds; the AVX-512 lanes do the same.
+#[inline(always)]
+pub fn maxnum(a: f64, o: f64) -> f64 {
+    if o > a || a.is_nan() {
+        o
+    } else {
+        a
+    }
+}
+
 /// `pow` as the devices of the notes define it: `exp2(y * log2(x))`, so
 /// `pow(0, y) = 0` for every `y` (lavapipe; IEEE `powf(0, 0)` is 1, which is
 /// why `pow(0, 0)` is a hard case, undefined by the specification).
+///
+/// [`pow_core`] where it applies (a positive normal `x`, `|y log2 x| <=
+/// 1000`: every lit pixel), else the C library: the AVX-512 lanes run the
+/// same steps over 8 lanes, so that both give the same value bit for bit.
 pub(super) fn lavapipe_pow(x: f64, y: f64) -> f64 {
-    if x == 0.0 {
-        0.0
-    } else {
-        x.powf(y)
+    match pow_core(x, y) {
+        (v, true) => v,
+        _ if x == 0.0 => 0.0,
+        _ => x.powf(y),
     }
+}
+
+/// What [`pow_core`] needs of a number type beyond [`Real`]: exact steps
+/// (no rounding), which the AVX-512 lanes have as single instructions.
+pub trait Pow: Real {
+    /// The nearest integer, ties to even.
+    fn round_even(self) -> Self;
+    /// `(m, k)` with `self = m * 2^k` and `1 <= m < 2`, for a positive
+    /// normal `self` (anything elsewhere).
+    fn split(self) -> (Self, Self);
+    /// `self * 2^k` for an integer `|k| <= 1000` (anything elsewhere).
+    fn scale2(self, k: Self) -> Self;
+}
+
+impl Pow for f64 {
+    #[inline(always)]
+    fn round_even(self) -> Self {
+        self.round_ties_even()
+    }
+    #[inline(always)]
+    fn split(self) -> (Self, Self) {
+        let b = self.to_bits();
+        let k = ((b >> 52) & 0x7ff) as i64 - 1023;
+        let m = f64::from_bits((b & ((1 << 52) - 1)) | (1023 << 52));
+        (m, k as f64)
+    }
+    #[inline(always)]
+    fn scale2(self, k: Self) -> Self {
+        // (Clamped: the cast and the bias stay in range for any `k`.)
+        let k = k.clamp(-1022.0, 1023.0) as i64;
+        self * f64::from_bits(((k + 1023) as u64) << 52)
+    }
+}
+
+/// `1/j!` for the exponential's series.
+const INV_FACTORIAL: [f64; 14] = {
+    let mut c = [1.0; 14];
+    let mut j = 1;
+    while j < 14 {
+        c[j] = c[j - 1] / j as f64;
+        j += 1;
+    }
+    c
+};
+
+/// `x^y = 2^(y log2 x)` in f64 for a positive normal `x` with `|y log2 x|
+/// <= 1000` (the mask: where it is false the value is anything).
+///
+/// `log2 x = k + ln(m) / ln 2` with `m` in `[sqrt(1/2), sqrt(2))` and `ln m =
+/// 2 atanh(s)`, `s = (m - 1) / (m + 1)`, `|s| < 0.172`, its odd series to
+/// `s^21` (the rest below 1e-18 relative); `2^t = 2^n e^(f ln 2)` with `n`
+/// the nearest integer, `f = t - n` exact, and `e^g`'s Taylor series to
+/// `g^13` (`|g| <= 0.347`: the rest below 5e-18). A few ULP of `log2 x`,
+/// scaled by `t` and by `ln 2`: a relative error below `1e-15 + 1e-15 |t|`
+/// (at most 1e-12), far inside the f32 half-ULP (6e-8) that every
+/// `Bounded` operation allows.
+#[inline(always)]
+pub(super) fn pow_core<F: Pow>(x: F, y: F) -> (F, F::Mask) {
+    let c = F::splat;
+    let (m, k) = x.split();
+    let big = m.above(c(std::f64::consts::SQRT_2));
+    let m = F::select(big, m * c(0.5), m);
+    let k = F::select(big, k + c(1.0), k);
+    let s = (m - c(1.0)) / (m + c(1.0));
+    let s2 = s * s;
+    let mut q = c(2.0 / 21.0);
+    for j in (1..10).rev() {
+        q = q * s2 + c(2.0 / f64::from(2 * j + 1));
+    }
+    let ln_m = c(2.0) * s + s * s2 * q;
+    let t = y * (k + ln_m * c(std::f64::consts::LOG2_E));
+    let n = t.round_even();
+    let g = (t - n) * c(std::f64::consts::LN_2);
+    let mut e = c(INV_FACTORIAL[13]);
+    for &cj in INV_FACTORIAL[..13].iter().rev() {
+        e = e * g + c(cj);
+    }
+    let ok =
+        c(f64::MIN_POSITIVE).at_most(x) & x.below(c(f64::INFINITY)) & t.abs().at_most(c(1000.0));
+    (e.scale2(n), ok)
 }
 
 /// An f64 value and a bound of the absolute error of the f32 device value.
@@ -409,7 +506,7 @@ impl Div for Bounded {
         let v = self.v / o.v;
         // First order in the operands' errors, the denominator at its
         // smallest; then 2.5 ULP (5 U) for the division itself.
-        let den = (o.v.abs() - o.e).max(0.0);
+        let den = maxnum(o.v.abs() - o.e, 0.0);
         let e = (self.e + v.abs() * o.e) / den;
         Self::within(v, e, 5.0 * U)
     }
@@ -455,9 +552,9 @@ impl Arith for Bounded {
         self.e
     }
     fn sqrt(self) -> Self {
-        let v = self.v.max(0.0).sqrt();
+        let v = maxnum(self.v, 0.0).sqrt();
         // d sqrt(x) = dx / (2 sqrt(x)); at the smallest x within the bound.
-        let lo = (self.v - self.e).max(0.0).sqrt();
+        let lo = maxnum(self.v - self.e, 0.0).sqrt();
         let e = if self.e == 0.0 { 0.0 } else { v - lo };
         // Vulkan: sqrt is inherited from 1/inversesqrt: 2 ULP + 2.5 ULP.
         Self::new(v, e + 9.0 * U * v)
@@ -489,12 +586,12 @@ impl Arith for Bounded {
             // the highs] (never below the larger low: a guard such as
             // `max(x, 1e-6)` keeps its floor).
             if self.e.is_nan() || o.e.is_nan() {
-                return Self::new(self.v.max(o.v), f64::INFINITY);
+                return Self::new(maxnum(self.v, o.v), f64::INFINITY);
             }
-            let v = self.v.max(o.v);
-            let lo = (self.v - self.e).max(o.v - o.e);
-            let hi = (self.v + self.e).max(o.v + o.e);
-            Self::new(v, (v - lo).max(hi - v))
+            let v = maxnum(self.v, o.v);
+            let lo = maxnum(self.v - self.e, o.v - o.e);
+            let hi = maxnum(self.v + self.e, o.v + o.e);
+            Self::new(v, maxnum(v - lo, hi - v))
         }
     }
     fn pow(self, y: Self, p: &Profile) -> Self {
@@ -521,7 +618,7 @@ impl Arith for Bounded {
     }
     fn anywhere_in(self, lo: f64, hi: f64) -> Self {
         let v = self.v.clamp(lo, hi);
-        Self::new(v, (v - lo).max(hi - v))
+        Self::new(v, maxnum(v - lo, hi - v))
     }
     fn acos(self, p: &Profile) -> Self {
         let x = self.v;
@@ -535,7 +632,7 @@ impl Arith for Bounded {
         } else if near >= 1.0 {
             let lo = (x + self.e).clamp(-1.0, 1.0).acos();
             let hi = (x - self.e).clamp(-1.0, 1.0).acos();
-            (v - lo).max(hi - v)
+            maxnum(v - lo, hi - v)
         } else {
             self.e / (1.0 - near * near).sqrt()
         };
@@ -547,6 +644,43 @@ impl Arith for Bounded {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pow_is_the_library_s_to_its_stated_error() {
+        // Bases over (0, 2] (n.h, with rounding above 1) and far below,
+        // exponents of every shininess (a fixed xorshift sequence).
+        let mut r = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            (r >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let x = match i % 3 {
+                0 => 2.0 * next(),
+                1 => next().powi(8),
+                _ => 1.0 - next() * 1e-6,
+            };
+            let y = [1.0, 2.0, 5.0, 32.0, 128.0, 0.5, 7.3][i % 7] * (0.5 + next());
+            let (v, ok) = pow_core(x, y);
+            let t = y * x.log2();
+            assert_eq!(ok, x >= f64::MIN_POSITIVE && t.abs() <= 1000.0, "{x} {y}");
+            if !ok {
+                continue;
+            }
+            let rel = ((v - x.powf(y)) / x.powf(y)).abs();
+            assert!(rel <= 1e-15 + 1e-15 * t.abs(), "{x}^{y}: {v} ({rel:e})");
+            worst = worst.max(rel);
+        }
+        // The exact cases: 1 to any power, any base to the 0th.
+        assert_eq!(pow_core(1.0, 37.5), (1.0, true));
+        assert_eq!(pow_core(0.3, 0.0), (1.0, true));
+        assert_eq!(lavapipe_pow(0.0, 0.0), 0.0);
+        assert!(lavapipe_pow(-0.5, 0.5).is_nan());
+        assert!(worst > 0.0 && worst < 1e-12, "{worst:e}");
+    }
 
     #[test]
     fn rounding_is_half_an_ulp_per_operation() {

@@ -239,30 +239,51 @@ pub fn combine(lambda: &[Plane; 3], v: [f64; 3]) -> Plane {
 /// (by snapped endpoint positions, so patch borders with duplicated
 /// vertices count as shared).
 pub fn link_edges(tris: &mut [Tri], w: &[WindowVertex]) {
-    type Point = (i64, i64);
-    let pos = |i: u32| (w[i as usize].fx, w[i as usize].fy);
-    // Every edge by its endpoints (the smaller first), with where it runs
-    // from; sorted, the edges sharing endpoints are neighbours in the list.
-    let mut edges: Vec<((Point, Point), Point, u32, u8)> = Vec::with_capacity(tris.len() * 3);
-    for (ti, t) in tris.iter().enumerate() {
+    // Vertices numbered by snapped position (equal positions, one number).
+    let mut order: Vec<u32> = (0..w.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| (w[i as usize].fx, w[i as usize].fy));
+    let mut id = vec![0u32; w.len()];
+    let mut n = 0;
+    for (k, &i) in order.iter().enumerate() {
+        let at = |i: u32| (w[i as usize].fx, w[i as usize].fy);
+        if k > 0 && at(i) != at(order[k - 1]) {
+            n += 1;
+        }
+        id[i as usize] = n;
+    }
+    let ends = |t: &Tri, k: usize| (id[t.v[k] as usize], id[t.v[(k + 1) % 3] as usize]);
+    // Every edge listed at its smaller endpoint (a counting sort): the
+    // other endpoint, where it runs from, its triangle and edge.
+    let mut start = vec![0u32; n as usize + 3];
+    for t in tris.iter() {
         for k in 0..3 {
-            let (a, b) = (pos(t.v[k]), pos(t.v[(k + 1) % 3]));
-            edges.push(((a.min(b), a.max(b)), a, ti as u32, k as u8));
+            let (a, b) = ends(t, k);
+            start[a.min(b) as usize + 2] += 1;
         }
     }
-    edges.sort_unstable_by_key(|e| e.0);
-    for t in tris.iter_mut() {
-        t.open = [true; 3];
+    for i in 2..start.len() {
+        start[i] += start[i - 1];
+    }
+    let mut edges = vec![(0u32, 0u32, 0u32); tris.len() * 3];
+    for (ti, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = ends(t, k);
+            let slot = &mut start[a.min(b) as usize + 1];
+            edges[*slot as usize] = (a.max(b), a, ti as u32);
+            *slot += 1;
+        }
     }
     // The side of the edge a triangle's third vertex lies on (all
     // triangles are oriented, so a neighbour across the edge runs it the
     // other way).
-    for group in edges.chunk_by(|a, b| a.0 == b.0) {
-        for &(_, from, ti, k) in group {
-            if group.iter().any(|&(_, f, tj, _)| tj != ti && f != from) {
-                tris[ti as usize].open[k as usize] = false;
-            }
-        }
+    for (ti, t) in tris.iter_mut().enumerate() {
+        t.open = std::array::from_fn(|k| {
+            let (a, b) = ends(t, k);
+            let lo = a.min(b) as usize;
+            let at = &edges[start[lo] as usize..start[lo + 1] as usize];
+            !at.iter()
+                .any(|&(hi, from, tj)| hi == a.max(b) && tj != ti as u32 && from != a)
+        });
     }
 }
 
@@ -600,6 +621,45 @@ mod tests {
             }
         }
         assert!(kept > 10_000, "{kept}");
+    }
+
+    #[test]
+    fn an_edge_is_shared_only_with_a_neighbour_on_its_other_side() {
+        // A quad of two triangles whose diagonal's ends are duplicated
+        // vertices (a patch seam), and a third triangle lying over the
+        // first, on the same side of their common edge.
+        let w = [
+            vert(1.0, 1.0),
+            vert(9.0, 1.0),
+            vert(9.0, 9.0),
+            vert(1.0, 9.0),
+            vert(1.0, 1.0),
+            vert(9.0, 9.0),
+            vert(5.0, 4.0),
+        ];
+        let mut tris: Vec<Tri> = [[0, 1, 2], [4, 5, 3], [0, 1, 6]]
+            .into_iter()
+            .map(|i| setup(i, &w, 16, 16).unwrap())
+            .collect();
+        link_edges(&mut tris, &w);
+        let open = |t: &Tri, a: usize, b: usize| {
+            let at = |i: u32| (w[i as usize].fx, w[i as usize].fy);
+            let (pa, pb) = (at(a as u32), at(b as u32));
+            let k = (0..3)
+                .find(|&k| {
+                    let e = (at(t.v[k]), at(t.v[(k + 1) % 3]));
+                    e == (pa, pb) || e == (pb, pa)
+                })
+                .unwrap();
+            t.open[k]
+        };
+        // The diagonal is shared; the quad's border is not.
+        assert!(!open(&tris[0], 0, 2) && !open(&tris[1], 4, 5));
+        assert!(open(&tris[0], 0, 1) && open(&tris[0], 1, 2));
+        assert!(open(&tris[1], 5, 3) && open(&tris[1], 3, 4));
+        // The edge 0-1 of the overlapping triangle runs the same way as the
+        // first triangle's: no neighbour across it.
+        assert!(open(&tris[2], 0, 1) && open(&tris[2], 1, 6));
     }
 
     #[test]
