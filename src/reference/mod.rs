@@ -754,18 +754,42 @@ impl<N: Num> Reference<N> {
             _ => None,
         };
         for row in 0..out.rows {
-            for px in 0..self.width {
+            let mut px = 0;
+            while px < self.width {
                 let pixel = (row * self.width + px) as usize;
-                if cover.empty(pixel) {
+                let run = cover.empty_run(pixel, ((row + 1) * self.width) as usize);
+                if run > 0 {
                     // (Most of a frame, usually: no triangle comes near.)
-                    out.pixels.push(RefPixel {
+                    let p = RefPixel {
                         first: out.alts.len() as u32,
                         ..RefPixel::default()
+                    };
+                    out.pixels.extend(std::iter::repeat_n(p, run));
+                    px += run as u32;
+                    continue;
+                }
+                let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
+                px += 1;
+                if let (Some(lanes), Some((tri, edge))) = (lanes, cover.sole(pixel, next_extra)) {
+                    // `coverage` of a sole winner; lit later with its lane
+                    // group (which gives it its alternatives).
+                    pending.push(Pending {
+                        pixel: out.pixels.len() as u32,
+                        tri,
+                        x,
+                        y,
                     });
+                    out.pixels.push(RefPixel {
+                        covered: true,
+                        edge,
+                        ..RefPixel::default()
+                    });
+                    if pending.len() == lanes::LANES {
+                        self.flush(lanes, &mut pending, out);
+                    }
                     continue;
                 }
                 cover.resolve(pixel, &mut next_extra, &mut visible);
-                let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
                 match (lanes, visible.accepted.as_slice()) {
                     (Some(lanes), &[tri]) => {
                         // Lit later with its lane group (which gives it

@@ -476,10 +476,27 @@ impl BandCoverage {
         }
     }
 
-    /// Whether no triangle comes near `pixel` (it shows the background).
+    /// How many pixels from `pixel` on (up to `end`) no triangle comes near.
     #[inline]
-    pub fn empty(&self, pixel: usize) -> bool {
-        self.flags[pixel] & ANY == 0
+    pub fn empty_run(&self, pixel: usize, end: usize) -> usize {
+        self.flags[pixel..end]
+            .iter()
+            .position(|f| f & ANY != 0)
+            .unwrap_or(end - pixel)
+    }
+
+    /// The winner of `pixel` where it is all the device may show (no other
+    /// triangle near, the background surely covered), with whether it is
+    /// near an edge: what [`Self::resolve`] gives there, without building
+    /// a [`Visible`] (most covered pixels).
+    #[inline]
+    pub fn sole(&self, pixel: usize, next_extra: usize) -> Option<(u32, bool)> {
+        let flags = self.flags[pixel];
+        let here = &self.px[pixel];
+        let extra = self.extras.get(next_extra).map(|e| e.pixel as usize);
+        let background = here.sure_z.is_infinite() && flags & OPEN != 0;
+        (flags & ANY != 0 && here.winner != NONE && extra != Some(pixel) && !background)
+            .then_some((here.winner, flags & WINNER_NEAR_EDGE != 0))
     }
 
     /// What the device may show at `pixel`; `next_extra` is the caller's
