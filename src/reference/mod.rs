@@ -653,6 +653,7 @@ impl<N: Num> Reference<N> {
             .filter_map(|t| raster::setup([t[0], t[1], t[2]], &window, width, height))
             .collect();
         raster::link_edges(&mut tris, &window);
+        raster::defer_far_side(&mut tris, &window);
         let bands = height.div_ceil(BAND) as usize;
         let mut bins = vec![Vec::new(); bands];
         for (i, t) in tris.iter().enumerate() {
@@ -980,26 +981,35 @@ impl<N: Num> Reference<N> {
             vs: &vs,
             bary,
         });
-        for (i, q) in pending.drain(..).enumerate() {
+        // (The count of lane-lit pixels kept in a register, and room made
+        // once: this loop is a store per field.)
+        let mut lit = 0;
+        out.alts.reserve(pending.len());
+        for (i, q) in pending.iter().enumerate() {
             let sliver = raster::PLANE_K * num::U * L::real(&gw, i) > 1e-3;
-            let p = &mut out.pixels[q.pixel as usize];
-            p.first = out.alts.len() as u32;
+            let first = out.alts.len();
             if L::slow(&ctx, i) || sliver {
                 let t = &self.tris[q.tri as usize];
                 let (unsure, hard) = self.shade_at(t, q.x, q.y, &mut out.alts);
+                let p = &mut out.pixels[q.pixel as usize];
                 p.ambiguous |= unsure;
                 p.hard |= hard;
-                p.count = (out.alts.len() - p.first as usize) as u16;
+                p.first = first as u32;
+                p.count = (out.alts.len() - first) as u16;
             } else {
-                out.lane_lit += 1;
+                lit += 1;
                 out.alts.push(Alt {
                     value: shade::v4(|k| c[k].lane(i).v),
                     bound: shade::v4(|k| c[k].lane(i).e),
                     terms: terms[i],
                 });
+                let p = &mut out.pixels[q.pixel as usize];
+                p.first = first as u32;
                 p.count = 1;
             }
         }
+        out.lane_lit += lit;
+        pending.clear();
     }
 
     /// The values of one triangle at a pixel centre, textured where the

@@ -93,6 +93,10 @@ pub struct Tri {
     pub z: Plane,
     /// Interpolated `1/w`.
     pub w: Plane,
+    /// Its vertices were turned to orient it (clockwise on the screen).
+    pub flipped: bool,
+    /// Drawn after the rest of its bin ([`defer_far_side`]).
+    pub deferred: bool,
     /// Pixel bounds, inclusive, expanded by the margin.
     pub x0: u32,
     pub x1: u32,
@@ -141,6 +145,33 @@ impl Tri {
             }
         }
         (lo <= hi).then_some((lo as u32, hi as u32))
+    }
+
+    /// The pixels `a..b` of row `py` within `lo..=hi` where every edge
+    /// function is at least `inner`: exactly those (the span's bounds
+    /// may take in a pixel more at an end; each end is tested and moved
+    /// in). Empty as `hi + 1..hi + 1`.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn interior(&self, py: u32, inner: &[i64; 3], lo: u32, hi: u32) -> (u32, u32) {
+        let none = (hi + 1, hi + 1);
+        let Some((a, b)) = self.span(py, &inner.map(|n| -(n as f64))) else {
+            return none;
+        };
+        let inside = |px: u32| {
+            let e = self.edges(px, py);
+            (0..3).all(|k| e[k] >= inner[k])
+        };
+        let (mut a, mut b) = (i64::from(a.max(lo)), i64::from(b.min(hi)));
+        while a <= b && !inside(a as u32) {
+            a += 1;
+        }
+        while b >= a && !inside(b as u32) {
+            b -= 1;
+        }
+        if a > b {
+            return none;
+        }
+        (a as u32, b as u32 + 1)
     }
 }
 
@@ -200,6 +231,8 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
         topleft,
         len,
         open: [true; 3],
+        flipped: area < 0,
+        deferred: false,
         lambda,
         z: plane(p.map(|q| f64::from(q.z))),
         w: plane(p.map(|q| f64::from(q.inv_w))),
@@ -208,6 +241,31 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
         y0: y0 as u32,
         y1: y1 as u32,
     })
+}
+
+/// Marks the triangles of one orientation to be drawn after the rest of
+/// their bin: the side whose vertices lie farther on average (of a closed
+/// mesh, the back faces), which then mostly land behind what already
+/// surely covers and cost a depth comparison per pixel. The first pass
+/// gives the same result in any order (its winner is the least
+/// `(z, triangle)`, the rest are sets) as long as no depth is NaN; with a
+/// non-finite depth plane nothing is deferred.
+pub fn defer_far_side(tris: &mut [Tri], w: &[WindowVertex]) {
+    let finite = |t: &Tri| [t.z.a0, t.z.dx, t.z.dy].iter().all(|v| v.is_finite());
+    if !tris.iter().all(finite) {
+        return;
+    }
+    let mut sum = [(0.0, 0u32); 2];
+    for t in tris.iter() {
+        let s = &mut sum[usize::from(t.flipped)];
+        s.0 += t.v.iter().map(|&v| f64::from(w[v as usize].z)).sum::<f64>();
+        s.1 += 3;
+    }
+    let mean = sum.map(|(z, n)| z / f64::from(n.max(1)));
+    let far = mean[1] > mean[0];
+    for t in tris.iter_mut() {
+        t.deferred = t.flipped == far;
+    }
 }
 
 /// The planes of the three screen-space barycentrics, from the unsnapped
@@ -307,6 +365,16 @@ struct Extra {
     near_edge: bool,
 }
 
+/// The values of one row of a triangle that every pixel of it uses.
+struct Row {
+    ti: u32,
+    /// The band's index of the row's pixel 0.
+    pixel0: u32,
+    /// The row's centre.
+    y: f64,
+    z_slope: f64,
+}
+
 /// What the first pass keeps of a pixel.
 #[derive(Debug, Clone, Copy)]
 struct PixelState {
@@ -367,7 +435,16 @@ impl BandCoverage {
         self.flags.clear();
         self.flags.resize(n, 0);
         for &ti in bin {
-            self.triangle(&tris[ti as usize], ti, width, y0, rows);
+            let t = &tris[ti as usize];
+            if !t.deferred {
+                self.triangle(t, ti, width, y0, rows);
+            }
+        }
+        for &ti in bin {
+            let t = &tris[ti as usize];
+            if t.deferred {
+                self.triangle(t, ti, width, y0, rows);
+            }
         }
         for s in &self.samples {
             let p = s.pixel as usize;
@@ -395,85 +472,139 @@ impl BandCoverage {
         // `|E| < ceil(thr)`.
         let least = thr.map(|t| (-t).ceil() as i64);
         let near = thr.map(|t| t.ceil() as i64);
+        // Inside by more than the margin (and strictly inside): what most
+        // of a triangle's pixels are, visited without the edge tests.
+        let inner = near.map(|n| n.max(1));
         let z_slope = (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL);
         for py in t.y0.max(y0)..=t.y1.min(y0 + rows - 1) {
             let Some((lo, hi)) = t.span(py, &thr) else {
                 continue;
             };
-            let y = f64::from(py) + 0.5;
-            let row = (py - y0) * width;
-            let mut e = t.edges(lo, py);
-            let step = t.a.map(|a| a << 8);
-            for px in lo..=hi {
-                let here = e;
-                for k in 0..3 {
-                    e[k] += step[k];
-                }
-                if (0..3).any(|k| here[k] < least[k]) {
-                    continue;
-                }
-                let strict = (0..3).all(|k| here[k] > 0 || (here[k] == 0 && t.topleft[k]));
-                let nears: [bool; 3] = std::array::from_fn(|k| here[k].abs() < near[k]);
-                let near_edge = nears[0] | nears[1] | nears[2];
-                let near_open = (0..3).any(|k| nears[k] && t.open[k]);
-                let x = f64::from(px) + 0.5;
-                let z = t.z.at(x, y);
-                let z_err = PLANE_K * super::num::U * t.z.magnitude(x, y);
-                let pixel = row + px;
-                let p = pixel as usize;
-                let mut flags = self.flags[p];
-                if flags & ANY == 0 {
-                    self.px[p] = PixelState::NEW;
-                    flags = ANY;
-                }
-                let here = &mut self.px[p];
-                if near_open {
-                    flags |= OPEN;
-                }
-                // The sample to keep (this one, or the winner it displaces).
-                let mut keep = Sample {
+            let row = Row {
+                ti,
+                pixel0: (py - y0) * width,
+                y: f64::from(py) + 0.5,
+                z_slope,
+            };
+            let (ia, ib) = t.interior(py, &inner, lo, hi);
+            self.edge_run(t, &row, py, lo, ia, &least, &near);
+            for px in ia..ib {
+                self.visit(t, &row, px, true, false, false);
+            }
+            self.edge_run(t, &row, py, ib, hi + 1, &least, &near);
+        }
+    }
+
+    /// Pixels `from..to` of a row, each tested against the edges.
+    #[allow(clippy::too_many_arguments)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn edge_run(
+        &mut self,
+        t: &Tri,
+        row: &Row,
+        py: u32,
+        from: u32,
+        to: u32,
+        least: &[i64; 3],
+        near: &[i64; 3],
+    ) {
+        if from >= to {
+            return;
+        }
+        let mut e = t.edges(from, py);
+        let step = t.a.map(|a| a << 8);
+        for px in from..to {
+            let here = e;
+            for k in 0..3 {
+                e[k] += step[k];
+            }
+            if (0..3).any(|k| here[k] < least[k]) {
+                continue;
+            }
+            let strict = (0..3).all(|k| here[k] > 0 || (here[k] == 0 && t.topleft[k]));
+            let nears: [bool; 3] = std::array::from_fn(|k| here[k].abs() < near[k]);
+            let near_edge = nears[0] | nears[1] | nears[2];
+            let near_open = (0..3).any(|k| nears[k] && t.open[k]);
+            self.visit(t, row, px, strict, near_edge, near_open);
+        }
+    }
+
+    /// The first pass at one pixel of a triangle that comes near it.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn visit(
+        &mut self,
+        t: &Tri,
+        row: &Row,
+        px: u32,
+        strict: bool,
+        near_edge: bool,
+        near_open: bool,
+    ) {
+        let x = f64::from(px) + 0.5;
+        let z = t.z.at(x, row.y);
+        let z_err = PLANE_K * super::num::U * t.z.magnitude(x, row.y);
+        let pixel = row.pixel0 + px;
+        let p = pixel as usize;
+        let mut flags = self.flags[p];
+        if flags & ANY == 0 {
+            self.px[p] = PixelState::NEW;
+            flags = ANY;
+        } else if z - z_err > self.px[p].sure_z {
+            // Behind what surely covers: it changes nothing here (it is
+            // behind the winner too, and `OPEN` only matters where nothing
+            // surely covers).
+            return;
+        }
+        let here = &mut self.px[p];
+        if near_open {
+            flags |= OPEN;
+        }
+        // The sample to keep (this one, or the winner it displaces).
+        let mut keep = Sample {
+            pixel,
+            tri: row.ti,
+            z,
+            z_err,
+            near_edge,
+        };
+        if strict {
+            // The device's winner is the nearest, the first drawn of equal
+            // depths: the least `(z, triangle)`, in whatever order the
+            // triangles come ([`defer_far_side`]).
+            let first = z == here.winner_z && row.ti < here.winner;
+            if z < here.winner_z || here.winner == NONE || first {
+                keep = Sample {
                     pixel,
-                    tri: ti,
-                    z,
-                    z_err,
-                    near_edge,
+                    tri: here.winner,
+                    z: here.winner_z,
+                    z_err: here.winner_z_err,
+                    near_edge: flags & WINNER_NEAR_EDGE != 0,
                 };
-                if strict {
-                    if z < here.winner_z || here.winner == NONE {
-                        keep = Sample {
-                            pixel,
-                            tri: here.winner,
-                            z: here.winner_z,
-                            z_err: here.winner_z_err,
-                            near_edge: flags & WINNER_NEAR_EDGE != 0,
-                        };
-                        here.winner = ti;
-                        here.winner_z = z;
-                        here.winner_z_err = z_err;
-                        flags = if near_edge {
-                            flags | WINNER_NEAR_EDGE
-                        } else {
-                            flags & !WINNER_NEAR_EDGE
-                        };
-                    }
-                    // A strict sample whose near edges are all shared: it,
-                    // or its neighbour across the edge (at the same depth
-                    // there), surely covers.
-                    if !near_open {
-                        here.sure_z = here.sure_z.min(z + z_err + z_slope);
-                    }
-                }
-                let sure_z = here.sure_z;
-                self.flags[p] = flags;
-                // Behind what surely covers now, it is behind in the end
-                // (that depth only comes nearer): never shown, not kept.
-                // (A pixel's first winner displaces nothing.)
-                if keep.tri == NONE || keep.z - keep.z_err >= sure_z {
-                    continue;
-                }
-                self.samples.push(keep);
+                here.winner = row.ti;
+                here.winner_z = z;
+                here.winner_z_err = z_err;
+                flags = if near_edge {
+                    flags | WINNER_NEAR_EDGE
+                } else {
+                    flags & !WINNER_NEAR_EDGE
+                };
+            }
+            // A strict sample whose near edges are all shared: it, or its
+            // neighbour across the edge (at the same depth there), surely
+            // covers.
+            if !near_open {
+                here.sure_z = here.sure_z.min(z + z_err + row.z_slope);
             }
         }
+        let sure_z = here.sure_z;
+        self.flags[p] = flags;
+        // Behind what surely covers now, it is behind in the end (that
+        // depth only comes nearer): never shown, not kept. (A pixel's
+        // first winner displaces nothing.)
+        if keep.tri == NONE || keep.z - keep.z_err >= sure_z {
+            return;
+        }
+        self.samples.push(keep);
     }
 
     /// How many pixels from `pixel` on (up to `end`) no triangle comes near.
@@ -638,6 +769,111 @@ mod tests {
             }
         }
         assert!(kept > 10_000, "{kept}");
+    }
+
+    #[test]
+    fn a_row_interior_is_exactly_the_pixels_inside_by_more_than_the_margin() {
+        // The fast run of `triangle` skips the edge tests: it must hold
+        // every pixel that passes them strictly and far from every edge,
+        // and no other.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |m: f32| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 100_000) as f32 / 100_000.0 * m
+        };
+        let mut inside = 0;
+        for _ in 0..500 {
+            let s = if next(1.0) < 0.5 { 4.0 } else { 40.0 };
+            let (cx, cy) = (next(20.0), next(20.0));
+            let w = [0, 1, 2].map(|_| vert(cx + next(s), cy + next(s)));
+            let Some(t) = setup([0, 1, 2], &w, 64, 64) else {
+                continue;
+            };
+            let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+            let inner = thr.map(|t| (t.ceil() as i64).max(1));
+            for py in t.y0..=t.y1 {
+                let Some((lo, hi)) = t.span(py, &thr) else {
+                    continue;
+                };
+                let (a, b) = t.interior(py, &inner, lo, hi);
+                assert!(lo <= a && a <= b && b <= hi + 1, "{a}..{b} in {lo}..={hi}");
+                for px in lo..=hi {
+                    let e = t.edges(px, py);
+                    let far = (0..3).all(|k| e[k] > 0 && e[k].abs() >= inner[k]);
+                    assert_eq!(far, (a..b).contains(&px), "pixel {px},{py}, {a}..{b}");
+                    inside += usize::from(far);
+                }
+            }
+        }
+        assert!(inside > 10_000, "{inside}");
+    }
+
+    #[test]
+    fn the_first_pass_gives_the_same_coverage_whichever_triangles_it_defers() {
+        // Overlapping triangles of both orientations at a few depths (ties
+        // included), some sharing vertices (shared edges): deferring any of
+        // them to the end of the bin must not change what any pixel may
+        // show.
+        let mut x = 0x0bad_5eed_1234_5678u64;
+        let mut next = |m: f32| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 100_000) as f32 / 100_000.0 * m
+        };
+        let (width, rows) = (32, 16);
+        let (mut deferred, mut overlaps) = (0, 0);
+        for _ in 0..60 {
+            let mut w = Vec::new();
+            for _ in 0..24 {
+                let z = (next(3.0).floor() + 1.0) / 4.0;
+                let (cx, cy) = (next(28.0), next(14.0));
+                for _ in 0..3 {
+                    let z = if next(1.0) < 0.3 { next(1.0) } else { z };
+                    w.push(WindowVertex {
+                        z,
+                        ..vert(cx + next(10.0), cy + next(10.0))
+                    });
+                }
+            }
+            let idx = |i: u32| {
+                // Every fourth triangle takes a vertex of the one before.
+                let v = [3 * i, 3 * i + 1, 3 * i + 2];
+                if i % 4 == 3 {
+                    [v[0], v[1], v[2] - 3]
+                } else {
+                    v
+                }
+            };
+            let mut tris: Vec<Tri> = (0..24)
+                .filter_map(|i| setup(idx(i), &w, width, 64))
+                .collect();
+            link_edges(&mut tris, &w);
+            let bin: Vec<u32> = (0..tris.len() as u32)
+                .filter(|&i| tris[i as usize].y0 < rows)
+                .collect();
+            let visible = |tris: &[Tri]| {
+                let mut c = BandCoverage::default();
+                c.fill(tris, &bin, width, 0, rows);
+                let (mut next_extra, mut v) = (0, Visible::default());
+                (0..(width * rows) as usize)
+                    .map(|p| {
+                        c.resolve(p, &mut next_extra, &mut v);
+                        v.clone()
+                    })
+                    .collect::<Vec<_>>()
+            };
+            let in_order = visible(&tris);
+            overlaps += in_order.iter().filter(|v| v.accepted.len() > 1).count();
+            for t in tris.iter_mut() {
+                t.deferred = next(1.0) < 0.5;
+                deferred += usize::from(t.deferred);
+            }
+            assert_eq!(in_order, visible(&tris));
+        }
+        assert!(deferred > 200 && overlaps > 100, "{deferred} {overlaps}");
     }
 
     #[test]
