@@ -93,18 +93,35 @@ impl<F: num::Real> Planes<F> {
     /// the terms of the device's plane-evaluation rounding.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn at(&self, x: F, y: F) -> Barycentrics<F> {
-        let q = shade::v3(|i| (self.a0[i] + self.dx[i] * x + self.dy[i] * y) * self.inv_w[i]);
+        // (Methods, not closures: a closure here is not always inlined
+        // into the lane group's build, and is then built without its
+        // vector extensions.)
+        let q = [self.q(0, x, y), self.q(1, x, y), self.q(2, x, y)];
         let rw = F::splat(1.0) / (q[0] + q[1] + q[2]);
-        // Rounding of the device's plane evaluation, per unit of |a_i|
-        // (triangle inequality over the barycentric planes), over 1/w.
-        let magnitude =
-            |i: usize| self.a0[i].abs() + (self.dx[i] * x).abs() + (self.dy[i] * y).abs();
-        let g = shade::v3(|i| self.inv_w[i] * magnitude(i) * rw.abs());
+        let g = [
+            self.g(0, x, y, rw),
+            self.g(1, x, y, rw),
+            self.g(2, x, y, rw),
+        ];
         Barycentrics {
-            b: shade::v3(|i| q[i] * rw),
+            b: [q[0] * rw, q[1] * rw, q[2] * rw],
             g,
             gw: g[0] + g[1] + g[2],
         }
+    }
+
+    /// Plane `i` at `(x, y)` over `w`.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn q(&self, i: usize, x: F, y: F) -> F {
+        (self.a0[i] + self.dx[i] * x + self.dy[i] * y) * self.inv_w[i]
+    }
+
+    /// Rounding of the device's evaluation of plane `i`, per unit of |a_i|
+    /// (triangle inequality over the barycentric planes), over 1/w.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn g(&self, i: usize, x: F, y: F, rw: F) -> F {
+        let magnitude = self.a0[i].abs() + (self.dx[i] * x).abs() + (self.dy[i] * y).abs();
+        self.inv_w[i] * magnitude * rw.abs()
     }
 
     /// `a` in the lanes of `m`, `b` elsewhere.
@@ -945,8 +962,13 @@ impl<N: Num> Reference<N> {
                 planes,
             );
         }
-        let centres = |f: fn(&Pending) -> f64| lanes::F64s(std::array::from_fn(|i| f(&at(i))));
-        let bary = planes.at(centres(|q| q.x), centres(|q| q.y));
+        // (A loop: `from_fn` over a function pointer was a call per lane.)
+        let (mut xs, mut ys) = ([0.0; LANES], [0.0; LANES]);
+        for i in 0..LANES {
+            let q = at(i);
+            (xs[i], ys[i]) = (q.x, q.y);
+        }
+        let bary = planes.at(lanes::F64s(xs), lanes::F64s(ys));
         let bary = Barycentrics {
             b: bary.b.map(|x| L::reals(x.0)),
             g: bary.g.map(|x| L::reals(x.0)),

@@ -106,6 +106,7 @@ pub struct Tri {
 
 impl Tri {
     /// Edge function values at pixel `(px, py)` (its centre, in fixed point).
+    #[cfg_attr(not(debug_assertions), inline(always))]
     pub fn edges(&self, px: u32, py: u32) -> [i64; 3] {
         let (x, y) = (i64::from(px) << 8, i64::from(py) << 8);
         std::array::from_fn(|k| self.a[k] * x + self.b[k] * y + self.c[k])
