@@ -762,6 +762,12 @@ impl<N: Num> Reference<N> {
         out.pixels.clear();
         out.alts.clear();
         out.lane_lit = 0;
+        // Room for the band at once (a pixel has one value, usually): a
+        // band's buffers are new where a thread starts a run of bands, and
+        // growing them was a copy each time.
+        let n = (self.width * out.rows) as usize;
+        out.pixels.reserve(n);
+        out.alts.reserve(n);
         let mut cover = std::mem::take(&mut out.coverage);
         cover.fill(&self.tris, &self.bins[b], self.width, out.y0, out.rows);
         let mut next_extra = 0;
@@ -980,17 +986,22 @@ impl<N: Num> Reference<N> {
             let b = vectors[tri(k).v[v] as usize][j][c];
             L::splat(Bounded::new(b.value(), b.bound()))
         };
-        let mut vs = [[[L::splat(Bounded::default()); 3]; 3]; 3];
-        for (v, vs) in vs.iter_mut().enumerate() {
-            for (j, vs) in vs.iter_mut().enumerate() {
-                for (c, x) in vs.iter_mut().enumerate() {
-                    *x = vertex(0, v, j, c);
+        // (Not cleared first: 3 KiB of stores per group, each overwritten.)
+        let mut slots = [[[std::mem::MaybeUninit::<L>::uninit(); 3]; 3]; 3];
+        for (v, slots) in slots.iter_mut().enumerate() {
+            for (j, slots) in slots.iter_mut().enumerate() {
+                for (c, slot) in slots.iter_mut().enumerate() {
+                    let mut x = vertex(0, v, j, c);
                     for (k, &(_, m)) in spans.iter().enumerate().skip(1) {
-                        *x = L::select(L::mask(m), vertex(k, v, j, c), *x);
+                        x = L::select(L::mask(m), vertex(k, v, j, c), x);
                     }
+                    slot.write(x);
                 }
             }
         }
+        // SAFETY: every slot is written above, and `MaybeUninit<L>` has the
+        // layout of `L` (so arrays of them have the same layout too).
+        let vs = unsafe { &*(&slots as *const _ as *const [[V3<L>; 3]; 3]) };
         let gw = bary.gw;
         let LaneOutput {
             colour: c,
@@ -1000,7 +1011,7 @@ impl<N: Num> Reference<N> {
             fx: &self.effects,
             frame,
             profile: &self.profile,
-            vs: &vs,
+            vs,
             bary,
         });
         // (The count of lane-lit pixels kept in a register, and room made
