@@ -490,8 +490,15 @@ mod tests {
             1e39,
             f64::INFINITY,
             f64::NAN,
+            // The ends of f32's normal range, either side, and an f64
+            // denormal.
+            f64::from(f32::MIN_POSITIVE),
+            f64::from(f32::MIN_POSITIVE).next_down(),
+            f64::from(f32::MAX),
+            f64::from(f32::MAX).next_up(),
+            5e-324,
         ];
-        let es = [0.0, 1e-8, 0.2, 2.0, f64::INFINITY, f64::NAN];
+        let es = [0.0, 1e-8, 0.2, 2.0, 1e300, f64::INFINITY, f64::NAN];
         vs.iter()
             .flat_map(|&v| es.iter().map(move |&e| Bounded::new(v, e)))
             .collect()

@@ -137,22 +137,32 @@ impl<F: num::Real> Planes<F> {
     }
 }
 
+/// The longest of a triangle's vertex normals (what a short interpolated
+/// normal is measured against): a constant of the triangle, computed once
+/// for the lane groups.
+fn longest_normal<A: Arith>(vs: &[[V3<A>; 3]; 3]) -> A::F {
+    use num::Real;
+    let len = |v: &V3<A>| shade::length2(shade::values(*v)).sqrt();
+    (A::F::splat(0.0).max(len(&vs[0][0])))
+        .max(len(&vs[1][0]))
+        .max(len(&vs[2][0]))
+}
+
 /// The unit vectors a per-pixel (Phong) point is lit from: the vertices'
 /// `[n, e, l]` interpolated at `bary` and normalised (GL 2.1 keeps `e` and
-/// `l` as they are), with their hard cases in `ctx`.
+/// `l` as they are), with their hard cases in `ctx`; `longest` is
+/// [`longest_normal`] of `vs`.
 #[cfg_attr(not(debug_assertions), inline(always))]
 fn phong_vectors<A: Arith>(
     fx: &Effects,
     vs: &[[V3<A>; 3]; 3],
+    longest: A::F,
     bary: &Barycentrics<A::F>,
     ctx: &mut A::Ctx,
 ) -> [V3<A>; 3] {
     use num::{Real, Track};
     let (n, e, l) = (bary.vector(vs, 0), bary.vector(vs, 1), bary.vector(vs, 2));
     let len = |v: &V3<A>| shade::length2(shade::values(*v)).sqrt();
-    let longest = (A::F::splat(0.0).max(len(&vs[0][0])))
-        .max(len(&vs[1][0]))
-        .max(len(&vs[2][0]));
     ctx.hard(
         len(&n).below(A::F::splat(1e-3) * longest),
         shade::hard::SHORT_NORMAL,
@@ -177,6 +187,7 @@ struct LaneInputs<'a, L: lanes::Wide> {
     frame: &'a Frame<L>,
     profile: &'a Profile,
     vs: &'a [[V3<L>; 3]; 3],
+    longest: L::F,
     bary: Barycentrics<L::F>,
 }
 
@@ -198,7 +209,7 @@ fn light_lanes<L: lanes::Wide, const SPEC: bool, const SPOT: bool>(
 ) -> LaneOutput<L> {
     let mut ctx = L::Ctx::default();
     let mut terms = [Terms::default(); lanes::LANES];
-    let unit = phong_vectors::<L>(g.fx, g.vs, &g.bary, &mut ctx);
+    let unit = phong_vectors::<L>(g.fx, g.vs, g.longest, &g.bary, &mut ctx);
     let colour =
         shade::light_point::<L, SPEC, SPOT>(g.fx, g.frame, unit, g.profile, &mut ctx, &mut terms);
     LaneOutput { colour, ctx, terms }
@@ -385,6 +396,8 @@ pub struct Reference<N: Num = Bounded> {
     varyings: Varyings<N>,
     tris: Vec<Tri>,
     bins: Vec<Vec<u32>>,
+    /// Per triangle, [`longest_normal`] of its vertices (per-pixel models).
+    longest: Vec<f64>,
     /// The texture the model applies to the lit colour, if any.
     texture: Option<texture::RefTexture>,
     lanes: Option<LanePath>,
@@ -671,6 +684,18 @@ impl<N: Num> Reference<N> {
             .collect();
         raster::link_edges(&mut tris, &window);
         raster::defer_far_side(&mut tris, &window);
+        let longest = match (&varyings, &lanes) {
+            (Varyings::Vectors(vv), Some(_)) => {
+                // (In `Bounded`, as the lane groups read the vertices.)
+                let b = |x: N| Bounded::new(x.value(), x.bound());
+                tris.par_iter()
+                    .map(|t| {
+                        longest_normal::<Bounded>(&t.v.map(|v| vv[v as usize].map(|x| x.map(b))))
+                    })
+                    .collect()
+            }
+            _ => Vec::new(),
+        };
         let bands = height.div_ceil(BAND) as usize;
         let mut bins = vec![Vec::new(); bands];
         for (i, t) in tris.iter().enumerate() {
@@ -690,6 +715,7 @@ impl<N: Num> Reference<N> {
             varyings,
             tris,
             bins,
+            longest,
             texture: None,
             lanes,
         })
@@ -1002,6 +1028,11 @@ impl<N: Num> Reference<N> {
         // SAFETY: every slot is written above, and `MaybeUninit<L>` has the
         // layout of `L` (so arrays of them have the same layout too).
         let vs = unsafe { &*(&slots as *const _ as *const [[V3<L>; 3]; 3]) };
+        let mut longest = L::reals([self.longest[spans[0].0 as usize]; LANES]);
+        for &(t, m) in spans.iter().skip(1) {
+            let other = L::reals([self.longest[t as usize]; LANES]);
+            longest = num::Real::select(L::mask(m), other, longest);
+        }
         let gw = bary.gw;
         let LaneOutput {
             colour: c,
@@ -1012,6 +1043,7 @@ impl<N: Num> Reference<N> {
             frame,
             profile: &self.profile,
             vs,
+            longest,
             bary,
         });
         // (The count of lane-lit pixels kept in a register, and room made
@@ -1110,7 +1142,8 @@ impl<N: Num> Reference<N> {
             Varyings::Vectors(vv) => {
                 let vs = t.v.map(|v| vv[v as usize]);
                 let mut ctx = Ctx::default();
-                let unit = phong_vectors::<N>(&self.effects, &vs, bary, &mut ctx);
+                let longest = longest_normal::<N>(&vs);
+                let unit = phong_vectors::<N>(&self.effects, &vs, longest, bary, &mut ctx);
                 let c = lit_all(
                     self.shade,
                     &self.effects,
