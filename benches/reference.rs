@@ -7,7 +7,9 @@
 //! every pixel on the scalar path (what the lane groups buy).
 //!
 //! Run: `cargo bench --bench reference`. Medians of 15 runs after 3
-//! warm-up runs; the device and the pipeline are created before timing.
+//! warm-up runs; the GPU frame and the reference run in turn, pair by pair
+//! (their ratio is the median of the pairs'); the device and the pipeline
+//! are created before timing.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -31,6 +33,35 @@ fn median(mut f: impl FnMut()) -> Duration {
         .collect();
     t.sort();
     t[t.len() / 2]
+}
+
+/// Medians of `f` and `g` run in turn (15 pairs after 3 warm-ups), and the
+/// median of their ratio pair by pair: this shared machine's speed drifts
+/// by tens of percent within a minute, and alternating puts both sides of
+/// a pair in the same phase.
+fn paired(mut f: impl FnMut(), mut g: impl FnMut()) -> (Duration, Duration, f64) {
+    let time = |h: &mut dyn FnMut()| {
+        let s = Instant::now();
+        h();
+        s.elapsed()
+    };
+    for _ in 0..3 {
+        f();
+        g();
+    }
+    let pairs: Vec<(Duration, Duration)> = (0..15).map(|_| (time(&mut f), time(&mut g))).collect();
+    let mid = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let secs = |k: fn(&(Duration, Duration)) -> Duration| {
+        Duration::from_secs_f64(mid(pairs.iter().map(|p| k(p).as_secs_f64()).collect()))
+    };
+    let ratio = mid(pairs
+        .iter()
+        .map(|(a, b)| b.as_secs_f64() / a.as_secs_f64())
+        .collect());
+    (secs(|p| p.0), secs(|p| p.1), ratio)
 }
 
 fn ms(d: Duration) -> String {
@@ -92,12 +123,14 @@ fn main() {
         }
         return;
     }
-    let gpu_t = median(|| {
-        std::hint::black_box(render::render(&gpu, &p).unwrap());
-    });
-    let full_t = median(|| {
-        std::hint::black_box(build(full.clone()).evaluate());
-    });
+    let (gpu_t, full_t, ratio) = paired(
+        || {
+            std::hint::black_box(render::render(&gpu, &p).unwrap());
+        },
+        || {
+            std::hint::black_box(build(full.clone()).evaluate());
+        },
+    );
     let scalar_t = median(|| {
         std::hint::black_box(build(full.clone()).scalar_only().evaluate());
     });
@@ -139,7 +172,8 @@ fn main() {
     println!("reference, diffuse only          {}", ms(diffuse_t));
     println!("reference + comparison (check)   {}", ms(check_t));
     println!(
-        "reference / gpu: {:.2}x; diffuse-only / full: {:.2}x",
+        "reference / gpu: {ratio:.2}x (median of the 15 pairs; {:.2}x of the medians); \
+         diffuse-only / full: {:.2}x",
         full_t.as_secs_f64() / gpu_t.as_secs_f64(),
         diffuse_t.as_secs_f64() / full_t.as_secs_f64()
     );
