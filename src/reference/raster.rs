@@ -728,26 +728,36 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_row_span_holds_every_pixel_the_edge_test_keeps() {
-        // Triangles of every orientation and size, slivers and pixel-sized
-        // ones included (a fixed xorshift sequence).
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = |m: f32| {
+    /// A fixed xorshift sequence of numbers in `[0, m)`.
+    fn xorshift(mut x: u64) -> impl FnMut(f32) -> f32 {
+        move |m| {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
             (x % 100_000) as f32 / 100_000.0 * m
-        };
+        }
+    }
+
+    /// Triangles of every orientation and size, slivers and pixel-sized
+    /// ones included, with their edge margins.
+    fn random_triangles(seed: u64) -> Vec<(Tri, [f64; 3])> {
+        let mut next = xorshift(seed);
+        (0..500)
+            .filter_map(|_| {
+                let s = if next(1.0) < 0.5 { 4.0 } else { 40.0 };
+                let (cx, cy) = (next(20.0), next(20.0));
+                let w = [0, 1, 2].map(|_| vert(cx + next(s), cy + next(s)));
+                let t = setup([0, 1, 2], &w, 64, 64)?;
+                let thr = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+                Some((t, thr))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_row_span_holds_every_pixel_the_edge_test_keeps() {
         let mut kept = 0;
-        for _ in 0..500 {
-            let s = if next(1.0) < 0.5 { 4.0 } else { 40.0 };
-            let (cx, cy) = (next(20.0), next(20.0));
-            let w = [0, 1, 2].map(|_| vert(cx + next(s), cy + next(s)));
-            let Some(t) = setup([0, 1, 2], &w, 64, 64) else {
-                continue;
-            };
-            let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+        for (t, thr) in random_triangles(0x9e37_79b9_7f4a_7c15) {
             for py in t.y0..=t.y1 {
                 let span = t.span(py, &thr);
                 let mut row = None;
@@ -777,22 +787,8 @@ mod tests {
         // The fast run of `triangle` skips the edge tests: it must hold
         // every pixel that passes them strictly and far from every edge,
         // and no other.
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |m: f32| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x % 100_000) as f32 / 100_000.0 * m
-        };
         let mut inside = 0;
-        for _ in 0..500 {
-            let s = if next(1.0) < 0.5 { 4.0 } else { 40.0 };
-            let (cx, cy) = (next(20.0), next(20.0));
-            let w = [0, 1, 2].map(|_| vert(cx + next(s), cy + next(s)));
-            let Some(t) = setup([0, 1, 2], &w, 64, 64) else {
-                continue;
-            };
-            let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+        for (t, thr) in random_triangles(0x2545_f491_4f6c_dd1d) {
             let inner = thr.map(|t| (t.ceil() as i64).max(1));
             for py in t.y0..=t.y1 {
                 let Some((lo, hi)) = t.span(py, &thr) else {
@@ -817,13 +813,7 @@ mod tests {
         // included), some sharing vertices (shared edges): deferring any of
         // them to the end of the bin must not change what any pixel may
         // show.
-        let mut x = 0x0bad_5eed_1234_5678u64;
-        let mut next = |m: f32| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x % 100_000) as f32 / 100_000.0 * m
-        };
+        let mut next = xorshift(0x0bad_5eed_1234_5678);
         let (width, rows) = (32, 16);
         let (mut deferred, mut overlaps) = (0, 0);
         for _ in 0..60 {
