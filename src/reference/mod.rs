@@ -821,40 +821,42 @@ impl<N: Num> Reference<N> {
                 let (x, y) = (f64::from(px) + 0.5, f64::from(out.y0 + row) + 0.5);
                 px += 1;
                 if let (Some(lanes), Some((tri, edge))) = (lanes, cover.sole(pixel, next_extra)) {
-                    // `coverage` of a sole winner; lit later with its lane
-                    // group (which gives it its alternatives).
-                    pending.push(Pending {
-                        pixel: out.pixels.len() as u32,
-                        tri,
-                        x,
-                        y,
-                    });
-                    out.pixels.push(RefPixel {
+                    // `coverage` of a sole winner.
+                    let p = RefPixel {
                         covered: true,
                         edge,
                         ..RefPixel::default()
-                    });
-                    if pending.len() == lanes::LANES {
-                        self.flush(lanes, &mut pending, out);
-                    }
+                    };
+                    self.queue(
+                        lanes,
+                        &mut pending,
+                        out,
+                        p,
+                        Pending {
+                            pixel: 0,
+                            tri,
+                            x,
+                            y,
+                        },
+                    );
                     continue;
                 }
                 cover.resolve(pixel, &mut next_extra, &mut visible);
                 match (lanes, visible.accepted.as_slice()) {
                     (Some(lanes), &[tri]) => {
-                        // Lit later with its lane group (which gives it
-                        // its alternatives).
                         let p = Self::coverage(&visible, 0);
-                        pending.push(Pending {
-                            pixel: out.pixels.len() as u32,
-                            tri,
-                            x,
-                            y,
-                        });
-                        out.pixels.push(p);
-                        if pending.len() == lanes::LANES {
-                            self.flush(lanes, &mut pending, out);
-                        }
+                        self.queue(
+                            lanes,
+                            &mut pending,
+                            out,
+                            p,
+                            Pending {
+                                pixel: 0,
+                                tri,
+                                x,
+                                y,
+                            },
+                        );
                     }
                     _ => {
                         let p = self.pixel(x, y, &visible, &mut out.alts);
@@ -869,6 +871,28 @@ impl<N: Num> Reference<N> {
         out.visible = visible;
         out.coverage = cover;
         out.pending = pending;
+    }
+
+    /// Adds pixel `p` to the band, to be lit later with its lane group
+    /// (which gives it its alternatives): `q` is its triangle and centre,
+    /// its `pixel` set here. A full group is lit at once.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn queue(
+        &self,
+        lanes: (&LanePath, &[[V3<N>; 3]]),
+        pending: &mut Vec<Pending>,
+        out: &mut Band,
+        p: RefPixel,
+        q: Pending,
+    ) {
+        pending.push(Pending {
+            pixel: out.pixels.len() as u32,
+            ..q
+        });
+        out.pixels.push(p);
+        if pending.len() == lanes::LANES {
+            self.flush(lanes, pending, out);
+        }
     }
 
     /// A pixel's coverage flags, its alternatives to start at `first`.
@@ -1053,13 +1077,13 @@ impl<N: Num> Reference<N> {
         for (i, q) in pending.iter().enumerate() {
             let sliver = raster::PLANE_K * num::U * L::real(&gw, i) > 1e-3;
             let first = out.alts.len();
+            let p = &mut out.pixels[q.pixel as usize];
+            p.first = first as u32;
             if L::slow(&ctx, i) || sliver {
                 let t = &self.tris[q.tri as usize];
                 let (unsure, hard) = self.shade_at(t, q.x, q.y, &mut out.alts);
-                let p = &mut out.pixels[q.pixel as usize];
                 p.ambiguous |= unsure;
                 p.hard |= hard;
-                p.first = first as u32;
                 p.count = (out.alts.len() - first) as u16;
             } else {
                 lit += 1;
@@ -1068,8 +1092,6 @@ impl<N: Num> Reference<N> {
                     bound: shade::v4(|k| c[k].lane(i).e),
                     terms: terms[i],
                 });
-                let p = &mut out.pixels[q.pixel as usize];
-                p.first = first as u32;
                 p.count = 1;
             }
         }

@@ -256,13 +256,14 @@ pub fn defer_far_side(tris: &mut [Tri], w: &[WindowVertex]) {
     if !tris.iter().all(finite) {
         return;
     }
+    // Per orientation: the sum of the vertices' depths, and the triangles.
     let mut sum = [(0.0, 0u32); 2];
     for t in tris.iter() {
         let s = &mut sum[usize::from(t.flipped)];
         s.0 += t.v.iter().map(|&v| f64::from(w[v as usize].z)).sum::<f64>();
-        s.1 += 3;
+        s.1 += 1;
     }
-    let mean = sum.map(|(z, n)| z / f64::from(n.max(1)));
+    let mean = sum.map(|(z, n)| z / f64::from(3 * n.max(1)));
     let far = mean[1] > mean[0];
     for t in tris.iter_mut() {
         t.deferred = t.flipped == far;
@@ -369,11 +370,15 @@ struct Extra {
 /// The values of one row of a triangle that every pixel of it uses.
 struct Row {
     ti: u32,
+    py: u32,
     /// The band's index of the row's pixel 0.
     pixel0: u32,
     /// The row's centre.
     y: f64,
     z_slope: f64,
+    /// The edge values a pixel is kept from, and near an edge below.
+    least: [i64; 3],
+    near: [i64; 3],
 }
 
 /// What the first pass keeps of a pixel.
@@ -483,36 +488,30 @@ impl BandCoverage {
             };
             let row = Row {
                 ti,
+                py,
                 pixel0: (py - y0) * width,
                 y: f64::from(py) + 0.5,
                 z_slope,
+                least,
+                near,
             };
             let (ia, ib) = t.interior(py, &inner, lo, hi);
-            self.edge_run(t, &row, py, lo, ia, &least, &near);
+            self.edge_run(t, &row, lo, ia);
             for px in ia..ib {
                 self.visit(t, &row, px, true, false, false);
             }
-            self.edge_run(t, &row, py, ib, hi + 1, &least, &near);
+            self.edge_run(t, &row, ib, hi + 1);
         }
     }
 
     /// Pixels `from..to` of a row, each tested against the edges.
-    #[allow(clippy::too_many_arguments)]
     #[cfg_attr(not(debug_assertions), inline(always))]
-    fn edge_run(
-        &mut self,
-        t: &Tri,
-        row: &Row,
-        py: u32,
-        from: u32,
-        to: u32,
-        least: &[i64; 3],
-        near: &[i64; 3],
-    ) {
+    fn edge_run(&mut self, t: &Tri, row: &Row, from: u32, to: u32) {
         if from >= to {
             return;
         }
-        let mut e = t.edges(from, py);
+        let (least, near) = (&row.least, &row.near);
+        let mut e = t.edges(from, row.py);
         let step = t.a.map(|a| a << 8);
         for px in from..to {
             let here = e;
@@ -626,9 +625,16 @@ impl BandCoverage {
         let flags = self.flags[pixel];
         let here = &self.px[pixel];
         let extra = self.extras.get(next_extra).map(|e| e.pixel as usize);
-        let background = here.sure_z.is_infinite() && flags & OPEN != 0;
+        let background = self.background(pixel);
         (flags & ANY != 0 && here.winner != NONE && extra != Some(pixel) && !background)
             .then_some((here.winner, flags & WINNER_NEAR_EDGE != 0))
+    }
+
+    /// Whether the background may show at a pixel a triangle comes near: no
+    /// triangle surely covers it, and one is near an open edge.
+    #[inline]
+    fn background(&self, pixel: usize) -> bool {
+        self.px[pixel].sure_z.is_infinite() && self.flags[pixel] & OPEN != 0
     }
 
     /// What the device may show at `pixel`; `next_extra` is the caller's
@@ -663,7 +669,7 @@ impl BandCoverage {
                 out.depth_tie = true;
             }
         }
-        out.background = here.sure_z.is_infinite() && flags & OPEN != 0;
+        out.background = self.background(pixel);
         if out.background {
             out.edge = true;
         }
