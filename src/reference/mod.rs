@@ -827,36 +827,14 @@ impl<N: Num> Reference<N> {
                         edge,
                         ..RefPixel::default()
                     };
-                    self.queue(
-                        lanes,
-                        &mut pending,
-                        out,
-                        p,
-                        Pending {
-                            pixel: 0,
-                            tri,
-                            x,
-                            y,
-                        },
-                    );
+                    self.queue(lanes, &mut pending, out, p, (tri, x, y));
                     continue;
                 }
                 cover.resolve(pixel, &mut next_extra, &mut visible);
                 match (lanes, visible.accepted.as_slice()) {
                     (Some(lanes), &[tri]) => {
                         let p = Self::coverage(&visible, 0);
-                        self.queue(
-                            lanes,
-                            &mut pending,
-                            out,
-                            p,
-                            Pending {
-                                pixel: 0,
-                                tri,
-                                x,
-                                y,
-                            },
-                        );
+                        self.queue(lanes, &mut pending, out, p, (tri, x, y));
                     }
                     _ => {
                         let p = self.pixel(x, y, &visible, &mut out.alts);
@@ -874,8 +852,8 @@ impl<N: Num> Reference<N> {
     }
 
     /// Adds pixel `p` to the band, to be lit later with its lane group
-    /// (which gives it its alternatives): `q` is its triangle and centre,
-    /// its `pixel` set here. A full group is lit at once.
+    /// (which gives it its alternatives), with its triangle and centre
+    /// `(tri, x, y)`. A full group is lit at once.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn queue(
         &self,
@@ -883,11 +861,13 @@ impl<N: Num> Reference<N> {
         pending: &mut Vec<Pending>,
         out: &mut Band,
         p: RefPixel,
-        q: Pending,
+        (tri, x, y): (u32, f64, f64),
     ) {
         pending.push(Pending {
             pixel: out.pixels.len() as u32,
-            ..q
+            tri,
+            x,
+            y,
         });
         out.pixels.push(p);
         if pending.len() == lanes::LANES {
