@@ -423,9 +423,16 @@ pub struct BandCoverage {
     flags: Vec<u8>,
     /// Sorted by pixel, draw order within a pixel.
     extras: Vec<Extra>,
+    /// Per run of [`BLOCK`] pixels of a row, once the deferred triangles
+    /// begin: the greatest `sure_z` of its pixels (infinite where one has
+    /// no triangle yet), NaN until a deferred triangle asks.
+    far: Vec<f64>,
 }
 
 pub const NONE: u32 = u32::MAX;
+
+/// Pixels per run of a row in [`BandCoverage::far`].
+const BLOCK: u32 = 8;
 
 impl BandCoverage {
     /// Rasterizes the triangles of `bin` over the band of `rows` rows from
@@ -446,6 +453,9 @@ impl BandCoverage {
                 self.triangle(t, ti, width, y0, rows);
             }
         }
+        self.far.clear();
+        self.far
+            .resize((width.div_ceil(BLOCK) * rows) as usize, f64::NAN);
         for &ti in bin {
             let t = &tris[ti as usize];
             if t.deferred {
@@ -482,10 +492,21 @@ impl BandCoverage {
         // of a triangle's pixels are, visited without the edge tests.
         let inner = near.map(|n| n.max(1));
         let z_slope = (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL);
-        for py in t.y0.max(y0)..=t.y1.min(y0 + rows - 1) {
+        let (first, last) = (t.y0.max(y0), t.y1.min(y0 + rows - 1));
+        let nearest = if t.deferred {
+            Self::nearest(t, first, last)
+        } else {
+            f64::NAN
+        };
+        for py in first..=last {
             let Some((lo, hi)) = t.span(py, &thr) else {
                 continue;
             };
+            if self.behind(nearest, py - y0, width, lo, hi) {
+                // (Every pixel of the row would leave at its first depth
+                // test: most of a closed mesh's far side.)
+                continue;
+            }
             let row = Row {
                 ti,
                 py,
@@ -502,6 +523,49 @@ impl BandCoverage {
             }
             self.edge_run(t, &row, ib, hi + 1);
         }
+    }
+
+    /// A lower bound of `z - z_err` as [`Self::visit`] computes them at
+    /// any pixel centre of the triangle's bounds in rows `first..=last`:
+    /// the plane's least value over the box (it is linear), less the
+    /// greatest `z_err` there, less a margin for f64's roundings of both
+    /// (a few units of 2^-53 of the magnitude; 1e-12 of it here).
+    fn nearest(t: &Tri, first: u32, last: u32) -> f64 {
+        let xs = [f64::from(t.x0) + 0.5, f64::from(t.x1) + 0.5];
+        let ys = [f64::from(first) + 0.5, f64::from(last) + 0.5];
+        let z = &t.z;
+        let least = z.a0 + (z.dx * xs[0]).min(z.dx * xs[1]) + (z.dy * ys[0]).min(z.dy * ys[1]);
+        let magnitude = z.a0.abs()
+            + (z.dx * xs[0]).abs().max((z.dx * xs[1]).abs())
+            + (z.dy * ys[0]).abs().max((z.dy * ys[1]).abs());
+        least - PLANE_K * super::num::U * magnitude * (1.0 + 1e-9) - 1e-12 * magnitude
+    }
+
+    /// Whether every pixel `lo..=hi` of the band's row `row` lies behind what surely covers it by more than `nearest`: where
+    /// each would leave [`Self::visit`] at its first test (a pixel no
+    /// triangle has reached is not behind). `sure_z` only comes nearer, so
+    /// a run's greatest, taken once, stays an upper bound.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn behind(&mut self, nearest: f64, row: u32, width: u32, lo: u32, hi: u32) -> bool {
+        if nearest.is_nan() {
+            return false;
+        }
+        let (run0, pixel0) = (row * width.div_ceil(BLOCK), row * width);
+        (lo / BLOCK..=hi / BLOCK).all(|b| {
+            let run = (run0 + b) as usize;
+            if self.far[run].is_nan() {
+                let end = ((b + 1) * BLOCK).min(width);
+                let pixels = (pixel0 + b * BLOCK) as usize..(pixel0 + end) as usize;
+                self.far[run] = pixels.fold(f64::NEG_INFINITY, |m, p| {
+                    if self.flags[p] & ANY == 0 || self.px[p].sure_z.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        m.max(self.px[p].sure_z)
+                    }
+                });
+            }
+            nearest > self.far[run]
+        })
     }
 
     /// Pixels `from..to` of a row, each tested against the edges.
@@ -786,6 +850,32 @@ mod tests {
             }
         }
         assert!(kept > 10_000, "{kept}");
+    }
+
+    #[test]
+    fn nearest_is_below_every_depth_the_first_pass_tests() {
+        // Depth planes of every slope and offset (a far side skipped by it
+        // must leave each of its pixels at the first depth test).
+        let mut tested = 0;
+        for (mut t, _) in random_triangles(0x1234_5678_9abc_def1) {
+            let mut next = xorshift(t.a[0] as u64 ^ 0x9e37_79b9);
+            t.z = Plane {
+                a0: f64::from(next(2.0)) - 1.0,
+                dx: (f64::from(next(2.0)) - 1.0) * 1e-2,
+                dy: (f64::from(next(2.0)) - 1.0) * 1e3,
+            };
+            let (first, last) = (t.y0 + (t.y1 - t.y0) / 3, t.y1);
+            let nearest = BandCoverage::nearest(&t, first, last);
+            for py in first..=last {
+                for px in t.x0..=t.x1 {
+                    let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+                    let z = t.z.at(x, y) - PLANE_K * super::super::num::U * t.z.magnitude(x, y);
+                    assert!(z >= nearest, "{z} < {nearest} at {px},{py}");
+                    tested += 1;
+                }
+            }
+        }
+        assert!(tested > 10_000, "{tested}");
     }
 
     #[test]
