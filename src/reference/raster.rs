@@ -105,6 +105,14 @@ pub struct Tri {
 }
 
 impl Tri {
+    /// The depth at `(x, y)` and its error bound (the device's plane
+    /// evaluation rounds about `PLANE_K` times).
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    pub fn depth(&self, x: f64, y: f64) -> (f64, f64) {
+        let z_err = PLANE_K * super::num::U * self.z.magnitude(x, y);
+        (self.z.at(x, y), z_err)
+    }
+
     /// Edge function values at pixel `(px, py)` (its centre, in fixed point).
     #[cfg_attr(not(debug_assertions), inline(always))]
     pub fn edges(&self, px: u32, py: u32) -> [i64; 3] {
@@ -426,12 +434,12 @@ pub struct BandCoverage {
     /// Per run of [`BLOCK`] pixels of a row, once the deferred triangles
     /// begin: the greatest `sure_z` of its pixels (infinite where one has
     /// no triangle yet), NaN until a deferred triangle asks.
-    far: Vec<f64>,
+    run_sure_z: Vec<f64>,
 }
 
 pub const NONE: u32 = u32::MAX;
 
-/// Pixels per run of a row in [`BandCoverage::far`].
+/// Pixels per run of a row in [`BandCoverage::run_sure_z`].
 const BLOCK: u32 = 8;
 
 impl BandCoverage {
@@ -453,8 +461,8 @@ impl BandCoverage {
                 self.triangle(t, ti, width, y0, rows);
             }
         }
-        self.far.clear();
-        self.far
+        self.run_sure_z.clear();
+        self.run_sure_z
             .resize((width.div_ceil(BLOCK) * rows) as usize, f64::NAN);
         for &ti in bin {
             let t = &tris[ti as usize];
@@ -493,16 +501,12 @@ impl BandCoverage {
         let inner = near.map(|n| n.max(1));
         let z_slope = (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL);
         let (first, last) = (t.y0.max(y0), t.y1.min(y0 + rows - 1));
-        let nearest = if t.deferred {
-            Self::nearest(t, first, last)
-        } else {
-            f64::NAN
-        };
+        let nearest = t.deferred.then(|| Self::nearest(t, first, last));
         for py in first..=last {
             let Some((lo, hi)) = t.span(py, &thr) else {
                 continue;
             };
-            if self.behind(nearest, py - y0, width, lo, hi) {
+            if nearest.is_some_and(|n| self.behind(n, py - y0, width, lo, hi)) {
                 // (Every pixel of the row would leave at its first depth
                 // test: most of a closed mesh's far side.)
                 continue;
@@ -525,8 +529,7 @@ impl BandCoverage {
         }
     }
 
-    /// A lower bound of `z - z_err` as [`Self::visit`] computes them at
-    /// any pixel centre of the triangle's bounds in rows `first..=last`:
+    /// A lower bound of `z - z_err` ([`Tri::depth`]) at any pixel centre of the triangle's bounds in rows `first..=last`:
     /// the plane's least value over the box (it is linear), less the
     /// greatest `z_err` there, less a margin for f64's roundings of both
     /// (a few units of 2^-53 of the magnitude; 1e-12 of it here).
@@ -541,22 +544,21 @@ impl BandCoverage {
         least - PLANE_K * super::num::U * magnitude * (1.0 + 1e-9) - 1e-12 * magnitude
     }
 
-    /// Whether every pixel `lo..=hi` of the band's row `row` lies behind what surely covers it by more than `nearest`: where
-    /// each would leave [`Self::visit`] at its first test (a pixel no
-    /// triangle has reached is not behind). `sure_z` only comes nearer, so
-    /// a run's greatest, taken once, stays an upper bound.
+    /// Whether every pixel `lo..=hi` of the band's row `row` lies behind
+    /// what surely covers it by more than `nearest`: where each would
+    /// leave [`Self::visit`] at its first test (a pixel no triangle has
+    /// reached is not behind; a NaN `nearest` is behind nothing).
+    /// `sure_z` only comes nearer, so a run's greatest, taken once, stays
+    /// an upper bound.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn behind(&mut self, nearest: f64, row: u32, width: u32, lo: u32, hi: u32) -> bool {
-        if nearest.is_nan() {
-            return false;
-        }
         let (run0, pixel0) = (row * width.div_ceil(BLOCK), row * width);
         (lo / BLOCK..=hi / BLOCK).all(|b| {
             let run = (run0 + b) as usize;
-            if self.far[run].is_nan() {
+            if self.run_sure_z[run].is_nan() {
                 let end = ((b + 1) * BLOCK).min(width);
                 let pixels = (pixel0 + b * BLOCK) as usize..(pixel0 + end) as usize;
-                self.far[run] = pixels.fold(f64::NEG_INFINITY, |m, p| {
+                self.run_sure_z[run] = pixels.fold(f64::NEG_INFINITY, |m, p| {
                     if self.flags[p] & ANY == 0 || self.px[p].sure_z.is_nan() {
                         f64::INFINITY
                     } else {
@@ -564,7 +566,7 @@ impl BandCoverage {
                     }
                 });
             }
-            nearest > self.far[run]
+            nearest > self.run_sure_z[run]
         })
     }
 
@@ -605,8 +607,7 @@ impl BandCoverage {
         near_open: bool,
     ) {
         let x = f64::from(px) + 0.5;
-        let z = t.z.at(x, row.y);
-        let z_err = PLANE_K * super::num::U * t.z.magnitude(x, row.y);
+        let (z, z_err) = t.depth(x, row.y);
         let pixel = row.pixel0 + px;
         let p = pixel as usize;
         let mut flags = self.flags[p];
@@ -869,7 +870,8 @@ mod tests {
             for py in first..=last {
                 for px in t.x0..=t.x1 {
                     let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
-                    let z = t.z.at(x, y) - PLANE_K * super::super::num::U * t.z.magnitude(x, y);
+                    let (z, z_err) = t.depth(x, y);
+                    let z = z - z_err;
                     assert!(z >= nearest, "{z} < {nearest} at {px},{py}");
                     tested += 1;
                 }
