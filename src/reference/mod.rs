@@ -142,10 +142,16 @@ impl<F: num::Real> Planes<F> {
 /// for the lane groups.
 fn longest_normal<A: Arith>(vs: &[[V3<A>; 3]; 3]) -> A::F {
     use num::Real;
-    let len = |v: &V3<A>| shade::length2(shade::values(*v)).sqrt();
-    (A::F::splat(0.0).max(len(&vs[0][0])))
-        .max(len(&vs[1][0]))
-        .max(len(&vs[2][0]))
+    (A::F::splat(0.0).max(length(&vs[0][0])))
+        .max(length(&vs[1][0]))
+        .max(length(&vs[2][0]))
+}
+
+/// A vector's length by its values.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn length<A: Arith>(v: &V3<A>) -> A::F {
+    use num::Real;
+    shade::length2(shade::values(*v)).sqrt()
 }
 
 /// The unit vectors a per-pixel (Phong) point is lit from: the vertices'
@@ -162,9 +168,8 @@ fn phong_vectors<A: Arith>(
 ) -> [V3<A>; 3] {
     use num::{Real, Track};
     let (n, e, l) = (bary.vector(vs, 0), bary.vector(vs, 1), bary.vector(vs, 2));
-    let len = |v: &V3<A>| shade::length2(shade::values(*v)).sqrt();
     ctx.hard(
-        len(&n).below(A::F::splat(1e-3) * longest),
+        length(&n).below(A::F::splat(1e-3) * longest),
         shade::hard::SHORT_NORMAL,
     );
     shade::flag_vectors(e, l, fx, ctx);
@@ -685,15 +690,12 @@ impl<N: Num> Reference<N> {
         raster::link_edges(&mut tris, &window);
         raster::defer_far_side(&mut tris, &window);
         let longest = match (&varyings, &lanes) {
-            (Varyings::Vectors(vv), Some(_)) => {
-                // (In `Bounded`, as the lane groups read the vertices.)
-                let b = |x: N| Bounded::new(x.value(), x.bound());
-                tris.par_iter()
-                    .map(|t| {
-                        longest_normal::<Bounded>(&t.v.map(|v| vv[v as usize].map(|x| x.map(b))))
-                    })
-                    .collect()
-            }
+            // (By the vertices' values alone: `N` is `Bounded` wherever
+            // there are lanes, and no copy of them is needed.)
+            (Varyings::Vectors(vv), Some(_)) => tris
+                .par_iter()
+                .map(|t| longest_normal::<N>(&t.v.map(|v| vv[v as usize])))
+                .collect(),
             _ => Vec::new(),
         };
         let bands = height.div_ceil(BAND) as usize;
