@@ -19,7 +19,8 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use super::lanes::{Wide, LANES};
 use super::num::{
-    lavapipe_pow, pow_core, Arith, Bounded, Cond, Mask, Pow, Profile, Real, Record, Track, U,
+    lavapipe_pow, pow_core, Arith, Bounded, Cond, Mask, Pow, Profile, Real, Record, Track,
+    DENORMAL_ULP, U,
 };
 use super::shade::Terms;
 
@@ -218,29 +219,23 @@ fn s(x: f64) -> F64s {
 
 super::lanes::bounded_lanes!();
 
-/// `Bounded::within` for 8 lanes: the common case (a normal f32 result or
-/// 0, a bound that is a number) as vector code, and where any lane leaves
-/// it (rare: one predictable test) `Bounded`'s own rule for those lanes.
+/// `Bounded::within` for 8 lanes, without a branch: the common case's
+/// bound (a normal f32 result or 0, a bound that is a number), blended
+/// with `Bounded::unusual`'s where a lane leaves it. (Neither a call nor
+/// a test: a call left every vector register for the caller to save, so
+/// each of the kernel's ~150 operations spilled what was live around it,
+/// and a test split the kernel into blocks too short to schedule.)
 #[inline(always)]
 fn within(v: F64s, e: F64s, k: f64) -> F64s {
     let a = v.abs();
     let r = e + a * s(k);
-    let normal = compare!(a, s(f64::from(f32::MIN_POSITIVE)), _CMP_GE_OQ)
-        & a.at_most(s(f64::from(f32::MAX)));
-    let rare = !(normal | a.eq(s(0.0))) | e.nan();
-    if rare.any() {
-        return within_rare(v, e, k, r, rare);
-    }
-    r
-}
-
-#[cold]
-#[inline(never)]
-fn within_rare(v: F64s, e: F64s, k: f64, mut r: F64s, rare: Bools) -> F64s {
-    for i in (0..LANES).filter(|&i| rare.lane(i)) {
-        r.0[i] = Bounded::within(v.0[i], e.0[i], k).e;
-    }
-    r
+    // No bound beyond f32's range or for a NaN bound; the whole value in
+    // the bound below its smallest normal (a NaN value keeps `r`, as in
+    // `Bounded::unusual`).
+    let over = a.above(s(f64::from(f32::MAX))) | e.nan();
+    let tiny = a.below(s(f64::from(f32::MIN_POSITIVE))) & a.above(s(0.0));
+    let r = pick(tiny, e + a + s(DENORMAL_ULP), r);
+    pick(over, s(f64::INFINITY), r)
 }
 
 /// `if m { a } else { b }` per lane.

@@ -16,7 +16,7 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 pub const U: f64 = 1.0 / (1u64 << 24) as f64;
 
 /// Half the spacing of f32 denormals (2^-150).
-const DENORMAL_ULP: f64 = 7.006_492_321_624_085e-46;
+pub(super) const DENORMAL_ULP: f64 = 7.006_492_321_624_085e-46;
 
 /// Measured function errors of a device family (docs/precision.md):
 /// lavapipe computes `pow(x, y)` as `exp2(y * log2(x))` with polynomials,
