@@ -398,10 +398,11 @@ const INV_FACTORIAL: [f64; 14] = {
 /// 2 atanh(s)`, `s = (m - 1) / (m + 1)`, `|s| < 0.172`, its odd series to
 /// `s^21` (the rest below 1e-18 relative); `2^t = 2^n e^(f ln 2)` with `n`
 /// the nearest integer, `f = t - n` exact, and `e^g`'s Taylor series to
-/// `g^13` (`|g| <= 0.347`: the rest below 5e-18). A few ULP of `log2 x`,
-/// scaled by `t` and by `ln 2`: a relative error below `1e-15 + 1e-15 |t|`
-/// (at most 1e-12), far inside the f32 half-ULP (6e-8) that every
-/// `Bounded` operation allows.
+/// `g^13` (`|g| <= 0.347`: the rest below 5e-18), both summed by
+/// Estrin's scheme ([`estrin10`]). A few ULP of `log2 x`, scaled by `t`
+/// and by `ln 2`: a relative error below `1e-15 + 1e-15 |t|` (at most
+/// 1e-12), far inside the f32 half-ULP (6e-8) that every `Bounded`
+/// operation allows.
 #[inline(always)]
 pub(super) fn pow_core<F: Pow>(x: F, y: F) -> (F, F::Mask) {
     let c = F::splat;
@@ -411,21 +412,45 @@ pub(super) fn pow_core<F: Pow>(x: F, y: F) -> (F, F::Mask) {
     let k = F::select(big, k + c(1.0), k);
     let s = (m - c(1.0)) / (m + c(1.0));
     let s2 = s * s;
-    let mut q = c(2.0 / 21.0);
-    for j in (1..10).rev() {
-        q = q * s2 + c(2.0 / f64::from(2 * j + 1));
-    }
+    let q = estrin10(
+        std::array::from_fn(|j| 2.0 / f64::from(2 * j as u32 + 3)),
+        s2,
+    );
     let ln_m = c(2.0) * s + s * s2 * q;
     let t = y * (k + ln_m * c(std::f64::consts::LOG2_E));
     let n = t.round_even();
     let g = (t - n) * c(std::f64::consts::LN_2);
-    let mut e = c(INV_FACTORIAL[13]);
-    for &cj in INV_FACTORIAL[..13].iter().rev() {
-        e = e * g + c(cj);
-    }
+    let e = estrin14(INV_FACTORIAL, g);
     let ok =
         c(f64::MIN_POSITIVE).at_most(x) & x.below(c(f64::INFINITY)) & t.abs().at_most(c(1000.0));
     (e.scale2(n), ok)
+}
+
+/// `c[0] + c[1] z + ... + c[9] z^9` by Estrin's scheme (pairs, then pairs
+/// of pairs): a chain of four multiply-adds where Horner's is ten, and the
+/// lane kernel waits on this chain (little else is left to do meanwhile).
+#[inline(always)]
+fn estrin10<F: Real>(c: [f64; 10], z: F) -> F {
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let low = pair(&c, 0, z) + pair(&c, 2, z) * z2 + (pair(&c, 4, z) + pair(&c, 6, z) * z2) * z4;
+    low + pair(&c, 8, z) * (z4 * z4)
+}
+
+/// [`estrin10`] for 14 coefficients.
+#[inline(always)]
+fn estrin14<F: Real>(c: [f64; 14], z: F) -> F {
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let low = pair(&c, 0, z) + pair(&c, 2, z) * z2 + (pair(&c, 4, z) + pair(&c, 6, z) * z2) * z4;
+    let high = pair(&c, 8, z) + pair(&c, 10, z) * z2 + pair(&c, 12, z) * z4;
+    low + high * (z4 * z4)
+}
+
+/// `c[i] + c[i + 1] z`.
+#[inline(always)]
+fn pair<F: Real>(c: &[f64], i: usize, z: F) -> F {
+    F::splat(c[i]) + F::splat(c[i + 1]) * z
 }
 
 /// An f64 value and a bound of the absolute error of the f32 device value.
