@@ -373,7 +373,7 @@ impl Arith for Lanes {
         for i in (0..LANES).filter(|&i| !ok.lane(i)) {
             v.0[i] = lavapipe_pow(x.0[i], n.0[i]);
         }
-        let mut dx = pick(e.eq(s(0.0)), s(0.0), (n * v / (x - e) * e).abs());
+        let mut dx = pick(e.eq(s(0.0)), s(0.0), (n * e / (x - e) * v).abs());
         // The bound reaches 0: x^n anywhere in [0, x + e].
         let reach = !e.eq(s(0.0)) & (x - e).at_most(s(0.0));
         for i in (0..LANES).filter(|&i| reach.lane(i)) {

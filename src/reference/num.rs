@@ -624,14 +624,15 @@ impl Arith for Bounded {
         let v = lavapipe_pow(x, s);
         // First order: d/dx = s x^(s-1) = s v / x, at the smallest x in the
         // bound (where it is largest for s < 1; for s >= 1 the larger x
-        // differs only at second order); d/ds = x^s ln x.
+        // differs only at second order); d/ds = x^s ln x. (`v` last: the
+        // factor before it does not wait for the power.)
         let dx = if self.e == 0.0 {
             0.0
         } else if x - self.e <= 0.0 {
             // The bound reaches 0: x^s anywhere in [0, x + e].
             lavapipe_pow(x + self.e, s)
         } else {
-            (s * v / (x - self.e) * self.e).abs()
+            (s * self.e / (x - self.e) * v).abs()
         };
         let ds = if y.e > 0.0 && x > 0.0 {
             (v * x.ln() * y.e).abs()
