@@ -431,20 +431,29 @@ pub(super) fn pow_core<F: Pow>(x: F, y: F) -> (F, F::Mask) {
 /// lane kernel waits on this chain (little else is left to do meanwhile).
 #[inline(always)]
 fn estrin10<F: Real>(c: [f64; 10], z: F) -> F {
-    let z2 = z * z;
-    let z4 = z2 * z2;
-    let low = pair(&c, 0, z) + pair(&c, 2, z) * z2 + (pair(&c, 4, z) + pair(&c, 6, z) * z2) * z4;
-    low + pair(&c, 8, z) * (z4 * z4)
+    let (z2, z4) = powers(z);
+    first8(&c, z, z2, z4) + pair(&c, 8, z) * (z4 * z4)
 }
 
 /// [`estrin10`] for 14 coefficients.
 #[inline(always)]
 fn estrin14<F: Real>(c: [f64; 14], z: F) -> F {
-    let z2 = z * z;
-    let z4 = z2 * z2;
-    let low = pair(&c, 0, z) + pair(&c, 2, z) * z2 + (pair(&c, 4, z) + pair(&c, 6, z) * z2) * z4;
+    let (z2, z4) = powers(z);
     let high = pair(&c, 8, z) + pair(&c, 10, z) * z2 + pair(&c, 12, z) * z4;
-    low + high * (z4 * z4)
+    first8(&c, z, z2, z4) + high * (z4 * z4)
+}
+
+/// `(z^2, z^4)`.
+#[inline(always)]
+fn powers<F: Real>(z: F) -> (F, F) {
+    let z2 = z * z;
+    (z2, z2 * z2)
+}
+
+/// The terms to `c[7] z^7` of Estrin's sum, from `z`'s powers.
+#[inline(always)]
+fn first8<F: Real>(c: &[f64], z: F, z2: F, z4: F) -> F {
+    pair(c, 0, z) + pair(c, 2, z) * z2 + (pair(c, 4, z) + pair(c, 6, z) * z2) * z4
 }
 
 /// `c[i] + c[i + 1] z`.

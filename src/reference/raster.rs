@@ -104,13 +104,19 @@ pub struct Tri {
     pub y1: u32,
 }
 
+/// The bound of the device's depth at a point where the plane's
+/// [`Plane::magnitude`] is `magnitude`.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn z_err(magnitude: f64) -> f64 {
+    PLANE_K * super::num::U * magnitude
+}
+
 impl Tri {
     /// The depth at `(x, y)` and its error bound (the device's plane
     /// evaluation rounds about `PLANE_K` times).
     #[cfg_attr(not(debug_assertions), inline(always))]
     pub fn depth(&self, x: f64, y: f64) -> (f64, f64) {
-        let z_err = PLANE_K * super::num::U * self.z.magnitude(x, y);
-        (self.z.at(x, y), z_err)
+        (self.z.at(x, y), z_err(self.z.magnitude(x, y)))
     }
 
     /// Edge function values at pixel `(px, py)` (its centre, in fixed point).
@@ -529,10 +535,11 @@ impl BandCoverage {
         }
     }
 
-    /// A lower bound of `z - z_err` ([`Tri::depth`]) at any pixel centre of the triangle's bounds in rows `first..=last`:
-    /// the plane's least value over the box (it is linear), less the
-    /// greatest `z_err` there, less a margin for f64's roundings of both
-    /// (a few units of 2^-53 of the magnitude; 1e-12 of it here).
+    /// A lower bound of `z - z_err` ([`Tri::depth`]) at any pixel centre of
+    /// the triangle's bounds in rows `first..=last`: the plane's least value
+    /// over the box (it is linear), less the greatest `z_err` there, less a
+    /// margin for f64's roundings of both (a few units of 2^-53 of the
+    /// magnitude; 1e-12 of it here).
     fn nearest(t: &Tri, first: u32, last: u32) -> f64 {
         let xs = [f64::from(t.x0) + 0.5, f64::from(t.x1) + 0.5];
         let ys = [f64::from(first) + 0.5, f64::from(last) + 0.5];
@@ -541,7 +548,7 @@ impl BandCoverage {
         let magnitude = z.a0.abs()
             + (z.dx * xs[0]).abs().max((z.dx * xs[1]).abs())
             + (z.dy * ys[0]).abs().max((z.dy * ys[1]).abs());
-        least - PLANE_K * super::num::U * magnitude * (1.0 + 1e-9) - 1e-12 * magnitude
+        least - z_err(magnitude) * (1.0 + 1e-9) - 1e-12 * magnitude
     }
 
     /// Whether every pixel `lo..=hi` of the band's row `row` lies behind
