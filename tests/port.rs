@@ -996,3 +996,41 @@ fn unsplittable_varyings_are_refused_at_their_line() {
     assert_eq!(lines[1].0, 4);
     assert!(lines[1].1.contains("varying `o.k` of type `mat2[2]`"));
 }
+
+/// Ports and translates a shader given as text.
+fn ported_text(name: &str, text: &str) -> Ported {
+    let src = SourceFile::new(name, text.to_string());
+    let stage = Stage::from_path(Path::new(name)).expect("stage");
+    let p = port::port_standalone(&src, stage, PortOptions::default())
+        .unwrap_or_else(|d| panic!("{name}: {d:#?}"));
+    translate::translate(&p).unwrap_or_else(|d| panic!("{name}: {d:#?}\n{}", p.text));
+    p
+}
+
+#[test]
+fn a_built_in_inside_another_rewritten_built_in_is_rewritten_in_place() {
+    // A light's member indexed by another light's member.
+    let p = ported_text(
+        "nested.vert",
+        "#version 120\nvoid main() {\n    gl_Position = ftransform();\n    gl_FrontColor = \
+         gl_LightSource[int(gl_LightSource[0].diffuse.x)].diffuse * gl_FrontMaterial.diffuse;\n}\n",
+    );
+    let line = p.text.lines().find(|l| l.contains("FrontColor =")).unwrap();
+    assert!(
+        line.contains("lightSource.diffuse[int(lightSource.diffuse[0].x)]"),
+        "{line}"
+    );
+    assert!(!line.contains("gl_"), "{line}");
+}
+
+#[test]
+fn a_built_in_inside_a_dropped_statement_goes_with_it() {
+    let p = ported_text(
+        "point.vert",
+        "#version 120\nvoid main() {\n    gl_Position = ftransform();\n    gl_PointSize = 10.0 * \
+         gl_Color.x;\n}\n",
+    );
+    let line = p.text.lines().find(|l| l.contains("gl_PointSize")).unwrap();
+    assert!(!line.contains("Color.x"), "{line}");
+    assert_eq!(p.warnings.len(), 1, "{:#?}", p.warnings);
+}

@@ -4,7 +4,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
-use super::edit::Editor;
+use super::edit::{Editor, Piece};
 use super::fixed;
 use super::model::{
     gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
@@ -1517,7 +1517,9 @@ impl Porter<'_> {
                 _ => None,
             })
             .collect();
-        let inside = |r: &Range<usize>| inner.iter().any(|o| o.start <= r.start && r.end <= o.end);
+        // The base name of an indexed use is rewritten with it; a name
+        // inside its index is a use of its own.
+        let inside = |r: &Range<usize>| inner.iter().any(|o| o.start == r.start);
         for u in &s.uses {
             match u {
                 Use::Var { name, range } if !inside(range) => {
@@ -1561,10 +1563,17 @@ impl Porter<'_> {
                     let Some(i) = instance.get(sb.block) else {
                         continue;
                     };
-                    let index = &self.src.text[index_range.clone()];
+                    // The index is copied, not re-typed, so that a rewrite
+                    // inside it (another light's member) applies there.
                     let x = if *ty == "float" { ".x" } else { "" };
-                    self.ed
-                        .replace(range.clone(), format!("{i}.{member}[{index}]{x}"));
+                    self.ed.replace_with(
+                        range.clone(),
+                        vec![
+                            Piece::Text(format!("{i}.{member}["), range.start),
+                            Piece::Copy(index_range.clone()),
+                            Piece::Text(format!("]{x}"), range.start),
+                        ],
+                    );
                 }
                 Use::Indexed { name, index, range } if name == "gl_TexCoord" => {
                     match index.and_then(|i| internal.get(&format!("gl_TexCoord[{i}]"))) {
