@@ -18,6 +18,8 @@ pub struct ShaderJob {
     pub stage: Stage,
     /// The manifest beside the shader, if it has one.
     pub manifest: Option<Arc<Manifest>>,
+    /// Named on the command line as a file (not found in a folder).
+    pub named: bool,
 }
 
 impl ShaderJob {
@@ -80,6 +82,7 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
                     path: f,
                     stage,
                     manifest: manifest.clone(),
+                    named: false,
                 });
             }
         } else if path.is_file() {
@@ -100,6 +103,7 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
                 path: path.clone(),
                 stage,
                 manifest,
+                named: true,
             });
         } else {
             return Err(not_readable(path));
@@ -181,36 +185,124 @@ pub fn translate_job(job: &ShaderJob, opts: PortOptions) -> ShaderOutcome {
         .expect("one outcome per job")
 }
 
+/// A vertex and a fragment shader that no manifest pairs, ported as one
+/// program all the same (so that their bindings do not collide and their
+/// varyings meet at one location).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Pair {
+    pub name: String,
+    pub vertex: PathBuf,
+    pub fragment: PathBuf,
+}
+
+/// The pair each job belongs to, for the jobs no manifest program claims:
+/// a vertex and a fragment shader of one folder with one stem (`x.vert`
+/// and `x.frag`, `x.vs` and `x.fs`); failing that, the one vertex and the
+/// one fragment shader the command line names as files. A job in neither
+/// is ported alone.
+pub fn pairs(jobs: &[ShaderJob]) -> Vec<Option<Pair>> {
+    let unclaimed = |j: &ShaderJob| j.program().is_none();
+    let stem = |j: &ShaderJob| {
+        (
+            j.path.parent().map(Path::to_path_buf),
+            j.path.file_stem().map(|s| s.to_owned()),
+        )
+    };
+    let mut out: Vec<Option<Pair>> = vec![None; jobs.len()];
+    let make = |v: &ShaderJob, f: &ShaderJob, name: String| Pair {
+        name,
+        vertex: v.path.clone(),
+        fragment: f.path.clone(),
+    };
+    for (i, v) in jobs.iter().enumerate() {
+        if v.stage != Stage::Vertex || !unclaimed(v) {
+            continue;
+        }
+        let partners: Vec<usize> = (0..jobs.len())
+            .filter(|&k| {
+                jobs[k].stage == Stage::Fragment && unclaimed(&jobs[k]) && stem(&jobs[k]) == stem(v)
+            })
+            .collect();
+        let rivals = jobs
+            .iter()
+            .filter(|j| j.stage == Stage::Vertex && unclaimed(j) && stem(j) == stem(v))
+            .count();
+        if let ([k], 1) = (partners.as_slice(), rivals) {
+            let name = v.path.with_extension("").display().to_string();
+            let pair = make(v, &jobs[*k], name);
+            out[i] = Some(pair.clone());
+            out[*k] = Some(pair);
+        }
+    }
+    let alone = |st: Stage| -> Vec<usize> {
+        (0..jobs.len())
+            .filter(|&k| {
+                jobs[k].stage == st && jobs[k].named && unclaimed(&jobs[k]) && out[k].is_none()
+            })
+            .collect()
+    };
+    if let ([v], [f]) = (
+        alone(Stage::Vertex).as_slice(),
+        alone(Stage::Fragment).as_slice(),
+    ) {
+        let name = format!("{} + {}", jobs[*v].path.display(), jobs[*f].path.display());
+        let pair = make(&jobs[*v], &jobs[*f], name);
+        out[*v] = Some(pair.clone());
+        out[*f] = Some(pair);
+    }
+    out
+}
+
 /// Ports and translates shaders: each in the context of the first program
-/// that uses it, every program built once (a shader two jobs share, or the
-/// two stages of one program, are not ported twice); a shader no program
-/// uses, alone.
+/// that uses it, or of the [`Pair`] it forms with another shader given;
+/// every program built once (a shader two jobs share, or the two stages of
+/// one program, are not ported twice); a shader in neither, alone.
 pub fn translate_jobs(jobs: &[ShaderJob], opts: PortOptions) -> Vec<ShaderOutcome> {
     use crate::program::Program;
-    let mut built: Vec<(PathBuf, String, Program)> = Vec::new();
-    jobs.iter()
-        .map(|job| {
-            let mut out = match (job.program(), &job.manifest) {
-                (Some(spec), Some(m)) => {
-                    let at = built
-                        .iter()
-                        .position(|(d, n, _)| *d == m.dir && *n == spec.name)
-                        .unwrap_or_else(|| {
-                            built.push((
-                                m.dir.clone(),
-                                spec.name.clone(),
-                                Program::of_spec(m, spec, opts.clone()),
-                            ));
-                            built.len() - 1
-                        });
-                    outcome_of(job, built[at].2.stage(job.stage))
-                }
-                _ => standalone(job, opts.clone()),
-            };
-            judge_expectation(&mut out);
-            out
-        })
-        .collect()
+    let pairs = pairs(jobs);
+    let mut built: Vec<(String, Program)> = Vec::new();
+    let mut program = |key: String, make: &dyn Fn() -> Program| -> usize {
+        built
+            .iter()
+            .position(|(k, _)| *k == key)
+            .unwrap_or_else(|| {
+                built.push((key, make()));
+                built.len() - 1
+            })
+    };
+    let mut outcomes = Vec::with_capacity(jobs.len());
+    let mut at = Vec::with_capacity(jobs.len());
+    for (job, pair) in jobs.iter().zip(&pairs) {
+        let slot = match (job.program(), &job.manifest, pair) {
+            (Some(spec), Some(m), _) => Some(program(
+                format!("manifest|{}|{}", m.dir.display(), spec.name),
+                &|| Program::of_spec(m, spec, opts.clone()),
+            )),
+            (_, _, Some(p)) => Some(program(
+                format!("pair|{}|{}", p.vertex.display(), p.fragment.display()),
+                &|| {
+                    Program::build(
+                        &p.name,
+                        &p.vertex,
+                        &p.fragment,
+                        &Default::default(),
+                        opts.clone(),
+                    )
+                },
+            )),
+            _ => None,
+        };
+        at.push(slot);
+    }
+    for (job, slot) in jobs.iter().zip(at) {
+        let mut out = match slot {
+            Some(k) => outcome_of(job, built[k].1.stage(job.stage)),
+            None => standalone(job, opts.clone()),
+        };
+        judge_expectation(&mut out);
+        outcomes.push(out);
+    }
+    outcomes
 }
 
 fn outcome_of(job: &ShaderJob, s: &crate::program::ProgramStage) -> ShaderOutcome {

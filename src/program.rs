@@ -56,7 +56,7 @@ impl ProgramStage {
                 s.diagnostics.extend(p.warnings.iter().cloned());
                 match translate::translate(&p) {
                     Ok(t) => {
-                        s.reflection = Some(reflect::reflect(&p, Some(&t.module)));
+                        s.reflection = Some(reflect::reflect_translated(&p, &t));
                         s.translation = Some(t);
                     }
                     Err(d) => {

@@ -7,6 +7,8 @@
 //! struct (naga's `Layouter`: what the emitted WGSL, which carries no
 //! `@size`/`@align`, is read with).
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use crate::diag::Location;
@@ -155,6 +157,133 @@ pub struct ShaderReflection {
     pub textures: Vec<TextureReflection>,
     pub inputs: Vec<PortedVar>,
     pub outputs: Vec<PortedVar>,
+    /// Every resource binding the emitted WGSL declares (empty when the
+    /// shader did not translate).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bindings: Vec<WrittenBinding>,
+}
+
+/// A resource as the emitted WGSL declares it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct WrittenBinding {
+    pub group: u32,
+    pub binding: u32,
+    /// The global's name in the WGSL.
+    pub name: String,
+    /// What it holds: `uniform Matrices`, `texture_2d<f32>`, `sampler`.
+    pub holds: String,
+}
+
+/// Reflects a translated shader: the port's declarations joined with the
+/// IR's layouts, and the bindings and locations read from the emitted
+/// WGSL itself (naga's WGSL front end on the text written), so that a
+/// check of them checks the output, not the port's plan.
+pub fn reflect_translated(p: &Ported, t: &crate::translate::Translation) -> ShaderReflection {
+    let mut r = reflect(p, Some(&t.module));
+    read_written(&mut r, p, &t.wgsl_module);
+    r
+}
+
+/// The location of every entry-point input and output of `m` by name
+/// (struct members flattened).
+fn entry_locations(m: &naga::Module) -> (BTreeMap<String, u32>, BTreeMap<String, u32>) {
+    let mut ins = BTreeMap::new();
+    let mut outs = BTreeMap::new();
+    let add = |to: &mut BTreeMap<String, u32>,
+               name: Option<&String>,
+               ty: naga::Handle<naga::Type>,
+               binding: Option<&naga::Binding>| {
+        if let Some(naga::Binding::Location { location, .. }) = binding {
+            if let Some(n) = name {
+                to.insert(n.clone(), *location);
+            }
+        } else if let naga::TypeInner::Struct { members, .. } = &m.types[ty].inner {
+            for sm in members {
+                if let (Some(n), Some(naga::Binding::Location { location, .. })) =
+                    (&sm.name, &sm.binding)
+                {
+                    to.insert(n.clone(), *location);
+                }
+            }
+        }
+    };
+    for ep in &m.entry_points {
+        for a in &ep.function.arguments {
+            add(&mut ins, a.name.as_ref(), a.ty, a.binding.as_ref());
+        }
+        if let Some(r) = &ep.function.result {
+            add(&mut outs, None, r.ty, r.binding.as_ref());
+        }
+    }
+    (ins, outs)
+}
+
+/// naga's WGSL writer keeps a GLSL name unless it must avoid a keyword or
+/// another name, then it appends `_N`: the name written for `internal`.
+fn written_name<'a>(names: &'a BTreeMap<String, u32>, internal: &str) -> Option<&'a u32> {
+    names.get(internal).or_else(|| {
+        let mut found = names.iter().filter(|(n, _)| {
+            n.strip_prefix(internal)
+                .and_then(|rest| rest.strip_prefix('_'))
+                .is_some_and(|d| d.is_empty() || d.chars().all(|c| c.is_ascii_digit()))
+        });
+        match (found.next(), found.next()) {
+            (Some((_, l)), None) => Some(l),
+            _ => None,
+        }
+    })
+}
+
+fn read_written(r: &mut ShaderReflection, p: &Ported, m: &naga::Module) {
+    let (ins, outs) = entry_locations(m);
+    for (vars, written) in [(&mut r.inputs, &ins), (&mut r.outputs, &outs)] {
+        for v in vars.iter_mut() {
+            if let Some(l) = written_name(written, &v.internal) {
+                v.location = *l;
+            }
+        }
+    }
+    r.bindings = m
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| {
+            let b = g.binding.as_ref()?;
+            let holds = match g.space {
+                naga::AddressSpace::Uniform => format!(
+                    "uniform {}",
+                    m.types[g.ty].name.as_deref().unwrap_or("struct")
+                ),
+                naga::AddressSpace::Storage { .. } => "storage".to_string(),
+                _ => resource_type(&m.types[g.ty].inner).unwrap_or_else(|| "resource".into()),
+            };
+            Some(WrittenBinding {
+                group: b.group,
+                binding: b.binding,
+                name: g.name.clone().unwrap_or_default(),
+                holds,
+            })
+        })
+        .collect();
+    for b in &mut r.blocks {
+        let holds = format!("uniform {}", b.id.name);
+        if let Some(w) = r.bindings.iter().find(|w| w.holds == holds) {
+            b.id.binding = w.binding;
+        }
+    }
+    let by_name = |name: &str| {
+        r.bindings
+            .iter()
+            .find(|w| w.name == name)
+            .map(|w| w.binding)
+    };
+    for (t, pt) in r.textures.iter_mut().zip(&p.textures) {
+        if let Some(b) = by_name(&pt.texture) {
+            t.ported.texture_binding = b;
+        }
+        if let Some(b) = by_name(&pt.sampler) {
+            t.ported.sampler_binding = b;
+        }
+    }
 }
 
 pub fn ser_type<S: serde::Serializer>(t: &GlslType, s: S) -> Result<S::Ok, S::Error> {
@@ -243,6 +372,7 @@ pub fn reflect(p: &Ported, module: Option<&naga::Module>) -> ShaderReflection {
         textures,
         inputs: p.inputs.clone(),
         outputs: p.outputs.clone(),
+        bindings: Vec::new(),
     }
 }
 

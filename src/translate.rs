@@ -19,6 +19,9 @@ pub struct Translation {
     pub module: naga::Module,
     pub info: ModuleInfo,
     pub wgsl: String,
+    /// The emitted WGSL as naga's WGSL front end reads it back: what
+    /// `layout` checks bindings and locations on.
+    pub wgsl_module: naga::Module,
     pub spirv: Vec<u32>,
 }
 
@@ -41,12 +44,13 @@ pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
                     format!("WGSL writer failed: {e}"),
                 )]
             })?;
-    check_round_trip(p, &wgsl)?;
+    let wgsl_module = check_round_trip(p, &wgsl)?;
     let spirv = to_spirv(p, &module, &info)?;
     Ok(Translation {
         module,
         info,
         wgsl,
+        wgsl_module,
         spirv,
     })
 }
@@ -186,7 +190,7 @@ fn whole_file(p: &Ported, code: crate::diag::Code, msg: String) -> Diagnostic {
 /// The WGSL must mean something to naga's own WGSL front end and validator.
 /// A failure is reported at the GLSL declaration the failing WGSL came from
 /// (a block's struct, a function), with the WGSL excerpt as a note.
-fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
+fn check_round_trip(p: &Ported, wgsl: &str) -> Result<naga::Module, Vec<Diagnostic>> {
     let at = |range: Option<std::ops::Range<usize>>, what: &str, note: String| {
         let location = range
             .and_then(|r| declaration_of(p, wgsl, r.start))
@@ -206,7 +210,7 @@ fn check_round_trip(p: &Ported, wgsl: &str) -> Result<(), Vec<Diagnostic>> {
         let range = e.spans().next().and_then(|(s, _)| s.to_range());
         at(range, "validate", e.emit_to_string(wgsl))
     })?;
-    Ok(())
+    Ok(module)
 }
 
 /// The GLSL declaration a byte of the emitted WGSL belongs to: the item

@@ -204,6 +204,7 @@ fn mutated_shaders_scenes_and_case_tables_never_crash() {
                             path: file.clone(),
                             stage,
                             manifest: None,
+                            named: true,
                         },
                         PortOptions::default(),
                     );

@@ -663,3 +663,133 @@ fn boolean_arrays_keep_their_std140_offsets() {
         }
     }
 }
+
+/// The bindings and locations of an emitted WGSL, read back by naga.
+fn written(wgsl: &str) -> (Vec<u32>, BTreeMap<String, u32>) {
+    let m = naga::front::wgsl::parse_str(wgsl).expect("emitted WGSL parses");
+    let bindings = m
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+        .collect();
+    let mut locations = BTreeMap::new();
+    let ep = &m.entry_points[0].function;
+    let members = |ty: naga::Handle<naga::Type>| match &m.types[ty].inner {
+        naga::TypeInner::Struct { members, .. } => members.clone(),
+        _ => Vec::new(),
+    };
+    let mut named: Vec<(Option<String>, Option<naga::Binding>)> = ep
+        .arguments
+        .iter()
+        .map(|a| (a.name.clone(), a.binding.clone()))
+        .collect();
+    if let Some(r) = &ep.result {
+        named.extend(members(r.ty).into_iter().map(|sm| (sm.name, sm.binding)));
+    }
+    for (name, binding) in named {
+        if let (Some(n), Some(naga::Binding::Location { location, .. })) = (name, binding) {
+            locations.insert(n, location);
+        }
+    }
+    (bindings, locations)
+}
+
+#[test]
+fn a_pair_without_a_manifest_gets_distinct_bindings_and_matched_locations() {
+    // As a folder (paired by file name) and as two files on the command line.
+    let dir = Path::new("tests/fixtures/pair");
+    let all = jobs::collect(&[dir.to_path_buf()]).unwrap();
+    let named = jobs::collect(&[dir.join("lit.vert"), dir.join("lit.frag")]).unwrap();
+    for js in [all, named] {
+        let outcomes = jobs::translate_jobs(&js, PortOptions::default());
+        let wgsl = |file: &str| {
+            let o = outcomes
+                .iter()
+                .find(|o| o.job.path.ends_with(file))
+                .unwrap();
+            o.translation.as_ref().expect("translates").wgsl.clone()
+        };
+        let (vb, vl) = written(&wgsl("lit.vert"));
+        let (fb, fl) = written(&wgsl("lit.frag"));
+        assert!(
+            vb.iter().all(|b| !fb.contains(b)),
+            "the stages' blocks share a binding: {vb:?} {fb:?}"
+        );
+        for v in ["worldPos", "worldNormal"] {
+            assert_eq!(vl.get(v), fl.get(v), "`{v}`: {vl:?} {fl:?}");
+        }
+    }
+}
+
+#[test]
+fn the_two_shaders_named_are_a_pair_whatever_their_names() {
+    let scratch = tempfile::tempdir().unwrap();
+    let (v, f) = (scratch.path().join("a.vs"), scratch.path().join("b.fs"));
+    std::fs::copy("tests/fixtures/pair/lit.vert", &v).unwrap();
+    std::fs::copy("tests/fixtures/pair/lit.frag", &f).unwrap();
+    let pairs = jobs::pairs(&jobs::collect(&[v.clone(), f.clone()]).unwrap());
+    let p = pairs[0].as_ref().expect("paired");
+    assert_eq!((&p.vertex, &p.fragment), (&v, &f));
+    assert_eq!(pairs[1].as_ref(), Some(p));
+    // In a folder, shaders of different stems stay apart.
+    let alone = jobs::pairs(&jobs::collect(&[scratch.path().to_path_buf()]).unwrap());
+    assert!(alone.iter().all(Option::is_none), "{alone:?}");
+}
+
+#[test]
+fn two_blocks_at_one_binding_of_the_wgsl_are_an_error_at_both() {
+    let r = pair(
+        "tests/fixtures/pair/clash.vert",
+        "tests/fixtures/pair/clash.frag",
+    );
+    let d: Vec<_> = r
+        .diagnostics()
+        .filter(|d| d.code == shadercheck::diag::Code::LayoutBinding)
+        .collect();
+    assert_eq!(d.len(), 1, "{d:#?}");
+    assert!(d[0].message.contains("uniform Surface") && d[0].message.contains("uniform Transform"));
+    assert!(d[0].location.file.ends_with("clash.frag"));
+    assert!(d[0].related[0].location.file.ends_with("clash.vert"));
+    // The pair made without the collision has none.
+    let ok = pair(
+        "tests/fixtures/pair/lit.vert",
+        "tests/fixtures/pair/lit.frag",
+    );
+    assert!(!ok.has_errors(), "{:#?}", ok.programs[0].diagnostics);
+}
+
+#[test]
+fn the_interface_check_reads_the_locations_the_wgsl_declares() {
+    let prog = Program::build(
+        "lit",
+        Path::new("tests/fixtures/pair/lit.vert"),
+        Path::new("tests/fixtures/pair/lit.frag"),
+        &BTreeMap::new(),
+        PortOptions::default(),
+    );
+    let (vs, fs) = (&prog.vertex, &prog.fragment);
+    let (p, mut t) = (fs.ported.clone().unwrap(), fs.translation.clone().unwrap());
+    // Move one input in the written module only: the plan still agrees.
+    let ep = &mut t.wgsl_module.entry_points[0].function;
+    for a in &mut ep.arguments {
+        if let Some(naga::Binding::Location { location, .. }) = &mut a.binding {
+            *location += 7;
+        }
+    }
+    let moved = shadercheck::reflect::reflect_translated(&p, &t);
+    let l = shadercheck::layout::check_program(
+        "lit",
+        vs.reflection.as_ref().unwrap(),
+        &moved,
+        &BTreeMap::new(),
+    );
+    let codes: Vec<&str> = l.diagnostics.iter().map(|d| d.code.as_str()).collect();
+    assert_eq!(
+        codes
+            .iter()
+            .filter(|c| **c == shadercheck::diag::Code::InterfaceLocation.as_str())
+            .count(),
+        2,
+        "{codes:?}"
+    );
+}

@@ -73,6 +73,7 @@ codes! {
     InterfaceType = "interface::type", Layout;
     InterfaceUnmatched = "interface::unmatched", Layout;
     InterfaceUnused = "interface::unused", Layout;
+    LayoutBinding = "layout::binding", Layout;
     LayoutBindingSize = "layout::binding-size", Layout;
     LayoutCorpus = "layout::corpus", Layout;
     LayoutGlslang = "layout::glslang", Layout;

@@ -147,6 +147,57 @@ fn resources(shaders: &[(&ShaderReflection, Stage)]) -> (Vec<ResourceRow>, Vec<D
     (rows, diags)
 }
 
+/// Where the GLSL declares what the WGSL binds as `w`.
+fn declared_at(shader: &ShaderReflection, w: &crate::reflect::WrittenBinding) -> Location {
+    let block = shader
+        .blocks
+        .iter()
+        .find(|b| w.holds == format!("uniform {}", b.id.name))
+        .map(|b| b.location.clone());
+    let texture = || {
+        shader
+            .textures
+            .iter()
+            .find(|t| t.ported.texture == w.name || t.ported.sampler == w.name)
+            .map(|t| t.ported.location.clone())
+    };
+    block
+        .or_else(texture)
+        .unwrap_or_else(|| Location::file(shader.file.clone()))
+}
+
+/// Two different resources at one `@group @binding` of the emitted WGSL,
+/// in one stage or across the stages of a program: a pipeline would bind
+/// one buffer to both. The same block in both stages is one resource.
+fn binding_collisions(shaders: &[&ShaderReflection]) -> Vec<Diagnostic> {
+    let mut seen: Vec<(&crate::reflect::WrittenBinding, &ShaderReflection)> = Vec::new();
+    let mut diags = Vec::new();
+    for shader in shaders {
+        for w in &shader.bindings {
+            let clash = seen.iter().find(|(o, s)| {
+                (o.group, o.binding) == (w.group, w.binding)
+                    && (o.holds != w.holds || (std::ptr::eq(*s, *shader) && o.name != w.name))
+            });
+            match clash {
+                Some((o, s)) => diags.push(
+                    Diagnostic::error(
+                        crate::diag::Code::LayoutBinding,
+                        format!(
+                            "the WGSL binds `{}` ({}) at @group({}) @binding({}), where `{}` \
+                            ({}) is bound too",
+                            w.name, w.holds, w.group, w.binding, o.name, o.holds
+                        ),
+                        declared_at(shader, w),
+                    )
+                    .with_related(declared_at(s, o), "bound there too"),
+                ),
+                None => seen.push((w, shader)),
+            }
+        }
+    }
+    diags
+}
+
 /// Everything `shadercheck layout` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct LayoutReport {
@@ -187,6 +238,7 @@ pub fn check_shader(name: &str, shader: &ShaderReflection, stage: Stage) -> Prog
     };
     let (resources, d) = resources(&[(shader, stage)]);
     diags.extend(d);
+    diags.extend(binding_collisions(&[shader]));
     ProgramLayout {
         name: name.to_string(),
         vertex,
@@ -236,6 +288,7 @@ pub fn check_program(
     }
     let (interface, unused, idiags) = crate::interface::check_interface(vs, fs, renames);
     diags.extend(idiags);
+    diags.extend(binding_collisions(&[vs, fs]));
     let (resources, d) = resources(&[(vs, Stage::Vertex), (fs, Stage::Fragment)]);
     diags.extend(d);
     ProgramLayout {
