@@ -39,10 +39,20 @@ impl SourceFile {
     }
 
     /// Reads a file; the error names the file.
+    /// Only a regular file of at most [`MAX_TEXT_BYTES`] is read: a FIFO
+    /// would block, `/dev/zero` would never end.
     pub fn read(path: &Path) -> Result<Self, String> {
-        std::fs::read_to_string(path)
+        let bytes = read_bounded(path, MAX_TEXT_BYTES)?;
+        String::from_utf8(bytes)
             .map(|text| Self::new(path, text))
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))
+            .map_err(|e| {
+                let at = e.utf8_error().valid_up_to();
+                let line = e.as_bytes()[..at].iter().filter(|b| **b == b'\n').count() + 1;
+                format!(
+                    "{}:{line}: cannot read: not UTF-8 text (byte {at} is invalid)",
+                    path.display()
+                )
+            })
     }
 
     /// Display name used in diagnostics.
@@ -54,6 +64,42 @@ impl SourceFile {
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
         line_col(&self.text, offset)
     }
+}
+
+/// The largest text file read (a shader, a scene, a manifest, a case
+/// table): far above any real one, far below what would exhaust memory.
+pub const MAX_TEXT_BYTES: u64 = 16 << 20;
+
+/// Reads a regular file of at most `limit` bytes; anything else (missing,
+/// a folder, a FIFO, a device, a socket, larger) is an error naming the
+/// file. The type is checked before the file is opened (opening a FIFO
+/// blocks), and the read stops after `limit` bytes whatever the metadata
+/// said.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let name = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a folder"
+        } else {
+            "a device, a FIFO or a socket"
+        };
+        return Err(format!("{name}: cannot read: {what}, not a regular file"));
+    }
+    let too_big = || format!("{name}: cannot read: larger than the {limit}-byte limit");
+    if meta.len() > limit {
+        return Err(too_big());
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("{name}: cannot read: {e}"))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_big());
+    }
+    Ok(bytes)
 }
 
 /// 1-based line and column of a byte offset in `text`.

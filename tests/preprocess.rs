@@ -331,3 +331,152 @@ fn mutated_directives_never_panic() {
         }
     }
 }
+
+/// The diagnostics of expanding `text` (it must fail), with the codes.
+fn refused(text: &str) -> Vec<Diagnostic> {
+    expand(text).expect_err("expansion must be refused")
+}
+
+#[test]
+fn every_kind_of_runaway_expansion_stops_at_a_named_limit() {
+    use shadercheck::diag::Code;
+    // Each doubling macro doubles the expansion.
+    let mut laughs = String::from("#version 330\n#define A0 x\n");
+    for i in 1..40 {
+        laughs.push_str(&format!("#define A{i} A{} A{}\n", i - 1, i - 1));
+    }
+    laughs.push_str("float f = A39;\n");
+    let calls = format!(
+        "#version 330\n#define F(x) x\nfloat f = {}1{};\n",
+        "F(".repeat(4000),
+        ")".repeat(4000)
+    );
+    let ifs = format!(
+        "#version 330\n{}void main() {{}}\n",
+        "#if 1\n".repeat(20000)
+    );
+    let parens = format!(
+        "#version 330\n#if {}1{}\n#endif\n",
+        "(".repeat(9000),
+        ")".repeat(9000)
+    );
+    for (what, text) in [
+        ("expansion", laughs),
+        ("calls", calls),
+        ("conditionals", ifs),
+        ("parentheses", parens),
+    ] {
+        let start = std::time::Instant::now();
+        let d = refused(&text);
+        let limits: Vec<&Diagnostic> = d
+            .iter()
+            .filter(|d| d.message.contains("the limit"))
+            .collect();
+        assert_eq!(limits.len(), 1, "{what}: one error names its limit: {d:#?}");
+        assert!(
+            limits[0].location.line >= 2,
+            "{what}: located: {:?}",
+            limits[0].location
+        );
+        assert!(
+            d.len() <= 3,
+            "{what}: the limit stops the rest: {} errors",
+            d.len()
+        );
+        assert!(
+            [Code::PreprocessLimit, Code::Preprocess].contains(&limits[0].code),
+            "{what}"
+        );
+        // (Not a timed assertion: a printed figure for the log.)
+        eprintln!("{what}: {:?}", start.elapsed());
+    }
+}
+
+#[test]
+fn an_include_fan_out_ends_with_one_error() {
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
+    std::fs::write(
+        dir.join("bomb.glsl"),
+        "#include \"bomb.glsl\"\n#include \"bomb.glsl\"\n",
+    )
+    .unwrap();
+    let shader = dir.join("bomb.frag");
+    std::fs::write(
+        &shader,
+        "#version 330\n#include \"bomb.glsl\"\nvoid main() {}\n",
+    )
+    .unwrap();
+    let out = translate(shader.to_str().unwrap(), Options::default());
+    assert_eq!(out.status, Status::Failed);
+    assert_eq!(out.diagnostics.len(), 1, "{:#?}", out.diagnostics);
+}
+
+#[test]
+fn an_include_outside_the_shader_s_folder_and_the_include_path_is_refused_unread() {
+    let scratch = tempfile::tempdir().unwrap();
+    let root = scratch.path();
+    std::fs::create_dir_all(root.join("project/shaders")).unwrap();
+    std::fs::write(root.join("secret.txt"), "the secret content\n").unwrap();
+    std::fs::write(root.join("project/common.glsl"), "float k = 1.0;\n").unwrap();
+    let shader = root.join("project/shaders/s.frag");
+    for (include, extra, ok) in [
+        ("../../secret.txt", vec![], false),
+        ("../common.glsl", vec![], false),
+        // The folder of the shared file named with -I: allowed.
+        ("../common.glsl", vec![root.join("project")], true),
+        ("common.glsl", vec![root.join("project")], true),
+    ] {
+        std::fs::write(
+            &shader,
+            format!("#version 330\n#include \"{include}\"\nout vec4 c;\nvoid main() {{ c = vec4(0.0); }}\n"),
+        )
+        .unwrap();
+        let opts = Options {
+            include: extra.clone(),
+            defines: Vec::new(),
+        };
+        let out = translate(shader.to_str().unwrap(), opts);
+        let text = rendered(&out);
+        assert_eq!(
+            out.status == Status::Translated,
+            ok,
+            "{include} {extra:?}: {text}"
+        );
+        assert!(!text.contains("secret content"), "{text}");
+        if !ok {
+            assert!(text.contains("outside the shader's folder"), "{text}");
+            assert_eq!(out.diagnostics[0].location.line, 2, "{text}");
+        }
+    }
+}
+
+#[test]
+fn a_fifo_or_a_device_is_refused_before_it_is_opened() {
+    let scratch = tempfile::tempdir().unwrap();
+    let fifo = scratch.path().join("pipe.glsl");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(made, "mkfifo");
+    let shader = scratch.path().join("s.frag");
+    for name in [fifo.display().to_string(), "/dev/zero".into()] {
+        std::fs::write(
+            &shader,
+            format!("#version 330\n#include \"{name}\"\nvoid main() {{}}\n"),
+        )
+        .unwrap();
+        let opts = Options {
+            include: vec![PathBuf::from("/dev"), scratch.path().to_path_buf()],
+            defines: Vec::new(),
+        };
+        let out = translate(shader.to_str().unwrap(), opts);
+        assert_eq!(out.status, Status::Failed);
+        assert!(
+            rendered(&out).contains("not a regular file"),
+            "{}",
+            rendered(&out)
+        );
+    }
+}

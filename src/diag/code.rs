@@ -18,6 +18,8 @@ pub enum Category {
     Layout,
     /// The GPU failed a draw (exit 1).
     Gpu,
+    /// A check that verified nothing, or an oracle that disagrees (exit 1).
+    Check,
     /// A bug of the tool itself (exit 1, with a request to report it).
     Internal,
 }
@@ -28,7 +30,11 @@ impl Category {
     pub fn exit_status(self) -> i32 {
         match self {
             Category::Input | Category::Output => 2,
-            Category::Shader | Category::Layout | Category::Gpu | Category::Internal => 1,
+            Category::Shader
+            | Category::Layout
+            | Category::Gpu
+            | Category::Check
+            | Category::Internal => 1,
         }
     }
 }
@@ -61,6 +67,7 @@ macro_rules! codes {
 
 codes! {
     CheckReference = "check::reference", Input;
+    CheckUnverified = "check::unverified", Check;
     GpuRender = "gpu::render", Gpu;
     InputIo = "input::io", Input;
     InputManifest = "input::manifest", Input;
@@ -105,6 +112,7 @@ codes! {
     Preprocess = "preprocess::directive", Shader;
     PreprocessError = "preprocess::error", Shader;
     PreprocessInclude = "preprocess::include", Input;
+    PreprocessLimit = "preprocess::limit", Shader;
     ProbeCase = "probe::case", Input;
     ProbeIo = "probe::io", Input;
     ProbeParse = "probe::parse", Input;

@@ -21,6 +21,17 @@ use crate::source::{MacroRecord, OriginSpan, SourceFile};
 
 /// How deep `#include` may nest (a cycle ends here).
 const MAX_DEPTH: usize = 16;
+/// How many files one shader may include in all (a fan-out of includes
+/// grows as its breadth to the power of its depth).
+pub const MAX_INCLUDES: usize = 256;
+/// How many tokens macro expansion may produce for one shader (an
+/// exponential expansion stops here).
+pub const MAX_EXPANDED: usize = 1 << 20;
+/// How deeply macro calls may nest in the arguments of macro calls (each
+/// argument is expanded by a recursive call).
+pub const MAX_CALL_DEPTH: usize = 64;
+/// How deeply `#if` may nest.
+pub const MAX_CONDITIONALS: usize = 1024;
 
 struct Macro {
     id: u32,
@@ -49,6 +60,14 @@ pub struct Pp<'o> {
     pub diags: Vec<Diagnostic>,
     version: i64,
     depth: usize,
+    /// Files included so far.
+    includes: usize,
+    /// Tokens produced by macro expansion so far.
+    expanded: usize,
+    /// Nested argument expansions.
+    call_depth: usize,
+    /// A limit was met: nothing more is expanded or included.
+    stopped: bool,
     line_delta: i64,
     /// The expansion being emitted (for the spans).
     expansion: Option<u32>,
@@ -101,6 +120,10 @@ impl<'o> Pp<'o> {
             diags: Vec::new(),
             version: 110,
             depth: 0,
+            includes: 0,
+            expanded: 0,
+            call_depth: 0,
+            stopped: false,
             line_delta: 0,
             expansion: None,
             layout_depth: 0,
@@ -237,7 +260,8 @@ impl<'o> Pp<'o> {
                 .find(|&k| toks[k].kind == Kind::Newline)
                 .unwrap_or(toks.len());
             let line = &toks[i..(j + 1).min(toks.len())];
-            let active = conds.iter().all(|c| c.active);
+            // A conditional is active only if its parent is (`Cond::parent`).
+            let active = conds.last().is_none_or(|c| c.active);
             let first = line.iter().position(|t| !t.is_space());
             if first.is_some_and(|f| line[f].is("#")) {
                 self.flush(&mut text, inline);
@@ -253,13 +277,14 @@ impl<'o> Pp<'o> {
             i = j + 1;
         }
         self.flush(&mut text, inline);
-        for c in conds {
-            self.error(
-                Code::Preprocess,
-                c.file,
-                c.at..c.at + 1,
-                "this conditional has no `#endif`".into(),
-            );
+        // The outermost unclosed conditional (the others end with it).
+        if let Some(c) = conds.first() {
+            let more = match conds.len() - 1 {
+                0 => String::new(),
+                n => format!(" (nor have the {n} inside it)"),
+            };
+            let msg = format!("this conditional has no `#endif`{more}");
+            self.error(Code::Preprocess, c.file, c.at..c.at + 1, msg);
         }
     }
 
@@ -305,6 +330,10 @@ impl<'o> Pp<'o> {
             .collect();
         let whole = at..line.last().map_or(at + 1, |t| lex::range(t).end);
         match &*name.text {
+            "if" | "ifdef" | "ifndef" if conds.len() >= MAX_CONDITIONALS => {
+                let msg = format!("`#if` nested more than {MAX_CONDITIONALS} deep (the limit)");
+                self.stop(Code::PreprocessLimit, fi, whole, msg);
+            }
             "if" | "ifdef" | "ifndef" => {
                 let v = if active {
                     self.condition(fi, &name.text, &rest, whole.clone())
@@ -554,6 +583,11 @@ impl<'o> Pp<'o> {
             let msg = "`#line` needs a line number".to_string();
             return self.error(Code::Preprocess, fi, whole, msg);
         };
+        // A line number is a GLSL `int`.
+        if !(0..=i64::from(i32::MAX)).contains(&n) {
+            let msg = format!("`#line {n}`: a line number is at most {}", i32::MAX);
+            return self.error(Code::Preprocess, fi, whole, msg);
+        }
         let f = &self.files[fi as usize];
         let end = line.last().map_or(0, |t| lex::range(t).end);
         // The physical line after the directive is reported as `n`.
@@ -579,14 +613,16 @@ impl<'o> Pp<'o> {
         };
         if self.depth >= MAX_DEPTH {
             let msg = format!("`#include` nested more than {MAX_DEPTH} deep (an include cycle?)");
-            return self.error(Code::Preprocess, fi, whole, msg);
+            return self.stop(Code::Preprocess, fi, whole, msg);
         }
         let mut dirs: Vec<PathBuf> = Vec::new();
         if local {
             dirs.push(f.path.parent().map(PathBuf::from).unwrap_or_default());
         }
         dirs.extend(self.opts.include.iter().cloned());
-        let Some(path) = dirs.iter().map(|d| d.join(name)).find(|p| p.is_file()) else {
+        // The first that exists: one that is not a regular file is refused by
+        // the read, with that reason, not skipped.
+        let Some(path) = dirs.iter().map(|d| d.join(name)).find(|p| p.exists()) else {
             let searched: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
             let msg = format!(
                 "cannot find `{name}` to include (searched: {})",
@@ -598,6 +634,14 @@ impl<'o> Pp<'o> {
             );
             return self.error(Code::PreprocessInclude, fi, whole, msg);
         };
+        if let Err(msg) = self.contained(&path, name) {
+            return self.error(Code::PreprocessInclude, fi, whole, msg);
+        }
+        if self.includes >= MAX_INCLUDES {
+            let msg = format!("more than {MAX_INCLUDES} files included in all (the limit)");
+            return self.stop(Code::PreprocessLimit, fi, whole, msg);
+        }
+        self.includes += 1;
         let src = match SourceFile::read(&path) {
             Ok(s) => s,
             Err(e) => return self.error(Code::PreprocessInclude, fi, whole, e),
@@ -609,6 +653,41 @@ impl<'o> Pp<'o> {
         self.file(idx, true);
         self.depth -= 1;
         self.line_delta = saved;
+    }
+
+    /// An included file must lie in the shader's own folder or an `-I`
+    /// folder (after resolving `..` and links): a shader does not read
+    /// the rest of the disk.
+    fn contained(&self, path: &std::path::Path, name: &str) -> Result<(), String> {
+        let real = |p: &std::path::Path| std::fs::canonicalize(p).ok();
+        let file = real(path).ok_or_else(|| format!("cannot read `{name}`"))?;
+        let top = self.files[0].path.parent().map(|d| {
+            if d.as_os_str().is_empty() {
+                std::path::Path::new(".")
+            } else {
+                d
+            }
+        });
+        let roots = top
+            .into_iter()
+            .chain(self.opts.include.iter().map(PathBuf::as_path));
+        if roots.filter_map(real).any(|r| file.starts_with(r)) {
+            Ok(())
+        } else {
+            Err(format!(
+                "`{name}` lies outside the shader's folder and the -I folders: pass its \
+                folder with -I to include it"
+            ))
+        }
+    }
+
+    /// Reports a limit and stops expanding: what follows would only
+    /// repeat the error.
+    fn stop(&mut self, code: Code, file: u32, range: std::ops::Range<usize>, msg: String) {
+        if !self.stopped {
+            self.error(code, file, range, msg);
+        }
+        self.stopped = true;
     }
 
     fn builtin(&self, t: &Tok) -> Option<String> {
@@ -625,6 +704,40 @@ impl<'o> Pp<'o> {
 
     /// Expands every macro in `input` (rescanning each result).
     fn expand(&mut self, input: Vec<Tok>) -> Vec<Tok> {
+        if self.stopped {
+            return input;
+        }
+        if self.call_depth >= MAX_CALL_DEPTH {
+            if let Some(t) = input.iter().find(|t| !t.is_space()) {
+                let msg = format!(
+                    "macro calls nested more than {MAX_CALL_DEPTH} deep in arguments (the limit)"
+                );
+                self.stop(Code::PreprocessLimit, t.file, lex::range(t), msg);
+            }
+            return input;
+        }
+        self.call_depth += 1;
+        let out = self.expand_tokens(input);
+        self.call_depth -= 1;
+        out
+    }
+
+    /// Counts `n` more tokens of expansion at the call `t`; false (and the
+    /// expansion stopped) past [`MAX_EXPANDED`].
+    fn grow(&mut self, n: usize, t: &Tok) -> bool {
+        self.expanded += n;
+        if self.expanded > MAX_EXPANDED {
+            let msg = format!(
+                "macro expansion produces more than {MAX_EXPANDED} tokens (the limit), here \
+                in the expansion of `{}`",
+                t.text
+            );
+            self.stop(Code::PreprocessLimit, t.file, lex::range(&t), msg);
+        }
+        !self.stopped
+    }
+
+    fn expand_tokens(&mut self, input: Vec<Tok>) -> Vec<Tok> {
         let mut out = Vec::with_capacity(input.len());
         let mut rest: VecDeque<Tok> = input.into();
         // Line breaks a call spanned, written after the line it ends on.
@@ -670,6 +783,11 @@ impl<'o> Pp<'o> {
                 ..b.clone()
             };
             let Some(params) = params else {
+                if !self.grow(body.len(), &t) {
+                    out.push(t);
+                    out.extend(rest);
+                    break;
+                }
                 for b in body.iter().rev() {
                     rest.push_front(relocated(b));
                 }
@@ -723,6 +841,11 @@ impl<'o> Pp<'o> {
                     Some(p) => result.extend(expanded[p].iter().cloned()),
                     None => result.push(relocated(b)),
                 }
+            }
+            if !self.grow(result.len(), &t) {
+                out.push(t);
+                out.extend(rest);
+                break;
             }
             let result = self.paste(result, &t);
             let spanned: usize = consumed.iter().map(Tok::breaks).sum();

@@ -10,7 +10,11 @@ pub fn evaluate(toks: &[Tok]) -> Result<i64, String> {
     if toks.is_empty() {
         return Err("the condition is empty".into());
     }
-    let mut p = Parser { toks, at: 0 };
+    let mut p = Parser {
+        toks,
+        at: 0,
+        depth: 0,
+    };
     let v = p.ternary()?;
     match p.toks.get(p.at) {
         None => Ok(v),
@@ -21,7 +25,13 @@ pub fn evaluate(toks: &[Tok]) -> Result<i64, String> {
 struct Parser<'a> {
     toks: Vec<&'a Tok>,
     at: usize,
+    /// Nested parentheses, unary operators and `?:` (each recurses).
+    depth: usize,
 }
+
+/// How deeply a condition may nest (parentheses, unary operators, `?:`):
+/// the parser recurses once per level.
+pub const MAX_DEPTH: usize = 64;
 
 /// Binary operators by precedence level, loosest first.
 const LEVELS: [&[&str]; 10] = [
@@ -54,7 +64,25 @@ impl Parser<'_> {
         }
     }
 
+    /// One more level of nesting, within [`MAX_DEPTH`].
+    fn enter(&mut self) -> Result<(), String> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(format!(
+                "the condition nests more than {MAX_DEPTH} levels deep (the limit)"
+            ));
+        }
+        Ok(())
+    }
+
     fn ternary(&mut self) -> Result<i64, String> {
+        self.enter()?;
+        let v = self.ternary_inner();
+        self.depth -= 1;
+        v
+    }
+
+    fn ternary_inner(&mut self) -> Result<i64, String> {
         let c = self.binary(0)?;
         if !self.eat("?") {
             return Ok(c);
@@ -100,7 +128,10 @@ impl Parser<'_> {
             ("!", |v| i64::from(v == 0)),
         ] {
             if self.eat(op) {
-                return Ok(f(self.unary()?));
+                self.enter()?;
+                let v = self.unary();
+                self.depth -= 1;
+                return Ok(f(v?));
             }
         }
         self.primary()
@@ -193,5 +224,14 @@ mod tests {
         assert!(eval("1 / 0").unwrap_err().contains("division by zero"));
         assert!(eval("(1").is_err());
         assert!(eval("").is_err());
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let nest = |n: usize| format!("{}1{}", "(".repeat(n), ")".repeat(n));
+        assert_eq!(eval(&nest(MAX_DEPTH - 1)), Ok(1));
+        for deep in [nest(9000), "- ".repeat(9000) + "1", "1?".repeat(9000) + "1"] {
+            assert!(eval(&deep).unwrap_err().contains("the limit"));
+        }
     }
 }
