@@ -30,9 +30,20 @@ pub struct Layout {
     pub matrix_stride: Option<u32>,
 }
 
+/// `n` rounded up to a multiple of `align`. Sizes here saturate at
+/// `u32::MAX` rather than wrap: a type too large for any buffer (an array
+/// of 2^31 elements) is refused by its size ([`MAX_UNIFORM_BLOCK`]), never
+/// laid out at a wrapped offset.
 pub fn round_up(n: u32, align: u32) -> u32 {
-    n.div_ceil(align) * align
+    let align = align.max(1);
+    n.div_ceil(align).saturating_mul(align)
 }
+
+/// The most bytes a uniform block may hold: WebGPU's default (and
+/// guaranteed) `maxUniformBufferBindingSize`, which wgpu requests too. A
+/// GL application's block above it cannot be bound as one uniform buffer
+/// by a WebGPU device.
+pub const MAX_UNIFORM_BLOCK: u32 = 64 << 10;
 
 /// Rules 4 and 9 of std140 round array elements and structs up to the base
 /// alignment of a vec4; std430 does not.
@@ -76,7 +87,7 @@ pub fn layout_of(ty: &GlslType, rules: Rules) -> Layout {
             let stride = vec4_round(round_up(column.size, column.align), rules);
             Layout {
                 align: vec4_round(column.align, rules),
-                size: stride * columns,
+                size: stride.saturating_mul(*columns),
                 array_stride: None,
                 matrix_stride: Some(stride),
             }
@@ -89,7 +100,7 @@ pub fn layout_of(ty: &GlslType, rules: Rules) -> Layout {
             let stride = round_up(e.size, align);
             Layout {
                 align,
-                size: stride * len.unwrap_or(1),
+                size: stride.saturating_mul(len.unwrap_or(1)),
                 array_stride: Some(stride),
                 matrix_stride: e.matrix_stride,
             }
@@ -111,7 +122,7 @@ fn fields_end<'a>(fields: impl Iterator<Item = &'a GlslType>, rules: Rules) -> (
     let mut max_align = 1;
     for t in fields {
         let l = layout_of(t, rules);
-        offset = round_up(offset, l.align) + l.size;
+        offset = round_up(offset, l.align).saturating_add(l.size);
         max_align = max_align.max(l.align);
     }
     (offset, max_align)
@@ -151,7 +162,7 @@ pub fn block_layout<'a>(
             offset: at,
             layout: l,
         });
-        offset = at + l.size;
+        offset = at.saturating_add(l.size);
         max_align = max_align.max(l.align);
     }
     let align = vec4_round(max_align, rules);

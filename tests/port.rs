@@ -1034,3 +1034,85 @@ fn a_built_in_inside_a_dropped_statement_goes_with_it() {
     assert!(!line.contains("Color.x"), "{line}");
     assert_eq!(p.warnings.len(), 1, "{:#?}", p.warnings);
 }
+
+/// Ports and translates `body` (after `#version`) as a shader of `stage`;
+/// whether it translated, and the first error's line.
+fn outcome(name: &str, text: &str) -> (bool, Option<usize>) {
+    let src = SourceFile::new(name, text.to_string());
+    let stage = Stage::from_path(Path::new(name)).expect("stage");
+    match port::port_standalone(&src, stage, PortOptions::default()) {
+        Err(d) => (false, d.first().map(|d| d.location.line)),
+        Ok(p) => match translate::translate(&p) {
+            Ok(_) => (true, None),
+            Err(d) => (false, d.first().map(|d| d.location.line)),
+        },
+    }
+}
+
+#[test]
+fn what_glslang_refuses_in_calls_and_initializers_does_not_translate() {
+    // Each case: (shader, glslang's verdict). Written for shadercheck; the
+    // refused line is line 3 in each.
+    let frag = |decl: &str, expr: &str| {
+        format!("#version 330\nout vec4 c;\n{decl}\nvoid main() {{ c = {expr}; }}\n")
+    };
+    let cases = [
+        (frag("", "vec4(0.0)"), true),
+        (
+            frag("vec3 v = vec3(0.0, 0.0, 0.0, 1.0);", "vec4(v, 1.0)"),
+            false,
+        ),
+        (frag("vec4 v = vec4(vec3(1.0), 1.0, 2.0);", "v"), false),
+        (
+            frag("vec4 v = vec4(vec3(vec2(0.0), 1.0, 2.0), 1.0);", "v"),
+            false,
+        ),
+        (
+            frag(
+                "mat2 m = mat2(1.0, 2.0, 3.0, 4.0, 5.0);",
+                "vec4(m[0], m[1])",
+            ),
+            false,
+        ),
+        (frag("vec4 v = vec4(vec2(1.0), 2.0, 3.0);", "v"), true),
+        (frag("vec4 v = vec4(1.0, vec4(2.0));", "v"), true),
+        (frag("uniform float x = vec3(1.0);", "vec4(x)"), false),
+        (frag("uniform vec3 w = vec4(1.0);", "vec4(w, 1.0)"), false),
+        (frag("uniform ivec2 i = vec2(1.0);", "vec4(i, 0, 1)"), false),
+        (
+            frag("uniform float y[2] = float[](1.0, 2.0, 3.0);", "vec4(y[0])"),
+            false,
+        ),
+        (
+            frag("uniform vec2 u = ivec2(1);", "vec4(u, 0.0, 1.0)"),
+            true,
+        ),
+        (frag("uniform float z = 1;", "vec4(z)"), true),
+    ];
+    for (text, ok) in &cases {
+        let (translated, line) = outcome("t.frag", text);
+        assert_eq!(translated, *ok, "{text}");
+        if !ok {
+            assert_eq!(line, Some(3), "{text}");
+        }
+    }
+    let (translated, line) = outcome(
+        "t.vert",
+        "#version 120\nvoid main() {\n    gl_Position = ftransform(1.0);\n}\n",
+    );
+    assert_eq!((translated, line), (false, Some(3)));
+    if common::require_tool("glslangValidator") {
+        let dir = tempfile::tempdir().unwrap();
+        for (text, ok) in &cases {
+            let f = dir.path().join("t.frag");
+            std::fs::write(&f, text).unwrap();
+            let accepted = std::process::Command::new("glslangValidator")
+                .arg(&f)
+                .output()
+                .unwrap()
+                .status
+                .success();
+            assert_eq!(accepted, *ok, "glslang differs on: {text}");
+        }
+    }
+}

@@ -24,6 +24,7 @@
 //! (bindings and locations shared by a program's stages) in `plan.rs`, and
 //! the rewrite passes in `rewrite.rs`.
 
+mod calls;
 pub mod edit;
 pub mod fixed;
 pub mod limits;

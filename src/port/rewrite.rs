@@ -128,6 +128,7 @@ pub fn port(
     p.io_blocks();
     p.frag_outputs();
     p.finish_widening();
+    p.block_sizes();
     if !p.errors.is_empty() {
         return Err(p.errors);
     }
@@ -192,6 +193,33 @@ struct Porter<'a> {
 }
 
 impl Porter<'_> {
+    /// A uniform block must fit one WebGPU uniform binding.
+    fn block_sizes(&mut self) {
+        use crate::rules::{block_layout, Rules, MAX_UNIFORM_BLOCK};
+        for b in &self.blocks {
+            let size = block_layout(b.members.iter().map(|m| &m.ty), Rules::Std140).size;
+            if size > MAX_UNIFORM_BLOCK {
+                let bytes = if size == u32::MAX {
+                    "more than 4 GiB".to_string()
+                } else {
+                    format!("{size} bytes")
+                };
+                self.errors.push(
+                    Diagnostic::error(
+                        crate::diag::Code::PortLayout,
+                        format!(
+                            "uniform block `{}` needs {bytes} (std140), more than the \
+                            {MAX_UNIFORM_BLOCK} a WebGPU uniform buffer binding holds",
+                            b.id.name
+                        ),
+                        b.location.clone(),
+                    )
+                    .with_note("WebGPU's maxUniformBufferBindingSize; split the block or use a storage buffer"),
+                );
+            }
+        }
+    }
+
     fn loc(&self, range: Range<usize>) -> Location {
         Location::new(self.src, range)
     }

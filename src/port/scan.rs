@@ -304,6 +304,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     let redefined = redefinitions(&s.out, src);
     s.out.errors.extend(redefined);
     s.out.errors.extend(super::scope::undeclared(&tu, src));
+    s.out.errors.extend(super::calls::check(&tu, src));
     Ok(s.out)
 }
 
@@ -769,11 +770,21 @@ impl Scanner<'_> {
     fn members(&mut self, fields: &[ast::StructFieldSpecifier]) -> Vec<Member> {
         let mut out = Vec::new();
         for f in fields {
-            let qualifiers = f
-                .qualifier
-                .as_ref()
-                .map(|q| Qualifiers::read(q).all)
-                .unwrap_or_default();
+            let read = f.qualifier.as_ref().map(Qualifiers::read);
+            // The layout rules here place members one after another: an
+            // explicit placement would be laid out where it is not.
+            if let Some(l) = read
+                .iter()
+                .flat_map(|q| &q.layout)
+                .find(|l| *l == "offset" || *l == "align")
+            {
+                self.unsupported(
+                    span(f),
+                    format!("`layout({l} = ...)` on a block member is not supported"),
+                    "declare the members in order, with padding members where the offsets leave gaps",
+                );
+            }
+            let qualifiers = read.map(|q| q.all).unwrap_or_default();
             for id in &f.identifiers {
                 let Some(ty) = self.ty(&f.ty, id.array_spec.as_ref()) else {
                     continue;
@@ -901,6 +912,9 @@ impl Scanner<'_> {
                         );
                         continue;
                     }
+                    if let Some(ast::InitializerData::Simple(e)) = init.map(|i| &i.content) {
+                        self.initializer_type(&name, &ty, e);
+                    }
                     let default = init.and_then(|i| self.const_values(i));
                     self.out.loose_uniforms.push(LooseUniform {
                         name,
@@ -1018,6 +1032,70 @@ impl Scanner<'_> {
                 Some(out)
             }
         }
+    }
+
+    /// A uniform's initializer must have its type, or one GLSL converts
+    /// to it implicitly (GLSL 4.60 sections 4.3.5 and 4.1.10), where the
+    /// initializer's syntax says its type (a literal or a constructor).
+    fn initializer_type(&mut self, name: &str, ty: &GlslType, e: &ast::Expr) {
+        let Some(given) = self.literal_type(e) else {
+            return;
+        };
+        let widens = |from: Scalar, to: Scalar| {
+            from == to
+                || matches!(
+                    (from, to),
+                    (Scalar::Int, Scalar::Uint | Scalar::Float | Scalar::Double)
+                        | (Scalar::Uint | Scalar::Float, Scalar::Double)
+                        | (Scalar::Uint, Scalar::Float)
+                )
+        };
+        let converts = match (&given, ty) {
+            (GlslType::Scalar { scalar: a }, GlslType::Scalar { scalar: b }) => widens(*a, *b),
+            (GlslType::Vector { scalar: a, size: n }, GlslType::Vector { scalar: b, size: m }) => {
+                n == m && widens(*a, *b)
+            }
+            (GlslType::Array { element: a, len: n }, GlslType::Array { element: b, len: m }) => {
+                a == b && (n == m || m.is_none())
+            }
+            (a, b) => a == b,
+        };
+        if !converts {
+            self.out.errors.push(Diagnostic::error(
+                crate::diag::Code::PortSyntax,
+                format!(
+                    "the initializer of uniform `{name}` is a `{given}`, its type a `{ty}` \
+                     (GLSL converts neither into the other)"
+                ),
+                self.loc(span(e)),
+            ));
+        }
+    }
+
+    /// An expression's type where its syntax says it: a literal, its
+    /// negation, a constructor.
+    fn literal_type(&mut self, e: &ast::Expr) -> Option<GlslType> {
+        use ast::ExprData as E;
+        Some(match &e.content {
+            E::FloatConst(_) => GlslType::scalar(Scalar::Float),
+            E::DoubleConst(_) => GlslType::scalar(Scalar::Double),
+            E::IntConst(_) => GlslType::scalar(Scalar::Int),
+            E::UIntConst(_) => GlslType::scalar(Scalar::Uint),
+            E::BoolConst(_) => GlslType::scalar(Scalar::Bool),
+            E::Unary(op, a) if op.content == ast::UnaryOpData::Minus => self.literal_type(a)?,
+            E::FunCall(f, args) => match &f.content {
+                ast::FunIdentifierData::TypeSpecifier(t) => {
+                    let ty = self.non_array(&t.ty).ok()?;
+                    match &t.array_specifier {
+                        None => ty,
+                        // `float[](a, b)`: as many elements as arguments.
+                        Some(_) => GlslType::array(ty, args.len() as u32),
+                    }
+                }
+                _ => return None,
+            },
+            _ => return None,
+        })
     }
 
     fn const_expr_values(&self, e: &ast::Expr) -> Option<Vec<f64>> {
