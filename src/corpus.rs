@@ -409,11 +409,65 @@ impl Manifest {
     }
 }
 
+/// The first float of a TOML text that is not finite or beyond f32's
+/// range, with its key path and span. Every file of numbers here (a
+/// scene, a manifest, a case table) ends as f32s on the GPU, so one walk
+/// refuses them all, whatever field they are in.
+fn unfit_number(text: &str) -> Option<(String, f64, std::ops::Range<usize>)> {
+    use toml_edit::{Item, Value};
+    fn value(v: &Value, path: &str) -> Option<(String, f64, std::ops::Range<usize>)> {
+        match v {
+            Value::Float(f) => {
+                let x = *f.value();
+                let fits = x.is_finite() && x.abs() <= f64::from(f32::MAX);
+                (!fits).then(|| (path.to_string(), x, f.span().unwrap_or(0..0)))
+            }
+            Value::Array(a) => a
+                .iter()
+                .enumerate()
+                .find_map(|(i, v)| value(v, &format!("{path}[{i}]"))),
+            Value::InlineTable(t) => t.iter().find_map(|(k, v)| value(v, &join(path, k))),
+            _ => None,
+        }
+    }
+    fn join(path: &str, key: &str) -> String {
+        if path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{path}.{key}")
+        }
+    }
+    fn item(i: &Item, path: &str) -> Option<(String, f64, std::ops::Range<usize>)> {
+        match i {
+            Item::Value(v) => value(v, path),
+            Item::Table(t) => t.iter().find_map(|(k, v)| item(v, &join(path, k))),
+            Item::ArrayOfTables(a) => a.iter().enumerate().find_map(|(n, t)| {
+                t.iter()
+                    .find_map(|(k, v)| item(v, &join(&format!("{path}[{n}]"), k)))
+            }),
+            Item::None => None,
+        }
+    }
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    item(doc.as_item(), "")
+}
+
 /// Deserialises TOML with the line and the field path of the first error.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(
     src: &SourceFile,
     code: crate::diag::Code,
 ) -> Result<T, Diagnostic> {
+    if let Some((path, x, span)) = unfit_number(&src.text) {
+        return Err(Diagnostic::error(
+            code,
+            format!(
+                "{path}: {x:e} is not a number an f32 holds (finite, at most {:e} in \
+                magnitude): every value reaches the GPU as an f32",
+                f32::MAX
+            ),
+            Location::new(src, span),
+        ));
+    }
     let de = toml::Deserializer::new(&src.text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         // A `Spanned` field adds serde's private key to the path: the user

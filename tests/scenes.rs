@@ -297,7 +297,9 @@ fn a_typo_in_a_uniform_source_is_an_error_at_its_manifest_line() {
 /// camera or transform is refused: at the file, the line of its table and
 /// the field (each of these rendered an empty or black image with exit 0).
 #[test]
-fn degenerate_and_non_finite_scenes_are_errors_at_their_table() {
+fn degenerate_scenes_are_errors_at_their_table() {
+    // (A value that is not a finite f32 is refused at the value itself:
+    // `every_number_of_a_scene_must_be_an_f32_at_its_line`.)
     let base = "scenes/sphere-phong-directional.toml";
     let model = |m: &str| format!("shininess = 100.0\n\n[model]\n{m}");
     // (edits, the table the error points at, the field it names)
@@ -317,16 +319,6 @@ fn degenerate_and_non_finite_scenes_are_errors_at_their_table() {
             "model.scale",
         ),
         (
-            vec![("shininess = 100.0", model("translation = [nan, 0.0, 0.0]"))],
-            "[model]",
-            "model.translation",
-        ),
-        (
-            vec![("far = 10.0", "far = inf".into())],
-            "[camera]",
-            "camera.projection",
-        ),
-        (
             vec![("near = 0.5", "near = 0.0".into())],
             "[camera]",
             "camera.projection",
@@ -342,11 +334,6 @@ fn degenerate_and_non_finite_scenes_are_errors_at_their_table() {
             "camera.projection.fov_y",
         ),
         (
-            vec![("eye = [0.0, 0.0, 4.0]", "eye = [nan, 0.0, 4.0]".into())],
-            "[camera]",
-            "camera.eye",
-        ),
-        (
             vec![("eye = [0.0, 0.0, 4.0]", "eye = [0.0, 0.0, 0.0]".into())],
             "[camera]",
             "camera",
@@ -360,38 +347,9 @@ fn degenerate_and_non_finite_scenes_are_errors_at_their_table() {
             "camera",
         ),
         (
-            vec![("radius = 1.0", "radius = inf".into())],
-            "[mesh]",
-            "mesh",
-        ),
-        (
             vec![("segments = 96", "segments = 4294967295".into())],
             "[mesh]",
             "mesh",
-        ),
-        (
-            vec![(
-                "direction = [1.0, 1.0, 1.0]",
-                "direction = [1.0, nan, 1.0]".into(),
-            )],
-            "[[light]]",
-            "light[0].direction",
-        ),
-        (
-            vec![(
-                "diffuse = [0.6, 0.8, 0.6, 1.0]",
-                "diffuse = [0.6, inf, 0.6, 1.0]".into(),
-            )],
-            "[material]",
-            "material.diffuse",
-        ),
-        (
-            vec![(
-                "background = [0.0, 0.0, 0.0, 1.0]",
-                "background = [0.0, 0.0, -inf, 1.0]".into(),
-            )],
-            "[image]",
-            "image.background",
         ),
     ];
     for (edits, table, field) in cases {
@@ -522,4 +480,164 @@ fn textures_are_checked_against_the_samplers_of_the_program() {
             .any(|d| d.message.contains("binds no `[[texture]]` to it")),
         "{d:#?}"
     );
+}
+
+/// Every float literal of a scene's text: its byte range.
+fn float_literals(text: &str) -> Vec<std::ops::Range<usize>> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = (b[i].is_ascii_digit() || b[i] == b'-')
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
+        if starts && !text[..i].ends_with('#') {
+            let end = (i + 1..b.len())
+                .find(|&k| !(b[k].is_ascii_digit() || b[k] == b'.' || b[k] == b'e'))
+                .unwrap_or(b.len());
+            let lit = &text[i..end];
+            if lit.contains('.') {
+                out.push(i..end);
+            }
+            i = end;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+#[test]
+fn every_number_of_a_scene_must_be_an_f32_at_its_line() {
+    // Each float field in turn: NaN, infinities, and values an f32 cannot
+    // hold are refused at the value, naming its field (scenes written for
+    // the corpus, every kind of table: camera, model, lights, GL state).
+    let scratch = tempfile::tempdir().unwrap();
+    let legacy = std::fs::canonicalize("glsl/legacy/programs.toml").unwrap();
+    for base in [
+        "scenes/legacy-phong-spot.toml",
+        "scenes/sphere-phong-textured.toml",
+    ] {
+        let text = std::fs::read_to_string(base)
+            .unwrap()
+            .replace("../glsl/legacy/programs.toml", legacy.to_str().unwrap());
+        let text = if text.contains("manifest =") {
+            text
+        } else {
+            let m = std::fs::canonicalize("glsl/programs.toml").unwrap();
+            format!("manifest = {:?}\n{text}", m.display().to_string())
+        };
+        let body = text.find("\n[").unwrap();
+        let literals: Vec<_> = float_literals(&text)
+            .into_iter()
+            .filter(|r| r.start > body)
+            .collect();
+        assert!(literals.len() > 20, "{base}: {}", literals.len());
+        for (n, r) in literals.iter().enumerate() {
+            let bad = ["nan", "inf", "-inf", "1e39", "-3.5e38"][n % 5];
+            let edited = format!("{}{bad}{}", &text[..r.start], &text[r.end..]);
+            let path = scratch.path().join("s.toml");
+            std::fs::write(&path, &edited).unwrap();
+            let e = shadercheck::scene::Scene::load(&path)
+                .expect_err(&format!("{base}: {bad} at {r:?}"));
+            let line = edited[..r.start].matches('\n').count() + 1;
+            assert_eq!(e.location.line, line, "{base}: {}", e.message);
+            assert!(e.message.contains("f32"), "{}", e.message);
+        }
+    }
+}
+
+/// A PNG whose header says `w` x `h`, with one row of data only.
+fn png_header_only(w: u32, h: u32) -> Vec<u8> {
+    let chunk = |kind: &[u8], data: &[u8]| {
+        let mut c = (data.len() as u32).to_be_bytes().to_vec();
+        c.extend(kind);
+        c.extend(data);
+        let mut crc = 0xffff_ffffu32;
+        for b in kind.iter().chain(data) {
+            crc ^= u32::from(*b);
+            for _ in 0..8 {
+                crc = if crc & 1 == 1 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        c.extend((!crc).to_be_bytes());
+        c
+    };
+    let mut ihdr = w.to_be_bytes().to_vec();
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(chunk(b"IHDR", &ihdr));
+    // An empty zlib stream: far too little data for the size it claims.
+    png.extend(chunk(
+        b"IDAT",
+        &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+    ));
+    png.extend(chunk(b"IEND", &[]));
+    png
+}
+
+#[test]
+fn huge_and_hostile_scene_inputs_are_refused_before_they_are_built() {
+    let base = "scenes/sphere-phong-textured.toml";
+    let scratch = tempfile::tempdir().unwrap();
+    std::fs::write(
+        scratch.path().join("huge.png"),
+        png_header_only(23000, 23000),
+    )
+    .unwrap();
+    let fifo = scratch.path().join("pipe");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let lights =
+        "[[light]]\nkind = \"directional\"\nspace = \"world\"\ndirection = [1.0, 1.0, 1.0]\n";
+    let plane = "kind = \"plane\"\nsize = 2.0\nsubdivisions = 4294967295\n";
+    let cases: Vec<(Vec<(&str, String)>, &str)> = vec![
+        (
+            vec![("kind = \"sphere\"\nradius = 1.0\nsegments = 96\nrings = 48\n", plane.into())],
+            "at most",
+        ),
+        (vec![(lights, lights.repeat(3000))], "at most 64"),
+        (
+            vec![("checkerboard = { size = [64, 32], squares = 8, colours = [[1.0, 1.0, 1.0, 1.0], [0.25, 0.5, 1.0, 1.0]] }", format!("file = {:?}", scratch.path().join("huge.png").display().to_string()))],
+            "23000x23000 is larger than 4096",
+        ),
+        (
+            vec![("checkerboard = { size = [64, 32], squares = 8, colours = [[1.0, 1.0, 1.0, 1.0], [0.25, 0.5, 1.0, 1.0]] }", format!("file = {:?}", fifo.display().to_string()))],
+            "not a regular file",
+        ),
+    ];
+    for (edits, want) in cases {
+        let edits: Vec<(&str, &str)> = edits.iter().map(|(a, b)| (*a, b.as_str())).collect();
+        let (_dir, path) = common::scene_variant(base, &edits);
+        let err = match Scene::load(&path) {
+            Err(d) => vec![d],
+            Ok(_) => shadercheck::render::prepare(&path).err().expect(want),
+        };
+        assert!(
+            err.iter().any(|d| d.message.contains(want)),
+            "{want}: {err:#?}"
+        );
+    }
+    // A scene or a manifest that is a FIFO or a device.
+    for name in [fifo.display().to_string(), "/dev/zero".to_string()] {
+        let d = Scene::load(Path::new(&name)).unwrap_err();
+        assert!(d.message.contains("not a regular file"), "{}", d.message);
+        let (_dir, path) = common::scene_variant(base, &[]);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let manifest = text.lines().next().unwrap();
+        std::fs::write(
+            &path,
+            text.replace(manifest, &format!("manifest = {name:?}")),
+        )
+        .unwrap();
+        let err = shadercheck::render::prepare(&path).err().unwrap();
+        assert!(err[0].message.contains("not a regular file"), "{err:#?}");
+    }
 }

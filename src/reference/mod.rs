@@ -270,6 +270,10 @@ pub enum RefError {
     /// A triangle crosses the near or far plane (the device would clip it
     /// into new triangles; the reference refuses rather than guess).
     Clipped { triangle: usize },
+    /// A triangle reaches beyond [`raster::MAX_WINDOW`] pixels from the
+    /// image (its fixed-point edge functions would overflow; the device
+    /// clips it at the sides, which the reference does not).
+    Far { triangle: usize },
     /// A quantity the model needs is missing from the scene.
     Quantity(String),
 }
@@ -281,6 +285,13 @@ impl std::fmt::Display for RefError {
                 f,
                 "triangle {triangle} crosses the near or far plane; the reference does not \
                     clip: move the camera or the planes so the mesh lies between them"
+            ),
+            RefError::Far { triangle } => write!(
+                f,
+                "triangle {triangle} reaches more than {} pixels beyond the image (or is \
+                    not finite there); the reference does not clip at the sides: scale the \
+                    model or move the camera so the mesh lies nearer the view",
+                raster::MAX_WINDOW
             ),
             RefError::Quantity(e) => write!(f, "{e}"),
         }
@@ -680,6 +691,10 @@ impl<N: Num> Reference<N> {
         };
         if let Some(triangle) = mesh.indices.par_chunks_exact(3).position_first(clipped) {
             return Err(RefError::Clipped { triangle });
+        }
+        let far = |t: &[u32]| t.iter().any(|&v| !raster::near_enough(&window[v as usize]));
+        if let Some(triangle) = mesh.indices.par_chunks_exact(3).position_first(far) {
+            return Err(RefError::Far { triangle });
         }
         let mut tris: Vec<Tri> = mesh
             .indices

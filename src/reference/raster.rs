@@ -35,6 +35,18 @@ pub struct WindowVertex {
     pub fy: i64,
 }
 
+/// How far beyond the image, in pixels, a vertex may lie for the set-up
+/// to be exact: a snapped coordinate is below 2^29 sub-pixel units, so an
+/// edge function's products stay below 2^60 in i64.
+pub const MAX_WINDOW: f32 = (1 << 20) as f32;
+
+/// Whether a window position is finite and within [`MAX_WINDOW`] pixels
+/// of the image (the set-up's integer arithmetic cannot overflow).
+pub fn near_enough(w: &WindowVertex) -> bool {
+    let within = |v: f32| v.is_finite() && v.abs() <= MAX_WINDOW + (16 << 10) as f32;
+    within(w.x) && within(w.y)
+}
+
 /// The viewport transform of one clip position, as lavapipe computes it.
 pub fn window(clip: [f32; 4], width: u32, height: u32) -> WindowVertex {
     let inv_w = 1.0 / clip[3];

@@ -106,7 +106,7 @@ impl MeshSpec {
             ))
         };
         // (a + 1) (b + 1) vertices, in u64: `a + 1` would wrap in u32.
-        let count = |a: u32, b: u32| (u64::from(a) + 1) * (u64::from(b) + 1);
+        let count = |a: u32, b: u32| (u64::from(a) + 1).saturating_mul(u64::from(b) + 1);
         match self {
             MeshSpec::Sphere {
                 radius,

@@ -236,6 +236,11 @@ fn table_location(src: &SourceFile, name: &str, nth: usize) -> Location {
     Location::file(src.name())
 }
 
+/// The most `[[light]]`s a scene may have: far above GL's 8 and any
+/// light array a shader of the corpora declares, and a bound on what the
+/// reference evaluates per vertex and pixel.
+pub const MAX_LIGHTS: usize = 64;
+
 /// The matrices a scene's shaders read, in f64.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrices {
@@ -339,25 +344,11 @@ impl Scene {
         let range = |loc: Location, path: &str, msg: String| {
             Diagnostic::error(crate::diag::Code::SceneRange, format!("{path}: {msg}"), loc)
         };
-        let finite = |v: &[f64], loc: Location, path: &str| -> Result<(), Diagnostic> {
-            match v.iter().find(|x| !x.is_finite()) {
-                Some(x) => Err(range(loc, path, format!("{x} is not a finite number"))),
-                None => Ok(()),
-            }
-        };
-        finite(
-            &self.image.background,
-            table("image", 0),
-            "image.background",
-        )?;
         for (i, t) in self.textures.iter().enumerate() {
             t.check()
                 .map_err(|e| range(table("texture", i), &format!("texture[{i}]"), e))?;
         }
         let cam = || table("camera", 0);
-        finite(&self.camera.eye, cam(), "camera.eye")?;
-        finite(&self.camera.target, cam(), "camera.target")?;
-        finite(&self.camera.up, cam(), "camera.up")?;
         let (near, far) = match *self.camera.projection.get_ref() {
             Projection::Perspective { fov_y, near, far } => {
                 // Below 0.01 degrees 1 / tan(fov / 2) leaves f32's range of
@@ -406,8 +397,6 @@ impl Scene {
             ));
         }
         let model = || table("model", 0);
-        finite(&self.model.translation, model(), "model.translation")?;
-        finite(&self.model.scale, model(), "model.scale")?;
         if self.model.scale.contains(&0.0) {
             return Err(range(
                 model(),
@@ -416,8 +405,6 @@ impl Scene {
             ));
         }
         if let Some(r) = &self.model.rotation {
-            finite(&r.axis, model(), "model.rotation.axis")?;
-            finite(&[r.degrees], model(), "model.rotation.degrees")?;
             if DVec3::from(r.axis).length() == 0.0 {
                 return Err(range(
                     model(),
@@ -426,15 +413,15 @@ impl Scene {
                 ));
             }
         }
-        let mat = || table("material", 0);
-        let m = &self.material;
-        for (v, path) in [
-            (&m.diffuse, "material.diffuse"),
-            (&m.ambient, "material.ambient"),
-            (&m.specular, "material.specular"),
-            (&m.emissive, "material.emissive"),
-        ] {
-            finite(v, mat(), path)?;
+        if self.lights.len() > MAX_LIGHTS {
+            return Err(range(
+                table("light", MAX_LIGHTS),
+                "light",
+                format!(
+                    "{} lights: a scene has at most {MAX_LIGHTS} (GL 2.1 has 8)",
+                    self.lights.len()
+                ),
+            ));
         }
         if self.lights.is_empty() {
             return Err(Diagnostic::error(
@@ -473,15 +460,6 @@ impl Scene {
                         &format!("{path}.cutoff"),
                         format!("{} degrees is outside [0, 90]", c.get_ref()),
                     ));
-                }
-            }
-            for (v, field) in [
-                (l.direction, "direction"),
-                (l.position, "position"),
-                (Some(l.color), "color"),
-            ] {
-                if let Some(v) = v {
-                    finite(&v, here(), &format!("{path}.{field}"))?;
                 }
             }
             if l.direction.is_some_and(|d| DVec3::from(d).length() == 0.0) {

@@ -120,30 +120,14 @@ impl TextureSpec {
             (Some(c), _) => checkerboard(c),
             (None, Some(f)) => {
                 let path = scene.parent().unwrap_or(Path::new("")).join(f);
-                let img = image::open(&path).map_err(|e| {
+                let (w, h, rgba) = read_png(&path).map_err(|(code, e)| {
                     Diagnostic::error(
-                        Code::SceneIo,
-                        format!(
-                            "texture `{}`: cannot read {}: {e}",
-                            self.sampler,
-                            path.display()
-                        ),
+                        code,
+                        format!("texture `{}`: {e}", self.sampler),
                         Location::file(scene.display().to_string()),
                     )
                 })?;
-                let rgba = img.to_rgba8();
-                let (w, h) = rgba.dimensions();
-                if w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
-                    return Err(Diagnostic::error(
-                        Code::SceneRange,
-                        format!(
-                            "texture `{}`: {w}x{h} is larger than {MAX_TEXTURE_SIDE} on a side",
-                            self.sampler
-                        ),
-                        Location::file(path.display().to_string()),
-                    ));
-                }
-                (w, h, rgba.into_raw())
+                (w, h, rgba)
             }
             (None, None) => unreachable!("checked when the scene was read"),
         };
@@ -156,6 +140,42 @@ impl TextureSpec {
             wrap: self.wrap,
         })
     }
+}
+
+/// The largest texture file read.
+const MAX_TEXTURE_BYTES: u64 = 64 << 20;
+
+/// A texture file's RGBA8 texels. Only a regular file of bounded size is
+/// opened, and its size is read from the header before anything is
+/// decoded, with the decoder's memory capped at what the largest
+/// texture allowed takes: a huge or hostile file is refused, not decoded.
+fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), (Code, String)> {
+    let io = |e: String| (Code::SceneIo, e);
+    let bytes = crate::source::read_bounded(path, MAX_TEXTURE_BYTES).map_err(io)?;
+    let name = path.display();
+    let cannot = |e: image::ImageError| (Code::SceneIo, format!("cannot read {name}: {e}"));
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| io(format!("cannot read {name}: {e}")))
+    };
+    let (w, h) = reader()?.into_dimensions().map_err(cannot)?;
+    if w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
+        return Err((
+            Code::SceneRange,
+            format!("{name}: {w}x{h} is larger than {MAX_TEXTURE_SIDE} on a side"),
+        ));
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+    limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+    // RGBA with 16 bits a channel at the largest side, and the 8-bit copy.
+    limits.max_alloc = Some(u64::from(MAX_TEXTURE_SIDE).pow(2) * 8 * 2);
+    let mut r = reader()?;
+    r.limits(limits);
+    let img = r.decode().map_err(cannot)?;
+    let rgba = img.to_rgba8();
+    Ok((w, h, rgba.into_raw()))
 }
 
 fn checkerboard(c: &Checkerboard) -> (u32, u32, Vec<u8>) {
