@@ -41,6 +41,10 @@ pub struct Timings {
 /// The result of one (program, scene).
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckResult {
+    /// The result's name among the results of a run: its folder under the
+    /// output folder and its anchor in the report (letters, digits, `.`,
+    /// `_` and `-` only; see [`result_ids`]).
+    pub id: String,
     pub scene: String,
     pub program: String,
     /// The program's section of the notes and title, from the manifest.
@@ -59,6 +63,9 @@ pub struct CheckResult {
     pub diagnostics: Vec<Diagnostic>,
     /// The program's uniform layouts and stage interface.
     pub layout: Option<crate::layout::ProgramLayout>,
+    /// The images and per-pixel table, until `report` writes them.
+    #[serde(skip)]
+    pub artifacts: Option<compare::Images>,
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -102,8 +109,9 @@ impl CheckReport {
 #[derive(Debug, Clone, Default)]
 pub struct Options {
     pub worst: usize,
-    /// Where the images go; `None`: none are written.
-    pub out_dir: Option<PathBuf>,
+    /// Make the images (GPU, reference, heatmap, mask) and the per-pixel
+    /// table, for `report` to write.
+    pub images: bool,
     pub faults: Faults,
     /// Check every scene with this program of its manifest instead of the
     /// one it names (a variant with the same lighting model).
@@ -170,6 +178,7 @@ impl CheckResult {
     /// A result not yet judged (a failure until the comparison says otherwise).
     fn new(path: &Path, spec: &crate::corpus::ProgramSpec, size: [u32; 2]) -> Self {
         CheckResult {
+            id: result_ids(&[path.to_path_buf()]).remove(0),
             scene: path.display().to_string(),
             program: spec.name.clone(),
             title: format!("section {}: {}", spec.section, spec.title),
@@ -185,8 +194,59 @@ impl CheckResult {
             images: BTreeMap::new(),
             diagnostics: Vec::new(),
             layout: None,
+            artifacts: None,
         }
     }
+}
+
+/// The ids of the results of these scenes, one each and all different:
+/// each path relative to the folder they all lie in, without `.toml`,
+/// with every character but letters, digits, `.`, `_` and `-` made `_`
+/// (`/` too) and no leading `.` (so an id is one plain file name: never
+/// `..`, never a URL); a repeated id gets `-2`, `-3`, ... in order.
+pub fn result_ids(scenes: &[PathBuf]) -> Vec<String> {
+    let absolute: Vec<PathBuf> = scenes
+        .iter()
+        .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone()))
+        .collect();
+    let dirs = absolute.iter().map(|p| p.parent().unwrap_or(Path::new("")));
+    let root = dirs
+        .reduce(|a, b| {
+            let mut r = a;
+            while !b.starts_with(r) {
+                r = r.parent().unwrap_or(Path::new(""));
+            }
+            r
+        })
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let mut seen: Vec<String> = Vec::new();
+    absolute
+        .iter()
+        .map(|p| {
+            let rel = p.strip_prefix(&root).unwrap_or(p);
+            let rel = rel.to_string_lossy();
+            let rel = rel.strip_suffix(".toml").unwrap_or(&rel);
+            let mut id: String = rel
+                .chars()
+                .map(|c| match c {
+                    'a'..='z' | 'A'..='Z' | '0'..='9' | '.' | '_' | '-' => c,
+                    _ => '_',
+                })
+                .collect();
+            if id.is_empty() || id.starts_with('.') {
+                id.insert(0, '_');
+            }
+            let base = id.clone();
+            let mut n = 1;
+            while seen.contains(&id) {
+                n += 1;
+                id = format!("{base}-{n}");
+            }
+            seen.push(id.clone());
+            id
+        })
+        .collect()
 }
 
 /// A scene whose program does not port or translate: a failure, or the
@@ -287,29 +347,47 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
         }
     };
     result.timings_ms.gpu = ms(t1.elapsed());
-    let cmp = compare::compare(
+    let mut cmp = compare::compare(
         &reference,
         &image,
         compare::Options {
             worst: o.worst,
-            images: o.out_dir.is_some(),
+            images: o.images,
         },
     );
     result.timings_ms.reference = ms(setup) + share(&cmp, true);
     result.timings_ms.compare = share(&cmp, false);
-    if let Some(dir) = &o.out_dir {
-        result.images = write_images(dir, path, &cmp).map_err(|d| vec![d])?;
+    if let Some(d) = unverified(&cmp.pixels, path) {
+        result.diagnostics.push(d);
     }
     result.pixels = cmp.pixels;
     result.error = cmp.error;
     result.worst = cmp.worst.clone();
     result.ulp_histogram = cmp.ulp_histogram.clone();
+    result.artifacts = cmp.images.take();
     result.verdict = if cmp.passed() && result.diagnostics.is_empty() {
         Verdict::Pass
     } else {
         Verdict::Fail
     };
     Ok(result)
+}
+
+/// A frame with covered pixels but none verified (every one unstable)
+/// checked nothing: it fails rather than passes (a scene of overflowing
+/// values, say).
+fn unverified(p: &PixelCounts, scene: &Path) -> Option<Diagnostic> {
+    (p.verified == 0 && p.unstable > 0).then(|| {
+        Diagnostic::error(
+            crate::diag::Code::CheckUnverified,
+            format!(
+                "nothing was verified: no covered pixel has a stable value to compare, {} \
+                are unstable (hard cases, or values beyond f32's range)",
+                p.unstable
+            ),
+            Location::file(scene.display().to_string()),
+        )
+    })
 }
 
 fn ms(d: std::time::Duration) -> f64 {
@@ -325,56 +403,4 @@ fn share(c: &Comparison, reference: bool) -> f64 {
         return 0.0;
     }
     ms(c.wall.mul_f64(part / total))
-}
-
-/// Writes the four images under `dir/<scene name>/`; all or none.
-fn write_images(
-    dir: &Path,
-    scene: &Path,
-    c: &Comparison,
-) -> Result<BTreeMap<String, String>, Diagnostic> {
-    let Some(img) = &c.images else {
-        return Ok(BTreeMap::new());
-    };
-    let stem = scene
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let sub = dir.join(&stem);
-    let (hw, hh, heat) = img.heatmap_with_legend();
-    let files = [
-        ("gpu", compare::png(img.width, img.height, &img.gpu)),
-        (
-            "reference",
-            compare::png(img.width, img.height, &img.reference),
-        ),
-        ("heatmap", compare::png(hw, hh, &heat)),
-        ("mask", compare::png(img.width, img.height, &img.mask)),
-    ];
-    let mut files: Vec<(&str, String, Vec<u8>)> = files
-        .into_iter()
-        .map(|(n, b)| (n, format!("{n}.png"), b))
-        .collect();
-    if let Some(t) = &img.table {
-        let js = crate::report::html::pixels_js(&stem, img.width, img.height, t);
-        files.push(("pixels", "pixels.js".into(), js.into_bytes()));
-    }
-    let mut out = BTreeMap::new();
-    let mut written = Vec::new();
-    for (name, file, bytes) in files {
-        let p = sub.join(file);
-        if let Err(e) = crate::report::write_atomic(&p, &bytes) {
-            for w in &written {
-                let _ = std::fs::remove_file(w);
-            }
-            return Err(Diagnostic::error(
-                crate::diag::Code::OutputIo,
-                format!("cannot write: {e}"),
-                Location::file(p.display().to_string()),
-            ));
-        }
-        written.push(p.clone());
-        out.insert(name.to_string(), p.display().to_string());
-    }
-    Ok(out)
 }

@@ -16,7 +16,7 @@ use shadercheck::render::Faults;
 fn run(gpu: &Gpu, scene: &str, faults: Faults) -> CheckResult {
     let o = Options {
         worst: 20,
-        out_dir: None,
+        images: false,
         faults,
         program: None,
     };
@@ -247,7 +247,7 @@ fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
     );
     let o = Options {
         worst: 1,
-        out_dir: None,
+        images: false,
         faults: Faults::default(),
         program: None,
     };
@@ -329,4 +329,148 @@ fn a_gl_scene_without_specular_evaluates_no_specular_term() {
     assert_eq!(without.effects, ["gl2.1:1-lights:local-viewer"]);
     assert_eq!(without.verdict, shadercheck::check::Verdict::Pass);
     assert_eq!(without.pixels.mismatched, 0);
+}
+
+#[test]
+fn a_scene_whose_every_pixel_overflows_verifies_nothing_and_fails() {
+    let Some(gpu) = gpu() else { return };
+    // Emissive plus scene ambient times material ambient: 3e38 + 3e38
+    // overflows f32 at every pixel, on the GPU and in the reference.
+    let legacy = std::fs::canonicalize("glsl/legacy/programs.toml").unwrap();
+    let text = std::fs::read_to_string("scenes/legacy-gouraud-directional.toml")
+        .unwrap()
+        .replace("../glsl/legacy/programs.toml", legacy.to_str().unwrap())
+        .replace(
+            "emissive = [0.02, 0.0, 0.0, 1.0]",
+            "emissive = [3e38, 3e38, 3e38, 1.0]",
+        )
+        .replace(
+            "ambient = [0.2, 0.266, 0.2, 1.0]",
+            "ambient = [3e38, 3e38, 3e38, 1.0]",
+        )
+        .replace(
+            "ambient = [0.2, 0.2, 0.2, 1.0]",
+            "ambient = [1.0, 1.0, 1.0, 1.0]",
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("overflow.toml");
+    std::fs::write(&path, text).unwrap();
+    let r = run(gpu, path.to_str().unwrap(), Faults::default());
+    assert_eq!(r.verdict, Verdict::Fail, "{:?}", r.pixels);
+    assert!(
+        r.pixels.unstable > 20_000 && r.pixels.verified == 0,
+        "{:?}",
+        r.pixels
+    );
+    assert!(
+        r.diagnostics
+            .iter()
+            .any(|d| d.code == shadercheck::diag::Code::CheckUnverified),
+        "{:#?}",
+        r.diagnostics
+    );
+}
+
+/// Every file under `dir`, recursively.
+fn files_under(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn no_scene_name_writes_outside_the_output_folder_or_into_another_s_files() {
+    if gpu().is_none() {
+        return;
+    }
+    let scratch = tempfile::tempdir().unwrap();
+    let root = scratch.path();
+    let text = std::fs::read_to_string("scenes/sphere-directional-diffuse.toml").unwrap();
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    let text = format!("manifest = {:?}\n{text}", manifest.display().to_string());
+    let names = [
+        "...toml",
+        "x/..toml",
+        "data:,document.title='owned'.toml",
+        "a#b?c%d e.toml",
+        "one/same.toml",
+        "two/same.toml",
+    ];
+    let mut scenes = Vec::new();
+    for n in names {
+        let p = root.join("scenes").join(n);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, &text).unwrap();
+        scenes.push(p.display().to_string());
+    }
+    // A file of the user's beside the output folder, which must survive.
+    std::fs::write(root.join("gpu.png"), b"the user's").unwrap();
+    let before = files_under(root);
+    let out = root.join("out");
+    let mut args = vec![
+        "check",
+        "--format",
+        "json",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ];
+    args.extend(scenes.iter().map(String::as_str));
+    let (code, json, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let after = files_under(root);
+    for f in &after {
+        assert!(
+            before.contains(f) || f.starts_with(&out),
+            "written outside --out-dir: {}",
+            f.display()
+        );
+    }
+    assert_eq!(std::fs::read(root.join("gpu.png")).unwrap(), b"the user's");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let results = v["results"].as_array().unwrap();
+    assert_eq!(results.len(), names.len());
+    let mut ids: Vec<&str> = results.iter().map(|r| r["id"].as_str().unwrap()).collect();
+    for id in &ids {
+        assert!(
+            !id.starts_with('.')
+                && id
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "._-".contains(c)),
+            "{id}"
+        );
+    }
+    ids.sort();
+    ids.dedup();
+    assert_eq!(ids.len(), names.len(), "ids are unique: {ids:?}");
+    for r in results {
+        for (_, path) in r["images"].as_object().unwrap() {
+            let path = Path::new(path.as_str().unwrap());
+            assert!(
+                path.starts_with(&out) && path.is_file(),
+                "{}",
+                path.display()
+            );
+        }
+    }
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    // Every `src` of the page is a path inside the folder.
+    for src in page.split("src=\"").skip(1) {
+        let src = &src[..src.find('"').unwrap()];
+        let plain = Path::new(src)
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        assert!(!src.contains(':') && plain, "{src}");
+        assert!(out.join(src).is_file(), "{src}");
+    }
 }

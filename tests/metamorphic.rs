@@ -59,7 +59,7 @@ fn verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, 
     let (_dir, scene) = variant(file, edits, scene);
     let o = Options {
         worst: 1,
-        out_dir: None,
+        images: false,
         faults: Default::default(),
         program: None,
     };

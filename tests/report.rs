@@ -88,8 +88,9 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
     let dom = dump_dom(
         browser,
         &format!(
-            "file://{}#click=light-by-viewmodel-rotated,{x},{y}",
-            page.display()
+            "file://{}#click={},{x},{y}",
+            page.display(),
+            failing["id"].as_str().unwrap()
         ),
     );
     assert!(

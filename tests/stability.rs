@@ -192,7 +192,7 @@ fn every_stable_variant_passes_check_on_its_originals_scenes() {
         assert!(!scenes.is_empty(), "{original} has no scene");
         let o = shadercheck::check::Options {
             worst: 1,
-            out_dir: None,
+            images: false,
             faults: Default::default(),
             program: Some(v.name.clone()),
         };

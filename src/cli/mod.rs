@@ -505,19 +505,26 @@ fn check(a: &CheckArgs) -> i32 {
     };
     let opts = crate::check::Options {
         worst: a.worst,
-        out_dir: (!a.no_images).then(|| a.out_dir.clone()),
+        images: !a.no_images,
         faults: Default::default(),
         program: a.program.clone(),
     };
     let bar = report::progress(scenes.len());
     let mut results = Vec::new();
     let mut bad = Vec::new();
-    for s in &scenes {
+    let ids = crate::check::result_ids(&scenes);
+    for (s, id) in scenes.iter().zip(ids) {
         if let Some(b) = &bar {
             b.set_message(s.display().to_string());
         }
         match crate::check::check_scene(&gpu, s, &opts) {
-            Ok(r) => results.push(r),
+            Ok(mut r) => {
+                r.id = id;
+                if let Err(d) = report::write_check_images(&a.out_dir, &mut r) {
+                    return fatal(&d);
+                }
+                results.push(r)
+            }
             Err(d) => bad.extend(d),
         }
         if let Some(b) = &bar {

@@ -29,6 +29,9 @@ pub struct PixelCounts {
     pub unstable: u64,
     /// Mismatches of coverage alone (one image covered, the other not).
     pub coverage: u64,
+    /// Compared pixels whose value was measured against its bound (the
+    /// compared ones not flagged unstable): what the verdict rests on.
+    pub verified: u64,
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -120,6 +123,7 @@ impl Acc {
         c.ambiguous += o.counts.ambiguous;
         c.unstable += o.counts.unstable;
         c.coverage += o.counts.coverage;
+        c.verified += o.counts.verified;
         self.sum_abs += o.sum_abs;
         self.sum_sq += o.sum_sq;
         self.channels += o.channels;
@@ -403,6 +407,7 @@ fn classify<'a>(
         // Unstable pixels are counted, not measured: their bound is not a
         // statement about the device.
         if p.hard == 0 {
+            c.verified += 1;
             acc.record_error(g, a, q);
         }
         return (flagged(p).unwrap_or(Class::Pass), best);
@@ -412,6 +417,10 @@ fn classify<'a>(
     }
     let finite_ref = best.is_some_and(|(a, _)| a.value.iter().all(|v| v.is_finite()));
     if p.hard != 0 || !finite_ref {
+        // A reference that is not finite is unstable too, and counted so.
+        if p.hard == 0 {
+            c.unstable += 1;
+        }
         return (Class::Unstable, best);
     }
     c.mismatched += 1;
@@ -420,6 +429,7 @@ fn classify<'a>(
         return (Class::Coverage, best);
     }
     c.compared += 1;
+    c.verified += 1;
     if let Some((a, q)) = best {
         acc.record_error(g, a, q);
     }

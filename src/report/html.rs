@@ -8,14 +8,6 @@ use std::fmt::Write;
 use crate::check::{CheckReport, CheckResult, Verdict};
 use crate::compare::{PixelTable, TABLE_STRIDE};
 
-/// The folder of a result under the output directory (its scene's name).
-pub fn result_id(r: &CheckResult) -> String {
-    std::path::Path::new(&r.scene)
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
-}
-
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -91,7 +83,7 @@ fn summary_table(out: &mut String, results: &[&CheckResult]) {
     out.push_str("</tr></thead><tbody>");
     for r in results {
         let p = &r.pixels;
-        let id = esc(&result_id(r));
+        let id = esc(&r.id);
         let _ = write!(
             out,
             "<tr class=\"result {v}\" data-id=\"{id}\"><td>{}</td><td>\
@@ -122,7 +114,7 @@ fn fmt4(v: &[f64; 4]) -> String {
 }
 
 fn result_section(out: &mut String, r: &CheckResult) {
-    let id = esc(&result_id(r));
+    let id = esc(&r.id);
     let _ = write!(
         out,
         "<section class=\"result {v}\" id=\"r-{id}\" data-id=\"{id}\"><h2>\

@@ -13,6 +13,47 @@ use crate::port::Rewrite;
 /// Writes `bytes` to `path` through a temporary file in the same directory
 /// and a rename, so that an error never leaves a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = stage(path, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+/// Writes several files all or none: each is staged beside its target
+/// first, and only when every one is staged are they renamed into place,
+/// so a failure leaves every file that was there before as it was. The
+/// error names the file that could not be written.
+pub fn write_all(files: &[(PathBuf, Vec<u8>)]) -> Result<(), (PathBuf, std::io::Error)> {
+    let mut staged: Vec<(PathBuf, &Path)> = Vec::new();
+    let unstage = |staged: &[(PathBuf, &Path)]| {
+        for (tmp, _) in staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    for (path, bytes) in files {
+        match stage(path, bytes) {
+            Ok(tmp) => staged.push((tmp, path)),
+            Err(e) => {
+                unstage(&staged);
+                return Err((path.clone(), e));
+            }
+        }
+    }
+    for (i, (tmp, path)) in staged.iter().enumerate() {
+        if let Err(e) = std::fs::rename(tmp, path) {
+            unstage(&staged[i..]);
+            return Err((path.to_path_buf(), e));
+        }
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to a temporary file beside `path` (its folder made if
+/// needed) and returns its name.
+fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
+    if path.is_dir() {
+        return Err(std::io::Error::other("a folder is in the way"));
+    }
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -26,13 +67,56 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        f.sync_all()
     })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    match result {
+        Ok(()) => Ok(tmp),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
     }
-    result
+}
+
+/// Writes a check result's images and per-pixel table under
+/// `dir/<id>/`, all or none, and names them in the result.
+pub fn write_check_images(dir: &Path, r: &mut crate::check::CheckResult) -> Result<(), Diagnostic> {
+    let Some(img) = r.artifacts.take() else {
+        return Ok(());
+    };
+    let sub = dir.join(&r.id);
+    let (hw, hh, heat) = img.heatmap_with_legend();
+    let png = crate::compare::png;
+    let mut files = vec![
+        ("gpu", "gpu.png", png(img.width, img.height, &img.gpu)),
+        (
+            "reference",
+            "reference.png",
+            png(img.width, img.height, &img.reference),
+        ),
+        ("heatmap", "heatmap.png", png(hw, hh, &heat)),
+        ("mask", "mask.png", png(img.width, img.height, &img.mask)),
+    ];
+    if let Some(t) = &img.table {
+        let js = html::pixels_js(&r.id, img.width, img.height, t);
+        files.push(("pixels", "pixels.js", js.into_bytes()));
+    }
+    let staged: Vec<(PathBuf, Vec<u8>)> = files
+        .iter()
+        .map(|(_, f, b)| (sub.join(f), b.clone()))
+        .collect();
+    write_all(&staged).map_err(|(p, e)| {
+        Diagnostic::error(
+            crate::diag::Code::OutputIo,
+            format!("cannot write: {e}"),
+            crate::diag::Location::file(p.display().to_string()),
+        )
+    })?;
+    for ((name, _, _), (path, _)) in files.iter().zip(&staged) {
+        r.images
+            .insert(name.to_string(), path.display().to_string());
+    }
+    Ok(())
 }
 
 /// Which outputs `translate` writes.
