@@ -34,7 +34,8 @@ pub fn validator() -> Validator {
 
 /// Parses and validates the ported GLSL, then writes WGSL and SPIR-V.
 pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
-    let (module, info) = to_ir(p)?;
+    let (mut module, info) = to_ir(p)?;
+    bind_deep_expressions(&mut module);
     let wgsl =
         naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
             .map_err(|e| {
@@ -53,6 +54,106 @@ pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
         wgsl_module,
         spirv,
     })
+}
+
+/// How deeply the WGSL writer may nest one expression. naga's WGSL front
+/// end stops at 200 levels of expressions and statements together (its
+/// `Parser recursion limit`), and the port lets statements nest 128 deep
+/// ([`crate::port::limits::MAX_NESTING`]), so an expression nests at most
+/// this deep, whatever the GLSL did (a sum of 200 terms is 200 levels).
+pub const MAX_EXPRESSION_DEPTH: usize = 48;
+
+/// Names every expression that would nest deeper than
+/// [`MAX_EXPRESSION_DEPTH`], so that the WGSL writer binds it with `let`
+/// and the expressions above it start counting again: the same values in
+/// the same order of evaluation, only spelled in steps.
+fn bind_deep_expressions(module: &mut naga::Module) {
+    let mut functions: Vec<&mut naga::Function> =
+        module.functions.iter_mut().map(|(_, f)| f).collect();
+    functions.extend(module.entry_points.iter_mut().map(|e| &mut e.function));
+    for f in functions {
+        let mut emitted = vec![false; f.expressions.len()];
+        mark_emitted(&f.body, &mut emitted);
+        let mut depth = vec![0usize; f.expressions.len()];
+        for (h, e) in f.expressions.iter() {
+            let i = h.index();
+            let d = 1 + operands(e)
+                .into_iter()
+                .map(|o| depth.get(o.index()).copied().unwrap_or(0))
+                .max()
+                .unwrap_or(0);
+            // A named expression is written as its name where it is used.
+            if d > MAX_EXPRESSION_DEPTH && emitted[i] {
+                f.named_expressions
+                    .entry(h)
+                    .or_insert_with(|| format!("_step{i}"));
+            }
+            let bound = emitted[i] && f.named_expressions.contains_key(&h);
+            depth[i] = if bound { 0 } else { d };
+        }
+    }
+}
+
+/// Which expressions a block's `Emit` statements emit (only those can be
+/// bound with `let`).
+fn mark_emitted(block: &naga::Block, out: &mut [bool]) {
+    use naga::Statement as S;
+    for s in block.iter() {
+        match s {
+            S::Emit(range) => {
+                for h in range.clone() {
+                    out[h.index()] = true;
+                }
+            }
+            S::Block(b) => mark_emitted(b, out),
+            S::If { accept, reject, .. } => {
+                mark_emitted(accept, out);
+                mark_emitted(reject, out);
+            }
+            S::Switch { cases, .. } => cases.iter().for_each(|c| mark_emitted(&c.body, out)),
+            S::Loop {
+                body, continuing, ..
+            } => {
+                mark_emitted(body, out);
+                mark_emitted(continuing, out);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The operands an expression writes out inline (those that nest).
+fn operands(e: &naga::Expression) -> Vec<naga::Handle<naga::Expression>> {
+    use naga::Expression as E;
+    match e {
+        E::Binary { left, right, .. } => vec![*left, *right],
+        E::Unary { expr, .. }
+        | E::As { expr, .. }
+        | E::Derivative { expr, .. }
+        | E::Splat { value: expr, .. }
+        | E::Swizzle { vector: expr, .. }
+        | E::Load { pointer: expr }
+        | E::AccessIndex { base: expr, .. }
+        | E::Relational { argument: expr, .. } => vec![*expr],
+        E::Access { base, index } => vec![*base, *index],
+        E::Select {
+            condition,
+            accept,
+            reject,
+        } => vec![*condition, *accept, *reject],
+        E::Math {
+            arg,
+            arg1,
+            arg2,
+            arg3,
+            ..
+        } => [Some(*arg), *arg1, *arg2, *arg3]
+            .into_iter()
+            .flatten()
+            .collect(),
+        E::Compose { components, .. } => components.clone(),
+        _ => Vec::new(),
+    }
 }
 
 /// naga IR of the ported GLSL, validated.

@@ -1116,3 +1116,33 @@ fn what_glslang_refuses_in_calls_and_initializers_does_not_translate() {
         }
     }
 }
+
+#[test]
+fn a_deep_expression_translates_to_wgsl_that_naga_reads_back() {
+    // A sum of 250 terms nests 250 deep as written: the WGSL binds steps
+    // with `let`, so naga's WGSL front end (200 levels) reads it back.
+    let terms: Vec<String> = (0..250).map(|i| format!("v.x * {i}.0")).collect();
+    let text = format!(
+        "#version 330\nin vec4 v;\nout vec4 c;\nvoid main() {{ c = vec4({}); }}\n",
+        terms.join(" + ")
+    );
+    let src = SourceFile::new("sum.frag", text);
+    let p = port::port_standalone(&src, Stage::Fragment, PortOptions::default()).unwrap();
+    let t = translate::translate(&p).unwrap_or_else(|d| panic!("{d:#?}"));
+    let nesting = |l: &str| {
+        let mut d: usize = 0;
+        let mut most = 0;
+        for c in l.chars() {
+            match c {
+                '(' => d += 1,
+                ')' => d = d.saturating_sub(1),
+                _ => {}
+            }
+            most = most.max(d);
+        }
+        most
+    };
+    let deepest = t.wgsl.lines().map(nesting).max().unwrap();
+    assert!(deepest <= translate::MAX_EXPRESSION_DEPTH + 2, "{deepest}");
+    assert!(t.wgsl.contains("let _step"), "{}", t.wgsl);
+}
