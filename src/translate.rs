@@ -39,10 +39,11 @@ pub fn translate(p: &Ported) -> Result<Translation, Vec<Diagnostic>> {
     let wgsl =
         naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
             .map_err(|e| {
-                vec![whole_file(
-                    p,
+                let at = writer_error_location(p, &module, &e);
+                vec![Diagnostic::error(
                     crate::diag::Code::NagaWgslOut,
                     format!("WGSL writer failed: {e}"),
+                    at,
                 )]
             })?;
     let wgsl_module = check_round_trip(p, &wgsl)?;
@@ -282,6 +283,60 @@ pub fn pretty_types(msg: &str) -> String {
         }
     }
     out
+}
+
+/// Where in the original source the construct is that naga's WGSL writer
+/// could not write: the first expression (or global) of the IR that is
+/// what the error names, mapped back through the port's source map. The
+/// writer's error carries no span of its own.
+fn writer_error_location(p: &Ported, m: &naga::Module, e: &naga::back::wgsl::Error) -> Location {
+    use naga::back::wgsl::Error as W;
+    let is: Box<dyn Fn(&naga::Expression) -> bool> = match e {
+        W::UnsupportedRelationalFunction(f) => {
+            let f = *f;
+            Box::new(move |x| matches!(x, naga::Expression::Relational { fun, .. } if *fun == f))
+        }
+        W::Unsupported { value, .. } => {
+            let value = value.clone();
+            Box::new(move |x| format!("{x:?}").contains(&value))
+        }
+        _ => return Location::file(p.source.name()),
+    };
+    let functions = m
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(m.entry_points.iter().map(|e| &e.function));
+    let in_functions = functions.flat_map(|f| {
+        f.expressions
+            .iter()
+            .filter(|(_, x)| is(x))
+            .map(move |(h, _)| expression_span(f, h))
+    });
+    let globals = m.global_variables.iter().filter_map(|(h, g)| {
+        let hit = matches!(e, W::Unsupported { value, .. } if format!("{g:?}").contains(value));
+        hit.then(|| m.global_variables.get_span(h))
+    });
+    in_functions
+        .chain(globals)
+        .find_map(|s| s.to_range())
+        .map(|r| p.original_location(r))
+        .unwrap_or_else(|| Location::file(p.source.name()))
+}
+
+/// An expression's span, or, where naga's GLSL front end gave it none (a
+/// built-in function's call), the span its operands cover.
+fn expression_span(f: &naga::Function, h: naga::Handle<naga::Expression>) -> naga::Span {
+    let own = f.expressions.get_span(h);
+    if own.is_defined() {
+        return own;
+    }
+    operands(&f.expressions[h])
+        .into_iter()
+        .map(|o| expression_span(f, o))
+        .filter(naga::Span::is_defined)
+        .reduce(|a, b| a.until(&b))
+        .unwrap_or_default()
 }
 
 fn whole_file(p: &Ported, code: crate::diag::Code, msg: String) -> Diagnostic {

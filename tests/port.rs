@@ -1146,3 +1146,24 @@ fn a_deep_expression_translates_to_wgsl_that_naga_reads_back() {
     assert!(deepest <= translate::MAX_EXPRESSION_DEPTH + 2, "{deepest}");
     assert!(t.wgsl.contains("let _step"), "{}", t.wgsl);
 }
+
+#[test]
+fn isnan_and_isinf_translate_and_a_wgsl_writer_error_names_the_line() {
+    let text =
+        "#version 330\nin vec3 v;\nout vec4 c;\nvoid main() {\n    c = vec4(vec3(isnan(v)), \
+                float(isinf(v.x)));\n}\n";
+    let p = ported_text("class.frag", text);
+    assert!(p.text.contains("floatBitsToUint"), "{}", p.text);
+    // The IR naga's writer refuses, as the port would pass it without the
+    // rewrite: the helper's name put back (padded, so every offset of the
+    // source map still holds).
+    let mut raw = p.clone();
+    let helper = "shadercheck_isnan(";
+    let padded = format!("{}isnan(", " ".repeat(helper.len() - "isnan(".len()));
+    raw.text = raw
+        .text
+        .replacen(&format!("vec3({helper}"), &format!("vec3({padded}"), 1);
+    let e = translate::translate(&raw).unwrap_err();
+    assert_eq!(e[0].code, shadercheck::diag::Code::NagaWgslOut, "{e:#?}");
+    assert_eq!(e[0].location.line, 5, "{e:#?}");
+}

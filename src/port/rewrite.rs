@@ -123,6 +123,7 @@ pub fn port(
     p.struct_bools();
     p.samplers();
     p.legacy_texture_functions();
+    p.float_class_tests();
     p.io_vars();
     p.fixed_function();
     p.io_blocks();
@@ -1324,6 +1325,52 @@ impl Porter<'_> {
                 d.name
             ),
         );
+    }
+
+    /// `isnan` and `isinf` become tests of the bits (`floatBitsToUint`):
+    /// naga's WGSL writer has no `isnan`/`isinf` (WGSL has none), and a
+    /// driver may fold a float comparison that assumes no NaN, never a
+    /// bit test. The same results for every float, overloaded for `float`
+    /// and `vec2`-`vec4` as the built-ins are.
+    fn float_class_tests(&mut self) {
+        for u in &self.s.uses {
+            let Use::Call {
+                name, name_range, ..
+            } = u
+            else {
+                continue;
+            };
+            let (test, op, vop) = match name.as_str() {
+                "isnan" => ("isnan", ">", "greaterThan"),
+                "isinf" => ("isinf", "==", "equal"),
+                _ => continue,
+            };
+            let key = format!("shadercheck_{test}");
+            let helper = match self.helpers.get(&key) {
+                Some(h) => h.clone(),
+                None => {
+                    let h = self.fresh(&key);
+                    let mut defs = format!(
+                        "\nbool {h}(float x) {{ return (floatBitsToUint(x) & 0x7fffffffu) {op} \
+                         0x7f800000u; }}"
+                    );
+                    for n in 2..=4 {
+                        defs.push_str(&format!(
+                            "\nbvec{n} {h}(vec{n} x) {{ return {vop}(floatBitsToUint(x) & \
+                             uvec{n}(0x7fffffffu), uvec{n}(0x7f800000u)); }}"
+                        ));
+                    }
+                    self.prelude.push_str(&defs);
+                    self.helpers.insert(key, h.clone());
+                    h
+                }
+            };
+            self.ed.replace(name_range.clone(), helper);
+            self.log(
+                name_range.start,
+                format!("`{test}` -> a test of the float's bits (WGSL has no `{test}`)"),
+            );
+        }
     }
 
     /// `texture2D`, `textureCube`, `shadow2D`, ... (GLSL 1.x, removed from
