@@ -477,7 +477,7 @@ pub fn layout_program(
         .iter()
         .all(|s| s.is_absent() || s.reflection.is_some());
     if use_glslang && all_reflected {
-        match layout::glslang::reflect_files(&present) {
+        match glslang_reflection(&present, [vs, fs]) {
             Ok(g) => layout::compare_with_glslang(&mut pl, &g),
             Err(e) => pl.diagnostics.push(Diagnostic::new(
                 crate::diag::Severity::Note,
@@ -492,6 +492,33 @@ pub fn layout_program(
         }
     }
     pl
+}
+
+/// glslang's reflection to compare a program's blocks with: the named
+/// blocks of the linked program, and each stage's loose uniforms from that
+/// stage alone. Linked, glslang merges both stages' loose uniforms into one
+/// default block, where the port gathers them into one block per stage
+/// (`VertexUniforms`, `FragmentUniforms`), so like is compared with like.
+fn glslang_reflection(
+    present: &[&Path],
+    stages: [&crate::program::ProgramStage; 2],
+) -> Result<crate::layout::glslang::GlslangReflection, String> {
+    use crate::layout::glslang::{reflect_files, DEFAULT_BLOCK};
+    let mut linked = reflect_files(present)?;
+    linked.remove(DEFAULT_BLOCK);
+    for s in stages {
+        let gathered = s
+            .reflection
+            .as_ref()
+            .and_then(|r| r.blocks.iter().find(|b| b.id.gathered));
+        if let Some(b) = gathered {
+            let alone = reflect_files(&[s.path.as_path()])?;
+            if let Some(d) = alone.get(DEFAULT_BLOCK) {
+                linked.insert(b.id.name.clone(), d.clone());
+            }
+        }
+    }
+    Ok(linked)
 }
 
 /// The layout report of several programs, with the cross-corpus check over

@@ -793,3 +793,33 @@ fn the_interface_check_reads_the_locations_the_wgsl_declares() {
         "{codes:?}"
     );
 }
+
+#[test]
+fn loose_uniforms_of_both_stages_agree_with_glslang_stage_by_stage() {
+    if !require_tool("glslangValidator") {
+        return;
+    }
+    // Linked, glslang merges both stages' loose uniforms into one block;
+    // the port gathers one block per stage: each is compared with glslang's
+    // reflection of its own stage.
+    let pp = Program::build(
+        "lit",
+        Path::new("tests/fixtures/pair/lit.vert"),
+        Path::new("tests/fixtures/pair/lit.frag"),
+        &BTreeMap::new(),
+        PortOptions::default(),
+    );
+    let r = jobs::layout_report(&[pp], true);
+    let p = &r.programs[0];
+    assert!(p.glslang, "glslang was compared");
+    assert!(!r.has_errors(), "{:#?}", p.diagnostics);
+    for b in &p.blocks {
+        assert_eq!(b.glslang_size, Some(b.std140_size), "{}", b.id.name);
+        assert!(
+            b.members.iter().all(|m| m.glslang == Some(m.std140.offset)),
+            "{}",
+            b.id.name
+        );
+    }
+    assert_eq!(p.blocks.len(), 2);
+}

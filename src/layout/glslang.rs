@@ -139,10 +139,11 @@ pub fn parse(text: &str) -> GlslangReflection {
 pub fn compare_with_glslang(p: &mut ProgramLayout, g: &GlslangReflection) {
     p.glslang = true;
     for b in &mut p.blocks {
-        let name = if b.id.gathered {
-            DEFAULT_BLOCK
-        } else {
-            b.id.name.as_str()
+        // A stage's gathered block is glslang's default block of that
+        // stage alone, filed under the gathered block's name.
+        let name = match (b.id.gathered, g.contains_key(&b.id.name)) {
+            (true, false) => DEFAULT_BLOCK,
+            _ => b.id.name.as_str(),
         };
         let Some(gb) = g.get(name) else {
             p.diagnostics.push(Diagnostic::error(
