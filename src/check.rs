@@ -25,6 +25,9 @@ pub enum Verdict {
     Fail,
     /// Failed exactly as the manifest expects (a defective listing).
     Expected,
+    /// No oracle could judge it (a program without a lighting model):
+    /// never a pass.
+    Unchecked,
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -74,6 +77,7 @@ pub struct Summary {
     pub passed: usize,
     pub failed: usize,
     pub expected: usize,
+    pub unchecked: usize,
     pub mismatched_pixels: u64,
     pub adapter: Option<AdapterSummary>,
     pub profile: Option<Profile>,
@@ -93,6 +97,7 @@ impl CheckReport {
             passed: count(Verdict::Pass),
             failed: count(Verdict::Fail),
             expected: count(Verdict::Expected),
+            unchecked: count(Verdict::Unchecked),
             mismatched_pixels: results.iter().map(|r| r.pixels.mismatched).sum(),
             adapter: Some(gpu.adapter.clone()),
             profile: Some(Profile::for_adapter(&gpu.adapter.name)),
@@ -101,7 +106,7 @@ impl CheckReport {
     }
 
     pub fn ok(&self) -> bool {
-        self.summary.failed == 0
+        self.summary.failed == 0 && self.summary.unchecked == 0
     }
 }
 
@@ -181,7 +186,7 @@ impl CheckResult {
             id: result_ids(&[path.to_path_buf()]).remove(0),
             scene: path.display().to_string(),
             program: spec.name.clone(),
-            title: format!("section {}: {}", spec.section, spec.title),
+            title: spec.heading(),
             verdict: Verdict::Fail,
             effects: Vec::new(),
             size,
@@ -292,7 +297,21 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     result
         .diagnostics
         .extend(layout.diagnostics.iter().filter(|d| d.is_error()).cloned());
-    let effects = Effects::derive(&spec.model, &prepared.scene.material);
+    let Some(model) = &spec.model else {
+        result.verdict = Verdict::Unchecked;
+        result.diagnostics.push(Diagnostic::new(
+            crate::diag::Severity::Note,
+            crate::diag::Code::CheckUnverified,
+            format!(
+                "program `{}` declares no lighting model, so the CPU reference has nothing \
+                to compare with",
+                spec.name
+            ),
+            Location::file(path.display().to_string()),
+        ));
+        return Ok(result);
+    };
+    let effects = Effects::derive(model, &prepared.scene.material);
     result.effects = effects.names();
     let at_scene = |msg: String| {
         vec![Diagnostic::error(
@@ -303,7 +322,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     };
     let t0 = Instant::now();
     let reference = Reference::new(
-        &spec.model,
+        model,
         effects,
         &prepared.values,
         &prepared.mesh,
@@ -312,7 +331,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
         Profile::for_adapter(&gpu.adapter.name),
     )
     .map_err(|e| at_scene(e.to_string()))?;
-    let reference = match &spec.model.texture {
+    let reference = match &model.texture {
         None => reference,
         Some(t) => {
             let bound = prepared

@@ -35,12 +35,17 @@ pub struct Manifest {
 #[serde(deny_unknown_fields)]
 pub struct ProgramSpec {
     pub name: String,
-    /// Section of the course notes the program comes from.
+    /// Where the program comes from (a section of the course notes).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub section: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub title: String,
     pub vertex: String,
     pub fragment: String,
-    pub model: LightingModel,
+    /// The lighting model the program implements, for the CPU reference;
+    /// a program without one is checked by the other oracles only.
+    #[serde(default)]
+    pub model: Option<LightingModel>,
     /// Fragment input (`normalV`, or `Data.normal` for a block member) to the
     /// vertex output it reads, where the names differ.
     #[serde(default)]
@@ -51,6 +56,34 @@ pub struct ProgramSpec {
     /// Uniform sources of this program, over the manifest's defaults.
     #[serde(default)]
     pub uniforms: BTreeMap<String, UniformSource>,
+}
+
+impl ProgramSpec {
+    /// "section 3.3: Phong" as the manifest gives it, or the name alone.
+    pub fn heading(&self) -> String {
+        match (self.section.is_empty(), self.title.is_empty()) {
+            (false, false) => format!("section {}: {}", self.section, self.title),
+            (false, true) => format!("section {}", self.section),
+            (true, false) => self.title.clone(),
+            (true, true) => self.name.clone(),
+        }
+    }
+
+    /// The lighting model, or why a command that evaluates it cannot run.
+    pub fn model_or_error(&self, at: Location) -> Result<&LightingModel, Diagnostic> {
+        self.model.as_ref().ok_or_else(|| {
+            Diagnostic::error(
+                crate::diag::Code::InputProgram,
+                format!(
+                    "program `{}` declares no lighting `model` in its manifest: the CPU \
+                    reference has no equations to evaluate",
+                    self.name
+                ),
+                at,
+            )
+            .with_note("declare one (see the manifest format in the README)")
+        })
+    }
 }
 
 /// Where a uniform member's value comes from: a scene quantity by name

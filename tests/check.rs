@@ -474,3 +474,23 @@ fn no_scene_name_writes_outside_the_output_folder_or_into_another_s_files() {
         assert!(out.join(src).is_file(), "{src}");
     }
 }
+
+#[test]
+fn a_program_without_a_lighting_model_is_unchecked_never_passed() {
+    if gpu().is_none() {
+        return;
+    }
+    // A user's manifest: no section, title or model.
+    let (code, json, err) = cli(&[
+        "check",
+        "tests/fixtures/own/lit.toml",
+        "--no-images",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["results"][0]["verdict"], "unchecked");
+    assert_eq!(v["summary"]["unchecked"], 1);
+    assert_eq!(v["summary"]["passed"], 0);
+}

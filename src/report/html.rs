@@ -54,6 +54,7 @@ fn verdict(v: Verdict) -> &'static str {
         Verdict::Pass => "pass",
         Verdict::Fail => "fail",
         Verdict::Expected => "expected",
+        Verdict::Unchecked => "unchecked",
     }
 }
 
@@ -324,8 +325,9 @@ pub fn index_html(report: &CheckReport) -> String {
     // Failing results first, then expected failures, then passes.
     results.sort_by_key(|r| match r.verdict {
         Verdict::Fail => 0,
-        Verdict::Expected => 1,
-        Verdict::Pass => 2,
+        Verdict::Unchecked => 1,
+        Verdict::Expected => 2,
+        Verdict::Pass => 3,
     });
     let s = &report.summary;
     let mut out = String::new();

@@ -533,6 +533,7 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
             Verdict::Pass => "pass",
             Verdict::Fail => "FAIL",
             Verdict::Expected => "expected",
+            Verdict::Unchecked => "unchecked",
         };
         let p = &res.pixels;
         let worst = res
@@ -554,6 +555,12 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
             worst,
             res.effects.join(" ")
         );
+    }
+    for res in r.results.iter().filter(|x| x.verdict == Verdict::Unchecked) {
+        let _ = writeln!(out, "\nUNCHECKED {} ({})", res.scene, res.program);
+        for d in &res.diagnostics {
+            let _ = writeln!(out, "  {}", d.message);
+        }
     }
     for res in r.results.iter().filter(|x| x.verdict == Verdict::Fail) {
         let p = &res.pixels;
@@ -604,8 +611,17 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
     let s = &r.summary;
     let _ = writeln!(
         out,
-        "\n{} checked: {} passed, {} failed, {} expected failure; {} mismatched pixels",
-        s.results, s.passed, s.failed, s.expected, s.mismatched_pixels
+        "\n{} checked: {} passed, {} failed, {} expected failure{}; {} mismatched pixels",
+        s.results,
+        s.passed,
+        s.failed,
+        s.expected,
+        if s.unchecked > 0 {
+            format!(", {} unchecked", s.unchecked)
+        } else {
+            String::new()
+        },
+        s.mismatched_pixels
     );
     out
 }

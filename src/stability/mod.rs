@@ -116,7 +116,19 @@ pub fn run(gpu: &Gpu, m: &Manifest, names: &[String]) -> Result<StabilityReport,
     let mut errors = Vec::new();
     for name in names {
         let program = Program::of_manifest(m, name, Default::default()).map_err(|d| vec![d])?;
-        if program.spec.as_ref().is_some_and(|s| s.model.gl.is_some()) {
+        if program.spec.as_ref().is_some_and(|s| s.model.is_none()) {
+            skipped.push(Skipped {
+                program: name.clone(),
+                reason: "no lighting model: the catalogue's hard cases come from one".into(),
+            });
+            continue;
+        }
+        if program
+            .spec
+            .as_ref()
+            .and_then(|s| s.model.as_ref())
+            .is_some_and(|m| m.gl.is_some())
+        {
             // The catalogue's points are the notes' vectors (one light);
             // GL 2.1's equation reads its lights from the GL state.
             skipped.push(Skipped {

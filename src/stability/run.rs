@@ -329,8 +329,9 @@ impl<'a> Probed<'a> {
             "input",
             &file,
         )?;
-        let (output, outputs) = match (stage, program.spec.model.shading) {
-            (Stage::Vertex, Shading::Phong) => (
+        let shading = program.spec.model.as_ref().map(|m| m.shading);
+        let (output, outputs) = match (stage, shading) {
+            (Stage::Vertex, Some(Shading::Phong)) => (
                 PointOutput::Vectors,
                 roles(&ready.reflection.outputs, &BTreeMap::new(), "output", &file)?,
             ),
@@ -426,7 +427,10 @@ pub fn run_stage(
     stage: Stage,
 ) -> Result<Vec<Row>, Vec<Diagnostic>> {
     let probed = Probed::new(program, stage).map_err(|d| vec![d])?;
-    let model = &program.spec.model;
+    let model = program
+        .spec
+        .model_or_error(Location::file(probed.file.clone()))
+        .map_err(|d| vec![d])?;
     let mut rows = Vec::new();
     for case in catalogue(model, stage) {
         let mut refs = Vec::new();

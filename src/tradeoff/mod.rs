@@ -191,7 +191,11 @@ impl Runner<'_> {
         if let Some(i) = self.ideals.get(&key) {
             return Ok(i.clone());
         }
-        let model = &prepared.program.spec.model;
+        let model = prepared
+            .program
+            .spec
+            .model_or_error(Location::file(prepared.path.display().to_string()))
+            .map_err(|d| vec![d])?;
         let fx = Effects::derive(model, &prepared.scene.material);
         let at = |e: crate::reference::RefError| {
             vec![Diagnostic::error(
@@ -217,8 +221,12 @@ impl Runner<'_> {
         prepared: &PreparedScene,
         kind: RefKind,
     ) -> Result<(Timing, Picture), Vec<Diagnostic>> {
-        let spec = &prepared.program.spec;
-        let scene_fx = Effects::derive(&spec.model, &prepared.scene.material);
+        let model = prepared
+            .program
+            .spec
+            .model_or_error(Location::file(prepared.path.display().to_string()))
+            .map_err(|d| vec![d])?;
+        let scene_fx = Effects::derive(model, &prepared.scene.material);
         let size = (prepared.scene.width(), prepared.scene.height());
         let clear = prepared.scene.image.background;
         let profile = Profile::for_adapter(&self.gpu.adapter.name);
@@ -236,11 +244,11 @@ impl Runner<'_> {
             ($n:ty, $fx:expr) => {{
                 let fx = $fx;
                 // Set-up and evaluation, as `check` pays them per frame.
-                Reference::<$n>::build(&spec.model, fx.clone(), values, mesh, size, clear, profile)
+                Reference::<$n>::build(model, fx.clone(), values, mesh, size, clear, profile)
                     .map_err(at)?;
                 let (t, r) = measure::time(1, runs, || {
                     let r = Reference::<$n>::build(
-                        &spec.model,
+                        model,
                         fx.clone(),
                         values,
                         mesh,
@@ -257,7 +265,7 @@ impl Runner<'_> {
         }
         Ok(match kind {
             RefKind::Bounded => timed!(crate::reference::Bounded, scene_fx),
-            RefKind::BoundedFull => timed!(crate::reference::Bounded, Effects::full(&spec.model)),
+            RefKind::BoundedFull => timed!(crate::reference::Bounded, Effects::full(model)),
             RefKind::F64 => timed!(f64, scene_fx),
             RefKind::F32 => timed!(f32, scene_fx),
         })
