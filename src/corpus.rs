@@ -388,7 +388,24 @@ impl Manifest {
         Ok(())
     }
 
-    /// Reads `dir/programs.toml` if there is one.
+    /// The manifest for a file or folder nothing else names one for: a
+    /// `programs.toml` beside it or in a folder above it, or the
+    /// `glsl/programs.toml` of one of those folders (this repository's
+    /// layout: `scenes/` beside `glsl/`). The nearest wins.
+    pub fn locate(from: &Path) -> Option<PathBuf> {
+        let start = std::path::absolute(from).ok()?;
+        let start = if start.is_dir() {
+            start
+        } else {
+            start.parent()?.to_path_buf()
+        };
+        start.ancestors().take(32).find_map(|d| {
+            [d.join(MANIFEST_NAME), d.join("glsl").join(MANIFEST_NAME)]
+                .into_iter()
+                .find(|m| m.is_file())
+        })
+    }
+
     /// The manifest of a folder of shaders: in it, or in its parent (a
     /// folder of variants such as `glsl/stable/` beside the corpus).
     pub fn find(dir: &Path) -> Result<Option<Manifest>, Diagnostic> {

@@ -203,12 +203,13 @@ pub struct PreparedScene {
     pub draw: Draw,
 }
 
-/// The manifest a scene names (relative to the scene file), or
-/// `glsl/programs.toml` of the working directory.
+/// The manifest a scene names (relative to the scene file), or the one
+/// beside or above it ([`Manifest::locate`]), wherever the command runs.
 pub fn scene_manifest(scene: &Scene, path: &Path) -> PathBuf {
     match &scene.manifest {
         Some(m) => path.parent().unwrap_or(Path::new(".")).join(m),
-        None => PathBuf::from("glsl").join(crate::corpus::MANIFEST_NAME),
+        None => Manifest::locate(path)
+            .unwrap_or_else(|| PathBuf::from("glsl").join(crate::corpus::MANIFEST_NAME)),
     }
 }
 

@@ -1,5 +1,7 @@
 //! The `shadercheck` binary: exit codes, outputs written atomically, JSON.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -180,4 +182,50 @@ fn render_writes_all_its_outputs_or_none() {
     }
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!png.exists(), "ok.png was left behind");
+}
+
+#[test]
+fn every_command_runs_from_a_folder_outside_the_repository() {
+    // The manifest of a target is found beside or above it, and the
+    // tradeoff sweep's corpus is built into the binary.
+    let elsewhere = tempfile::tempdir().unwrap();
+    let repo = std::env::current_dir().unwrap();
+    let at = |p: &str| repo.join(p).display().to_string();
+    let run = |args: &[String]| {
+        Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(args)
+            .current_dir(elsewhere.path())
+            .output()
+            .unwrap()
+    };
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let mut cases = vec![
+        s(&["translate", &at("tests/fixtures/pair")]),
+        s(&[
+            "layout",
+            &at("tests/fixtures/pair/lit.vert"),
+            &at("tests/fixtures/pair/lit.frag"),
+        ]),
+        s(&["layout", &at("glsl/stable"), "--no-glslang"]),
+    ];
+    if common::gpu().is_some() {
+        cases.extend([
+            s(&[
+                "check",
+                &at("scenes/sphere-point-light.toml"),
+                "--no-images",
+            ]),
+            s(&["stability", &at("glsl/stable")]),
+            s(&["tradeoff", "--group", "spot cutoff", "--runs", "1"]),
+        ]);
+    }
+    for args in cases {
+        let out = run(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
 }

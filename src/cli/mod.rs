@@ -68,8 +68,10 @@ pub struct TradeoffArgs {
     /// `scenes/sphere-phong-directional.toml`).
     #[arg(long)]
     pub scene: Option<PathBuf>,
-    #[arg(long, default_value = "glsl/programs.toml")]
-    pub manifest: PathBuf,
+    /// The manifest of the sweep's programs (default: the corpus built
+    /// into the binary).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
     /// Write the error-against-time plot (SVG).
@@ -92,8 +94,11 @@ pub struct StabilityArgs {
     /// Program names, or folders of shaders (every program with a shader
     /// there). Default: every program of the manifest.
     pub targets: Vec<String>,
-    #[arg(long, default_value = "glsl/programs.toml")]
-    pub manifest: PathBuf,
+    /// The manifest that names programs (default: the `programs.toml`
+    /// beside or above the first target, or of the current folder, or
+    /// its `glsl/programs.toml`).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
     /// Adapter to use, by case-insensitive substring of its name.
@@ -134,8 +139,11 @@ pub struct ProbeArgs {
     /// The case table (TOML): program, stage, scene, and `[[case]]` entries.
     #[arg(long)]
     pub cases: PathBuf,
-    #[arg(long, default_value = "glsl/programs.toml")]
-    pub manifest: PathBuf,
+    /// The manifest that names programs (default: the `programs.toml`
+    /// beside or above the first target, or of the current folder, or
+    /// its `glsl/programs.toml`).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
     #[arg(long)]
     pub adapter: Option<String>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -176,8 +184,11 @@ pub struct LayoutArgs {
     /// vertex and one fragment shader file. Default: every program of the manifest.
     pub targets: Vec<String>,
     /// The manifest that names programs.
-    #[arg(long, default_value = "glsl/programs.toml")]
-    pub manifest: PathBuf,
+    /// The manifest that names programs (default: the `programs.toml`
+    /// beside or above the first target, or of the current folder, or
+    /// its `glsl/programs.toml`).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
     /// Print host-side Rust structs for every block instead of the report.
@@ -277,6 +288,20 @@ pub fn main() -> i32 {
     }
 }
 
+/// The manifest a command reads: the one given, else the one beside or
+/// above the first target that is a path, else the current folder's.
+fn manifest_for(given: &Option<PathBuf>, targets: &[&std::path::Path]) -> PathBuf {
+    let default = || PathBuf::from("glsl").join(crate::corpus::MANIFEST_NAME);
+    given.clone().unwrap_or_else(|| {
+        targets
+            .iter()
+            .filter(|t| t.exists())
+            .chain(std::iter::once(&std::path::Path::new(".")))
+            .find_map(|t| crate::corpus::Manifest::locate(t))
+            .unwrap_or_else(default)
+    })
+}
+
 fn fatal(d: &diag::Diagnostic) -> i32 {
     eprint!("{}", diag::render_plain(d));
     EXIT_USAGE
@@ -303,11 +328,12 @@ fn translate(a: &TranslateArgs) -> i32 {
         wgsl: a.to != To::Spirv,
         spirv: a.to != To::Wgsl,
     };
+    let command = report::command_line(&std::env::args().skip(1).collect::<Vec<_>>());
     let mut written = Vec::new();
     for o in &outcomes {
         let mut files = Vec::new();
         if let Some(dir) = &a.out_dir {
-            for (path, bytes) in report::outputs(o, dir, targets) {
+            for (path, bytes) in report::outputs(o, dir, targets, &command) {
                 if let Err(e) = report::write_atomic(&path, &bytes) {
                     return fatal(&diag::Diagnostic::error(
                         crate::diag::Code::OutputIo,
@@ -473,7 +499,8 @@ fn probe(a: &ProbeArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    let r = match crate::cases::run(&gpu, &a.cases, &a.manifest) {
+    let manifest = manifest_for(&a.manifest, &[a.cases.as_path()]);
+    let r = match crate::cases::run(&gpu, &a.cases, &manifest) {
         Ok(r) => r,
         Err(diags) => return report_failure(&diags),
     };
@@ -564,11 +591,13 @@ fn check(a: &CheckArgs) -> i32 {
 }
 
 fn stability(a: &StabilityArgs) -> i32 {
-    let m = match crate::corpus::Manifest::load(&a.manifest) {
+    let paths: Vec<&std::path::Path> = a.targets.iter().map(std::path::Path::new).collect();
+    let manifest = manifest_for(&a.manifest, &paths);
+    let m = match crate::corpus::Manifest::load(&manifest) {
         Ok(m) => m,
         Err(d) => return fatal(&d),
     };
-    let names = match crate::stability::select(&m, &a.targets, &a.manifest) {
+    let names = match crate::stability::select(&m, &a.targets, &manifest) {
         Ok(n) => n,
         Err(d) => return fatal(&d),
     };

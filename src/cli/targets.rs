@@ -15,7 +15,9 @@ pub(super) fn layout_targets(
     a: &LayoutArgs,
     opts: PortOptions,
 ) -> Result<Vec<Program>, Diagnostic> {
-    let load = || Manifest::load(&a.manifest);
+    let paths: Vec<&Path> = a.targets.iter().map(Path::new).collect();
+    let manifest = super::manifest_for(&a.manifest, &paths);
+    let load = || Manifest::load(&manifest);
     if a.targets.is_empty() {
         return Ok(Program::all(&load()?, None, opts));
     }
@@ -28,14 +30,10 @@ pub(super) fn layout_targets(
     for t in names {
         let path = Path::new(t);
         if path.is_dir() {
-            let m = Manifest::find(path)?.ok_or_else(|| {
-                Diagnostic::error(
-                    crate::diag::Code::InputManifest,
-                    "no programs.toml in this directory",
-                    Location::file(t.clone()),
-                )
-            })?;
-            programs.extend(Program::all(&m, None, opts.clone()));
+            match Manifest::find(path)? {
+                Some(m) => programs.extend(Program::all(&m, None, opts.clone())),
+                None => programs.extend(unmanaged(path, &opts)?),
+            }
         } else {
             program_names.push(t.clone());
         }
@@ -46,10 +44,10 @@ pub(super) fn layout_targets(
             if m.program(n).is_none() {
                 return Err(crate::program::unknown_program(
                     &m,
-                    &a.manifest,
+                    &manifest,
                     n,
                     crate::diag::Code::InputProgram,
-                    Location::file(a.manifest.display().to_string()),
+                    Location::file(manifest.display().to_string()),
                 )
                 .with_note(
                     "a target is a program name, a directory with a programs.toml, or a \
@@ -109,4 +107,26 @@ pub(super) fn layout_targets(
         ));
     }
     Ok(programs)
+}
+
+/// The programs of a folder without a manifest: its shaders paired by
+/// file name as `translate` pairs them, the others each alone.
+fn unmanaged(dir: &Path, opts: &PortOptions) -> Result<Vec<Program>, Diagnostic> {
+    let jobs = crate::jobs::collect(&[dir.to_path_buf()])?;
+    let pairs = crate::jobs::pairs(&jobs);
+    let mut out = Vec::new();
+    for (job, pair) in jobs.iter().zip(&pairs) {
+        match pair {
+            Some(p) if p.vertex == job.path => out.push(Program::build(
+                &p.name,
+                &p.vertex,
+                &p.fragment,
+                &Default::default(),
+                opts.clone(),
+            )),
+            Some(_) => {}
+            None => out.push(Program::single(&job.path, job.stage, opts.clone())),
+        }
+    }
+    Ok(out)
 }

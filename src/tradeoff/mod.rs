@@ -4,6 +4,7 @@
 //! evaluated on the CPU, timed, and compared with the ideal image of the
 //! scene ([`ideal`]).
 
+mod builtin;
 mod ideal;
 mod measure;
 mod plot;
@@ -33,8 +34,9 @@ use crate::scene::effects::Effects;
 pub struct Options {
     /// Replaces the built-in directional-light base scene.
     pub scene: Option<PathBuf>,
-    /// The manifest the built-in scenes' programs come from.
-    pub manifest: PathBuf,
+    /// The manifest the built-in scenes' programs come from; `None`: the
+    /// corpus built into the binary.
+    pub manifest: Option<PathBuf>,
     /// Timed runs per point (after warm-up runs).
     pub runs: usize,
 }
@@ -154,6 +156,8 @@ fn sphere_radius(p: &PreparedScene) -> Option<f64> {
 struct Runner<'a> {
     gpu: &'a Gpu,
     opts: &'a Options,
+    /// `--manifest`, or the built-in corpus written into `dir`.
+    manifest: PathBuf,
     user_base: Option<(String, PathBuf)>,
     dir: tempfile::TempDir,
     ideals: HashMap<(Base, u32, u32), Picture>,
@@ -172,7 +176,7 @@ impl Runner<'_> {
 
     fn prepare(&self, p: &PointSpec, program: &str) -> Result<PreparedScene, Vec<Diagnostic>> {
         let (text, dir) = self.base(p.base);
-        let path = scene_file(&text, dir, &self.opts.manifest, p, program, self.dir.path())
+        let path = scene_file(&text, dir, &self.manifest, p, program, self.dir.path())
             .map_err(|d| vec![d])?;
         render::prepare(&path)
     }
@@ -347,10 +351,7 @@ pub fn run(
                 .to_path_buf();
             Some((text, dir))
         }
-        None => {
-            Manifest::load(&opts.manifest).map_err(|d| vec![d])?;
-            None
-        }
+        None => None,
     };
     let dir = tempfile::tempdir().map_err(|e| {
         vec![Diagnostic::error(
@@ -359,9 +360,23 @@ pub fn run(
             Location::file("."),
         )]
     })?;
+    let manifest = match &opts.manifest {
+        Some(m) => m.clone(),
+        None => builtin::write(&dir.path().join("corpus")).map_err(|e| {
+            vec![Diagnostic::error(
+                Code::OutputIo,
+                format!("cannot write the built-in corpus: {e}"),
+                Location::file(dir.path().display().to_string()),
+            )]
+        })?,
+    };
+    if user_base.is_none() {
+        Manifest::load(&manifest).map_err(|d| vec![d])?;
+    }
     let mut runner = Runner {
         gpu,
         opts,
+        manifest,
         user_base,
         dir,
         ideals: HashMap::new(),
