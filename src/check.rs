@@ -297,6 +297,7 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     result
         .diagnostics
         .extend(layout.diagnostics.iter().filter(|d| d.is_error()).cloned());
+    result.layout = Some(layout);
     let Some(model) = &spec.model else {
         result.verdict = Verdict::Unchecked;
         result.diagnostics.push(Diagnostic::new(

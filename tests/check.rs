@@ -213,6 +213,12 @@ fn check_cli_writes_json_and_images_and_exits_by_verdict() {
         assert_eq!(img.width(), 257, "{name}");
     }
     assert_eq!(v["summary"]["passed"], 1);
+    // The program's layout, as `layout --format json` gives it.
+    let blocks = r["layout"]["blocks"]
+        .as_array()
+        .expect("the layout is reported");
+    assert!(blocks.iter().any(|b| b["name"] == "Matrices"), "{blocks:?}");
+    assert!(!r["layout"]["interface"].as_array().unwrap().is_empty());
 
     // A program name checks every scene of that program.
     let (code, text, _) = cli(&["check", "spotlight", "--no-images"]);

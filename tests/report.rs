@@ -138,6 +138,13 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
         panel.contains("reference (") && panel.contains("bound     ("),
         "{panel}"
     );
+    // The program's uniform layout and stage interface, per result.
+    assert_eq!(
+        dom.matches("<caption>Matrices (binding").count(),
+        2,
+        "layout tables"
+    );
+    assert_eq!(dom.matches("<caption>stage interface").count(), 2);
     // Relative paths only: the folder can be moved as it is.
     assert!(!dom.contains(dir.path().to_str().unwrap()));
 }

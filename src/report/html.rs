@@ -207,6 +207,26 @@ fn result_section(out: &mut String, r: &CheckResult) {
             }
             out.push_str("</tbody></table>");
         }
+        if !l.interface.is_empty() {
+            out.push_str(
+                "<table class=\"layout\"><caption>stage interface (fragment input &lt;- vertex \
+                 output)</caption><thead><tr><th>input</th><th>type</th><th>location</th>\
+                 <th>written by</th><th>at</th><th>ok</th></tr></thead><tbody>",
+            );
+            for row in &l.interface {
+                let _ = write!(
+                    out,
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    esc(&row.input),
+                    esc(&row.ty),
+                    row.location,
+                    esc(row.output.as_deref().unwrap_or("nothing")),
+                    row.output_location.map_or("-".into(), |l| l.to_string()),
+                    if row.ok { "yes" } else { "NO" }
+                );
+            }
+            out.push_str("</tbody></table>");
+        }
     }
     if !r.diagnostics.is_empty() {
         let _ = write!(
