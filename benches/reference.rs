@@ -87,10 +87,10 @@ fn main() {
     let gpu = Gpu::new(None).expect("a Vulkan adapter");
     gpu.warm(&p.draw);
     let spec = &p.program.spec;
-    let full = Effects::derive(&spec.model, &p.scene.material);
+    let full = Effects::derive(spec.model.as_ref().unwrap(), &p.scene.material);
     let build = |fx: Effects| {
         Reference::new(
-            &spec.model,
+            spec.model.as_ref().unwrap(),
             fx,
             &p.values,
             &p.mesh,

@@ -73,18 +73,18 @@ fn pack(c: &mut Criterion) {
 
 fn reference(c: &mut Criterion) {
     let (_dir, p) = scene(512);
-    let spec = &p.program.spec;
-    let scene_fx = Effects::derive(&spec.model, &p.scene.material);
+    let model = p.program.spec.model.as_ref().expect("a corpus program");
+    let scene_fx = Effects::derive(model, &p.scene.material);
     let mut g = c.benchmark_group("reference per frame (512x512)");
     for (name, fx) in [
-        ("full model", Effects::full(&spec.model)),
+        ("full model", Effects::full(model)),
         ("scene effects", scene_fx.clone()),
         ("diffuse only", scene_fx.diffuse_only()),
     ] {
         g.bench_with_input(BenchmarkId::from_parameter(name), &fx, |b, fx| {
             b.iter(|| {
                 let r = Reference::new(
-                    &spec.model,
+                    model,
                     fx.clone(),
                     &p.values,
                     &p.mesh,
@@ -105,10 +105,10 @@ fn comparison(c: &mut Criterion) {
     let (_dir, p) = scene(512);
     let gpu = Gpu::new(None).expect("a Vulkan adapter (lavapipe: mesa-vulkan-drivers)");
     let image = render::render(&gpu, &p).unwrap();
-    let spec = &p.program.spec;
+    let model = p.program.spec.model.as_ref().expect("a corpus program");
     let r = Reference::new(
-        &spec.model,
-        Effects::derive(&spec.model, &p.scene.material),
+        model,
+        Effects::derive(model, &p.scene.material),
         &p.values,
         &p.mesh,
         (512, 512),

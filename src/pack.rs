@@ -156,10 +156,16 @@ pub fn pack_block(
                     ),
                     m.location.clone(),
                 )
-                .with_note(format!(
-                    "declare one in the manifest's or the scene's \
-                        `uniforms`, e.g. \"{key}\" = \"material.diffuse\""
-                )),
+                .with_note(match suggest(&m.name, &m.ty) {
+                    Some(q) => format!(
+                        "declare one in the manifest's or the scene's `uniforms`, perhaps \
+                         \"{key}\" = \"{q}\""
+                    ),
+                    None => format!(
+                        "declare one in the manifest's or the scene's `uniforms`: a scene \
+                         quantity or a constant (\"{key}\" = [..])"
+                    ),
+                }),
             );
             continue;
         };
@@ -184,5 +190,77 @@ pub fn pack_block(
         Ok(buf)
     } else {
         Err(errors)
+    }
+}
+
+/// The scene quantity a uniform is likely fed from, by its name and type
+/// (`viewPos` a `vec3`: `camera.position`); none where nothing fits both.
+fn suggest(name: &str, ty: &GlslType) -> Option<&'static str> {
+    let n = name.to_ascii_lowercase().replace('_', "");
+    let has = |w: &[&str]| w.iter().any(|x| n.contains(x));
+    let (mat4, mat3, vec, float) = match ty {
+        GlslType::Matrix {
+            columns: 4,
+            rows: 4,
+            ..
+        } => (true, false, false, false),
+        GlslType::Matrix {
+            columns: 3,
+            rows: 3,
+            ..
+        } => (false, true, false, false),
+        GlslType::Vector { size: 3 | 4, .. } => (false, false, true, false),
+        GlslType::Scalar { .. } => (false, false, false, true),
+        _ => return None,
+    };
+    let light = has(&["light", "lamp"]);
+    Some(match () {
+        _ if mat3 && has(&["normal"]) => "normal_matrix",
+        _ if mat4 && has(&["mvp", "pvm", "modelviewproj", "projviewmodel"]) => "pvm",
+        _ if mat4 && has(&["modelview", "viewmodel"]) => "view_model",
+        _ if mat4 && has(&["proj"]) => "projection",
+        _ if mat4 && has(&["view", "camera"]) => "view",
+        _ if mat4 && has(&["model", "world"]) => "model",
+        _ if vec && light && has(&["dir"]) => "light.direction",
+        _ if vec && light && has(&["pos"]) => "light.position",
+        _ if vec && light && has(&["color", "colour"]) => "light.color",
+        _ if vec && has(&["viewpos", "campos", "camerapos", "eye"]) => "camera.position",
+        _ if vec && !light && has(&["diffuse", "albedo", "objectcolor", "objectcolour"]) => {
+            "material.diffuse"
+        }
+        _ if vec && !light && has(&["specular"]) => "material.specular",
+        _ if vec && !light && has(&["ambient"]) => "material.ambient",
+        _ if vec && !light && has(&["emissi"]) => "material.emissive",
+        _ if float && has(&["shininess"]) => "material.shininess",
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod suggestions {
+    use super::suggest;
+    use crate::types::{GlslType, Scalar};
+
+    #[test]
+    fn a_source_is_suggested_by_name_and_type_or_not_at_all() {
+        let v3 = GlslType::vector(Scalar::Float, 3);
+        let m4 = GlslType::matrix(4, 4);
+        assert_eq!(suggest("lightPos", &v3), Some("light.position"));
+        assert_eq!(suggest("viewPos", &v3), Some("camera.position"));
+        assert_eq!(suggest("lightColor", &v3), Some("light.color"));
+        assert_eq!(suggest("objectColor", &v3), Some("material.diffuse"));
+        assert_eq!(suggest("projection", &m4), Some("projection"));
+        assert_eq!(suggest("model", &m4), Some("model"));
+        assert_eq!(
+            suggest("shininess", &GlslType::scalar(Scalar::Float)),
+            Some("material.shininess")
+        );
+        // Not by name alone: a light's position is no matrix, a matrix no colour.
+        assert_eq!(suggest("lightPos", &m4), None);
+        assert_eq!(suggest("time", &GlslType::scalar(Scalar::Float)), None);
+        assert_eq!(
+            suggest("lightSpaceMatrix", &GlslType::vector(Scalar::Float, 2)),
+            None
+        );
     }
 }

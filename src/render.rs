@@ -74,43 +74,28 @@ impl ReadyProgram {
                 continue;
             };
             let comps = (format.size() / 4) as usize;
-            let (data, w) = match attr.as_str() {
-                "position" => (&mesh.positions, 1.0),
-                "normal" => (&mesh.normals, 0.0),
-                "texcoord" if !mesh.texcoords.is_empty() => (&mesh.texcoords, 1.0),
-                "texcoord" => {
-                    errors.push(Diagnostic::error(
+            let data = match crate::scene::attributes::values(mesh, &attr) {
+                Ok(d) => d,
+                Err(e) => {
+                    let mut d = Diagnostic::error(
                         crate::diag::Code::RenderAttribute,
                         format!(
-                            "vertex input `{}` reads texture coordinates, which this mesh \
-                             does not have (the sphere and the plane do)",
+                            "vertex input `{}` reads mesh attribute `{attr}`: {e}",
                             input.name
                         ),
                         input.source.clone(),
-                    ));
-                    continue;
-                }
-                other => {
-                    let msg = format!(
-                        "vertex input `{}` reads mesh attribute `{other}`, which meshes do not \
-                         have (position, normal, texcoord)",
-                        input.name
                     );
-                    errors.push(
-                        Diagnostic::error(
-                            crate::diag::Code::RenderAttribute,
-                            msg,
-                            input.source.clone(),
-                        )
-                        .with_note("map it in the manifest's `[attributes]`"),
-                    );
+                    if attr == input.name {
+                        d = d.with_note("map it in the manifest's `[attributes]`");
+                    }
+                    errors.push(d);
                     continue;
                 }
             };
             out.push(VertexStream {
                 location: input.location,
                 format,
-                data: stream_bytes(format, data, comps, w),
+                data: stream_bytes(format, &data, comps),
             });
         }
         if errors.is_empty() {
@@ -123,17 +108,10 @@ impl ReadyProgram {
 
 /// The bytes of a vertex stream in its format: floats for float inputs,
 /// integers (truncated toward zero, as a cast) for `ivec`/`uvec` inputs,
-/// never float bits read as integers.
-pub fn stream_bytes(
-    format: wgpu::VertexFormat,
-    data: &[glam::DVec3],
-    comps: usize,
-    w: f64,
-) -> Vec<u8> {
+/// never float bits read as integers; `comps` components of each value.
+pub fn stream_bytes(format: wgpu::VertexFormat, data: &[[f64; 4]], comps: usize) -> Vec<u8> {
     use wgpu::VertexFormat as F;
-    let values = data
-        .iter()
-        .flat_map(|v| [v.x, v.y, v.z, w].into_iter().take(comps));
+    let values = data.iter().flat_map(|v| v.iter().copied().take(comps));
     match format {
         F::Sint32 | F::Sint32x2 | F::Sint32x3 | F::Sint32x4 => {
             values.flat_map(|x| (x as i32).to_le_bytes()).collect()
@@ -494,8 +472,8 @@ mod tests {
 
     #[test]
     fn integer_inputs_get_integers_not_float_bits() {
-        let data = [glam::DVec3::new(1.0, -2.0, 3.9)];
-        let int = stream_bytes(wgpu::VertexFormat::Sint32x3, &data, 3, 1.0);
+        let data = [[1.0, -2.0, 3.9, 1.0]];
+        let int = stream_bytes(wgpu::VertexFormat::Sint32x3, &data, 3);
         assert_eq!(
             int,
             [1i32, -2, 3]
@@ -503,7 +481,7 @@ mod tests {
                 .flat_map(|x| x.to_le_bytes())
                 .collect::<Vec<u8>>()
         );
-        let uint = stream_bytes(wgpu::VertexFormat::Uint32x4, &data, 4, 1.0);
+        let uint = stream_bytes(wgpu::VertexFormat::Uint32x4, &data, 4);
         assert_eq!(
             uint,
             [1u32, 0, 3, 1]
@@ -511,7 +489,7 @@ mod tests {
                 .flat_map(|x| x.to_le_bytes())
                 .collect::<Vec<u8>>()
         );
-        let float = stream_bytes(wgpu::VertexFormat::Float32x2, &data, 2, 1.0);
+        let float = stream_bytes(wgpu::VertexFormat::Float32x2, &data, 2);
         assert_eq!(
             float,
             [1f32, -2.0]

@@ -56,7 +56,7 @@ struct Terms {
 
 fn directional_colour(p: &ReadyProgram, t: &Terms, n: DVec3, l: DVec3, e: DVec3) -> (DVec4, f64) {
     let Terms { kd, ka, ks, s } = *t;
-    let m = &p.spec.model;
+    let m = p.spec.model.as_ref().unwrap();
     let i = n.dot(l).max(0.0);
     let spec = if m.terms.contains(&Term::Specular) && i > 0.0 {
         (l + e).normalize().dot(n).max(0.0).powf(s)
@@ -81,8 +81,8 @@ fn sphere_centre_pixel_matches_the_lighting_equation() {
     for path in scenes("sphere-") {
         let p = render::prepare(&path).unwrap();
         // (A textured program is checked whole, by `check`.)
-        if p.program.spec.model.light != LightKind::Directional
-            || p.program.spec.model.texture.is_some()
+        if p.program.spec.model.as_ref().unwrap().light != LightKind::Directional
+            || p.program.spec.model.as_ref().unwrap().texture.is_some()
         {
             continue;
         }
@@ -640,4 +640,30 @@ fn array_varyings_carry_their_elements_on_the_gpu() {
         let n = (i + 1) as f32 / 8.0;
         assert_eq!(*g, [2.0 * n, 3.0, 0.75, 3.0 * n], "case {i}");
     }
+}
+
+#[test]
+fn every_mesh_attribute_and_the_camera_position_reach_the_shader() {
+    let Some(gpu) = gpu() else { return };
+    let p = render::prepare(Path::new("tests/fixtures/attributes/attributes.toml"))
+        .unwrap_or_else(|d| panic!("{d:#?}"));
+    let img = render::render(gpu, &p).unwrap();
+    // The centre pixel's centre lies on the vertex facing the camera: the
+    // GPU reads that vertex's values (interpolation weight 1).
+    let mesh = &p.mesh;
+    let v = (0..mesh.normals.len())
+        .max_by(|&a, &b| mesh.normals[a].z.total_cmp(&mesh.normals[b].z))
+        .unwrap();
+    let at = |name: &str| shadercheck::scene::attributes::values(mesh, name).unwrap()[v];
+    let want = [at("tangent")[0], at("color")[1], at("texcoord1")[0], 0.4];
+    let got = img.at(128, 128);
+    for c in 0..4 {
+        // f32 storage and interpolation: a few ULP of values near 1.
+        assert!(
+            (f64::from(got[c]) - want[c]).abs() < 1e-5,
+            "component {c}: {got:?} against {want:?}"
+        );
+    }
+    // Not vacuous: the components differ from what the other names give.
+    assert_ne!(at("texcoord1")[0], at("texcoord")[0]);
 }

@@ -16,7 +16,7 @@ use shadercheck::scene::Material;
 
 fn models() -> Vec<LightingModel> {
     let m = Manifest::load("glsl/programs.toml".as_ref()).unwrap();
-    m.programs.iter().map(|p| p.model.clone()).collect()
+    m.programs.iter().filter_map(|p| p.model.clone()).collect()
 }
 
 /// One lighting configuration in camera space.

@@ -128,7 +128,7 @@ fn an_f32_evaluation_always_falls_inside_the_bound() {
     for _ in 0..3000 {
         for spec in &manifest.programs {
             let m = material(&mut rng);
-            let fx = Effects::derive(&spec.model, &m);
+            let fx = Effects::derive(spec.model.as_ref().unwrap(), &m);
             let u = uniforms(&mut rng, &m);
             let p = [
                 rng.range(-1.0, 1.0),
@@ -171,7 +171,7 @@ fn the_bound_is_not_vacuous_on_an_ordinary_lit_point() {
             emissive: [0.0, 0.0, 0.0, 1.0],
             shininess: toml::Spanned::new(0..0, 32.0),
         };
-        let fx = Effects::derive(&spec.model, &m);
+        let fx = Effects::derive(spec.model.as_ref().unwrap(), &m);
         let mut u = uniforms(&mut rng, &m);
         // Camera at the origin looking down -z at a point facing it, light
         // from 45 degrees, inside any spot cone.
@@ -215,8 +215,8 @@ fn bands_agree(scene: &std::path::Path) -> (usize, usize) {
     let spec = &p.program.spec;
     let build = || {
         Reference::new(
-            &spec.model,
-            Effects::derive(&spec.model, &p.scene.material),
+            spec.model.as_ref().unwrap(),
+            Effects::derive(spec.model.as_ref().unwrap(), &p.scene.material),
             &p.values,
             &p.mesh,
             (p.scene.width(), p.scene.height()),

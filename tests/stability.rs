@@ -28,7 +28,7 @@ fn the_catalogue_has_every_row_of_the_precision_notes_the_models_can_meet() {
     let m = Manifest::load("glsl/programs.toml".as_ref()).unwrap();
     let names = |program: &str, stage: Stage| -> Vec<&'static str> {
         let spec = m.program(program).unwrap();
-        stability::catalogue(&spec.model, stage)
+        stability::catalogue(spec.model.as_ref().unwrap(), stage)
             .iter()
             .map(|c| c.name)
             .collect()

@@ -9,7 +9,7 @@ use shadercheck::tradeoff::{self, MeshChoice, PointSpec, Subject};
 fn opts() -> tradeoff::Options {
     tradeoff::Options {
         scene: None,
-        manifest: "glsl/programs.toml".into(),
+        manifest: Some("glsl/programs.toml".into()),
         runs: 1,
     }
 }

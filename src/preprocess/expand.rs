@@ -732,7 +732,7 @@ impl<'o> Pp<'o> {
                 in the expansion of `{}`",
                 t.text
             );
-            self.stop(Code::PreprocessLimit, t.file, lex::range(&t), msg);
+            self.stop(Code::PreprocessLimit, t.file, lex::range(t), msg);
         }
         !self.stopped
     }

@@ -5,6 +5,7 @@
 //! Unknown fields, wrong types and out-of-range values are errors with the
 //! file, line and field path.
 
+pub mod attributes;
 pub mod effects;
 pub mod mesh;
 pub mod quantity;
@@ -39,6 +40,8 @@ pub struct Scene {
     pub mesh: MeshSpec,
     #[serde(default, rename = "light")]
     pub lights: Vec<Light>,
+    /// GL's default material where the scene gives none.
+    #[serde(default)]
     pub material: Material,
     #[serde(default)]
     pub light_model: LightModel,
@@ -207,6 +210,21 @@ pub struct Material {
     pub emissive: [f64; 4],
     #[serde(default = "default_shininess")]
     pub shininess: Spanned<f64>,
+}
+
+impl Default for Material {
+    /// GL's default material (OpenGL 2.1, table 6.11: diffuse 0.8, ambient
+    /// 0.2, no specular or emission), with the shininess of a scene's
+    /// material that gives none (1: GL's 0 makes `pow(0, 0)`, undefined).
+    fn default() -> Self {
+        Material {
+            diffuse: [0.8, 0.8, 0.8, 1.0],
+            ambient: [0.2, 0.2, 0.2, 1.0],
+            specular: zero4(),
+            emissive: zero4(),
+            shininess: default_shininess(),
+        }
+    }
 }
 
 fn zero4() -> [f64; 4] {

@@ -44,6 +44,8 @@ pub enum Quantity {
     Model,
     Projection,
     NormalMatrix,
+    /// vec4, w = 1: the camera's position (`viewPos`), world space.
+    CameraPosition,
     Light {
         index: usize,
         field: LightField,
@@ -114,13 +116,14 @@ impl fmt::Display for GlState {
     }
 }
 
-const MATRICES: [(&str, Quantity); 6] = [
+const MATRICES: [(&str, Quantity); 7] = [
     ("pvm", Quantity::Pvm),
     ("view_model", Quantity::ViewModel),
     ("view", Quantity::View),
     ("model", Quantity::Model),
     ("projection", Quantity::Projection),
     ("normal_matrix", Quantity::NormalMatrix),
+    ("camera.position", Quantity::CameraPosition),
 ];
 
 const LIGHT_FIELDS: [(&str, LightField); 6] = [
@@ -272,6 +275,7 @@ mod tests {
         for s in [
             "pvm",
             "normal_matrix",
+            "camera.position",
             "light[0].direction",
             "light[2].spot_direction@camera",
             "material.shininess",

@@ -87,6 +87,9 @@ impl SceneValues {
             Quantity::Model => mat4(m.model),
             Quantity::Projection => mat4(m.projection),
             Quantity::NormalMatrix => mat3(m.normal),
+            Quantity::CameraPosition => {
+                vec4(m.view.inverse().transform_point3(DVec3::ZERO).extend(1.0))
+            }
             Quantity::Material(f) => match f {
                 MaterialField::Diffuse => Value::Vector(mat.diffuse.to_vec()),
                 MaterialField::Ambient => Value::Vector(mat.ambient.to_vec()),
