@@ -204,6 +204,9 @@ pub struct LightingModel {
     /// notes' `if (intensity > 0.0)`), or everywhere (the spotlight).
     #[serde(default)]
     pub specular_gate: SpecularGate,
+    /// What the specular term's power is taken of.
+    #[serde(default)]
+    pub specular: SpecularForm,
     /// How a spot light's cone test is written.
     #[serde(default)]
     pub cutoff: CutoffTest,
@@ -266,6 +269,18 @@ pub enum Guard {
     SafePow,
     /// `acos(clamp(d, -1.0, 1.0))`: never outside the domain.
     ClampAcos,
+}
+
+/// The specular term's base.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpecularForm {
+    /// Blinn-Phong, the notes': `pow(max(dot(n, normalize(l + e)), 0), s)`.
+    #[default]
+    BlinnPhong,
+    /// Phong's reflection vector, LearnOpenGL's basic lighting:
+    /// `pow(max(dot(e, reflect(-l, n)), 0), s)`.
+    PhongReflect,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
@@ -399,11 +414,19 @@ impl Manifest {
         } else {
             start.parent()?.to_path_buf()
         };
-        start.ancestors().take(32).find_map(|d| {
+        let found = start.ancestors().take(32).find_map(|d| {
             [d.join(MANIFEST_NAME), d.join("glsl").join(MANIFEST_NAME)]
                 .into_iter()
                 .find(|m| m.is_file())
-        })
+        })?;
+        // Named as the user would: relative to the current folder when in it.
+        let cwd = std::env::current_dir().ok();
+        Some(
+            match cwd.as_ref().and_then(|c| found.strip_prefix(c).ok()) {
+                Some(rel) => rel.to_path_buf(),
+                None => found,
+            },
+        )
     }
 
     /// The manifest of a folder of shaders: in it, or in its parent (a

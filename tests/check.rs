@@ -500,3 +500,43 @@ fn a_program_without_a_lighting_model_is_unchecked_never_passed() {
     assert_eq!(v["summary"]["unchecked"], 1);
     assert_eq!(v["summary"]["passed"], 0);
 }
+
+#[test]
+fn the_specular_form_is_checked_both_ways() {
+    let Some(gpu) = gpu() else { return };
+    // Each shader passes with its own form and fails with the other's.
+    for (program, passes) in [
+        ("phong-reflect", true),
+        ("phong-directional", true),
+        ("blinn-declared-reflect", false),
+        ("reflect-declared-blinn", false),
+    ] {
+        let manifest = if passes {
+            "../glsl/programs.toml"
+        } else {
+            "../tests/fixtures/check/programs.toml"
+        };
+        let text = std::fs::read_to_string("scenes/sphere-phong-reflect.toml")
+            .unwrap()
+            .replace(
+                "program = \"phong-reflect\"",
+                &format!("program = {program:?}"),
+            );
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.toml");
+        let manifest = std::fs::canonicalize(Path::new("scenes").join(manifest)).unwrap();
+        std::fs::write(
+            &path,
+            format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+        )
+        .unwrap();
+        let r = run(gpu, path.to_str().unwrap(), Faults::default());
+        if passes {
+            assert_eq!(r.verdict, Verdict::Pass, "{program}: {:?}", r.pixels);
+        } else {
+            assert_eq!(r.verdict, Verdict::Fail, "{program}");
+            // The highlights differ: hundreds of lit pixels.
+            assert!(r.pixels.mismatched > 200, "{program}: {:?}", r.pixels);
+        }
+    }
+}

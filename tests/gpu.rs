@@ -58,8 +58,14 @@ fn directional_colour(p: &ReadyProgram, t: &Terms, n: DVec3, l: DVec3, e: DVec3)
     let Terms { kd, ka, ks, s } = *t;
     let m = p.spec.model.as_ref().unwrap();
     let i = n.dot(l).max(0.0);
-    let spec = if m.terms.contains(&Term::Specular) && i > 0.0 {
-        (l + e).normalize().dot(n).max(0.0).powf(s)
+    let gated = m.specular_gate == shadercheck::corpus::SpecularGate::Diffuse;
+    let spec = if m.terms.contains(&Term::Specular) && (i > 0.0 || !gated) {
+        let base = match m.specular {
+            shadercheck::corpus::SpecularForm::BlinnPhong => (l + e).normalize().dot(n),
+            // reflect(-l, n) = -l + 2 (n.l) n
+            shadercheck::corpus::SpecularForm::PhongReflect => e.dot(2.0 * n.dot(l) * n - l),
+        };
+        base.max(0.0).powf(s)
     } else {
         0.0
     };
@@ -131,7 +137,7 @@ fn sphere_centre_pixel_matches_the_lighting_equation() {
     }
     // (The flat program passes too: the triangle covering the centre
     // pixel has the centre vertex as its provoking vertex.)
-    assert_eq!(checked, 8, "every directional program");
+    assert_eq!(checked, 9, "every directional program");
 }
 
 #[test]
@@ -413,9 +419,9 @@ fn every_shader_of_the_corpus_can_be_probed() {
     }
     assert_eq!(
         probed.len(),
-        26,
-        "every shader but the defective 3.2 listing (11), the 10 stable variants and the 5 \
-        variants (3 trade-off, 2 textured): {probed:?}"
+        27,
+        "every shader but the defective 3.2 listing (11), the 10 stable variants and the 6 \
+        variants (3 trade-off, 2 textured, 1 reflection-vector): {probed:?}"
     );
 }
 

@@ -41,7 +41,7 @@ fn every_program_matches_its_snapshots() {
         return;
     }
     let r = corpus_report(true);
-    assert_eq!(r.programs.len(), 22);
+    assert_eq!(r.programs.len(), 23);
     for p in &r.programs {
         let one = LayoutReport {
             programs: vec![p.clone()],
@@ -321,7 +321,7 @@ fn layout_cli_exit_codes_and_json() {
         String::from_utf8_lossy(&o.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["programs"].as_array().unwrap().len(), 22);
+    assert_eq!(v["programs"].as_array().unwrap().len(), 23);
     assert_eq!(
         v["programs"][0]["blocks"][1]["members"][5]["std140"]["offset"],
         68

@@ -7,7 +7,7 @@
 //! shaders on a state key).
 
 use super::num::{Arith, Cond, Mask, Num, Profile, Real, Record, Track};
-use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, SpecularGate};
+use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, SpecularForm, SpecularGate};
 use crate::scene::effects::{Effects, Guards};
 
 pub type V3<N> = [N; 3];
@@ -475,7 +475,45 @@ fn channel<N: Arith, const SPEC: bool>(fx: &Effects, f: &Frame<N>, i: N, spec: N
     }
 }
 
-/// The Blinn-Phong term `ks * pow(max(n.h, 0), shininess)` where `on`
+/// `max(n.h, 0)` with `h = normalize(l + e)`, Blinn-Phong's base.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn half_vector_term<N: Arith>(
+    fx: &Effects,
+    [n, e, l]: [V3<N>; 3],
+    ctx: &mut N::Ctx,
+    on: N::Mask,
+) -> N {
+    let c = N::F::splat;
+    let le = add(l, e);
+    ctx.hard(
+        on & length2(values(le)).sqrt().below(c(1e-3)),
+        hard::HALF_VECTOR,
+    );
+    let h = unit_where(le, &fx.guards, ctx, on);
+    let nh = dot(h, n).max(N::constant(0.0));
+    // The guarded normalize of a sum that may be rounding noise: a
+    // vector of length <= 1 in any direction, so n.h is anywhere
+    // in [0, 1] (finite, but not determined). Only guarded models
+    // pay for the test.
+    if fx.guards.normalize {
+        let d = dot(le, le);
+        let noise = (d.value() - d.bound()).at_most(c(0.0));
+        return N::select(noise, nh.anywhere_in(0.0, 1.0), nh);
+    }
+    nh
+}
+
+/// GLSL's `reflect(-l, n)`: `I - 2.0 * dot(N, I) * N` with `I = -l`, in
+/// that order of operations.
+#[cfg_attr(not(debug_assertions), inline(always))]
+fn reflect<N: Arith>(l: V3<N>, n: V3<N>) -> V3<N> {
+    let i = v3(|k| -l[k]);
+    let k = N::constant(2.0) * dot(n, i);
+    v3(|c| i[c] - k * n[c])
+}
+
+/// The specular term `ks * pow(max(x, 0), shininess)`, `x` the form's
+/// base (Blinn-Phong's `n.h`, Phong's `e.r`), where `on`
 /// (inside the cone, past the gate), zero elsewhere.
 #[cfg_attr(not(debug_assertions), inline(always))]
 fn specular<N: Arith>(
@@ -489,22 +527,10 @@ fn specular<N: Arith>(
 ) -> V4<N> {
     let c = N::F::splat;
     let zero = N::constant(0.0);
-    let le = add(l, e);
-    ctx.hard(
-        on & length2(values(le)).sqrt().below(c(1e-3)),
-        hard::HALF_VECTOR,
-    );
-    let h = unit_where(le, &fx.guards, ctx, on);
-    let mut nh = dot(h, n).max(zero);
-    // The guarded normalize of a sum that may be rounding noise: a
-    // vector of length <= 1 in any direction, so n.h is anywhere
-    // in [0, 1] (finite, but not determined). Only guarded models
-    // pay for the test.
-    if fx.guards.normalize {
-        let d = dot(le, le);
-        let noise = (d.value() - d.bound()).at_most(c(0.0));
-        nh = N::select(noise, nh.anywhere_in(0.0, 1.0), nh);
-    }
+    let nh = match fx.form {
+        SpecularForm::BlinnPhong => half_vector_term(fx, [n, e, l], ctx, on),
+        SpecularForm::PhongReflect => dot(e, reflect(l, n)).max(zero),
+    };
     t.set(|t| &mut t.n_dot_h, N::F::select(on, nh.value(), c(0.0)));
     let s = f.shininess;
     let pow_zero = s.value().at_most(c(1e-3)) & nh.value().at_most(c(1e-6));

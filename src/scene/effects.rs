@@ -6,7 +6,8 @@
 use serde::Serialize;
 
 use crate::corpus::{
-    AlphaOut, Ambient, CutoffTest, Guard, LightKind, LightingModel, SpecularGate, Term,
+    AlphaOut, Ambient, CutoffTest, Guard, LightKind, LightingModel, SpecularForm, SpecularGate,
+    Term,
 };
 use crate::scene::Material;
 
@@ -19,6 +20,8 @@ pub struct Effects {
     /// The ambient form, `none` where it cannot change a colour.
     pub ambient: Ambient,
     pub specular: bool,
+    /// The specular term's base: the half vector or the reflection vector.
+    pub form: SpecularForm,
     pub spot: bool,
     pub gate: SpecularGate,
     pub cutoff: CutoffTest,
@@ -112,6 +115,7 @@ impl Effects {
             diffuse: has(Term::Diffuse),
             ambient: model.ambient,
             specular: has(Term::Specular),
+            form: model.specular,
             spot: model.light == LightKind::Spot,
             gate: model.specular_gate,
             cutoff: model.cutoff,
@@ -168,9 +172,13 @@ impl Effects {
             Ambient::ScaledFloor { factor } => out.push(format!("ambient:scaled-floor({factor})")),
         }
         if self.specular {
+            let form = match self.form {
+                SpecularForm::BlinnPhong => "",
+                SpecularForm::PhongReflect => ":reflect",
+            };
             out.push(match self.gate {
-                SpecularGate::Diffuse => "specular:gated".into(),
-                SpecularGate::None => "specular".into(),
+                SpecularGate::Diffuse => format!("specular:gated{form}"),
+                SpecularGate::None => format!("specular{form}"),
             });
         }
         if self.spot {

@@ -6,7 +6,7 @@
 
 use glam::{DMat4, DVec3};
 
-use crate::corpus::{LightKind, LightingModel, Shading, SpecularGate, Term};
+use crate::corpus::{LightKind, LightingModel, Shading, SpecularForm, SpecularGate, Term};
 use crate::Stage;
 
 /// One probed point: camera-space vectors as the lighting stage sees them
@@ -105,7 +105,8 @@ fn lighting_cases(model: &LightingModel, stage: Stage) -> Vec<HardCase> {
         stage,
         vec![o],
     )];
-    if specular {
+    // (Phong's reflection vector needs no normalize of `l + e`.)
+    if specular && model.specular == SpecularForm::BlinnPhong {
         let l = o.l;
         out.push(case(
             "half-vector-opposite",
