@@ -14,9 +14,9 @@ pub trait HostBlock {
     fn bytes(&self) -> &[u8];
 }
 
-/// Program `directional-diffuse`: /work/main/glsl/3-directional-diffuse.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `directional-diffuse`: glsl/3-directional-diffuse.vert + glsl/3-color-passthrough.frag.
 pub mod directional_diffuse {
-    /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse`, declared at /work/main/glsl/3-directional-diffuse.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -55,7 +55,7 @@ pub mod directional_diffuse {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse`, declared at /work/main/glsl/3-directional-diffuse.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:10.
     /// A GL application writes 72 bytes; WGSL binds at least 80, so the struct carries 8 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -104,7 +104,7 @@ pub mod directional_diffuse {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse`, declared at /work/main/glsl/3-directional-diffuse.vert:19.
+    /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:19.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -132,9 +132,9 @@ pub mod directional_diffuse {
     }
 }
 
-/// Program `ambient-additive`: /work/main/glsl/3.1-ambient-additive.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-additive`: glsl/3.1-ambient-additive.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_additive {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive`, declared at /work/main/glsl/3.1-ambient-additive.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -173,7 +173,7 @@ pub mod ambient_additive {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive`, declared at /work/main/glsl/3.1-ambient-additive.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -204,7 +204,7 @@ pub mod ambient_additive {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive`, declared at /work/main/glsl/3.1-ambient-additive.vert:15.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -232,9 +232,9 @@ pub mod ambient_additive {
     }
 }
 
-/// Program `ambient-scaled`: /work/main/glsl/3.1-ambient-scaled.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-scaled`: glsl/3.1-ambient-scaled.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_scaled {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled`, declared at /work/main/glsl/3.1-ambient-scaled.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -273,7 +273,7 @@ pub mod ambient_scaled {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled`, declared at /work/main/glsl/3.1-ambient-scaled.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -304,7 +304,7 @@ pub mod ambient_scaled {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled`, declared at /work/main/glsl/3.1-ambient-scaled.vert:15.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -332,9 +332,9 @@ pub mod ambient_scaled {
     }
 }
 
-/// Program `ambient-floor`: /work/main/glsl/3.1-ambient-floor.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-floor`: glsl/3.1-ambient-floor.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_floor {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor`, declared at /work/main/glsl/3.1-ambient-floor.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -373,7 +373,7 @@ pub mod ambient_floor {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor`, declared at /work/main/glsl/3.1-ambient-floor.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -404,7 +404,7 @@ pub mod ambient_floor {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor`, declared at /work/main/glsl/3.1-ambient-floor.vert:15.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -432,9 +432,9 @@ pub mod ambient_floor {
     }
 }
 
-/// Program `ambient-scaled-floor`: /work/main/glsl/3.1-ambient-scaled-floor.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-scaled-floor`: glsl/3.1-ambient-scaled-floor.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_scaled_floor {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor`, declared at /work/main/glsl/3.1-ambient-scaled-floor.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -473,7 +473,7 @@ pub mod ambient_scaled_floor {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor`, declared at /work/main/glsl/3.1-ambient-scaled-floor.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -504,7 +504,7 @@ pub mod ambient_scaled_floor {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor`, declared at /work/main/glsl/3.1-ambient-scaled-floor.vert:15.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -532,9 +532,9 @@ pub mod ambient_scaled_floor {
     }
 }
 
-/// Program `blinn-phong-gouraud`: /work/main/glsl/3.2-blinn-phong-gouraud.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `blinn-phong-gouraud`: glsl/3.2-blinn-phong-gouraud.vert + glsl/3-color-passthrough.frag.
 pub mod blinn_phong_gouraud {
-    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud`, declared at /work/main/glsl/3.2-blinn-phong-gouraud.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -573,7 +573,7 @@ pub mod blinn_phong_gouraud {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud`, declared at /work/main/glsl/3.2-blinn-phong-gouraud.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:10.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -614,7 +614,7 @@ pub mod blinn_phong_gouraud {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud`, declared at /work/main/glsl/3.2-blinn-phong-gouraud.vert:17.
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:17.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -642,9 +642,9 @@ pub mod blinn_phong_gouraud {
     }
 }
 
-/// Program `blinn-phong-gouraud-fixed`: /work/main/glsl/3.2-blinn-phong-gouraud-fixed.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `blinn-phong-gouraud-fixed`: glsl/3.2-blinn-phong-gouraud-fixed.vert + glsl/3-color-passthrough.frag.
 pub mod blinn_phong_gouraud_fixed {
-    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed`, declared at /work/main/glsl/3.2-blinn-phong-gouraud-fixed.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -683,7 +683,7 @@ pub mod blinn_phong_gouraud_fixed {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed`, declared at /work/main/glsl/3.2-blinn-phong-gouraud-fixed.vert:10.
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:10.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -724,7 +724,7 @@ pub mod blinn_phong_gouraud_fixed {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed`, declared at /work/main/glsl/3.2-blinn-phong-gouraud-fixed.vert:17.
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:17.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -752,9 +752,9 @@ pub mod blinn_phong_gouraud_fixed {
     }
 }
 
-/// Program `phong-directional`: /work/main/glsl/3.3-phong.vert + /work/main/glsl/3.3-phong.frag.
+/// Program `phong-directional`: glsl/3.3-phong.vert + glsl/3.3-phong.frag.
 pub mod phong_directional {
-    /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional`, declared at /work/main/glsl/3.3-phong.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional`, declared at glsl/3.3-phong.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -793,7 +793,7 @@ pub mod phong_directional {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `phong-directional`, declared at /work/main/glsl/3.3-phong.vert:10.
+    /// std140 block `Lights` (set 0, binding 1) of program `phong-directional`, declared at glsl/3.3-phong.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -820,7 +820,7 @@ pub mod phong_directional {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 2) of program `phong-directional`, declared at /work/main/glsl/3.3-phong.frag:3.
+    /// std140 block `Materials` (set 0, binding 2) of program `phong-directional`, declared at glsl/3.3-phong.frag:3.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -862,9 +862,9 @@ pub mod phong_directional {
     }
 }
 
-/// Program `point-light`: /work/main/glsl/4-point-light.vert + /work/main/glsl/3.3-phong.frag.
+/// Program `point-light`: glsl/4-point-light.vert + glsl/3.3-phong.frag.
 pub mod point_light {
-    /// std140 block `Matrices` (set 0, binding 0) of program `point-light`, declared at /work/main/glsl/4-point-light.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `point-light`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -903,7 +903,7 @@ pub mod point_light {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `point-light`, declared at /work/main/glsl/4-point-light.vert:10.
+    /// std140 block `Lights` (set 0, binding 1) of program `point-light`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -930,7 +930,7 @@ pub mod point_light {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 2) of program `point-light`, declared at /work/main/glsl/3.3-phong.frag:3.
+    /// std140 block `Materials` (set 0, binding 2) of program `point-light`, declared at glsl/3.3-phong.frag:3.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -972,9 +972,9 @@ pub mod point_light {
     }
 }
 
-/// Program `spotlight`: /work/main/glsl/4-point-light.vert + /work/main/glsl/5-spotlight.frag.
+/// Program `spotlight`: glsl/4-point-light.vert + glsl/5-spotlight.frag.
 pub mod spotlight {
-    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight`, declared at /work/main/glsl/4-point-light.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1013,7 +1013,7 @@ pub mod spotlight {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `spotlight`, declared at /work/main/glsl/4-point-light.vert:10.
+    /// std140 block `Lights` (set 0, binding 1) of program `spotlight`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1040,7 +1040,7 @@ pub mod spotlight {
         }
     }
 
-    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight`, declared at /work/main/glsl/5-spotlight.frag:3.
+    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight`, declared at glsl/5-spotlight.frag:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1082,9 +1082,9 @@ pub mod spotlight {
     }
 }
 
-/// Program `directional-diffuse-stable`: /work/main/glsl/stable/3-directional-diffuse.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `directional-diffuse-stable`: glsl/stable/3-directional-diffuse.vert + glsl/3-color-passthrough.frag.
 pub mod directional_diffuse_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse-stable`, declared at /work/main/glsl/stable/3-directional-diffuse.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1123,7 +1123,7 @@ pub mod directional_diffuse_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse-stable`, declared at /work/main/glsl/stable/3-directional-diffuse.vert:15.
+    /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:15.
     /// A GL application writes 72 bytes; WGSL binds at least 80, so the struct carries 8 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -1172,7 +1172,7 @@ pub mod directional_diffuse_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse-stable`, declared at /work/main/glsl/stable/3-directional-diffuse.vert:24.
+    /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:24.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1200,9 +1200,9 @@ pub mod directional_diffuse_stable {
     }
 }
 
-/// Program `ambient-additive-stable`: /work/main/glsl/stable/3.1-ambient-additive.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-additive-stable`: glsl/stable/3.1-ambient-additive.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_additive_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive-stable`, declared at /work/main/glsl/stable/3.1-ambient-additive.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1241,7 +1241,7 @@ pub mod ambient_additive_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive-stable`, declared at /work/main/glsl/stable/3.1-ambient-additive.vert:15.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1272,7 +1272,7 @@ pub mod ambient_additive_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive-stable`, declared at /work/main/glsl/stable/3.1-ambient-additive.vert:20.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:20.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1300,9 +1300,9 @@ pub mod ambient_additive_stable {
     }
 }
 
-/// Program `ambient-scaled-stable`: /work/main/glsl/stable/3.1-ambient-scaled.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-scaled-stable`: glsl/stable/3.1-ambient-scaled.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_scaled_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-stable`, declared at /work/main/glsl/stable/3.1-ambient-scaled.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1341,7 +1341,7 @@ pub mod ambient_scaled_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-stable`, declared at /work/main/glsl/stable/3.1-ambient-scaled.vert:15.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1372,7 +1372,7 @@ pub mod ambient_scaled_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-stable`, declared at /work/main/glsl/stable/3.1-ambient-scaled.vert:20.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:20.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1400,9 +1400,9 @@ pub mod ambient_scaled_stable {
     }
 }
 
-/// Program `ambient-floor-stable`: /work/main/glsl/stable/3.1-ambient-floor.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-floor-stable`: glsl/stable/3.1-ambient-floor.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_floor_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor-stable`, declared at /work/main/glsl/stable/3.1-ambient-floor.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1441,7 +1441,7 @@ pub mod ambient_floor_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor-stable`, declared at /work/main/glsl/stable/3.1-ambient-floor.vert:15.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1472,7 +1472,7 @@ pub mod ambient_floor_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor-stable`, declared at /work/main/glsl/stable/3.1-ambient-floor.vert:20.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:20.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1500,9 +1500,9 @@ pub mod ambient_floor_stable {
     }
 }
 
-/// Program `ambient-scaled-floor-stable`: /work/main/glsl/stable/3.1-ambient-scaled-floor.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `ambient-scaled-floor-stable`: glsl/stable/3.1-ambient-scaled-floor.vert + glsl/3-color-passthrough.frag.
 pub mod ambient_scaled_floor_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor-stable`, declared at /work/main/glsl/stable/3.1-ambient-scaled-floor.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1541,7 +1541,7 @@ pub mod ambient_scaled_floor_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor-stable`, declared at /work/main/glsl/stable/3.1-ambient-scaled-floor.vert:15.
+    /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1572,7 +1572,7 @@ pub mod ambient_scaled_floor_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor-stable`, declared at /work/main/glsl/stable/3.1-ambient-scaled-floor.vert:20.
+    /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:20.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1600,9 +1600,9 @@ pub mod ambient_scaled_floor_stable {
     }
 }
 
-/// Program `blinn-phong-gouraud-fixed-stable`: /work/main/glsl/stable/3.2-blinn-phong-gouraud-fixed.vert + /work/main/glsl/3-color-passthrough.frag.
+/// Program `blinn-phong-gouraud-fixed-stable`: glsl/stable/3.2-blinn-phong-gouraud-fixed.vert + glsl/3-color-passthrough.frag.
 pub mod blinn_phong_gouraud_fixed_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed-stable`, declared at /work/main/glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1641,7 +1641,7 @@ pub mod blinn_phong_gouraud_fixed_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed-stable`, declared at /work/main/glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:15.
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:15.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -1682,7 +1682,7 @@ pub mod blinn_phong_gouraud_fixed_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed-stable`, declared at /work/main/glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:22.
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:22.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1710,9 +1710,9 @@ pub mod blinn_phong_gouraud_fixed_stable {
     }
 }
 
-/// Program `phong-directional-stable`: /work/main/glsl/stable/3.3-phong.vert + /work/main/glsl/stable/3.3-phong.frag.
+/// Program `phong-directional-stable`: glsl/stable/3.3-phong.vert + glsl/stable/3.3-phong.frag.
 pub mod phong_directional_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional-stable`, declared at /work/main/glsl/stable/3.3-phong.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1751,7 +1751,7 @@ pub mod phong_directional_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `phong-directional-stable`, declared at /work/main/glsl/stable/3.3-phong.vert:15.
+    /// std140 block `Lights` (set 0, binding 1) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1778,7 +1778,7 @@ pub mod phong_directional_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 2) of program `phong-directional-stable`, declared at /work/main/glsl/stable/3.3-phong.frag:8.
+    /// std140 block `Materials` (set 0, binding 2) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.frag:8.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -1820,9 +1820,9 @@ pub mod phong_directional_stable {
     }
 }
 
-/// Program `point-light-stable`: /work/main/glsl/stable/4-point-light.vert + /work/main/glsl/stable/3.3-phong.frag.
+/// Program `point-light-stable`: glsl/stable/4-point-light.vert + glsl/stable/3.3-phong.frag.
 pub mod point_light_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `point-light-stable`, declared at /work/main/glsl/stable/4-point-light.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `point-light-stable`, declared at glsl/stable/4-point-light.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1861,7 +1861,7 @@ pub mod point_light_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `point-light-stable`, declared at /work/main/glsl/stable/4-point-light.vert:15.
+    /// std140 block `Lights` (set 0, binding 1) of program `point-light-stable`, declared at glsl/stable/4-point-light.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1888,7 +1888,7 @@ pub mod point_light_stable {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 2) of program `point-light-stable`, declared at /work/main/glsl/stable/3.3-phong.frag:8.
+    /// std140 block `Materials` (set 0, binding 2) of program `point-light-stable`, declared at glsl/stable/3.3-phong.frag:8.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -1930,9 +1930,9 @@ pub mod point_light_stable {
     }
 }
 
-/// Program `spotlight-stable`: /work/main/glsl/stable/4-point-light.vert + /work/main/glsl/stable/5-spotlight.frag.
+/// Program `spotlight-stable`: glsl/stable/4-point-light.vert + glsl/stable/5-spotlight.frag.
 pub mod spotlight_stable {
-    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-stable`, declared at /work/main/glsl/stable/4-point-light.vert:8.
+    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-stable`, declared at glsl/stable/4-point-light.vert:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1971,7 +1971,7 @@ pub mod spotlight_stable {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `spotlight-stable`, declared at /work/main/glsl/stable/4-point-light.vert:15.
+    /// std140 block `Lights` (set 0, binding 1) of program `spotlight-stable`, declared at glsl/stable/4-point-light.vert:15.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -1998,7 +1998,7 @@ pub mod spotlight_stable {
         }
     }
 
-    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-stable`, declared at /work/main/glsl/stable/5-spotlight.frag:8.
+    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-stable`, declared at glsl/stable/5-spotlight.frag:8.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2040,9 +2040,9 @@ pub mod spotlight_stable {
     }
 }
 
-/// Program `blinn-phong-flat`: /work/main/glsl/variants/3.2-blinn-phong-flat.vert + /work/main/glsl/variants/3-color-flat.frag.
+/// Program `blinn-phong-flat`: glsl/variants/3.2-blinn-phong-flat.vert + glsl/variants/3-color-flat.frag.
 pub mod blinn_phong_flat {
-    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-flat`, declared at /work/main/glsl/variants/3.2-blinn-phong-flat.vert:6.
+    /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:6.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2081,7 +2081,7 @@ pub mod blinn_phong_flat {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-flat`, declared at /work/main/glsl/variants/3.2-blinn-phong-flat.vert:13.
+    /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:13.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -2122,7 +2122,7 @@ pub mod blinn_phong_flat {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-flat`, declared at /work/main/glsl/variants/3.2-blinn-phong-flat.vert:20.
+    /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:20.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2150,9 +2150,9 @@ pub mod blinn_phong_flat {
     }
 }
 
-/// Program `spotlight-cosine`: /work/main/glsl/4-point-light.vert + /work/main/glsl/variants/5-spotlight-cosine.frag.
+/// Program `spotlight-cosine`: glsl/4-point-light.vert + glsl/variants/5-spotlight-cosine.frag.
 pub mod spotlight_cosine {
-    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-cosine`, declared at /work/main/glsl/4-point-light.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-cosine`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2191,7 +2191,7 @@ pub mod spotlight_cosine {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `spotlight-cosine`, declared at /work/main/glsl/4-point-light.vert:10.
+    /// std140 block `Lights` (set 0, binding 1) of program `spotlight-cosine`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2218,7 +2218,7 @@ pub mod spotlight_cosine {
         }
     }
 
-    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-cosine`, declared at /work/main/glsl/variants/5-spotlight-cosine.frag:6.
+    /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-cosine`, declared at glsl/variants/5-spotlight-cosine.frag:6.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2260,9 +2260,9 @@ pub mod spotlight_cosine {
     }
 }
 
-/// Program `phong-textured`: /work/main/glsl/variants/3.3-phong-textured.vert + /work/main/glsl/variants/3.3-phong-textured.frag.
+/// Program `phong-textured`: glsl/variants/3.3-phong-textured.vert + glsl/variants/3.3-phong-textured.frag.
 pub mod phong_textured {
-    /// std140 block `Matrices` (set 0, binding 0) of program `phong-textured`, declared at /work/main/glsl/variants/3.3-phong-textured.vert:5.
+    /// std140 block `Matrices` (set 0, binding 0) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.vert:5.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2301,7 +2301,7 @@ pub mod phong_textured {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `phong-textured`, declared at /work/main/glsl/variants/3.3-phong-textured.vert:12.
+    /// std140 block `Lights` (set 0, binding 1) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.vert:12.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2328,7 +2328,7 @@ pub mod phong_textured {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 2) of program `phong-textured`, declared at /work/main/glsl/variants/3.3-phong-textured.frag:5.
+    /// std140 block `Materials` (set 0, binding 2) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.frag:5.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -2370,9 +2370,9 @@ pub mod phong_textured {
     }
 }
 
-/// Program `phong-reflect`: /work/main/glsl/3.3-phong.vert + /work/main/glsl/variants/3.3-phong-reflect.frag.
+/// Program `phong-reflect`: glsl/3.3-phong.vert + glsl/variants/3.3-phong-reflect.frag.
 pub mod phong_reflect {
-    /// std140 block `Matrices` (set 0, binding 0) of program `phong-reflect`, declared at /work/main/glsl/3.3-phong.vert:3.
+    /// std140 block `Matrices` (set 0, binding 0) of program `phong-reflect`, declared at glsl/3.3-phong.vert:3.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2411,7 +2411,7 @@ pub mod phong_reflect {
         }
     }
 
-    /// std140 block `Lights` (set 0, binding 1) of program `phong-reflect`, declared at /work/main/glsl/3.3-phong.vert:10.
+    /// std140 block `Lights` (set 0, binding 1) of program `phong-reflect`, declared at glsl/3.3-phong.vert:10.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
@@ -2438,7 +2438,7 @@ pub mod phong_reflect {
         }
     }
 
-    /// std140 block `Materials` (set 0, binding 2) of program `phong-reflect`, declared at /work/main/glsl/variants/3.3-phong-reflect.frag:8.
+    /// std140 block `Materials` (set 0, binding 2) of program `phong-reflect`, declared at glsl/variants/3.3-phong-reflect.frag:8.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
     #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]

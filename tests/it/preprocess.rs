@@ -2,9 +2,6 @@
 //! line for line before the port, with every diagnostic at the line the
 //! user wrote, inside a macro's expansion and inside an included file too.
 
-#[macro_use]
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -3,7 +3,7 @@
 //! asserted on the page's DOM after it has loaded its images and a pixel
 //! has been clicked.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

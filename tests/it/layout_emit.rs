@@ -13,7 +13,7 @@ use shadercheck::program::Program;
 
 #[allow(dead_code)]
 mod generated {
-    include!("generated/corpus_layout.rs");
+    include!("../generated/corpus_layout.rs");
 }
 
 const GENERATED: &str = "tests/generated/corpus_layout.rs";
@@ -109,7 +109,7 @@ fn mat3_is_48_bytes_and_vec3_then_float_packs_at_12() {
 /// and packs each member at its offset.
 #[allow(dead_code)]
 mod awkward {
-    include!("generated/awkward_layout.rs");
+    include!("../generated/awkward_layout.rs");
 }
 
 const AWKWARD: &str = "tests/generated/awkward_layout.rs";

@@ -2,7 +2,7 @@
 //! error with the file, line and field path; members are packed by name at
 //! their reflected offsets.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

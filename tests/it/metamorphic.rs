@@ -4,7 +4,7 @@
 //! to a copy of `glsl/` in a temporary folder, and the original's scene is
 //! checked against that copy's manifest.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

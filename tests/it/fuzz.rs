@@ -8,7 +8,7 @@
 //! Bounded for CI (`SHADERCHECK_FUZZ_CASES`, default 240); a long run:
 //! `SHADERCHECK_FUZZ_CASES=1000000 cargo test --release --test fuzz`.
 
-mod common;
+use crate::common;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-mod common;
+use crate::common;
 
 use common::{gpu, scene_variant};
 use shadercheck::check::{self, CheckResult, Options, Verdict};

@@ -1,6 +1,6 @@
 //! The `shadercheck` binary: exit codes, outputs written atomically, JSON.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

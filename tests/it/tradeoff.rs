@@ -1,6 +1,6 @@
 //! `tradeoff` on lavapipe: a reduced sweep through the library and the CLI.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! Every diagnostic names the file and line the user wrote, never a line of
 //! the upgraded GLSL. Snapshots record exactly what a user sees.
 
-mod common;
+use crate::common;
 
 use common::{snap_name, translate_dir};
 use shadercheck::diag;

@@ -2,7 +2,7 @@
 //! current, its SPIR-V is valid, and the one defective listing fails at the
 //! line the author wrote.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! `stability`: the hard-case catalogue, its classification on the GPU
 //! (lavapipe in CI), and the stable variants.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! `shadercheck layout`: std140 against naga's IR, WGSL and glslang, stage
 //! against stage, across the corpus, and the stage interface.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

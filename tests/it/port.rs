@@ -1,7 +1,7 @@
 //! The porting pass, one rewrite at a time, on small shaders of our own, and
 //! the regression for naga's I/O-block member scoping bug.
 
-mod common;
+use crate::common;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;

@@ -1,0 +1,23 @@
+//! The integration tests, one binary (each module was a test binary of its
+//! own; one link instead of seventeen).
+
+#[macro_use]
+mod common;
+
+mod check;
+mod cli;
+mod diagnostics;
+mod fuzz;
+mod gpu;
+mod layout;
+mod layout_emit;
+mod metamorphic;
+mod port;
+mod preprocess;
+mod properties;
+mod reference;
+mod report;
+mod scenes;
+mod stability;
+mod tradeoff;
+mod translate_corpus;
