@@ -536,14 +536,12 @@ fn check(a: &CheckArgs) -> i32 {
         faults: Default::default(),
         program: a.program.clone(),
     };
-    let bar = report::progress(scenes.len());
+    let mut bar = report::progress("check", scenes.len());
     let mut results = Vec::new();
     let mut bad = Vec::new();
     let ids = crate::check::result_ids(&scenes);
     for (s, id) in scenes.iter().zip(ids) {
-        if let Some(b) = &bar {
-            b.set_message(s.display().to_string());
-        }
+        bar.start(&s.display().to_string());
         match crate::check::check_scene(&gpu, s, &opts) {
             Ok(mut r) => {
                 r.id = id;
@@ -554,13 +552,8 @@ fn check(a: &CheckArgs) -> i32 {
             }
             Err(d) => bad.extend(d),
         }
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let report = crate::check::CheckReport::new(results, &gpu);
     if !a.no_images {
         let page = a.out_dir.join("index.html");
@@ -660,16 +653,11 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         manifest: a.manifest.clone(),
         runs: a.runs.max(1),
     };
-    let bar = report::progress(points.len());
+    let mut bar = report::progress("tradeoff", points.len());
     let r = crate::tradeoff::run(&gpu, &points, &opts, |p| {
-        if let Some(b) = &bar {
-            b.set_message(p.label.clone());
-            b.inc(1);
-        }
+        bar.start(&format!("{}: {}", p.group, p.label));
     });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let r = match r {
         Ok(r) => r,
         Err(diags) => return report_failure(&diags),

@@ -510,16 +510,62 @@ fn table<const N: usize>(rows: &[[String; N]], prefix: &str) -> String {
 
 /// A progress bar for a run of more than one scene, on stderr, only when
 /// stdout is a terminal (a pipe or a file gets no bar).
-pub fn progress(n: usize) -> Option<indicatif::ProgressBar> {
+pub fn progress(what: &str, n: usize) -> Progress {
     use std::io::IsTerminal;
-    if n < 2 || !std::io::stdout().is_terminal() {
-        return None;
+    let kind = if n < 2 {
+        Shown::Nothing
+    } else if std::io::stdout().is_terminal() {
+        let bar = indicatif::ProgressBar::new(n as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}") {
+            bar.set_style(style);
+        }
+        Shown::Bar(bar)
+    } else {
+        Shown::Lines
+    };
+    Progress {
+        what: what.to_string(),
+        total: n,
+        done: 0,
+        kind,
     }
-    let bar = indicatif::ProgressBar::new(n as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}") {
-        bar.set_style(style);
+}
+
+/// The progress of a run of several items: a bar on a terminal, else a
+/// plain line on stderr as each item starts (a log or a pipe would see
+/// nothing for minutes otherwise); nothing for a single item.
+pub struct Progress {
+    what: String,
+    total: usize,
+    done: usize,
+    kind: Shown,
+}
+
+enum Shown {
+    Nothing,
+    Bar(indicatif::ProgressBar),
+    Lines,
+}
+
+impl Progress {
+    /// Item `name` starts (the one before it is done).
+    pub fn start(&mut self, name: &str) {
+        self.done += 1;
+        match &self.kind {
+            Shown::Nothing => {}
+            Shown::Bar(b) => {
+                b.set_position(self.done as u64 - 1);
+                b.set_message(name.to_string());
+            }
+            Shown::Lines => eprintln!("{} {}/{}: {name}", self.what, self.done, self.total),
+        }
     }
-    Some(bar)
+
+    pub fn finish(self) {
+        if let Shown::Bar(b) = self.kind {
+            b.finish_and_clear();
+        }
+    }
 }
 
 fn fmt_px(v: &[f64; 4]) -> String {
@@ -537,16 +583,8 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
     }
     let _ = writeln!(
         out,
-        "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9} {:>9}  {:<22} effects",
-        "verdict",
-        "program",
-        "scene",
-        "compared",
-        "mism",
-        "edge/amb/unst",
-        "max err",
-        "err/bound",
-        "worst pixel"
+        "{:<9} {:<28} {:<32} {:>8} {:>7} {:>10}",
+        "verdict", "program", "scene", "compared", "mism", "err/bound"
     );
     for res in &r.results {
         let v = match res.verdict {
@@ -556,25 +594,36 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
             Verdict::Unchecked => "unchecked",
         };
         let p = &res.pixels;
+        let numbers = format!(
+            "{:>8} {:>7} {:>10.3}",
+            p.compared, p.mismatched, res.error.max_ratio
+        );
+        let row = format!("{v:<9} {:<28} {:<32} {numbers}", res.program, res.id);
+        if row.len() <= 100 {
+            let _ = writeln!(out, "{row}");
+        } else {
+            // A long name: the names on a line, the numbers under them.
+            let _ = writeln!(out, "{v:<9} {} {}", res.program, res.id);
+            let _ = writeln!(out, "{:>100}", numbers);
+        }
+        // (A failing result's worst pixels are listed in full below.)
         let worst = res
             .worst
             .first()
-            .map(|w| format!("({}, {}) {:?}", w.x, w.y, w.class).to_lowercase())
+            .filter(|_| res.verdict == Verdict::Pass)
+            .map(|w| format!("; worst ({}, {})", w.x, w.y))
             .unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "{:<9} {:<26} {:<40} {:>8} {:>5} {:>16} {:>9.2e} {:>9.3}  {:<22} {}",
-            v,
-            res.program,
-            res.scene,
-            p.compared,
-            p.mismatched,
-            format!("{}/{}/{}", p.edge, p.ambiguous, p.unstable),
+        let details = format!(
+            "edge/amb/unst {}/{}/{}, max err {:.2e}{worst}; {}",
+            p.edge,
+            p.ambiguous,
+            p.unstable,
             res.error.max_abs,
-            res.error.max_ratio,
-            worst,
             res.effects.join(" ")
         );
+        for line in wrap(&details, 90) {
+            let _ = writeln!(out, "          {line}");
+        }
     }
     for res in r.results.iter().filter(|x| x.verdict == Verdict::Unchecked) {
         let _ = writeln!(out, "\nUNCHECKED {} ({})", res.scene, res.program);
@@ -584,10 +633,9 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
     }
     for res in r.results.iter().filter(|x| x.verdict == Verdict::Fail) {
         let p = &res.pixels;
-        let _ = writeln!(
-            out,
-            "\nFAIL {} ({}): {} mismatched ({} coverage) of {} compared; edge {}, ambiguous \
-                {}, unstable {}; effects: {}",
+        let head = format!(
+            "FAIL {} ({}): {} mismatched ({} coverage) of {} compared; edge {}, ambiguous {}, \
+             unstable {}; effects: {}",
             res.scene,
             res.program,
             p.mismatched,
@@ -598,30 +646,38 @@ pub fn check_text(r: &crate::check::CheckReport) -> String {
             p.unstable,
             res.effects.join(" ")
         );
+        let _ = writeln!(out, "\n{}", wrap(&head, 98).join("\n  "));
         for w in res.worst.iter().filter(|w| w.ratio > 1.0) {
-            let _ = writeln!(
-                out,
-                "  ({}, {}) {:?}: gpu ({:.6}, {:.6}, {:.6}, {:.6}) reference {} diff {} bound \
-                    {} ratio {:.3e}{}",
-                w.x,
-                w.y,
-                w.class,
-                w.gpu[0],
-                w.gpu[1],
-                w.gpu[2],
-                w.gpu[3],
-                w.reference.as_ref().map_or("-".into(), fmt_px),
-                w.diff.as_ref().map_or("-".into(), fmt_px),
-                w.bound.as_ref().map_or("-".into(), |b| format!(
-                    "({:.1e}, {:.1e}, {:.1e}, \
-                    {:.1e})",
-                    b[0], b[1], b[2], b[3]
-                )),
-                w.ratio,
-                w.terms.map_or(String::new(), |t| format!(
+            let terms = w.terms.map_or(String::new(), |t| {
+                format!(
                     "; n.l {:.6}, n.h {:.6}, spot {:.6}",
                     t.n_dot_l, t.n_dot_h, t.spot_dot
-                )),
+                )
+            });
+            let _ = writeln!(
+                out,
+                "  ({}, {}) {:?}, ratio {:.3e}{terms}",
+                w.x, w.y, w.class, w.ratio
+            );
+            let g = w.gpu.map(f64::from);
+            let _ = writeln!(out, "      gpu       {}", fmt_px(&g));
+            let _ = writeln!(
+                out,
+                "      reference {}",
+                w.reference.as_ref().map_or("-".into(), fmt_px)
+            );
+            let _ = writeln!(
+                out,
+                "      diff      {}",
+                w.diff.as_ref().map_or("-".into(), fmt_px)
+            );
+            let _ = writeln!(
+                out,
+                "      bound     {}",
+                w.bound.as_ref().map_or("-".into(), |b| format!(
+                    "({:.1e}, {:.1e}, {:.1e}, {:.1e})",
+                    b[0], b[1], b[2], b[3]
+                ))
             );
         }
         if !res.diagnostics.is_empty() {
@@ -722,42 +778,81 @@ pub fn probe_text(r: &crate::cases::ProbeReport) -> String {
 /// The stability table: one row per (program, stage, case).
 pub fn stability_text(r: &crate::stability::StabilityReport) -> String {
     use std::fmt::Write;
-    let mut out = format!(
-        "stability on {} ({}): {} stable, {} undefined by the specification, {} unstable\n",
+    let head = format!(
+        "stability on {} ({}): {} stable, {} undefined by the specification, {} unstable",
         r.adapter.name, r.adapter.driver, r.counts.stable, r.counts.undefined, r.counts.unstable
     );
-    let fmt_f32 = |v: &[f32]| {
-        let s: Vec<String> = v.iter().take(4).map(|x| format!("{x:.4}")).collect();
-        format!("[{}]", s.join(", "))
-    };
-    let fmt_f64 = |v: &[f64]| {
-        let s: Vec<String> = v.iter().take(4).map(|x| format!("{x:.4}")).collect();
-        format!("[{}]", s.join(", "))
-    };
+    let mut out = wrap(&head, 100).join("\n") + "\n";
     let _ = writeln!(
         out,
-        "{:<26} {:<4} {:<26} {:<9} {:<36} {:<36} {:>9}  reason",
-        "program", "stg", "case", "class", "gpu", "reference", "bound"
+        "{:<32} {:<5} {:<28} {:<10} {:>9} {:>10}",
+        "program", "stage", "case", "class", "bound", "err/bound"
     );
     for row in &r.rows {
         let bound = row.bound.iter().copied().fold(0.0, f64::max);
+        let class = format!("{:?}", row.class).to_lowercase();
+        let ratio = row.ratio.map_or("-".to_string(), |q| format!("{q:.3}"));
         let _ = writeln!(
             out,
-            "{:<26} {:<4} {:<26} {:<9} {:<36} {:<36} {:>9.2e}  {}",
+            "{:<32} {:<5} {:<28} {:<10} {:>9.2e} {:>10}",
             row.program,
             &row.stage.name()[..4],
             row.case,
-            format!("{:?}", row.class).to_lowercase(),
-            fmt_f32(&row.gpu),
-            fmt_f64(&row.reference),
+            class,
             bound,
-            row.reason
+            ratio
         );
+        if row.class == crate::stability::Class::Stable {
+            continue;
+        }
+        // The values of a row that is not stable, an output a line.
+        let mut at = 0;
+        for (name, n) in &row.outputs {
+            let part = |v: &[String]| format!("[{}]", v.join(", "));
+            let g: Vec<String> = row
+                .gpu
+                .iter()
+                .skip(at)
+                .take(*n)
+                .map(|x| format!("{x:.4}"))
+                .collect();
+            let e: Vec<String> = row
+                .reference
+                .iter()
+                .skip(at)
+                .take(*n)
+                .map(|x| format!("{x:.4}"))
+                .collect();
+            let _ = writeln!(out, "    {name}: gpu {} reference {}", part(&g), part(&e));
+            at += n;
+        }
+        for line in wrap(&row.reason, 94) {
+            let _ = writeln!(out, "    {line}");
+        }
     }
     for s in &r.skipped {
-        let _ = writeln!(out, "skipped {}: {}", s.program, s.reason);
+        for line in wrap(&format!("skipped {}: {}", s.program, s.reason), 100) {
+            let _ = writeln!(out, "{line}");
+        }
     }
     out
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces.
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split_whitespace() {
+        let line = lines.last_mut().expect("one line at least");
+        if !line.is_empty() && line.len() + 1 + word.len() > width {
+            lines.push(word.to_string());
+        } else {
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+    }
+    lines
 }
 
 /// The trade-off table, then the findings.

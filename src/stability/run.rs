@@ -49,6 +49,10 @@ pub struct Row {
     /// The spec rules the evaluation met (`normalize(0)`, `pow(0, y <= 0)`,
     /// `acos(|x| > 1)`).
     pub rules: Vec<String>,
+    /// The stage outputs the values below are of, each with its number of
+    /// components, in order (`colorOut` 4, or a Phong vertex stage's normal,
+    /// eye and light vectors, 3 each).
+    pub outputs: Vec<(String, usize)>,
     /// The worst point's GPU output, reference value and bound (JSON `null`
     /// for a value that is not finite).
     pub gpu: Vec<f32>,
@@ -412,6 +416,19 @@ impl<'a> Probed<'a> {
         }
     }
 
+    /// The outputs a row's values are of, with their component counts.
+    fn shown(&self) -> Vec<(String, usize)> {
+        let r = &self.ready.reflection;
+        self.wanted_outputs()
+            .iter()
+            .filter_map(|want| {
+                let k = self.outputs.iter().position(|o| o == want)?;
+                let o = &r.outputs[k];
+                Some((o.name.clone(), o.ty.components().min(4)))
+            })
+            .collect()
+    }
+
     fn wanted_outputs(&self) -> Vec<Role> {
         match self.output {
             PointOutput::Colour => vec![Role::Colour],
@@ -512,6 +529,7 @@ fn row(probed: &Probed, case: &HardCase, outputs: &[Vec<f32>], refs: &[PointRef]
             .iter()
             .map(|s| s.to_string())
             .collect(),
+        outputs: probed.shown(),
         gpu: outputs[worst].clone(),
         reference: alt.iter().map(|b| b.v).collect(),
         bound: alt.iter().map(|b| b.e).collect(),

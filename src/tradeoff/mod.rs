@@ -326,12 +326,12 @@ impl Runner<'_> {
     }
 }
 
-/// Runs a sweep; `tick` is called after each point (a progress bar).
+/// Runs a sweep; `starting` is called as each point starts (progress).
 pub fn run(
     gpu: &Gpu,
     points: &[PointSpec],
     opts: &Options,
-    mut tick: impl FnMut(&PointSpec),
+    mut starting: impl FnMut(&PointSpec),
 ) -> Result<TradeoffReport, Vec<Diagnostic>> {
     let user_base = match &opts.scene {
         Some(path) => {
@@ -383,8 +383,8 @@ pub fn run(
     };
     let mut results = Vec::with_capacity(points.len());
     for p in points {
+        starting(p);
         results.push(runner.point(p)?);
-        tick(p);
     }
     mark_pareto(&mut results);
     let findings = findings(&results);

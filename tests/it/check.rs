@@ -235,6 +235,14 @@ fn check_cli_writes_json_and_images_and_exits_by_verdict() {
     ]);
     assert_eq!(code, 1);
     assert!(text.contains("FAIL") && text.contains("ratio"), "{text}");
+    // The text fits 100 columns, details below each row.
+    for line in text.lines() {
+        assert!(
+            line.chars().count() <= 100,
+            "{} columns: {line}",
+            line.chars().count()
+        );
+    }
     // Bad input exits 2 with the file named.
     let (code, _, err) = cli(&["check", "no/such/scene.toml"]);
     assert_eq!(code, 2);

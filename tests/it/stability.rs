@@ -155,6 +155,16 @@ fn the_command_exits_by_the_worst_class() {
         text.contains("spotlight-stable") && text.contains("0 unstable"),
         "{text}"
     );
+    let text = cli(&["spotlight", "spotlight-stable"]).stdout;
+    let text = String::from_utf8_lossy(&text);
+    // 100 columns; a row that is not stable names the outputs its values are of.
+    for line in text.lines() {
+        assert!(line.chars().count() <= 100, "{line}");
+    }
+    assert!(
+        text.contains("    DataOut.normal: gpu [NaN, NaN, NaN]"),
+        "{text}"
+    );
     let bad = cli(&["spotlight", "--format", "json"]);
     assert_eq!(bad.status.code(), Some(1));
     let json: serde_json::Value = serde_json::from_slice(&bad.stdout).unwrap();
