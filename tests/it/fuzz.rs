@@ -1,17 +1,26 @@
-//! A structured fuzz test: corpus shaders, scenes and case tables mutated
-//! (token edits, deleted, duplicated and swapped lines, truncation, huge and
-//! non-finite literals, deep nesting, invalid UTF-8) and run through the
-//! port, translation, layout, scene loading, packing and case-table loading.
+//! A structured fuzz test: corpus shaders (with preprocessor directives
+//! and macros among the mutations), scenes (every number through NaN,
+//! infinities and extremes), case tables, texture files (truncated, huge
+//! headers, palettes, 16-bit) and the names results are filed under in a
+//! report, each mutated and run through the stage that reads it.
 //! Every input must end in a result or in diagnostics that name a file:
-//! never a panic, never an abort, never a hang.
+//! never a panic, an abort, a hang or a blow-up.
 //!
-//! Bounded for CI (`SHADERCHECK_FUZZ_CASES`, default 240); a long run:
-//! `SHADERCHECK_FUZZ_CASES=1000000 cargo test --release --test fuzz`.
+//! Each case is regenerated from the seed and its number, and the cases run
+//! in child processes (this test binary, `fuzz::child`) under a time and a
+//! memory limit, so that an abort or a hang is caught too and the input
+//! that caused it is saved. Nothing is written into the source tree.
+//!
+//! `SHADERCHECK_FUZZ_CASES` (default 240) and `SHADERCHECK_FUZZ_SEED`
+//! (default: fixed under `CI=true`, else from the clock; printed either
+//! way). A long run, in the optimised build:
+//! `SHADERCHECK_FUZZ_CASES=1000000 cargo test --release --test it fuzz:: -- --nocapture`.
 
 use crate::common;
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use shadercheck::corpus::Manifest;
@@ -32,6 +41,12 @@ impl Rng {
     fn below(&mut self, n: usize) -> usize {
         (self.next() % n.max(1) as u64) as usize
     }
+    /// The generator of case `i` of a run seeded `seed`.
+    fn of_case(seed: u64, i: u64) -> Rng {
+        let mut r = Rng((seed ^ i.wrapping_mul(0x9e37_79b9_7f4a_7c15)) | 1);
+        r.next();
+        r
+    }
 }
 
 const LITERALS: &[&str] = &[
@@ -42,6 +57,10 @@ const LITERALS: &[&str] = &[
     "inf",
     "-inf",
     "1e-300",
+    "1e-45",
+    "1e39",
+    "3.5e38",
+    "-1e308",
     "4294967295",
     "-1",
     "0",
@@ -52,6 +71,43 @@ const LITERALS: &[&str] = &[
     "true",
 ];
 
+/// Directive lines a mutation inserts: each of the preprocessor's paths,
+/// its limits and what lies outside its folders.
+const DIRECTIVES: &[&str] = &[
+    "#define X X",
+    "#define A A A",
+    "#define F(a) F(a) F(a)",
+    "#define G(a, a) a",
+    "#define H(x) x ## x",
+    "#undef X",
+    "#if 1",
+    "#if 0",
+    "#ifdef GL_ES",
+    "#else",
+    "#elif 1",
+    "#endif",
+    "#if (((((1)))))",
+    "#if 1 / 0",
+    "#if UNDEFINED",
+    "#include \"fuzz-self.glsl\"",
+    "#include \"../../../../../etc/passwd\"",
+    "#include <nothing.glsl>",
+    "#include \"/dev/zero\"",
+    "#line 4294967295",
+    "#line 2147483647",
+    "#line -1",
+    "#error stop",
+    "#pragma optimize(off)",
+    "#extension GL_FOO : require",
+    "#extension all : warn",
+    "#version 999",
+    "#version 0",
+    "float f = F(1);",
+    "float g = F(F(F(F(F(F(F(F(1))))))));",
+    "float h = X;",
+    "#",
+];
+
 /// One mutation of a text, chosen by the generator.
 fn mutate(text: &[u8], rng: &mut Rng) -> Vec<u8> {
     let s = String::from_utf8_lossy(text).into_owned();
@@ -60,7 +116,7 @@ fn mutate(text: &[u8], rng: &mut Rng) -> Vec<u8> {
         lines.push(String::new());
     }
     let i = rng.below(lines.len());
-    match rng.below(9) {
+    match rng.below(10) {
         0 => {
             lines.remove(i);
         }
@@ -116,6 +172,14 @@ fn mutate(text: &[u8], rng: &mut Rng) -> Vec<u8> {
             bytes.splice(at..at, [0xff, 0xfe, 0xc3]);
             return bytes;
         }
+        8 => {
+            // A directive or a macro call, once or many times.
+            let d = DIRECTIVES[rng.below(DIRECTIVES.len())];
+            let times = [1, 1, 2, 64, 5000][rng.below(5)];
+            for _ in 0..times {
+                lines.insert(i.max(1).min(lines.len()), d.to_string());
+            }
+        }
         _ => {
             let n = rng.below(300);
             lines.insert(i, format!("{}{}", "{".repeat(n), "}".repeat(n)));
@@ -126,11 +190,28 @@ fn mutate(text: &[u8], rng: &mut Rng) -> Vec<u8> {
     out.into_bytes()
 }
 
-fn cases() -> usize {
+fn cases() -> u64 {
     std::env::var("SHADERCHECK_FUZZ_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(240)
+}
+
+/// The run's seed: `SHADERCHECK_FUZZ_SEED`, else fixed under `CI=true`
+/// (a landing is judged on the same inputs), else from the clock.
+fn seed() -> u64 {
+    if let Some(s) = std::env::var("SHADERCHECK_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        return s;
+    }
+    if std::env::var("CI").as_deref() == Ok("true") {
+        return 0x5eed_1234_abcd_ef01;
+    }
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(1, |d| d.as_nanos() as u64)
 }
 
 /// Every diagnostic names a file.
@@ -143,130 +224,410 @@ fn named(diags: &[Diagnostic], what: &str) {
     }
 }
 
-/// Runs `f` and fails the test on a panic or on a case slower than a limit
-/// (a hang shows up as the test running out of time).
-fn guarded(what: &str, input: &[u8], f: impl FnOnce()) {
-    let start = Instant::now();
-    let r = catch_unwind(AssertUnwindSafe(f));
-    if r.is_err() {
-        let path = std::env::temp_dir().join("shadercheck-fuzz-crash");
-        let _ = std::fs::write(&path, input);
-        panic!("{what}: panicked; the input is in {}", path.display());
+/// What the cases read: the corpus, the legacy corpus (fixed-function
+/// state, macros, an include), the port's fixtures, the scenes and the
+/// case tables.
+struct Inputs {
+    manifest: Manifest,
+    shaders: Vec<PathBuf>,
+    scenes: Vec<PathBuf>,
+    tables: [&'static str; 2],
+}
+
+impl Inputs {
+    fn load() -> Inputs {
+        let shaders = jobs::collect(&[
+            "glsl".into(),
+            "glsl/legacy".into(),
+            "tests/fixtures/port".into(),
+        ])
+        .unwrap()
+        .into_iter()
+        .map(|j| j.path)
+        .collect();
+        Inputs {
+            manifest: Manifest::load(Path::new("glsl/programs.toml")).unwrap(),
+            shaders,
+            scenes: shadercheck::check::scene_files(&[], Path::new("scenes")).unwrap(),
+            tables: [
+                "tests/fixtures/probes/phong-fragment.toml",
+                "tests/fixtures/probes/phong-vertex.toml",
+            ],
+        }
     }
-    assert!(
-        start.elapsed() < Duration::from_secs(20),
-        "{what}: took {:?}",
-        start.elapsed()
+}
+
+/// The kinds of case, in turn.
+const KINDS: u64 = 5;
+
+/// One case, by number: its input is generated from `(seed, i)` alone, so
+/// that a crash seen in a child process can be generated again by the
+/// parent. The input is written into `dir`; `Ok(true)`: refused with
+/// diagnostics.
+fn run_case(inputs: &Inputs, dir: &Path, seed: u64, i: u64) -> (Vec<u8>, bool) {
+    let mut rng = Rng::of_case(seed, i);
+    match i % KINDS {
+        0 => shader_case(inputs, dir, &mut rng),
+        1 => scene_case(inputs, dir, &mut rng, i),
+        2 => table_case(inputs, dir, &mut rng, i),
+        3 => texture_case(dir, &mut rng, i),
+        _ => names_case(&mut rng),
+    }
+}
+
+/// A shader, alone and in a program (port, translate, layout).
+fn shader_case(inputs: &Inputs, dir: &Path, rng: &mut Rng) -> (Vec<u8>, bool) {
+    let path = &inputs.shaders[rng.below(inputs.shaders.len())];
+    let stage = Stage::from_path(path).unwrap();
+    let mut input = std::fs::read(path).unwrap();
+    for _ in 0..1 + rng.below(2) {
+        input = mutate(&input, rng);
+    }
+    let file = dir.join(path.file_name().unwrap());
+    std::fs::write(&file, &input).unwrap();
+    // What a mutant may include: the legacy corpus's file, and itself.
+    std::fs::write(dir.join("fuzz-self.glsl"), &input).unwrap();
+    let outcome = jobs::translate_job(
+        &jobs::ShaderJob {
+            path: file.clone(),
+            stage,
+            manifest: None,
+            named: true,
+        },
+        PortOptions::default(),
     );
+    named(&outcome.diagnostics, "translate");
+    let spec = &inputs.manifest.programs[rng.below(inputs.manifest.programs.len())];
+    let partner = inputs.manifest.path(match stage {
+        Stage::Vertex => &spec.fragment,
+        Stage::Fragment => &spec.vertex,
+    });
+    let (v, f) = match stage {
+        Stage::Vertex => (file.clone(), partner),
+        Stage::Fragment => (partner, file),
+    };
+    let p = Program::build("fuzz", &v, &f, &spec.varyings, PortOptions::default());
+    let report = jobs::layout_report(std::slice::from_ref(&p), false);
+    named(&report.programs[0].diagnostics, "layout");
+    (input, outcome.status == jobs::Status::Failed)
+}
+
+/// A scene: loading, packing, the mesh and its attributes.
+fn scene_case(inputs: &Inputs, dir: &Path, rng: &mut Rng, i: u64) -> (Vec<u8>, bool) {
+    let path = &inputs.scenes[rng.below(inputs.scenes.len())];
+    let text = std::fs::read_to_string(path).unwrap();
+    let manifest = std::fs::canonicalize(shadercheck::render::scene_manifest(
+        &shadercheck::scene::Scene::load(path).unwrap(),
+        path,
+    ))
+    .unwrap();
+    let text = text
+        .lines()
+        .filter(|l| !l.starts_with("manifest ="))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let with_manifest = format!("manifest = {:?}\n{text}", manifest.display().to_string());
+    let mut input = with_manifest.into_bytes();
+    for _ in 0..1 + rng.below(2) {
+        input = mutate(&input, rng);
+    }
+    let file = dir.join(format!("scene-{i}.toml"));
+    std::fs::write(&file, &input).unwrap();
+    let refused = match shadercheck::render::prepare(&file) {
+        Ok(p) => {
+            assert!(p.draw.width > 0 && p.draw.height > 0);
+            for name in shadercheck::scene::attributes::NAMES {
+                let _ = shadercheck::scene::attributes::values(&p.mesh, name);
+            }
+            false
+        }
+        Err(d) => {
+            named(&d, "scene");
+            true
+        }
+    };
+    (input, refused)
+}
+
+/// A case table.
+fn table_case(inputs: &Inputs, dir: &Path, rng: &mut Rng, i: u64) -> (Vec<u8>, bool) {
+    let path = inputs.tables[rng.below(inputs.tables.len())];
+    let input = mutate(&std::fs::read(path).unwrap(), rng);
+    let file = dir.join(format!("table-{i}.toml"));
+    std::fs::write(&file, &input).unwrap();
+    let refused = match shadercheck::cases::CaseTable::load(&file) {
+        Ok(_) => false,
+        Err(d) => {
+            named(std::slice::from_ref(&d), "case table");
+            true
+        }
+    };
+    (input, refused)
+}
+
+/// A texture file of a scene: an RGBA, 16-bit, grey or palette PNG,
+/// truncated, its bytes flipped, or its header claiming a huge size.
+fn texture_case(dir: &Path, rng: &mut Rng, i: u64) -> (Vec<u8>, bool) {
+    let mut bytes = png_of_kind(
+        rng.below(4),
+        1 + rng.below(40) as u32,
+        1 + rng.below(40) as u32,
+    );
+    match rng.below(4) {
+        0 => bytes.truncate(rng.below(bytes.len() + 1)),
+        1 => {
+            for _ in 0..1 + rng.below(8) {
+                let k = rng.below(bytes.len());
+                bytes[k] ^= 1 << rng.below(8);
+            }
+        }
+        2 => {
+            // IHDR's width and height (bytes 16..24), CRC left as it was.
+            let huge = [u32::MAX, 1 << 30, 23000, 0][rng.below(4)].to_be_bytes();
+            let at = 16 + 4 * rng.below(2);
+            bytes[at..at + 4].copy_from_slice(&huge);
+        }
+        _ => {}
+    }
+    let png = dir.join(format!("texture-{i}.png"));
+    std::fs::write(&png, &bytes).unwrap();
+    let scene = dir.join(format!("texture-{i}.toml"));
+    let base = std::fs::read_to_string("scenes/sphere-phong-textured.toml").unwrap();
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    let text = base.replace(
+        "checkerboard = { size = [64, 32], squares = 8, colours = [[1.0, 1.0, 1.0, 1.0], [0.25, 0.5, 1.0, 1.0]] }",
+        &format!("file = {:?}", png.file_name().unwrap().to_string_lossy()),
+    );
+    std::fs::write(
+        &scene,
+        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+    )
+    .unwrap();
+    let refused = match shadercheck::render::prepare(&scene) {
+        Ok(p) => {
+            let t = &p.draw.textures[0].image;
+            assert_eq!(
+                t.texels.len() as u64,
+                4 * u64::from(t.width) * u64::from(t.height)
+            );
+            false
+        }
+        Err(d) => {
+            named(&d, "texture");
+            true
+        }
+    };
+    (bytes, refused)
+}
+
+/// A PNG of a kind: 0 RGBA8, 1 RGB16, 2 grey, 3 palette.
+fn png_of_kind(kind: usize, w: u32, h: u32) -> Vec<u8> {
+    let mut out = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut out, w, h);
+        let (colour, depth, per) = match kind {
+            0 => (png::ColorType::Rgba, png::BitDepth::Eight, 4),
+            1 => (png::ColorType::Rgb, png::BitDepth::Sixteen, 6),
+            2 => (png::ColorType::Grayscale, png::BitDepth::Eight, 1),
+            _ => (png::ColorType::Indexed, png::BitDepth::Eight, 1),
+        };
+        e.set_color(colour);
+        e.set_depth(depth);
+        if kind == 3 {
+            e.set_palette(
+                (0..=255u8)
+                    .flat_map(|c| [c, 255 - c, c / 2])
+                    .collect::<Vec<u8>>(),
+            );
+        }
+        let mut wr = e.write_header().unwrap();
+        let data: Vec<u8> = (0..w * h * per).map(|k| (k * 37 % 251) as u8).collect();
+        wr.write_image_data(&data).unwrap();
+    }
+    out
+}
+
+/// The names results are filed under in a report: any scene file names,
+/// hostile ones included, give ids that are plain, unique file names, and
+/// the page refers to nothing outside its folder.
+fn names_case(rng: &mut Rng) -> (Vec<u8>, bool) {
+    const PIECES: &[&str] = &[
+        "..", ".", "/", "a", "data:,x", "%2e", "#", "?", "\"", "'", "<b>", "&amp;", " ", "\\",
+        "\u{0}", "\u{7f}", "é", "名", "\u{202e}", "same", "x.toml", ".toml",
+    ];
+    let names: Vec<PathBuf> = (0..1 + rng.below(6))
+        .map(|_| {
+            let n: String = (0..rng.below(8))
+                .map(|_| PIECES[rng.below(PIECES.len())])
+                .collect();
+            PathBuf::from(format!("scenes/{n}.toml"))
+        })
+        .collect();
+    let ids = shadercheck::check::result_ids(&names);
+    let mut seen = std::collections::BTreeSet::new();
+    for id in &ids {
+        let plain = Path::new(id)
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        assert!(
+            plain && !id.is_empty() && !id.contains(['/', ':', '%', '#', '?', '"', '<']),
+            "{id:?}"
+        );
+        assert!(seen.insert(id.clone()), "{id:?} twice: {names:?}");
+    }
+    let input = format!("{names:?}").into_bytes();
+    (input, false)
+}
+
+/// Runs cases `from..to` of a run in a child process (this binary's
+/// `fuzz::child`), under a memory limit and a time limit. `Err`: the case
+/// it was on when it crashed, aborted, ran out of memory or hung, and why.
+fn run_batch(seed: u64, from: u64, to: u64, dir: &Path) -> Result<u64, (u64, String)> {
+    let progress = dir.join("progress");
+    let _ = std::fs::remove_file(&progress);
+    let exe = std::env::current_exe().unwrap();
+    // 4 GiB of address space: far above what any case should take, below
+    // what would take the machine down.
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 4194304 && exec \"$0\" \"$@\"")
+        .arg(&exe)
+        .args([
+            "--ignored",
+            "--exact",
+            "fuzz::child",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(
+            "SHADERCHECK_FUZZ_CHILD",
+            format!("{seed} {from} {to} {}", dir.display()),
+        )
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let limit = Duration::from_secs(60 + 5 * (to - from));
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let at = std::fs::read_to_string(&progress)
+        .ok()
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or(from);
+    let mut out = String::new();
+    let mut err = String::new();
+    use std::io::Read;
+    let _ = child.stdout.take().map(|mut o| o.read_to_string(&mut out));
+    let _ = child.stderr.take().map(|mut e| e.read_to_string(&mut err));
+    match status {
+        None => Err((at, format!("took more than {limit:?} (a hang)"))),
+        Some(s) if s.success() => out
+            .lines()
+            .find_map(|l| l.split("refused ").nth(1))
+            .and_then(|n| n.trim().parse().ok())
+            .ok_or((at, format!("the child printed no count:\n{out}\n{err}"))),
+        Some(s) => {
+            let tail: String = err
+                .lines()
+                .rev()
+                .take(12)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect::<Vec<_>>()
+                .join("\n");
+            Err((at, format!("the child ended with {s}:\n{tail}")))
+        }
+    }
+}
+
+/// The child side of [`run_batch`]: runs the cases it is given in
+/// `SHADERCHECK_FUZZ_CHILD`, writing the number of each before it starts,
+/// and prints how many were refused. Without that variable (a plain test
+/// run, where it is `#[ignore]`d anyway) it has nothing to run.
+#[test]
+#[ignore = "run by `mutated_inputs_never_crash_hang_or_blow_up` in a child process"]
+fn child() {
+    let Ok(job) = std::env::var("SHADERCHECK_FUZZ_CHILD") else {
+        return;
+    };
+    let parts: Vec<&str> = job.splitn(4, ' ').collect();
+    let (seed, from, to): (u64, u64, u64) = (
+        parts[0].parse().unwrap(),
+        parts[1].parse().unwrap(),
+        parts[2].parse().unwrap(),
+    );
+    let dir = Path::new(parts[3]);
+    let inputs = Inputs::load();
+    let mut refused = 0;
+    for i in from..to {
+        std::fs::write(dir.join("progress"), i.to_string()).unwrap();
+        let work = dir.join(format!("case-{i}"));
+        std::fs::create_dir_all(&work).unwrap();
+        std::fs::copy(
+            "glsl/legacy/gl21-lighting.glsl",
+            work.join("gl21-lighting.glsl"),
+        )
+        .unwrap();
+        let (_, r) = run_case(&inputs, &work, seed, i);
+        refused += u64::from(r);
+        let _ = std::fs::remove_dir_all(&work);
+    }
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "refused {refused}");
 }
 
 #[test]
-fn mutated_shaders_scenes_and_case_tables_never_crash() {
-    let n = cases();
-    let manifest = Manifest::load(Path::new("glsl/programs.toml")).unwrap();
-    // The corpus, the legacy corpus (fixed-function state, macros, an
-    // include) and the port's fixtures (samplers, struct samplers, ...).
-    let shaders: Vec<std::path::PathBuf> = jobs::collect(&[
-        "glsl".into(),
-        "glsl/legacy".into(),
-        "tests/fixtures/port".into(),
-    ])
-    .unwrap()
-    .into_iter()
-    .map(|j| j.path)
-    .collect();
-    let scenes = shadercheck::check::scene_files(&[], Path::new("scenes")).unwrap();
-    let tables = [
-        "tests/fixtures/probes/phong-fragment.toml",
-        "tests/fixtures/probes/phong-vertex.toml",
-    ];
+fn mutated_inputs_never_crash_hang_or_blow_up() {
+    let (n, seed) = (cases(), seed());
+    eprintln!("fuzz: {n} cases, seed {seed} (SHADERCHECK_FUZZ_SEED={seed} repeats them)");
     let dir = tempfile::tempdir().unwrap();
-    // What the legacy shaders include, beside the mutants.
-    std::fs::copy(
-        "glsl/legacy/gl21-lighting.glsl",
-        dir.path().join("gl21-lighting.glsl"),
-    )
-    .unwrap();
-    let mut rng = Rng(0x5eed_1234_abcd_ef01);
-    let mut failures = 0;
-    for case in 0..n {
-        match case % 3 {
-            0 => {
-                // A shader, alone and in its program (port, translate, layout).
-                let path = &shaders[rng.below(shaders.len())];
-                let stage = Stage::from_path(path).unwrap();
-                let input = mutate(&std::fs::read(path).unwrap(), &mut rng);
-                let file = dir.path().join(path.file_name().unwrap());
-                std::fs::write(&file, &input).unwrap();
-                guarded("shader", &input, || {
-                    let outcome = jobs::translate_job(
-                        &jobs::ShaderJob {
-                            path: file.clone(),
-                            stage,
-                            manifest: None,
-                            named: true,
-                        },
-                        PortOptions::default(),
-                    );
-                    named(&outcome.diagnostics, "translate");
-                    failures += usize::from(outcome.status == jobs::Status::Failed);
-                    let spec = &manifest.programs[rng.below(manifest.programs.len())];
-                    let partner = manifest.path(match stage {
-                        Stage::Vertex => &spec.fragment,
-                        Stage::Fragment => &spec.vertex,
-                    });
-                    let (v, f) = match stage {
-                        Stage::Vertex => (file.clone(), partner),
-                        Stage::Fragment => (partner, file.clone()),
-                    };
-                    let p = Program::build("fuzz", &v, &f, &spec.varyings, PortOptions::default());
-                    let report = jobs::layout_report(std::slice::from_ref(&p), false);
-                    named(&report.programs[0].diagnostics, "layout");
-                });
-            }
-            1 => {
-                // A scene: loading, then packing and mesh building.
-                let path = &scenes[rng.below(scenes.len())];
-                let text = std::fs::read_to_string(path).unwrap();
-                let abs = std::fs::canonicalize("glsl/programs.toml").unwrap();
-                let with_manifest = format!("manifest = {:?}\n{text}", abs.display().to_string());
-                let input = mutate(with_manifest.as_bytes(), &mut rng);
-                let file = dir.path().join(format!("scene-{case}.toml"));
-                std::fs::write(&file, &input).unwrap();
-                guarded("scene", &input, || {
-                    match shadercheck::render::prepare(&file) {
-                        Ok(p) => {
-                            assert!(p.draw.width > 0 && p.draw.height > 0);
-                        }
-                        Err(d) => {
-                            named(&d, "scene");
-                            failures += 1;
-                        }
-                    }
-                });
-            }
-            _ => {
-                // A case table.
-                let path = tables[rng.below(tables.len())];
-                let input = mutate(&std::fs::read(path).unwrap(), &mut rng);
-                let file = Path::new("tests/fixtures/probes").join(format!(".fuzz-{case}.toml"));
-                std::fs::write(&file, &input).unwrap();
-                guarded("case table", &input, || {
-                    if let Err(d) = shadercheck::cases::CaseTable::load(&file) {
-                        named(std::slice::from_ref(&d), "case table");
-                        failures += 1;
-                    }
-                });
-                let _ = std::fs::remove_file(&file);
+    let start = Instant::now();
+    let batch = 120;
+    let mut refused = 0;
+    let mut from = 0;
+    while from < n {
+        let to = (from + batch).min(n);
+        match run_batch(seed, from, to, dir.path()) {
+            Ok(r) => refused += r,
+            Err((at, why)) => {
+                // The input, generated again, beside the report.
+                let work = std::env::temp_dir().join(format!("shadercheck-fuzz-{seed}-{at}"));
+                std::fs::create_dir_all(&work).unwrap();
+                let (input, _) =
+                    std::panic::catch_unwind(|| run_case(&Inputs::load(), &work, seed, at))
+                        .unwrap_or_default();
+                let saved = work.join("input");
+                let _ = std::fs::write(&saved, input);
+                panic!(
+                    "case {at} (kind {}) of seed {seed}: {why}\nits input: {} (and the files \
+                     beside it)",
+                    at % KINDS,
+                    saved.display()
+                );
             }
         }
+        from = to;
     }
     // The mutations bite: many inputs are refused, not all.
     assert!(
-        failures > n / 10 && failures < n,
-        "{failures} of {n} inputs failed"
+        refused > n / 10 && refused < n,
+        "{refused} of {n} inputs refused"
     );
-    eprintln!("fuzz: {n} cases, {failures} refused with diagnostics, no crash");
+    eprintln!(
+        "fuzz: {n} cases, {refused} refused with diagnostics, no crash, hang or blow-up ({:.0?})",
+        start.elapsed()
+    );
 }
 
 /// Of mutated corpus shaders that glslang rejects, none translates: the
