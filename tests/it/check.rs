@@ -548,3 +548,62 @@ fn the_specular_form_is_checked_both_ways() {
         }
     }
 }
+
+#[test]
+fn a_mesh_reaching_far_beyond_the_image_is_refused_not_wrapped() {
+    let Some(gpu) = gpu() else { return };
+    // An extreme non-uniform scale puts the sphere's vertices millions of
+    // pixels to the sides, where the set-up's fixed point would overflow.
+    let (_dir, scene) = scene_variant(
+        "scenes/sphere-phong-directional.toml",
+        &[(
+            "shininess = 100.0",
+            "shininess = 100.0\n\n[model]\nscale = [1e7, 1.0, 1.0]",
+        )],
+    );
+    let o = Options {
+        worst: 1,
+        images: false,
+        faults: Faults::default(),
+        program: None,
+    };
+    let err = check::check_scene(gpu, &scene, &o).unwrap_err();
+    assert!(
+        err[0].message.contains("pixels beyond the image"),
+        "{err:#?}"
+    );
+    assert!(shadercheck::diag::is_bad_input(&err));
+}
+
+#[test]
+fn a_solid_texture_filtered_linearly_passes() {
+    let Some(gpu) = gpu() else { return };
+    // A 3x3 texture of one colour: linear filtering of equal texels is
+    // that colour, and its bound holds with nothing but rounding in it.
+    let dir = tempfile::tempdir().unwrap();
+    let mut png = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut png, 3, 3);
+        e.set_color(png::ColorType::Rgba);
+        e.set_depth(png::BitDepth::Eight);
+        let mut w = e.write_header().unwrap();
+        w.write_image_data(&[200, 100, 50, 255].repeat(9)).unwrap();
+    }
+    std::fs::write(dir.path().join("solid.png"), png).unwrap();
+    let text = std::fs::read_to_string("scenes/sphere-phong-textured-linear.toml")
+        .unwrap()
+        .replace(
+            "checkerboard = { size = [64, 32], squares = 8, colours = [[1.0, 1.0, 1.0, 1.0], [0.25, 0.5, 1.0, 1.0]] }",
+            "file = \"solid.png\"",
+        );
+    let manifest = std::fs::canonicalize("glsl/programs.toml").unwrap();
+    let path = dir.path().join("solid.toml");
+    std::fs::write(
+        &path,
+        format!("manifest = {:?}\n{text}", manifest.display().to_string()),
+    )
+    .unwrap();
+    let r = run(gpu, path.to_str().unwrap(), Faults::default());
+    assert_eq!(r.verdict, Verdict::Pass, "{:#?}", r.worst);
+    assert!(r.pixels.verified > 20_000, "{:?}", r.pixels);
+}

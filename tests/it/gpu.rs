@@ -673,3 +673,37 @@ fn every_mesh_attribute_and_the_camera_position_reach_the_shader() {
     // Not vacuous: the components differ from what the other names give.
     assert_ne!(at("texcoord1")[0], at("texcoord")[0]);
 }
+
+/// `isnan` and `isinf`, ported to tests of the float's bits, give GLSL's
+/// answers on the device for NaN, both infinities, the largest finite
+/// value, a denormal, zero and an ordinary value (made in the shader, as a
+/// case table holds only finite numbers).
+#[test]
+fn isnan_and_isinf_classify_every_kind_of_float_on_the_gpu() {
+    use shadercheck::Stage;
+    let Some(gpu) = gpu() else { return };
+    let (ft, fr) = alone(
+        "classes.frag",
+        "#version 330\nin vec2 ab;\nout vec4 c;\nvoid main() {\n\
+         \x20   float x = ab.x / ab.y;\n\
+         \x20   c = vec4(float(isnan(x)), float(isinf(x)), float(isnan(vec2(x, 1.0)).x),\n\
+         \x20            float(isinf(vec3(1.0, x, 2.0)).y));\n}\n",
+        Stage::Fragment,
+    );
+    // (a, b) and whether a / b is NaN, infinite.
+    let kinds: [(f32, f32, bool, bool); 7] = [
+        (0.0, 0.0, true, false),
+        (1.0, 0.0, false, true),
+        (-1.0, 0.0, false, true),
+        (f32::MAX, 1.0, false, false),
+        (1e-40, 1.0, false, false),
+        (0.0, 1.0, false, false),
+        (3.0, 4.0, false, false),
+    ];
+    let cases: Vec<Case> = kinds.iter().map(|(a, b, ..)| vec![vec![*a, *b]]).collect();
+    let got = probe::probe_fragment(gpu, &ft.module, &fr.inputs, &[], &cases, None).unwrap();
+    for (g, (a, b, nan, inf)) in got.iter().zip(kinds) {
+        let want = [nan, inf, nan, inf].map(|x| if x { 1.0 } else { 0.0 });
+        assert_eq!(*g, want, "{a} / {b}");
+    }
+}
