@@ -7,10 +7,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-${TMPDIR:-/tmp}}"
-# The dev profile (dependencies optimised, see Cargo.toml): the same build
-# the test suite uses, so the README's two commands build the project once.
-cargo build --locked -q
-bin=target/debug/shadercheck
+# The release build: the one the test suite runs too (scripts/test.sh), so
+# the README's two commands build the project once, and at the speeds the
+# README states.
+cargo build --release --locked -q
+bin=target/release/shadercheck
 $bin translate glsl --explain
 $bin layout
 # The legacy corpus: GLSL 1.10/1.20 with fixed-function state, macros and

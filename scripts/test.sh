@@ -6,4 +6,6 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh chromium
 # Mesa warns on every device without it; nothing reads it.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-${TMPDIR:-/tmp}}"
-cargo test --locked "$@"
+# The release build, as the main job (scripts/corpus.sh) uses: the suite
+# tests the code users run, at its speed.
+cargo test --release --locked "$@"

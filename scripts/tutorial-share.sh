@@ -8,8 +8,8 @@
 set -euo pipefail
 dir=${1:?usage: tutorial-share.sh DIR}
 root="$(cd "$(dirname "$0")/.." && pwd)"
-bin="$root/target/debug/shadercheck"
-[ -x "$bin" ] || (cd "$root" && cargo build --locked -q)
+bin="$root/target/release/shadercheck"
+[ -x "$bin" ] || (cd "$root" && cargo build --release --locked -q)
 accepted=0 translated=0
 while IFS= read -r -d '' f; do
     case "$f" in
