@@ -229,3 +229,58 @@ fn every_command_runs_from_a_folder_outside_the_repository() {
         );
     }
 }
+
+#[test]
+fn the_readme_s_five_minute_example_runs_as_written_from_its_own_folder() {
+    // The README's manifest and scene are the files of examples/own-shaders/.
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    for name in ["programs.toml", "lambert.toml"] {
+        let file = std::fs::read_to_string(Path::new("examples/own-shaders").join(name)).unwrap();
+        assert!(
+            readme.contains(&format!("```toml\n{file}```")),
+            "README's {name} differs"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for e in std::fs::read_dir("examples/own-shaders").unwrap().flatten() {
+        std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
+    }
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+    };
+    let mut steps = vec![
+        vec![
+            "translate",
+            "basic.vert",
+            "basic.frag",
+            "--out-dir",
+            "out",
+            "--explain",
+        ],
+        vec!["layout", "basic.vert", "basic.frag"],
+    ];
+    if common::gpu().is_some() {
+        steps.push(vec![
+            "render",
+            "--scene",
+            "lambert.toml",
+            "--out",
+            "lambert.png",
+        ]);
+        steps.push(vec!["check", "lambert.toml", "--out-dir", "report"]);
+    }
+    for args in steps {
+        let out = run(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}{}",
+            stdout(&out),
+            stderr(&out)
+        );
+    }
+}
