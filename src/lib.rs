@@ -17,6 +17,7 @@ pub mod cli;
 pub mod compare;
 pub mod corpus;
 pub mod diag;
+pub mod gl;
 pub mod gpu;
 pub mod interface;
 pub mod jobs;

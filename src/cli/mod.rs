@@ -270,6 +270,10 @@ pub fn main() -> i32 {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
+    // The OpenGL oracle's worker process (see `gl`): not a user command.
+    if std::env::args().nth(1).as_deref() == Some(crate::gl::WORKER_COMMAND) {
+        return crate::gl::worker_main();
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -10,7 +10,6 @@
 //! carries the macros that produced it so none expands itself again.
 
 use std::collections::{HashMap, VecDeque};
-use std::path::PathBuf;
 use std::rc::Rc;
 
 use super::expr;
@@ -615,28 +614,11 @@ impl<'o> Pp<'o> {
             let msg = format!("`#include` nested more than {MAX_DEPTH} deep (an include cycle?)");
             return self.stop(Code::Preprocess, fi, whole, msg);
         }
-        let mut dirs: Vec<PathBuf> = Vec::new();
-        if local {
-            dirs.push(f.path.parent().map(PathBuf::from).unwrap_or_default());
-        }
-        dirs.extend(self.opts.include.iter().cloned());
-        // The first that exists: one that is not a regular file is refused by
-        // the read, with that reason, not skipped.
-        let Some(path) = dirs.iter().map(|d| d.join(name)).find(|p| p.exists()) else {
-            let searched: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
-            let msg = format!(
-                "cannot find `{name}` to include (searched: {})",
-                if searched.is_empty() {
-                    "no include directory; pass one with -I".into()
-                } else {
-                    searched.join(", ")
-                }
-            );
-            return self.error(Code::PreprocessInclude, fi, whole, msg);
+        let path = match super::locate_include(&f.path, &self.files[0].path, name, local, self.opts)
+        {
+            Ok(p) => p,
+            Err(msg) => return self.error(Code::PreprocessInclude, fi, whole, msg),
         };
-        if let Err(msg) = self.contained(&path, name) {
-            return self.error(Code::PreprocessInclude, fi, whole, msg);
-        }
         if self.includes >= MAX_INCLUDES {
             let msg = format!("more than {MAX_INCLUDES} files included in all (the limit)");
             return self.stop(Code::PreprocessLimit, fi, whole, msg);
@@ -653,32 +635,6 @@ impl<'o> Pp<'o> {
         self.file(idx, true);
         self.depth -= 1;
         self.line_delta = saved;
-    }
-
-    /// An included file must lie in the shader's own folder or an `-I`
-    /// folder (after resolving `..` and links): a shader does not read
-    /// the rest of the disk.
-    fn contained(&self, path: &std::path::Path, name: &str) -> Result<(), String> {
-        let real = |p: &std::path::Path| std::fs::canonicalize(p).ok();
-        let file = real(path).ok_or_else(|| format!("cannot read `{name}`"))?;
-        let top = self.files[0].path.parent().map(|d| {
-            if d.as_os_str().is_empty() {
-                std::path::Path::new(".")
-            } else {
-                d
-            }
-        });
-        let roots = top
-            .into_iter()
-            .chain(self.opts.include.iter().map(PathBuf::as_path));
-        if roots.filter_map(real).any(|r| file.starts_with(r)) {
-            Ok(())
-        } else {
-            Err(format!(
-                "`{name}` lies outside the shader's folder and the -I folders: pass its \
-                folder with -I to include it"
-            ))
-        }
     }
 
     /// Reports a limit and stops expanding: what follows would only

@@ -110,6 +110,57 @@ pub enum ReadError {
     Shader(SourceFile, Vec<Diagnostic>),
 }
 
+/// The file an `#include` names, as the preprocessor and the OpenGL
+/// oracle both resolve it: `"name"` in the including file's folder, then
+/// each `-I` folder, `<name>` in the `-I` folders; the first that exists
+/// (one that is not a regular file is then refused by its read). It must
+/// lie in the shader's (`top`'s) own folder or an `-I` folder, after `..`
+/// and links are resolved: a shader does not read the rest of the disk.
+pub fn locate_include(
+    including: &Path,
+    top: &Path,
+    name: &str,
+    local: bool,
+    opts: &Options,
+) -> Result<PathBuf, String> {
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    if local {
+        dirs.push(including.parent().map(PathBuf::from).unwrap_or_default());
+    }
+    dirs.extend(opts.include.iter().cloned());
+    let Some(path) = dirs.iter().map(|d| d.join(name)).find(|p| p.exists()) else {
+        let searched: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+        return Err(format!(
+            "cannot find `{name}` to include (searched: {})",
+            if searched.is_empty() {
+                "no include directory; pass one with -I".into()
+            } else {
+                searched.join(", ")
+            }
+        ));
+    };
+    let real = |p: &Path| std::fs::canonicalize(p).ok();
+    let file = real(&path).ok_or_else(|| format!("cannot read `{name}`"))?;
+    let top_dir = top.parent().map(|d| {
+        if d.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            d
+        }
+    });
+    let roots = top_dir
+        .into_iter()
+        .chain(opts.include.iter().map(PathBuf::as_path));
+    if roots.filter_map(real).any(|r| file.starts_with(r)) {
+        Ok(path)
+    } else {
+        Err(format!(
+            "`{name}` lies outside the shader's folder and the -I folders: pass its \
+             folder with -I to include it"
+        ))
+    }
+}
+
 /// Adds to each diagnostic inside a macro's expansion where the macro is
 /// defined (its location is the call the user wrote).
 pub fn explain(diags: &mut [Diagnostic], src: &SourceFile) {

@@ -56,6 +56,38 @@ pub fn require_tool(name: &str) -> bool {
     found
 }
 
+/// Whether an OpenGL context can be made here (EGL's surfaceless platform
+/// on Mesa). Under `CI=true` its absence is a failure, never a skip.
+pub fn require_gl() -> bool {
+    static GL: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    let r = GL.get_or_init(|| {
+        let mut w = shadercheck::gl::Worker::new(
+            env!("CARGO_BIN_EXE_shadercheck").into(),
+            std::time::Duration::from_secs(60),
+        )
+        .map_err(|e| e.to_string())?;
+        let probe = shadercheck::gl::GlDraw {
+            vertex: "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n".into(),
+            fragment: "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n".into(),
+            width: 1,
+            height: 1,
+            ..Default::default()
+        };
+        w.draw(&probe).map(|_| ()).map_err(|e| e.to_string())
+    });
+    match r {
+        Ok(()) => true,
+        Err(e) => {
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "CI=true needs OpenGL (Mesa's EGL: libegl1 libegl-mesa0 libgl1-mesa-dri): {e}"
+            );
+            eprintln!("skipping GL test: {e}");
+            false
+        }
+    }
+}
+
 /// A snapshot-safe file name.
 pub fn snap_name(prefix: &str, file: &str) -> String {
     format!("{prefix}__{}", file.replace(['.', '/'], "_"))

@@ -8,6 +8,7 @@ mod check;
 mod cli;
 mod diagnostics;
 mod fuzz;
+mod gl;
 mod gpu;
 mod layout;
 mod layout_emit;

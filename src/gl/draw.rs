@@ -1,0 +1,286 @@
+//! One draw on a current context: the shaders compiled and linked as
+//! written, every input set through GL's own interface (attribute and
+//! uniform locations, the block offsets and strides the driver reports,
+//! the fixed-function calls), the frame drawn into an RGBA32F framebuffer
+//! with a 32-bit float depth buffer and read back. Every object made here
+//! is deleted before it returns, so the context serves the next draw.
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use glow::HasContext;
+
+use super::context::Context;
+use super::inputs::{set_attributes, set_fixed};
+use super::uniforms::{set_textures, set_uniforms};
+use super::{GlDraw, GlError, GlFrame};
+
+/// `GL_UPPER_LEFT`, `GL_ZERO_TO_ONE` (glClipControl) and
+/// `GL_FIRST_VERTEX_CONVENTION` (glProvokingVertex): Vulkan's conventions.
+const UPPER_LEFT: u32 = 0x8CA2;
+const ZERO_TO_ONE: u32 = 0x935F;
+const FIRST_VERTEX_CONVENTION: u32 = 0x8E4D;
+
+/// The debug-output messages of a context, as its callback receives them.
+pub(super) type Messages = Arc<Mutex<Vec<String>>>;
+
+/// Turns debug output on for `ctx`: every message is kept, in order.
+pub(super) fn listen(ctx: &mut Context) -> Messages {
+    let messages: Messages = Arc::default();
+    let sink = messages.clone();
+    // SAFETY: the context is current on this thread; the callback only
+    // appends to a vector behind a mutex.
+    unsafe {
+        ctx.gl.enable(glow::DEBUG_OUTPUT);
+        ctx.gl.enable(glow::DEBUG_OUTPUT_SYNCHRONOUS);
+        ctx.gl
+            .debug_message_callback(move |_, kind, id, severity, msg| {
+                let level = match severity {
+                    glow::DEBUG_SEVERITY_HIGH => "high",
+                    glow::DEBUG_SEVERITY_MEDIUM => "medium",
+                    glow::DEBUG_SEVERITY_LOW => "low",
+                    _ => "notification",
+                };
+                if let Ok(mut v) = sink.lock() {
+                    v.push(format!(
+                        "debug output ({level}, type {kind:#x}, id {id}): {msg}"
+                    ));
+                }
+            });
+    }
+    messages
+}
+
+/// Draws `d`. An `Err` is a draw that could not be made at all; shaders
+/// the driver refuses are a frame with their logs and no pixels.
+pub(super) fn draw(ctx: &Context, messages: &Messages, d: &GlDraw) -> Result<GlFrame, GlError> {
+    let mut frame = GlFrame {
+        version: ctx.version.clone(),
+        renderer: ctx.renderer.clone(),
+        width: d.width,
+        height: d.height,
+        ..GlFrame::default()
+    };
+    if let Ok(mut m) = messages.lock() {
+        m.clear();
+    }
+    // SAFETY: the context is current on this thread, every object used is
+    // made here and deleted before returning, and every slice passed has
+    // the length its call reads.
+    let result = unsafe { draw_current(ctx, d, &mut frame) };
+    // SAFETY: as above; glGetError only reads the context's error flag.
+    unsafe {
+        loop {
+            match ctx.gl.get_error() {
+                glow::NO_ERROR => break,
+                e => frame.messages.push(format!("glGetError: {e:#x}")),
+            }
+        }
+    }
+    if let Ok(m) = messages.lock() {
+        frame.messages.splice(0..0, m.iter().cloned());
+    }
+    result.map(|()| frame)
+}
+
+/// What a draw made, to delete.
+#[derive(Default)]
+pub(super) struct Made {
+    shaders: Vec<glow::Shader>,
+    program: Option<glow::Program>,
+    pub(super) buffers: Vec<glow::Buffer>,
+    pub(super) textures: Vec<glow::Texture>,
+    vertex_array: Option<glow::VertexArray>,
+    framebuffer: Option<glow::Framebuffer>,
+    depth: Option<glow::Renderbuffer>,
+}
+
+impl Made {
+    unsafe fn delete(self, gl: &glow::Context) {
+        gl.use_program(None);
+        gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+        for s in self.shaders {
+            gl.delete_shader(s);
+        }
+        if let Some(p) = self.program {
+            gl.delete_program(p);
+        }
+        for b in self.buffers {
+            gl.delete_buffer(b);
+        }
+        for t in self.textures {
+            gl.delete_texture(t);
+        }
+        if let Some(v) = self.vertex_array {
+            gl.delete_vertex_array(v);
+        }
+        if let Some(f) = self.framebuffer {
+            gl.delete_framebuffer(f);
+        }
+        if let Some(r) = self.depth {
+            gl.delete_renderbuffer(r);
+        }
+    }
+}
+
+unsafe fn draw_current(ctx: &Context, d: &GlDraw, frame: &mut GlFrame) -> Result<(), GlError> {
+    let mut made = Made::default();
+    let r = draw_with(ctx, d, frame, &mut made);
+    made.delete(&ctx.gl);
+    r
+}
+
+unsafe fn draw_with(
+    ctx: &Context,
+    d: &GlDraw,
+    frame: &mut GlFrame,
+    made: &mut Made,
+) -> Result<(), GlError> {
+    let gl = &ctx.gl;
+    let fail = |what: &str, e: String| GlError::Draw(format!("{what}: {e}"));
+    let program = gl
+        .create_program()
+        .map_err(|e| fail("glCreateProgram", e))?;
+    made.program = Some(program);
+    let mut compiled = true;
+    for (kind, text, log) in [
+        (glow::VERTEX_SHADER, &d.vertex, &mut frame.vertex_log),
+        (glow::FRAGMENT_SHADER, &d.fragment, &mut frame.fragment_log),
+    ] {
+        let s = gl
+            .create_shader(kind)
+            .map_err(|e| fail("glCreateShader", e))?;
+        made.shaders.push(s);
+        gl.shader_source(s, text);
+        gl.compile_shader(s);
+        *log = gl.get_shader_info_log(s);
+        compiled &= gl.get_shader_compile_status(s);
+        gl.attach_shader(program, s);
+    }
+    if !compiled {
+        return Ok(());
+    }
+    gl.link_program(program);
+    frame.link_log = gl.get_program_info_log(program);
+    frame.linked = gl.get_program_link_status(program);
+    if !frame.linked {
+        return Ok(());
+    }
+    gl.use_program(Some(program));
+    if let (Some(c), Some(f)) = (&ctx.compat, &d.fixed) {
+        set_fixed(c, f);
+    }
+    let vao = gl
+        .create_vertex_array()
+        .map_err(|e| fail("glGenVertexArrays", e))?;
+    made.vertex_array = Some(vao);
+    gl.bind_vertex_array(Some(vao));
+    set_attributes(ctx, program, &d.attributes, frame, made)?;
+    set_uniforms(gl, program, d, frame, made)?;
+    set_textures(gl, program, &d.textures, frame, made)?;
+    let indices = gl.create_buffer().map_err(|e| fail("glGenBuffers", e))?;
+    made.buffers.push(indices);
+    gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices));
+    let bytes: Vec<u8> = d.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    gl.buffer_data_u8_slice(glow::ELEMENT_ARRAY_BUFFER, &bytes, glow::STATIC_DRAW);
+    target(gl, d.width, d.height, made)?;
+    (ctx.clip_control)(UPPER_LEFT, ZERO_TO_ONE);
+    (ctx.provoking_vertex)(FIRST_VERTEX_CONVENTION);
+    gl.viewport(0, 0, d.width as i32, d.height as i32);
+    gl.enable(glow::DEPTH_TEST);
+    gl.depth_func(glow::LESS);
+    gl.disable(glow::CULL_FACE);
+    let start = Instant::now();
+    let c = d.clear.map(|x| x as f32);
+    gl.clear_color(c[0], c[1], c[2], c[3]);
+    gl.clear_depth_f32(1.0);
+    gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+    gl.draw_elements(
+        glow::TRIANGLES,
+        d.indices.len() as i32,
+        glow::UNSIGNED_INT,
+        0,
+    );
+    let mut raw = vec![0u8; d.width as usize * d.height as usize * 16];
+    gl.read_pixels(
+        0,
+        0,
+        d.width as i32,
+        d.height as i32,
+        glow::RGBA,
+        glow::FLOAT,
+        glow::PixelPackData::Slice(Some(&mut raw)),
+    );
+    frame.draw_ms = (start.elapsed().as_secs_f64() * 1e5).round() / 1e2;
+    frame.pixels = raw
+        .chunks_exact(16)
+        .map(|p| {
+            std::array::from_fn(|c| f32::from_le_bytes(p[4 * c..4 * c + 4].try_into().unwrap()))
+        })
+        .collect();
+    Ok(())
+}
+
+/// The colour and depth targets, bound.
+unsafe fn target(gl: &glow::Context, w: u32, h: u32, made: &mut Made) -> Result<(), GlError> {
+    let fail = |what: &str, e: String| GlError::Draw(format!("{what}: {e}"));
+    let colour = gl.create_texture().map_err(|e| fail("glGenTextures", e))?;
+    made.textures.push(colour);
+    gl.bind_texture(glow::TEXTURE_2D, Some(colour));
+    gl.tex_image_2d(
+        glow::TEXTURE_2D,
+        0,
+        glow::RGBA32F as i32,
+        w as i32,
+        h as i32,
+        0,
+        glow::RGBA,
+        glow::FLOAT,
+        glow::PixelUnpackData::Slice(None),
+    );
+    gl.tex_parameter_i32(
+        glow::TEXTURE_2D,
+        glow::TEXTURE_MIN_FILTER,
+        glow::NEAREST as i32,
+    );
+    gl.tex_parameter_i32(
+        glow::TEXTURE_2D,
+        glow::TEXTURE_MAG_FILTER,
+        glow::NEAREST as i32,
+    );
+    let depth = gl
+        .create_renderbuffer()
+        .map_err(|e| fail("glGenRenderbuffers", e))?;
+    made.depth = Some(depth);
+    gl.bind_renderbuffer(glow::RENDERBUFFER, Some(depth));
+    gl.renderbuffer_storage(
+        glow::RENDERBUFFER,
+        glow::DEPTH_COMPONENT32F,
+        w as i32,
+        h as i32,
+    );
+    let fb = gl
+        .create_framebuffer()
+        .map_err(|e| fail("glGenFramebuffers", e))?;
+    made.framebuffer = Some(fb);
+    gl.bind_framebuffer(glow::FRAMEBUFFER, Some(fb));
+    gl.framebuffer_texture_2d(
+        glow::FRAMEBUFFER,
+        glow::COLOR_ATTACHMENT0,
+        glow::TEXTURE_2D,
+        Some(colour),
+        0,
+    );
+    gl.framebuffer_renderbuffer(
+        glow::FRAMEBUFFER,
+        glow::DEPTH_ATTACHMENT,
+        glow::RENDERBUFFER,
+        Some(depth),
+    );
+    match gl.check_framebuffer_status(glow::FRAMEBUFFER) {
+        glow::FRAMEBUFFER_COMPLETE => Ok(()),
+        s => Err(GlError::Draw(format!(
+            "the RGBA32F framebuffer is incomplete ({s:#x})"
+        ))),
+    }
+}
