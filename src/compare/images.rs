@@ -23,8 +23,9 @@ pub struct Images {
 pub const MAX_TABLE_PIXELS: u32 = 1 << 20;
 
 /// Values per pixel in [`PixelTable::values`]: GPU RGBA, reference RGBA,
-/// bound RGBA, n.l, n.h, spot dot.
-pub const TABLE_STRIDE: usize = 15;
+/// bound RGBA, n.l, n.h, spot dot, the second frame's (OpenGL's) RGBA
+/// (NaN where there is none).
+pub const TABLE_STRIDE: usize = 19;
 
 /// The values of every pixel either image covers, for the report.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -137,6 +138,7 @@ impl Images {
         gpu: [f32; 4],
         alt: Option<&crate::reference::Alt>,
         class: Class,
+        second: Option<[f32; 4]>,
     ) {
         let Some(t) = self.table.as_mut() else {
             return;
@@ -152,6 +154,7 @@ impl Images {
             }
             None => t.values.extend([f32::NAN; 11]),
         }
+        t.values.extend(second.unwrap_or([f32::NAN; 4]));
         t.class.push(class_code(class));
     }
 

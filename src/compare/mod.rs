@@ -7,6 +7,7 @@
 //! values is within its bound; a pixel that may legitimately differ (edge,
 //! ambiguous, unstable) is classified, never hidden in a wider tolerance.
 
+mod frames;
 mod images;
 
 use std::time::{Duration, Instant};
@@ -16,6 +17,7 @@ use serde::Serialize;
 
 use crate::gpu::Image;
 use crate::reference::{hard, Alt, Band, RefPixel, Reference, Terms};
+pub use frames::{difference, FrameDifference};
 pub use images::{class_code, class_colour, png, Images, PixelTable, TABLE_STRIDE};
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -215,6 +217,11 @@ fn ratio(g: [f32; 4], a: &Alt) -> f64 {
     (0..4)
         .map(|c| {
             let g = f64::from(g[c]);
+            // No bound (a value beyond f32's range): no statement about
+            // the device, so no mismatch; the pixel is unstable.
+            if a.bound[c] == f64::INFINITY {
+                return 0.0;
+            }
             if !g.is_finite() || !a.value[c].is_finite() {
                 return f64::INFINITY;
             }
@@ -263,75 +270,176 @@ pub struct Options {
     pub images: bool,
 }
 
+/// What a frame is judged against.
+#[derive(Debug, Clone, Copy)]
+pub enum Against<'a> {
+    /// The reference: each pixel within the bound of one of its values.
+    Reference,
+    /// Another implementation's frame (OpenGL's): each pixel within twice
+    /// the reference's bound of that frame's value (each of the two f32
+    /// implementations may be off by the bound), the reference's value
+    /// nearest to it giving the bound, the classes the reference's.
+    Frame(&'a Image),
+}
+
 /// Compares a GPU image with the reference, every pixel.
 pub fn compare(r: &Reference, gpu: &Image, o: Options) -> Comparison {
-    assert_eq!(
-        (gpu.width, gpu.height),
-        (r.width, r.height),
-        "image and reference sizes differ"
-    );
+    compare_all(r, &[(gpu, Against::Reference)], o)
+        .pop()
+        .expect("one comparison a frame")
+}
+
+/// Judges several frames in one streamed pass over the reference's bands
+/// (the reference is evaluated once): a comparison each, in order. The
+/// images of the first (with the second's values in its per-pixel table,
+/// when there is one) are made when `o.images`.
+pub fn compare_all(r: &Reference, judged: &[(&Image, Against)], o: Options) -> Vec<Comparison> {
+    for (img, against) in judged {
+        assert_eq!(
+            (img.width, img.height),
+            (r.width, r.height),
+            "image and reference sizes differ"
+        );
+        if let Against::Frame(f) = against {
+            assert_eq!(
+                (f.width, f.height),
+                (r.width, r.height),
+                "frame sizes differ"
+            );
+        }
+    }
     let start = Instant::now();
     let table = r.width * r.height <= images::MAX_TABLE_PIXELS;
-    let bands: Vec<(Acc, Option<Images>)> = (0..r.bands())
+    // The frame shown beside the first in the table: the second judged,
+    // or the one the first is judged against.
+    let second = judged.get(1).map(|(img, _)| *img).or(match judged.first() {
+        Some((_, Against::Frame(f))) => Some(*f),
+        _ => None,
+    });
+    type BandResult = (Vec<Acc>, Option<Images>);
+    let bands: Vec<BandResult> = (0..r.bands())
         .into_par_iter()
         .map_init(Band::default, |band, b| {
             let t0 = Instant::now();
             r.band(b, band);
             let t1 = Instant::now();
-            let mut acc = Acc::new();
             let mut img = o
                 .images
                 .then(|| Images::new(r.width, band.rows).with_table(table));
-            compare_band(r, gpu, band, &mut acc, img.as_mut(), o.worst);
-            acc.ref_time = t1 - t0;
-            acc.cmp_time = t1.elapsed();
-            (acc, img)
+            let accs: Vec<Acc> = judged
+                .iter()
+                .enumerate()
+                .map(|(k, (frame, against))| {
+                    let mut acc = Acc::new();
+                    let shown = (k == 0).then_some(()).and(img.as_mut());
+                    let seen = Seen {
+                        images: shown,
+                        second,
+                    };
+                    compare_band(r, frame, *against, band, &mut acc, seen, o.worst);
+                    acc
+                })
+                .collect();
+            let mut accs = accs;
+            if let Some(a) = accs.first_mut() {
+                a.ref_time = t1 - t0;
+                a.cmp_time = t1.elapsed();
+            }
+            (accs, img)
         })
         .collect();
-    let mut acc = Acc::new();
+    let mut totals: Vec<Acc> = judged.iter().map(|_| Acc::new()).collect();
     let mut images = o.images.then(|| Images::new(r.width, 0).with_table(table));
-    for (a, img) in bands {
-        acc = acc.merge(a, o.worst);
+    for (accs, img) in bands {
+        for (t, a) in totals.iter_mut().zip(accs) {
+            *t = std::mem::take(t).merge(a, o.worst);
+        }
         if let (Some(all), Some(i)) = (images.as_mut(), img) {
             all.append(i);
         }
     }
-    let n = acc.channels.max(1) as f64;
-    Comparison {
-        pixels: acc.counts,
-        error: ErrorStats {
-            max_abs: acc.max_abs,
-            mean_abs: acc.sum_abs / n,
-            p99_abs: acc.p99(),
-            rmse: (acc.sum_sq / n).sqrt(),
-            max_ratio: acc.max_ratio,
-        },
-        ulp_histogram: acc
-            .ulps
-            .iter()
-            .enumerate()
-            .map(|(i, n)| (ulp_bucket_label(i), *n))
-            .collect(),
-        worst: acc.worst,
-        images,
-        reference_cpu: acc.ref_time,
-        compare_cpu: acc.cmp_time,
-        wall: start.elapsed(),
+    let wall = start.elapsed();
+    totals
+        .into_iter()
+        .enumerate()
+        .map(|(k, acc)| acc.into_comparison(if k == 0 { images.take() } else { None }, wall))
+        .collect()
+}
+
+impl Acc {
+    fn into_comparison(self, images: Option<Images>, wall: Duration) -> Comparison {
+        let n = self.channels.max(1) as f64;
+        Comparison {
+            pixels: self.counts,
+            error: ErrorStats {
+                max_abs: self.max_abs,
+                mean_abs: self.sum_abs / n,
+                p99_abs: self.p99(),
+                rmse: (self.sum_sq / n).sqrt(),
+                max_ratio: self.max_ratio,
+            },
+            ulp_histogram: self
+                .ulps
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (ulp_bucket_label(i), *n))
+                .collect(),
+            worst: self.worst,
+            images,
+            reference_cpu: self.ref_time,
+            compare_cpu: self.cmp_time,
+            wall,
+        }
     }
+}
+
+/// What a band's comparison draws into and what its table records beside
+/// the judged frame (the second frame's values).
+struct Seen<'a> {
+    images: Option<&'a mut Images>,
+    second: Option<&'a Image>,
+}
+
+/// The value a pixel of another frame stands for: that frame's value,
+/// within twice the bound of the reference's value nearest to it.
+fn frame_alt(alts: &[Alt], v: [f32; 4]) -> Option<Alt> {
+    let nearest = alts.iter().min_by(|a, b| {
+        let d = |x: &Alt| {
+            (0..4)
+                .map(|c| (f64::from(v[c]) - x.value[c]).abs())
+                .fold(0.0, f64::max)
+        };
+        d(a).total_cmp(&d(b))
+    })?;
+    Some(Alt {
+        value: v.map(f64::from),
+        bound: nearest.bound.map(|b| 2.0 * b),
+        ..*nearest
+    })
 }
 
 fn compare_band(
     r: &Reference,
     gpu: &Image,
+    against: Against,
     band: &Band,
     acc: &mut Acc,
-    mut img: Option<&mut Images>,
+    mut seen: Seen,
     worst: usize,
 ) {
+    let mut own = Vec::new();
     for (i, p) in band.pixels.iter().enumerate() {
         let (x, y) = (i as u32 % r.width, band.y0 + i as u32 / r.width);
         let g = gpu.at(x, y);
-        let (class, best) = classify(r, band, p, g, acc);
+        let alts: &[Alt] = match against {
+            Against::Reference => band.alts_of(p),
+            Against::Frame(f) => {
+                own.clear();
+                own.extend(frame_alt(band.alts_of(p), f.at(x, y)));
+                &own
+            }
+        };
+        let (class, best) = classify(r, p, alts, g, acc);
         let ratio = best.map_or(f64::INFINITY, |(_, q)| q);
         let listed = matches!(class, Class::Mismatch | Class::Coverage) || best.is_some();
         if worst > 0 && listed && (acc.worst.len() < worst || ratio > acc.worst_floor) {
@@ -353,7 +461,7 @@ fn compare_band(
                 acc.worst_floor = acc.worst.last().map_or(0.0, |w| w.ratio);
             }
         }
-        if let Some(img) = img.as_deref_mut() {
+        if let Some(img) = seen.images.as_deref_mut() {
             let shown = band
                 .alts_of(p)
                 .first()
@@ -362,7 +470,7 @@ fn compare_band(
             img.put(i, g, shown, r.clear, best.map(|(_, q)| q), class);
             if class != Class::Background {
                 let alt = best.map(|(a, _)| a).or_else(|| band.alts_of(p).first());
-                img.record(i, g, alt, class);
+                img.record(i, g, alt, class, seen.second.map(|s| s.at(x, y)));
             }
         }
     }
@@ -373,8 +481,8 @@ fn compare_band(
 /// closest to, with its ratio.
 fn classify<'a>(
     r: &Reference,
-    band: &'a Band,
     p: &RefPixel,
+    alts: &'a [Alt],
     g: [f32; 4],
     acc: &mut Acc,
 ) -> (Class, Option<(&'a Alt, f64)>) {
@@ -397,12 +505,15 @@ fn classify<'a>(
     if p.hard != 0 {
         c.unstable += 1;
     }
-    let best = band
-        .alts_of(p)
+    let best = alts
         .iter()
         .map(|a| (a, ratio(g, a)))
         .min_by(|a, b| a.1.total_cmp(&b.1));
     if let Some((a, q)) = best.filter(|(_, q)| *q <= 1.0) {
+        if p.hard == 0 && a.bound.contains(&f64::INFINITY) {
+            c.unstable += 1;
+            return (Class::Unstable, best);
+        }
         c.compared += 1;
         // Unstable pixels are counted, not measured: their bound is not a
         // statement about the device.

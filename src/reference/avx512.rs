@@ -398,6 +398,9 @@ impl Arith for Lanes {
     fn anywhere_in(self, lo: f64, hi: f64) -> Self {
         self.each(|x, _| x.anywhere_in(lo, hi))
     }
+    fn inside(self, lo: f64, hi: f64) -> Self {
+        self.each(|x, _| x.inside(lo, hi))
+    }
 }
 
 impl Wide for Lanes {

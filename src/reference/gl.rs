@@ -26,7 +26,7 @@ use crate::scene::values::{SceneValues, Value};
 /// The lights the reference evaluates (branch ids: two per light, of eight).
 pub const GL_LIGHTS: usize = 3;
 
-/// One light's state as the GPU receives it (f32), products included.
+/// One light's state as GL is given it (f32).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GlLightUniform {
     pub position: [f32; 4],
@@ -40,11 +40,23 @@ pub struct GlLightUniform {
     pub specular: [f32; 4],
 }
 
+/// GL's state as it is given (f32). The products a shader reads
+/// (`gl_FrontLightProduct`, `gl_FrontLightModelProduct`) are not inputs:
+/// a GL implementation computes them itself, in f32, so the reference
+/// derives them with the bound of that arithmetic ([`GlFrame::new`]); the
+/// port's host computes them in f64 and rounds once, within that bound.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GlUniforms {
     pub lights: [GlLightUniform; GL_LIGHTS],
-    pub scene_color: [f32; 4],
+    pub material: [[f32; 4]; 4],
+    pub light_model_ambient: [f32; 4],
 }
+
+/// The material's colours in [`GlUniforms::material`].
+const AMBIENT: usize = 0;
+const DIFFUSE: usize = 1;
+const SPECULAR: usize = 2;
+const EMISSION: usize = 3;
 
 fn flat(values: &SceneValues, name: &str) -> Result<Vec<f32>, RefError> {
     let q: crate::scene::quantity::Quantity = name.parse().map_err(RefError::Quantity)?;
@@ -56,10 +68,9 @@ fn flat(values: &SceneValues, name: &str) -> Result<Vec<f32>, RefError> {
 }
 
 impl GlUniforms {
-    /// The state by the same quantities the packer feeds the blocks.
+    /// The state by the same quantities the packer and the GL side read.
     pub fn of(values: &SceneValues) -> Result<GlUniforms, RefError> {
         let field = |f: &str| flat(values, &format!("gl.light_source.{f}"));
-        let product = |f: &str| flat(values, &format!("gl.front_light_product.{f}"));
         let (pos, sd, exp, cut, cos) = (
             field("position")?,
             field("spot_direction")?,
@@ -72,13 +83,9 @@ impl GlUniforms {
             field("linear_attenuation")?,
             field("quadratic_attenuation")?,
         ];
-        let (a, d, s) = (
-            product("ambient")?,
-            product("diffuse")?,
-            product("specular")?,
-        );
+        let (a, d, s) = (field("ambient")?, field("diffuse")?, field("specular")?);
         let v4 = |v: &[f32], i: usize| -> [f32; 4] { std::array::from_fn(|c| v[4 * i + c]) };
-        let scene = flat(values, "gl.front_light_model_product.scene_color")?;
+        let m = |f: &str| flat(values, &format!("material.{f}")).map(|v| v4(&v, 0));
         Ok(GlUniforms {
             lights: std::array::from_fn(|i| GlLightUniform {
                 position: v4(&pos, i),
@@ -91,12 +98,13 @@ impl GlUniforms {
                 diffuse: v4(&d, i),
                 specular: v4(&s, i),
             }),
-            scene_color: std::array::from_fn(|c| scene[c]),
+            material: [m("ambient")?, m("diffuse")?, m("specular")?, m("emissive")?],
+            light_model_ambient: v4(&flat(values, "gl.light_model.ambient")?, 0),
         })
     }
 }
 
-/// One light in `N`.
+/// One light in `N`, its products with the material formed.
 #[derive(Debug, Clone, Copy)]
 pub struct GlLight<N> {
     pub position: V4<N>,
@@ -106,6 +114,7 @@ pub struct GlLight<N> {
     /// `spotCutoff != 180`: the light is a spot.
     pub spot: bool,
     pub attenuation: [N; 3],
+    /// `gl_FrontLightProduct[i]`.
     pub ambient: V4<N>,
     pub diffuse: V4<N>,
     pub specular: V4<N>,
@@ -114,6 +123,7 @@ pub struct GlLight<N> {
 #[derive(Debug, Clone, Copy)]
 pub struct GlFrame<N> {
     pub lights: [GlLight<N>; GL_LIGHTS],
+    /// `gl_FrontLightModelProduct.sceneColor`.
     pub scene_color: V4<N>,
 }
 
@@ -139,8 +149,14 @@ impl<N: Copy> GlFrame<N> {
 }
 
 impl<N: Num> GlFrame<N> {
+    /// The state, with the products GL forms from it (the GLSL 1.20
+    /// specification, section 7.5): `acm * acli` and its kin per light,
+    /// and `ecm + acm * acs`, each operation rounded as an f32 one.
     pub fn new(u: &GlUniforms) -> Self {
         let v4 = |a: [f32; 4]| a.map(N::input);
+        let m = u.material.map(v4);
+        let times = |a: V4<N>, b: V4<N>| -> V4<N> { std::array::from_fn(|c| a[c] * b[c]) };
+        let lma = v4(u.light_model_ambient);
         Self {
             lights: u.lights.map(|l| GlLight {
                 position: v4(l.position),
@@ -149,11 +165,11 @@ impl<N: Num> GlFrame<N> {
                 spot_cos_cutoff: N::input(l.spot_cos_cutoff),
                 spot: l.spot_cutoff != 180.0,
                 attenuation: l.attenuation.map(N::input),
-                ambient: v4(l.ambient),
-                diffuse: v4(l.diffuse),
-                specular: v4(l.specular),
+                ambient: times(m[AMBIENT], v4(l.ambient)),
+                diffuse: times(m[DIFFUSE], v4(l.diffuse)),
+                specular: times(m[SPECULAR], v4(l.specular)),
             }),
-            scene_color: v4(u.scene_color),
+            scene_color: std::array::from_fn(|c| m[EMISSION][c] + m[AMBIENT][c] * lma[c]),
         }
     }
 }

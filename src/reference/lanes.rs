@@ -465,6 +465,9 @@ impl Arith for Lanes {
     fn anywhere_in(self, lo: f64, hi: f64) -> Self {
         Lanes::gather(|i| self.lane(i).anywhere_in(lo, hi))
     }
+    fn inside(self, lo: f64, hi: f64) -> Self {
+        Lanes::gather(|i| self.lane(i).inside(lo, hi))
+    }
 }
 
 #[cfg(test)]

@@ -298,6 +298,13 @@ impl std::fmt::Display for RefError {
     }
 }
 
+/// `x` clamped to [0, 1], as exactly as a device clamps (negation and
+/// `max` round nothing). An input beyond any bound (an f32 overflow) still
+/// gives a value somewhere in the range.
+fn unit_range<N: Num>(x: N) -> N {
+    (-(-x.max(N::constant(0.0))).max(N::constant(-1.0))).inside(0.0, 1.0)
+}
+
 /// Up to four values of a Gouraud vertex (the sides of unsure branches).
 #[derive(Debug, Clone, Copy)]
 struct VertexColours<N> {
@@ -663,12 +670,17 @@ impl<N: Num> Reference<N> {
                             hard: 0,
                         };
                         shade::flag_vectors(e, l, &effects, &mut vctx);
+                        // GL clamps the colours its lighting (or a
+                        // shader's `gl_FrontColor`) gives a vertex to
+                        // [0, 1] before they are interpolated (GL 2.1
+                        // section 2.14.6).
+                        let clamped = effects.gl.is_some();
                         let ctx = lit_all(shade, &effects, &frame, unit, &profile, |c, t| {
                             if out.n == 0 {
                                 out.terms = t;
                             }
                             if (out.n as usize) < 4 {
-                                out.c[out.n as usize] = c;
+                                out.c[out.n as usize] = if clamped { c.map(unit_range) } else { c };
                                 out.n += 1;
                             }
                         });

@@ -204,6 +204,11 @@ pub trait Arith:
     fn anywhere_in(self, _lo: f64, _hi: f64) -> Self {
         self
     }
+    /// A value known to lie in `[lo, hi]` (a clamp's result): its bound
+    /// never reaches past the range, however large the input's was.
+    fn inside(self, _lo: f64, _hi: f64) -> Self {
+        self
+    }
     /// `self > o`.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn gt(self, o: Self) -> Cond<Self::Mask> {
@@ -654,6 +659,10 @@ impl Arith for Bounded {
     fn anywhere_in(self, lo: f64, hi: f64) -> Self {
         let v = self.v.clamp(lo, hi);
         Self::new(v, maxnum(v - lo, hi - v))
+    }
+    fn inside(self, lo: f64, hi: f64) -> Self {
+        let reach = maxnum(self.v - lo, hi - self.v);
+        Self::new(self.v, if self.e > reach { reach } else { self.e })
     }
     fn acos(self, p: &Profile) -> Self {
         let x = self.v;
