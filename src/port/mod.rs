@@ -38,8 +38,8 @@ use crate::diag::Diagnostic;
 use crate::source::SourceFile;
 use crate::Stage;
 pub use model::{
-    gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
-    PortedTexture, PortedVar, Rewrite,
+    gathered_block_name, BlockId, LinkPlan, PortFault, PortOptions, Ported, PortedBlock,
+    PortedMember, PortedTexture, PortedVar, Rewrite,
 };
 pub use plan::{plan_program, plan_standalone, sampler_key, texture_key};
 pub use rewrite::port;

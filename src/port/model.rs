@@ -19,6 +19,9 @@ pub struct PortOptions {
     /// Include path and predefined macros of the preprocessor, which runs
     /// before the port.
     pub preprocess: crate::preprocess::Options,
+    /// A deliberate fault, for the tests that prove `check` catches one.
+    #[doc(hidden)]
+    pub fault: Option<PortFault>,
 }
 
 impl Default for PortOptions {
@@ -26,8 +29,19 @@ impl Default for PortOptions {
         Self {
             flatten_io_blocks: true,
             preprocess: Default::default(),
+            fault: None,
         }
     }
+}
+
+/// A wrong rewrite the port can be told to make, so that a test can show
+/// the oracles see it.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PortFault {
+    /// A `float` element of a split per-light array (`gl_LightSource[i]
+    /// .spotExponent` stored in a `vec4`) is read one component over: `.y`.
+    ShiftSplitElement,
 }
 
 /// Bindings and varying locations shared by the stages of one program.

@@ -7,8 +7,8 @@ use std::ops::Range;
 use super::edit::{Editor, Piece};
 use super::fixed;
 use super::model::{
-    gathered_block_name, BlockId, LinkPlan, PortOptions, Ported, PortedBlock, PortedMember,
-    PortedTexture, PortedVar, Rewrite,
+    gathered_block_name, BlockId, LinkPlan, PortFault, PortOptions, Ported, PortedBlock,
+    PortedMember, PortedTexture, PortedVar, Rewrite,
 };
 use super::plan::{self, FreeNumbers};
 use super::scan::{self, Direction, Packing, Scanned, Use};
@@ -1563,6 +1563,20 @@ impl Porter<'_> {
                 qualifiers: Vec::new(),
                 source: self.loc(at..at + 2),
             };
+            if self.stage == Stage::Vertex && key == "gl_FrontColor" {
+                // GL 2.1 (section 2.15.4, applying 2.14.6) clamps a vertex
+                // shader's colours to [0, 1] before they are interpolated
+                // (in 3.0 and later's compatibility profile, while
+                // GL_CLAMP_VERTEX_COLOR is TRUE, as it starts).
+                self.epilogue
+                    .push(format!("{name} = clamp({name}, 0.0, 1.0);"));
+                self.log(
+                    at,
+                    "`gl_FrontColor` clamped to [0, 1] after `main`, as GL clamps a vertex \
+                     shader's colours"
+                        .to_string(),
+                );
+            }
             match self.stage {
                 Stage::Vertex => self.outputs.push(var),
                 Stage::Fragment => self.inputs.push(var),
@@ -1640,7 +1654,11 @@ impl Porter<'_> {
                     };
                     // The index is copied, not re-typed, so that a rewrite
                     // inside it (another light's member) applies there.
-                    let x = if *ty == "float" { ".x" } else { "" };
+                    let x = match (*ty, self.opts.fault) {
+                        ("float", Some(PortFault::ShiftSplitElement)) => ".y",
+                        ("float", _) => ".x",
+                        _ => "",
+                    };
                     self.ed.replace_with(
                         range.clone(),
                         vec![

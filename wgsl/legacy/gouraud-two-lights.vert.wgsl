@@ -194,7 +194,7 @@ fn glLighting(n_2: vec3<f32>, e_2: vec3<f32>) -> vec4<f32> {
     return _e68;
 }
 
-fn main_1() {
+fn main_ported() {
     var n_4: vec3<f32>;
     var e_4: vec3<f32>;
 
@@ -211,6 +211,13 @@ fn main_1() {
     let _e60 = fixedFunction;
     let _e62 = Vertex_1;
     gl_Position = (_e60.modelViewProjectionMatrix * _e62);
+    return;
+}
+
+fn main_1() {
+    main_ported();
+    let _e43 = FrontColor;
+    FrontColor = clamp(_e43, vec4(0f), vec4(1f));
     return;
 }
 
