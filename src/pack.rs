@@ -141,35 +141,14 @@ pub fn pack_block(
             ));
             continue;
         };
-        // A loose uniform's initializer is its value until a source is given.
-        let initial = m.default.as_ref().map(|d| match d.as_slice() {
-            [x] => UniformSource::Number(*x),
-            v => UniformSource::Vector(v.to_vec()),
-        });
-        let Some(source) = sources.get(&key).or(initial.as_ref()) else {
-            errors.push(
-                Diagnostic::error(
-                    crate::diag::Code::PackNoSource,
-                    format!(
-                        "uniform `{key}` \
-                    has no source"
-                    ),
-                    m.location.clone(),
-                )
-                .with_note(match suggest(&m.name, &m.ty) {
-                    Some(q) => format!(
-                        "declare one in the manifest's or the scene's `uniforms`, perhaps \
-                         \"{key}\" = \"{q}\""
-                    ),
-                    None => format!(
-                        "declare one in the manifest's or the scene's `uniforms`: a scene \
-                         quantity or a constant (\"{key}\" = [..])"
-                    ),
-                }),
-            );
-            continue;
+        let source = match source_of(&key, m, sources) {
+            Ok(s) => s,
+            Err(d) => {
+                errors.push(d);
+                continue;
+            }
         };
-        let result = resolve(source, values).and_then(|v| {
+        let result = resolve(&source, values).and_then(|v| {
             write(
                 &mut buf,
                 ir.offset as usize,
@@ -191,6 +170,106 @@ pub fn pack_block(
     } else {
         Err(errors)
     }
+}
+
+/// Where a member's value comes from: its key's source, else a loose
+/// uniform's initializer (GL's value until the application writes one),
+/// else an error naming it, with a likely source.
+fn source_of(
+    key: &str,
+    m: &crate::reflect::MemberReflection,
+    sources: &BTreeMap<String, UniformSource>,
+) -> Result<UniformSource, Diagnostic> {
+    let initial = m.default.as_ref().map(|d| match d.as_slice() {
+        [x] => UniformSource::Number(*x),
+        v => UniformSource::Vector(v.to_vec()),
+    });
+    sources.get(key).cloned().or(initial).ok_or_else(|| {
+        Diagnostic::error(
+            crate::diag::Code::PackNoSource,
+            format!("uniform `{key}` has no source"),
+            m.location.clone(),
+        )
+        .with_note(match suggest(&m.name, &m.ty) {
+            Some(q) => format!(
+                "declare one in the manifest's or the scene's `uniforms`, perhaps \
+                 \"{key}\" = \"{q}\""
+            ),
+            None => format!(
+                "declare one in the manifest's or the scene's `uniforms`: a scene \
+                 quantity or a constant (\"{key}\" = [..])"
+            ),
+        })
+    })
+}
+
+/// Every member of a block with its value, by its key (`Block.member`),
+/// flat as the member's type holds it (a matrix column by column, its
+/// declared rows each; an array element by element): the values the
+/// packer writes, for another implementation (the OpenGL oracle) to
+/// write at its own offsets.
+pub fn member_values(
+    block: &BlockReflection,
+    sources: &BTreeMap<String, UniformSource>,
+    values: Option<&SceneValues>,
+) -> Result<Vec<(String, Vec<f64>)>, Vec<Diagnostic>> {
+    let mut out = Vec::new();
+    let mut errors = Vec::new();
+    for m in &block.members {
+        let key = format!("{}.{}", block.id.name, m.name);
+        let flat = source_of(&key, m, sources).and_then(|s| {
+            resolve(&s, values)
+                .and_then(|v| flatten(&m.ty, &v))
+                .map_err(|e| {
+                    Diagnostic::error(
+                        crate::diag::Code::PackValue,
+                        format!("uniform `{key}`: {e}"),
+                        m.location.clone(),
+                    )
+                })
+        });
+        match flat {
+            Ok(v) => out.push((key, v)),
+            Err(d) => errors.push(d),
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
+}
+
+/// A value flat as `ty` holds it (what [`write`] writes, in its order).
+fn flatten(ty: &GlslType, v: &Value) -> Result<Vec<f64>, String> {
+    Ok(match (ty, v) {
+        (GlslType::Scalar { .. }, Value::Scalar(x)) => vec![*x],
+        (GlslType::Scalar { .. }, Value::Vector(v)) if v.len() == 1 => v.clone(),
+        (GlslType::Vector { size, .. }, Value::Vector(v)) if v.len() >= *size as usize => {
+            v[..*size as usize].to_vec()
+        }
+        (GlslType::Matrix { columns, rows, .. }, Value::Matrix(cols))
+            if cols.len() >= *columns as usize
+                && cols.iter().all(|c| c.len() >= *rows as usize) =>
+        {
+            cols.iter()
+                .take(*columns as usize)
+                .flat_map(|c| c[..*rows as usize].to_vec())
+                .collect()
+        }
+        (
+            GlslType::Array {
+                element,
+                len: Some(n),
+            },
+            Value::Vector(v),
+        ) if matches!(**element, GlslType::Scalar { .. } | GlslType::Vector { .. })
+            && v.len() == *n as usize * element.components() =>
+        {
+            v.clone()
+        }
+        (t, v) => return Err(format!("cannot write {} into a `{t}`", describe(v))),
+    })
 }
 
 /// The scene quantity a uniform is likely fed from, by its name and type

@@ -68,6 +68,12 @@ macro_rules! codes {
 codes! {
     CheckReference = "check::reference", Input;
     CheckUnverified = "check::unverified", Check;
+    GlCompile = "gl::compile", Check;
+    GlCrash = "gl::crash", Check;
+    GlDebug = "gl::debug", Check;
+    GlInput = "gl::input", Check;
+    GlLink = "gl::link", Check;
+    GlUnavailable = "gl::unavailable", Check;
     GpuRender = "gpu::render", Gpu;
     InputIo = "input::io", Input;
     InputManifest = "input::manifest", Input;

@@ -58,6 +58,11 @@ pub struct Context {
     /// glow does not have.
     pub(super) clip_control: unsafe extern "system" fn(u32, u32),
     pub(super) provoking_vertex: unsafe extern "system" fn(u32),
+    /// `glGetProgramInterfaceiv` and `glGetProgramResourceiv` (4.3), which
+    /// glow's wrapper of the latter reads back empty.
+    pub(super) program_interface: unsafe extern "system" fn(u32, u32, u32, *mut i32),
+    pub(super) program_resource:
+        unsafe extern "system" fn(u32, u32, u32, i32, *const u32, i32, *mut i32, *mut i32),
     pub version: String,
     pub renderer: String,
     /// Kept alive with the context (dropping them would unload EGL), and
@@ -146,9 +151,11 @@ impl Context {
                 Ok(p)
             }
         };
-        // SAFETY: non-null proc addresses of glClipControl(GLenum, GLenum)
-        // and glProvokingVertex(GLenum).
-        let (clip_control, provoking_vertex) = unsafe {
+        // SAFETY: non-null proc addresses of glClipControl(GLenum, GLenum),
+        // glProvokingVertex(GLenum), glGetProgramInterfaceiv(GLuint,
+        // GLenum, GLenum, GLint*) and glGetProgramResourceiv(GLuint, GLenum,
+        // GLuint, GLsizei, const GLenum*, GLsizei, GLsizei*, GLint*).
+        let (clip_control, provoking_vertex, program_interface, program_resource) = unsafe {
             (
                 std::mem::transmute::<*const c_void, unsafe extern "system" fn(u32, u32)>(
                     required("glClipControl")?,
@@ -156,6 +163,23 @@ impl Context {
                 std::mem::transmute::<*const c_void, unsafe extern "system" fn(u32)>(required(
                     "glProvokingVertex",
                 )?),
+                std::mem::transmute::<
+                    *const c_void,
+                    unsafe extern "system" fn(u32, u32, u32, *mut i32),
+                >(required("glGetProgramInterfaceiv")?),
+                std::mem::transmute::<
+                    *const c_void,
+                    unsafe extern "system" fn(
+                        u32,
+                        u32,
+                        u32,
+                        i32,
+                        *const u32,
+                        i32,
+                        *mut i32,
+                        *mut i32,
+                    ),
+                >(required("glGetProgramResourceiv")?),
             )
         };
         use glow::HasContext;
@@ -171,6 +195,8 @@ impl Context {
             compat,
             clip_control,
             provoking_vertex,
+            program_interface,
+            program_resource,
             version,
             renderer,
             egl,

@@ -175,6 +175,9 @@ unsafe fn draw_with(
         .map_err(|e| fail("glGenVertexArrays", e))?;
     made.vertex_array = Some(vao);
     gl.bind_vertex_array(Some(vao));
+    // The target first: making it binds a texture to unit 0, where the
+    // program's first sampler then goes.
+    target(gl, d.width, d.height, made)?;
     set_attributes(ctx, program, &d.attributes, frame, made)?;
     set_uniforms(gl, program, d, frame, made)?;
     set_textures(gl, program, &d.textures, frame, made)?;
@@ -183,7 +186,9 @@ unsafe fn draw_with(
     gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices));
     let bytes: Vec<u8> = d.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
     gl.buffer_data_u8_slice(glow::ELEMENT_ARRAY_BUFFER, &bytes, glow::STATIC_DRAW);
-    target(gl, d.width, d.height, made)?;
+    frame.written = output_components(ctx, program);
+    let w = frame.written;
+    gl.color_mask(w > 0, w > 1, w > 2, w > 3);
     (ctx.clip_control)(UPPER_LEFT, ZERO_TO_ONE);
     (ctx.provoking_vertex)(FIRST_VERTEX_CONVENTION);
     gl.viewport(0, 0, d.width as i32, d.height as i32);
@@ -194,13 +199,17 @@ unsafe fn draw_with(
     let c = d.clear.map(|x| x as f32);
     gl.clear_color(c[0], c[1], c[2], c[3]);
     gl.clear_depth_f32(1.0);
+    // The clear writes every channel (the mask applies to clears too).
+    gl.color_mask(true, true, true, true);
     gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+    gl.color_mask(w > 0, w > 1, w > 2, w > 3);
     gl.draw_elements(
         glow::TRIANGLES,
         d.indices.len() as i32,
         glow::UNSIGNED_INT,
         0,
     );
+    gl.color_mask(true, true, true, true);
     let mut raw = vec![0u8; d.width as usize * d.height as usize * 16];
     gl.read_pixels(
         0,
@@ -219,6 +228,43 @@ unsafe fn draw_with(
         })
         .collect();
     Ok(())
+}
+
+/// The components of the program's output at location 0 (4 for a
+/// built-in `gl_FragColor`, which is no program resource, or where GL
+/// reports none).
+unsafe fn output_components(ctx: &Context, program: glow::Program) -> u32 {
+    const PROGRAM_OUTPUT: u32 = 0x92E4;
+    const ACTIVE_RESOURCES: u32 = 0x92F5;
+    const TYPE: u32 = 0x92FA;
+    const LOCATION: u32 = 0x930E;
+    let id = program.0.get();
+    let mut count = 0;
+    (ctx.program_interface)(id, PROGRAM_OUTPUT, ACTIVE_RESOURCES, &mut count);
+    for i in 0..count.max(0) as u32 {
+        let props = [TYPE, LOCATION];
+        let mut v = [0i32; 2];
+        let mut n = 0;
+        (ctx.program_resource)(
+            id,
+            PROGRAM_OUTPUT,
+            i,
+            2,
+            props.as_ptr(),
+            2,
+            &mut n,
+            v.as_mut_ptr(),
+        );
+        if n == 2 && v[1] == 0 {
+            return match v[0] as u32 {
+                glow::FLOAT | glow::INT | glow::UNSIGNED_INT => 1,
+                glow::FLOAT_VEC2 | glow::INT_VEC2 | glow::UNSIGNED_INT_VEC2 => 2,
+                glow::FLOAT_VEC3 | glow::INT_VEC3 | glow::UNSIGNED_INT_VEC3 => 3,
+                _ => 4,
+            };
+        }
+    }
+    4
 }
 
 /// The colour and depth targets, bound.

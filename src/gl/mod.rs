@@ -35,6 +35,11 @@ pub use log::{parse_log, Level, LogLine};
 pub use source::{compose, Composed};
 pub use worker::{worker_main, Worker, WORKER_COMMAND};
 
+/// What the oracle needs of a machine, for the message where it lacks it.
+pub const NEEDS: &str = "the OpenGL oracle needs an OpenGL 4.5 context through EGL's surfaceless \
+    platform: on Debian, Mesa's `libegl1 libegl-mesa0 libgl1-mesa-dri` (scripts/setup.sh \
+    installs them)";
+
 /// Why the GL side drew nothing.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GlError {
@@ -217,6 +222,10 @@ pub struct GlFrame {
     pub unset: Vec<String>,
     /// Row 0 the top row; empty when nothing was drawn.
     pub pixels: Vec<[f32; 4]>,
+    /// How many channels the program's colour output (location 0) has
+    /// (`out vec3` writes 3): the others are masked, keeping the clear
+    /// colour, since GL leaves them undefined.
+    pub written: u32,
     pub width: u32,
     pub height: u32,
     /// The draw and read-back, in milliseconds (the program's compile and

@@ -2,6 +2,8 @@
 //! translated, its uniform blocks packed by member name, its mesh bound to
 //! the vertex inputs by name, and the draw handed to the GPU runner.
 
+pub mod gl;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -200,6 +202,22 @@ pub struct Faults {
     pub misplace: Option<(String, i64)>,
 }
 
+/// The name a program's pipeline is cached under: its own, and a digest
+/// of the GLSL handed to naga, so that a program ported otherwise (a
+/// test's fault) never reuses another port's pipeline.
+fn pipeline_name(program: &ReadyProgram) -> String {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    program.vertex.ported.text.hash(&mut h);
+    program.fragment.ported.text.hash(&mut h);
+    format!(
+        "program|{}|{}|{:016x}",
+        program.dir.display(),
+        program.spec.name,
+        h.finish()
+    )
+}
+
 pub fn prepare(path: &Path) -> Result<PreparedScene, Vec<Diagnostic>> {
     prepare_with(path, &Faults::default())
 }
@@ -284,12 +302,7 @@ pub fn prepare_as(
         point_viewports: Vec::new(),
         depth_test: true,
         entry_points: [ENTRY_POINT.to_string(), ENTRY_POINT.to_string()],
-        pipeline: Some(format!(
-            "program|{}|{}|flatten={}",
-            program.dir.display(),
-            program.spec.name,
-            faults.port.flatten_io_blocks
-        )),
+        pipeline: Some(pipeline_name(&program)),
     };
     Ok(PreparedScene {
         scene,

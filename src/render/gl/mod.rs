@@ -1,0 +1,309 @@
+//! A scene as the OpenGL oracle draws it: the program's original shaders
+//! as written (only `#include` expanded), the same mesh, and every input
+//! from the scene's own values by the manifest's keys, the same quantities
+//! the port's packer reads; the GL side then sets each through GL's own
+//! interface ([`crate::gl`]). What the port made of the shaders (its
+//! blocks, bindings, locations, packing) is not used: that is what the
+//! oracle checks.
+
+use crate::diag::{Code, Diagnostic, Location};
+use crate::gl::{self, Attribute, Composed, FixedState, GlDraw, GlLight, GlMaterial, GlProfile};
+use crate::scene::quantity::{GlState, Quantity};
+use crate::scene::texture::{Filter, Wrap};
+use crate::scene::values::Value;
+
+use super::PreparedScene;
+
+mod varyings;
+
+/// What the GL side draws, and what it says of the draw's making.
+pub struct GlRequest {
+    pub draw: GlDraw,
+    /// The composed vertex and fragment shaders (their files, to place
+    /// GL's messages).
+    pub composed: [Composed; 2],
+    /// Warnings: what the GL side changed (the manifest's `varyings`).
+    pub notes: Vec<Diagnostic>,
+}
+
+/// The profile a shader's `#version` asks for: compatibility below 1.50
+/// (and without a `#version`, 1.10) or for `... compatibility`, else core.
+pub fn profile_of(text: &str) -> GlProfile {
+    let version = text
+        .lines()
+        .map(str::trim)
+        .find(|l| l.starts_with('#') && l[1..].trim_start().starts_with("version"));
+    let Some(line) = version else {
+        return GlProfile::Compatibility;
+    };
+    let words: Vec<&str> = line[1..].split_whitespace().skip(1).collect();
+    let number: u32 = words.first().and_then(|w| w.parse().ok()).unwrap_or(110);
+    if number < 150 || words.get(1) == Some(&"compatibility") {
+        GlProfile::Compatibility
+    } else {
+        GlProfile::Core
+    }
+}
+
+/// The draw of `p` on GL.
+pub fn gl_draw(
+    p: &PreparedScene,
+    opts: &crate::preprocess::Options,
+) -> Result<GlRequest, Vec<Diagnostic>> {
+    let ready = &p.program;
+    let compose = |path: &std::path::Path| {
+        gl::compose(path, opts).map_err(|(file, line, e)| {
+            let at = crate::source::SourceFile::read(&file)
+                .ok()
+                .and_then(|src| line_location(&src, line))
+                .unwrap_or_else(|| Location::file(file.display().to_string()));
+            vec![Diagnostic::error(Code::PreprocessInclude, e, at)]
+        })
+    };
+    let vertex = compose(&ready.vertex.ported.source.path)?;
+    let mut fragment = compose(&ready.fragment.ported.source.path)?;
+    let fragment_file = Location::file(ready.fragment.ported.source.path.display().to_string());
+    let mut notes = Vec::new();
+    if !ready.spec.varyings.is_empty() {
+        let (text, said) = varyings::connect(&vertex.text, &fragment.text, &ready.spec.varyings)
+            .map_err(|e| vec![Diagnostic::error(Code::GlInput, e, fragment_file.clone())])?;
+        fragment.text = text;
+        notes.extend(
+            said.into_iter()
+                .map(|m| Diagnostic::warning(Code::GlInput, m, fragment_file.clone())),
+        );
+    }
+    let profile = match (profile_of(&vertex.text), profile_of(&fragment.text)) {
+        (GlProfile::Core, GlProfile::Core) => GlProfile::Core,
+        _ => GlProfile::Compatibility,
+    };
+    let mut values = std::collections::BTreeMap::new();
+    let mut sources = ready.sources.clone();
+    sources.extend(p.scene.uniforms.clone());
+    let mut errors = Vec::new();
+    for b in ready
+        .vertex
+        .reflection
+        .blocks
+        .iter()
+        .chain(&ready.fragment.reflection.blocks)
+    {
+        match crate::pack::member_values(b, &sources, Some(&p.values)) {
+            Ok(v) => values.extend(v),
+            Err(d) => errors.extend(d),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let mut attributes = Vec::new();
+    for input in &ready.vertex.reflection.inputs {
+        let attr = ready
+            .attributes
+            .get(&input.name)
+            .cloned()
+            .unwrap_or_else(|| input.name.clone());
+        if let Ok(v) = crate::scene::attributes::values(&p.mesh, &attr) {
+            attributes.push(Attribute {
+                name: input.name.clone(),
+                data: v.iter().flatten().map(|x| *x as f32).collect(),
+            });
+        }
+    }
+    let textures = p
+        .draw
+        .textures
+        .iter()
+        .map(|t| gl::Texture {
+            sampler: t.image.sampler.clone(),
+            width: t.image.width,
+            height: t.image.height,
+            texels: t.image.texels.clone(),
+            linear: t.image.filter == Filter::Linear,
+            wrap: match t.image.wrap {
+                Wrap::Repeat => 0x2901,
+                Wrap::ClampToEdge => 0x812F,
+                Wrap::MirrorRepeat => 0x8370,
+            },
+        })
+        .collect();
+    let fixed = (profile == GlProfile::Compatibility).then(|| fixed_state(p));
+    let draw = GlDraw {
+        profile: Some(profile),
+        vertex: vertex.text.clone(),
+        fragment: fragment.text.clone(),
+        attributes,
+        indices: p.mesh.indices.clone(),
+        values,
+        fixed,
+        textures,
+        width: p.scene.width(),
+        height: p.scene.height(),
+        clear: p.scene.image.background,
+    };
+    Ok(GlRequest {
+        draw,
+        composed: [vertex, fragment],
+        notes,
+    })
+}
+
+/// GL's compile and link logs, debug output, errors and unset inputs of a
+/// frame, as diagnostics at the user's files and lines: none is dropped.
+/// A compile or link error, or an input GL has that the draw gave no
+/// value, is an error; warnings stay warnings; debug output and
+/// `glGetError` are warnings.
+pub fn frame_diagnostics(frame: &gl::GlFrame, composed: &[Composed; 2]) -> Vec<Diagnostic> {
+    use crate::diag::Severity;
+    use crate::gl::{parse_log, Level};
+    let mut out = Vec::new();
+    let severity = |l: Level| match l {
+        Level::Error => Severity::Error,
+        Level::Warning => Severity::Warning,
+        Level::Note => Severity::Note,
+    };
+    let file_of = |c: &Composed, string: Option<usize>| {
+        c.files
+            .get(string.unwrap_or(0))
+            .or(c.files.first())
+            .cloned()
+            .unwrap_or_default()
+    };
+    for (log, c) in [
+        (&frame.vertex_log, &composed[0]),
+        (&frame.fragment_log, &composed[1]),
+    ] {
+        for l in parse_log(log) {
+            let file = file_of(c, l.string);
+            let at = crate::source::SourceFile::read(&file)
+                .ok()
+                .and_then(|src| l.line.and_then(|n| line_location(&src, n)))
+                .unwrap_or_else(|| Location::file(file.display().to_string()));
+            out.push(Diagnostic::new(
+                severity(l.level),
+                Code::GlCompile,
+                format!("OpenGL: {}", l.message),
+                at,
+            ));
+        }
+    }
+    let program = Location::file(file_of(&composed[1], None).display().to_string());
+    for l in parse_log(&frame.link_log) {
+        out.push(Diagnostic::new(
+            severity(l.level),
+            Code::GlLink,
+            format!("OpenGL's link: {}", l.message),
+            program.clone(),
+        ));
+    }
+    if !frame.linked && !out.iter().any(|d| d.is_error()) {
+        out.push(Diagnostic::error(
+            Code::GlLink,
+            "OpenGL refuses the program (its log says nothing more)",
+            program.clone(),
+        ));
+    }
+    for m in &frame.messages {
+        out.push(Diagnostic::warning(
+            Code::GlDebug,
+            format!("OpenGL: {m}"),
+            program.clone(),
+        ));
+    }
+    for u in &frame.unset {
+        out.push(Diagnostic::error(
+            Code::GlInput,
+            format!("OpenGL's program has `{u}`, which the scene gives no value"),
+            program.clone(),
+        ));
+    }
+    out
+}
+
+/// The location of a 1-based line of a file.
+fn line_location(src: &crate::source::SourceFile, line: usize) -> Option<Location> {
+    if line == 0 {
+        return None;
+    }
+    let start: usize = src
+        .text
+        .split_inclusive('\n')
+        .take(line - 1)
+        .map(str::len)
+        .sum();
+    let len = src.text[start.min(src.text.len())..]
+        .find('\n')
+        .unwrap_or(src.text.len() - start.min(src.text.len()));
+    Some(Location::new(src, start..start + len))
+}
+
+fn f32s<const N: usize>(v: &[f64]) -> [f32; N] {
+    std::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0) as f32)
+}
+
+/// GL 2.1's state from the scene's values: the matrices the shader's
+/// `gl_ModelViewMatrix` and `gl_ProjectionMatrix` read, and GL's stored
+/// lights, material and light model (the quantities `gl.*` of the port's
+/// blocks).
+fn fixed_state(p: &PreparedScene) -> FixedState {
+    let v = &p.values;
+    let matrix = |q: Quantity| match v.quantity(&q) {
+        Ok(Value::Matrix(cols)) => {
+            let flat: Vec<f64> = cols.iter().flatten().copied().collect();
+            f32s::<16>(&flat)
+        }
+        _ => f32s::<16>(&[]),
+    };
+    let lights = (0..crate::scene::values::GL_MAX_LIGHTS)
+        .map(|i| {
+            let l = v.gl_light(i);
+            GlLight {
+                ambient: f32s(&l[0]),
+                diffuse: f32s(&l[1]),
+                specular: f32s(&l[2]),
+                position: f32s(&l[3]),
+                spot_direction: f32s(&l[5]),
+                spot_exponent: l[6][0] as f32,
+                spot_cutoff: l[7][0] as f32,
+                attenuation: [l[9][0] as f32, l[10][0] as f32, l[11][0] as f32],
+            }
+        })
+        .collect();
+    let m = &v.material;
+    let ambient = match v.quantity(&Quantity::Gl(GlState::LightModelAmbient)) {
+        Ok(Value::Vector(a)) => f32s(&a),
+        _ => [0.2, 0.2, 0.2, 1.0],
+    };
+    FixedState {
+        modelview: matrix(Quantity::ViewModel),
+        projection: matrix(Quantity::Projection),
+        lights,
+        material: GlMaterial {
+            ambient: f32s(&m.ambient),
+            diffuse: f32s(&m.diffuse),
+            specular: f32s(&m.specular),
+            emission: f32s(&m.emissive),
+            shininess: *m.shininess.get_ref() as f32,
+        },
+        light_model_ambient: ambient,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_profile_follows_the_version() {
+        assert_eq!(profile_of("void main() {}"), GlProfile::Compatibility);
+        assert_eq!(profile_of("#version 120\n"), GlProfile::Compatibility);
+        assert_eq!(profile_of("// x\n#version 140\n"), GlProfile::Compatibility);
+        assert_eq!(profile_of("#version 150\n"), GlProfile::Core);
+        assert_eq!(profile_of("#version 330 core\n"), GlProfile::Core);
+        assert_eq!(
+            profile_of("#version 330 compatibility\n"),
+            GlProfile::Compatibility
+        );
+        assert_eq!(profile_of("  #  version 420\n"), GlProfile::Core);
+    }
+}
