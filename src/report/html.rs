@@ -75,6 +75,9 @@ fn summary_table(out: &mut String, results: &[&CheckResult]) {
         "gpu ms",
         "reference ms",
         "effects",
+        "OpenGL mismatched",
+        "OpenGL vs port",
+        "OpenGL ms",
     ]
     .iter()
     .enumerate()
@@ -90,7 +93,8 @@ fn summary_table(out: &mut String, results: &[&CheckResult]) {
             "<tr class=\"result {v}\" data-id=\"{id}\"><td>{}</td><td>\
              <a href=\"#r-{id}\">{}</a></td><td class=\"verdict\">{v}</td>\
              <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3e}</td>\
-             <td>{:.3}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td></tr>",
+             <td>{:.3}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{}</td></tr>",
             esc(&r.program),
             esc(&r.scene),
             p.compared,
@@ -104,10 +108,22 @@ fn summary_table(out: &mut String, results: &[&CheckResult]) {
             r.timings_ms.gpu,
             r.timings_ms.reference,
             esc(&r.effects.join(" ")),
+            gl_cell(r, |g| g.pixels.as_ref().map(|p| p.mismatched.to_string())),
+            gl_cell(r, |g| g
+                .versus_port
+                .as_ref()
+                .map(|d| format!("{:.2e}", d.max_abs))),
+            gl_cell(r, |g| g.drew.then(|| format!("{:.2}", r.timings_ms.gl))),
             v = verdict(r.verdict),
         );
     }
     out.push_str("</tbody></table>");
+}
+
+/// A summary cell of OpenGL's side: `-` where it did not run or has no
+/// such number.
+fn gl_cell(r: &CheckResult, f: impl Fn(&crate::check::GlSide) -> Option<String>) -> String {
+    r.gl.as_ref().and_then(f).unwrap_or_else(|| "-".into())
 }
 
 fn fmt4(v: &[f64; 4]) -> String {
@@ -132,7 +148,8 @@ fn result_section(out: &mut String, r: &CheckResult) {
     );
     if !r.images.is_empty() {
         out.push_str("<div class=\"images\">");
-        for name in ["gpu", "reference", "heatmap", "mask"] {
+        let shown = ["gpu", "gl", "reference", "heatmap", "mask"];
+        for name in shown.iter().filter(|n| r.images.contains_key(**n)) {
             let _ = write!(
                 out,
                 "<figure><div class=\"frame\"><img class=\"px\" data-kind=\"{name}\" \
@@ -143,16 +160,111 @@ fn result_section(out: &mut String, r: &CheckResult) {
         out.push_str(
             "</div><pre class=\"pixel\">click a pixel of an image to see its values</pre>",
         );
-        let _ = write!(out, "<script src=\"{id}/pixels.js\"></script>");
+        if r.images.contains_key("pixels") {
+            let _ = write!(out, "<script src=\"{id}/pixels.js\"></script>");
+        }
     }
-    if !r.worst.is_empty() {
-        out.push_str(
-            "<h3>worst pixels</h3><table \
-            class=\"worst\"><thead><tr><th>pixel</th><th>class</th><th>gpu</th>\
-                <th>reference</th><th>difference</th><th>bound</th><th>error/bound</th>\
+    let judge = if r.oracles == [crate::check::Oracle::Gl] {
+        "gl"
+    } else {
+        "reference"
+    };
+    worst_table(out, &id, "worst pixels", ["gpu", judge], &r.worst);
+    if let Some(g) = &r.gl {
+        gl_section(out, &id, g);
+    }
+    layout_tables(out, r);
+    if !r.diagnostics.is_empty() {
+        let _ = write!(
+            out,
+            "<h3>diagnostics</h3><pre class=\"diagnostics\">{}</pre>",
+            esc(&super::render_diagnostics(&r.diagnostics))
+        );
+    }
+    out.push_str("</section>");
+}
+
+/// OpenGL's side: its context, how its frame compares, its logs.
+fn gl_section(out: &mut String, id: &str, g: &crate::check::GlSide) {
+    let _ = write!(
+        out,
+        "<h3>OpenGL</h3><p>{} ({}), {} profile; {}",
+        esc(&g.version),
+        esc(&g.renderer),
+        g.profile.map_or("-", |p| match p {
+            crate::gl::GlProfile::Core => "core",
+            crate::gl::GlProfile::Compatibility => "compatibility",
+        }),
+        if g.drew {
+            "drew the original program"
+        } else {
+            "drew nothing"
+        }
+    );
+    if let Some(p) = &g.pixels {
+        let _ = write!(
+            out,
+            "; against the reference: {} mismatched of {} compared (edge {}, ambiguous {}, \
+             unstable {})",
+            p.mismatched, p.compared, p.edge, p.ambiguous, p.unstable
+        );
+    }
+    if let Some(d) = &g.versus_port {
+        let _ = write!(
+            out,
+            "; against the port: {} of {} covered pixels differ, by at most {:.3e} (mean \
+             {:.3e})",
+            d.differing, d.covered, d.max_abs, d.mean_abs
+        );
+    }
+    if g.written < 4 {
+        let _ = write!(
+            out,
+            "; the original writes {} channels of its colour, the others are the port's",
+            g.written
+        );
+    }
+    out.push_str(".</p>");
+    worst_table(
+        out,
+        id,
+        "OpenGL's worst pixels",
+        ["gl", "reference"],
+        &g.worst,
+    );
+    for (name, log) in [
+        ("vertex", &g.logs.vertex),
+        ("fragment", &g.logs.fragment),
+        ("link", &g.logs.link),
+    ] {
+        if !log.trim().is_empty() {
+            let _ = write!(
+                out,
+                "<h4>OpenGL's {name} log</h4><pre class=\"diagnostics\">{}</pre>",
+                esc(log)
+            );
+        }
+    }
+}
+
+/// A table of listed pixels: `judged` names the frame whose values they
+/// are, `against` what judged them.
+fn worst_table(
+    out: &mut String,
+    id: &str,
+    title: &str,
+    [judged, against]: [&str; 2],
+    worst: &[crate::compare::WorstPixel],
+) {
+    if !worst.is_empty() {
+        let _ = write!(
+            out,
+            "<h3>{title}</h3><table \
+            class=\"worst\"><thead><tr><th>pixel</th><th>class</th><th>{judged}</th>\
+                <th>{against}</th><th>difference</th><th>bound</th><th>error/bound</th>\
                 <th>n.l</th><th>n.h</th><th>spot</th></tr></thead><tbody>",
         );
-        for w in &r.worst {
+        for w in worst {
             let f = |v: &Option<[f64; 4]>| v.as_ref().map_or("-".to_string(), fmt4);
             let t = w.terms.unwrap_or_default();
             let _ = write!(
@@ -177,6 +289,10 @@ fn result_section(out: &mut String, r: &CheckResult) {
         }
         out.push_str("</tbody></table>");
     }
+}
+
+/// The uniform blocks' layouts and the stage interface.
+fn layout_tables(out: &mut String, r: &CheckResult) {
     if let Some(l) = &r.layout {
         out.push_str("<h3>uniform layout</h3>");
         for b in &l.blocks {
@@ -228,14 +344,6 @@ fn result_section(out: &mut String, r: &CheckResult) {
             out.push_str("</tbody></table>");
         }
     }
-    if !r.diagnostics.is_empty() {
-        let _ = write!(
-            out,
-            "<h3>diagnostics</h3><pre class=\"diagnostics\">{}</pre>",
-            esc(&super::render_diagnostics(&r.diagnostics))
-        );
-    }
-    out.push_str("</section>");
 }
 
 const STYLE: &str = r#"
@@ -292,7 +400,9 @@ function show(section, x, y) {
     return; }
   const o = i * d.stride, a = t.values;
   pre.textContent = `pixel (${x}, ${y}): ${CLASSES[t.cls[i]]}\n` +
-    `gpu       ${v4(a, o)}\nreference ${v4(a, o + 4)}\nbound     ${v4(a, o + 8)}\n` +
+    `gpu       ${v4(a, o)}\n` +
+    (Number.isNaN(a[o + 15]) ? "" : `gl        ${v4(a, o + 15)}\n`) +
+    `reference ${v4(a, o + 4)}\nbound     ${v4(a, o + 8)}\n` +
     `n.l ${f(a[o + 12])}   n.h ${f(a[o + 13])}   spot ${f(a[o + 14])}`;
 }
 function sizeImages() {
@@ -339,6 +449,17 @@ window.addEventListener("load", () => {
 });
 "#;
 
+/// The oracles of a run, in words.
+fn oracles(s: &crate::check::Summary) -> String {
+    let mut o = "the CPU reference".to_string();
+    match (&s.gl, &s.gl_unavailable) {
+        (Some(gl), _) => o.push_str(&format!(" and OpenGL {gl}")),
+        (None, Some(why)) => o.push_str(&format!(" (OpenGL did not run: {why})")),
+        (None, None) => {}
+    }
+    o
+}
+
 /// The whole page.
 pub fn index_html(report: &CheckReport) -> String {
     let mut results: Vec<&CheckResult> = report.results.iter().collect();
@@ -356,7 +477,7 @@ pub fn index_html(report: &CheckReport) -> String {
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
          <title>shadercheck check</title><style>{STYLE}</style></head><body>\
          <h1>shadercheck check</h1><p id=\"totals\">{} checked: {} passed, {} failed, {} \
-             expected failure; {} mismatched pixels. Device: {}.</p>",
+             expected failure; {} mismatched pixels. Device: {}. Oracles: {}.</p>",
         s.results,
         s.passed,
         s.failed,
@@ -365,7 +486,8 @@ pub fn index_html(report: &CheckReport) -> String {
         s.adapter.as_ref().map_or("-".into(), |a| esc(&format!(
             "{} ({})",
             a.name, a.driver_info
-        )))
+        ))),
+        esc(&oracles(s))
     );
     out.push_str("<p class=\"legend\">mask: ");
     for (c, name) in [

@@ -81,25 +81,34 @@ fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
 /// Writes a check result's images and per-pixel table under
 /// `dir/<id>/`, all or none, and names them in the result.
 pub fn write_check_images(dir: &Path, r: &mut crate::check::CheckResult) -> Result<(), Diagnostic> {
-    let Some(img) = r.artifacts.take() else {
+    let Some(a) = r.artifacts.take() else {
         return Ok(());
     };
     let sub = dir.join(&r.id);
-    let (hw, hh, heat) = img.heatmap_with_legend();
     let png = crate::compare::png;
-    let mut files = vec![
-        ("gpu", "gpu.png", png(img.width, img.height, &img.gpu)),
-        (
-            "reference",
-            "reference.png",
-            png(img.width, img.height, &img.reference),
-        ),
-        ("heatmap", "heatmap.png", png(hw, hh, &heat)),
-        ("mask", "mask.png", png(img.width, img.height, &img.mask)),
-    ];
-    if let Some(t) = &img.table {
-        let js = html::pixels_js(&r.id, img.width, img.height, t);
-        files.push(("pixels", "pixels.js", js.into_bytes()));
+    let mut files: Vec<(&str, &str, Vec<u8>)> = Vec::new();
+    if let Some(img) = &a.comparison {
+        let (hw, hh, heat) = img.heatmap_with_legend();
+        files.extend([
+            ("gpu", "gpu.png", png(img.width, img.height, &img.gpu)),
+            (
+                "reference",
+                "reference.png",
+                png(img.width, img.height, &img.reference),
+            ),
+            ("heatmap", "heatmap.png", png(hw, hh, &heat)),
+            ("mask", "mask.png", png(img.width, img.height, &img.mask)),
+        ]);
+        if let Some(t) = &img.table {
+            let js = html::pixels_js(&r.id, img.width, img.height, t);
+            files.push(("pixels", "pixels.js", js.into_bytes()));
+        }
+    }
+    if let Some(port) = &a.port {
+        files.push(("gpu", "gpu.png", crate::render::png_bytes(port)));
+    }
+    if let Some(gl) = &a.gl {
+        files.push(("gl", "gl.png", crate::render::png_bytes(gl)));
     }
     let staged: Vec<(PathBuf, Vec<u8>)> = files
         .iter()
@@ -568,140 +577,10 @@ impl Progress {
     }
 }
 
-fn fmt_px(v: &[f64; 4]) -> String {
-    format!("({:.6}, {:.6}, {:.6}, {:.6})", v[0], v[1], v[2], v[3])
-}
-
-/// The text of a `check` run: one row per (program, scene), the worst
-/// pixels of each failing result, the diagnostics, a final count.
-pub fn check_text(r: &crate::check::CheckReport) -> String {
-    use crate::check::Verdict;
-    use std::fmt::Write;
-    let mut out = String::new();
-    if let Some(a) = &r.summary.adapter {
-        let _ = writeln!(out, "device: {} ({}, {})", a.name, a.driver, a.driver_info);
-    }
-    let _ = writeln!(
-        out,
-        "{:<9} {:<28} {:<32} {:>8} {:>7} {:>10}",
-        "verdict", "program", "scene", "compared", "mism", "err/bound"
-    );
-    for res in &r.results {
-        let v = match res.verdict {
-            Verdict::Pass => "pass",
-            Verdict::Fail => "FAIL",
-            Verdict::Expected => "expected",
-            Verdict::Unchecked => "unchecked",
-        };
-        let p = &res.pixels;
-        let numbers = format!(
-            "{:>8} {:>7} {:>10.3}",
-            p.compared, p.mismatched, res.error.max_ratio
-        );
-        let row = format!("{v:<9} {:<28} {:<32} {numbers}", res.program, res.id);
-        if row.len() <= 100 {
-            let _ = writeln!(out, "{row}");
-        } else {
-            // A long name: the names on a line, the numbers under them.
-            let _ = writeln!(out, "{v:<9} {} {}", res.program, res.id);
-            let _ = writeln!(out, "{:>100}", numbers);
-        }
-        // (A failing result's worst pixels are listed in full below.)
-        let worst = res
-            .worst
-            .first()
-            .filter(|_| res.verdict == Verdict::Pass)
-            .map(|w| format!("; worst ({}, {})", w.x, w.y))
-            .unwrap_or_default();
-        let details = format!(
-            "edge/amb/unst {}/{}/{}, max err {:.2e}{worst}; {}",
-            p.edge,
-            p.ambiguous,
-            p.unstable,
-            res.error.max_abs,
-            res.effects.join(" ")
-        );
-        for line in wrap(&details, 90) {
-            let _ = writeln!(out, "          {line}");
-        }
-    }
-    for res in r.results.iter().filter(|x| x.verdict == Verdict::Unchecked) {
-        let _ = writeln!(out, "\nUNCHECKED {} ({})", res.scene, res.program);
-        for d in &res.diagnostics {
-            let _ = writeln!(out, "  {}", d.message);
-        }
-    }
-    for res in r.results.iter().filter(|x| x.verdict == Verdict::Fail) {
-        let p = &res.pixels;
-        let head = format!(
-            "FAIL {} ({}): {} mismatched ({} coverage) of {} compared; edge {}, ambiguous {}, \
-             unstable {}; effects: {}",
-            res.scene,
-            res.program,
-            p.mismatched,
-            p.coverage,
-            p.compared,
-            p.edge,
-            p.ambiguous,
-            p.unstable,
-            res.effects.join(" ")
-        );
-        let _ = writeln!(out, "\n{}", wrap(&head, 98).join("\n  "));
-        for w in res.worst.iter().filter(|w| w.ratio > 1.0) {
-            let terms = w.terms.map_or(String::new(), |t| {
-                format!(
-                    "; n.l {:.6}, n.h {:.6}, spot {:.6}",
-                    t.n_dot_l, t.n_dot_h, t.spot_dot
-                )
-            });
-            let _ = writeln!(
-                out,
-                "  ({}, {}) {:?}, ratio {:.3e}{terms}",
-                w.x, w.y, w.class, w.ratio
-            );
-            let g = w.gpu.map(f64::from);
-            let _ = writeln!(out, "      gpu       {}", fmt_px(&g));
-            let _ = writeln!(
-                out,
-                "      reference {}",
-                w.reference.as_ref().map_or("-".into(), fmt_px)
-            );
-            let _ = writeln!(
-                out,
-                "      diff      {}",
-                w.diff.as_ref().map_or("-".into(), fmt_px)
-            );
-            let _ = writeln!(
-                out,
-                "      bound     {}",
-                w.bound.as_ref().map_or("-".into(), |b| format!(
-                    "({:.1e}, {:.1e}, {:.1e}, {:.1e})",
-                    b[0], b[1], b[2], b[3]
-                ))
-            );
-        }
-        if !res.diagnostics.is_empty() {
-            out.push_str(&render_diagnostics(&res.diagnostics));
-        }
-    }
-    let s = &r.summary;
-    let _ = writeln!(
-        out,
-        "\n{} checked: {} passed, {} failed, {} expected failure{}; {} mismatched pixels",
-        s.results,
-        s.passed,
-        s.failed,
-        s.expected,
-        if s.unchecked > 0 {
-            format!(", {} unchecked", s.unchecked)
-        } else {
-            String::new()
-        },
-        s.mismatched_pixels
-    );
-    out
-}
+mod check;
 pub mod html;
+
+pub use check::check_text;
 
 /// What `render` reports, as JSON (fields in alphabetical order, as they
 /// always printed) or as one line of text.
