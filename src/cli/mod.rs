@@ -132,6 +132,28 @@ pub struct CheckArgs {
     /// one each names (e.g. a stable variant: same lighting model).
     #[arg(long)]
     pub program: Option<String>,
+    /// What judges the port's frame: the CPU reference of the declared
+    /// lighting model, the original GLSL drawn on OpenGL, or both (the
+    /// reference alone where OpenGL cannot run here).
+    #[arg(long, value_enum, default_value_t = OracleArg::Both)]
+    pub oracle: OracleArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OracleArg {
+    Reference,
+    Gl,
+    Both,
+}
+
+impl From<OracleArg> for crate::check::Oracle {
+    fn from(o: OracleArg) -> Self {
+        match o {
+            OracleArg::Reference => crate::check::Oracle::Reference,
+            OracleArg::Gl => crate::check::Oracle::Gl,
+            OracleArg::Both => crate::check::Oracle::Both,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -326,6 +348,7 @@ fn translate(a: &TranslateArgs) -> i32 {
     let opts = PortOptions {
         flatten_io_blocks: !a.no_flatten,
         preprocess: a.preprocess.options(),
+        fault: None,
     };
     let outcomes = jobs::translate_jobs(&jobs, opts);
     let targets = Targets {
@@ -539,6 +562,11 @@ fn check(a: &CheckArgs) -> i32 {
         images: !a.no_images,
         faults: Default::default(),
         program: a.program.clone(),
+        oracle: a.oracle.into(),
+    };
+    let mut checker = match checker(&gpu, opts.oracle) {
+        Ok(c) => c,
+        Err(code) => return code,
     };
     let mut bar = report::progress("check", scenes.len());
     let mut results = Vec::new();
@@ -546,7 +574,7 @@ fn check(a: &CheckArgs) -> i32 {
     let ids = crate::check::result_ids(&scenes);
     for (s, id) in scenes.iter().zip(ids) {
         bar.start(&s.display().to_string());
-        match crate::check::check_scene(&gpu, s, &opts) {
+        match checker.check(s, &opts) {
             Ok(mut r) => {
                 r.id = id;
                 if let Err(d) = report::write_check_images(&a.out_dir, &mut r) {
@@ -558,7 +586,8 @@ fn check(a: &CheckArgs) -> i32 {
         }
     }
     bar.finish();
-    let report = crate::check::CheckReport::new(results, &gpu);
+    let mut report = crate::check::CheckReport::new(results, &gpu);
+    report.summary.gl_unavailable = checker.gl_unavailable().map(str::to_string);
     if !a.no_images {
         let page = a.out_dir.join("index.html");
         if let Err(e) = report::write_atomic(&page, report::html::index_html(&report).as_bytes()) {
@@ -584,6 +613,37 @@ fn check(a: &CheckArgs) -> i32 {
         EXIT_OK
     } else {
         EXIT_FINDINGS
+    }
+}
+
+/// The checker of a run: with OpenGL where the oracle asks for it. Where
+/// it cannot run, one line says why; with OpenGL the only oracle asked
+/// for, that ends the run (exit 3).
+fn checker(
+    gpu: &crate::gpu::Gpu,
+    oracle: crate::check::Oracle,
+) -> Result<crate::check::Checker<'_>, i32> {
+    use crate::check::{Checker, Oracle, GL_TIME_LIMIT};
+    if !oracle.gl() {
+        return Ok(Checker::new(gpu));
+    }
+    let exe = std::env::current_exe().unwrap_or_else(|_| "shadercheck".into());
+    let c = Checker::with_gl(gpu, exe, GL_TIME_LIMIT);
+    match (c.gl_unavailable(), oracle) {
+        (Some(why), Oracle::Gl) => {
+            eprintln!(
+                "error[gl]: the OpenGL oracle cannot run: {why}\n  = help: {}",
+                crate::gl::NEEDS
+            );
+            Err(EXIT_NO_GPU)
+        }
+        (Some(why), _) => {
+            eprintln!(
+                "note[gl]: the OpenGL oracle did not run ({why}); the reference judges alone"
+            );
+            Ok(c)
+        }
+        (None, _) => Ok(c),
     }
 }
 
