@@ -3,11 +3,14 @@
 #   mesa-vulkan-drivers libvulkan1  lavapipe, Mesa's conformant Vulkan on the CPU
 #   glslang-tools                   glslangValidator, the reference GLSL compiler (oracle in tests, benchmark)
 #   spirv-tools                     spirv-val, to validate emitted SPIR-V
+#   libegl1 libegl-mesa0            EGL's surfaceless platform, for the OpenGL oracle
+#   libgl1-mesa-dri                 llvmpipe, Mesa's OpenGL 4.5 on the CPU
 # and any package named as an argument (the test script adds chromium, for
 # the browser test of the check report).
 set -euo pipefail
 need=()
-for pkg in mesa-vulkan-drivers libvulkan1 glslang-tools spirv-tools "$@"; do
+for pkg in mesa-vulkan-drivers libvulkan1 glslang-tools spirv-tools \
+  libegl1 libegl-mesa0 libgl1-mesa-dri "$@"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' || need+=("$pkg")
 done
 if ((${#need[@]})); then
