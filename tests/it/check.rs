@@ -19,6 +19,7 @@ fn run(gpu: &Gpu, scene: &str, faults: Faults) -> CheckResult {
         images: false,
         faults,
         program: None,
+        oracle: shadercheck::check::Oracle::Reference,
     };
     check::check_scene(gpu, Path::new(scene), &o).unwrap_or_else(|d| panic!("{scene}: {d:#?}"))
 }
@@ -264,6 +265,7 @@ fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
         images: false,
         faults: Faults::default(),
         program: None,
+        oracle: shadercheck::check::Oracle::Reference,
     };
     let err = check::check_scene(gpu, &scene, &o).unwrap_err();
     assert!(
@@ -349,9 +351,11 @@ fn a_gl_scene_without_specular_evaluates_no_specular_term() {
 fn a_scene_whose_every_pixel_overflows_verifies_nothing_and_fails() {
     let Some(gpu) = gpu() else { return };
     // Emissive plus scene ambient times material ambient: 3e38 + 3e38
-    // overflows f32 at every pixel, on the GPU and in the reference.
+    // overflows f32 at every pixel, on the GPU and in the reference. (Per
+    // fragment: a Gouraud colour is clamped to [0, 1] per vertex, as GL
+    // clamps `gl_FrontColor`, and is then exactly 1.)
     let legacy = std::fs::canonicalize("glsl/legacy/programs.toml").unwrap();
-    let text = std::fs::read_to_string("scenes/legacy-gouraud-directional.toml")
+    let text = std::fs::read_to_string("scenes/legacy-phong-directional.toml")
         .unwrap()
         .replace("../glsl/legacy/programs.toml", legacy.to_str().unwrap())
         .replace(
@@ -566,6 +570,7 @@ fn a_mesh_reaching_far_beyond_the_image_is_refused_not_wrapped() {
         images: false,
         faults: Faults::default(),
         program: None,
+        oracle: shadercheck::check::Oracle::Reference,
     };
     let err = check::check_scene(gpu, &scene, &o).unwrap_err();
     assert!(

@@ -7,7 +7,11 @@ use crate::common;
 use std::collections::BTreeMap;
 use std::time::Duration;
 
+use shadercheck::check::{CheckResult, Checker, Options, Oracle, Verdict, GL_TIME_LIMIT};
 use shadercheck::gl::{Attribute, GlDraw, GlProfile, Worker};
+use shadercheck::port::{PortFault, PortOptions};
+use shadercheck::render::Faults;
+use std::path::{Path, PathBuf};
 
 fn worker() -> Worker {
     Worker::new(
@@ -128,4 +132,290 @@ fn fixed_function_state_and_both_profiles_in_one_worker() {
             .unwrap();
         assert_eq!(core.pixels[0], [0.25, 0.5, 0.75, 1.0]);
     }
+}
+
+// `check` with OpenGL as an oracle: the original shaders drawn as written
+// judge the port. Each fault below is the port's or the packer's alone,
+// so OpenGL, which compiles the GLSL and packs the blocks itself, sees it.
+
+fn checker(exe: PathBuf, limit: Duration) -> Option<Checker<'static>> {
+    if !common::require_gl() {
+        return None;
+    }
+    let gpu = common::gpu()?;
+    Some(Checker::with_gl(gpu, exe, limit))
+}
+
+fn gl_checker() -> Option<Checker<'static>> {
+    let c = checker(env!("CARGO_BIN_EXE_shadercheck").into(), GL_TIME_LIMIT)?;
+    assert_eq!(c.gl_unavailable(), None);
+    Some(c)
+}
+
+fn check(c: &mut Checker, scene: &str, faults: Faults, oracle: Oracle) -> CheckResult {
+    let o = Options {
+        worst: 5,
+        images: false,
+        faults,
+        program: None,
+        oracle,
+    };
+    c.check(Path::new(scene), &o)
+        .unwrap_or_else(|d| panic!("{scene}: {d:#?}"))
+}
+
+/// The scene judged by OpenGL alone, with and without the fault: passes
+/// without it; with it, fails at more than `share` of the compared pixels.
+fn gl_alone_catches(scene: &str, faults: Faults, share: f64) -> CheckResult {
+    let mut c = gl_checker().expect("checked by the caller");
+    let good = check(&mut c, scene, Faults::default(), Oracle::Gl);
+    assert_eq!(good.oracles, [Oracle::Gl]);
+    assert_eq!(good.verdict, Verdict::Pass, "{scene}: {:#?}", good.worst);
+    assert!(good.pixels.compared > 20_000, "{:?}", good.pixels);
+    let bad = check(&mut c, scene, faults, Oracle::Gl);
+    assert_eq!(bad.oracles, [Oracle::Gl]);
+    assert_eq!(bad.verdict, Verdict::Fail, "{scene}: {:?}", bad.pixels);
+    assert!(
+        bad.pixels.mismatched as f64 > share * good.pixels.compared as f64,
+        "{scene}: {:?}",
+        bad.pixels
+    );
+    let versus = bad
+        .gl
+        .as_ref()
+        .and_then(|g| g.versus_port.as_ref())
+        .unwrap();
+    assert!(versus.differing > 0, "{versus:?}");
+    bad
+}
+
+#[test]
+fn opengl_alone_fails_naga_s_io_block_miscompile() {
+    if gl_checker().is_none() {
+        return;
+    }
+    let faults = Faults {
+        port: PortOptions {
+            flatten_io_blocks: false,
+            ..PortOptions::default()
+        },
+        ..Faults::default()
+    };
+    // The whole sphere is shaded from the block's member instead of the
+    // vertex input `normal`.
+    gl_alone_catches("scenes/sphere-phong-directional.toml", faults, 0.5);
+}
+
+#[test]
+fn opengl_alone_fails_a_member_packed_4_bytes_off() {
+    if gl_checker().is_none() {
+        return;
+    }
+    let faults = Faults {
+        misplace: Some(("Materials.diffuse".into(), 4)),
+        ..Faults::default()
+    };
+    // OpenGL packs `Materials` at its own offsets: every lit pixel (n.l > 0,
+    // about half the sphere) differs, the dark side does not.
+    let r = gl_alone_catches("scenes/sphere-directional-diffuse.toml", faults, 0.4);
+    assert!(r
+        .worst
+        .iter()
+        .all(|w| w.terms.is_some_and(|t| t.n_dot_l > 0.0)));
+}
+
+#[test]
+fn opengl_alone_fails_a_split_array_element_read_one_component_over() {
+    if gl_checker().is_none() {
+        return;
+    }
+    let faults = Faults {
+        port: PortOptions {
+            fault: Some(PortFault::ShiftSplitElement),
+            ..PortOptions::default()
+        },
+        ..Faults::default()
+    };
+    // `gl_LightSource[i].spotExponent` (and the cut-off, the attenuations)
+    // read from the padding of their `vec4`s: the spot's shape is lost
+    // wherever its light falls, against Mesa's own fixed-function state.
+    let r = gl_alone_catches("scenes/legacy-phong-spot.toml", faults, 0.05);
+    let g = r.gl.as_ref().unwrap();
+    assert!(g.version.contains("Compatibility"), "{}", g.version);
+}
+
+#[test]
+fn every_corpus_scene_passes_both_oracles() {
+    let Some(mut c) = gl_checker() else { return };
+    let scenes = shadercheck::check::scene_files(&[], Path::new("scenes")).unwrap();
+    assert!(scenes.len() >= 30);
+    for s in scenes {
+        let r = check(&mut c, s.to_str().unwrap(), Faults::default(), Oracle::Both);
+        assert_eq!(
+            r.verdict,
+            Verdict::Pass,
+            "{}: {:#?}",
+            r.scene,
+            r.diagnostics
+        );
+        assert_eq!(r.oracles, [Oracle::Reference, Oracle::Gl], "{}", r.scene);
+        let g = r.gl.as_ref().unwrap();
+        assert!(g.drew, "{}: {:#?}", r.scene, g.logs);
+        let p = g.pixels.as_ref().unwrap();
+        // GL's frame is judged as the port's is, value by value: not
+        // vacuous.
+        assert_eq!(p.mismatched, 0, "{}: {:#?}", r.scene, g.worst);
+        assert!(p.compared > 20_000, "{}: {p:?}", r.scene);
+        assert!(r.timings_ms.gl > 0.0, "{}", r.scene);
+        // The notes' programs need a core context, the legacy ones GL 2.1's
+        // built-ins.
+        let legacy = r.scene.contains("legacy-");
+        assert_eq!(
+            g.version.contains("Compatibility"),
+            legacy,
+            "{}: {}",
+            r.scene,
+            g.version
+        );
+    }
+}
+
+/// A stand-in for the worker: it answers the first request through the
+/// real worker (the probe), then runs `then` on the next (a crash, a
+/// hang). Each worker it is started as does the same.
+fn faulty_worker(dir: &Path, then: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let script = dir.join("worker.sh");
+    let real = env!("CARGO_BIN_EXE_shadercheck");
+    std::fs::write(
+        &script,
+        format!(
+            "#!/bin/sh\nread -r line\necho \"$line\" | '{real}' __gl-worker\nread -r line\n{then}\n"
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    script
+}
+
+#[test]
+fn a_crashing_or_hanging_driver_fails_only_its_result_naming_the_shaders() {
+    if !common::require_gl() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for (then, says) in [
+        ("kill -SEGV $$", "signal: 11"),
+        ("sleep 60", "ran past its 2-second limit"),
+    ] {
+        let exe = faulty_worker(dir.path(), then);
+        let Some(mut c) = checker(exe, Duration::from_secs(2)) else {
+            return;
+        };
+        assert_eq!(c.gl_unavailable(), None);
+        let scene = "scenes/sphere-point-light.toml";
+        let r = check(&mut c, scene, Faults::default(), Oracle::Both);
+        assert_eq!(r.verdict, Verdict::Fail, "{then}");
+        let d = r
+            .diagnostics
+            .iter()
+            .find(|d| d.code == shadercheck::diag::Code::GlCrash)
+            .unwrap_or_else(|| panic!("{then}: {:#?}", r.diagnostics));
+        assert!(d.message.contains(says), "{}", d.message);
+        assert!(
+            d.message.contains("glsl/4-point-light.vert")
+                && d.message.contains("glsl/3.3-phong.frag"),
+            "{}",
+            d.message
+        );
+        // The port was still judged by the reference, and the next scene
+        // gets a new worker (which answers its first request).
+        assert_eq!(r.pixels.mismatched, 0);
+        let next = check(&mut c, scene, Faults::default(), Oracle::Both);
+        assert_eq!(
+            next.verdict,
+            Verdict::Pass,
+            "{then}: {:#?}",
+            next.diagnostics
+        );
+        assert_eq!(next.oracles, [Oracle::Reference, Oracle::Gl]);
+    }
+}
+
+/// A worker on a machine whose EGL has no driver (libglvnd finds no
+/// vendor): what a machine without Mesa's EGL gives.
+fn driverless_worker(dir: &Path) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let script = dir.join("no-egl.sh");
+    let real = env!("CARGO_BIN_EXE_shadercheck");
+    std::fs::write(
+        &script,
+        format!("#!/bin/sh\n__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent exec '{real}' \"$@\"\n"),
+    )
+    .unwrap();
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    script
+}
+
+#[test]
+fn without_opengl_the_reference_judges_alone_and_says_why() {
+    let Some(gpu) = common::gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut c = Checker::with_gl(gpu, driverless_worker(dir.path()), GL_TIME_LIMIT);
+    let why = c.gl_unavailable().expect("no EGL display").to_string();
+    assert!(why.contains("EGL"), "{why}");
+    let r = check(
+        &mut c,
+        "scenes/sphere-point-light.toml",
+        Faults::default(),
+        Oracle::Both,
+    );
+    assert_eq!(r.verdict, Verdict::Pass);
+    assert_eq!(r.oracles, [Oracle::Reference]);
+    assert!(r.gl.is_none());
+    // OpenGL as the only oracle: that result has no judge.
+    let r = check(
+        &mut c,
+        "scenes/sphere-point-light.toml",
+        Faults::default(),
+        Oracle::Gl,
+    );
+    assert_eq!(r.verdict, Verdict::Fail);
+    assert!(r
+        .diagnostics
+        .iter()
+        .any(|d| d.is_error() && d.code == shadercheck::diag::Code::GlUnavailable));
+}
+
+#[test]
+fn the_cli_says_in_one_line_why_opengl_did_not_run() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let run = |oracle: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(["check", "scenes/sphere-point-light.toml", "--no-images"])
+            .args(["--oracle", oracle])
+            .env("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent")
+            .output()
+            .unwrap()
+    };
+    let only = run("gl");
+    let err = String::from_utf8_lossy(&only.stderr);
+    assert_eq!(only.status.code(), Some(3), "{err}");
+    assert!(
+        err.starts_with("error[gl]: the OpenGL oracle cannot run"),
+        "{err}"
+    );
+    assert!(err.contains("libegl-mesa0"), "{err}");
+    let both = run("both");
+    let err = String::from_utf8_lossy(&both.stderr);
+    assert_eq!(both.status.code(), Some(0), "{err}");
+    assert_eq!(
+        err.lines().filter(|l| l.contains("[gl]")).count(),
+        1,
+        "{err}"
+    );
+    let out = String::from_utf8_lossy(&both.stdout);
+    assert!(out.contains("OpenGL did not run"), "{out}");
 }

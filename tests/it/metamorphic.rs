@@ -62,6 +62,7 @@ fn verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, 
         images: false,
         faults: Default::default(),
         program: None,
+        oracle: shadercheck::check::Oracle::Reference,
     };
     let r = check::check_scene(gpu, &scene, &o).unwrap_or_else(|d| panic!("{d:#?}"));
     Some((r.verdict, r.pixels.mismatched))

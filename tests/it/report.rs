@@ -111,7 +111,9 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
         .skip(1)
         .map(|s| &s[..s.find('"').unwrap()])
         .collect();
-    assert_eq!(sizes.len(), 8, "{sizes:?}");
+    // Five a result: the GPU's, OpenGL's, the reference's, the heatmap and
+    // the mask.
+    assert_eq!(sizes.len(), 10, "{sizes:?}");
     assert!(
         sizes
             .iter()
@@ -138,6 +140,8 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
         panel.contains("reference (") && panel.contains("bound     ("),
         "{panel}"
     );
+    // OpenGL's value of the same pixel, beside the GPU's.
+    assert!(panel.contains("gl        ("), "{panel}");
     // The program's uniform layout and stage interface, per result.
     assert_eq!(
         dom.matches("<caption>Matrices (binding").count(),

@@ -205,6 +205,7 @@ fn every_stable_variant_passes_check_on_its_originals_scenes() {
             images: false,
             faults: Default::default(),
             program: Some(v.name.clone()),
+            oracle: shadercheck::check::Oracle::Reference,
         };
         for s in scenes {
             let r = shadercheck::check::check_scene(gpu, &s, &o).unwrap();
