@@ -32,7 +32,8 @@ pub struct GlSide {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub worst: Vec<WorstPixel>,
     /// GL's frame against the port's, pixel by pixel: information (the
-    /// verdict is the reference's bound, or twice it without a reference).
+    /// verdict is the reference's bound, or the bounds of both frames' choices
+    /// where OpenGL is the only oracle).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub versus_port: Option<FrameDifference>,
     /// The driver's compile and link logs as it wrote them (each message

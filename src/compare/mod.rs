@@ -34,6 +34,10 @@ pub struct PixelCounts {
     /// Compared pixels whose value was measured against its bound (the
     /// compared ones not flagged unstable): what the verdict rests on.
     pub verified: u64,
+    /// Judged against another frame: pixels that matched another of the
+    /// reference's choices (triangle, texel, branch) than the one the
+    /// other frame took, as rasterization rules let GL and Vulkan differ.
+    pub other_choice: u64,
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -126,6 +130,7 @@ impl Acc {
         c.unstable += o.counts.unstable;
         c.coverage += o.counts.coverage;
         c.verified += o.counts.verified;
+        c.other_choice += o.counts.other_choice;
         self.sum_abs += o.sum_abs;
         self.sum_sq += o.sum_sq;
         self.channels += o.channels;
@@ -275,10 +280,11 @@ pub struct Options {
 pub enum Against<'a> {
     /// The reference: each pixel within the bound of one of its values.
     Reference,
-    /// Another implementation's frame (OpenGL's): each pixel within twice
-    /// the reference's bound of that frame's value (each of the two f32
-    /// implementations may be off by the bound), the reference's value
-    /// nearest to it giving the bound, the classes the reference's.
+    /// Another implementation's frame (OpenGL's): each pixel within the
+    /// reference's bound of the choice it took plus that of the choice the
+    /// other frame took, of the other frame's value (each of the two f32
+    /// implementations may be off by its bound); the classes the
+    /// reference's.
     Frame(&'a Image),
 }
 
@@ -400,22 +406,38 @@ struct Seen<'a> {
     second: Option<&'a Image>,
 }
 
-/// The value a pixel of another frame stands for: that frame's value,
-/// within twice the bound of the reference's value nearest to it.
-fn frame_alt(alts: &[Alt], v: [f32; 4]) -> Option<Alt> {
-    let nearest = alts.iter().min_by(|a, b| {
-        let d = |x: &Alt| {
-            (0..4)
-                .map(|c| (f64::from(v[c]) - x.value[c]).abs())
-                .fold(0.0, f64::max)
-        };
-        d(a).total_cmp(&d(b))
-    })?;
-    Some(Alt {
-        value: v.map(f64::from),
-        bound: nearest.bound.map(|b| 2.0 * b),
-        ..*nearest
-    })
+/// The values a pixel of another frame stands for: that frame's value,
+/// within twice the bound of the reference's value nearest to it, first;
+/// then, where the reference allows other choices (another triangle,
+/// texel or branch), that frame's value moved by the reference's
+/// difference between the choices. The judged frame is within its
+/// choice's bound of the reference, the other frame within its own: the
+/// two bounds summed.
+fn frame_alts(alts: &[Alt], v: [f32; 4], out: &mut Vec<Alt>) {
+    let dist = |x: &Alt| {
+        (0..4)
+            .map(|c| (f64::from(v[c]) - x.value[c]).abs())
+            .fold(0.0, f64::max)
+    };
+    let Some(j) = (0..alts.len()).min_by(|&a, &b| dist(&alts[a]).total_cmp(&dist(&alts[b]))) else {
+        return;
+    };
+    let near = alts[j];
+    let moved = |a: &Alt| Alt {
+        value: std::array::from_fn(|c| {
+            let shift = a.value[c] - near.value[c];
+            f64::from(v[c]) + if shift.is_finite() { shift } else { 0.0 }
+        }),
+        bound: std::array::from_fn(|c| a.bound[c] + near.bound[c]),
+        ..*a
+    };
+    out.push(moved(&near));
+    out.extend(
+        alts.iter()
+            .enumerate()
+            .filter(|(k, _)| *k != j)
+            .map(|(_, a)| moved(a)),
+    );
 }
 
 fn compare_band(
@@ -435,11 +457,15 @@ fn compare_band(
             Against::Reference => band.alts_of(p),
             Against::Frame(f) => {
                 own.clear();
-                own.extend(frame_alt(band.alts_of(p), f.at(x, y)));
+                frame_alts(band.alts_of(p), f.at(x, y), &mut own);
                 &own
             }
         };
         let (class, best) = classify(r, p, alts, g, acc);
+        let other = best.is_some_and(|(a, q)| q <= 1.0 && !std::ptr::eq(a, &alts[0]));
+        if other && matches!(against, Against::Frame(_)) {
+            acc.counts.other_choice += 1;
+        }
         let ratio = best.map_or(f64::INFINITY, |(_, q)| q);
         let listed = matches!(class, Class::Mismatch | Class::Coverage) || best.is_some();
         if worst > 0 && listed && (acc.worst.len() < worst || ratio > acc.worst_floor) {

@@ -135,7 +135,15 @@ fn gl_details(res: &CheckResult) -> Option<String> {
             p.mismatched, p.compared, e.max_ratio
         );
     } else if res.oracles == [Oracle::Gl] {
-        s.push_str("judged against OpenGL's frame (twice the reference's bound)");
+        s.push_str("judged against OpenGL's frame (within the reference's bounds of both)");
+        if res.pixels.other_choice > 0 {
+            let _ = write!(
+                s,
+                ", {} px through another triangle, texel or branch than OpenGL's, as the \
+                 rasterization rules allow",
+                res.pixels.other_choice
+            );
+        }
     }
     if let Some(d) = &g.versus_port {
         if !s.is_empty() {
