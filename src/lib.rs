@@ -11,6 +11,7 @@
 // path, so their size does not matter and boxing them would only add noise.
 #![allow(clippy::result_large_err)]
 
+pub mod acceptance;
 pub mod cases;
 pub mod check;
 pub mod cli;

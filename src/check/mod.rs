@@ -20,7 +20,7 @@ use crate::reference::Profile;
 use crate::render::Faults;
 
 pub use gl::GlSide;
-pub use scene::{check_scene, Checker, GL_TIME_LIMIT};
+pub use scene::{check_scene, open_worker, Checker, GL_TIME_LIMIT};
 pub use targets::{result_ids, scene_files};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -44,7 +44,7 @@ impl<'g> Checker<'g> {
     /// hidden worker command (this program's binary). A machine without
     /// EGL or a GL context leaves OpenGL unavailable, saying why.
     pub fn with_gl(gpu: &'g Gpu, exe: PathBuf, limit: Duration) -> Self {
-        let gl = match Worker::new(exe, limit).and_then(probe) {
+        let gl = match open_worker(exe, limit) {
             Ok(w) => Gl::Ready(w),
             Err(e) => Gl::Unavailable(e.to_string()),
         };
@@ -158,7 +158,12 @@ pub fn check_scene(gpu: &Gpu, path: &Path, o: &Options) -> Result<CheckResult, V
     Checker::new(gpu).check(path, o)
 }
 
-/// A 1x1 draw: whether this machine can make a GL context at all.
+/// A GL worker that has answered a 1x1 draw: an `Err` says why this
+/// machine cannot make a GL context at all.
+pub fn open_worker(exe: PathBuf, limit: Duration) -> Result<Worker, crate::gl::GlError> {
+    Worker::new(exe, limit).and_then(probe)
+}
+
 fn probe(mut w: Worker) -> Result<Worker, crate::gl::GlError> {
     let d = crate::gl::GlDraw {
         vertex: "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n".into(),

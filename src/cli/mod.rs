@@ -146,6 +146,12 @@ pub enum OracleArg {
     Both,
 }
 
+/// What else judges a translate run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TranslateOracle {
+    Gl,
+}
+
 impl From<OracleArg> for crate::check::Oracle {
     fn from(o: OracleArg) -> Self {
         match o {
@@ -262,6 +268,10 @@ pub struct TranslateArgs {
     pub explain: bool,
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
+    /// Also compile each shader as written on OpenGL (Mesa through EGL)
+    /// and report where it and shadercheck disagree.
+    #[arg(long, value_enum)]
+    pub oracle: Option<TranslateOracle>,
     /// Keep I/O blocks as blocks (shows naga's block-member scoping bug).
     #[arg(long, hide = true)]
     pub no_flatten: bool,
@@ -373,16 +383,31 @@ fn translate(a: &TranslateArgs) -> i32 {
         }
         written.push(files);
     }
+    let accepted = match a.oracle {
+        Some(TranslateOracle::Gl) => match acceptance(&outcomes, &a.preprocess.options()) {
+            Ok(r) => Some(r),
+            Err(code) => return code,
+        },
+        None => None,
+    };
     match a.format {
-        Format::Text => print!("{}", report::translate_text(&outcomes, &written, a.explain)),
+        Format::Text => {
+            print!("{}", report::translate_text(&outcomes, &written, a.explain));
+            if let Some(r) = &accepted {
+                print!("{}", report::acceptance_text(r));
+            }
+        }
         Format::Json => {
             let shaders: Vec<_> = outcomes
                 .iter()
                 .zip(&written)
                 .map(|(o, w)| report::summary(o, w, a.explain))
                 .collect();
-            let doc =
+            let mut doc =
                 serde_json::json!({ "shaders": shaders, "totals": report::totals(&outcomes) });
+            if let Some(r) = &accepted {
+                doc["opengl"] = serde_json::to_value(r).expect("plain data serialises");
+            }
             println!(
                 "{}",
                 serde_json::to_string_pretty(&doc).expect("plain data serialises")
@@ -396,10 +421,12 @@ fn translate(a: &TranslateArgs) -> i32 {
         .filter(|o| o.status == Status::Failed)
         .flat_map(|o| o.diagnostics.iter().cloned())
         .collect();
+    let disagree = accepted.as_ref().is_some_and(|r| r.failed());
     match (
         outcomes.iter().any(|o| o.status == Status::Failed),
         diag::exit_status(&failed),
     ) {
+        (false, _) if disagree => EXIT_FINDINGS,
         (false, _) => EXIT_OK,
         (true, EXIT_USAGE) => EXIT_USAGE,
         (true, _) => EXIT_FINDINGS,
@@ -613,6 +640,26 @@ fn check(a: &CheckArgs) -> i32 {
         EXIT_OK
     } else {
         EXIT_FINDINGS
+    }
+}
+
+/// Every translated shader compiled on OpenGL too. Where OpenGL cannot
+/// run, one line says why and the run ends (exit 3): it was the oracle
+/// asked for.
+fn acceptance(
+    outcomes: &[jobs::ShaderOutcome],
+    opts: &crate::preprocess::Options,
+) -> Result<crate::acceptance::AcceptanceReport, i32> {
+    let exe = std::env::current_exe().unwrap_or_else(|_| "shadercheck".into());
+    match crate::check::open_worker(exe, crate::check::GL_TIME_LIMIT) {
+        Ok(mut w) => Ok(crate::acceptance::cross_check(&mut w, outcomes, opts)),
+        Err(why) => {
+            eprintln!(
+                "error[gl]: the OpenGL oracle cannot run: {why}\n  = help: {}",
+                crate::gl::NEEDS
+            );
+            Err(EXIT_NO_GPU)
+        }
     }
 }
 

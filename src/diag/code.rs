@@ -68,11 +68,13 @@ macro_rules! codes {
 codes! {
     CheckReference = "check::reference", Input;
     CheckUnverified = "check::unverified", Check;
+    GlAccepts = "gl::accepts", Check;
     GlCompile = "gl::compile", Check;
     GlCrash = "gl::crash", Check;
     GlDebug = "gl::debug", Check;
     GlInput = "gl::input", Check;
     GlLink = "gl::link", Check;
+    GlRejects = "gl::rejects", Check;
     GlUnavailable = "gl::unavailable", Check;
     GpuRender = "gpu::render", Gpu;
     InputIo = "input::io", Input;

@@ -147,6 +147,9 @@ unsafe fn draw_with(
         (glow::VERTEX_SHADER, &d.vertex, &mut frame.vertex_log),
         (glow::FRAGMENT_SHADER, &d.fragment, &mut frame.fragment_log),
     ] {
+        if text.is_empty() {
+            continue;
+        }
         let s = gl
             .create_shader(kind)
             .map_err(|e| fail("glCreateShader", e))?;
@@ -157,7 +160,8 @@ unsafe fn draw_with(
         compiled &= gl.get_shader_compile_status(s);
         gl.attach_shader(program, s);
     }
-    if !compiled {
+    frame.compiled = compiled;
+    if !compiled || d.vertex.is_empty() || d.fragment.is_empty() {
         return Ok(());
     }
     gl.link_program(program);

@@ -75,7 +75,9 @@ impl std::fmt::Display for GlError {
     }
 }
 
-/// One draw of a vertex and a fragment shader, as plain data.
+/// One draw of a vertex and a fragment shader, as plain data. With one of
+/// the two texts empty it is a compile of the other alone: its log and
+/// status, no link and no frame.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct GlDraw {
     pub profile: Option<GlProfile>,
@@ -213,6 +215,8 @@ pub struct GlFrame {
     pub vertex_log: String,
     pub fragment_log: String,
     pub link_log: String,
+    /// Whether every shader given compiled.
+    pub compiled: bool,
     /// Whether the shaders compiled and linked.
     pub linked: bool,
     /// Every debug-output message and `glGetError` of the draw, in order.

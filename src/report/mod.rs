@@ -577,9 +577,11 @@ impl Progress {
     }
 }
 
+mod acceptance;
 mod check;
 pub mod html;
 
+pub use acceptance::acceptance_text;
 pub use check::check_text;
 
 /// What `render` reports, as JSON (fields in alphabetical order, as they

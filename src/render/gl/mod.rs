@@ -6,8 +6,9 @@
 //! blocks, bindings, locations, packing) is not used: that is what the
 //! oracle checks.
 
-use crate::diag::{Code, Diagnostic, Location};
+use crate::diag::{Code, Diagnostic, Location, Severity};
 use crate::gl::{self, Attribute, Composed, FixedState, GlDraw, GlLight, GlMaterial, GlProfile};
+use crate::gl::{parse_log, Level};
 use crate::scene::quantity::{GlState, Quantity};
 use crate::scene::texture::{Filter, Wrap};
 use crate::scene::values::Value;
@@ -154,38 +155,12 @@ pub fn gl_draw(
 /// value, is an error; warnings stay warnings; debug output and
 /// `glGetError` are warnings.
 pub fn frame_diagnostics(frame: &gl::GlFrame, composed: &[Composed; 2]) -> Vec<Diagnostic> {
-    use crate::diag::Severity;
-    use crate::gl::{parse_log, Level};
     let mut out = Vec::new();
-    let severity = |l: Level| match l {
-        Level::Error => Severity::Error,
-        Level::Warning => Severity::Warning,
-        Level::Note => Severity::Note,
-    };
-    let file_of = |c: &Composed, string: Option<usize>| {
-        c.files
-            .get(string.unwrap_or(0))
-            .or(c.files.first())
-            .cloned()
-            .unwrap_or_default()
-    };
     for (log, c) in [
         (&frame.vertex_log, &composed[0]),
         (&frame.fragment_log, &composed[1]),
     ] {
-        for l in parse_log(log) {
-            let file = file_of(c, l.string);
-            let at = crate::source::SourceFile::read(&file)
-                .ok()
-                .and_then(|src| l.line.and_then(|n| line_location(&src, n)))
-                .unwrap_or_else(|| Location::file(file.display().to_string()));
-            out.push(Diagnostic::new(
-                severity(l.level),
-                Code::GlCompile,
-                format!("OpenGL: {}", l.message),
-                at,
-            ));
-        }
+        out.extend(log_diagnostics(log, c));
     }
     let program = Location::file(file_of(&composed[1], None).display().to_string());
     for l in parse_log(&frame.link_log) {
@@ -218,6 +193,45 @@ pub fn frame_diagnostics(frame: &gl::GlFrame, composed: &[Composed; 2]) -> Vec<D
         ));
     }
     out
+}
+
+/// A shader's compile log as diagnostics, each at the file and line of
+/// the source string it names.
+pub fn log_diagnostics(log: &str, c: &Composed) -> Vec<Diagnostic> {
+    parse_log(log)
+        .into_iter()
+        .map(|l| {
+            let file = file_of(c, l.string);
+            let at = crate::source::SourceFile::read(&file)
+                .ok()
+                .and_then(|src| l.line.and_then(|n| line_location(&src, n)))
+                .unwrap_or_else(|| Location::file(file.display().to_string()));
+            Diagnostic::new(
+                severity(l.level),
+                Code::GlCompile,
+                format!("OpenGL: {}", l.message),
+                at,
+            )
+        })
+        .collect()
+}
+
+fn severity(l: Level) -> Severity {
+    match l {
+        Level::Error => Severity::Error,
+        Level::Warning => Severity::Warning,
+        Level::Note => Severity::Note,
+    }
+}
+
+/// The file of a composed shader's source string (0, the shader itself,
+/// where the log names none).
+fn file_of(c: &Composed, string: Option<usize>) -> std::path::PathBuf {
+    c.files
+        .get(string.unwrap_or(0))
+        .or(c.files.first())
+        .cloned()
+        .unwrap_or_default()
 }
 
 /// The location of a 1-based line of a file.
