@@ -419,3 +419,103 @@ fn the_cli_says_in_one_line_why_opengl_did_not_run() {
     let out = String::from_utf8_lossy(&both.stdout);
     assert!(out.contains("OpenGL did not run"), "{out}");
 }
+
+#[test]
+fn opengl_alone_lets_the_two_rasterizers_differ_only_where_the_rules_allow() {
+    // Flat shading and nearest texels: on a horizontal edge through pixel
+    // centres GL (origin flipped to the top left) and Vulkan give the
+    // pixel to different triangles, and texel boundaries split likewise;
+    // each is a choice the reference allows, and the port is judged by
+    // OpenGL's value moved to its own choice.
+    let Some(mut c) = gl_checker() else { return };
+    for scene in [
+        "scenes/sphere-blinn-phong-flat.toml",
+        "scenes/sphere-phong-textured.toml",
+    ] {
+        let r = check(&mut c, scene, Faults::default(), Oracle::Gl);
+        assert_eq!(r.verdict, Verdict::Pass, "{scene}: {:#?}", r.worst);
+        assert!(r.pixels.other_choice > 0, "{scene}: {:?}", r.pixels);
+        assert!(
+            r.pixels.other_choice < r.pixels.edge + r.pixels.ambiguous,
+            "{scene}: {:?}",
+            r.pixels
+        );
+    }
+}
+
+/// `translate --oracle gl` on a folder: each shader compiled as written on
+/// OpenGL, and the two verdicts compared.
+fn translate_with_gl(dir: &Path, exe: &Path, format: &str) -> std::process::Output {
+    std::process::Command::new(exe)
+        .args(["translate", ".", "--oracle", "gl", "--format", format])
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn translate_names_each_shader_opengl_and_shadercheck_disagree_on() {
+    if !common::require_gl() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
+    // GLSL 1.10 has no implicit conversion: GL refuses `float x = 1`,
+    // which we translate.
+    write(
+        "int-init.vert",
+        "#version 110\nvoid main() {\n    float x = 1;\n    gl_Position = vec4(x);\n}\n",
+    );
+    // A case falling through to the next: GLSL allows it, naga's WGSL
+    // writer refuses it.
+    write(
+        "fallthrough.frag",
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    int i = 1;\n    switch (i) {\n    \
+         case 0: c = vec4(0.0);\n    case 1: c = vec4(1.0); break;\n    default: c = vec4(2.0);\n    \
+         }\n}\n",
+    );
+    write(
+        "good.frag",
+        "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+    );
+    let exe = Path::new(env!("CARGO_BIN_EXE_shadercheck"));
+    let out = translate_with_gl(dir.path(), exe, "text");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("OpenGL rejects, translated  ./int-init.vert"),
+        "{text}"
+    );
+    // GL's own message, at the line the user wrote.
+    assert!(text.contains("./int-init.vert:3:"), "{text}");
+    assert!(
+        text.contains("OpenGL compiles, refused    ./fallthrough.frag"),
+        "{text}"
+    );
+    assert!(
+        text.contains("OpenGL compiled 2 of 3 shaders, rejected 1, did not run 0; 1 rejected"),
+        "{text}"
+    );
+    let out = translate_with_gl(dir.path(), exe, "json");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let shaders = doc["opengl"]["shaders"].as_array().unwrap();
+    let of = |name: &str| {
+        shaders
+            .iter()
+            .find(|s| s["file"].as_str().unwrap().ends_with(name))
+            .unwrap()
+    };
+    assert_eq!(of("int-init.vert")["disagreement"], "gl-rejects");
+    assert_eq!(of("fallthrough.frag")["disagreement"], "gl-accepts");
+    assert_eq!(of("good.frag")["gl"], "compiled");
+    assert!(of("good.frag")["disagreement"].is_null());
+    // Without OpenGL, the one oracle asked for: one line, exit 3.
+    let none = driverless_worker(dir.path());
+    let out = translate_with_gl(dir.path(), &none, "text");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(
+        err.starts_with("error[gl]: the OpenGL oracle cannot run"),
+        "{err}"
+    );
+}
