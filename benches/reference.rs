@@ -4,7 +4,9 @@
 //! readback against the reference (with its error bound), the full model
 //! against the diffuse-only effect set on the same frame, and the whole
 //! streamed check (reference + comparison), and the same reference with
-//! every pixel on the scalar path (what the lane groups buy).
+//! every pixel on the scalar path (what the lane groups buy); and the
+//! OpenGL oracle's frame of the same scene (the original GLSL on Mesa's
+//! llvmpipe), side by side with lavapipe's.
 //!
 //! Run: `cargo bench --bench reference`. Medians of 15 runs after 3
 //! warm-up runs; the GPU frame and the reference run in turn, pair by pair
@@ -62,6 +64,48 @@ fn paired(mut f: impl FnMut(), mut g: impl FnMut()) -> (Duration, Duration, f64)
         .map(|(a, b)| b.as_secs_f64() / a.as_secs_f64())
         .collect());
     (secs(|p| p.0), secs(|p| p.1), ratio)
+}
+
+/// The GL frame of `p` against the GPU frame, in turn (15 pairs after 3
+/// warm-ups): the whole request's median, the worker's own draw and
+/// read-back (as `gpu` times its frame), the GPU frame's median, and the
+/// median of the pairs' draw ratios.
+fn gl_side(gpu: &Gpu, p: &render::PreparedScene) -> (Duration, Duration, Duration, f64) {
+    let exe = env!("CARGO_BIN_EXE_shadercheck").into();
+    let mut worker = shadercheck::check::open_worker(exe, Duration::from_secs(60))
+        .expect("an OpenGL context (scripts/setup.sh installs Mesa's EGL and GL)");
+    let request = render::gl::gl_draw(p, &Default::default()).expect("the scene's GL draw");
+    let mut draws = Vec::new();
+    let mut pairs = Vec::new();
+    for k in 0..18 {
+        let s = Instant::now();
+        std::hint::black_box(render::render(gpu, p).unwrap());
+        let g = s.elapsed();
+        let s = Instant::now();
+        let frame = worker.draw(&request.draw).expect("OpenGL draws");
+        let whole = s.elapsed();
+        assert!(frame.linked, "{}", frame.fragment_log);
+        if k >= 3 {
+            draws.push(Duration::from_secs_f64(frame.draw_ms / 1e3));
+            pairs.push((g, whole));
+        }
+    }
+    let mid = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let d = |v: Vec<f64>| Duration::from_secs_f64(mid(v));
+    let ratio = mid(draws
+        .iter()
+        .zip(&pairs)
+        .map(|(dr, (g, _))| dr.as_secs_f64() / g.as_secs_f64())
+        .collect());
+    (
+        d(pairs.iter().map(|x| x.1.as_secs_f64()).collect()),
+        d(draws.iter().map(Duration::as_secs_f64).collect()),
+        d(pairs.iter().map(|x| x.0.as_secs_f64()).collect()),
+        ratio,
+    )
 }
 
 fn ms(d: Duration) -> String {
@@ -123,6 +167,7 @@ fn main() {
         }
         return;
     }
+    let (gl_t, gl_draw_t, gl_gpu_t, gl_ratio) = gl_side(&gpu, &p);
     let (gpu_t, full_t, ratio) = paired(
         || {
             std::hint::black_box(render::render(&gpu, &p).unwrap());
@@ -169,6 +214,14 @@ fn main() {
         ms(setup_t)
     );
     println!("reference, scalar path only      {}", ms(scalar_t));
+    println!("OpenGL (llvmpipe), paired with the gpu frame:");
+    println!("  gpu render + readback          {}", ms(gl_gpu_t));
+    println!("  OpenGL draw + readback         {}", ms(gl_draw_t));
+    println!(
+        "  OpenGL request (compile, link, inputs, draw, readback, pixels to this process) {}",
+        ms(gl_t)
+    );
+    println!("  OpenGL draw / gpu: {gl_ratio:.2}x (median of the 15 pairs)");
     println!("reference, diffuse only          {}", ms(diffuse_t));
     println!("reference + comparison (check)   {}", ms(check_t));
     println!(
