@@ -104,19 +104,20 @@ fn row(out: &mut String, res: &CheckResult) {
         .filter(|_| res.verdict == Verdict::Pass)
         .map(|w| format!("; worst ({}, {})", w.x, w.y))
         .unwrap_or_default();
-    let mut details = format!(
-        "edge/amb/unst {}/{}/{}, max err {:.2e}{worst}; {}",
-        p.edge,
-        p.ambiguous,
-        p.unstable,
-        res.error.max_abs,
-        res.effects.join(" ")
-    );
-    if let Some(g) = gl_details(res) {
-        details.push_str("; ");
-        details.push_str(&g);
+    // An unchecked result compared nothing: only OpenGL's side, if any.
+    let mut parts = Vec::new();
+    if res.verdict != Verdict::Unchecked {
+        parts.push(format!(
+            "edge/amb/unst {}/{}/{}, max err {:.2e}{worst}",
+            p.edge, p.ambiguous, p.unstable, res.error.max_abs
+        ));
     }
-    for line in wrap(&details, 90) {
+    if !res.effects.is_empty() {
+        parts.push(res.effects.join(" "));
+    }
+    parts.extend(gl_details(res));
+    let details = parts.join("; ");
+    for line in wrap(&details, 90).iter().filter(|l| !l.is_empty()) {
         let _ = writeln!(out, "          {line}");
     }
 }

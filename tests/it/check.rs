@@ -511,6 +511,13 @@ fn a_program_without_a_lighting_model_is_unchecked_never_passed() {
     assert_eq!(v["results"][0]["verdict"], "unchecked");
     assert_eq!(v["summary"]["unchecked"], 1);
     assert_eq!(v["summary"]["passed"], 0);
+    // OpenGL drew it too: how far apart the two frames are, as
+    // information only.
+    if crate::common::require_gl() {
+        let d = &v["results"][0]["gl"]["versus_port"];
+        assert!(d["covered"].as_u64().unwrap() > 1000, "{d}");
+        assert!(d["max_abs"].as_f64().unwrap() < 1e-3, "{d}");
+    }
 }
 
 #[test]
