@@ -10,9 +10,10 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use crate::diag::{Code, Diagnostic, Location};
+use crate::gl::GlProfile;
 use crate::gl::{GlDraw, GlError, Worker};
 use crate::jobs::{ShaderOutcome, Status};
-use crate::render::gl::{log_diagnostics, profile_of};
+use crate::render::gl::log_diagnostics;
 use crate::Stage;
 
 /// How a shader fared on GL.
@@ -115,7 +116,7 @@ fn accept(
     };
     let text = composed.text.clone();
     let mut d = GlDraw {
-        profile: Some(profile_of(&text)),
+        profile: Some(GlProfile::of_source(&text)),
         ..GlDraw::default()
     };
     let log = |f: &crate::gl::GlFrame| match o.job.stage {

@@ -31,6 +31,27 @@ pub enum GlProfile {
     Core,
 }
 
+impl GlProfile {
+    /// The profile a shader's `#version` asks for: compatibility below 1.50
+    /// (and without a `#version`, 1.10) or for `... compatibility`, else core.
+    pub fn of_source(text: &str) -> GlProfile {
+        let version = text
+            .lines()
+            .map(str::trim)
+            .find(|l| l.starts_with('#') && l[1..].trim_start().starts_with("version"));
+        let Some(line) = version else {
+            return GlProfile::Compatibility;
+        };
+        let words: Vec<&str> = line[1..].split_whitespace().skip(1).collect();
+        let number: u32 = words.first().and_then(|w| w.parse().ok()).unwrap_or(110);
+        if number < 150 || words.get(1) == Some(&"compatibility") {
+            GlProfile::Compatibility
+        } else {
+            GlProfile::Core
+        }
+    }
+}
+
 /// The fixed-function calls of the compatibility profile (GL 2.1, chapter
 /// 2).
 #[allow(non_snake_case)]
@@ -241,4 +262,32 @@ fn load_compat(load: &dyn Fn(&str) -> *const c_void) -> Result<Compat, GlError> 
         TexCoordPointer: f!("glTexCoordPointer"),
         ClientActiveTexture: f!("glClientActiveTexture"),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_profile_follows_the_version() {
+        assert_eq!(
+            GlProfile::of_source("void main() {}"),
+            GlProfile::Compatibility
+        );
+        assert_eq!(
+            GlProfile::of_source("#version 120\n"),
+            GlProfile::Compatibility
+        );
+        assert_eq!(
+            GlProfile::of_source("// x\n#version 140\n"),
+            GlProfile::Compatibility
+        );
+        assert_eq!(GlProfile::of_source("#version 150\n"), GlProfile::Core);
+        assert_eq!(GlProfile::of_source("#version 330 core\n"), GlProfile::Core);
+        assert_eq!(
+            GlProfile::of_source("#version 330 compatibility\n"),
+            GlProfile::Compatibility
+        );
+        assert_eq!(GlProfile::of_source("  #  version 420\n"), GlProfile::Core);
+    }
 }

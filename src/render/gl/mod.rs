@@ -27,25 +27,6 @@ pub struct GlRequest {
     pub notes: Vec<Diagnostic>,
 }
 
-/// The profile a shader's `#version` asks for: compatibility below 1.50
-/// (and without a `#version`, 1.10) or for `... compatibility`, else core.
-pub fn profile_of(text: &str) -> GlProfile {
-    let version = text
-        .lines()
-        .map(str::trim)
-        .find(|l| l.starts_with('#') && l[1..].trim_start().starts_with("version"));
-    let Some(line) = version else {
-        return GlProfile::Compatibility;
-    };
-    let words: Vec<&str> = line[1..].split_whitespace().skip(1).collect();
-    let number: u32 = words.first().and_then(|w| w.parse().ok()).unwrap_or(110);
-    if number < 150 || words.get(1) == Some(&"compatibility") {
-        GlProfile::Compatibility
-    } else {
-        GlProfile::Core
-    }
-}
-
 /// The draw of `p` on GL.
 pub fn gl_draw(
     p: &PreparedScene,
@@ -74,7 +55,10 @@ pub fn gl_draw(
                 .map(|m| Diagnostic::warning(Code::GlInput, m, fragment_file.clone())),
         );
     }
-    let profile = match (profile_of(&vertex.text), profile_of(&fragment.text)) {
+    let profile = match (
+        GlProfile::of_source(&vertex.text),
+        GlProfile::of_source(&fragment.text),
+    ) {
         (GlProfile::Core, GlProfile::Core) => GlProfile::Core,
         _ => GlProfile::Compatibility,
     };
@@ -300,24 +284,5 @@ fn fixed_state(p: &PreparedScene) -> FixedState {
             shininess: *m.shininess.get_ref() as f32,
         },
         light_model_ambient: ambient,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_profile_follows_the_version() {
-        assert_eq!(profile_of("void main() {}"), GlProfile::Compatibility);
-        assert_eq!(profile_of("#version 120\n"), GlProfile::Compatibility);
-        assert_eq!(profile_of("// x\n#version 140\n"), GlProfile::Compatibility);
-        assert_eq!(profile_of("#version 150\n"), GlProfile::Core);
-        assert_eq!(profile_of("#version 330 core\n"), GlProfile::Core);
-        assert_eq!(
-            profile_of("#version 330 compatibility\n"),
-            GlProfile::Compatibility
-        );
-        assert_eq!(profile_of("  #  version 420\n"), GlProfile::Core);
     }
 }
