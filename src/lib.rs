@@ -21,6 +21,7 @@ pub mod diag;
 pub mod gl;
 pub mod gpu;
 pub mod interface;
+pub mod interp;
 pub mod jobs;
 pub mod layout;
 pub mod pack;

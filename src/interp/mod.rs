@@ -1,0 +1,329 @@
+//! A CPU evaluation of any program: the ported stage's naga IR `Module`
+//! interpreted over [`Bounded`] numbers, an f64 value beside the error an
+//! f32 device may make computing it (the reference's number type, with the
+//! same per-operation rules and the device family's [`Profile`]).
+//!
+//! It is the oracle for a shader no lighting model describes: each output
+//! comes with its bound, and a correct device's value lies within it. It
+//! evaluates the port, so a device away from it points at naga's back end
+//! or the driver, and OpenGL away from it at the port (or GL's driver).
+//!
+//! An evaluation ends in one of four ways ([`Outcome`]): values; the
+//! fragment discarded; `unstable`, where the specifications leave the
+//! result undefined (NaN, division by zero, `normalize(0)`, `pow` of a
+//! negative base, a loop past [`LOOP_CAP`]); `unsupported`, an IR construct
+//! this evaluator does not know (never a pass). A branch or a step whose
+//! margin lies inside its bound leaves the values but names the ambiguity:
+//! the device may have gone the other way.
+
+mod eval;
+mod image;
+mod math;
+mod ops;
+mod value;
+
+use naga::{AddressSpace, Binding, BuiltIn, Module, ShaderStage, TypeInner};
+
+pub use crate::reference::num::{Bounded, Profile};
+use value::{Sc, Value};
+
+/// Iterations one loop may run before the case is `unstable`.
+pub const LOOP_CAP: usize = 4096;
+
+/// Statements one case may execute in all.
+pub const STEP_CAP: u64 = 2_000_000;
+
+/// Why an evaluation stopped early.
+#[derive(Debug, Clone, PartialEq)]
+enum Stop {
+    Unsupported(String),
+    Unstable(String),
+    Kill,
+}
+
+/// What an evaluation noticed without stopping.
+#[derive(Debug, Default)]
+struct Flags {
+    ambiguous: Option<String>,
+}
+
+impl Flags {
+    fn ambiguous(&mut self, why: String) {
+        self.ambiguous.get_or_insert(why);
+    }
+}
+
+/// One output of a stage: its location and components (integers and
+/// booleans as exact floats).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    pub location: u32,
+    pub value: Vec<Bounded>,
+}
+
+/// How the evaluation of one case ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Values {
+        outputs: Vec<Output>,
+        /// A comparison or step inside its bound: the first one met.
+        ambiguous: Option<String>,
+    },
+    Discarded,
+    Unstable(String),
+    Unsupported(String),
+}
+
+/// Why a stage cannot be evaluated at all.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    NoEntryPoint(ShaderStage),
+    Unsupported(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::NoEntryPoint(s) => write!(f, "the module has no {s:?} entry point"),
+            Error::Unsupported(w) => write!(f, "cannot evaluate {w}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// A stage with its uniform values: evaluate it case by case.
+pub struct Stage<'a> {
+    module: &'a Module,
+    entry: &'a naga::EntryPoint,
+    globals: Vec<Option<Value>>,
+    profile: Profile,
+}
+
+/// The inputs of one fragment case: values by location (the probe draws
+/// a point, so nothing is interpolated), and the fragment's position.
+#[derive(Debug, Clone)]
+pub struct FragmentCase<'a> {
+    pub inputs: &'a [(u32, Vec<f32>)],
+    pub frag_coord: [f32; 4],
+}
+
+impl<'a> Stage<'a> {
+    /// The `stage` entry point of `module`, its uniform blocks read from
+    /// `uniforms` (bytes by binding, group 0, at the IR's layout).
+    pub fn new(
+        module: &'a Module,
+        stage: ShaderStage,
+        uniforms: &[(u32, &[u8])],
+        profile: Profile,
+    ) -> Result<Self, Error> {
+        let entry = module
+            .entry_points
+            .iter()
+            .find(|e| e.stage == stage)
+            .ok_or(Error::NoEntryPoint(stage))?;
+        if let Some(why) = image::unsupported(module) {
+            return Err(Error::Unsupported(why));
+        }
+        let globals = module
+            .global_variables
+            .iter()
+            .map(|(_, g)| global(module, g, uniforms))
+            .collect::<Result<_, _>>()?;
+        Ok(Stage {
+            module,
+            entry,
+            globals,
+            profile,
+        })
+    }
+
+    /// Evaluates the fragment stage on one case.
+    pub fn fragment(&self, case: &FragmentCase) -> Outcome {
+        let args = match self
+            .entry
+            .function
+            .arguments
+            .iter()
+            .map(|a| argument(self.module, a.ty, a.binding.as_ref(), case))
+            .collect::<Result<Vec<_>, _>>()
+        {
+            Ok(a) => a,
+            Err(s) => return stopped(s),
+        };
+        let mut m = eval::Machine::new(self.module, self.profile, self.globals.clone());
+        let result = match m.call(&self.entry.function, args) {
+            Ok(r) => r,
+            Err(s) => return stopped(s),
+        };
+        let outputs = match outputs(self.module, self.entry, result) {
+            Ok(o) => o,
+            Err(s) => return stopped(s),
+        };
+        Outcome::Values {
+            outputs,
+            ambiguous: m.flags.ambiguous,
+        }
+    }
+}
+
+fn stopped(s: Stop) -> Outcome {
+    match s {
+        Stop::Kill => Outcome::Discarded,
+        Stop::Unstable(w) => Outcome::Unstable(w),
+        Stop::Unsupported(w) => Outcome::Unsupported(w),
+    }
+}
+
+fn global(
+    module: &Module,
+    g: &naga::GlobalVariable,
+    uniforms: &[(u32, &[u8])],
+) -> Result<Option<Value>, Error> {
+    let err = |s: Stop| match s {
+        Stop::Unsupported(w) | Stop::Unstable(w) => Error::Unsupported(w),
+        Stop::Kill => Error::Unsupported("a discard in a global".into()),
+    };
+    match g.space {
+        AddressSpace::Uniform => {
+            let b = g
+                .binding
+                .as_ref()
+                .ok_or_else(|| Error::Unsupported("a uniform block without a binding".into()))?;
+            let bytes = uniforms
+                .iter()
+                .find(|(binding, _)| b.group == 0 && *binding == b.binding)
+                .map(|(_, bytes)| *bytes)
+                .ok_or_else(|| {
+                    Error::Unsupported(format!(
+                        "the uniform block `{}`: no bytes for binding {}",
+                        g.name.as_deref().unwrap_or("?"),
+                        b.binding
+                    ))
+                })?;
+            value::decode(module, g.ty, bytes, 0).map(Some).map_err(err)
+        }
+        AddressSpace::Private | AddressSpace::Function => {
+            if g.init.is_some() {
+                // The GLSL front end initialises globals in `main`; an
+                // initialiser here would need the constant evaluator.
+                return Err(Error::Unsupported(format!(
+                    "the initialised global `{}`",
+                    g.name.as_deref().unwrap_or("?")
+                )));
+            }
+            value::zero(module, g.ty).map(Some).map_err(err)
+        }
+        AddressSpace::Handle => Ok(None),
+        other => Err(Error::Unsupported(format!(
+            "a global in the `{other:?}` address space"
+        ))),
+    }
+}
+
+/// An entry point argument's value for a case.
+fn argument(
+    module: &Module,
+    ty: naga::Handle<naga::Type>,
+    binding: Option<&Binding>,
+    case: &FragmentCase,
+) -> Result<Value, Stop> {
+    match binding {
+        Some(Binding::Location { location, .. }) => {
+            let (_, x) = case
+                .inputs
+                .iter()
+                .find(|(l, _)| l == location)
+                .ok_or_else(|| Stop::Unsupported(format!("no input at location {location}")))?;
+            typed(module, ty, x)
+        }
+        Some(Binding::BuiltIn(b)) => builtin(*b, case),
+        None => match &module.types[ty].inner {
+            TypeInner::Struct { members, .. } => Ok(Value::Composite(
+                members
+                    .iter()
+                    .map(|m| argument(module, m.ty, m.binding.as_ref(), case))
+                    .collect::<Result<_, _>>()?,
+            )),
+            _ => Err(Stop::Unsupported("an argument without a binding".into())),
+        },
+    }
+}
+
+fn builtin(b: BuiltIn, case: &FragmentCase) -> Result<Value, Stop> {
+    let f = |x: f32| Sc::F(Bounded::new(f64::from(x), 0.0));
+    Ok(match b {
+        BuiltIn::Position { .. } => Value::Vector(case.frag_coord.iter().map(|x| f(*x)).collect()),
+        // A point is front-facing; one pixel wide, sampled at its centre.
+        BuiltIn::FrontFacing => Value::Scalar(Sc::B(true)),
+        BuiltIn::PointCoord => Value::Vector(vec![f(0.5), f(0.5)]),
+        other => return Err(Stop::Unsupported(format!("the built-in input `{other:?}`"))),
+    })
+}
+
+/// An input's f32 components as a value of the IR type `ty`.
+fn typed(module: &Module, ty: naga::Handle<naga::Type>, x: &[f32]) -> Result<Value, Stop> {
+    let sc = |s: naga::Scalar, v: f32| -> Result<Sc, Stop> {
+        Ok(match s.kind {
+            naga::ScalarKind::Float => Sc::F(crate::reference::num::Num::input(v)),
+            naga::ScalarKind::Sint => Sc::I(v as i32),
+            naga::ScalarKind::Uint => Sc::U(v as u32),
+            _ => return Err(Stop::Unsupported(format!("an input of type `{s:?}`"))),
+        })
+    };
+    match module.types[ty].inner {
+        TypeInner::Scalar(s) => Ok(Value::Scalar(sc(s, x[0])?)),
+        TypeInner::Vector { size, scalar } => Ok(Value::Vector(
+            (0..size as usize)
+                .map(|i| sc(scalar, x.get(i).copied().unwrap_or(0.0)))
+                .collect::<Result<_, _>>()?,
+        )),
+        ref other => Err(Stop::Unsupported(format!("an input of type `{other:?}`"))),
+    }
+}
+
+fn outputs(
+    module: &Module,
+    entry: &naga::EntryPoint,
+    result: Option<Value>,
+) -> Result<Vec<Output>, Stop> {
+    let (Some(r), Some(v)) = (&entry.function.result, result) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    let mut push = |binding: Option<&Binding>, v: &Value| -> Result<(), Stop> {
+        if let Some(Binding::Location { location, .. }) = binding {
+            out.push(Output {
+                location: *location,
+                value: floats(v)?,
+            });
+        }
+        Ok(())
+    };
+    match (&module.types[r.ty].inner, &v) {
+        (TypeInner::Struct { members, .. }, Value::Composite(parts)) => {
+            for (m, p) in members.iter().zip(parts) {
+                push(m.binding.as_ref(), p)?;
+            }
+        }
+        _ => push(r.binding.as_ref(), &v)?,
+    }
+    Ok(out)
+}
+
+fn floats(v: &Value) -> Result<Vec<Bounded>, Stop> {
+    v.components()?
+        .into_iter()
+        .map(|s| {
+            Ok(match s {
+                Sc::F(b) => b,
+                Sc::I(i) => Bounded::new(f64::from(i), 0.0),
+                Sc::U(u) => Bounded::new(f64::from(u), 0.0),
+                Sc::B(b) => Bounded::new(f64::from(u8::from(b)), 0.0),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests;
