@@ -37,6 +37,7 @@ pub mod rules;
 pub mod scene;
 pub mod source;
 pub mod stability;
+pub mod sweep;
 pub mod tradeoff;
 pub mod translate;
 pub mod types;

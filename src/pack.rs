@@ -22,6 +22,19 @@ fn resolve(source: &UniformSource, values: Option<&SceneValues>) -> Result<Value
     }
 }
 
+/// A matrix given literally, as a list of its components column by
+/// column, as the matrix it is.
+fn shaped(ty: &GlslType, v: Value) -> Value {
+    match (ty, v) {
+        (GlslType::Matrix { columns, rows, .. }, Value::Vector(v))
+            if v.len() == (*columns * *rows) as usize =>
+        {
+            Value::Matrix(v.chunks(*rows as usize).map(<[f64]>::to_vec).collect())
+        }
+        (_, v) => v,
+    }
+}
+
 /// Writes `value` as `ty` at `offset` (matrix columns `matrix_stride` apart).
 fn write(
     buf: &mut [u8],
@@ -148,15 +161,17 @@ pub fn pack_block(
                 continue;
             }
         };
-        let result = resolve(&source, values).and_then(|v| {
-            write(
-                &mut buf,
-                ir.offset as usize,
-                &m.ty,
-                ir.matrix_stride.unwrap_or(16),
-                &v,
-            )
-        });
+        let result = resolve(&source, values)
+            .map(|v| shaped(&m.ty, v))
+            .and_then(|v| {
+                write(
+                    &mut buf,
+                    ir.offset as usize,
+                    &m.ty,
+                    ir.matrix_stride.unwrap_or(16),
+                    &v,
+                )
+            });
         if let Err(e) = result {
             errors.push(Diagnostic::error(
                 crate::diag::Code::PackValue,
@@ -219,6 +234,7 @@ pub fn member_values(
         let key = format!("{}.{}", block.id.name, m.name);
         let flat = source_of(&key, m, sources).and_then(|s| {
             resolve(&s, values)
+                .map(|v| shaped(&m.ty, v))
                 .and_then(|v| flatten(&m.ty, &v))
                 .map_err(|e| {
                     Diagnostic::error(

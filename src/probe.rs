@@ -206,6 +206,37 @@ pub fn probe_fragment(
     cases: &[Case],
     pipeline: Option<&str>,
 ) -> Result<Vec<[f32; 4]>, GpuError> {
+    probe_fragments(gpu, fragment, inputs, uniforms, cases, pipeline)?
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            p.ok_or_else(|| GpuError::Device(format!("fragment probe: case {i} was not drawn")))
+        })
+        .collect()
+}
+
+/// The probe's target for `n` cases: (width, height).
+pub fn grid_of(n: usize) -> (u32, u32) {
+    grid(n)
+}
+
+/// The pixel of case `i` on the probe's grid of `n` cases: what the
+/// fragment reads as its position's x and y (pixel centres).
+pub fn fragment_pixel(i: usize, n: usize) -> (u32, u32) {
+    let (w, _) = grid(n);
+    (i as u32 % w, i as u32 / w)
+}
+
+/// [`probe_fragment`], with `None` for a case that was not drawn (its
+/// fragment discarded).
+pub fn probe_fragments(
+    gpu: &Gpu,
+    fragment: &naga::Module,
+    inputs: &[PortedVar],
+    uniforms: &[UniformBuffer],
+    cases: &[Case],
+    pipeline: Option<&str>,
+) -> Result<Vec<Option<[f32; 4]>>, GpuError> {
     let mut outs = String::from("struct ProbeOut {\n    @builtin(position) position: vec4<f32>,\n");
     let mut args = String::from("@location(0) pixel: vec2<f32>");
     let mut body =
@@ -252,18 +283,12 @@ pub fn probe_fragment(
         pipeline: pipeline.map(|p| format!("{p} (fragment probe)")),
         ..draw
     })?;
-    (0..cases.len() as u32)
+    Ok((0..cases.len() as u32)
         .map(|i| {
             let p = img.at(i % w, i / w);
-            if p.iter().all(|c| f64::from(*c) == SENTINEL) {
-                Err(GpuError::Device(format!(
-                    "fragment probe: case {i} was not drawn"
-                )))
-            } else {
-                Ok(p)
-            }
+            (!p.iter().all(|c| f64::from(*c) == SENTINEL)).then_some(p)
         })
-        .collect()
+        .collect())
 }
 
 /// Runs a vertex shader on exact inputs. Returns, per reflected output, one

@@ -137,6 +137,18 @@ pub struct CheckArgs {
     /// reference alone where OpenGL cannot run here).
     #[arg(long, value_enum, default_value_t = OracleArg::Both)]
     pub oracle: OracleArg,
+    /// Check shaders without a scene: the targets are shader files and
+    /// folders; each fragment stage runs on generated cases, judged by the
+    /// CPU evaluation of its IR.
+    #[arg(long)]
+    pub probe: bool,
+    /// Generated cases per stage (with --probe).
+    #[arg(long, default_value_t = crate::sweep::DEFAULT_CASES, requires = "probe")]
+    pub cases: usize,
+    /// The seed of the generated cases (with --probe; default: from the
+    /// clock, printed so that a run can be repeated).
+    #[arg(long, requires = "probe")]
+    pub seed: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -150,6 +162,12 @@ pub enum OracleArg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TranslateOracle {
     Gl,
+}
+
+impl OracleArg {
+    fn gl(self) -> bool {
+        matches!(self, OracleArg::Gl | OracleArg::Both)
+    }
 }
 
 impl From<OracleArg> for crate::check::Oracle {
@@ -569,6 +587,9 @@ fn probe(a: &ProbeArgs) -> i32 {
 }
 
 fn check(a: &CheckArgs) -> i32 {
+    if a.probe {
+        return sweep(a);
+    }
     if a.out_dir.is_file() {
         return fatal(&Diagnostic::error(
             crate::diag::Code::OutputIo,
@@ -637,6 +658,67 @@ fn check(a: &CheckArgs) -> i32 {
         return EXIT_USAGE;
     }
     if report.ok() {
+        EXIT_OK
+    } else {
+        EXIT_FINDINGS
+    }
+}
+
+/// `check --probe`: the targets are shaders, swept with generated cases.
+fn sweep(a: &CheckArgs) -> i32 {
+    if a.targets.is_empty() {
+        eprintln!("error: --probe needs shader files or folders to check");
+        return EXIT_USAGE;
+    }
+    if a.cases == 0 {
+        eprintln!("error: --cases must be at least 1");
+        return EXIT_USAGE;
+    }
+    let gpu = match open_gpu(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    let opts = crate::sweep::Options {
+        cases: a.cases,
+        seed: a.seed.unwrap_or_else(crate::sweep::fresh_seed),
+        port: Default::default(),
+        misplace: None,
+    };
+    let paths: Vec<PathBuf> = a.targets.iter().map(PathBuf::from).collect();
+    let mut worker = None;
+    let gl = if a.oracle.gl() {
+        let exe = std::env::current_exe().unwrap_or_else(|_| "shadercheck".into());
+        match crate::check::open_worker(exe, crate::check::GL_TIME_LIMIT) {
+            Ok(w) => Ok(worker.insert(w)),
+            Err(why) if a.oracle == OracleArg::Gl => {
+                eprintln!(
+                    "error[gl]: the OpenGL oracle cannot run: {why}\n  = help: {}",
+                    crate::gl::NEEDS
+                );
+                return EXIT_NO_GPU;
+            }
+            Err(why) => {
+                eprintln!(
+                    "note[gl]: the OpenGL oracle did not run ({why}); the device alone is judged"
+                );
+                Err(why.to_string())
+            }
+        }
+    } else {
+        Err("not asked for (--oracle reference)".to_string())
+    };
+    let r = match crate::sweep::run(&gpu, gl, &paths, &opts) {
+        Ok(r) => r,
+        Err(d) => return fatal(&d),
+    };
+    match a.format {
+        Format::Text => print!("{}", report::sweep_text(&r)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain data serialises")
+        ),
+    }
+    if r.ok() {
         EXIT_OK
     } else {
         EXIT_FINDINGS

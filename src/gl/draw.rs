@@ -208,7 +208,11 @@ unsafe fn draw_with(
     gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
     gl.color_mask(w > 0, w > 1, w > 2, w > 3);
     gl.draw_elements(
-        glow::TRIANGLES,
+        if d.points {
+            glow::POINTS
+        } else {
+            glow::TRIANGLES
+        },
         d.indices.len() as i32,
         glow::UNSIGNED_INT,
         0,

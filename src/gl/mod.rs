@@ -98,6 +98,10 @@ pub struct GlDraw {
     pub width: u32,
     pub height: u32,
     pub clear: [f64; 4],
+    /// Draw the vertices as points (a probe: one case a pixel), not the
+    /// indices' triangles.
+    #[serde(default)]
+    pub points: bool,
 }
 
 /// One vertex input's values.

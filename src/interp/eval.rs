@@ -326,7 +326,23 @@ impl<'a> Machine<'a> {
                     "a call's result read before the call".into(),
                 ))
             }
-            E::ImageSample { .. } | E::ImageLoad { .. } | E::ImageQuery { .. } => {
+            E::ImageLoad {
+                coordinate, level, ..
+            } => {
+                // The probe's textures are 1x1 with one level: a fetch
+                // anywhere else is out of bounds, undefined in GLSL.
+                let mut at = self.expr(*coordinate)?.components()?;
+                if let Some(l) = level {
+                    at.extend(self.expr(*l)?.components()?);
+                }
+                if at.iter().any(|c| !matches!(c.integer(), Ok(0))) {
+                    return Err(Stop::Unstable(
+                        "a texel fetch outside the probe's 1x1 texture".into(),
+                    ));
+                }
+                return super::image::evaluate(self.module, &fun.expressions[h]);
+            }
+            E::ImageSample { .. } | E::ImageQuery { .. } => {
                 return super::image::evaluate(self.module, &fun.expressions[h])
             }
             other => {
@@ -443,7 +459,8 @@ impl<'a> Machine<'a> {
         Ok(v)
     }
 
-    fn constant_expr(&mut self, h: Handle<naga::Expression>) -> Result<Value, Stop> {
+    /// A constant expression of the module (a global's initialiser).
+    pub fn constant_expr(&mut self, h: Handle<naga::Expression>) -> Result<Value, Stop> {
         let e = self.module.global_expressions[h].clone();
         self.operation(&e, &self.module.global_expressions)
     }

@@ -203,17 +203,13 @@ fn global(
                 })?;
             value::decode(module, g.ty, bytes, 0).map(Some).map_err(err)
         }
-        AddressSpace::Private | AddressSpace::Function => {
-            if g.init.is_some() {
-                // The GLSL front end initialises globals in `main`; an
-                // initialiser here would need the constant evaluator.
-                return Err(Error::Unsupported(format!(
-                    "the initialised global `{}`",
-                    g.name.as_deref().unwrap_or("?")
-                )));
-            }
-            value::zero(module, g.ty).map(Some).map_err(err)
-        }
+        AddressSpace::Private | AddressSpace::Function => match g.init {
+            Some(init) => eval::Machine::new(module, Profile::LAVAPIPE, Vec::new())
+                .constant_expr(init)
+                .map(Some)
+                .map_err(err),
+            None => value::zero(module, g.ty).map(Some).map_err(err),
+        },
         AddressSpace::Handle => Ok(None),
         other => Err(Error::Unsupported(format!(
             "a global in the `{other:?}` address space"

@@ -395,6 +395,17 @@ fn misplace(program: &ReadyProgram, uniforms: &mut [UniformBuffer], member: &str
         .blocks
         .iter()
         .chain(&program.fragment.reflection.blocks);
+    misplace_member(blocks, uniforms, member, by);
+}
+
+/// Moves the bytes of `member` (`Block.member`) of one of `blocks` by `by`
+/// bytes within its packed buffer: a deliberate layout fault.
+pub(crate) fn misplace_member<'a>(
+    blocks: impl Iterator<Item = &'a crate::reflect::BlockReflection>,
+    uniforms: &mut [UniformBuffer],
+    member: &str,
+    by: i64,
+) {
     for b in blocks {
         let Some(m) = b
             .members

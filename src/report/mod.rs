@@ -580,9 +580,11 @@ impl Progress {
 mod acceptance;
 mod check;
 pub mod html;
+mod sweep;
 
 pub use acceptance::acceptance_text;
 pub use check::check_text;
+pub use sweep::sweep_text;
 
 /// What `render` reports, as JSON (fields in alphabetical order, as they
 /// always printed) or as one line of text.

@@ -20,5 +20,6 @@ mod reference;
 mod report;
 mod scenes;
 mod stability;
+mod sweep;
 mod tradeoff;
 mod translate_corpus;

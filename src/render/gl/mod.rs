@@ -125,6 +125,7 @@ pub fn gl_draw(
         width: p.scene.width(),
         height: p.scene.height(),
         clear: p.scene.image.background,
+        points: false,
     };
     Ok(GlRequest {
         draw,

@@ -1,0 +1,213 @@
+//! `check --probe`: shaders checked without a scene or a lighting model,
+//! on generated cases, the device and OpenGL each judged against the CPU
+//! evaluation of the ported IR. Correct programs pass; faults that no
+//! model is needed to see fail.
+
+use crate::common;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use shadercheck::gl::Worker;
+use shadercheck::port::PortOptions;
+use shadercheck::sweep::{self, Options, StageResult, SweepReport, Verdict};
+
+fn worker() -> Worker {
+    Worker::new(
+        env!("CARGO_BIN_EXE_shadercheck").into(),
+        Duration::from_secs(60),
+    )
+    .unwrap()
+}
+
+fn options(cases: usize) -> Options {
+    Options {
+        cases,
+        seed: 1234,
+        port: PortOptions::default(),
+        misplace: None,
+    }
+}
+
+/// The sweep of `files` with both sides, or `None` where the machine has
+/// no device or no OpenGL (outside CI).
+fn sweep(files: &[&str], opts: &Options) -> Option<SweepReport> {
+    let gpu = common::gpu()?;
+    if !common::require_gl() {
+        return None;
+    }
+    let mut w = worker();
+    let paths: Vec<PathBuf> = files.iter().map(PathBuf::from).collect();
+    Some(sweep::run(gpu, Ok(&mut w), &paths, opts).expect("the files are shaders"))
+}
+
+fn only(r: &SweepReport) -> &StageResult {
+    assert_eq!(r.shaders.len(), 1, "{r:#?}");
+    &r.shaders[0]
+}
+
+#[test]
+fn correct_fragment_stages_pass_a_thousand_cases_on_both_sides() {
+    for file in [
+        "glsl/3.3-phong.frag",
+        "glsl/5-spotlight.frag",
+        "glsl/variants/3.3-phong-textured.frag",
+    ] {
+        let Some(r) = sweep(&[file], &options(1000)) else {
+            return;
+        };
+        let s = only(&r);
+        assert_eq!(s.verdict, Verdict::Pass, "{file}: {s:#?}");
+        assert_eq!(s.tally.passed, 1000, "{file}: {s:#?}");
+        let gl =
+            s.gl.as_ref()
+                .unwrap_or_else(|| panic!("{file}: GL judged: {s:#?}"));
+        assert_eq!((gl.passed, gl.mismatched), (1000, 0), "{file}: {s:#?}");
+        // The bound is used: the worst case is more than rounding of the
+        // output alone, and inside.
+        let worst = s.tally.worst.as_ref().unwrap().ratio;
+        assert!(worst > 0.0 && worst <= 1.0, "{file}: {worst}");
+    }
+}
+
+/// Without the port's flattening, naga's fragment stage reads the input
+/// block as one struct at a location no stage writes: the device refuses
+/// the pipeline, and the stage is never passed. (The miscompile proper is
+/// the vertex stage's, which the sweep lists unchecked for now.)
+#[test]
+fn the_io_block_miscompile_is_never_passed() {
+    let opts = Options {
+        port: PortOptions {
+            flatten_io_blocks: false,
+            ..Default::default()
+        },
+        ..options(64)
+    };
+    let Some(r) = sweep(&["glsl/3.3-phong.frag"], &opts) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Unchecked, "{s:#?}");
+    assert!(
+        s.reason
+            .as_deref()
+            .unwrap()
+            .contains("not provided by the previous stage"),
+        "{s:#?}"
+    );
+}
+
+/// A uniform's bytes one vec4 over from where the IR reads it: the device
+/// and the evaluation read the same wrong bytes, OpenGL the value by name.
+#[test]
+fn a_layout_fault_fails_without_a_model() {
+    let opts = Options {
+        misplace: Some(("Materials.diffuse".into(), 16)),
+        ..options(256)
+    };
+    let Some(r) = sweep(&["glsl/3.3-phong.frag"], &opts) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Fail, "{s:#?}");
+    assert_eq!(
+        s.tally.mismatched, 0,
+        "the device agrees with the IR: {s:#?}"
+    );
+    assert!(s.gl.as_ref().expect("GL judged").mismatched > 0, "{s:#?}");
+}
+
+#[test]
+fn a_seed_repeats_a_run_and_another_seed_draws_other_cases() {
+    let Some(a) = sweep(&["glsl/5-spotlight.frag"], &options(64)) else {
+        return;
+    };
+    let b = sweep(&["glsl/5-spotlight.frag"], &options(64)).unwrap();
+    let c = sweep(
+        &["glsl/5-spotlight.frag"],
+        &Options {
+            seed: 99,
+            ..options(64)
+        },
+    )
+    .unwrap();
+    let worst = |r: &SweepReport| format!("{:?}", only(r).tally.worst);
+    assert_eq!(worst(&a), worst(&b));
+    assert_ne!(worst(&a), worst(&c));
+}
+
+/// A vertex stage and a stage the evaluation cannot run are named
+/// `unchecked` with their reasons, never passed.
+#[test]
+fn what_cannot_be_checked_is_unchecked_with_its_reason() {
+    let Some(r) = sweep(&["glsl/3.3-phong.vert"], &options(8)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Unchecked);
+    assert!(
+        s.reason.as_deref().unwrap().contains("vertex stage"),
+        "{s:#?}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("deriv.frag");
+    std::fs::write(
+        &f,
+        "#version 330 core\nin vec2 uv;\nout vec4 c;\nvoid main() { c = vec4(dFdx(uv), 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let r = sweep(&[f.to_str().unwrap()], &options(8)).unwrap();
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Unchecked, "{s:#?}");
+    assert!(
+        s.reason.as_deref().unwrap().contains("derivative"),
+        "{s:#?}"
+    );
+    let f = dir.path().join("loop.frag");
+    std::fs::write(
+        &f,
+        "#version 330 core\nuniform int n;\nout vec4 c;\nvoid main() {\n  float s = 0.0;\n  \
+        for (int i = 0; i >= 0; i += n) { s += 1.0; }\n  c = vec4(s);\n}\n",
+    )
+    .unwrap();
+    let r = sweep(&[f.to_str().unwrap()], &options(8)).unwrap();
+    let s = only(&r);
+    assert_ne!(s.verdict, Verdict::Pass, "{s:#?}");
+}
+
+#[test]
+fn the_cli_prints_a_verdict_per_stage_and_the_seed() {
+    if common::gpu().is_none() || !common::require_gl() {
+        return;
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args([
+            "check",
+            "--probe",
+            "glsl/variants",
+            "--cases",
+            "32",
+            "--seed",
+            "5",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("seed 5 (repeat with --seed 5)"), "{text}");
+    assert!(
+        text.contains("pass      glsl/variants/3.3-phong-reflect.frag"),
+        "{text}"
+    );
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["check", "--probe", "no/such/file.frag"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no/such/file.frag"));
+}
