@@ -6,6 +6,6 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh chromium
 # Mesa warns on every device without it; nothing reads it.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-${TMPDIR:-/tmp}}"
-# The release build, as the main job (scripts/corpus.sh) uses: the suite
-# tests the code users run, at its speed.
-cargo test --release --locked "$@"
+# The `ci` profile (Cargo.toml): release semantics, built in a fraction of
+# a release build's time.
+cargo test --profile ci --locked "$@"

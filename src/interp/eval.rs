@@ -564,6 +564,7 @@ fn matrix_math(fun: naga::MathFunction, args: &[Value]) -> Option<Result<Value, 
                 .collect(),
         ))),
         (M::Determinant, Value::Matrix(m)) => Some(determinant(m)),
+        (M::Inverse, Value::Matrix(m)) => Some(inverse(m)),
         (M::Outer, _) => Some((|| {
             let (a, b) = (floats(&args[0])?, floats(&args[1])?);
             Ok(Value::Matrix(
@@ -577,18 +578,80 @@ fn matrix_math(fun: naga::MathFunction, args: &[Value]) -> Option<Result<Value, 
     }
 }
 
-fn determinant(m: &[Vec<Bounded>]) -> Result<Value, Stop> {
-    let d = match m.len() {
+/// The determinant of a square matrix given as columns, by cofactor
+/// expansion down the first column (each product and sum rounded, as the
+/// formula the specifications' "inherited" bounds name).
+fn det(m: &[Vec<Bounded>]) -> Bounded {
+    match m.len() {
+        1 => m[0][0],
         2 => m[0][0] * m[1][1] - m[1][0] * m[0][1],
-        3 => {
-            let minor = |a: usize, b: usize| m[a][1] * m[b][2] - m[b][1] * m[a][2];
-            m[0][0] * minor(1, 2) - m[1][0] * minor(0, 2) + m[2][0] * minor(0, 1)
-        }
         n => {
-            return Err(Stop::Unsupported(format!(
-                "the determinant of a {n}x{n} matrix"
-            )))
+            let mut d: Option<Bounded> = None;
+            for r in 0..n {
+                let term = m[0][r] * det(&minor(m, 0, r));
+                d = Some(match d {
+                    None => term,
+                    Some(d) if r % 2 == 1 => d - term,
+                    Some(d) => d + term,
+                });
+            }
+            d.unwrap_or_default()
         }
-    };
-    Ok(Value::Scalar(Sc::F(d)))
+    }
+}
+
+/// `m` without column `c` and row `r`.
+fn minor(m: &[Vec<Bounded>], c: usize, r: usize) -> Vec<Vec<Bounded>> {
+    m.iter()
+        .enumerate()
+        .filter(|(j, _)| *j != c)
+        .map(|(_, col)| {
+            col.iter()
+                .enumerate()
+                .filter(|(i, _)| *i != r)
+                .map(|(_, x)| *x)
+                .collect()
+        })
+        .collect()
+}
+
+fn square(m: &[Vec<Bounded>]) -> Result<usize, Stop> {
+    let n = m.len();
+    if (2..=4).contains(&n) && m.iter().all(|c| c.len() == n) {
+        Ok(n)
+    } else {
+        Err(Stop::Unsupported(
+            "a matrix function of a non-square matrix".into(),
+        ))
+    }
+}
+
+fn determinant(m: &[Vec<Bounded>]) -> Result<Value, Stop> {
+    square(m)?;
+    Ok(Value::Scalar(Sc::F(det(m))))
+}
+
+/// The adjugate over the determinant: entry (row r, column c) is the
+/// cofactor of (c, r) divided by the determinant.
+fn inverse(m: &[Vec<Bounded>]) -> Result<Value, Stop> {
+    let n = square(m)?;
+    let d = det(m);
+    if d.v.abs() <= d.e {
+        return Err(Stop::Unstable(format!(
+            "`inverse` of a matrix whose determinant {} is within its bound of 0",
+            d.v
+        )));
+    }
+    let inv = (0..n)
+        .map(|c| {
+            (0..n)
+                .map(|r| {
+                    let cof = det(&minor(m, r, c));
+                    let cof = if (r + c) % 2 == 1 { -cof } else { cof };
+                    cof / d
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Value::Matrix(inv))
 }

@@ -66,6 +66,8 @@ pub struct Output {
 pub enum Outcome {
     Values {
         outputs: Vec<Output>,
+        /// A vertex stage's clip-space position.
+        position: Option<Vec<Bounded>>,
         /// A comparison or step inside its bound: the first one met.
         ambiguous: Option<String>,
     },
@@ -108,6 +110,21 @@ pub struct FragmentCase<'a> {
     pub frag_coord: [f32; 4],
 }
 
+/// The inputs of one vertex case: attributes by location, and the
+/// vertex's index in its draw.
+#[derive(Debug, Clone)]
+pub struct VertexCase<'a> {
+    pub inputs: &'a [(u32, Vec<f32>)],
+    pub vertex_index: u32,
+}
+
+/// What an entry point's built-in inputs read.
+struct Case<'a> {
+    inputs: &'a [(u32, Vec<f32>)],
+    frag_coord: [f32; 4],
+    vertex_index: u32,
+}
+
 impl<'a> Stage<'a> {
     /// The `stage` entry point of `module`, its uniform blocks read from
     /// `uniforms` (bytes by binding, group 0, at the IR's layout).
@@ -140,6 +157,23 @@ impl<'a> Stage<'a> {
 
     /// Evaluates the fragment stage on one case.
     pub fn fragment(&self, case: &FragmentCase) -> Outcome {
+        self.run(&Case {
+            inputs: case.inputs,
+            frag_coord: case.frag_coord,
+            vertex_index: 0,
+        })
+    }
+
+    /// Evaluates the vertex stage on one case.
+    pub fn vertex(&self, case: &VertexCase) -> Outcome {
+        self.run(&Case {
+            inputs: case.inputs,
+            frag_coord: [0.0; 4],
+            vertex_index: case.vertex_index,
+        })
+    }
+
+    fn run(&self, case: &Case) -> Outcome {
         let args = match self
             .entry
             .function
@@ -156,12 +190,13 @@ impl<'a> Stage<'a> {
             Ok(r) => r,
             Err(s) => return stopped(s),
         };
-        let outputs = match outputs(self.module, self.entry, result) {
+        let (outputs, position) = match outputs(self.module, self.entry, result) {
             Ok(o) => o,
             Err(s) => return stopped(s),
         };
         Outcome::Values {
             outputs,
+            position,
             ambiguous: m.flags.ambiguous,
         }
     }
@@ -222,7 +257,7 @@ fn argument(
     module: &Module,
     ty: naga::Handle<naga::Type>,
     binding: Option<&Binding>,
-    case: &FragmentCase,
+    case: &Case,
 ) -> Result<Value, Stop> {
     match binding {
         Some(Binding::Location { location, .. }) => {
@@ -246,13 +281,15 @@ fn argument(
     }
 }
 
-fn builtin(b: BuiltIn, case: &FragmentCase) -> Result<Value, Stop> {
+fn builtin(b: BuiltIn, case: &Case) -> Result<Value, Stop> {
     let f = |x: f32| Sc::F(Bounded::new(f64::from(x), 0.0));
     Ok(match b {
         BuiltIn::Position { .. } => Value::Vector(case.frag_coord.iter().map(|x| f(*x)).collect()),
         // A point is front-facing; one pixel wide, sampled at its centre.
         BuiltIn::FrontFacing => Value::Scalar(Sc::B(true)),
         BuiltIn::PointCoord => Value::Vector(vec![f(0.5), f(0.5)]),
+        BuiltIn::VertexIndex => Value::Scalar(Sc::U(case.vertex_index)),
+        BuiltIn::InstanceIndex => Value::Scalar(Sc::U(0)),
         other => return Err(Stop::Unsupported(format!("the built-in input `{other:?}`"))),
     })
 }
@@ -278,21 +315,26 @@ fn typed(module: &Module, ty: naga::Handle<naga::Type>, x: &[f32]) -> Result<Val
     }
 }
 
+/// The outputs at locations, and a vertex stage's position.
+#[allow(clippy::type_complexity)]
 fn outputs(
     module: &Module,
     entry: &naga::EntryPoint,
     result: Option<Value>,
-) -> Result<Vec<Output>, Stop> {
+) -> Result<(Vec<Output>, Option<Vec<Bounded>>), Stop> {
     let (Some(r), Some(v)) = (&entry.function.result, result) else {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), None));
     };
     let mut out = Vec::new();
+    let mut position = None;
     let mut push = |binding: Option<&Binding>, v: &Value| -> Result<(), Stop> {
-        if let Some(Binding::Location { location, .. }) = binding {
-            out.push(Output {
+        match binding {
+            Some(Binding::Location { location, .. }) => out.push(Output {
                 location: *location,
                 value: floats(v)?,
-            });
+            }),
+            Some(Binding::BuiltIn(BuiltIn::Position { .. })) => position = Some(floats(v)?),
+            _ => {}
         }
         Ok(())
     };
@@ -304,7 +346,7 @@ fn outputs(
         }
         _ => push(r.binding.as_ref(), &v)?,
     }
-    Ok(out)
+    Ok((out, position))
 }
 
 fn floats(v: &Value) -> Result<Vec<Bounded>, Stop> {

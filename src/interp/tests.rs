@@ -82,7 +82,10 @@ fn an_f32_device_stays_inside_the_bound() {
             inputs: &inputs,
             frag_coord: [0.5; 4],
         });
-        let Outcome::Values { outputs, ambiguous } = o else {
+        let Outcome::Values {
+            outputs, ambiguous, ..
+        } = o
+        else {
             panic!("{o:?}")
         };
         if ambiguous.is_some() {
@@ -233,4 +236,26 @@ void main() {
         v.iter().map(|b| b.v).collect::<Vec<_>>(),
         vec![4.0, 6.0, 7.0, 3.0]
     );
+}
+
+#[test]
+fn inverse_and_determinant_of_a_matrix() {
+    let src = "#version 450
+layout(location = 0) in vec3 p;
+layout(std140, binding = 0) uniform U { mat3 m; };
+layout(location = 0) out vec4 color;
+void main() { color = vec4(inverse(m) * (m * p), determinant(m)); }
+";
+    // m's columns (2, 0, 0), (1, 3, 0), (0, 1, 4): determinant 24.
+    let mut u = Vec::new();
+    for x in [
+        2.0f32, 0.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 1.0, 4.0, 0.0,
+    ] {
+        u.extend(x.to_le_bytes());
+    }
+    let v = values(run(src, &[(0, vec![0.5, -0.25, 0.75])], &[(0, &u)]));
+    for (b, want) in v.iter().zip([0.5, -0.25, 0.75, 24.0]) {
+        assert!((b.v - want).abs() <= b.e.max(1e-12), "{v:?}");
+    }
+    assert_eq!(v[3], Bounded::new(24.0, v[3].e));
 }

@@ -5,6 +5,11 @@ use std::fmt::Write;
 
 use crate::sweep::{Sample, SweepReport, Verdict};
 
+/// A reason on one line (a device error spans several).
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
 fn verdict(v: Verdict) -> &'static str {
     match v {
         Verdict::Pass => "pass",
@@ -96,11 +101,10 @@ pub fn sweep_text(r: &SweepReport) -> String {
             ratio(s.gl.as_ref())
         );
     }
-    for s in r.shaders.iter().filter(|s| s.verdict != Verdict::Pass) {
+    for s in r.shaders.iter().filter(|s| s.verdict == Verdict::Fail) {
         let _ = writeln!(
             out,
-            "\n{} {}: {}",
-            verdict(s.verdict),
+            "\nFAIL {}: {}",
             s.file,
             s.reason.as_deref().unwrap_or("")
         );
@@ -109,6 +113,22 @@ pub fn sweep_text(r: &SweepReport) -> String {
         }
         for m in s.gl.iter().flat_map(|g| &g.mismatches) {
             let _ = writeln!(out, "  gl   {}", sample(m));
+        }
+    }
+    let unchecked: Vec<_> = r
+        .shaders
+        .iter()
+        .filter(|s| s.verdict == Verdict::Unchecked)
+        .collect();
+    if !unchecked.is_empty() {
+        let _ = writeln!(out, "\nunchecked, never passed:");
+        for s in unchecked {
+            let _ = writeln!(
+                out,
+                "  {}: {}",
+                s.file,
+                one_line(s.reason.as_deref().unwrap_or("-"))
+            );
         }
     }
     let unjudged: Vec<_> = r
@@ -122,13 +142,23 @@ pub fn sweep_text(r: &SweepReport) -> String {
             "\nOpenGL did not judge {} of the checked stages (the device alone did):",
             unjudged.len()
         );
+        let mut reasons: Vec<(String, Vec<&str>)> = Vec::new();
         for s in unjudged {
-            let _ = writeln!(
-                out,
-                "  {}: {}",
-                s.file,
-                s.gl_reason.as_deref().unwrap_or("-")
-            );
+            let why = one_line(s.gl_reason.as_deref().unwrap_or("-"));
+            match reasons.iter_mut().find(|(r, _)| *r == why) {
+                Some((_, files)) => files.push(&s.file),
+                None => reasons.push((why, vec![&s.file])),
+            }
+        }
+        for (why, files) in reasons {
+            let more = files.len().saturating_sub(3);
+            let shown = files[..files.len().min(3)].join(", ");
+            let tail = if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            };
+            let _ = writeln!(out, "  [{}] {why}: {shown}{tail}", files.len());
         }
     }
     let count = |v| r.shaders.iter().filter(|s| s.verdict == v).count();

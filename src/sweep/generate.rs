@@ -2,12 +2,18 @@
 //!
 //! - Stage inputs: float components uniform in [-1, 1], except colours
 //!   and texture coordinates (by name: `color`, `colour`, `tex`, `uv`,
-//!   `coord`) in [0, 1]; integer inputs in [0, 4).
+//!   `coord`) in [0, 1]; normals (by name: `normal`) scaled to unit
+//!   length; a `vec4` position (by name: `pos`, `vertex`) with w = 1;
+//!   integer inputs in [0, 4).
 //! - Uniforms, a value per block member by its key (`Block.member`), packed
 //!   by the packer `check` uses and handed to OpenGL by name: scalar
 //!   floats in [1/16, 2] (factors, exponents and cut-offs are positive),
 //!   vector and matrix components in [-1, 1], integers in [0, 4),
-//!   booleans either way.
+//!   booleans either way; a `mat4` is a transform that keeps a position
+//!   on screen however many are multiplied into `gl_Position`: x and y
+//!   scaled by 1/2, z by 1/4 and moved by 1/2, each of its upper 3x3 and
+//!   its translation's x and y perturbed by up to 1/20, its last row
+//!   (0, 0, 0, 1).
 //! - Textures: the probe's white 1x1 texture (`interp`'s image model).
 
 use crate::corpus::UniformSource;
@@ -71,7 +77,7 @@ pub fn case(rng: &mut Rng, inputs: &[PortedVar]) -> Vec<Vec<f32>> {
         .iter()
         .map(|v| {
             let lo = if unit_range(&v.name) { 0.0 } else { -1.0 };
-            (0..v.ty.components())
+            let mut x: Vec<f32> = (0..v.ty.components())
                 .map(|_| {
                     if integer(&v.ty) {
                         rng.below(4) as f32
@@ -79,9 +85,40 @@ pub fn case(rng: &mut Rng, inputs: &[PortedVar]) -> Vec<Vec<f32>> {
                         rng.float(lo, 1.0)
                     }
                 })
-                .collect()
+                .collect();
+            let name = v.name.to_ascii_lowercase();
+            // A position's w is 1, as an application's vertex data has it.
+            if (name.contains("pos") || name.contains("vertex")) && x.len() == 4 {
+                x[3] = 1.0;
+            }
+            if name.contains("normal") && !integer(&v.ty) {
+                let len = x.iter().map(|c| c * c).sum::<f32>().sqrt();
+                if len > 1e-3 {
+                    x.iter_mut().for_each(|c| *c /= len);
+                }
+            }
+            x
         })
         .collect()
+}
+
+/// A `mat4` that keeps a position on screen, column by column.
+fn transform(rng: &mut Rng) -> Vec<f64> {
+    let mut p = || f64::from(rng.float(-0.05, 0.05));
+    let mut m = vec![0.0; 16];
+    for c in 0..3 {
+        for r in 0..3 {
+            m[4 * c + r] = p();
+        }
+    }
+    m[0] += 0.5;
+    m[5] += 0.5;
+    m[10] += 0.25;
+    m[12] = p();
+    m[13] = p();
+    m[14] = 0.5;
+    m[15] = 1.0;
+    m
 }
 
 /// A value for a uniform of type `t`, as a source the packer reads; `None`
@@ -101,6 +138,11 @@ pub fn source(rng: &mut Rng, t: &GlslType) -> Option<UniformSource> {
     Some(match t {
         GlslType::Scalar { scalar } => UniformSource::Number(one(rng, scalar, true)),
         GlslType::Vector { scalar, size } => UniformSource::Vector(flat(rng, scalar, *size)),
+        GlslType::Matrix {
+            columns: 4,
+            rows: 4,
+            ..
+        } => UniformSource::Vector(transform(rng)),
         GlslType::Matrix {
             scalar,
             columns,

@@ -217,11 +217,7 @@ fn stage(
         return unchecked(o, format!("did not translate: {first}"));
     };
     if o.job.stage == Stage::Vertex {
-        return unchecked(
-            o,
-            "a vertex stage: the probe does not yet generate transforms that keep a case on screen"
-                .into(),
-        );
+        return vertex_stage(gpu, o, (p, t), opts, profile);
     }
     let reflection = crate::reflect::reflect_translated(p, t);
     let inputs = &reflection.inputs;
@@ -307,6 +303,99 @@ fn stage(
         Err(why) => (None, Some(why)),
     };
     verdict(o, opts.cases, tally, gl_tally, gl_reason)
+}
+
+/// A vertex stage: each case a point in its own 1x1 viewport on the
+/// device; each output it reads back judged against the evaluation, and
+/// whether the point was drawn at all against the evaluation's position.
+fn vertex_stage(
+    gpu: &Gpu,
+    o: &ShaderOutcome,
+    (p, t): (&crate::port::Ported, &crate::translate::Translation),
+    opts: &Options,
+    profile: &Profile,
+) -> StageResult {
+    let reflection = crate::reflect::reflect_translated(p, t);
+    let (inputs, outputs) = (&reflection.inputs, &reflection.outputs);
+    let locations: Vec<(u32, usize, f64)> = outputs
+        .iter()
+        .map(|v| {
+            let integer = !matches!(
+                v.ty,
+                crate::types::GlslType::Scalar {
+                    scalar: crate::types::Scalar::Float
+                } | crate::types::GlslType::Vector {
+                    scalar: crate::types::Scalar::Float,
+                    ..
+                }
+            );
+            (
+                v.location,
+                v.ty.components(),
+                judge::readback(&v.qualifiers, integer),
+            )
+        })
+        .collect();
+    let mut rng = Rng::new(mix(opts.seed, &o.job.file_name()));
+    let key = format!("sweep|{}|{:x}", o.job.path.display(), mix(0, &t.wgsl));
+    let mut tally = Tally::default();
+    let mut done = 0;
+    while done < opts.cases {
+        let n = BATCH.min(opts.cases - done);
+        let mut uniforms = match uniforms(&mut rng, &reflection) {
+            Ok((u, _)) => u,
+            Err(_) => ir_uniforms(&mut rng, &t.module),
+        };
+        if let Some((member, by)) = &opts.misplace {
+            crate::render::misplace_member(reflection.blocks.iter(), &mut uniforms, member, *by);
+        }
+        let cases: Vec<Vec<Vec<f32>>> = (0..n).map(|_| generate::case(&mut rng, inputs)).collect();
+        let bytes: Vec<(u32, &[u8])> = uniforms
+            .iter()
+            .map(|u| (u.binding, u.bytes.as_slice()))
+            .collect();
+        let evaluation =
+            match interp::Stage::new(&t.module, naga::ShaderStage::Vertex, &bytes, *profile) {
+                Ok(s) => s,
+                Err(e) => return unchecked(o, e.to_string()),
+            };
+        let device = match crate::probe::probe_vertex(
+            gpu,
+            &t.module,
+            inputs,
+            outputs,
+            &uniforms,
+            &cases,
+            Some(&key),
+        ) {
+            Ok(d) => d,
+            Err(e) => return unchecked(o, format!("the device's probe: {e}")),
+        };
+        for (i, case) in cases.iter().enumerate() {
+            let located: Vec<(u32, Vec<f32>)> = inputs
+                .iter()
+                .zip(case)
+                .map(|(v, c)| (v.location, c.clone()))
+                .collect();
+            let outcome = evaluation.vertex(&interp::VertexCase {
+                inputs: &located,
+                vertex_index: i as u32,
+            });
+            if let interp::Outcome::Unsupported(why) = &outcome {
+                return unchecked(o, format!("cannot evaluate {why}"));
+            }
+            let at: Vec<Option<[f32; 4]>> = device.iter().map(|d| d[i]).collect();
+            tally.add_vertex(done + i, &outcome, &at, &locations, inputs, case);
+        }
+        done += n;
+    }
+    verdict(
+        o,
+        opts.cases,
+        tally,
+        None,
+        Some("a vertex stage: not run on OpenGL yet".into()),
+    )
 }
 
 /// One batch drawn on GL; `None` (and the reason kept) where it failed.

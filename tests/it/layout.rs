@@ -625,9 +625,20 @@ fn two_row_matrices_keep_their_std140_offsets() {
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
     .collect();
-    // A matrix value is its columns; a flat list is refused by name.
-    let e = shadercheck::pack::pack_block(block, &sources, None).unwrap_err();
-    assert!(e.iter().all(|d| d.message.contains("Transforms.")), "{e:?}");
+    // A matrix given as a flat list is its components column by column:
+    // `rot`'s columns 16 bytes apart (std140), `bias` after `affine`.
+    let bytes = shadercheck::pack::pack_block(block, &sources, None).unwrap();
+    let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!([f(0), f(4), f(16), f(20)], [1.0, 2.0, 3.0, 4.0]);
+    assert_eq!([f(80), f(84)], [5.0, 6.0]);
+    // A list of another length is refused by name.
+    let mut wrong = sources.clone();
+    wrong.insert("Transforms.rot".into(), UniformSource::Vector(vec![1.0; 3]));
+    let e = shadercheck::pack::pack_block(block, &wrong, None).unwrap_err();
+    assert!(
+        e.iter().all(|d| d.message.contains("Transforms.rot")),
+        "{e:?}"
+    );
 }
 
 /// `bool[N]` and `bvec2[N]` (in a block and loose) keep std140's offsets:

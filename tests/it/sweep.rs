@@ -136,19 +136,38 @@ fn a_seed_repeats_a_run_and_another_seed_draws_other_cases() {
     assert_ne!(worst(&a), worst(&c));
 }
 
-/// A vertex stage and a stage the evaluation cannot run are named
-/// `unchecked` with their reasons, never passed.
+/// Vertex stages run on the device, one point a case in its own viewport:
+/// the generated transforms keep every case on screen, so each output is
+/// compared (OpenGL does not run them yet, and says so).
+#[test]
+fn vertex_stages_pass_on_the_device_with_every_case_drawn() {
+    for file in [
+        "glsl/3.3-phong.vert",
+        "glsl/4-point-light.vert",
+        "glsl/3.2-blinn-phong-gouraud-fixed.vert",
+    ] {
+        let Some(r) = sweep(&[file], &options(1000)) else {
+            return;
+        };
+        let s = only(&r);
+        assert_eq!(s.verdict, Verdict::Pass, "{file}: {s:#?}");
+        assert_eq!(
+            (s.tally.passed, s.tally.clipped),
+            (1000, 0),
+            "{file}: {s:#?}"
+        );
+        assert!(s.gl.is_none(), "{s:#?}");
+        assert!(s.gl_reason.as_deref().unwrap().contains("vertex"), "{s:#?}");
+    }
+}
+
+/// A stage the evaluation cannot judge is named `unchecked` with its
+/// reason, never passed.
 #[test]
 fn what_cannot_be_checked_is_unchecked_with_its_reason() {
-    let Some(r) = sweep(&["glsl/3.3-phong.vert"], &options(8)) else {
+    if sweep(&["glsl/3.3-phong.frag"], &options(1)).is_none() {
         return;
-    };
-    let s = only(&r);
-    assert_eq!(s.verdict, Verdict::Unchecked);
-    assert!(
-        s.reason.as_deref().unwrap().contains("vertex stage"),
-        "{s:#?}"
-    );
+    }
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("deriv.frag");
     std::fs::write(
