@@ -196,8 +196,14 @@ unsafe fn draw_with(
     (ctx.clip_control)(UPPER_LEFT, ZERO_TO_ONE);
     (ctx.provoking_vertex)(FIRST_VERTEX_CONVENTION);
     gl.viewport(0, 0, d.width as i32, d.height as i32);
-    gl.enable(glow::DEPTH_TEST);
-    gl.depth_func(glow::LESS);
+    // A probe's points each own a pixel, and a point at depth 1 (a
+    // skybox's `pos.xyww`) is drawn, as on the device's probe.
+    if d.points {
+        gl.disable(glow::DEPTH_TEST);
+    } else {
+        gl.enable(glow::DEPTH_TEST);
+        gl.depth_func(glow::LESS);
+    }
     gl.disable(glow::CULL_FACE);
     let start = Instant::now();
     let c = d.clear.map(|x| x as f32);
@@ -207,16 +213,31 @@ unsafe fn draw_with(
     gl.color_mask(true, true, true, true);
     gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
     gl.color_mask(w > 0, w > 1, w > 2, w > 3);
-    gl.draw_elements(
-        if d.points {
-            glow::POINTS
-        } else {
-            glow::TRIANGLES
-        },
-        d.indices.len() as i32,
-        glow::UNSIGNED_INT,
-        0,
-    );
+    if d.viewports.is_empty() {
+        gl.draw_elements(
+            if d.points {
+                glow::POINTS
+            } else {
+                glow::TRIANGLES
+            },
+            d.indices.len() as i32,
+            glow::UNSIGNED_INT,
+            0,
+        );
+    } else {
+        // A vertex probe: vertex i alone, as a point, in its own 1x1
+        // viewport (window y counts from the bottom, which glClipControl's
+        // upper-left origin makes the read-back's first row).
+        // The viewport does not bound rasterization: a point on its side
+        // would reach the next case's pixel without the scissor.
+        gl.enable(glow::SCISSOR_TEST);
+        for (i, (x, y)) in d.viewports.iter().enumerate().take(d.indices.len()) {
+            gl.viewport(*x as i32, *y as i32, 1, 1);
+            gl.scissor(*x as i32, *y as i32, 1, 1);
+            gl.draw_elements(glow::POINTS, 1, glow::UNSIGNED_INT, (4 * i) as i32);
+        }
+        gl.disable(glow::SCISSOR_TEST);
+    }
     gl.color_mask(true, true, true, true);
     let mut raw = vec![0u8; d.width as usize * d.height as usize * 16];
     gl.read_pixels(

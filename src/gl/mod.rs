@@ -102,6 +102,10 @@ pub struct GlDraw {
     /// indices' triangles.
     #[serde(default)]
     pub points: bool,
+    /// Per vertex, a 1x1 viewport `(x, y)` its point alone is drawn into
+    /// (a vertex probe); empty: one draw over the whole target.
+    #[serde(default)]
+    pub viewports: Vec<(u32, u32)>,
 }
 
 /// One vertex input's values.

@@ -180,6 +180,133 @@ pub(super) fn draw(
         height,
         clear: [SENTINEL; 4],
         points: true,
+        viewports: Vec::new(),
+    }
+}
+
+/// The generated fragment shader of a vertex probe on GL: it reads the
+/// vertex stage's output `k` by its name (an output block by its block
+/// name, every member declared in order) and writes it, padded to a vec4.
+pub(super) fn fragment_text(
+    vertex: &str,
+    outputs: &[PortedVar],
+    k: usize,
+) -> Result<String, String> {
+    let (line, n) = version(vertex);
+    if line.contains(" es") {
+        return Err("an OpenGL ES shader".into());
+    }
+    let input = if n < 130 { "varying" } else { "in" };
+    let (decl_out, target) = if n < 130 {
+        (String::new(), "gl_FragColor")
+    } else {
+        ("out vec4 shadercheck_out;\n".to_string(), "shadercheck_out")
+    };
+    let declared = |v: &PortedVar| -> Result<(String, String), String> {
+        if v.name.starts_with("gl_") {
+            return Err(format!(
+                "the built-in output `{}`: the generated fragment stage reads user outputs only",
+                v.name
+            ));
+        }
+        let t = type_name(&v.ty)
+            .ok_or_else(|| format!("the output `{}` of type `{}`", v.name, v.ty))?;
+        let quals: Vec<&str> = v
+            .qualifiers
+            .iter()
+            .map(String::as_str)
+            .filter(|q| matches!(*q, "flat" | "smooth" | "noperspective" | "centroid"))
+            .collect();
+        let mut q = quals.join(" ");
+        if !q.is_empty() {
+            q.push(' ');
+        }
+        Ok((q, t))
+    };
+    let v = &outputs[k];
+    let (q, t) = declared(v)?;
+    let (decl, read) = match v.key.split_once('.') {
+        Some((block, member)) => {
+            if n < 150 {
+                return Err(format!(
+                    "the output block `{block}` of a shader before GLSL 1.50"
+                ));
+            }
+            let mut members = String::new();
+            for o in outputs
+                .iter()
+                .filter(|o| o.key.split_once('.').map(|(b, _)| b) == Some(block))
+            {
+                let (q, t) = declared(o)?;
+                let m = o.key.split_once('.').map_or("", |(_, m)| m);
+                members.push_str(&format!("    {q}{t} {m};\n"));
+            }
+            (
+                format!("in {block} {{\n{members}}} shadercheck_in;\n"),
+                format!("shadercheck_in.{member}"),
+            )
+        }
+        None => (format!("{q}{input} {t} {};\n", v.name), v.name.clone()),
+    };
+    let pad = ", 0.0".repeat(4 - v.ty.components());
+    Ok(format!(
+        "{line}\n{decl}{decl_out}void main() {{\n    {target} = vec4({read}{pad});\n}}\n"
+    ))
+}
+
+/// The draw of one batch of a vertex probe for one output: the original
+/// vertex stage fed its attributes by name, `fragment` reading the output,
+/// each case a point in its own 1x1 viewport.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn vertex_draw(
+    vertex: &str,
+    fragment: String,
+    inputs: &[PortedVar],
+    cases: &[Vec<Vec<f32>>],
+    values: BTreeMap<String, Vec<f64>>,
+    samplers: &[String],
+    (width, height): (u32, u32),
+    viewports: Vec<(u32, u32)>,
+) -> GlDraw {
+    let attributes = inputs
+        .iter()
+        .enumerate()
+        .map(|(k, v)| Attribute {
+            name: v.name.clone(),
+            data: cases
+                .iter()
+                .flat_map(|c| {
+                    let mut x = c[k].clone();
+                    x.resize(4, 0.0);
+                    x
+                })
+                .collect(),
+        })
+        .collect();
+    GlDraw {
+        profile: Some(GlProfile::of_source(vertex)),
+        vertex: vertex.to_string(),
+        fragment,
+        attributes,
+        indices: (0..cases.len() as u32).collect(),
+        values,
+        fixed: None,
+        textures: samplers
+            .iter()
+            .map(|s| Texture {
+                sampler: s.clone(),
+                width: 1,
+                height: 1,
+                texels: vec![255; 4],
+                linear: false,
+                wrap: 0x2901,
+            })
+            .collect(),
+        width,
+        height,
+        clear: [SENTINEL; 4],
+        points: true,
+        viewports,
     }
 }
 

@@ -217,7 +217,7 @@ fn stage(
         return unchecked(o, format!("did not translate: {first}"));
     };
     if o.job.stage == Stage::Vertex {
-        return vertex_stage(gpu, o, (p, t), opts, profile);
+        return vertex_stage(gpu, worker, o, (p, t), opts, profile);
     }
     let reflection = crate::reflect::reflect_translated(p, t);
     let inputs = &reflection.inputs;
@@ -310,6 +310,7 @@ fn stage(
 /// whether the point was drawn at all against the evaluation's position.
 fn vertex_stage(
     gpu: &Gpu,
+    worker: Option<&mut Worker>,
     o: &ShaderOutcome,
     (p, t): (&crate::port::Ported, &crate::translate::Translation),
     opts: &Options,
@@ -336,15 +337,21 @@ fn vertex_stage(
             )
         })
         .collect();
+    let mut gl = gl_vertex(worker, o, &reflection, opts);
     let mut rng = Rng::new(mix(opts.seed, &o.job.file_name()));
     let key = format!("sweep|{}|{:x}", o.job.path.display(), mix(0, &t.wgsl));
     let mut tally = Tally::default();
     let mut done = 0;
     while done < opts.cases {
         let n = BATCH.min(opts.cases - done);
-        let mut uniforms = match uniforms(&mut rng, &reflection) {
-            Ok((u, _)) => u,
-            Err(_) => ir_uniforms(&mut rng, &t.module),
+        let (mut uniforms, values) = match uniforms(&mut rng, &reflection) {
+            Ok(u) => u,
+            Err(why) => {
+                if let Ok(g) = gl.as_mut() {
+                    g.failed.get_or_insert(why);
+                }
+                (ir_uniforms(&mut rng, &t.module), Default::default())
+            }
         };
         if let Some((member, by)) = &opts.misplace {
             crate::render::misplace_member(reflection.blocks.iter(), &mut uniforms, member, *by);
@@ -371,6 +378,10 @@ fn vertex_stage(
             Ok(d) => d,
             Err(e) => return unchecked(o, format!("the device's probe: {e}")),
         };
+        let on_gl = gl
+            .as_mut()
+            .ok()
+            .and_then(|g| gl_vertex_batch(g, inputs, &cases, values));
         for (i, case) in cases.iter().enumerate() {
             let located: Vec<(u32, Vec<f32>)> = inputs
                 .iter()
@@ -386,16 +397,140 @@ fn vertex_stage(
             }
             let at: Vec<Option<[f32; 4]>> = device.iter().map(|d| d[i]).collect();
             tally.add_vertex(done + i, &outcome, &at, &locations, inputs, case);
+            if let (Ok(g), Some(frames)) = (gl.as_mut(), &on_gl) {
+                let pixel = crate::probe::fragment_pixel(i, n);
+                let at: Vec<Option<[f32; 4]>> = frames.iter().map(|f| gl::read(f, pixel)).collect();
+                g.tally
+                    .add_vertex(done + i, &outcome, &at, &locations, inputs, case);
+            }
         }
         done += n;
     }
-    verdict(
-        o,
-        opts.cases,
-        tally,
-        None,
-        Some("a vertex stage: not run on OpenGL yet".into()),
-    )
+    let (gl_tally, gl_reason) = match gl {
+        Ok(g) if g.failed.is_none() => (Some(g.tally), None),
+        Ok(g) => (None, g.failed),
+        Err(why) => (None, Some(why)),
+    };
+    verdict(o, opts.cases, tally, gl_tally, gl_reason)
+}
+
+/// The OpenGL side of a vertex stage: the original's text and a generated
+/// fragment stage per output, or why GL cannot judge it.
+struct GlVertex<'w> {
+    worker: &'w mut Worker,
+    vertex: String,
+    fragments: Vec<String>,
+    samplers: Vec<String>,
+    tally: Tally,
+    failed: Option<String>,
+}
+
+fn gl_vertex<'w>(
+    worker: Option<&'w mut Worker>,
+    o: &ShaderOutcome,
+    reflection: &crate::reflect::ShaderReflection,
+    opts: &Options,
+) -> Result<GlVertex<'w>, String> {
+    let worker = worker.ok_or("OpenGL is not available")?;
+    if let Some(b) = reflection.blocks.iter().find(|b| {
+        crate::port::fixed::STATE
+            .iter()
+            .any(|s| s.block == b.id.name)
+    }) {
+        return Err(format!(
+            "reads OpenGL's fixed-function state (`{}`): the probe does not set it on GL yet",
+            b.id.name
+        ));
+    }
+    for v in &reflection.inputs {
+        let float = matches!(
+            v.ty,
+            crate::types::GlslType::Scalar {
+                scalar: crate::types::Scalar::Float
+            } | crate::types::GlslType::Vector {
+                scalar: crate::types::Scalar::Float,
+                ..
+            }
+        );
+        if !float || v.name.starts_with("gl_") {
+            return Err(format!(
+                "the attribute `{}` of type `{}`: the GL probe feeds float attributes by name only",
+                v.name, v.ty
+            ));
+        }
+    }
+    let composed = crate::gl::compose(&o.job.path, &opts.port.preprocess)
+        .map_err(|(f, line, e)| format!("{}:{line}: {e}", f.display()))?;
+    let fragments = (0..reflection.outputs.len())
+        .map(|k| gl::fragment_text(&composed.text, &reflection.outputs, k))
+        .collect::<Result<_, _>>()?;
+    Ok(GlVertex {
+        worker,
+        vertex: composed.text,
+        fragments,
+        samplers: reflection
+            .textures
+            .iter()
+            .map(|t| t.ported.name.clone())
+            .collect(),
+        tally: Tally::default(),
+        failed: None,
+    })
+}
+
+/// One batch of a vertex stage on GL: a frame per output; `None` (the
+/// reason kept) where a draw failed.
+fn gl_vertex_batch(
+    g: &mut GlVertex,
+    inputs: &[crate::port::PortedVar],
+    cases: &[Vec<Vec<f32>>],
+    values: std::collections::BTreeMap<String, Vec<f64>>,
+) -> Option<Vec<crate::gl::GlFrame>> {
+    if g.failed.is_some() {
+        return None;
+    }
+    let n = cases.len();
+    let grid = crate::probe::grid_of(n);
+    let viewports: Vec<(u32, u32)> = (0..n).map(|i| crate::probe::fragment_pixel(i, n)).collect();
+    let mut frames = Vec::new();
+    for f in &g.fragments {
+        let d = gl::vertex_draw(
+            &g.vertex,
+            f.clone(),
+            inputs,
+            cases,
+            values.clone(),
+            &g.samplers,
+            grid,
+            viewports.clone(),
+        );
+        match g.worker.draw(&d) {
+            Ok(f) if f.linked && f.unset.is_empty() && !f.pixels.is_empty() => frames.push(f),
+            Ok(f) if !f.linked => {
+                g.failed = Some(format!(
+                    "OpenGL did not link the original with the generated fragment stage: {}",
+                    first_line(&[&f.vertex_log, &f.fragment_log, &f.link_log])
+                ));
+                return None;
+            }
+            Ok(f) if !f.unset.is_empty() => {
+                g.failed = Some(format!(
+                    "OpenGL has uniforms the probe gave no value: {}",
+                    f.unset.join(", ")
+                ));
+                return None;
+            }
+            Ok(_) => {
+                g.failed = Some("OpenGL drew nothing".into());
+                return None;
+            }
+            Err(e) => {
+                g.failed = Some(e.to_string());
+                return None;
+            }
+        }
+    }
+    Some(frames)
 }
 
 /// One batch drawn on GL; `None` (and the reason kept) where it failed.

@@ -70,10 +70,12 @@ fn correct_fragment_stages_pass_a_thousand_cases_on_both_sides() {
     }
 }
 
-/// Without the port's flattening, naga's fragment stage reads the input
-/// block as one struct at a location no stage writes: the device refuses
-/// the pipeline, and the stage is never passed. (The miscompile proper is
-/// the vertex stage's, which the sweep lists unchecked for now.)
+/// Without the port's flattening, naga's GLSL front end puts an I/O
+/// block's members in the global scope: the vertex stage's `normal`
+/// attribute reads the block's `normal`, a zero, so the port normalises a
+/// zero vector on every case (unstable: nothing to judge OpenGL against).
+/// The fragment stage's block becomes one struct input no stage writes:
+/// the device refuses the pipeline. Neither is ever passed.
 #[test]
 fn the_io_block_miscompile_is_never_passed() {
     let opts = Options {
@@ -83,9 +85,20 @@ fn the_io_block_miscompile_is_never_passed() {
         },
         ..options(64)
     };
-    let Some(r) = sweep(&["glsl/3.3-phong.frag"], &opts) else {
+    let Some(r) = sweep(&["glsl/3.3-phong.vert"], &opts) else {
         return;
     };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Unchecked, "{s:#?}");
+    assert_eq!(s.tally.unstable, 64, "{s:#?}");
+    assert!(
+        s.reason
+            .as_deref()
+            .unwrap()
+            .contains("`normalize` of a zero vector"),
+        "{s:#?}"
+    );
+    let r = sweep(&["glsl/3.3-phong.frag"], &opts).unwrap();
     let s = only(&r);
     assert_eq!(s.verdict, Verdict::Unchecked, "{s:#?}");
     assert!(
@@ -136,11 +149,11 @@ fn a_seed_repeats_a_run_and_another_seed_draws_other_cases() {
     assert_ne!(worst(&a), worst(&c));
 }
 
-/// Vertex stages run on the device, one point a case in its own viewport:
-/// the generated transforms keep every case on screen, so each output is
-/// compared (OpenGL does not run them yet, and says so).
+/// Vertex stages run one point a case, each in its own 1x1 viewport, on
+/// the device and on OpenGL: the generated transforms keep every case on
+/// screen, so each output is compared.
 #[test]
-fn vertex_stages_pass_on_the_device_with_every_case_drawn() {
+fn vertex_stages_pass_on_both_sides_with_every_case_drawn() {
     for file in [
         "glsl/3.3-phong.vert",
         "glsl/4-point-light.vert",
@@ -156,8 +169,14 @@ fn vertex_stages_pass_on_the_device_with_every_case_drawn() {
             (1000, 0),
             "{file}: {s:#?}"
         );
-        assert!(s.gl.is_none(), "{s:#?}");
-        assert!(s.gl_reason.as_deref().unwrap().contains("vertex"), "{s:#?}");
+        let gl =
+            s.gl.as_ref()
+                .unwrap_or_else(|| panic!("{file}: GL judged: {s:#?}"));
+        assert_eq!(
+            (gl.passed, gl.mismatched, gl.clipped),
+            (1000, 0, 0),
+            "{file}: {s:#?}"
+        );
     }
 }
 

@@ -126,6 +126,7 @@ pub fn gl_draw(
         height: p.scene.height(),
         clear: p.scene.image.background,
         points: false,
+        viewports: Vec::new(),
     };
     Ok(GlRequest {
         draw,
