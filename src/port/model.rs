@@ -42,6 +42,9 @@ pub enum PortFault {
     /// A `float` element of a split per-light array (`gl_LightSource[i]
     /// .spotExponent` stored in a `vec4`) is read one component over: `.y`.
     ShiftSplitElement,
+    /// The first `cross(a, b)` of the shader is ported as `-cross(a, b)`: a
+    /// sign error in a normal-mapping shader's bitangent.
+    NegateCross,
 }
 
 /// Bindings and varying locations shared by the stages of one program.

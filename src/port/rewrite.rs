@@ -130,6 +130,7 @@ pub fn port(
     p.frag_outputs();
     p.finish_widening();
     p.block_sizes();
+    p.injected_fault();
     if !p.errors.is_empty() {
         return Err(p.errors);
     }
@@ -297,6 +298,20 @@ impl Porter<'_> {
 
     /// `gl_PointSize = ...;` has no WGSL equivalent (WebGPU draws points a
     /// pixel wide): the assignment is dropped, with a warning at its line.
+    /// A test's deliberate fault that is not part of another pass.
+    fn injected_fault(&mut self) {
+        if self.opts.fault != Some(PortFault::NegateCross) {
+            return;
+        }
+        let first = self.s.uses.iter().find_map(|u| match u {
+            Use::Call { name, range, .. } if name == "cross" => Some(range.start),
+            _ => None,
+        });
+        if let Some(at) = first {
+            self.ed.insert(at, "-", at);
+        }
+    }
+
     fn point_size(&mut self) {
         for u in &self.s.uses {
             let Use::Var { name, range } = u else {

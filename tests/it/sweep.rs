@@ -249,3 +249,30 @@ fn the_cli_prints_a_verdict_per_stage_and_the_seed() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no/such/file.frag"));
 }
+
+/// A textured normal-mapping shader written for this project passes; the
+/// port's sign error in its bitangent fails through OpenGL, which runs the
+/// original, while the device agrees with the port.
+#[test]
+fn a_sign_error_in_a_normal_mapping_port_fails_without_a_model() {
+    let file = "tests/fixtures/sweep/normal-map.frag";
+    let Some(r) = sweep(&[file], &options(1000)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+    assert!(s.tally.passed >= 990, "{s:#?}");
+    assert_eq!(s.gl.as_ref().expect("GL judged").mismatched, 0, "{s:#?}");
+    let opts = Options {
+        port: PortOptions {
+            fault: Some(shadercheck::port::PortFault::NegateCross),
+            ..Default::default()
+        },
+        ..options(256)
+    };
+    let r = sweep(&[file], &opts).unwrap();
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Fail, "{s:#?}");
+    assert_eq!(s.tally.mismatched, 0, "{s:#?}");
+    assert!(s.gl.as_ref().expect("GL judged").mismatched > 0, "{s:#?}");
+}
