@@ -711,14 +711,19 @@ fn sweep(a: &CheckArgs) -> i32 {
         Ok(r) => r,
         Err(d) => return fatal(&d),
     };
-    match a.format {
-        Format::Text => print!("{}", report::sweep_text(&r)),
+    emit(a.format, &r, report::sweep_text, r.ok())
+}
+
+/// Prints a result as text or JSON; its exit status from `ok`.
+fn emit<T: serde::Serialize>(format: Format, r: &T, text: fn(&T) -> String, ok: bool) -> i32 {
+    match format {
+        Format::Text => print!("{}", text(r)),
         Format::Json => println!(
             "{}",
-            serde_json::to_string_pretty(&r).expect("plain data serialises")
+            serde_json::to_string_pretty(r).expect("plain data serialises")
         ),
     }
-    if r.ok() {
+    if ok {
         EXIT_OK
     } else {
         EXIT_FINDINGS
@@ -795,18 +800,7 @@ fn stability(a: &StabilityArgs) -> i32 {
         Ok(r) => r,
         Err(diags) => return report_failure(&diags),
     };
-    match a.format {
-        Format::Text => print!("{}", report::stability_text(&r)),
-        Format::Json => println!(
-            "{}",
-            serde_json::to_string_pretty(&r).expect("plain data serialises")
-        ),
-    }
-    if r.ok() {
-        EXIT_OK
-    } else {
-        EXIT_FINDINGS
-    }
+    emit(a.format, &r, report::stability_text, r.ok())
 }
 
 fn tradeoff(a: &TradeoffArgs) -> i32 {

@@ -52,6 +52,16 @@ fn type_name(t: &GlslType) -> Option<String> {
     })
 }
 
+/// A varying's interpolation qualifiers as written, each followed by a
+/// space (the two stages must agree on them).
+fn interpolation(v: &PortedVar) -> String {
+    v.qualifiers
+        .iter()
+        .filter(|q| matches!(q.as_str(), "flat" | "smooth" | "noperspective" | "centroid"))
+        .map(|q| format!("{q} "))
+        .collect()
+}
+
 /// The generated vertex shader: `Err` says why the fragment's inputs
 /// cannot be fed this way.
 pub(super) fn vertex_text(fragment: &str, inputs: &[PortedVar]) -> Result<String, String> {
@@ -79,16 +89,7 @@ pub(super) fn vertex_text(fragment: &str, inputs: &[PortedVar]) -> Result<String
         }
         let t =
             type_name(&v.ty).ok_or_else(|| format!("the input `{}` of type `{}`", v.name, v.ty))?;
-        let quals: Vec<&str> = v
-            .qualifiers
-            .iter()
-            .map(String::as_str)
-            .filter(|q| matches!(*q, "flat" | "smooth" | "noperspective" | "centroid"))
-            .collect();
-        let mut q = quals.join(" ");
-        if !q.is_empty() {
-            q.push(' ');
-        }
+        let q = interpolation(v);
         decl.push_str(&format!("{attr} vec4 shadercheck_a{k};\n"));
         let swizzle = &"xyzw"[..v.ty.components()];
         let value = format!("{t}(shadercheck_a{k}.{swizzle})");
@@ -124,10 +125,10 @@ pub(super) fn vertex_text(fragment: &str, inputs: &[PortedVar]) -> Result<String
     Ok(format!("{line}\n{decl}void main() {{\n{body}}}\n"))
 }
 
-/// The draw of one batch of cases: `pixels` the probe's clip-space
-/// positions (two a case), `cases` a value per input.
+/// The draw of one batch of a fragment probe: `pixels` the probe's
+/// clip-space positions (two a case), `cases` a value per input.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn draw(
+pub(super) fn fragment_draw(
     fragment: &str,
     vertex: String,
     inputs: &[PortedVar],
@@ -135,7 +136,7 @@ pub(super) fn draw(
     pixels: &[f32],
     values: BTreeMap<String, Vec<f64>>,
     samplers: &[String],
-    (width, height): (u32, u32),
+    size: (u32, u32),
 ) -> GlDraw {
     let mut attributes = vec![Attribute {
         name: "shadercheck_pixel".into(),
@@ -144,27 +145,51 @@ pub(super) fn draw(
             .flat_map(|p| [p[0], p[1], 0.5, 1.0])
             .collect(),
     }];
-    for k in 0..inputs.len() {
-        attributes.push(Attribute {
-            name: format!("shadercheck_a{k}"),
-            data: cases
-                .iter()
-                .flat_map(|c| {
-                    let mut v = c[k].clone();
-                    v.resize(4, 0.0);
-                    v
-                })
-                .collect(),
-        });
-    }
+    attributes.extend(per_case(inputs, cases, |k, _| format!("shadercheck_a{k}")));
     GlDraw {
         profile: Some(GlProfile::of_source(fragment)),
         vertex,
         fragment: fragment.to_string(),
+        ..points(attributes, cases.len(), values, samplers, size)
+    }
+}
+
+/// Each input's values over the cases, four a case, named by `name`.
+fn per_case(
+    inputs: &[PortedVar],
+    cases: &[Vec<Vec<f32>>],
+    name: impl Fn(usize, &PortedVar) -> String,
+) -> Vec<Attribute> {
+    inputs
+        .iter()
+        .enumerate()
+        .map(|(k, v)| Attribute {
+            name: name(k, v),
+            data: cases
+                .iter()
+                .flat_map(|c| {
+                    let mut x = c[k].clone();
+                    x.resize(4, 0.0);
+                    x
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// A probe's draw of `n` points, with a white 1x1 texture per sampler, on
+/// a target cleared to the sentinel (the shaders and profile to be set).
+fn points(
+    attributes: Vec<Attribute>,
+    n: usize,
+    values: BTreeMap<String, Vec<f64>>,
+    samplers: &[String],
+    (width, height): (u32, u32),
+) -> GlDraw {
+    GlDraw {
         attributes,
-        indices: (0..cases.len() as u32).collect(),
+        indices: (0..n as u32).collect(),
         values,
-        fixed: None,
         textures: samplers
             .iter()
             .map(|s| Texture {
@@ -180,7 +205,7 @@ pub(super) fn draw(
         height,
         clear: [SENTINEL; 4],
         points: true,
-        viewports: Vec::new(),
+        ..GlDraw::default()
     }
 }
 
@@ -211,16 +236,7 @@ pub(super) fn fragment_text(
         }
         let t = type_name(&v.ty)
             .ok_or_else(|| format!("the output `{}` of type `{}`", v.name, v.ty))?;
-        let quals: Vec<&str> = v
-            .qualifiers
-            .iter()
-            .map(String::as_str)
-            .filter(|q| matches!(*q, "flat" | "smooth" | "noperspective" | "centroid"))
-            .collect();
-        let mut q = quals.join(" ");
-        if !q.is_empty() {
-            q.push(' ');
-        }
+        let q = interpolation(v);
         Ok((q, t))
     };
     let v = &outputs[k];
@@ -265,48 +281,16 @@ pub(super) fn vertex_draw(
     cases: &[Vec<Vec<f32>>],
     values: BTreeMap<String, Vec<f64>>,
     samplers: &[String],
-    (width, height): (u32, u32),
+    size: (u32, u32),
     viewports: Vec<(u32, u32)>,
 ) -> GlDraw {
-    let attributes = inputs
-        .iter()
-        .enumerate()
-        .map(|(k, v)| Attribute {
-            name: v.name.clone(),
-            data: cases
-                .iter()
-                .flat_map(|c| {
-                    let mut x = c[k].clone();
-                    x.resize(4, 0.0);
-                    x
-                })
-                .collect(),
-        })
-        .collect();
+    let attributes = per_case(inputs, cases, |_, v| v.name.clone());
     GlDraw {
         profile: Some(GlProfile::of_source(vertex)),
         vertex: vertex.to_string(),
         fragment,
-        attributes,
-        indices: (0..cases.len() as u32).collect(),
-        values,
-        fixed: None,
-        textures: samplers
-            .iter()
-            .map(|s| Texture {
-                sampler: s.clone(),
-                width: 1,
-                height: 1,
-                texels: vec![255; 4],
-                linear: false,
-                wrap: 0x2901,
-            })
-            .collect(),
-        width,
-        height,
-        clear: [SENTINEL; 4],
-        points: true,
         viewports,
+        ..points(attributes, cases.len(), values, samplers, size)
     }
 }
 

@@ -59,6 +59,35 @@ const KEPT: usize = 3;
 /// device, ratio, why).
 type SampleFn<'a> = dyn Fn(Option<usize>, Bounded, Option<f32>, f64, &str) -> Sample + 'a;
 
+/// The case being judged, to make its samples.
+struct Maker<'a> {
+    index: usize,
+    vars: &'a [PortedVar],
+    case: &'a [Vec<f32>],
+}
+
+impl Maker<'_> {
+    fn make(
+        &self,
+        component: Option<usize>,
+        expected: Bounded,
+        device: Option<f32>,
+        ratio: f64,
+        why: &str,
+    ) -> Sample {
+        Sample {
+            case: self.index,
+            inputs: inputs(self.vars, self.case),
+            component,
+            expected: expected.v,
+            bound: expected.e,
+            device,
+            ratio,
+            why: why.to_string(),
+        }
+    }
+}
+
 fn inputs(vars: &[PortedVar], case: &[Vec<f32>]) -> Vec<Input> {
     vars.iter()
         .zip(case)
@@ -101,15 +130,9 @@ impl Tally {
         vars: &[PortedVar],
         case: &[Vec<f32>],
     ) {
-        let sample = |component, expected: Bounded, device, ratio, why: &str| Sample {
-            case: index,
-            inputs: inputs(vars, case),
-            component,
-            expected: expected.v,
-            bound: expected.e,
-            device,
-            ratio,
-            why: why.to_string(),
+        let sample = Maker { index, vars, case };
+        let sample = |component, expected, device, ratio, why: &str| {
+            sample.make(component, expected, device, ratio, why)
         };
         match outcome {
             Outcome::Unstable(why) => self.unstable(why),
@@ -192,15 +215,9 @@ impl Tally {
         vars: &[PortedVar],
         case: &[Vec<f32>],
     ) {
-        let sample = |component, expected: Bounded, device, ratio, why: &str| Sample {
-            case: index,
-            inputs: inputs(vars, case),
-            component,
-            expected: expected.v,
-            bound: expected.e,
-            device,
-            ratio,
-            why: why.to_string(),
+        let sample = Maker { index, vars, case };
+        let sample = |component, expected, device, ratio, why: &str| {
+            sample.make(component, expected, device, ratio, why)
         };
         let (outputs, position) = match outcome {
             Outcome::Unstable(why) => return self.unstable(why),
