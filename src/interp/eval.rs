@@ -340,10 +340,10 @@ impl<'a> Machine<'a> {
                         "a texel fetch outside the probe's 1x1 texture".into(),
                     ));
                 }
-                return super::image::evaluate(self.module, &fun.expressions[h]);
+                return super::image::evaluate(&fun.expressions[h]);
             }
             E::ImageSample { .. } | E::ImageQuery { .. } => {
-                return super::image::evaluate(self.module, &fun.expressions[h])
+                return super::image::evaluate(&fun.expressions[h])
             }
             other => {
                 let other = other.clone();

@@ -13,26 +13,20 @@ fn white() -> Value {
     Value::Vector(vec![Sc::F(Bounded::new(1.0, 0.0)); 4])
 }
 
-pub(super) fn evaluate(module: &Module, e: &naga::Expression) -> Result<Value, Stop> {
+pub(super) fn evaluate(e: &naga::Expression) -> Result<Value, Stop> {
     match e {
         E::ImageSample {
             depth_ref: Some(_), ..
         } => Err(Stop::Unsupported(
             "a depth-comparison sample (a shadow sampler)".into(),
         )),
-        E::ImageSample { image, .. } | E::ImageLoad { image, .. } => {
-            let _ = image;
-            Ok(white())
-        }
-        E::ImageQuery { query, image } => {
-            let _ = (module, image);
-            Ok(match query {
-                ImageQuery::Size { .. } => Value::Vector(vec![Sc::U(1); 2]),
-                ImageQuery::NumLevels | ImageQuery::NumLayers | ImageQuery::NumSamples => {
-                    Value::Scalar(Sc::U(1))
-                }
-            })
-        }
+        E::ImageSample { .. } | E::ImageLoad { .. } => Ok(white()),
+        E::ImageQuery { query, .. } => Ok(match query {
+            ImageQuery::Size { .. } => Value::Vector(vec![Sc::U(1); 2]),
+            ImageQuery::NumLevels | ImageQuery::NumLayers | ImageQuery::NumSamples => {
+                Value::Scalar(Sc::U(1))
+            }
+        }),
         _ => Err(Stop::Unsupported("an image expression".into())),
     }
 }

@@ -195,7 +195,7 @@ pub fn zero(module: &Module, ty: Handle<naga::Type>) -> Result<Value, Stop> {
             ])
         }
         TypeInner::Array { base, size, .. } => {
-            let n = array_len(module, size)?;
+            let n = array_len(size)?;
             Value::Composite(vec![zero(module, *base)?; n])
         }
         TypeInner::Struct { members, .. } => Value::Composite(
@@ -218,13 +218,10 @@ fn scalar_zero(s: Scalar) -> Result<Sc, Stop> {
     })
 }
 
-pub(super) fn array_len(module: &Module, size: &naga::ArraySize) -> Result<usize, Stop> {
+pub(super) fn array_len(size: &naga::ArraySize) -> Result<usize, Stop> {
     match size {
         naga::ArraySize::Constant(n) => Ok(n.get() as usize),
-        _ => Err(Stop::Unsupported(format!(
-            "an array of size `{size:?}` ({} types)",
-            module.types.len()
-        ))),
+        _ => Err(Stop::Unsupported(format!("an array of size `{size:?}`"))),
     }
 }
 
@@ -286,7 +283,7 @@ pub fn decode(
             Value::Matrix(m)
         }
         TypeInner::Array { base, size, stride } => {
-            let n = array_len(module, size)?;
+            let n = array_len(size)?;
             Value::Composite(
                 (0..n)
                     .map(|i| decode(module, *base, bytes, offset + i * *stride as usize))

@@ -248,6 +248,22 @@ fn the_cli_prints_a_verdict_per_stage_and_the_seed() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no/such/file.frag"));
+    for (args, said) in [
+        (&["check", "--probe"][..], "needs shader files or folders"),
+        (
+            &["check", "--probe", "glsl", "--cases", "0"][..],
+            "--cases must be at least 1",
+        ),
+        (&["check", "--cases", "8"][..], "--probe"),
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(said), "{args:?}: {err}");
+    }
 }
 
 /// A textured normal-mapping shader written for this project passes; the
