@@ -190,6 +190,15 @@ fn mutate(text: &[u8], rng: &mut Rng) -> Vec<u8> {
     out.into_bytes()
 }
 
+/// How many batches run at once: `SHADERCHECK_FUZZ_JOBS`, default 1.
+fn jobs() -> u64 {
+    std::env::var("SHADERCHECK_FUZZ_JOBS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|j| *j > 0)
+        .unwrap_or(1)
+}
+
 fn cases() -> u64 {
     std::env::var("SHADERCHECK_FUZZ_CASES")
         .ok()
@@ -589,36 +598,61 @@ fn child() {
 
 #[test]
 fn mutated_inputs_never_crash_hang_or_blow_up() {
-    let (n, seed) = (cases(), seed());
-    eprintln!("fuzz: {n} cases, seed {seed} (SHADERCHECK_FUZZ_SEED={seed} repeats them)");
-    let dir = tempfile::tempdir().unwrap();
+    let (n, seed, jobs) = (cases(), seed(), jobs());
+    eprintln!(
+        "fuzz: {n} cases, seed {seed} (SHADERCHECK_FUZZ_SEED={seed} repeats them), {jobs} at a time"
+    );
     let start = Instant::now();
     let batch = 120;
-    let mut refused = 0;
-    let mut from = 0;
-    while from < n {
-        let to = (from + batch).min(n);
-        match run_batch(seed, from, to, dir.path()) {
-            Ok(r) => refused += r,
-            Err((at, why)) => {
-                // The input, generated again, beside the report.
-                let work = std::env::temp_dir().join(format!("shadercheck-fuzz-{seed}-{at}"));
-                std::fs::create_dir_all(&work).unwrap();
-                let (input, _) =
-                    std::panic::catch_unwind(|| run_case(&Inputs::load(), &work, seed, at))
-                        .unwrap_or_default();
-                let saved = work.join("input");
-                let _ = std::fs::write(&saved, input);
-                panic!(
-                    "case {at} (kind {}) of seed {seed}: {why}\nits input: {} (and the files \
-                     beside it)",
-                    at % KINDS,
-                    saved.display()
-                );
-            }
-        }
-        from = to;
+    let next = std::sync::atomic::AtomicU64::new(0);
+    let refused = std::sync::atomic::AtomicU64::new(0);
+    // Each worker takes the next batch; a case's input depends only on the
+    // seed and its number, so the cases run are those of a serial run.
+    let failure = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|_| {
+                s.spawn(|| -> Option<(u64, String)> {
+                    let dir = tempfile::tempdir().unwrap();
+                    loop {
+                        let from = next.fetch_add(batch, std::sync::atomic::Ordering::SeqCst);
+                        if from >= n {
+                            return None;
+                        }
+                        if from > 0 && from.is_multiple_of(12_000) {
+                            eprintln!("fuzz: case {from} of {n}, {:.0?}", start.elapsed());
+                        }
+                        match run_batch(seed, from, (from + batch).min(n), dir.path()) {
+                            Ok(r) => {
+                                refused.fetch_add(r, std::sync::atomic::Ordering::SeqCst);
+                            }
+                            Err(e) => {
+                                next.store(n, std::sync::atomic::Ordering::SeqCst);
+                                return Some(e);
+                            }
+                        }
+                    }
+                })
+            })
+            .collect();
+        let ends: Vec<_> = workers.into_iter().map(|w| w.join().unwrap()).collect();
+        ends.into_iter().flatten().min_by_key(|(at, _)| *at)
+    });
+    if let Some((at, why)) = failure {
+        // The input, generated again, beside the report.
+        let work = std::env::temp_dir().join(format!("shadercheck-fuzz-{seed}-{at}"));
+        std::fs::create_dir_all(&work).unwrap();
+        let (input, _) = std::panic::catch_unwind(|| run_case(&Inputs::load(), &work, seed, at))
+            .unwrap_or_default();
+        let saved = work.join("input");
+        let _ = std::fs::write(&saved, input);
+        panic!(
+            "case {at} (kind {}) of seed {seed}: {why}\nits input: {} (and the files \
+             beside it)",
+            at % KINDS,
+            saved.display()
+        );
     }
+    let refused = refused.into_inner();
     // The mutations bite: many inputs are refused, not all.
     assert!(
         refused > n / 10 && refused < n,
