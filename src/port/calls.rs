@@ -5,7 +5,11 @@
 //!   (GLSL 4.60 section 5.4.2: "it is a compile-time error to provide
 //!   extra arguments beyond this last used argument"); naga drops them;
 //! - `ftransform()` with arguments (section 8.15: it takes none); the port
-//!   rewrites the call whole, so an argument would vanish unseen.
+//!   rewrites the call whole, so an argument would vanish unseen;
+//! - a built-in function newer than the shader's `#version` (`texture()`
+//!   under 1.20): naga reads GLSL 4.50, where it exists. A shader with an
+//!   `#extension` line, or that defines a function of that name, is left
+//!   alone: the extension or the shader may supply it.
 //!
 //! An argument's component count is known here only where the syntax says
 //! it (a literal, a constructor of a vector or matrix type); a constructor
@@ -20,10 +24,31 @@ use super::scan::span;
 use crate::diag::{Code, Diagnostic, Location};
 use crate::source::SourceFile;
 
-/// The errors of every call in a translation unit.
-pub fn check(tu: &ast::TranslationUnit, src: &SourceFile) -> Vec<Diagnostic> {
+/// The errors of every call in a translation unit of GLSL `version`
+/// (desktop numbering), `extended` where it has an `#extension` line.
+pub fn check(
+    tu: &ast::TranslationUnit,
+    src: &SourceFile,
+    version: u16,
+    extended: bool,
+) -> Vec<Diagnostic> {
+    let defined =
+        tu.0.iter()
+            .filter_map(|d| match &d.content {
+                ast::ExternalDeclarationData::FunctionDefinition(f) => {
+                    Some(f.prototype.name.0.to_string())
+                }
+                ast::ExternalDeclarationData::Declaration(d) => match &d.content {
+                    ast::DeclarationData::FunctionPrototype(p) => Some(p.name.0.to_string()),
+                    _ => None,
+                },
+                ast::ExternalDeclarationData::Preprocessor(_) => None,
+            })
+            .collect();
     let mut v = Calls {
         src,
+        version: (!extended).then_some(version),
+        defined,
         errors: Vec::new(),
     };
     tu.visit(&mut v);
@@ -32,7 +57,79 @@ pub fn check(tu: &ast::TranslationUnit, src: &SourceFile) -> Vec<Diagnostic> {
 
 struct Calls<'a> {
     src: &'a SourceFile,
+    /// The version whose built-in functions the shader may call; `None`
+    /// where an extension may add others.
+    version: Option<u16>,
+    /// The functions the shader declares or defines.
+    defined: std::collections::BTreeSet<String>,
     errors: Vec<Diagnostic>,
+}
+
+/// The first desktop GLSL version with the built-in function `name`, for
+/// those added after 1.10 (the "Built-in Functions" chapter of each
+/// version's specification, and the versions from which Mesa 22.3
+/// compiles them).
+fn introduced(name: &str) -> Option<u16> {
+    Some(match name {
+        // Mesa has `determinant` from 1.20 (the specification, from 1.50);
+        // the port refuses only what OpenGL would.
+        "outerProduct" | "transpose" | "determinant" => 120,
+        "texture"
+        | "textureProj"
+        | "textureLod"
+        | "textureOffset"
+        | "textureProjOffset"
+        | "textureLodOffset"
+        | "textureProjLod"
+        | "textureProjLodOffset"
+        | "textureGrad"
+        | "textureGradOffset"
+        | "textureProjGrad"
+        | "textureProjGradOffset"
+        | "texelFetch"
+        | "texelFetchOffset"
+        | "textureSize"
+        | "sinh"
+        | "cosh"
+        | "tanh"
+        | "asinh"
+        | "acosh"
+        | "atanh"
+        | "trunc"
+        | "round"
+        | "roundEven"
+        | "modf"
+        | "isnan"
+        | "isinf" => 130,
+        "inverse" => 140,
+        "floatBitsToInt" | "floatBitsToUint" | "intBitsToFloat" | "uintBitsToFloat" => 330,
+        "fma"
+        | "frexp"
+        | "ldexp"
+        | "packUnorm2x16"
+        | "packUnorm4x8"
+        | "packSnorm4x8"
+        | "unpackUnorm2x16"
+        | "unpackUnorm4x8"
+        | "unpackSnorm4x8"
+        | "bitfieldExtract"
+        | "bitfieldInsert"
+        | "bitfieldReverse"
+        | "bitCount"
+        | "findLSB"
+        | "findMSB"
+        | "uaddCarry"
+        | "usubBorrow"
+        | "umulExtended"
+        | "imulExtended"
+        | "textureGather"
+        | "textureGatherOffset"
+        | "textureGatherOffsets"
+        | "textureQueryLod" => 400,
+        "packSnorm2x16" | "unpackSnorm2x16" | "packHalf2x16" | "unpackHalf2x16" => 420,
+        "textureQueryLevels" => 430,
+        _ => return None,
+    })
 }
 
 /// The components a constructor of `t` consumes (`vec3`: 3, `mat2`: 4),
@@ -133,6 +230,43 @@ impl Calls<'_> {
     }
 }
 
+impl Calls<'_> {
+    /// An error where `name` is a built-in function newer than the shader.
+    fn available(&mut self, name: &str, at: Range<usize>) {
+        let (Some(v), Some(min)) = (self.version, introduced(name)) else {
+            return;
+        };
+        if v >= min || self.defined.contains(name) {
+            return;
+        }
+        self.errors.push(
+            Diagnostic::error(
+                Code::PortVersion,
+                format!(
+                    "`{name}` is a built-in function from GLSL {}.{:02}; the shader is GLSL \
+                     {}.{:02}, which does not have it",
+                    min / 100,
+                    min % 100,
+                    v / 100,
+                    v % 100
+                ),
+                Location::new(self.src, at),
+            )
+            .with_note(format!(
+                "declare `#version {min}` or later, or use what GLSL {}.{:02} has{}",
+                v / 100,
+                v % 100,
+                match name {
+                    "texture" | "textureProj" | "textureLod" => {
+                        " (`texture2D`, `texture2DProj`, `texture2DLod`, `textureCube`, ...)"
+                    }
+                    _ => "",
+                }
+            )),
+        );
+    }
+}
+
 impl Visitor for Calls<'_> {
     fn visit_expr(&mut self, e: &ast::Expr) -> Visit {
         if let ast::ExprData::FunCall(f, args) = &e.content {
@@ -140,6 +274,7 @@ impl Visitor for Calls<'_> {
                 ast::FunIdentifierData::TypeSpecifier(t) => self.constructor(t, args, span(e)),
                 ast::FunIdentifierData::Expr(x) => {
                     if let ast::ExprData::Variable(id) = &x.content {
+                        self.available(id.0.as_str(), span(e));
                         if id.0.as_str() == "ftransform" && !args.is_empty() {
                             self.error(
                                 span(e),

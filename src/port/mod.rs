@@ -27,6 +27,7 @@
 mod calls;
 pub mod edit;
 pub mod fixed;
+mod implicit;
 pub mod limits;
 mod model;
 mod plan;

@@ -288,6 +288,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         stage,
         out: Scanned::default(),
         es: false,
+        extended: false,
         consts: BTreeMap::new(),
     };
     for decl in &tu.0 {
@@ -304,7 +305,12 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     let redefined = redefinitions(&s.out, src);
     s.out.errors.extend(redefined);
     s.out.errors.extend(super::scope::undeclared(&tu, src));
-    s.out.errors.extend(super::calls::check(&tu, src));
+    s.out
+        .errors
+        .extend(super::calls::check(&tu, src, s.version(), s.extended));
+    s.out
+        .errors
+        .extend(super::implicit::check(&tu, src, s.conversions()));
     Ok(s.out)
 }
 
@@ -436,6 +442,8 @@ struct Scanner<'a> {
     out: Scanned,
     /// The `#version` line says `es`.
     es: bool,
+    /// The shader has an `#extension` line (which may add built-ins).
+    extended: bool,
     /// Global integer constants seen so far (array sizes may name them).
     consts: BTreeMap<String, i64>,
 }
@@ -454,6 +462,26 @@ impl Scanner<'_> {
             (Some(v), true) if v >= 310 => 430,
             (Some(v), true) if v >= 300 => 330,
             (Some(v), _) => v,
+        }
+    }
+
+    /// Why the shader's language converts no type implicitly (GLSL before
+    /// 1.20, any GLSL ES), or `None` where it converts int to float.
+    fn conversions(&self) -> Option<String> {
+        match (&self.out.version, self.es) {
+            (Some((v, _)), true) => Some(format!(
+                "GLSL ES converts no type implicitly (the shader declares `#version {v} es`)"
+            )),
+            _ if self.version() >= 120 => None,
+            (Some((v, _)), false) => Some(format!(
+                "GLSL {}.{:02} converts no type implicitly (the shader declares `#version {v}`)",
+                v / 100,
+                v % 100
+            )),
+            (None, _) => Some(
+                "GLSL 1.10 converts no type implicitly (the shader has no `#version` line)"
+                    .to_string(),
+            ),
         }
     }
 
@@ -598,7 +626,11 @@ impl Scanner<'_> {
                     .is_some_and(|p| matches!(p.content, ast::PreprocessorVersionProfileData::Es));
                 self.out.prelude_end = range.end;
             }
-            P::Extension(_) | P::Pragma(_) => self.out.prelude_end = range.end,
+            P::Extension(_) => {
+                self.extended = true;
+                self.out.prelude_end = range.end;
+            }
+            P::Pragma(_) => self.out.prelude_end = range.end,
             P::Include(_) => self.unsupported(
                 range,
                 "`#include` is not part of GLSL and cannot be ported",

@@ -443,6 +443,89 @@ fn opengl_alone_lets_the_two_rasterizers_differ_only_where_the_rules_allow() {
     }
 }
 
+/// A built-in function newer than the shader's version, and an int where
+/// a float is needed in a language without implicit conversions: the port
+/// refuses each exactly where OpenGL does, one version below the first
+/// that has the feature, and translates it from that version on.
+#[test]
+fn the_port_refuses_what_opengl_rejects_for_the_version_and_nothing_more() {
+    if !common::require_gl() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // (a float expression, the first version that has it)
+    let features = [
+        ("transpose(m)[0][0]", 120),
+        ("textureLod(t, vec2(0.5), 0.0).x", 130),
+        ("round(m[0][0])", 130),
+        ("inverse(m)[0][0]", 140),
+        ("determinant(m)", 120),
+        ("float(floatBitsToInt(m[0][0]))", 330),
+        ("fma(m[0][0], 2.0, 1.0)", 400),
+        ("float(packSnorm2x16(m[0]))", 420),
+        ("float(textureQueryLevels(t))", 430),
+        ("max(m[0][0], 0)", 120),
+        ("m[0][0] * 2", 120),
+    ];
+    let below = |v: u16| match v {
+        120 => 110,
+        130 => 120,
+        140 => 130,
+        330 => 150,
+        400 => 330,
+        420 => 410,
+        430 => 420,
+        _ => unreachable!(),
+    };
+    let mut rejected = std::collections::BTreeSet::new();
+    for (i, (expr, min)) in features.iter().enumerate() {
+        for v in [below(*min), *min] {
+            let name = format!("f{i}-{v}.vert");
+            let text = format!(
+                "#version {v}\nuniform sampler2D t;\nuniform mat2 m;\nvoid main() {{\n    \
+                 float x = {expr};\n    gl_Position = vec4(x);\n}}\n"
+            );
+            std::fs::write(dir.path().join(&name), text).unwrap();
+            if v < *min {
+                rejected.insert(name);
+            }
+        }
+    }
+    let es = "#version 300 es\nvoid main() {\n    float x = 1;\n    gl_Position = vec4(x);\n}\n";
+    std::fs::write(dir.path().join("es.vert"), es).unwrap();
+    rejected.insert("es.vert".to_string());
+    let exe = Path::new(env!("CARGO_BIN_EXE_shadercheck"));
+    let out = translate_with_gl(dir.path(), exe, "json");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let shaders = doc["opengl"]["shaders"].as_array().unwrap();
+    assert_eq!(shaders.len(), 2 * features.len() + 1);
+    for s in shaders {
+        let file = s["file"].as_str().unwrap().trim_start_matches("./");
+        let gl_rejects = rejected.contains(file);
+        assert_eq!(s["gl"] == "compiled", !gl_rejects, "OpenGL on {file}: {s}");
+        assert!(s["disagreement"].is_null(), "{file}: {s}");
+    }
+    // Each refusal names the feature at its line.
+    let text = String::from_utf8_lossy(
+        &std::process::Command::new(exe)
+            .args(["translate", "f1-120.vert", "f9-110.vert"])
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .to_string();
+    assert!(
+        text.contains("`textureLod` is a built-in function from GLSL 1.30")
+            && text.contains("f1-120.vert:5:"),
+        "{text}"
+    );
+    assert!(
+        text.contains("`0` is an int where a float is needed") && text.contains("f9-110.vert:5:"),
+        "{text}"
+    );
+}
+
 /// `translate --oracle gl` on a folder: each shader compiled as written on
 /// OpenGL, and the two verdicts compared.
 fn translate_with_gl(dir: &Path, exe: &Path, format: &str) -> std::process::Output {
@@ -460,11 +543,12 @@ fn translate_names_each_shader_opengl_and_shadercheck_disagree_on() {
     }
     let dir = tempfile::tempdir().unwrap();
     let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
-    // GLSL 1.10 has no implicit conversion: GL refuses `float x = 1`,
-    // which we translate.
+    // A `const` initialized from a uniform: GL refuses it, the port does
+    // not check constness yet (a known silent acceptance).
     write(
-        "int-init.vert",
-        "#version 110\nvoid main() {\n    float x = 1;\n    gl_Position = vec4(x);\n}\n",
+        "const-init.vert",
+        "#version 330 core\nuniform float u;\nvoid main() {\n    const float k = sin(u);\n    \
+         gl_Position = vec4(k);\n}\n",
     );
     // A case falling through to the next: GLSL allows it, naga's WGSL
     // writer refuses it.
@@ -483,11 +567,11 @@ fn translate_names_each_shader_opengl_and_shadercheck_disagree_on() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(
-        text.contains("OpenGL rejects, translated  ./int-init.vert"),
+        text.contains("OpenGL rejects, translated  ./const-init.vert"),
         "{text}"
     );
     // GL's own message, at the line the user wrote.
-    assert!(text.contains("./int-init.vert:3:"), "{text}");
+    assert!(text.contains("./const-init.vert:4:"), "{text}");
     assert!(
         text.contains("OpenGL compiles, refused    ./fallthrough.frag"),
         "{text}"
@@ -505,7 +589,7 @@ fn translate_names_each_shader_opengl_and_shadercheck_disagree_on() {
             .find(|s| s["file"].as_str().unwrap().ends_with(name))
             .unwrap()
     };
-    assert_eq!(of("int-init.vert")["disagreement"], "gl-rejects");
+    assert_eq!(of("const-init.vert")["disagreement"], "gl-rejects");
     assert_eq!(of("fallthrough.frag")["disagreement"], "gl-accepts");
     assert_eq!(of("good.frag")["gl"], "compiled");
     assert!(of("good.frag")["disagreement"].is_null());

@@ -540,6 +540,41 @@ fn features_newer_than_the_version_are_errors_at_their_line() {
     );
 }
 
+/// GLSL 1.10 and GLSL ES convert no type implicitly; naga (GLSL 4.50)
+/// converts int to float silently. Each int where a float is needed is an
+/// error at its line; what is valid in 1.10 stays valid.
+#[test]
+fn an_int_where_a_float_is_needed_is_an_error_before_glsl_120() {
+    let lines = |text: &str| -> Vec<usize> {
+        port_errors(text, Stage::Fragment)
+            .iter()
+            .filter(|e| e.0 == "port::version")
+            .map(|e| e.1)
+            .collect()
+    };
+    let bad =
+        "struct L { float k; };\nuniform L l;\nuniform float u;\nfloat f(float a) { return a; }\n\
+               float g() { return 1; }\nvoid main() {\n    float a = f(2);\n    a *= 3;\n    \
+               a = u > 0.0 ? a : 0;\n    a = l.k + 1;\n    a = clamp(a, 0, 1.0);\n    \
+               gl_FragColor = vec4(a) * 2;\n}\n";
+    assert_eq!(lines(bad), [5, 7, 8, 9, 10, 11, 12]);
+    assert_eq!(
+        lines(&format!("#version 100\nprecision mediump float;\n{bad}")).len(),
+        7
+    );
+    // GLSL 1.20 converts int to float.
+    assert!(lines(&format!("#version 120\n{bad}")).is_empty());
+    let good = "uniform float u[4];\nvoid main() {\n    int n = 2;\n    float s = 0.0;\n    \
+                for (int i = 0; i < 4; i++) { s += u[i] * float(n - i); }\n    \
+                bool b = n == 2 && s > 1.0;\n    vec4 c = vec4(1, 0, 0, 1) * (b ? 1.0 : 0.5);\n    \
+                gl_FragColor = c + vec4(mat2(1)[n - 2], vec2(-s));\n}\n";
+    assert!(
+        lines(good).is_empty(),
+        "{:?}",
+        port_errors(good, Stage::Fragment)
+    );
+}
+
 /// naga reports these without a place; the port names the declarations.
 #[test]
 fn a_shared_location_and_a_missing_main_are_errors_at_lines() {
