@@ -29,6 +29,49 @@ pub const MAX_EXPANDED: usize = 1 << 20;
 /// How deeply macro calls may nest in the arguments of macro calls (each
 /// argument is expanded by a recursive call).
 pub const MAX_CALL_DEPTH: usize = 64;
+/// The extensions whose features GLSL 4.50 includes (and the include
+/// directive the preprocessor implements): `#extension X : require` of
+/// any other cannot be honoured by a translation that reads GLSL 4.50.
+const IN_GLSL_450: &[&str] = &[
+    "GL_ARB_arrays_of_arrays",
+    "GL_ARB_compute_shader",
+    "GL_ARB_conservative_depth",
+    "GL_ARB_cull_distance",
+    "GL_ARB_derivative_control",
+    "GL_ARB_draw_buffers",
+    "GL_ARB_draw_instanced",
+    "GL_ARB_enhanced_layouts",
+    "GL_ARB_explicit_attrib_location",
+    "GL_ARB_explicit_uniform_location",
+    "GL_ARB_fragment_coord_conventions",
+    "GL_ARB_fragment_layer_viewport",
+    "GL_ARB_gpu_shader5",
+    "GL_ARB_gpu_shader_fp64",
+    "GL_ARB_sample_shading",
+    "GL_ARB_separate_shader_objects",
+    "GL_ARB_shader_atomic_counters",
+    "GL_ARB_shader_bit_encoding",
+    "GL_ARB_shader_image_load_store",
+    "GL_ARB_shader_storage_buffer_object",
+    "GL_ARB_shader_texture_lod",
+    "GL_ARB_shading_language_420pack",
+    "GL_ARB_shading_language_packing",
+    "GL_ARB_texture_cube_map_array",
+    "GL_ARB_texture_gather",
+    "GL_ARB_texture_multisample",
+    "GL_ARB_texture_query_levels",
+    "GL_ARB_texture_query_lod",
+    "GL_ARB_uniform_buffer_object",
+    "GL_ARB_viewport_array",
+    "GL_EXT_gpu_shader4",
+    "GL_EXT_texture_array",
+    "GL_EXT_shader_texture_lod",
+    "GL_EXT_frag_depth",
+    "GL_OES_standard_derivatives",
+    "GL_GOOGLE_include_directive",
+    "GL_GOOGLE_cpp_style_line_directive",
+];
+
 /// How deeply `#if` may nest.
 pub const MAX_CONDITIONALS: usize = 1024;
 
@@ -73,6 +116,9 @@ pub struct Pp<'o> {
     /// Inside `layout(...)`: its depth (qualifier names are not renamed).
     layout_depth: usize,
     after_layout: bool,
+    /// Something other than comments and blank lines has been read (so a
+    /// `#version` now is misplaced).
+    started: bool,
 }
 
 /// Words that are identifiers in older GLSL and keywords since a version
@@ -127,6 +173,7 @@ impl<'o> Pp<'o> {
             expansion: None,
             layout_depth: 0,
             after_layout: false,
+            started: false,
         };
         for (name, value) in &opts.defines {
             let body = lex::lex(value, 0)
@@ -202,6 +249,7 @@ impl<'o> Pp<'o> {
     /// Writes one token: as written in the file itself; on the line of
     /// its `#include` (line breaks and comments a space) when included.
     fn emit(&mut self, t: &Tok, inline: bool) {
+        self.started |= matches!(t.kind, Kind::Ident | Kind::Number | Kind::Punct);
         let separator = matches!(t.kind, Kind::Newline | Kind::Splice | Kind::Comment)
             || (t.kind == Kind::Space && t.text.starts_with('/'));
         if inline && separator {
@@ -328,6 +376,16 @@ impl<'o> Pp<'o> {
             .cloned()
             .collect();
         let whole = at..line.last().map_or(at + 1, |t| lex::range(t).end);
+        if active && !inline {
+            match &*name.text {
+                "version" => self.version_line(fi, &rest, whole.clone()),
+                "extension" => self.extension_line(fi, &rest, whole.clone()),
+                _ => {}
+            }
+        }
+        if &*name.text != "version" {
+            self.started = true;
+        }
         match &*name.text {
             "if" | "ifdef" | "ifndef" if conds.len() >= MAX_CONDITIONALS => {
                 let msg = format!("`#if` nested more than {MAX_CONDITIONALS} deep (the limit)");
@@ -489,6 +547,76 @@ impl<'o> Pp<'o> {
         }
     }
 
+    /// `#version N [profile]`: first in the shader, a version GLSL has, with
+    /// a profile that version takes (GLSL 4.60 section 3.3).
+    fn version_line(&mut self, fi: u32, rest: &[Tok], whole: std::ops::Range<usize>) {
+        if self.started {
+            let msg = "`#version` must come first: only comments and blank lines may precede \
+                it (GLSL 4.60 section 3.3)";
+            return self.error(Code::Preprocess, fi, whole, msg.into());
+        }
+        let words: Vec<&str> = rest
+            .iter()
+            .filter(|t| !t.is_space() && t.kind != Kind::Newline)
+            .map(|t| &*t.text)
+            .collect();
+        let (number, profile) = match words.as_slice() {
+            [n] => (*n, None),
+            [n, p] => (*n, Some(*p)),
+            _ => {
+                let msg = "`#version` takes a number and an optional profile".to_string();
+                return self.error(Code::Preprocess, fi, whole, msg);
+            }
+        };
+        let valid = match (number, profile) {
+            ("100", None | Some("es")) => true,
+            ("300" | "310" | "320", Some("es")) => true,
+            ("110" | "120" | "130" | "140", None) => true,
+            ("150" | "330" | "400" | "410" | "420" | "430" | "440" | "450" | "460", p) => {
+                matches!(p, None | Some("core" | "compatibility"))
+            }
+            _ => false,
+        };
+        if !valid {
+            let written = words.join(" ");
+            let msg = format!(
+                "`#version {written}` is not a version of GLSL: desktop GLSL is 110, 120, \
+                 130, 140, then 150, 330, 400-460 with an optional `core` or \
+                 `compatibility`; GLSL ES is 100, 300 es, 310 es, 320 es"
+            );
+            self.error(Code::Preprocess, fi, whole, msg);
+        }
+    }
+
+    /// `#extension NAME : require` of an extension the translation cannot
+    /// honour: naga reads GLSL 4.50, so only what 4.50 itself includes (or
+    /// the include directive the preprocessor implements) is there.
+    fn extension_line(&mut self, fi: u32, rest: &[Tok], whole: std::ops::Range<usize>) {
+        let words: Vec<&str> = rest
+            .iter()
+            .filter(|t| !t.is_space() && t.kind != Kind::Newline)
+            .map(|t| &*t.text)
+            .collect();
+        let [name, ":", behavior] = words.as_slice() else {
+            let msg = "`#extension` takes `NAME : behavior`".to_string();
+            return self.error(Code::Preprocess, fi, whole, msg);
+        };
+        let msg = match (*name, *behavior) {
+            (_, b) if !matches!(b, "require" | "enable" | "warn" | "disable") => format!(
+                "`{b}` is not an extension behavior: `require`, `enable`, `warn` or `disable`"
+            ),
+            ("all", "require" | "enable") => {
+                format!("`#extension all` takes only `warn` or `disable`, not `{behavior}`")
+            }
+            (n, "require") if !IN_GLSL_450.contains(&n) => format!(
+                "`#extension {n} : require`: the translation reads GLSL 4.50, which does not \
+                 include `{n}`, so it cannot honour it"
+            ),
+            _ => return,
+        };
+        self.error(Code::Preprocess, fi, whole, msg);
+    }
+
     fn define(&mut self, fi: u32, rest: &[Tok], whole: std::ops::Range<usize>) {
         let mut it = rest.iter().skip_while(|t| t.is_space()).peekable();
         let Some(name) = it.next().filter(|t| t.kind == Kind::Ident) else {
@@ -509,6 +637,13 @@ impl<'o> Pp<'o> {
             let mut ps = Vec::new();
             loop {
                 match it.find(|t| !t.is_space()) {
+                    Some(t) if t.kind == Kind::Ident && ps.iter().any(|p| *p == *t.text) => {
+                        let msg = format!(
+                            "parameter `{}` of macro `{}` is named twice",
+                            t.text, name.text
+                        );
+                        return self.error(Code::Preprocess, fi, lex::range(t), msg);
+                    }
                     Some(t) if t.kind == Kind::Ident => ps.push(t.text.to_string()),
                     Some(t) if t.is(")") && ps.is_empty() => break,
                     _ => {

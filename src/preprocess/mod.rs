@@ -68,15 +68,18 @@ fn needs(text: &str, opts: &Options) -> bool {
 }
 
 /// Expands a shader. The result is `src` itself when it has nothing to
-/// expand; else its text expanded, with an origin for every byte.
+/// expand; else its text expanded, with an origin for every byte. Either
+/// way its directives are checked.
 pub fn preprocess(src: &SourceFile, opts: &Options) -> Result<SourceFile, Vec<Diagnostic>> {
-    if !needs(&src.text, opts) {
-        return Ok(src.clone());
-    }
+    // Every text is read, so that `#version` and `#extension` are checked
+    // even where nothing is expanded.
     let mut pp = expand::Pp::new(src, opts);
     pp.file(0, false);
     if pp.diags.iter().any(Diagnostic::is_error) {
         return Err(pp.diags);
+    }
+    if !needs(&src.text, opts) {
+        return Ok(src.clone());
     }
     let origin = Origin {
         files: pp.files,
