@@ -15,6 +15,7 @@
 //! it (a literal, a constructor of a vector or matrix type); a constructor
 //! with any other argument before its last is left to naga.
 
+use std::collections::BTreeSet;
 use std::ops::Range;
 
 use glsl_lang::ast;
@@ -24,27 +25,29 @@ use super::scan::span;
 use crate::diag::{Code, Diagnostic, Location};
 use crate::source::SourceFile;
 
+/// The functions a translation unit declares or defines.
+pub fn defined(tu: &ast::TranslationUnit) -> BTreeSet<String> {
+    let names = tu.0.iter().filter_map(|d| match &d.content {
+        ast::ExternalDeclarationData::FunctionDefinition(f) => Some(&f.prototype.name),
+        ast::ExternalDeclarationData::Declaration(d) => match &d.content {
+            ast::DeclarationData::FunctionPrototype(p) => Some(&p.name),
+            _ => None,
+        },
+        ast::ExternalDeclarationData::Preprocessor(_) => None,
+    });
+    names.map(|n| n.0.to_string()).collect()
+}
+
 /// The errors of every call in a translation unit of GLSL `version`
-/// (desktop numbering), `extended` where it has an `#extension` line.
+/// (desktop numbering), `extended` where it has an `#extension` line, that
+/// declares or defines the functions `defined`.
 pub fn check(
     tu: &ast::TranslationUnit,
     src: &SourceFile,
     version: u16,
     extended: bool,
+    defined: &BTreeSet<String>,
 ) -> Vec<Diagnostic> {
-    let defined =
-        tu.0.iter()
-            .filter_map(|d| match &d.content {
-                ast::ExternalDeclarationData::FunctionDefinition(f) => {
-                    Some(f.prototype.name.0.to_string())
-                }
-                ast::ExternalDeclarationData::Declaration(d) => match &d.content {
-                    ast::DeclarationData::FunctionPrototype(p) => Some(p.name.0.to_string()),
-                    _ => None,
-                },
-                ast::ExternalDeclarationData::Preprocessor(_) => None,
-            })
-            .collect();
     let mut v = Calls {
         src,
         version: (!extended).then_some(version),
@@ -61,7 +64,7 @@ struct Calls<'a> {
     /// where an extension may add others.
     version: Option<u16>,
     /// The functions the shader declares or defines.
-    defined: std::collections::BTreeSet<String>,
+    defined: &'a BTreeSet<String>,
     errors: Vec<Diagnostic>,
 }
 

@@ -31,6 +31,7 @@ mod implicit;
 pub mod limits;
 mod model;
 mod plan;
+mod profile;
 mod rewrite;
 pub mod scan;
 mod scope;

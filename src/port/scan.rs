@@ -289,6 +289,7 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         out: Scanned::default(),
         es: false,
         extended: false,
+        compatibility: false,
         consts: BTreeMap::new(),
     };
     for decl in &tu.0 {
@@ -305,12 +306,25 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     let redefined = redefinitions(&s.out, src);
     s.out.errors.extend(redefined);
     s.out.errors.extend(super::scope::undeclared(&tu, src));
-    s.out
-        .errors
-        .extend(super::calls::check(&tu, src, s.version(), s.extended));
+    let defined = super::calls::defined(&tu);
+    s.out.errors.extend(super::calls::check(
+        &tu,
+        src,
+        s.version(),
+        s.extended,
+        &defined,
+    ));
     s.out
         .errors
         .extend(super::implicit::check(&tu, src, s.conversions()));
+    let lang = super::profile::Language {
+        version: s.out.version.as_ref().map_or(110, |v| v.0),
+        es: s.es,
+        compatibility: s.compatibility,
+    };
+    s.out
+        .errors
+        .extend(super::profile::check(&tu, src, lang, &defined));
     Ok(s.out)
 }
 
@@ -444,6 +458,8 @@ struct Scanner<'a> {
     es: bool,
     /// The shader has an `#extension` line (which may add built-ins).
     extended: bool,
+    /// The `#version` line says `compatibility`.
+    compatibility: bool,
     /// Global integer constants seen so far (array sizes may name them).
     consts: BTreeMap<String, i64>,
 }
@@ -508,6 +524,30 @@ impl Scanner<'_> {
         );
     }
 
+    /// An error where a stage input or output's location is beyond what
+    /// WebGPU gives every device: 16 vertex attributes, 16 variables
+    /// between the stages, 8 colour targets.
+    fn location_in_limits(&mut self, q: &Qualifiers, l: u32, range: Range<usize>) {
+        let (limit, what) = match (self.stage, q.storage.as_deref()) {
+            (Stage::Vertex, Some("in")) => (16, "vertex attributes (`maxVertexAttributes`)"),
+            (Stage::Fragment, Some("out")) => (8, "colour targets (`maxColorAttachments`)"),
+            (_, Some("in" | "out")) => {
+                (16, "inter-stage variables (`maxInterStageShaderVariables`)")
+            }
+            _ => return,
+        };
+        if l >= limit {
+            self.out.errors.push(Diagnostic::error(
+                crate::diag::Code::PortSyntax,
+                format!(
+                    "`location = {l}` is beyond WebGPU's {limit} {what}: locations 0-{}",
+                    limit - 1
+                ),
+                self.loc(range),
+            ));
+        }
+    }
+
     /// The version gates and the one-storage-qualifier rule of a global's
     /// qualifiers.
     fn check_qualifiers(&mut self, q: &Qualifiers, range: Range<usize>) {
@@ -522,6 +562,31 @@ impl Scanner<'_> {
         for (word, min) in [("std140", 140), ("location", 330), ("binding", 420)] {
             if q.layout.iter().any(|l| l == word) {
                 self.needs(min, range.clone(), &format!("`layout({word})`"));
+            }
+        }
+        if let Some(l) = q.location {
+            self.location_in_limits(q, l, range.clone());
+        }
+        let interpolated = q
+            .interpolation
+            .iter()
+            .find(|w| matches!(w.as_str(), "flat" | "smooth" | "noperspective"));
+        if let Some(w) = interpolated {
+            self.needs(130, range.clone(), &format!("`{w}`"));
+            let end = match (self.stage, q.storage.as_deref()) {
+                (Stage::Fragment, Some("out")) => Some("a fragment stage's output"),
+                (Stage::Vertex, Some("in" | "attribute")) => Some("a vertex stage's input"),
+                _ => None,
+            };
+            if let Some(end) = end {
+                self.out.errors.push(Diagnostic::error(
+                    crate::diag::Code::PortSyntax,
+                    format!(
+                        "`{w}` on {end}: interpolation qualifies only what passes between \
+                         stages (GLSL 4.60 section 4.5)"
+                    ),
+                    self.loc(range.clone()),
+                ));
             }
         }
     }
@@ -620,10 +685,13 @@ impl Scanner<'_> {
         match &pp.content {
             P::Version(v) => {
                 self.out.version = Some((v.version, range.clone()));
-                self.es = v
-                    .profile
-                    .as_ref()
-                    .is_some_and(|p| matches!(p.content, ast::PreprocessorVersionProfileData::Es));
+                let profile = v.profile.as_ref().map(|p| &p.content);
+                self.es = matches!(profile, Some(ast::PreprocessorVersionProfileData::Es))
+                    || v.version == 100;
+                self.compatibility = matches!(
+                    profile,
+                    Some(ast::PreprocessorVersionProfileData::Compatibility)
+                );
                 self.out.prelude_end = range.end;
             }
             P::Extension(_) => {

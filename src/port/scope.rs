@@ -57,6 +57,7 @@ impl Resolver<'_> {
     /// there is an error (GLSL 4.60 section 4.2.7), unless both are part of
     /// the interface (`scan` reports those, pointing at both).
     fn declare_as(&mut self, name: &ast::Identifier, interface: bool) {
+        self.reserved(name);
         let here = Declared {
             range: span(name),
             interface,
@@ -78,6 +79,47 @@ impl Resolver<'_> {
             return;
         }
         scope.insert(name.0.to_string(), here);
+    }
+
+    /// Names beginning `gl_` are reserved (GLSL 4.60 section 3.7): a shader
+    /// may declare only the built-ins GLSL lets it redeclare (a size for
+    /// `gl_TexCoord`, qualifiers for `gl_FragCoord`, `gl_Color`, ...).
+    fn reserved(&mut self, name: &ast::Identifier) {
+        const REDECLARABLE: &[&str] = &[
+            "gl_TexCoord",
+            "gl_FragCoord",
+            "gl_FragDepth",
+            "gl_ClipDistance",
+            "gl_CullDistance",
+            "gl_Color",
+            "gl_SecondaryColor",
+            "gl_FrontColor",
+            "gl_BackColor",
+            "gl_FrontSecondaryColor",
+            "gl_BackSecondaryColor",
+            "gl_Position",
+            "gl_PointSize",
+            "gl_ClipVertex",
+            "gl_Layer",
+            "gl_ViewportIndex",
+            "gl_SampleMask",
+            "gl_in",
+            "gl_out",
+        ];
+        let n = name.0.as_str();
+        if n.starts_with("gl_") && !REDECLARABLE.contains(&n) {
+            self.errors.push(
+                Diagnostic::error(
+                    Code::PortSyntax,
+                    format!("`{n}` begins with `gl_`, which GLSL reserves for its built-ins"),
+                    Location::new(self.src, span(name)),
+                )
+                .with_note(
+                    "rename it; a shader may redeclare only the built-ins GLSL allows \
+                     (`gl_TexCoord`, `gl_FragCoord`, `gl_FragDepth`, `gl_Color`, ...)",
+                ),
+            );
+        }
     }
 
     fn known(&self, name: &str) -> bool {
@@ -159,6 +201,7 @@ impl Resolver<'_> {
     }
 
     fn function(&mut self, f: &ast::FunctionDefinition) {
+        self.reserved(&f.prototype.name);
         self.scoped(|r| {
             for p in &f.prototype.parameters {
                 if let ast::FunctionParameterDeclarationData::Named(_, d) = &p.content {
@@ -184,7 +227,18 @@ impl Resolver<'_> {
 
     fn statement(&mut self, s: &ast::Statement) {
         match &s.content {
-            ast::StatementData::Declaration(d) => self.declaration(d),
+            ast::StatementData::Declaration(d) => {
+                if let ast::DeclarationData::Invariant(_) = &d.content {
+                    self.errors.push(Diagnostic::error(
+                        Code::PortSyntax,
+                        "`invariant` on its own declares an output invariant at global scope \
+                         only (GLSL 4.60 section 4.8.1), not inside a function"
+                            .to_string(),
+                        Location::new(self.src, span(d)),
+                    ));
+                }
+                self.declaration(d)
+            }
             ast::StatementData::Expression(e) => {
                 if let Some(e) = &e.0 {
                     self.expr(e);

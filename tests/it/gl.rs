@@ -526,6 +526,98 @@ fn the_port_refuses_what_opengl_rejects_for_the_version_and_nothing_more() {
     );
 }
 
+/// What a version or profile lacks, names GLSL reserves, misplaced
+/// qualifiers and malformed directives: each shader is refused by the port
+/// exactly where OpenGL rejects it, and the controls beside them (the same
+/// construct in a version or profile that has it) translate.
+#[test]
+fn the_port_refuses_what_the_version_profile_and_directives_forbid_as_opengl_does() {
+    if !common::require_gl() {
+        return;
+    }
+    // (file, text, OpenGL rejects it)
+    let cases: &[(&str, &str, bool)] = &[
+        ("mv-330.vert", "#version 330\nin vec4 p;\nvoid main() { gl_Position = gl_ModelViewMatrix * p; }\n", true),
+        ("mv-330c.vert", "#version 330 compatibility\nin vec4 p;\nvoid main() { gl_Position = gl_ModelViewMatrix * p; }\n", false),
+        ("mv-140.vert", "#version 140\nin vec4 p;\nvoid main() { gl_Position = gl_ModelViewMatrix * p; }\n", false),
+        ("mv-es.vert", "#version 300 es\nin vec4 p;\nvoid main() { gl_Position = gl_ModelViewMatrix * p; }\n", true),
+        ("ftransform-330.vert", "#version 330 core\nvoid main() { gl_Position = ftransform(); }\n", true),
+        ("texcoord-150.vert", "#version 150\nin vec4 p;\nvoid main() { gl_TexCoord[0] = p; gl_Position = p; }\n", true),
+        ("fragcolor-420.frag", "#version 420\nvoid main() { gl_FragColor = vec4(1.0); }\n", true),
+        ("fragcolor-410.frag", "#version 410\nvoid main() { gl_FragColor = vec4(1.0); }\n", false),
+        ("fragcolor-es.frag", "#version 300 es\nprecision mediump float;\nvoid main() { gl_FragColor = vec4(1.0); }\n", true),
+        ("es100.frag", "#version 100\nprecision mediump float;\nuniform sampler2D t;\nvarying vec2 uv;\nvoid main() { gl_FragColor = texture2D(t, uv); }\n", false),
+        ("varying-420.vert", "#version 420\nvarying vec3 n;\nin vec4 p;\nvoid main() { n = p.xyz; gl_Position = p; }\n", true),
+        ("varying-410.vert", "#version 410\nvarying vec3 n;\nin vec4 p;\nvoid main() { n = p.xyz; gl_Position = p; }\n", false),
+        ("texture2D-420.frag", "#version 420\nuniform sampler2D t;\nout vec4 c;\nvoid main() { c = texture2D(t, vec2(0.5)); }\n", true),
+        ("glname.frag", "#version 330\nout vec4 c;\nfloat gl_foo = 1.0;\nvoid main() { c = vec4(gl_foo); }\n", true),
+        ("glvertex.vert", "#version 120\nattribute vec4 gl_Vertex;\nvoid main() { gl_Position = gl_Vertex; }\n", true),
+        ("clipdistance.vert", "#version 130\nout float gl_ClipDistance[2];\nin vec4 p;\nvoid main() { gl_ClipDistance[0] = 1.0; gl_Position = p; }\n", false),
+        ("nested-330.frag", "#version 330\nstruct S { struct T { float a; } t; };\nuniform S s;\nout vec4 c;\nvoid main() { c = vec4(s.t.a); }\n", true),
+        ("nested-110.frag", "#version 110\nstruct S { struct T { float a; } t; };\nuniform S s;\nvoid main() { gl_FragColor = vec4(s.t.a); }\n", false),
+        ("flat-120.vert", "#version 120\nflat varying vec3 n;\nvoid main() { n = vec3(1.0); gl_Position = vec4(0.0); }\n", true),
+        ("uint-120.vert", "#version 120\nuniform uint k;\nvoid main() { gl_Position = vec4(float(k)); }\n", true),
+        ("flat-out.frag", "#version 330\nflat out vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+        ("noperspective-out.frag", "#version 330\nnoperspective out vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+        ("flat-in.vert", "#version 330\nflat in vec4 p;\nvoid main() { gl_Position = p; }\n", true),
+        ("invariant-local.vert", "#version 330\nin vec4 p;\nvoid main() { invariant gl_Position; gl_Position = p; }\n", true),
+        ("invariant-global.vert", "#version 330\nin vec4 p;\ninvariant gl_Position;\nvoid main() { gl_Position = p; }\n", false),
+        ("fragdata.frag", "#version 120\nvoid main() { gl_FragData[100000] = vec4(1.0); }\n", true),
+        ("macro-params.frag", "#version 330\n#define F(x, x) x\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+        ("extension.frag", "#version 330\n#extension GL_FOO : require\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+        ("version-late.frag", "#define X 1\n#version 330\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+        ("version-999.frag", "#version 999\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+        ("version-0.frag", "#version 0\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", true),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text, _) in cases {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let exe = Path::new(env!("CARGO_BIN_EXE_shadercheck"));
+    let out = translate_with_gl(dir.path(), exe, "json");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let shaders = doc["opengl"]["shaders"].as_array().unwrap();
+    assert_eq!(shaders.len(), cases.len());
+    for s in shaders {
+        let file = s["file"].as_str().unwrap().trim_start_matches("./");
+        let (_, _, rejects) = cases.iter().find(|c| c.0 == file).unwrap();
+        assert_eq!(s["gl"] == "rejected", *rejects, "OpenGL on {file}: {s}");
+        assert!(s["disagreement"].is_null(), "{file}: {s}");
+    }
+    // Each refusal is at the construct, in the user's terms.
+    let text = |name: &str| {
+        let out = std::process::Command::new(exe)
+            .args(["translate", name])
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    for (name, at, says) in [
+        ("mv-330.vert", ":3:", "is not in GLSL 3.30's core profile"),
+        ("fragcolor-es.frag", ":3:", "is not in GLSL ES 3.00"),
+        ("glname.frag", ":3:", "reserves for its built-ins"),
+        (
+            "nested-330.frag",
+            ":2:",
+            "a struct defined inside another struct",
+        ),
+        ("flat-out.frag", ":2:", "on a fragment stage's output"),
+        ("invariant-local.vert", ":3:", "not inside a function"),
+        ("fragdata.frag", ":2:", "has 8 elements"),
+        ("macro-params.frag", ":2:", "named twice"),
+        ("extension.frag", ":2:", "cannot honour it"),
+        ("version-late.frag", ":2:", "must come first"),
+        ("version-999.frag", ":1:", "is not a version of GLSL"),
+    ] {
+        let t = text(name);
+        assert!(
+            t.contains(&format!("{name}{at}")) && t.contains(says),
+            "{name}: {t}"
+        );
+    }
+}
+
 /// `translate --oracle gl` on a folder: each shader compiled as written on
 /// OpenGL, and the two verdicts compared.
 fn translate_with_gl(dir: &Path, exe: &Path, format: &str) -> std::process::Output {

@@ -575,6 +575,63 @@ fn an_int_where_a_float_is_needed_is_an_error_before_glsl_120() {
     );
 }
 
+/// What glslang refuses and Mesa lets through, refused by the port at its
+/// line: a struct member declared twice, a `u` literal before GLSL 1.30,
+/// and a location beyond what WebGPU gives every device.
+#[test]
+fn duplicate_struct_members_early_uint_literals_and_far_locations_are_errors() {
+    let one = |text: &str, stage: Stage| -> Vec<(String, usize)> {
+        port_errors(text, stage)
+            .into_iter()
+            .map(|e| (e.0, e.1))
+            .collect()
+    };
+    assert_eq!(
+        one("#version 330\nstruct S {\n    float a;\n    float a;\n};\nuniform S s;\nout vec4 c;\nvoid main() { c = vec4(s.a); }\n", Stage::Fragment),
+        [("port::redefinition".to_string(), 4)]
+    );
+    assert_eq!(
+        one(
+            "#version 120\nvoid main() {\n    gl_Position = vec4(float(3u));\n}\n",
+            Stage::Vertex
+        ),
+        [("port::version".to_string(), 3)]
+    );
+    assert!(one(
+        "#version 130\nvoid main() { gl_Position = vec4(float(3u)); }\n",
+        Stage::Vertex
+    )
+    .is_empty());
+    for (text, stage, ok) in [
+        (
+            "#version 330\nlayout(location = 8) out vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+            Stage::Fragment,
+            false,
+        ),
+        (
+            "#version 330\nlayout(location = 7) out vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+            Stage::Fragment,
+            true,
+        ),
+        (
+            "#version 330\nlayout(location = 16) in vec4 p;\nvoid main() { gl_Position = p; }\n",
+            Stage::Vertex,
+            false,
+        ),
+        (
+            "#version 330\nlayout(location = 15) in vec4 p;\nvoid main() { gl_Position = p; }\n",
+            Stage::Vertex,
+            true,
+        ),
+    ] {
+        let e = one(text, stage);
+        assert_eq!(e.is_empty(), ok, "{text}: {e:?}");
+        if !ok {
+            assert_eq!(e, [("port::syntax".to_string(), 2)], "{text}");
+        }
+    }
+}
+
 /// naga reports these without a place; the port names the declarations.
 #[test]
 fn a_shared_location_and_a_missing_main_are_errors_at_lines() {
