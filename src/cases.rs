@@ -144,6 +144,10 @@ pub fn run(gpu: &Gpu, path: &Path, manifest: &Path) -> Result<ProbeReport, Vec<D
     }
     let program = crate::program::ready_program(&m, name, Default::default())?;
     let values = SceneValues::of(&scene);
+    let unknown = program.unknown_uniforms(&scene.uniforms, &scene_path);
+    if !unknown.is_empty() {
+        return Err(unknown);
+    }
     let uniforms = program.uniforms(Some(&values), &scene.uniforms)?;
     let stage = match table.stage {
         Stage::Vertex => &program.vertex,

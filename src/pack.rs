@@ -161,7 +161,8 @@ pub fn pack_block(
                 continue;
             }
         };
-        let result = resolve(&source, values)
+        let result = literal_fits(&source, &m.ty)
+            .and_then(|()| resolve(&source, values))
             .map(|v| shaped(&m.ty, v))
             .and_then(|v| {
                 write(
@@ -184,6 +185,24 @@ pub fn pack_block(
         Ok(buf)
     } else {
         Err(errors)
+    }
+}
+
+/// A constant written out in the manifest or scene has exactly the
+/// member's components: only a scene quantity is cut to fit (a colour's
+/// alpha into a `vec3`), since a longer literal is a typo, not a choice.
+fn literal_fits(source: &UniformSource, ty: &GlslType) -> Result<(), String> {
+    match (source, ty) {
+        (UniformSource::Vector(v), GlslType::Scalar { .. } | GlslType::Vector { .. })
+            if v.len() != ty.components() =>
+        {
+            Err(format!(
+                "{} values for a `{ty}` ({} needed)",
+                v.len(),
+                ty.components()
+            ))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -233,7 +252,8 @@ pub fn member_values(
     for m in &block.members {
         let key = format!("{}.{}", block.id.name, m.name);
         let flat = source_of(&key, m, sources).and_then(|s| {
-            resolve(&s, values)
+            literal_fits(&s, &m.ty)
+                .and_then(|()| resolve(&s, values))
                 .map(|v| shaped(&m.ty, v))
                 .and_then(|v| flatten(&m.ty, &v))
                 .map_err(|e| {

@@ -105,8 +105,9 @@ codes! {
     NagaWgslRoundtrip = "naga::wgsl-roundtrip", Shader;
     OutputIo = "output::io", Output;
     PackLayout = "pack::layout", Shader;
-    PackNoSource = "pack::no-source", Shader;
-    PackValue = "pack::value", Shader;
+    PackNoSource = "pack::no-source", Input;
+    PackUnknownMember = "pack::unknown-member", Input;
+    PackValue = "pack::value", Input;
     PortInternal = "port::internal", Internal;
     PortLayout = "port::layout", Shader;
     PortLimit = "port::limit", Shader;

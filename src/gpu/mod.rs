@@ -310,6 +310,35 @@ impl Gpu {
         Ok(())
     }
 
+    /// Whether each buffer a draw creates fits the device's
+    /// `max_buffer_size`: checked before any is created, since wgpu
+    /// reports an oversized one only when it is used, as a panic.
+    fn check_buffers(&self, d: &Draw) -> Result<(), GpuError> {
+        let max = self.device.limits().max_buffer_size;
+        let streams = d
+            .streams
+            .iter()
+            .map(|s| ("a vertex stream", s.data.len() as u64));
+        let indices = d
+            .indices
+            .iter()
+            .map(|i| ("the index buffer", 4 * i.len() as u64));
+        let uniforms = d
+            .uniforms
+            .iter()
+            .map(|u| ("a uniform block", u.bytes.len() as u64));
+        match streams
+            .chain(indices)
+            .chain(uniforms)
+            .find(|(_, n)| *n > max)
+        {
+            Some((what, n)) => Err(GpuError::Device(format!(
+                "{what} needs {n} bytes, over the device's max_buffer_size of {max}"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// Compiles (and caches) a draw's pipeline ahead of rendering, so that a
     /// timed render excludes pipeline creation.
     pub fn warm(&self, d: &Draw) {
@@ -345,6 +374,7 @@ impl Gpu {
     /// Renders one draw and reads the colour target back.
     pub fn render(&self, d: &Draw) -> Result<Image, GpuError> {
         self.check_size(d.width, d.height)?;
+        self.check_buffers(d)?;
         match self.scoped(|| self.encode_and_read(d)) {
             (_, Some(e)) => Err(GpuError::Device(e)),
             (r, None) => r,

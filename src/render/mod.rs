@@ -54,6 +54,56 @@ impl ReadyProgram {
         }
     }
 
+    /// A scene's `uniforms` entries that name no member of either stage's
+    /// blocks, each an error at its key in the scene file: a misspelt key
+    /// would otherwise leave the member at its default with no word.
+    pub fn unknown_uniforms(
+        &self,
+        overrides: &BTreeMap<String, UniformSource>,
+        scene: &Path,
+    ) -> Vec<Diagnostic> {
+        let known: Vec<String> = self
+            .vertex
+            .reflection
+            .blocks
+            .iter()
+            .chain(&self.fragment.reflection.blocks)
+            .flat_map(|b| {
+                b.members
+                    .iter()
+                    .map(|m| format!("{}.{}", b.id.name, m.name))
+            })
+            .collect();
+        let src = crate::source::SourceFile::read(scene).ok();
+        overrides
+            .keys()
+            .filter(|k| !known.contains(k))
+            .map(|k| {
+                let at = src
+                    .as_ref()
+                    .and_then(|s| {
+                        s.text
+                            .find(k.as_str())
+                            .map(|i| Location::new(s, i..i + k.len()))
+                    })
+                    .unwrap_or_else(|| Location::file(scene.display().to_string()));
+                let mut names = known.clone();
+                names.sort_by_key(|n| !n.ends_with(k.rsplit('.').next().unwrap_or(k)));
+                names.truncate(6);
+                Diagnostic::error(
+                    crate::diag::Code::PackUnknownMember,
+                    format!("scene uniform `{k}` names no member of the program's uniform blocks"),
+                    at,
+                )
+                .with_note(if names.is_empty() {
+                    "the program has no uniform block".to_string()
+                } else {
+                    format!("keys are `Block.member`, such as {}", names.join(", "))
+                })
+            })
+            .collect()
+    }
+
     /// Vertex streams for a mesh, bound by the vertex inputs' names.
     pub fn streams(&self, mesh: &Mesh) -> Result<Vec<VertexStream>, Vec<Diagnostic>> {
         let mut out = Vec::new();
@@ -269,6 +319,10 @@ pub fn prepare_as(
             .map(|d| d.with_note(format!("while packing scene {}", path.display())))
             .collect()
     };
+    let unknown = program.unknown_uniforms(&scene.uniforms, path);
+    if !unknown.is_empty() {
+        return Err(unknown);
+    }
     let mut uniforms = program
         .uniforms(Some(&values), &scene.uniforms)
         .map_err(in_scene)?;

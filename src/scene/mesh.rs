@@ -91,9 +91,24 @@ pub struct Mesh {
     pub indices: Vec<u32>,
 }
 
-/// The most vertices a generated mesh may have (keeps `segments = 1e9` from
-/// exhausting memory).
-const MAX_VERTICES: u64 = 16_000_000;
+/// The largest buffer a draw may bind: wgpu's default `max_buffer_size`,
+/// what the device is opened with and what every WebGPU device offers.
+/// A generated mesh is held to it before it is built, so that a huge
+/// tessellation is refused at once rather than after gigabytes of work.
+pub const MAX_BUFFER_BYTES: u64 = 1 << 28;
+
+/// Whether a grid of (a + 1)(b + 1) vertices and 2ab triangles fits: its
+/// widest vertex stream (a `vec4`, 16 bytes a vertex) and its index buffer
+/// (12 bytes a triangle) each within [`MAX_BUFFER_BYTES`]. In u64, where
+/// `a + 1` cannot wrap.
+fn grid_fits(a: u32, b: u32) -> bool {
+    let (a, b) = (u64::from(a), u64::from(b));
+    (a + 1) * (b + 1) * 16 <= MAX_BUFFER_BYTES && 2 * a * b * 12 <= MAX_BUFFER_BYTES
+}
+
+/// What [`grid_fits`] asks, in the words of a message.
+const LIMIT: &str = "vertex and index buffers within the 268435456 bytes (max_buffer_size) \
+                     of a WebGPU device: 16 bytes a vertex, 12 a triangle";
 
 impl MeshSpec {
     /// `at`: where the scene's `[mesh]` table is.
@@ -105,8 +120,6 @@ impl MeshSpec {
                 at.clone(),
             ))
         };
-        // (a + 1) (b + 1) vertices, in u64: `a + 1` would wrap in u32.
-        let count = |a: u32, b: u32| (u64::from(a) + 1).saturating_mul(u64::from(b) + 1);
         match self {
             MeshSpec::Sphere {
                 radius,
@@ -116,11 +129,11 @@ impl MeshSpec {
                 if !positive(*radius)
                     || *segments < 3
                     || *rings < 2
-                    || count(*segments, *rings) > MAX_VERTICES
+                    || !grid_fits(*segments, *rings)
                 {
                     return bad(format!(
                         "sphere needs a finite radius > 0, segments >= 3, rings >= 2 and \
-                        at most {MAX_VERTICES} vertices"
+                        {LIMIT}"
                     ));
                 }
             }
@@ -133,22 +146,22 @@ impl MeshSpec {
                 if !(positive(*major) && positive(*minor))
                     || *segments < 3
                     || *sides < 3
-                    || count(*segments, *sides) > MAX_VERTICES
+                    || !grid_fits(*segments, *sides)
                 {
                     return bad(format!(
                         "torus needs finite major, minor > 0, segments, sides >= 3 and \
-                         at most {MAX_VERTICES} vertices"
+                         {LIMIT}"
                     ));
                 }
             }
             MeshSpec::Plane { size, subdivisions } => {
                 if !positive(*size)
                     || *subdivisions == 0
-                    || count(*subdivisions, *subdivisions) > MAX_VERTICES
+                    || !grid_fits(*subdivisions, *subdivisions)
                 {
                     return bad(format!(
-                        "plane needs a finite size > 0, subdivisions >= 1 and at most \
-                         {MAX_VERTICES} vertices"
+                        "plane needs a finite size > 0, subdivisions >= 1 and \
+                         {LIMIT}"
                     ));
                 }
             }

@@ -237,6 +237,9 @@ fn default_shininess() -> Spanned<f64> {
 
 /// The line of a scene's `[name]` table (or the `nth` `[[name]]`), for
 /// errors about its values; the file when it is written another way.
+/// The largest far / near a perspective camera may have (see `check`).
+const DEPTH_RANGE: f64 = 16_777_216.0;
+
 fn table_location(src: &SourceFile, name: &str, nth: usize) -> Location {
     let mut offset = 0;
     let mut seen = 0;
@@ -402,6 +405,20 @@ impl Scene {
                 format!(
                     "near = {near}, far = {far}: needs finite {}near < far",
                     if perspective { "0 < " } else { "" }
+                ),
+            ));
+        }
+        // Depth32Float holds far/(far-near)·(1 - near/w), whose spacing below
+        // 1 is 2^-24: past w = near·2^24 a surface rounds to 1.0, the cleared
+        // depth, and fails the depth test where the reference draws it.
+        if perspective && far / near > DEPTH_RANGE {
+            return Err(at(
+                self.camera.projection.span(),
+                "camera.projection",
+                format!(
+                    "far / near = {:e} exceeds 2^24: a 32-bit depth buffer cannot tell \
+                     surfaces beyond near·2^24 from the far plane",
+                    far / near
                 ),
             ));
         }

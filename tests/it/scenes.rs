@@ -601,7 +601,13 @@ fn huge_and_hostile_scene_inputs_are_refused_before_they_are_built() {
     let cases: Vec<(Vec<(&str, String)>, &str)> = vec![
         (
             vec![("kind = \"sphere\"\nradius = 1.0\nsegments = 96\nrings = 48\n", plane.into())],
-            "at most",
+            "max_buffer_size",
+        ),
+        // 16 million vertices, but 32 million triangles: a 384 MB index
+        // buffer, over the 256 MiB a WebGPU buffer may hold.
+        (
+            vec![("segments = 96\nrings = 48", "segments = 3999\nrings = 3999".into())],
+            "max_buffer_size",
         ),
         (vec![(lights, lights.repeat(3000))], "at most 64"),
         (
@@ -639,5 +645,48 @@ fn huge_and_hostile_scene_inputs_are_refused_before_they_are_built() {
         .unwrap();
         let err = shadercheck::render::prepare(&path).err().unwrap();
         assert!(err[0].message.contains("not a regular file"), "{err:#?}");
+    }
+}
+
+/// A camera whose depth range a 32-bit depth buffer cannot hold, a scene
+/// uniform that names no member, and a constant longer than its member
+/// are each bad input (exit 2) at their line, never a run that reports
+/// mismatches or packs a default in silence.
+#[test]
+fn a_depth_range_past_f32_a_misspelt_uniform_and_an_overlong_constant_are_bad_input() {
+    let base = "scenes/sphere-phong-directional.toml";
+    let (_d, path) = common::scene_variant(base, &[("near = 0.5", "near = 1e-308")]);
+    let e = Scene::load(&path).unwrap_err();
+    assert!(e.message.contains("far / near"), "{e:#?}");
+    assert_eq!(diag::exit_status(&[e]), 2);
+    // 2^24 itself is the last ratio the depth buffer resolves.
+    let edge = format!("near = {:e}", 10.0 / 16_777_216.0);
+    let (_d, path) = common::scene_variant(base, &[("near = 0.5", edge.as_str())]);
+    Scene::load(&path).unwrap();
+    let program = "program = \"phong-directional\"\n";
+    let uniforms = |table: &str| format!("{program}[uniforms]\n{table}\n");
+    for (table, want, line) in [
+        (
+            "\"Materials.shinines\" = 5.0",
+            "scene uniform `Materials.shinines` names no member",
+            7,
+        ),
+        (
+            "\"Materials.diffuse\" = [0.5, 0.5, 0.5, 1.0, 0.0]",
+            "5 values for a `vec4` (4 needed)",
+            0,
+        ),
+    ] {
+        let text = uniforms(table);
+        let (_d, path) = common::scene_variant(base, &[(program, text.as_str())]);
+        let err = render::prepare(&path).err().expect(want);
+        assert!(
+            err.iter().any(|d| d.message.contains(want)),
+            "{want}: {err:#?}"
+        );
+        assert_eq!(diag::exit_status(&err), 2, "{err:#?}");
+        if line > 0 {
+            assert_eq!(err[0].location.line, line, "{err:#?}");
+        }
     }
 }
