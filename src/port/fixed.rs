@@ -107,6 +107,10 @@ pub const ATTRIBUTES: &[(&str, &str, &str)] = &[
     ("gl_MultiTexCoord1", "MultiTexCoord1", "vec4"),
     ("gl_MultiTexCoord2", "MultiTexCoord2", "vec4"),
     ("gl_MultiTexCoord3", "MultiTexCoord3", "vec4"),
+    ("gl_MultiTexCoord4", "MultiTexCoord4", "vec4"),
+    ("gl_MultiTexCoord5", "MultiTexCoord5", "vec4"),
+    ("gl_MultiTexCoord6", "MultiTexCoord6", "vec4"),
+    ("gl_MultiTexCoord7", "MultiTexCoord7", "vec4"),
 ];
 
 /// The largest `gl_TexCoord` index (`gl_MaxTextureCoords` - 1 of a

@@ -4,8 +4,13 @@
 //! thousand. The limits sit far below that and at naga's own WGSL front end
 //! limits (127 nested braces), whose round trip a deeper shader fails anyway.
 
+use std::ops::Range;
+
+use super::scan::{Direction, Scanned};
 use crate::diag::{Code, Diagnostic, Location};
 use crate::source::SourceFile;
+use crate::types::GlslType;
+use crate::Stage;
 
 /// Nested `(`, `[` and `{`.
 pub const MAX_NESTING: usize = 128;
@@ -151,4 +156,99 @@ mod tests {
         // Comments and preprocessor lines do not count.
         assert!(check(&src(&format!("// {}\nx = 1.0;", "(".repeat(1000)))).is_ok());
     }
+}
+
+/// What WebGPU gives every device (`wgpu::Limits::default()`), the most a
+/// ported shader may use: past it wgpu refuses the pipeline, and naga's
+/// GLSL front end, which revisits every global at each declaration, takes
+/// seconds per thousand globals before anyone says so.
+const TEXTURES_PER_STAGE: u64 = 16;
+const VERTEX_ATTRIBUTES: u64 = 16;
+const INTER_STAGE_VARIABLES: u64 = 16;
+const COLOR_TARGETS: u64 = 8;
+
+/// The locations a stage variable of this type takes: one per array
+/// element and matrix column.
+fn slots(ty: &GlslType) -> u64 {
+    match ty {
+        GlslType::Array {
+            element,
+            len: Some(n),
+        } => u64::from(*n).saturating_mul(slots(element)),
+        GlslType::Matrix { columns, .. } => u64::from(*columns),
+        GlslType::Struct { fields, .. } => fields.iter().map(|(_, t)| slots(t)).sum(),
+        _ => 1,
+    }
+}
+
+/// An error at the first declaration whose running total passes `limit`.
+fn over(
+    src: &SourceFile,
+    items: impl Iterator<Item = (u64, Range<usize>)>,
+    limit: u64,
+    what: &str,
+) -> Option<Diagnostic> {
+    let mut total = 0u64;
+    for (n, range) in items {
+        total = total.saturating_add(n);
+        if total > limit {
+            return Some(
+                Diagnostic::error(
+                    Code::PortLimit,
+                    format!("this declaration brings the stage to {total} {what}: WebGPU allows {limit}"),
+                    Location::new(src, range),
+                )
+                .with_note("every WebGPU device offers this many; wgpu refuses a pipeline with more"),
+            );
+        }
+    }
+    None
+}
+
+/// The stage's textures and stage variables against WebGPU's limits.
+pub fn resources(s: &Scanned, stage: Stage, src: &SourceFile) -> Vec<Diagnostic> {
+    let textures = s
+        .samplers
+        .iter()
+        .map(|d| (d.array.map_or(1, u64::from), d.range.clone()));
+    let mut out: Vec<Diagnostic> = over(
+        src,
+        textures,
+        TEXTURES_PER_STAGE,
+        "sampled textures (`maxSampledTexturesPerShaderStage`)",
+    )
+    .into_iter()
+    .collect();
+    for dir in [Direction::In, Direction::Out] {
+        let (limit, what) = match (stage, dir) {
+            (Stage::Vertex, Direction::In) => (
+                VERTEX_ATTRIBUTES,
+                "vertex attribute locations (`maxVertexAttributes`)",
+            ),
+            (Stage::Fragment, Direction::Out) => {
+                (COLOR_TARGETS, "colour targets (`maxColorAttachments`)")
+            }
+            _ => (
+                INTER_STAGE_VARIABLES,
+                "inter-stage locations (`maxInterStageShaderVariables`)",
+            ),
+        };
+        let vars = s
+            .io_vars
+            .iter()
+            .filter(|v| v.direction == dir)
+            .map(|v| (slots(&v.ty), v.range.clone()));
+        let blocks = s
+            .io_blocks
+            .iter()
+            .filter(|b| b.direction == dir && !b.name.starts_with("gl_"))
+            .map(|b| {
+                (
+                    b.members.iter().map(|m| slots(&m.ty)).sum(),
+                    b.range.clone(),
+                )
+            });
+        out.extend(over(src, vars.chain(blocks), limit, what));
+    }
+    out
 }

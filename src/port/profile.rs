@@ -201,10 +201,22 @@ impl Lost<'_> {
     }
 }
 
-/// The sizes of the built-in output arrays: `gl_MaxDrawBuffers` and
-/// `gl_MaxTextureCoords` are 8 in Mesa, and WebGPU draws at most 8 colour
-/// targets.
-const OUTPUT_ARRAYS: &[(&str, i64)] = &[("gl_FragData", 8), ("gl_TexCoord", 8)];
+/// The sizes of the built-in arrays, as Mesa declares them (and the port:
+/// `gl_MaxLights` and `gl_MaxTextureCoords` are 8, `gl_MaxDrawBuffers` 8,
+/// as many as WebGPU's colour targets); a constant index past the end is
+/// an error here, in GLSL's words, not naga's bounds check on its IR.
+const BUILTIN_ARRAYS: &[(&str, i64)] = &[
+    ("gl_FragData", 8),
+    ("gl_TexCoord", 8),
+    ("gl_LightSource", 8),
+    ("gl_FrontLightProduct", 8),
+    ("gl_BackLightProduct", 8),
+    ("gl_TextureMatrix", 8),
+    ("gl_TextureMatrixInverse", 8),
+    ("gl_TextureMatrixTranspose", 8),
+    ("gl_TextureMatrixInverseTranspose", 8),
+    ("gl_ClipPlane", 8),
+];
 
 impl Lost<'_> {
     /// An error where a `uint` type or literal comes before its version.
@@ -251,7 +263,7 @@ impl Lost<'_> {
         else {
             return;
         };
-        let Some((name, len)) = OUTPUT_ARRAYS.iter().find(|(n, _)| *n == id.0.as_str()) else {
+        let Some((name, len)) = BUILTIN_ARRAYS.iter().find(|(n, _)| *n == id.0.as_str()) else {
             return;
         };
         if i64::from(*k) >= *len || *k < 0 {

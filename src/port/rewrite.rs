@@ -29,6 +29,10 @@ const LEGACY_BUILTINS: &[&str] = &[
     "gl_MultiTexCoord1",
     "gl_MultiTexCoord2",
     "gl_MultiTexCoord3",
+    "gl_MultiTexCoord4",
+    "gl_MultiTexCoord5",
+    "gl_MultiTexCoord6",
+    "gl_MultiTexCoord7",
     "gl_ModelViewMatrix",
     "gl_ProjectionMatrix",
     "gl_ModelViewProjectionMatrix",
@@ -116,6 +120,7 @@ pub fn port(
     };
     p.version();
     p.legacy_builtins();
+    p.builtin_constants();
     p.vertex_indices();
     p.point_size();
     p.uniform_blocks();
@@ -285,13 +290,56 @@ impl Porter<'_> {
                         .with_note(
                             "the port rewrites the matrices (model-view, projection, their \
                             product, the normal matrix), the lights, the material and the \
-                            light model, gl_Vertex, gl_Normal, gl_Color, gl_MultiTexCoord0-3, \
+                            light model, gl_Vertex, gl_Normal, gl_Color, gl_MultiTexCoord0-7, \
                             gl_FrontColor, gl_TexCoord[i] and ftransform(); declare this one \
                             yourself (a uniform block member or a vertex input) and have the \
                             application supply it",
                         ),
                     );
                 }
+            }
+        }
+    }
+
+    /// GL's implementation limits (GLSL 1.20 section 7.4), which naga does
+    /// not declare, as the values the port itself gives: 8 lights and
+    /// texture coordinate sets (its arrays of them), 8 draw buffers and 16
+    /// vertex attributes (WebGPU's limits, and Mesa's). Any other limit
+    /// is an error naming it, not naga's "unknown variable".
+    fn builtin_constants(&mut self) {
+        const KNOWN: &[(&str, u32)] = &[
+            ("gl_MaxLights", fixed::MAX_LIGHTS),
+            ("gl_MaxTextureCoords", fixed::MAX_TEXCOORD + 1),
+            ("gl_MaxDrawBuffers", 8),
+            ("gl_MaxVertexAttribs", 16),
+        ];
+        for u in &self.s.uses {
+            let Use::Var { name, range } = u else {
+                continue;
+            };
+            if !name.starts_with("gl_Max") {
+                continue;
+            }
+            match KNOWN.iter().find(|(n, _)| n == name) {
+                Some((_, v)) => {
+                    self.ed.replace(range.clone(), v.to_string());
+                    self.log(range.start, format!("`{name}` -> `{v}`"));
+                }
+                None => self.errors.push(
+                    Diagnostic::error(
+                        crate::diag::Code::PortUnsupported,
+                        format!(
+                            "`{name}` is an implementation limit of OpenGL, which a WebGPU \
+                            device does not define"
+                        ),
+                        self.loc(range.clone()),
+                    )
+                    .with_note(
+                        "the port defines gl_MaxLights, gl_MaxTextureCoords, \
+                        gl_MaxDrawBuffers and gl_MaxVertexAttribs; write the value the \
+                        shader needs as a constant",
+                    ),
+                ),
             }
         }
     }
@@ -2149,7 +2197,69 @@ impl Porter<'_> {
     }
 
     /// `gl_FragColor` and `gl_FragData[i]` become declared outputs.
+    /// A fragment shader writes its colours through `gl_FragColor`,
+    /// through `gl_FragData`, or through outputs it declares: one of the
+    /// three (GLSL 1.30 section 7.2; glslang refuses a mix). Mixed, the
+    /// ported outputs would share location 0 and naga would say only that.
+    fn mixed_outputs(&mut self) -> bool {
+        if self.stage != Stage::Fragment {
+            return false;
+        }
+        let first = |n: &str| {
+            self.s.uses.iter().find_map(|u| match u {
+                Use::Var { name, range } | Use::Indexed { name, range, .. } if name == n => {
+                    Some(range.clone())
+                }
+                _ => None,
+            })
+        };
+        let (color, data) = (first("gl_FragColor"), first("gl_FragData"));
+        let user = self
+            .s
+            .io_vars
+            .iter()
+            .find(|v| v.direction == Direction::Out && !v.name.starts_with("gl_"));
+        let clash = match (&color, &data, user) {
+            (Some(c), Some(d), _) => Some((
+                c.clone(),
+                "`gl_FragColor` and `gl_FragData` are both written".to_string(),
+                self.loc(d.clone()),
+                "`gl_FragData` written here".to_string(),
+            )),
+            (Some(r), None, Some(v)) | (None, Some(r), Some(v)) => Some((
+                r.clone(),
+                format!(
+                    "`{}` is written beside the declared output `{}`",
+                    if color.is_some() {
+                        "gl_FragColor"
+                    } else {
+                        "gl_FragData"
+                    },
+                    v.name
+                ),
+                self.loc(v.range.clone()),
+                format!("`{}` declared here", v.name),
+            )),
+            _ => None,
+        };
+        let Some((at, msg, related, what)) = clash else {
+            return false;
+        };
+        self.errors.push(
+            Diagnostic::error(crate::diag::Code::PortSyntax, msg, self.loc(at))
+                .with_related(related, what)
+                .with_note(
+                    "a fragment shader writes its colours through gl_FragColor, gl_FragData \
+                    or outputs it declares: one of them (GLSL 1.30 section 7.2)",
+                ),
+        );
+        true
+    }
+
     fn frag_outputs(&mut self) {
+        if self.mixed_outputs() {
+            return;
+        }
         let mut declared: BTreeMap<u32, String> = BTreeMap::new();
         let mut covered: Vec<Range<usize>> = Vec::new();
         for u in &self.s.uses {

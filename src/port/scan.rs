@@ -277,6 +277,9 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     let tu = ast::TranslationUnit::parse(src.text.as_str()).map_err(|e| {
         let r = e.pos();
         let range = usize::from(r.start())..usize::from(r.end());
+        if let Some(d) = builtin_struct_type(src, range.start) {
+            return vec![d];
+        }
         vec![Diagnostic::error(
             crate::diag::Code::PortSyntax,
             format!("syntax error: {}", e.inner()),
@@ -305,6 +308,8 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     s.out.end = src.text.len();
     let redefined = redefinitions(&s.out, src);
     s.out.errors.extend(redefined);
+    let over = super::limits::resources(&s.out, stage, src);
+    s.out.errors.extend(over);
     s.out.errors.extend(super::scope::undeclared(&tu, src));
     let defined = super::calls::defined(&tu);
     s.out.errors.extend(super::calls::check(
@@ -326,6 +331,42 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
         .errors
         .extend(super::profile::check(&tu, src, lang, &defined));
     Ok(s.out)
+}
+
+/// The struct types of GL's built-in state (GLSL 1.20 section 7.5), which
+/// the parser does not know as type names.
+const BUILTIN_STRUCTS: &[&str] = &[
+    "gl_LightSourceParameters",
+    "gl_MaterialParameters",
+    "gl_LightModelParameters",
+    "gl_LightModelProducts",
+    "gl_LightProducts",
+    "gl_FogParameters",
+    "gl_PointParameters",
+    "gl_DepthRangeParameters",
+];
+
+/// A syntax error just after a built-in struct type's name is a variable
+/// of that type (`gl_LightSourceParameters p = gl_LightSource[0];`): said
+/// so at the type, since the port keeps the state as one array per member
+/// and has no such struct to copy.
+fn builtin_struct_type(src: &SourceFile, error_at: usize) -> Option<Diagnostic> {
+    let before = src.text.get(..error_at)?.trim_end();
+    let start = before
+        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .map_or(0, |i| i + 1);
+    let word = &before[start..];
+    BUILTIN_STRUCTS.contains(&word).then(|| {
+        Diagnostic::error(
+            crate::diag::Code::PortUnsupported,
+            format!("a variable of the built-in struct type `{word}` is not supported by the port"),
+            Location::new(src, start..before.len()),
+        )
+        .with_note(
+            "the port stores GL's state as one array per member (gl_LightSource[i].diffuse \
+            is LightSource.diffuse[i]): read the members where they are used",
+        )
+    })
 }
 
 /// A name declared twice where GLSL allows it once: a member of one block,

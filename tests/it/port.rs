@@ -1259,3 +1259,138 @@ fn isnan_and_isinf_translate_and_a_wgsl_writer_error_names_the_line() {
     assert_eq!(e[0].code, shadercheck::diag::Code::NagaWgslOut, "{e:#?}");
     assert_eq!(e[0].location.line, 5, "{e:#?}");
 }
+
+/// Ports and translates a shader written to a file as given (bytes), read
+/// as the CLI reads it: the errors' codes, lines and messages.
+fn translate_bytes(name: &str, bytes: &[u8]) -> Result<String, Vec<(String, usize, String)>> {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, bytes).unwrap();
+    let stage = Stage::from_path(&path).unwrap();
+    let flat = |d: Vec<shadercheck::diag::Diagnostic>| {
+        d.iter()
+            .map(|d| (d.code.to_string(), d.location.line, d.message.clone()))
+            .collect::<Vec<_>>()
+    };
+    let src = shadercheck::preprocess::read(&path, &Default::default()).map_err(|e| match e {
+        shadercheck::preprocess::ReadError::Io(d) => flat(vec![d]),
+        shadercheck::preprocess::ReadError::Shader(_, d) => flat(d),
+    })?;
+    let p = port::port_standalone(&src, stage, PortOptions::default()).map_err(flat)?;
+    let t = shadercheck::translate::translate(&p).map_err(flat)?;
+    Ok(t.wgsl)
+}
+
+/// What used to reach the user as naga's words, or as no message at all,
+/// now either translates (GL's limits, all eight texture coordinate sets,
+/// a lone CR ending lines, Latin-1 in a comment) or is an error in GLSL's
+/// words at its line.
+#[test]
+fn built_in_limits_line_endings_and_mixed_outputs_are_said_in_glsl_terms() {
+    let wgsl = translate_bytes(
+        "l.frag",
+        b"#version 120\nvoid main() {\n    vec4 c = vec4(0.0);\n    for (int i = 0; i < gl_MaxLights; i++) c += gl_LightSource[i].diffuse;\n    gl_FragColor = c;\n}\n",
+    )
+    .unwrap();
+    assert!(wgsl.contains("< 8i"), "{wgsl}");
+    translate_bytes(
+        "t.vert",
+        b"#version 120\nvoid main() { gl_TexCoord[0] = gl_MultiTexCoord7; gl_Position = ftransform(); }\n",
+    )
+    .unwrap();
+    translate_bytes(
+        "cr.frag",
+        b"#version 330 core\r// a comment\rout vec4 c;\rvoid main() { c = vec4(1.0); }\r",
+    )
+    .unwrap();
+    translate_bytes(
+        "latin.frag",
+        b"#version 330 core\n// Andr\xe9, 1998\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+    )
+    .unwrap();
+    for (name, text, code, line, words) in [
+        (
+            "l8.frag",
+            &b"#version 120\nvoid main() {\n    gl_FragColor = gl_LightSource[8].diffuse;\n}\n"[..],
+            "port::syntax",
+            3,
+            "`gl_LightSource[8]` is outside `gl_LightSource`, which has 8 elements",
+        ),
+        (
+            "p.frag",
+            b"#version 120\nvoid main() {\n    gl_LightSourceParameters p = gl_LightSource[0];\n    gl_FragColor = p.diffuse;\n}\n",
+            "port::unsupported",
+            3,
+            "built-in struct type `gl_LightSourceParameters`",
+        ),
+        (
+            "mix.frag",
+            b"#version 330 core\nout vec4 c;\nvoid main() {\n    c = vec4(1.0);\n    gl_FragColor = vec4(0.0);\n}\n",
+            "port::syntax",
+            5,
+            "`gl_FragColor` is written beside the declared output `c`",
+        ),
+        (
+            "clip.frag",
+            b"#version 120\nvoid main() { gl_FragColor = vec4(float(gl_MaxClipPlanes)); }\n",
+            "port::unsupported",
+            2,
+            "`gl_MaxClipPlanes` is an implementation limit",
+        ),
+        (
+            "latin2.frag",
+            b"#version 330 core\nout vec4 c;\nvoid main() { float caf\xe9 = 1.0; c = vec4(1.0); }\n",
+            "input::io",
+            0,
+            "latin2.frag:3:24: cannot read",
+        ),
+    ] {
+        let e = translate_bytes(name, text).unwrap_err();
+        assert!(
+            e.iter().any(|(c, l, m)| c == code && (line == 0 || *l == line) && m.contains(words)),
+            "{name}: {e:#?}"
+        );
+        assert!(e.iter().all(|(_, _, m)| !m.contains("[9]")), "{name}: {e:#?}");
+    }
+}
+
+/// Arrays past what WebGPU gives a stage are refused by the port at their
+/// declaration, before naga's front end (which revisits every global at
+/// each declaration: minutes for 200,000 split textures).
+#[test]
+fn sampler_and_stage_arrays_past_webgpu_s_limits_are_errors_at_their_declaration() {
+    for (text, stage, words) in [
+        (
+            "#version 330\nuniform sampler2D s[100000];\nout vec4 c;\nvoid main() { c = texture(s[2], vec2(0.5)); }\n",
+            Stage::Fragment,
+            "100000 sampled textures",
+        ),
+        (
+            "#version 330\nuniform sampler2D a[8];\nuniform sampler2D b[9];\nout vec4 c;\nvoid main() { c = texture(a[0], vec2(0.5)) + texture(b[0], vec2(0.5)); }\n",
+            Stage::Fragment,
+            "17 sampled textures",
+        ),
+        (
+            "#version 330\nin vec3 p;\nout vec3 v[100000];\nvoid main() { v[0] = p; gl_Position = vec4(p, 1.0); }\n",
+            Stage::Vertex,
+            "100000 inter-stage locations",
+        ),
+        (
+            "#version 330\nlayout(location = 0) out vec4 c[9];\nvoid main() { c[0] = vec4(1.0); }\n",
+            Stage::Fragment,
+            "9 colour targets",
+        ),
+    ] {
+        let e = port_errors(text, stage);
+        let line = text.lines().position(|l| l.contains("[100000]") || l.contains("b[9]") || l.contains("c[9]")).unwrap() + 1;
+        assert!(
+            e.iter().any(|(c, l, m)| c == "port::limit" && *l == line && m.contains(words)),
+            "{text}: {e:?}"
+        );
+    }
+    assert!(port_errors(
+        "#version 330\nuniform sampler2D s[16];\nout vec4 c;\nvoid main() { c = texture(s[15], vec2(0.5)); }\n",
+        Stage::Fragment
+    )
+    .is_empty());
+}
