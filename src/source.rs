@@ -55,6 +55,24 @@ impl SourceFile {
             })
     }
 
+    /// Reads a shader as GLSL compilers do: a lone carriage return ends a
+    /// line, and bytes that are not UTF-8 are allowed inside comments (a
+    /// Latin-1 author's name). Both become ASCII of the same length, so
+    /// every offset, line and column stays that of the file.
+    pub fn read_shader(path: &Path) -> Result<Self, String> {
+        let bytes = read_bounded(path, MAX_TEXT_BYTES)?;
+        shader_text(bytes)
+            .map(|text| Self::new(path, text))
+            .map_err(|(at, text)| {
+                let (line, col) = line_col(&text, at);
+                format!(
+                    "{}:{line}:{col}: cannot read: a byte that is not UTF-8 outside a comment \
+                 (GLSL allows other characters only in comments)",
+                    path.display()
+                )
+            })
+    }
+
     /// Display name used in diagnostics.
     pub fn name(&self) -> String {
         self.path.display().to_string()
@@ -64,6 +82,73 @@ impl SourceFile {
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
         line_col(&self.text, offset)
     }
+}
+
+/// A shader's bytes as text (see [`SourceFile::read_shader`]); the error is
+/// the offset of a byte that is not UTF-8 outside a comment, with the text
+/// up to there for its line.
+fn shader_text(mut bytes: Vec<u8>) -> Result<String, (usize, String)> {
+    for i in 0..bytes.len() {
+        if bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n') {
+            bytes[i] = b'\n';
+        }
+    }
+    let bad = match std::str::from_utf8(&bytes) {
+        Ok(_) => Vec::new(),
+        Err(_) => invalid_bytes(&bytes),
+    };
+    if !bad.is_empty() {
+        let comments = comment_ranges(&bytes);
+        for &i in &bad {
+            if !comments.iter().any(|r| r.contains(&i)) {
+                let text = String::from_utf8_lossy(&bytes[..i]).into_owned();
+                return Err((text.len(), text));
+            }
+            bytes[i] = b'?';
+        }
+    }
+    Ok(String::from_utf8(bytes).expect("every invalid byte replaced"))
+}
+
+/// The offsets of the bytes that are not part of valid UTF-8.
+fn invalid_bytes(bytes: &[u8]) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    for chunk in bytes.utf8_chunks() {
+        at += chunk.valid().len();
+        out.extend(at..at + chunk.invalid().len());
+        at += chunk.invalid().len();
+    }
+    out
+}
+
+/// The byte ranges of `//` and `/* */` comments (a `/*` left open runs to
+/// the end).
+fn comment_ranges(b: &[u8]) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 1 < b.len() {
+        match (b[i], b[i + 1]) {
+            (b'/', b'/') => {
+                let end = b[i..]
+                    .iter()
+                    .position(|c| *c == b'\n')
+                    .map_or(b.len(), |n| i + n);
+                out.push(i..end);
+                i = end;
+            }
+            (b'/', b'*') => {
+                let end = b[i + 2..]
+                    .windows(2)
+                    .position(|w| w == b"*/")
+                    .map_or(b.len(), |n| i + 2 + n + 2);
+                out.push(i..end);
+                i = end;
+            }
+            _ => i += 1,
+        }
+    }
+    out
 }
 
 /// The largest text file read (a shader, a scene, a manifest, a case

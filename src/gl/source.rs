@@ -63,7 +63,7 @@ fn is_version(line: &str) -> bool {
 
 impl Composer<'_> {
     fn file(&mut self, path: &Path, depth: usize) -> Result<(), (PathBuf, usize, String)> {
-        let text = crate::source::SourceFile::read(path)
+        let text = crate::source::SourceFile::read_shader(path)
             .map_err(|e| (path.to_path_buf(), 0, e))?
             .text;
         let string = self.files.len();

@@ -759,7 +759,7 @@ impl<'o> Pp<'o> {
             return self.stop(Code::PreprocessLimit, fi, whole, msg);
         }
         self.includes += 1;
-        let src = match SourceFile::read(&path) {
+        let src = match SourceFile::read_shader(&path) {
             Ok(s) => s,
             Err(e) => return self.error(Code::PreprocessInclude, fi, whole, e),
         };

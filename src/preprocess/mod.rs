@@ -96,7 +96,7 @@ pub fn preprocess(src: &SourceFile, opts: &Options) -> Result<SourceFile, Vec<Di
 /// Reads and expands a shader; the error is the reading's (bad input) or
 /// the expansion's diagnostics, with the file as written.
 pub fn read(path: &Path, opts: &Options) -> Result<SourceFile, ReadError> {
-    let src = SourceFile::read(path).map_err(|e| {
+    let src = SourceFile::read_shader(path).map_err(|e| {
         ReadError::Io(Diagnostic::error(
             Code::InputIo,
             e,
