@@ -7,7 +7,7 @@ use crate::scene::Scene;
 
 /// The scene files of the targets: scene files as given, a program name
 /// as every scene of `scenes_dir` that names it; none: every scene.
-pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>, Diagnostic> {
+pub fn scene_files(targets: &[PathBuf], scenes_dir: &Path) -> Result<Vec<PathBuf>, Diagnostic> {
     let all = || -> Result<Vec<PathBuf>, Diagnostic> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(scenes_dir)
             .map_err(|e| {
@@ -27,19 +27,22 @@ pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>
         return all();
     }
     let mut out = Vec::new();
-    for t in targets {
-        let path = Path::new(t);
-        if t.ends_with(".toml") || path.is_file() {
-            if !path.is_file() {
-                return Err(Diagnostic::error(
-                    crate::diag::Code::InputMissing,
-                    "no such scene file",
-                    Location::file(t.clone()),
-                ));
+    for path in targets {
+        // A target that is not UTF-8 can only be a file, never a name.
+        let t = match path.to_str() {
+            Some(t) if !(path.extension().is_some_and(|x| x == "toml") || path.is_file()) => t,
+            _ => {
+                if !path.is_file() {
+                    return Err(Diagnostic::error(
+                        crate::diag::Code::InputMissing,
+                        "no such scene file",
+                        Location::file(path.display().to_string()),
+                    ));
+                }
+                out.push(path.to_path_buf());
+                continue;
             }
-            out.push(path.to_path_buf());
-            continue;
-        }
+        };
         let mut found = Vec::new();
         for s in all()? {
             if Scene::load(&s).is_ok_and(|sc| sc.program.get_ref() == t) {
@@ -53,7 +56,7 @@ pub fn scene_files(targets: &[String], scenes_dir: &Path) -> Result<Vec<PathBuf>
                     "no scene of `{}` names a program `{t}`",
                     scenes_dir.display()
                 ),
-                Location::file(t.clone()),
+                Location::file(t.to_string()),
             ));
         }
         out.extend(found);

@@ -77,9 +77,9 @@ pub struct TradeoffArgs {
     /// Write the error-against-time plot (SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// Timed runs per point, after a warm-up run.
-    #[arg(long, default_value_t = 5)]
-    pub runs: usize,
+    /// Timed runs per point (1 to 1000), after a warm-up run.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub runs: u32,
     /// Only the points of these groups (`shading x tessellation`, `image
     /// size`, `teapot`, `reference`, `spot cutoff`).
     #[arg(long)]
@@ -110,7 +110,7 @@ pub struct StabilityArgs {
 pub struct CheckArgs {
     /// Scene files, or program names (every scene of `scenes/` that names
     /// the program). Default: every scene of `scenes/`.
-    pub targets: Vec<String>,
+    pub targets: Vec<PathBuf>,
     /// Where the images (GPU, reference, heatmap, mask) are written.
     #[arg(long, default_value = "target/shadercheck-check")]
     pub out_dir: PathBuf,
@@ -228,7 +228,7 @@ pub enum Emit {
 pub struct LayoutArgs {
     /// Program names (from the manifest), manifest directories, or one
     /// vertex and one fragment shader file. Default: every program of the manifest.
-    pub targets: Vec<String>,
+    pub targets: Vec<PathBuf>,
     /// The manifest that names programs.
     /// The manifest that names programs (default: the `programs.toml`
     /// beside or above the first target, or of the current folder, or
@@ -684,7 +684,7 @@ fn sweep(a: &CheckArgs) -> i32 {
         port: Default::default(),
         misplace: None,
     };
-    let paths: Vec<PathBuf> = a.targets.iter().map(PathBuf::from).collect();
+    let paths: Vec<PathBuf> = a.targets.clone();
     let mut worker = None;
     let gl = if a.oracle.gl() {
         let exe = std::env::current_exe().unwrap_or_else(|_| "shadercheck".into());
@@ -838,7 +838,7 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
     let opts = crate::tradeoff::Options {
         scene: a.scene.clone(),
         manifest: a.manifest.clone(),
-        runs: a.runs.max(1),
+        runs: a.runs as usize,
     };
     let mut bar = report::progress("tradeoff", points.len());
     let r = crate::tradeoff::run(&gpu, &points, &opts, |p| {

@@ -1,7 +1,7 @@
 //! Which programs a command's targets name: program names, manifest
 //! directories, or an ad-hoc pair of files.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::LayoutArgs;
 use crate::corpus::Manifest;
@@ -15,27 +15,33 @@ pub(super) fn layout_targets(
     a: &LayoutArgs,
     opts: PortOptions,
 ) -> Result<Vec<Program>, Diagnostic> {
-    let paths: Vec<&Path> = a.targets.iter().map(Path::new).collect();
+    let paths: Vec<&Path> = a.targets.iter().map(PathBuf::as_path).collect();
     let manifest = super::manifest_for(&a.manifest, &paths);
     let load = || Manifest::load(&manifest);
     if a.targets.is_empty() {
         return Ok(Program::all(&load()?, None, opts));
     }
-    let (files, names): (Vec<&String>, Vec<&String>) = a
+    let (files, names): (Vec<&PathBuf>, Vec<&PathBuf>) = a
         .targets
         .iter()
-        .partition(|t| crate::Stage::from_path(Path::new(t)).is_some());
+        .partition(|t| crate::Stage::from_path(t).is_some());
     let mut programs = Vec::new();
     let mut program_names = Vec::new();
-    for t in names {
-        let path = Path::new(t);
+    for path in names {
         if path.is_dir() {
             match Manifest::find(path)? {
                 Some(m) => programs.extend(Program::all(&m, None, opts.clone())),
                 None => programs.extend(unmanaged(path, &opts)?),
             }
+        } else if let Some(t) = path.to_str() {
+            program_names.push(t.to_string());
         } else {
-            program_names.push(t.clone());
+            // Not UTF-8, so no program's name: a folder that is not there.
+            return Err(Diagnostic::error(
+                crate::diag::Code::InputMissing,
+                "no such folder, and not a .vert or .frag file",
+                Location::file(path.display().to_string()),
+            ));
         }
     }
     if !program_names.is_empty() {
@@ -61,13 +67,13 @@ pub(super) fn layout_targets(
         let pick = |st| {
             files
                 .iter()
-                .filter(|f| crate::Stage::from_path(Path::new(f)) == Some(st))
+                .filter(|f| crate::Stage::from_path(f) == Some(st))
                 .collect::<Vec<_>>()
         };
         let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
         // One shader alone: its blocks, no interface (as glslang reflects it).
         if files.len() == 1 {
-            let path = Path::new(files[0].as_str());
+            let path = files[0].as_path();
             if !path.is_file() {
                 return Err(crate::jobs::not_readable(path));
             }
@@ -82,22 +88,22 @@ pub(super) fn layout_targets(
                 Location::file(
                     files
                         .iter()
-                        .map(|s| s.as_str())
+                        .map(|s| s.display().to_string())
                         .collect::<Vec<_>>()
                         .join(" "),
                 ),
             ));
         }
         for p in [v[0], f[0]] {
-            if !Path::new(p).is_file() {
+            if !p.is_file() {
                 return Err(Diagnostic::error(
                     crate::diag::Code::InputMissing,
                     "no such file",
-                    Location::file(p.to_string()),
+                    Location::file(p.display().to_string()),
                 ));
             }
         }
-        let name = format!("{} + {}", v[0], f[0]);
+        let name = format!("{} + {}", v[0].display(), f[0].display());
         programs.push(Program::build(
             &name,
             v[0].as_ref(),

@@ -121,15 +121,16 @@ fn bad_input_exits_2_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let p = |name: &str| dir.path().join(name);
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    // A shader that is not UTF-8.
+    // A shader that is not UTF-8 outside a comment (inside one, GLSL
+    // compilers take any byte, and so does the port: see `port::`).
     std::fs::write(
         p("latin1.vert"),
-        b"#version 330\n// caf\xe9\nvoid main() {}\n",
+        b"#version 330\n// caf\xe9\nvoid main() { float caf\xe9 = 1.0; }\n",
     )
     .unwrap();
     let o = shadercheck(&["translate", &s(&p("latin1.vert"))]);
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
-    assert!(stdout(&o).contains("latin1.vert"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("latin1.vert:3:24"), "{}", stdout(&o));
     // A directory without shaders.
     std::fs::create_dir(p("empty")).unwrap();
     let o = shadercheck(&["translate", &s(&p("empty"))]);
@@ -283,4 +284,53 @@ fn the_readme_s_five_minute_example_runs_as_written_from_its_own_folder() {
             stderr(&out)
         );
     }
+}
+
+/// `tradeoff --runs` outside 1..=1000 is a usage error (exit 2) before any
+/// allocation or GPU, not a run of one or an abort allocating 32 GiB.
+#[test]
+fn tradeoff_runs_out_of_range_is_a_usage_error() {
+    for runs in ["0", "1001", "4294967296"] {
+        let o = shadercheck(&["tradeoff", "--runs", runs]);
+        assert_eq!(o.status.code(), Some(2), "{runs}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--runs"), "{}", stderr(&o));
+    }
+}
+
+/// Paths that are not UTF-8 are paths: `layout` and `check` take them as
+/// `translate` and `render` do.
+#[test]
+fn check_and_layout_take_targets_that_are_not_utf8() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tempfile::tempdir().unwrap();
+    let name = |n: &[u8]| dir.path().join(OsStr::from_bytes(n));
+    let (v, f) = (name(b"caf\xe9.vert"), name(b"caf\xe9.frag"));
+    std::fs::copy("glsl/3.3-phong.vert", &v).unwrap();
+    std::fs::copy("glsl/3.3-phong.frag", &f).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .arg("layout")
+        .args([&v, &f])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("Materials"), "{}", stdout(&o));
+    if common::gpu().is_none() {
+        return;
+    }
+    let (_d, scene) = common::scene_variant(
+        "scenes/sphere-phong-directional.toml",
+        &[
+            ("width = 257", "width = 33"),
+            ("height = 257", "height = 33"),
+        ],
+    );
+    let odd = name(b"sc\xe8ne.toml");
+    std::fs::copy(&scene, &odd).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["check", "--no-images"])
+        .arg(&odd)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
 }

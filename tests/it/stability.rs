@@ -195,11 +195,11 @@ fn every_stable_variant_passes_check_on_its_originals_scenes() {
     let Some(gpu) = common::gpu() else { return };
     let m = Manifest::load("glsl/programs.toml".as_ref()).unwrap();
     for v in m.programs.iter().filter(|p| p.name.ends_with("-stable")) {
-        let original = v.name.trim_end_matches("-stable").to_string();
+        let original = std::path::PathBuf::from(v.name.trim_end_matches("-stable"));
         let scenes =
             shadercheck::check::scene_files(std::slice::from_ref(&original), "scenes".as_ref())
                 .unwrap();
-        assert!(!scenes.is_empty(), "{original} has no scene");
+        assert!(!scenes.is_empty(), "{} has no scene", original.display());
         let o = shadercheck::check::Options {
             worst: 1,
             images: false,
