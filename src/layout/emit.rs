@@ -16,17 +16,17 @@ use crate::types::{GlslType, Scalar};
 /// struct definitions it needs.
 fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
     let vec = |s: &Scalar, n: u32| match s {
-        Scalar::Float => format!("glam::Vec{n}"),
-        Scalar::Int => format!("glam::IVec{n}"),
-        Scalar::Uint | Scalar::Bool => format!("glam::UVec{n}"),
-        Scalar::Double => format!("glam::DVec{n}"),
+        Scalar::Float => format!("::glam::Vec{n}"),
+        Scalar::Int => format!("::glam::IVec{n}"),
+        Scalar::Uint | Scalar::Bool => format!("::glam::UVec{n}"),
+        Scalar::Double => format!("::glam::DVec{n}"),
     };
     match ty {
         GlslType::Scalar { scalar } => match scalar {
-            Scalar::Float => "f32",
-            Scalar::Int => "i32",
-            Scalar::Uint | Scalar::Bool => "u32",
-            Scalar::Double => "f64",
+            Scalar::Float => "::core::primitive::f32",
+            Scalar::Int => "::core::primitive::i32",
+            Scalar::Uint | Scalar::Bool => "::core::primitive::u32",
+            Scalar::Double => "::core::primitive::f64",
         }
         .to_string(),
         GlslType::Vector { scalar, size } => vec(scalar, *size),
@@ -35,13 +35,13 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
             columns: 4,
             rows: 4,
             ..
-        } => "glam::Mat4".into(),
+        } => "::glam::Mat4".into(),
         GlslType::Matrix {
             columns: 3,
             rows: 3,
             ..
-        } => "glam::Mat3A".into(),
-        GlslType::Matrix { columns, .. } => format!("[glam::Vec4; {columns}]"),
+        } => "::glam::Mat3A".into(),
+        GlslType::Matrix { columns, .. } => format!("[::glam::Vec4; {columns}]"),
         GlslType::Array { element, len } => {
             let n = len.unwrap_or(1);
             let el = layout_of(element, Rules::Std140);
@@ -51,7 +51,7 @@ fn rust_type(ty: &GlslType, structs: &mut BTreeMap<String, String>) -> String {
                 GlslType::Vector {
                     scalar: Scalar::Float,
                     size: 3,
-                } => "glam::Vec3A".into(),
+                } => "::glam::Vec3A".into(),
                 GlslType::Scalar { .. } | GlslType::Vector { .. } if el.size != stride => {
                     let base = rust_type(&GlslType::scalar(scalar_of(element)), structs);
                     format!("[{base}; {}]", stride / 4)
@@ -105,7 +105,12 @@ fn struct_def(
     let mut pad = 0;
     for ((n, t), p) in members.iter().zip(&placed.members) {
         if p.offset > at {
-            writeln!(fields, "    pub _pad{pad}: [u8; {}],", p.offset - at).unwrap();
+            writeln!(
+                fields,
+                "    pub _pad{pad}: [::core::primitive::u8; {}],",
+                p.offset - at
+            )
+            .unwrap();
             pad += 1;
         }
         let ty = rust_type(t, structs);
@@ -114,30 +119,35 @@ fn struct_def(
         writeln!(fields, "    pub {f}: {ty},").unwrap();
         writeln!(
             asserts,
-            "    assert!(core::mem::offset_of!({name}, {f}) == {});",
+            "    assert!(::core::mem::offset_of!({name}, {f}) == {});",
             p.offset
         )
         .unwrap();
         writeln!(
             by_name,
-            "            {n:?} => Some(bytemuck::bytes_of_mut(&mut self.{f})),"
+            "            {n:?} => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.{f})),"
         )
         .unwrap();
         at = p.offset + p.layout.size;
     }
     if size > at {
-        writeln!(fields, "    pub _pad{pad}: [u8; {}],", size - at).unwrap();
+        writeln!(
+            fields,
+            "    pub _pad{pad}: [::core::primitive::u8; {}],",
+            size - at
+        )
+        .unwrap();
     }
     writeln!(
         asserts,
-        "    assert!(core::mem::size_of::<{name}>() == {size});"
+        "    assert!(::core::mem::size_of::<{name}>() == {size});"
     )
     .unwrap();
     format!(
         concat!(
             "/// {doc}\n",
             "#[repr(C)]\n",
-            "#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]\n",
+            "#[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]\n",
             "#[allow(non_snake_case, non_camel_case_types)]\n",
             "pub struct {name} {{\n",
             "{fields}}}\n",
@@ -146,14 +156,14 @@ fn struct_def(
             "{asserts}}};\n",
             "\n",
             "impl super::HostBlock for {name} {{\n",
-            "    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {{\n",
+            "    fn field_bytes_mut(\n        &mut self,\n        member: &::core::primitive::str,\n    ) -> ::core::option::Option<&mut [::core::primitive::u8]> {{\n",
             "        match member {{\n",
-            "{by_name}            _ => None,\n",
+            "{by_name}            _ => ::core::option::Option::None,\n",
             "        }}\n",
             "    }}\n",
             "\n",
-            "    fn bytes(&self) -> &[u8] {{\n",
-            "        bytemuck::bytes_of(self)\n",
+            "    fn bytes(&self) -> &[::core::primitive::u8] {{\n",
+            "        ::bytemuck::bytes_of(self)\n",
             "    }}\n",
             "}}\n",
         ),
@@ -243,20 +253,21 @@ pub fn emit_rust(report: &LayoutReport) -> String {
         "/// By-name access to a block's members, for packing uniform values.\n",
         "pub trait HostBlock {\n",
         "    /// The bytes of a member, by its GLSL name.\n",
-        "    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]>;\n",
+        "    fn field_bytes_mut(\n        &mut self,\n        member: &::core::primitive::str,\n    ) -> ::core::option::Option<&mut [::core::primitive::u8]>;\n",
         "    /// The whole block, ready for `queue.write_buffer`.\n",
-        "    fn bytes(&self) -> &[u8];\n",
+        "    fn bytes(&self) -> &[::core::primitive::u8];\n",
         "}\n",
     ));
     let mut ctor = String::new();
     for p in &report.programs {
         let m = module_name(&p.name);
-        writeln!(
-            out,
-            "\n/// Program `{}`: {} + {}.\npub mod {m} {{",
-            p.name, p.vertex, p.fragment
-        )
-        .unwrap();
+        let files = [&p.vertex, &p.fragment]
+            .into_iter()
+            .filter(|f| !f.is_empty())
+            .map(String::as_str)
+            .collect::<Vec<_>>()
+            .join(" + ");
+        writeln!(out, "\n/// Program `{}`: {files}.\npub mod {m} {{", p.name).unwrap();
         let mut structs = BTreeMap::new();
         let mut body = String::new();
         for b in &p.blocks {
@@ -278,7 +289,7 @@ pub fn emit_rust(report: &LayoutReport) -> String {
                 ctor,
                 concat!(
                     "        ({:?}, {:?}) => ",
-                    "Some(Box::new(<{}::{} as bytemuck::Zeroable>::zeroed())),"
+                    "::core::option::Option::Some(::std::boxed::Box::new(<{}::{} as ::bytemuck::Zeroable>::zeroed())),"
                 ),
                 p.name,
                 b.id.name,
@@ -305,9 +316,9 @@ pub fn emit_rust(report: &LayoutReport) -> String {
         concat!(
             "\n",
             "/// A zeroed block of a program, by program and block name.\n",
-            "pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {{\n",
+            "pub fn new_block(\n    program: &::core::primitive::str,\n    block: &::core::primitive::str,\n) -> ::core::option::Option<::std::boxed::Box<dyn HostBlock>> {{\n",
             "    match (program, block) {{\n",
-            "{ctor}        _ => None,\n",
+            "{ctor}        _ => ::core::option::Option::None,\n",
             "    }}\n",
             "}}\n",
         ),

@@ -9,62 +9,168 @@
 /// By-name access to a block's members, for packing uniform values.
 pub trait HostBlock {
     /// The bytes of a member, by its GLSL name.
-    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]>;
+    fn field_bytes_mut(
+        &mut self,
+        member: &::core::primitive::str,
+    ) -> ::core::option::Option<&mut [::core::primitive::u8]>;
     /// The whole block, ready for `queue.write_buffer`.
-    fn bytes(&self) -> &[u8];
+    fn bytes(&self) -> &[::core::primitive::u8];
 }
 
 /// Program `tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag`: tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag.
 pub mod tests_fixtures_layout_awkward_vert_tests_fixtures_layout_awkward_frag {
     /// std140 block `mod` (set 0, binding 0) of program `tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag`, declared at tests/fixtures/layout/awkward.vert:4.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct r#mod {
         /// `vec4 match` at offset 0
-        pub r#match: glam::Vec4,
+        pub r#match: ::glam::Vec4,
         /// `float fn` at offset 16
-        pub r#fn: f32,
-        pub _pad0: [u8; 12],
+        pub r#fn: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
         /// `vec3 type` at offset 32
-        pub r#type: glam::Vec3,
+        pub r#type: ::glam::Vec3,
         /// `float Self` at offset 44
-        pub Self_: f32,
+        pub Self_: ::core::primitive::f32,
         /// `mat4 loop` at offset 48
-        pub r#loop: glam::Mat4,
+        pub r#loop: ::glam::Mat4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(r#mod, r#match) == 0);
-        assert!(core::mem::offset_of!(r#mod, r#fn) == 16);
-        assert!(core::mem::offset_of!(r#mod, r#type) == 32);
-        assert!(core::mem::offset_of!(r#mod, Self_) == 44);
-        assert!(core::mem::offset_of!(r#mod, r#loop) == 48);
-        assert!(core::mem::size_of::<r#mod>() == 112);
+        assert!(::core::mem::offset_of!(r#mod, r#match) == 0);
+        assert!(::core::mem::offset_of!(r#mod, r#fn) == 16);
+        assert!(::core::mem::offset_of!(r#mod, r#type) == 32);
+        assert!(::core::mem::offset_of!(r#mod, Self_) == 44);
+        assert!(::core::mem::offset_of!(r#mod, r#loop) == 48);
+        assert!(::core::mem::size_of::<r#mod>() == 112);
     };
 
     impl super::HostBlock for r#mod {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "match" => Some(bytemuck::bytes_of_mut(&mut self.r#match)),
-                "fn" => Some(bytemuck::bytes_of_mut(&mut self.r#fn)),
-                "type" => Some(bytemuck::bytes_of_mut(&mut self.r#type)),
-                "Self" => Some(bytemuck::bytes_of_mut(&mut self.Self_)),
-                "loop" => Some(bytemuck::bytes_of_mut(&mut self.r#loop)),
-                _ => None,
+                "match" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.r#match)),
+                "fn" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.r#fn)),
+                "type" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.r#type)),
+                "Self" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.Self_)),
+                "loop" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.r#loop)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `f32` (set 0, binding 1) of program `tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag`, declared at tests/fixtures/layout/awkward.frag:5.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct f32 {
+        /// `vec4 tint` at offset 0
+        pub tint: ::glam::Vec4,
+    }
+
+    const _: () = {
+        assert!(::core::mem::offset_of!(f32, tint) == 0);
+        assert!(::core::mem::size_of::<f32>() == 16);
+    };
+
+    impl super::HostBlock for f32 {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
+            match member {
+                "tint" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.tint)),
+                _ => ::core::option::Option::None,
+            }
+        }
+
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `bytemuck` (set 0, binding 2) of program `tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag`, declared at tests/fixtures/layout/awkward.frag:6.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct bytemuck {
+        /// `float u8` at offset 0
+        pub u8: ::core::primitive::f32,
+    }
+
+    const _: () = {
+        assert!(::core::mem::offset_of!(bytemuck, u8) == 0);
+        assert!(::core::mem::size_of::<bytemuck>() == 4);
+    };
+
+    impl super::HostBlock for bytemuck {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
+            match member {
+                "u8" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.u8)),
+                _ => ::core::option::Option::None,
+            }
+        }
+
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
+        }
+    }
+
+    /// std140 block `glam` (set 0, binding 3) of program `tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag`, declared at tests/fixtures/layout/awkward.frag:7.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
+    #[allow(non_snake_case, non_camel_case_types)]
+    pub struct glam {
+        /// `vec3 Option` at offset 0
+        pub Option: ::glam::Vec3,
+        /// `float str` at offset 12
+        pub str: ::core::primitive::f32,
+    }
+
+    const _: () = {
+        assert!(::core::mem::offset_of!(glam, Option) == 0);
+        assert!(::core::mem::offset_of!(glam, str) == 12);
+        assert!(::core::mem::size_of::<glam>() == 16);
+    };
+
+    impl super::HostBlock for glam {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
+            match member {
+                "Option" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.Option)),
+                "str" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.str)),
+                _ => ::core::option::Option::None,
+            }
+        }
+
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
 
 /// A zeroed block of a program, by program and block name.
-pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
+pub fn new_block(
+    program: &::core::primitive::str,
+    block: &::core::primitive::str,
+) -> ::core::option::Option<::std::boxed::Box<dyn HostBlock>> {
     match (program, block) {
-        ("tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag", "mod") => Some(Box::new(<tests_fixtures_layout_awkward_vert_tests_fixtures_layout_awkward_frag::r#mod as bytemuck::Zeroable>::zeroed())),
-        _ => None,
+        ("tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag", "mod") => ::core::option::Option::Some(::std::boxed::Box::new(<tests_fixtures_layout_awkward_vert_tests_fixtures_layout_awkward_frag::r#mod as ::bytemuck::Zeroable>::zeroed())),
+        ("tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag", "f32") => ::core::option::Option::Some(::std::boxed::Box::new(<tests_fixtures_layout_awkward_vert_tests_fixtures_layout_awkward_frag::f32 as ::bytemuck::Zeroable>::zeroed())),
+        ("tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag", "bytemuck") => ::core::option::Option::Some(::std::boxed::Box::new(<tests_fixtures_layout_awkward_vert_tests_fixtures_layout_awkward_frag::bytemuck as ::bytemuck::Zeroable>::zeroed())),
+        ("tests/fixtures/layout/awkward.vert + tests/fixtures/layout/awkward.frag", "glam") => ::core::option::Option::Some(::std::boxed::Box::new(<tests_fixtures_layout_awkward_vert_tests_fixtures_layout_awkward_frag::glam as ::bytemuck::Zeroable>::zeroed())),
+        _ => ::core::option::Option::None,
     }
 }

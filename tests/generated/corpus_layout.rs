@@ -9,125 +9,137 @@
 /// By-name access to a block's members, for packing uniform values.
 pub trait HostBlock {
     /// The bytes of a member, by its GLSL name.
-    fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]>;
+    fn field_bytes_mut(
+        &mut self,
+        member: &::core::primitive::str,
+    ) -> ::core::option::Option<&mut [::core::primitive::u8]>;
     /// The whole block, ready for `queue.write_buffer`.
-    fn bytes(&self) -> &[u8];
+    fn bytes(&self) -> &[::core::primitive::u8];
 }
 
 /// Program `directional-diffuse`: glsl/3-directional-diffuse.vert + glsl/3-color-passthrough.frag.
 pub mod directional_diffuse {
     /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:10.
     /// A GL application writes 72 bytes; WGSL binds at least 80, so the struct carries 8 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `vec4 emissive` at offset 48
-        pub emissive: glam::Vec4,
+        pub emissive: ::glam::Vec4,
         /// `float shininess` at offset 64
-        pub shininess: f32,
+        pub shininess: ::core::primitive::f32,
         /// `int texCount` at offset 68
-        pub texCount: i32,
-        pub _pad0: [u8; 8],
+        pub texCount: ::core::primitive::i32,
+        pub _pad0: [::core::primitive::u8; 8],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, emissive) == 48);
-        assert!(core::mem::offset_of!(Materials, shininess) == 64);
-        assert!(core::mem::offset_of!(Materials, texCount) == 68);
-        assert!(core::mem::size_of::<Materials>() == 80);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, emissive) == 48);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 64);
+        assert!(::core::mem::offset_of!(Materials, texCount) == 68);
+        assert!(::core::mem::size_of::<Materials>() == 80);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "emissive" => Some(bytemuck::bytes_of_mut(&mut self.emissive)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                "texCount" => Some(bytemuck::bytes_of_mut(&mut self.texCount)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "emissive" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.emissive)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                "texCount" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.texCount)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse`, declared at glsl/3-directional-diffuse.vert:19.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -136,98 +148,107 @@ pub mod directional_diffuse {
 pub mod ambient_additive {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive`, declared at glsl/3.1-ambient-additive.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -236,98 +257,107 @@ pub mod ambient_additive {
 pub mod ambient_scaled {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled`, declared at glsl/3.1-ambient-scaled.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -336,98 +366,107 @@ pub mod ambient_scaled {
 pub mod ambient_floor {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor`, declared at glsl/3.1-ambient-floor.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -436,98 +475,107 @@ pub mod ambient_floor {
 pub mod ambient_scaled_floor {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor`, declared at glsl/3.1-ambient-scaled-floor.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -536,108 +584,117 @@ pub mod ambient_scaled_floor {
 pub mod blinn_phong_gouraud {
     /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat3 view` at offset 128
-        pub view: glam::Mat3A,
+        pub view: ::glam::Mat3A,
         /// `mat3 normal` at offset 176
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 176);
-        assert!(core::mem::size_of::<Matrices>() == 224);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 176);
+        assert!(::core::mem::size_of::<Matrices>() == 224);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:10.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud`, declared at glsl/3.2-blinn-phong-gouraud.vert:17.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -646,108 +703,117 @@ pub mod blinn_phong_gouraud {
 pub mod blinn_phong_gouraud_fixed {
     /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:10.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed`, declared at glsl/3.2-blinn-phong-gouraud-fixed.vert:17.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -756,108 +822,117 @@ pub mod blinn_phong_gouraud_fixed {
 pub mod phong_directional {
     /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional`, declared at glsl/3.3-phong.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `phong-directional`, declared at glsl/3.3-phong.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 2) of program `phong-directional`, declared at glsl/3.3-phong.frag:3.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -866,108 +941,117 @@ pub mod phong_directional {
 pub mod point_light {
     /// std140 block `Matrices` (set 0, binding 0) of program `point-light`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `point-light`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
-        pub pos: glam::Vec4,
+        pub pos: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, pos) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, pos) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
-                _ => None,
+                "pos" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 2) of program `point-light`, declared at glsl/3.3-phong.frag:3.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -976,108 +1060,117 @@ pub mod point_light {
 pub mod spotlight {
     /// std140 block `Matrices` (set 0, binding 0) of program `spotlight`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `spotlight`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
-        pub pos: glam::Vec4,
+        pub pos: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, pos) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, pos) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
-                _ => None,
+                "pos" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight`, declared at glsl/5-spotlight.frag:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct FragmentUniforms {
         /// `vec3 diffuse` at offset 0
-        pub diffuse: glam::Vec3,
-        pub _pad0: [u8; 4],
+        pub diffuse: ::glam::Vec3,
+        pub _pad0: [::core::primitive::u8; 4],
         /// `vec3 specular` at offset 16
-        pub specular: glam::Vec3,
-        pub _pad1: [u8; 4],
+        pub specular: ::glam::Vec3,
+        pub _pad1: [::core::primitive::u8; 4],
         /// `vec3 spotDir` at offset 32
-        pub spotDir: glam::Vec3,
+        pub spotDir: ::glam::Vec3,
         /// `float cutOffAngle` at offset 44
-        pub cutOffAngle: f32,
+        pub cutOffAngle: ::core::primitive::f32,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
-        assert!(core::mem::offset_of!(FragmentUniforms, specular) == 16);
-        assert!(core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
-        assert!(core::mem::offset_of!(FragmentUniforms, cutOffAngle) == 44);
-        assert!(core::mem::size_of::<FragmentUniforms>() == 48);
+        assert!(::core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
+        assert!(::core::mem::offset_of!(FragmentUniforms, specular) == 16);
+        assert!(::core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
+        assert!(::core::mem::offset_of!(FragmentUniforms, cutOffAngle) == 44);
+        assert!(::core::mem::size_of::<FragmentUniforms>() == 48);
     };
 
     impl super::HostBlock for FragmentUniforms {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "spotDir" => Some(bytemuck::bytes_of_mut(&mut self.spotDir)),
-                "cutOffAngle" => Some(bytemuck::bytes_of_mut(&mut self.cutOffAngle)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "spotDir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.spotDir)),
+                "cutOffAngle" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.cutOffAngle)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1086,116 +1179,125 @@ pub mod spotlight {
 pub mod directional_diffuse_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:15.
     /// A GL application writes 72 bytes; WGSL binds at least 80, so the struct carries 8 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `vec4 emissive` at offset 48
-        pub emissive: glam::Vec4,
+        pub emissive: ::glam::Vec4,
         /// `float shininess` at offset 64
-        pub shininess: f32,
+        pub shininess: ::core::primitive::f32,
         /// `int texCount` at offset 68
-        pub texCount: i32,
-        pub _pad0: [u8; 8],
+        pub texCount: ::core::primitive::i32,
+        pub _pad0: [::core::primitive::u8; 8],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, emissive) == 48);
-        assert!(core::mem::offset_of!(Materials, shininess) == 64);
-        assert!(core::mem::offset_of!(Materials, texCount) == 68);
-        assert!(core::mem::size_of::<Materials>() == 80);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, emissive) == 48);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 64);
+        assert!(::core::mem::offset_of!(Materials, texCount) == 68);
+        assert!(::core::mem::size_of::<Materials>() == 80);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "emissive" => Some(bytemuck::bytes_of_mut(&mut self.emissive)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                "texCount" => Some(bytemuck::bytes_of_mut(&mut self.texCount)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "emissive" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.emissive)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                "texCount" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.texCount)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `directional-diffuse-stable`, declared at glsl/stable/3-directional-diffuse.vert:24.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1204,98 +1306,107 @@ pub mod directional_diffuse_stable {
 pub mod ambient_additive_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-additive-stable`, declared at glsl/stable/3.1-ambient-additive.vert:20.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1304,98 +1415,107 @@ pub mod ambient_additive_stable {
 pub mod ambient_scaled_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-stable`, declared at glsl/stable/3.1-ambient-scaled.vert:20.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1404,98 +1524,107 @@ pub mod ambient_scaled_stable {
 pub mod ambient_floor_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-floor-stable`, declared at glsl/stable/3.1-ambient-floor.vert:20.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1504,98 +1633,107 @@ pub mod ambient_floor_stable {
 pub mod ambient_scaled_floor_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::size_of::<Materials>() == 32);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::size_of::<Materials>() == 32);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `ambient-scaled-floor-stable`, declared at glsl/stable/3.1-ambient-scaled-floor.vert:20.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1604,108 +1742,117 @@ pub mod ambient_scaled_floor_stable {
 pub mod blinn_phong_gouraud_fixed_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:15.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-gouraud-fixed-stable`, declared at glsl/stable/3.2-blinn-phong-gouraud-fixed.vert:22.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1714,108 +1861,117 @@ pub mod blinn_phong_gouraud_fixed_stable {
 pub mod phong_directional_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 2) of program `phong-directional-stable`, declared at glsl/stable/3.3-phong.frag:8.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1824,108 +1980,117 @@ pub mod phong_directional_stable {
 pub mod point_light_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `point-light-stable`, declared at glsl/stable/4-point-light.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `point-light-stable`, declared at glsl/stable/4-point-light.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
-        pub pos: glam::Vec4,
+        pub pos: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, pos) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, pos) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
-                _ => None,
+                "pos" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 2) of program `point-light-stable`, declared at glsl/stable/3.3-phong.frag:8.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -1934,108 +2099,117 @@ pub mod point_light_stable {
 pub mod spotlight_stable {
     /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-stable`, declared at glsl/stable/4-point-light.vert:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `spotlight-stable`, declared at glsl/stable/4-point-light.vert:15.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
-        pub pos: glam::Vec4,
+        pub pos: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, pos) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, pos) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
-                _ => None,
+                "pos" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-stable`, declared at glsl/stable/5-spotlight.frag:8.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct FragmentUniforms {
         /// `vec3 diffuse` at offset 0
-        pub diffuse: glam::Vec3,
-        pub _pad0: [u8; 4],
+        pub diffuse: ::glam::Vec3,
+        pub _pad0: [::core::primitive::u8; 4],
         /// `vec3 specular` at offset 16
-        pub specular: glam::Vec3,
-        pub _pad1: [u8; 4],
+        pub specular: ::glam::Vec3,
+        pub _pad1: [::core::primitive::u8; 4],
         /// `vec3 spotDir` at offset 32
-        pub spotDir: glam::Vec3,
+        pub spotDir: ::glam::Vec3,
         /// `float cutOffAngle` at offset 44
-        pub cutOffAngle: f32,
+        pub cutOffAngle: ::core::primitive::f32,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
-        assert!(core::mem::offset_of!(FragmentUniforms, specular) == 16);
-        assert!(core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
-        assert!(core::mem::offset_of!(FragmentUniforms, cutOffAngle) == 44);
-        assert!(core::mem::size_of::<FragmentUniforms>() == 48);
+        assert!(::core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
+        assert!(::core::mem::offset_of!(FragmentUniforms, specular) == 16);
+        assert!(::core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
+        assert!(::core::mem::offset_of!(FragmentUniforms, cutOffAngle) == 44);
+        assert!(::core::mem::size_of::<FragmentUniforms>() == 48);
     };
 
     impl super::HostBlock for FragmentUniforms {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "spotDir" => Some(bytemuck::bytes_of_mut(&mut self.spotDir)),
-                "cutOffAngle" => Some(bytemuck::bytes_of_mut(&mut self.cutOffAngle)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "spotDir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.spotDir)),
+                "cutOffAngle" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.cutOffAngle)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -2044,108 +2218,117 @@ pub mod spotlight_stable {
 pub mod blinn_phong_flat {
     /// std140 block `Matrices` (set 0, binding 0) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:6.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 1) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:13.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 2) of program `blinn-phong-flat`, declared at glsl/variants/3.2-blinn-phong-flat.vert:20.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -2154,108 +2337,117 @@ pub mod blinn_phong_flat {
 pub mod spotlight_cosine {
     /// std140 block `Matrices` (set 0, binding 0) of program `spotlight-cosine`, declared at glsl/4-point-light.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `spotlight-cosine`, declared at glsl/4-point-light.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 pos` at offset 0
-        pub pos: glam::Vec4,
+        pub pos: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, pos) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, pos) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pos" => Some(bytemuck::bytes_of_mut(&mut self.pos)),
-                _ => None,
+                "pos" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pos)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `FragmentUniforms` (set 0, binding 2) of program `spotlight-cosine`, declared at glsl/variants/5-spotlight-cosine.frag:6.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct FragmentUniforms {
         /// `vec3 diffuse` at offset 0
-        pub diffuse: glam::Vec3,
-        pub _pad0: [u8; 4],
+        pub diffuse: ::glam::Vec3,
+        pub _pad0: [::core::primitive::u8; 4],
         /// `vec3 specular` at offset 16
-        pub specular: glam::Vec3,
-        pub _pad1: [u8; 4],
+        pub specular: ::glam::Vec3,
+        pub _pad1: [::core::primitive::u8; 4],
         /// `vec3 spotDir` at offset 32
-        pub spotDir: glam::Vec3,
+        pub spotDir: ::glam::Vec3,
         /// `float cosCutOff` at offset 44
-        pub cosCutOff: f32,
+        pub cosCutOff: ::core::primitive::f32,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
-        assert!(core::mem::offset_of!(FragmentUniforms, specular) == 16);
-        assert!(core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
-        assert!(core::mem::offset_of!(FragmentUniforms, cosCutOff) == 44);
-        assert!(core::mem::size_of::<FragmentUniforms>() == 48);
+        assert!(::core::mem::offset_of!(FragmentUniforms, diffuse) == 0);
+        assert!(::core::mem::offset_of!(FragmentUniforms, specular) == 16);
+        assert!(::core::mem::offset_of!(FragmentUniforms, spotDir) == 32);
+        assert!(::core::mem::offset_of!(FragmentUniforms, cosCutOff) == 44);
+        assert!(::core::mem::size_of::<FragmentUniforms>() == 48);
     };
 
     impl super::HostBlock for FragmentUniforms {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "spotDir" => Some(bytemuck::bytes_of_mut(&mut self.spotDir)),
-                "cosCutOff" => Some(bytemuck::bytes_of_mut(&mut self.cosCutOff)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "spotDir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.spotDir)),
+                "cosCutOff" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.cosCutOff)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -2264,108 +2456,117 @@ pub mod spotlight_cosine {
 pub mod phong_textured {
     /// std140 block `Matrices` (set 0, binding 0) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.vert:5.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.vert:12.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 2) of program `phong-textured`, declared at glsl/variants/3.3-phong-textured.frag:5.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
@@ -2374,184 +2575,196 @@ pub mod phong_textured {
 pub mod phong_reflect {
     /// std140 block `Matrices` (set 0, binding 0) of program `phong-reflect`, declared at glsl/3.3-phong.vert:3.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Matrices {
         /// `mat4 pvm` at offset 0
-        pub pvm: glam::Mat4,
+        pub pvm: ::glam::Mat4,
         /// `mat4 viewModel` at offset 64
-        pub viewModel: glam::Mat4,
+        pub viewModel: ::glam::Mat4,
         /// `mat4 view` at offset 128
-        pub view: glam::Mat4,
+        pub view: ::glam::Mat4,
         /// `mat3 normal` at offset 192
-        pub normal: glam::Mat3A,
+        pub normal: ::glam::Mat3A,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Matrices, pvm) == 0);
-        assert!(core::mem::offset_of!(Matrices, viewModel) == 64);
-        assert!(core::mem::offset_of!(Matrices, view) == 128);
-        assert!(core::mem::offset_of!(Matrices, normal) == 192);
-        assert!(core::mem::size_of::<Matrices>() == 240);
+        assert!(::core::mem::offset_of!(Matrices, pvm) == 0);
+        assert!(::core::mem::offset_of!(Matrices, viewModel) == 64);
+        assert!(::core::mem::offset_of!(Matrices, view) == 128);
+        assert!(::core::mem::offset_of!(Matrices, normal) == 192);
+        assert!(::core::mem::size_of::<Matrices>() == 240);
     };
 
     impl super::HostBlock for Matrices {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "pvm" => Some(bytemuck::bytes_of_mut(&mut self.pvm)),
-                "viewModel" => Some(bytemuck::bytes_of_mut(&mut self.viewModel)),
-                "view" => Some(bytemuck::bytes_of_mut(&mut self.view)),
-                "normal" => Some(bytemuck::bytes_of_mut(&mut self.normal)),
-                _ => None,
+                "pvm" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.pvm)),
+                "viewModel" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.viewModel)),
+                "view" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.view)),
+                "normal" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.normal)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Lights` (set 0, binding 1) of program `phong-reflect`, declared at glsl/3.3-phong.vert:10.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Lights {
         /// `vec4 dir` at offset 0
-        pub dir: glam::Vec4,
+        pub dir: ::glam::Vec4,
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Lights, dir) == 0);
-        assert!(core::mem::size_of::<Lights>() == 16);
+        assert!(::core::mem::offset_of!(Lights, dir) == 0);
+        assert!(::core::mem::size_of::<Lights>() == 16);
     };
 
     impl super::HostBlock for Lights {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "dir" => Some(bytemuck::bytes_of_mut(&mut self.dir)),
-                _ => None,
+                "dir" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.dir)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 
     /// std140 block `Materials` (set 0, binding 2) of program `phong-reflect`, declared at glsl/variants/3.3-phong-reflect.frag:8.
     /// A GL application writes 52 bytes; WGSL binds at least 64, so the struct carries 12 bytes of tail padding.
     #[repr(C)]
-    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+    #[derive(Clone, Copy, Debug, PartialEq, ::bytemuck::Pod, ::bytemuck::Zeroable)]
     #[allow(non_snake_case, non_camel_case_types)]
     pub struct Materials {
         /// `vec4 diffuse` at offset 0
-        pub diffuse: glam::Vec4,
+        pub diffuse: ::glam::Vec4,
         /// `vec4 ambient` at offset 16
-        pub ambient: glam::Vec4,
+        pub ambient: ::glam::Vec4,
         /// `vec4 specular` at offset 32
-        pub specular: glam::Vec4,
+        pub specular: ::glam::Vec4,
         /// `float shininess` at offset 48
-        pub shininess: f32,
-        pub _pad0: [u8; 12],
+        pub shininess: ::core::primitive::f32,
+        pub _pad0: [::core::primitive::u8; 12],
     }
 
     const _: () = {
-        assert!(core::mem::offset_of!(Materials, diffuse) == 0);
-        assert!(core::mem::offset_of!(Materials, ambient) == 16);
-        assert!(core::mem::offset_of!(Materials, specular) == 32);
-        assert!(core::mem::offset_of!(Materials, shininess) == 48);
-        assert!(core::mem::size_of::<Materials>() == 64);
+        assert!(::core::mem::offset_of!(Materials, diffuse) == 0);
+        assert!(::core::mem::offset_of!(Materials, ambient) == 16);
+        assert!(::core::mem::offset_of!(Materials, specular) == 32);
+        assert!(::core::mem::offset_of!(Materials, shininess) == 48);
+        assert!(::core::mem::size_of::<Materials>() == 64);
     };
 
     impl super::HostBlock for Materials {
-        fn field_bytes_mut(&mut self, member: &str) -> Option<&mut [u8]> {
+        fn field_bytes_mut(
+            &mut self,
+            member: &::core::primitive::str,
+        ) -> ::core::option::Option<&mut [::core::primitive::u8]> {
             match member {
-                "diffuse" => Some(bytemuck::bytes_of_mut(&mut self.diffuse)),
-                "ambient" => Some(bytemuck::bytes_of_mut(&mut self.ambient)),
-                "specular" => Some(bytemuck::bytes_of_mut(&mut self.specular)),
-                "shininess" => Some(bytemuck::bytes_of_mut(&mut self.shininess)),
-                _ => None,
+                "diffuse" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.diffuse)),
+                "ambient" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.ambient)),
+                "specular" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.specular)),
+                "shininess" => ::core::option::Option::Some(::bytemuck::bytes_of_mut(&mut self.shininess)),
+                _ => ::core::option::Option::None,
             }
         }
 
-        fn bytes(&self) -> &[u8] {
-            bytemuck::bytes_of(self)
+        fn bytes(&self) -> &[::core::primitive::u8] {
+            ::bytemuck::bytes_of(self)
         }
     }
 }
 
 /// A zeroed block of a program, by program and block name.
-pub fn new_block(program: &str, block: &str) -> Option<Box<dyn HostBlock>> {
+pub fn new_block(
+    program: &::core::primitive::str,
+    block: &::core::primitive::str,
+) -> ::core::option::Option<::std::boxed::Box<dyn HostBlock>> {
     match (program, block) {
-        ("directional-diffuse", "Matrices") => Some(Box::new(<directional_diffuse::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("directional-diffuse", "Materials") => Some(Box::new(<directional_diffuse::Materials as bytemuck::Zeroable>::zeroed())),
-        ("directional-diffuse", "Lights") => Some(Box::new(<directional_diffuse::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-additive", "Matrices") => Some(Box::new(<ambient_additive::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-additive", "Materials") => Some(Box::new(<ambient_additive::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-additive", "Lights") => Some(Box::new(<ambient_additive::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled", "Matrices") => Some(Box::new(<ambient_scaled::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled", "Materials") => Some(Box::new(<ambient_scaled::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled", "Lights") => Some(Box::new(<ambient_scaled::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-floor", "Matrices") => Some(Box::new(<ambient_floor::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-floor", "Materials") => Some(Box::new(<ambient_floor::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-floor", "Lights") => Some(Box::new(<ambient_floor::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-floor", "Matrices") => Some(Box::new(<ambient_scaled_floor::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-floor", "Materials") => Some(Box::new(<ambient_scaled_floor::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-floor", "Lights") => Some(Box::new(<ambient_scaled_floor::Lights as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud", "Matrices") => Some(Box::new(<blinn_phong_gouraud::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud", "Materials") => Some(Box::new(<blinn_phong_gouraud::Materials as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud", "Lights") => Some(Box::new(<blinn_phong_gouraud::Lights as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud-fixed", "Matrices") => Some(Box::new(<blinn_phong_gouraud_fixed::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud-fixed", "Materials") => Some(Box::new(<blinn_phong_gouraud_fixed::Materials as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud-fixed", "Lights") => Some(Box::new(<blinn_phong_gouraud_fixed::Lights as bytemuck::Zeroable>::zeroed())),
-        ("phong-directional", "Matrices") => Some(Box::new(<phong_directional::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("phong-directional", "Lights") => Some(Box::new(<phong_directional::Lights as bytemuck::Zeroable>::zeroed())),
-        ("phong-directional", "Materials") => Some(Box::new(<phong_directional::Materials as bytemuck::Zeroable>::zeroed())),
-        ("point-light", "Matrices") => Some(Box::new(<point_light::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("point-light", "Lights") => Some(Box::new(<point_light::Lights as bytemuck::Zeroable>::zeroed())),
-        ("point-light", "Materials") => Some(Box::new(<point_light::Materials as bytemuck::Zeroable>::zeroed())),
-        ("spotlight", "Matrices") => Some(Box::new(<spotlight::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("spotlight", "Lights") => Some(Box::new(<spotlight::Lights as bytemuck::Zeroable>::zeroed())),
-        ("spotlight", "FragmentUniforms") => Some(Box::new(<spotlight::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
-        ("directional-diffuse-stable", "Matrices") => Some(Box::new(<directional_diffuse_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("directional-diffuse-stable", "Materials") => Some(Box::new(<directional_diffuse_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("directional-diffuse-stable", "Lights") => Some(Box::new(<directional_diffuse_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-additive-stable", "Matrices") => Some(Box::new(<ambient_additive_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-additive-stable", "Materials") => Some(Box::new(<ambient_additive_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-additive-stable", "Lights") => Some(Box::new(<ambient_additive_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-stable", "Matrices") => Some(Box::new(<ambient_scaled_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-stable", "Materials") => Some(Box::new(<ambient_scaled_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-stable", "Lights") => Some(Box::new(<ambient_scaled_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-floor-stable", "Matrices") => Some(Box::new(<ambient_floor_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-floor-stable", "Materials") => Some(Box::new(<ambient_floor_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-floor-stable", "Lights") => Some(Box::new(<ambient_floor_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-floor-stable", "Matrices") => Some(Box::new(<ambient_scaled_floor_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-floor-stable", "Materials") => Some(Box::new(<ambient_scaled_floor_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("ambient-scaled-floor-stable", "Lights") => Some(Box::new(<ambient_scaled_floor_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud-fixed-stable", "Matrices") => Some(Box::new(<blinn_phong_gouraud_fixed_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud-fixed-stable", "Materials") => Some(Box::new(<blinn_phong_gouraud_fixed_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-gouraud-fixed-stable", "Lights") => Some(Box::new(<blinn_phong_gouraud_fixed_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("phong-directional-stable", "Matrices") => Some(Box::new(<phong_directional_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("phong-directional-stable", "Lights") => Some(Box::new(<phong_directional_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("phong-directional-stable", "Materials") => Some(Box::new(<phong_directional_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("point-light-stable", "Matrices") => Some(Box::new(<point_light_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("point-light-stable", "Lights") => Some(Box::new(<point_light_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("point-light-stable", "Materials") => Some(Box::new(<point_light_stable::Materials as bytemuck::Zeroable>::zeroed())),
-        ("spotlight-stable", "Matrices") => Some(Box::new(<spotlight_stable::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("spotlight-stable", "Lights") => Some(Box::new(<spotlight_stable::Lights as bytemuck::Zeroable>::zeroed())),
-        ("spotlight-stable", "FragmentUniforms") => Some(Box::new(<spotlight_stable::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-flat", "Matrices") => Some(Box::new(<blinn_phong_flat::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-flat", "Materials") => Some(Box::new(<blinn_phong_flat::Materials as bytemuck::Zeroable>::zeroed())),
-        ("blinn-phong-flat", "Lights") => Some(Box::new(<blinn_phong_flat::Lights as bytemuck::Zeroable>::zeroed())),
-        ("spotlight-cosine", "Matrices") => Some(Box::new(<spotlight_cosine::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("spotlight-cosine", "Lights") => Some(Box::new(<spotlight_cosine::Lights as bytemuck::Zeroable>::zeroed())),
-        ("spotlight-cosine", "FragmentUniforms") => Some(Box::new(<spotlight_cosine::FragmentUniforms as bytemuck::Zeroable>::zeroed())),
-        ("phong-textured", "Matrices") => Some(Box::new(<phong_textured::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("phong-textured", "Lights") => Some(Box::new(<phong_textured::Lights as bytemuck::Zeroable>::zeroed())),
-        ("phong-textured", "Materials") => Some(Box::new(<phong_textured::Materials as bytemuck::Zeroable>::zeroed())),
-        ("phong-reflect", "Matrices") => Some(Box::new(<phong_reflect::Matrices as bytemuck::Zeroable>::zeroed())),
-        ("phong-reflect", "Lights") => Some(Box::new(<phong_reflect::Lights as bytemuck::Zeroable>::zeroed())),
-        ("phong-reflect", "Materials") => Some(Box::new(<phong_reflect::Materials as bytemuck::Zeroable>::zeroed())),
-        _ => None,
+        ("directional-diffuse", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<directional_diffuse::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<directional_diffuse::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<directional_diffuse::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_additive::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_additive::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_additive::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_floor::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_floor::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_floor::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_floor::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_floor::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_floor::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud_fixed::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud_fixed::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud_fixed::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-directional", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_directional::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-directional", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_directional::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-directional", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_directional::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("point-light", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<point_light::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("point-light", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<point_light::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("point-light", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<point_light::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight", "FragmentUniforms") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight::FragmentUniforms as ::bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<directional_diffuse_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<directional_diffuse_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("directional-diffuse-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<directional_diffuse_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_additive_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_additive_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-additive-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_additive_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_floor_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_floor_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-floor-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_floor_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_floor_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_floor_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("ambient-scaled-floor-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<ambient_scaled_floor_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud_fixed_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud_fixed_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-gouraud-fixed-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_gouraud_fixed_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-directional-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_directional_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-directional-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_directional_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-directional-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_directional_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("point-light-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<point_light_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("point-light-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<point_light_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("point-light-stable", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<point_light_stable::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight-stable", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight_stable::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight-stable", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight_stable::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight-stable", "FragmentUniforms") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight_stable::FragmentUniforms as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-flat", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_flat::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-flat", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_flat::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("blinn-phong-flat", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<blinn_phong_flat::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight-cosine", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight_cosine::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight-cosine", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight_cosine::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("spotlight-cosine", "FragmentUniforms") => ::core::option::Option::Some(::std::boxed::Box::new(<spotlight_cosine::FragmentUniforms as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-textured", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_textured::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-textured", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_textured::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-textured", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_textured::Materials as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-reflect", "Matrices") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_reflect::Matrices as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-reflect", "Lights") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_reflect::Lights as ::bytemuck::Zeroable>::zeroed())),
+        ("phong-reflect", "Materials") => ::core::option::Option::Some(::std::boxed::Box::new(<phong_reflect::Materials as ::bytemuck::Zeroable>::zeroed())),
+        _ => ::core::option::Option::None,
     }
 }

@@ -105,7 +105,8 @@ fn mat3_is_48_bytes_and_vec3_then_float_packs_at_12() {
 
 /// The emitted code of an ad-hoc pair whose program name is two paths and
 /// whose block and members are named like Rust keywords (`mod`, `match`,
-/// `fn`, `type`, `Self`, `loop`): it compiles (this module), is current,
+/// `fn`, `type`, `Self`, `loop`) and like the types and crates it names
+/// (`f32`, `bytemuck`, `glam`, `Option`, `str`, `u8`): it compiles (this module), is current,
 /// and packs each member at its offset.
 #[allow(dead_code)]
 mod awkward {
@@ -135,14 +136,18 @@ fn emitted_code_of_awkward_names_compiles_and_is_current() {
         "{AWKWARD} is out of date: run `cargo run -q -- layout {v} {f} --emit rust \
             --no-glslang > {AWKWARD}`"
     );
-    let mut host = awkward::new_block(&format!("{v} + {f}"), "mod").expect("the block `mod`");
-    for (name, offset, len) in [
-        ("match", 0, 16),
-        ("fn", 16, 4),
-        ("type", 32, 12),
-        ("Self", 44, 4),
-        ("loop", 48, 64),
+    for (block, name, offset, len) in [
+        ("mod", "match", 0, 16),
+        ("mod", "fn", 16, 4),
+        ("mod", "type", 32, 12),
+        ("mod", "Self", 44, 4),
+        ("mod", "loop", 48, 64),
+        ("f32", "tint", 0, 16),
+        ("bytemuck", "u8", 0, 4),
+        ("glam", "Option", 0, 12),
+        ("glam", "str", 12, 4),
     ] {
+        let mut host = awkward::new_block(&format!("{v} + {f}"), block).expect(block);
         host.field_bytes_mut(name).unwrap().fill(0xAB);
         let bytes = host.bytes();
         assert!(
