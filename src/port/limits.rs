@@ -124,40 +124,6 @@ pub fn check(src: &SourceFile) -> Result<(), Diagnostic> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn src(body: &str) -> SourceFile {
-        SourceFile::new(
-            "t.frag",
-            format!("#version 450\nvoid main() {{\n{body}\n}}\n"),
-        )
-    }
-
-    #[test]
-    fn just_under_passes_and_just_over_fails_at_its_line() {
-        let nest = |n: usize| format!("{}x = 1.0;{}", "{".repeat(n), "}".repeat(n));
-        assert!(check(&src(&nest(MAX_NESTING - 1))).is_ok());
-        let e = check(&src(&nest(MAX_NESTING))).unwrap_err();
-        assert_eq!(e.location.line, 3);
-        let sum = |n: usize| format!("x = {};", vec!["y"; n].join(" + "));
-        // `=` and n - 1 `+`.
-        assert!(check(&src(&sum(MAX_OPERATORS))).is_ok());
-        assert!(check(&src(&sum(MAX_OPERATORS + 1))).is_err());
-        let ifs = |n: usize| {
-            (0..=n)
-                .map(|k| format!("if (a) b = {k};"))
-                .collect::<Vec<_>>()
-                .join(" else ")
-        };
-        assert!(check(&src(&ifs(MAX_ELSE_IF))).is_ok());
-        assert!(check(&src(&ifs(MAX_ELSE_IF + 1))).is_err());
-        // Comments and preprocessor lines do not count.
-        assert!(check(&src(&format!("// {}\nx = 1.0;", "(".repeat(1000)))).is_ok());
-    }
-}
-
 /// What WebGPU gives every device (`wgpu::Limits::default()`), the most a
 /// ported shader may use: past it wgpu refuses the pipeline, and naga's
 /// GLSL front end, which revisits every global at each declaration, takes
@@ -251,4 +217,38 @@ pub fn resources(s: &Scanned, stage: Stage, src: &SourceFile) -> Vec<Diagnostic>
         out.extend(over(src, vars.chain(blocks), limit, what));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn src(body: &str) -> SourceFile {
+        SourceFile::new(
+            "t.frag",
+            format!("#version 450\nvoid main() {{\n{body}\n}}\n"),
+        )
+    }
+
+    #[test]
+    fn just_under_passes_and_just_over_fails_at_its_line() {
+        let nest = |n: usize| format!("{}x = 1.0;{}", "{".repeat(n), "}".repeat(n));
+        assert!(check(&src(&nest(MAX_NESTING - 1))).is_ok());
+        let e = check(&src(&nest(MAX_NESTING))).unwrap_err();
+        assert_eq!(e.location.line, 3);
+        let sum = |n: usize| format!("x = {};", vec!["y"; n].join(" + "));
+        // `=` and n - 1 `+`.
+        assert!(check(&src(&sum(MAX_OPERATORS))).is_ok());
+        assert!(check(&src(&sum(MAX_OPERATORS + 1))).is_err());
+        let ifs = |n: usize| {
+            (0..=n)
+                .map(|k| format!("if (a) b = {k};"))
+                .collect::<Vec<_>>()
+                .join(" else ")
+        };
+        assert!(check(&src(&ifs(MAX_ELSE_IF))).is_ok());
+        assert!(check(&src(&ifs(MAX_ELSE_IF + 1))).is_err());
+        // Comments and preprocessor lines do not count.
+        assert!(check(&src(&format!("// {}\nx = 1.0;", "(".repeat(1000)))).is_ok());
+    }
 }

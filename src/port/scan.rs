@@ -426,6 +426,9 @@ fn redefinitions(s: &Scanned, src: &SourceFile) -> Vec<Diagnostic> {
     for u in &s.loose_uniforms {
         declare(&u.name, &u.range, "uniform", &mut names);
     }
+    for d in s.samplers.iter().filter(|d| !d.in_struct) {
+        declare(&d.name, &d.name_range, "uniform", &mut names);
+    }
     let mut blocks: BTreeMap<String, Range<usize>> = BTreeMap::new();
     for b in &s.uniform_blocks {
         declare(&b.name, &b.range, "uniform block", &mut blocks);

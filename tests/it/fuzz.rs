@@ -665,9 +665,10 @@ fn mutated_inputs_never_crash_hang_or_blow_up() {
 }
 
 /// Of mutated corpus shaders that glslang rejects, none translates: the
-/// port and naga must not accept invalid GLSL (a bounded sample; the
-/// mutations that keep the text parseable: deleted, duplicated and swapped
-/// lines, a token replaced by another of the file).
+/// port and naga must not accept invalid GLSL. A sample of one to three
+/// mutations each (deleted, duplicated and swapped lines, a token replaced
+/// by another of the file), 120 by default: `SHADERCHECK_GLSLANG_CASES`
+/// for a long run. The one-line mutants are all run by the test below.
 #[test]
 fn of_mutated_shaders_glslang_rejects_none_translates() {
     if !common::require_tool("glslangValidator") {
@@ -681,7 +682,19 @@ fn of_mutated_shaders_glslang_rejects_none_translates() {
         .unwrap()
         .into_iter()
         .map(|j| j.path)
-        .filter(|p| !p.ends_with("3.2-blinn-phong-gouraud.vert"))
+        .collect();
+    // Only shaders glslang accepts as written (not those it cannot read:
+    // `#include` without its extension).
+    let refused = glslang_rejects(
+        Path::new("."),
+        &shaders
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>(),
+    );
+    let shaders: Vec<PathBuf> = shaders
+        .into_iter()
+        .filter(|p| !refused.contains(&p.display().to_string()))
         .collect();
     let dir = tempfile::tempdir().unwrap();
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
@@ -702,6 +715,7 @@ fn of_mutated_shaders_glslang_rejects_none_translates() {
         ));
         std::fs::write(&path, &m).unwrap();
         let glslang = std::process::Command::new("glslangValidator")
+            .arg("-d")
             .arg(&path)
             .output()
             .unwrap();
@@ -730,6 +744,160 @@ fn of_mutated_shaders_glslang_rejects_none_translates() {
         "{} invalid shaders translated:\n{}",
         accepted_wrongly.len(),
         accepted_wrongly.join("\n----\n")
+    );
+}
+
+/// Every mutant of a shader by one line: each line that is not blank or
+/// only a comment deleted, duplicated, or swapped with the next such line;
+/// the same text twice is one mutant. Named `<tag><line>`.
+fn line_mutants(text: &str) -> Vec<(String, String)> {
+    let lines: Vec<&str> = text.split('\n').collect();
+    let trivial = |l: &str| {
+        let t = l.trim();
+        t.is_empty() || t.starts_with("//")
+    };
+    let mut out: Vec<(String, String)> = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, l) in lines.iter().enumerate() {
+        if trivial(l) {
+            continue;
+        }
+        let mut edits: Vec<(&str, Vec<&str>)> = vec![
+            ("del", [&lines[..i], &lines[i + 1..]].concat()),
+            ("dup", [&lines[..=i], &lines[i..]].concat()),
+        ];
+        if lines.get(i + 1).is_some_and(|n| !trivial(n)) {
+            edits.push((
+                "swap",
+                [&lines[..i], &[lines[i + 1], lines[i]], &lines[i + 2..]].concat(),
+            ));
+        }
+        for (tag, m) in edits {
+            let t = m.join("\n");
+            if seen.insert(t.clone()) {
+                out.push((format!("{tag}{}", i + 1), t));
+            }
+        }
+    }
+    out
+}
+
+/// Of these files in `dir`, the ones glslang (desktop GLSL by default:
+/// `-d`, GLSL 1.10 where there is no `#version`, as the specification says)
+/// rejects. A hundred files a run: glslang compiles each on its own and
+/// prints its name before its errors.
+fn glslang_rejects(dir: &Path, names: &[String]) -> std::collections::BTreeSet<String> {
+    let mut bad = std::collections::BTreeSet::new();
+    for batch in names.chunks(100) {
+        let o = Command::new("glslangValidator")
+            .arg("-d")
+            .args(batch)
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        let mut current: Option<&String> = None;
+        for line in String::from_utf8_lossy(&o.stdout).lines() {
+            if let Some(n) = batch.iter().find(|n| line.trim() == n.as_str()) {
+                current = Some(n);
+            } else if line.contains("ERROR") {
+                bad.insert(current.expect("an error after a file's name").clone());
+            }
+        }
+        assert!(
+            o.status.success() || batch.iter().any(|n| bad.contains(n)),
+            "glslang failed with no file's error: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    bad
+}
+
+/// The whole set of one-line mutants of the corpus (`line_mutants` of each
+/// shader glslang accepts as written) that glslang rejects: none
+/// translates. The set is enumerated, not sampled, so a regression in any
+/// of the port's checks is caught on every run.
+#[test]
+fn of_every_one_line_mutant_of_the_corpus_glslang_rejects_none_translates() {
+    if !common::require_tool("glslangValidator") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // The corpus and its legacy, stable and variant folders.
+    let mut folders = vec![PathBuf::from("glsl")];
+    for e in std::fs::read_dir("glsl").unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            folders.push(p);
+        }
+    }
+    folders.sort();
+    let originals: Vec<PathBuf> = jobs::collect(&folders)
+        .unwrap()
+        .into_iter()
+        .map(|j| j.path)
+        .collect();
+    let names: Vec<String> = originals.iter().map(|p| p.display().to_string()).collect();
+    let root = std::env::current_dir().unwrap();
+    let refused = glslang_rejects(&root, &names);
+    let mut mutants: Vec<String> = Vec::new();
+    for p in originals
+        .iter()
+        .filter(|p| !refused.contains(&p.display().to_string()))
+    {
+        let stem = p.strip_prefix("glsl").unwrap_or(p).display().to_string();
+        let (stem, ext) = stem.rsplit_once('.').unwrap();
+        let stem = stem.trim_start_matches('/').replace('/', "_");
+        for (tag, text) in line_mutants(&std::fs::read_to_string(p).unwrap()) {
+            let name = format!("{stem}-{tag}.{ext}");
+            std::fs::write(dir.path().join(&name), text).unwrap();
+            mutants.push(name);
+        }
+    }
+    let rejected: Vec<String> = glslang_rejects(dir.path(), &mutants).into_iter().collect();
+    assert!(
+        rejected.len() > mutants.len() / 2 && rejected.len() < mutants.len(),
+        "{} of {} mutants rejected",
+        rejected.len(),
+        mutants.len()
+    );
+    let translated: Vec<String> = std::thread::scope(|s| {
+        let half = rejected.len().div_ceil(2);
+        let workers: Vec<_> = rejected
+            .chunks(half)
+            .map(|names| {
+                let dir = dir.path();
+                s.spawn(move || {
+                    names
+                        .iter()
+                        .filter(|n| {
+                            let job = jobs::collect(&[dir.join(n)]).unwrap();
+                            jobs::translate_job(&job[0], PortOptions::default())
+                                .translation
+                                .is_some()
+                        })
+                        .cloned()
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap())
+            .collect()
+    });
+    eprintln!(
+        "{} one-line mutants of {} shaders, {} rejected by glslang, {} of those translated",
+        mutants.len(),
+        originals.len() - refused.len(),
+        rejected.len(),
+        translated.len()
+    );
+    assert!(
+        translated.is_empty(),
+        "{} of {} shaders glslang rejects translated: {translated:?} (in {})",
+        translated.len(),
+        rejected.len(),
+        dir.keep().display()
     );
 }
 
