@@ -230,15 +230,120 @@ fn validation_diagnostic(
         chain.push(s.to_string());
         source = s.source();
     }
-    let message = pretty_types(chain.last().expect("chain starts non-empty"));
+    let message = plain_words(chain.last().expect("chain starts non-empty"));
     let mut d = Diagnostic::error(crate::diag::Code::NagaValidation, message, loc);
     if !label.starts_with("naga::") {
         d = d.with_label(label);
     }
+    // The outer errors only say where ("Expression [37] is invalid",
+    // "Function [0] 'main' is invalid"): the function's name is kept.
     for outer in chain[..chain.len() - 1].iter().rev() {
-        d = d.with_note(pretty_types(outer));
+        let words = plain_words(outer);
+        if words == "An expression is invalid" {
+            continue;
+        }
+        d = d.with_note(match words.strip_prefix("A function '") {
+            Some(rest) => format!("in function `{}`", rest.trim_end_matches("' is invalid")),
+            None => words,
+        });
     }
     d
+}
+
+/// A naga message in the user's terms: its IR types as GLSL names, and
+/// its arena handles (`[9]`, an index into naga's IR that names nothing the
+/// user wrote) left out, since the location already points at the
+/// construct.
+pub fn plain_words(msg: &str) -> String {
+    let msg = pretty_types(msg);
+    if let Some(m) = operator_words(&msg) {
+        return m;
+    }
+    // "Accessing index 8 is out of [9] bounds": [9] is the array.
+    if let Some(rest) = msg.strip_prefix("Accessing index ") {
+        if let Some((index, _)) = rest.split_once(" is out of [") {
+            return format!("index {index} is out of the array's bounds");
+        }
+    }
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg.as_str();
+    while let Some(i) = rest.find('[') {
+        let (before, from) = rest.split_at(i);
+        let digits = from[1..].chars().take_while(char::is_ascii_digit).count();
+        let handle =
+            digits > 0 && from[1 + digits..].starts_with(']') && !before.ends_with("Argument ");
+        if !handle {
+            out.push_str(before);
+            out.push('[');
+            rest = &from[1..];
+            continue;
+        }
+        let before = before.trim_end();
+        let article = |w: &str| match w.chars().next() {
+            Some(c) if c.is_uppercase() => "A",
+            _ => "a",
+        };
+        // "Expression [5] produced" -> "An expression produced".
+        match before.rsplit_once(' ').map_or(before, |(_, w)| w) {
+            w @ ("Expression" | "expression") => {
+                out.push_str(&before[..before.len() - w.len()]);
+                out.push_str(if w.starts_with('E') {
+                    "An expression"
+                } else {
+                    "an expression"
+                });
+            }
+            w @ ("Type" | "type" | "Function" | "function" | "Constant" | "constant") => {
+                out.push_str(&before[..before.len() - w.len()]);
+                out.push_str(&format!("{} {}", article(w), w.to_lowercase()));
+            }
+            _ => {
+                out.push_str(before);
+                out.push_str(" an expression");
+            }
+        }
+        rest = &from[2 + digits..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// "Operation Multiply can't work with [34] (of type mat3) and [36] (of
+/// type vec4)" as GLSL says it: no operation `*` takes a `mat3` and a
+/// `vec4`.
+fn operator_words(msg: &str) -> Option<String> {
+    let rest = msg.strip_prefix("Operation ")?;
+    let (op, rest) = rest.split_once(" can't work with ")?;
+    let glsl = match op {
+        "Add" => "+",
+        "Subtract" => "-",
+        "Multiply" => "*",
+        "Divide" => "/",
+        "Modulo" => "%",
+        "Equal" => "==",
+        "NotEqual" => "!=",
+        "Less" => "<",
+        "LessEqual" => "<=",
+        "Greater" => ">",
+        "GreaterEqual" => ">=",
+        "And" => "&",
+        "ExclusiveOr" => "^",
+        "InclusiveOr" => "|",
+        "LogicalAnd" => "&&",
+        "LogicalOr" => "||",
+        "ShiftLeft" => "<<",
+        "ShiftRight" => ">>",
+        _ => return None,
+    };
+    let types: Vec<&str> = rest
+        .split("(of type ")
+        .skip(1)
+        .filter_map(|t| t.split_once(')').map(|(t, _)| t))
+        .collect();
+    match types.as_slice() {
+        [a, b] => Some(format!("no operation `{glsl}` takes a `{a}` and a `{b}`")),
+        _ => None,
+    }
 }
 
 /// Rewrites naga's debug spelling of IR types (`Matrix { columns: Tri, rows:
@@ -438,4 +543,42 @@ fn to_spirv(
 /// SPIR-V words as the bytes of a `.spv` file (little-endian).
 pub fn spirv_bytes(words: &[u32]) -> Vec<u8> {
     words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plain_words;
+
+    #[test]
+    fn naga_s_handles_never_reach_the_user() {
+        for (naga, plain) in [
+            (
+                "Accessing index 8 is out of [9] bounds",
+                "index 8 is out of the array's bounds",
+            ),
+            (
+                "Expression [5] produced non-uniform result, and control flow depends on it",
+                "An expression produced non-uniform result, and control flow depends on it",
+            ),
+            (
+                "Composing of type [3] can't be done",
+                "Composing of a type can't be done",
+            ),
+            (
+                "Argument [1] to Min as expression [7] has an invalid type.",
+                "Argument [1] to Min as an expression has an invalid type.",
+            ),
+            (
+                "Loading of [4] can't be done",
+                "Loading of an expression can't be done",
+            ),
+            ("a[i] is fine", "a[i] is fine"),
+            (
+                "Operation Multiply can't work with [34] (of type mat3) and [36] (of type vec4)",
+                "no operation `*` takes a `mat3` and a `vec4`",
+            ),
+        ] {
+            assert_eq!(plain_words(naga), plain);
+        }
+    }
 }
