@@ -111,10 +111,11 @@ pub struct CheckArgs {
     /// Scene files, or program names (every scene of `scenes/` that names
     /// the program). Default: every scene of `scenes/`.
     pub targets: Vec<PathBuf>,
-    /// Where the images (GPU, reference, heatmap, mask) are written.
+    /// Where the images (GPU, reference, heatmap, mask) and the HTML
+    /// report (`index.html`) are written; with `--probe`, the report.
     #[arg(long, default_value = "target/shadercheck-check")]
     pub out_dir: PathBuf,
-    /// Write no images.
+    /// Write no images and no HTML report.
     #[arg(long)]
     pub no_images: bool,
     #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -711,6 +712,18 @@ fn sweep(a: &CheckArgs) -> i32 {
         Ok(r) => r,
         Err(d) => return fatal(&d),
     };
+    if !a.no_images {
+        let page = a.out_dir.join("index.html");
+        let written = std::fs::create_dir_all(&a.out_dir)
+            .and_then(|()| report::write_atomic(&page, report::sweep_html(&r).as_bytes()));
+        if let Err(e) = written {
+            return fatal(&Diagnostic::error(
+                crate::diag::Code::OutputIo,
+                format!("cannot write: {e}"),
+                Location::file(page.display().to_string()),
+            ));
+        }
+    }
     emit(a.format, &r, report::sweep_text, r.ok())
 }
 

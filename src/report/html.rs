@@ -8,7 +8,7 @@ use std::fmt::Write;
 use crate::check::{CheckReport, CheckResult, Verdict};
 use crate::compare::{PixelTable, TABLE_STRIDE};
 
-fn esc(s: &str) -> String {
+pub(super) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -346,7 +346,7 @@ fn layout_tables(out: &mut String, r: &CheckResult) {
     }
 }
 
-const STYLE: &str = r#"
+pub(super) const STYLE: &str = r#"
 body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #fafafa; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1em; }
 th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right;

@@ -581,10 +581,12 @@ mod acceptance;
 mod check;
 pub mod html;
 mod sweep;
+mod sweep_html;
 
 pub use acceptance::acceptance_text;
 pub use check::check_text;
 pub use sweep::sweep_text;
+pub use sweep_html::sweep_html;
 
 /// What `render` reports, as JSON (fields in alphabetical order, as they
 /// always printed) or as one line of text.

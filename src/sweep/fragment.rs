@@ -68,6 +68,8 @@ pub(super) fn sweep(
                 let written = frame.written as usize;
                 g.tally
                     .add(done + i, &outcome, value, written, inputs, case);
+                g.tally.other_side(done + i, device[i]);
+                tally.other_side(done + i, value);
             }
         }
         done += n;

@@ -29,6 +29,10 @@ pub struct Sample {
     /// two differ, or one side discarded).
     pub ratio: f64,
     pub why: String,
+    /// The other implementation's value of the same component, where it
+    /// drew the case: OpenGL's in a sample of the device, the device's in
+    /// a sample of OpenGL (so a report shows all three values).
+    pub other: Option<f32>,
 }
 
 /// The cases of one stage, by class.
@@ -84,6 +88,7 @@ impl Maker<'_> {
             device,
             ratio,
             why: why.to_string(),
+            other: None,
         }
     }
 }
@@ -99,6 +104,16 @@ fn inputs(vars: &[PortedVar], case: &[Vec<f32>]) -> Vec<Input> {
 }
 
 impl Tally {
+    /// Records, in the samples kept of case `index`, what the other
+    /// implementation drew for it (`None`: nothing).
+    pub fn other_side(&mut self, index: usize, other: Option<[f32; 4]>) {
+        for s in self.mismatches.iter_mut().chain(self.worst.as_mut()) {
+            if s.case == index {
+                s.other = other.map(|o| o[s.component.unwrap_or(0)]);
+            }
+        }
+    }
+
     fn mismatch(&mut self, s: Sample) {
         self.mismatched += 1;
         if self.mismatches.len() < KEPT {

@@ -127,7 +127,26 @@ fn a_layout_fault_fails_without_a_model() {
         s.tally.mismatched, 0,
         "the device agrees with the IR: {s:#?}"
     );
-    assert!(s.gl.as_ref().expect("GL judged").mismatched > 0, "{s:#?}");
+    let gl = s.gl.as_ref().expect("GL judged");
+    assert!(gl.mismatched > 0, "{s:#?}");
+    // The page shows each kept case's three values: the evaluation, the
+    // device's (which agrees) and OpenGL's (which does not).
+    let m = &gl.mismatches[0];
+    let device = m.other.expect("the device drew the case");
+    let page = shadercheck::report::sweep_html(&r);
+    assert!(page.contains("<tr class=\"fail\">"), "{page}");
+    let row = page
+        .split("<tr><td>OpenGL</td>")
+        .nth(1)
+        .and_then(|r| r.split("</tr>").next())
+        .expect("a row of OpenGL's case");
+    for v in [
+        format!("{:.9e}", m.expected),
+        format!("{device:e}"),
+        format!("{:e}", m.device.unwrap()),
+    ] {
+        assert!(row.contains(&v), "{v} in {row}");
+    }
 }
 
 #[test]
@@ -218,6 +237,7 @@ fn the_cli_prints_a_verdict_per_stage_and_the_seed() {
     if common::gpu().is_none() || !common::require_gl() {
         return;
     }
+    let dir = tempfile::tempdir().unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
         .args([
             "check",
@@ -227,7 +247,9 @@ fn the_cli_prints_a_verdict_per_stage_and_the_seed() {
             "32",
             "--seed",
             "5",
+            "--out-dir",
         ])
+        .arg(dir.path())
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
@@ -241,6 +263,11 @@ fn the_cli_prints_a_verdict_per_stage_and_the_seed() {
     assert!(
         text.contains("pass      glsl/variants/3.3-phong-reflect.frag"),
         "{text}"
+    );
+    let page = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(
+        page.contains("glsl/variants/3.3-phong-reflect.frag") && page.contains("seed 5"),
+        "{page}"
     );
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
         .args(["check", "--probe", "no/such/file.frag"])
