@@ -63,10 +63,14 @@ fn value_of<'a>(d: &'a GlDraw, block: Option<&str>, name: &str) -> Option<&'a Ve
             .iter()
             .find_map(|b| d.values.get(&format!("{b}.{name}"))),
         Some(b) => {
-            // A member of a block with an instance name is `Block.member`.
+            // A member of a block with an instance name is `Block.member`;
+            // a struct member's leaves are named in full
+            // (`Block.material.diffuse`).
             let member = name.strip_prefix(&format!("{b}.")).unwrap_or(name);
             let top = member.split(['.', '[']).next().unwrap_or(member);
-            d.values.get(&format!("{b}.{top}"))
+            d.values
+                .get(&format!("{b}.{member}"))
+                .or_else(|| d.values.get(&format!("{b}.{top}")))
         }
     }
 }

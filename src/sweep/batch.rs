@@ -9,6 +9,7 @@ use super::Options;
 use crate::gpu::UniformBuffer;
 use crate::port::PortedVar;
 use crate::reflect::ShaderReflection;
+use crate::types::GlslType;
 
 pub(super) struct Batch {
     pub uniforms: Vec<UniformBuffer>,
@@ -37,7 +38,7 @@ pub(super) fn batch(
     opts: &Options,
     n: usize,
 ) -> Batch {
-    let (mut uniforms, values) = match by_key(rng, reflection) {
+    let (mut uniforms, values) = match by_key(rng, reflection, module) {
         Ok((u, v)) => (u, Ok(v)),
         Err(why) => (ir_uniforms(rng, module), Err(why)),
     };
@@ -81,12 +82,85 @@ fn ir_uniforms(rng: &mut Rng, module: &naga::Module) -> Vec<UniformBuffer> {
 
 type Packed = (Vec<UniformBuffer>, BTreeMap<String, Vec<f64>>);
 
+/// A struct, or an array of them: a member the packer cannot hold, whose
+/// values are written at the IR's layout and given to OpenGL field by field.
+fn structured(t: &GlslType) -> bool {
+    match t {
+        GlslType::Struct { .. } => true,
+        GlslType::Array { element, .. } => structured(element),
+        _ => false,
+    }
+}
+
+/// How many values a `t` holds flat; `None` for what holds no numbers.
+fn flat_len(t: &GlslType) -> Option<usize> {
+    Some(match t {
+        GlslType::Scalar { .. } => 1,
+        GlslType::Vector { size, .. } => *size as usize,
+        GlslType::Matrix { columns, rows, .. } => (*columns * *rows) as usize,
+        GlslType::Array {
+            element,
+            len: Some(n),
+        } => *n as usize * flat_len(element)?,
+        GlslType::Struct { fields, .. } => fields
+            .iter()
+            .map(|(_, t)| flat_len(t))
+            .sum::<Option<usize>>()?,
+        _ => return None,
+    })
+}
+
+/// A struct's flat values under the names OpenGL gives its leaves
+/// (`Block.material.diffuse`, `Block.lights[2].position`; an array of
+/// non-structs whole, as GL sets it from its first element's location).
+fn expand(key: &str, t: &GlslType, flat: &[f64], out: &mut BTreeMap<String, Vec<f64>>) {
+    match t {
+        GlslType::Struct { fields, .. } => {
+            let mut at = 0;
+            for (name, ft) in fields {
+                let n = flat_len(ft).unwrap_or(0);
+                expand(&format!("{key}.{name}"), ft, &flat[at..at + n], out);
+                at += n;
+            }
+        }
+        GlslType::Array { element, .. } if structured(element) => {
+            let n = flat_len(element).unwrap_or(0).max(1);
+            for (i, chunk) in flat.chunks(n).enumerate() {
+                expand(&format!("{key}[{i}]"), element, chunk, out);
+            }
+        }
+        _ => {
+            out.insert(key.to_string(), flat.to_vec());
+        }
+    }
+}
+
+/// The IR type and offset of a block member: the member of the block's
+/// global at the offset the reflection gives it.
+fn ir_member(module: &naga::Module, binding: u32, offset: u32) -> Option<naga::Handle<naga::Type>> {
+    let (_, g) = module.global_variables.iter().find(|(_, g)| {
+        g.space == naga::AddressSpace::Uniform
+            && g.binding.as_ref().is_some_and(|b| b.binding == binding)
+    })?;
+    match &module.types[g.ty].inner {
+        naga::TypeInner::Struct { members, .. } => {
+            members.iter().find(|m| m.offset == offset).map(|m| m.ty)
+        }
+        _ => None,
+    }
+}
+
 /// A value per block member by its key: each block packed as `check` packs
-/// it, and the same values by key for OpenGL.
-fn by_key(rng: &mut Rng, reflection: &ShaderReflection) -> Result<Packed, String> {
+/// it, and the same values by key for OpenGL. A struct member is written
+/// at the IR's layout and named for OpenGL leaf by leaf.
+fn by_key(
+    rng: &mut Rng,
+    reflection: &ShaderReflection,
+    module: &naga::Module,
+) -> Result<Packed, String> {
     let mut sources = BTreeMap::new();
     for b in &reflection.blocks {
-        for m in &b.members {
+        for m in b.members.iter().filter(|m| !structured(&m.ty)) {
             let key = format!("{}.{}", b.id.name, m.name);
             let s = generate::source(rng, &m.ty).ok_or_else(|| {
                 format!(
@@ -106,12 +180,41 @@ fn by_key(rng: &mut Rng, reflection: &ShaderReflection) -> Result<Packed, String
     let mut buffers = Vec::new();
     let mut values = BTreeMap::new();
     for b in &reflection.blocks {
-        let bytes = crate::pack::pack_block(b, &sources, None).map_err(said)?;
+        let plain = crate::reflect::BlockReflection {
+            members: b
+                .members
+                .iter()
+                .filter(|m| !structured(&m.ty))
+                .cloned()
+                .collect(),
+            ..b.clone()
+        };
+        let mut bytes = crate::pack::pack_block(&plain, &sources, None).map_err(said)?;
+        values.extend(crate::pack::member_values(&plain, &sources, None).map_err(said)?);
+        for m in b.members.iter().filter(|m| structured(&m.ty)) {
+            let key = format!("{}.{}", b.id.name, m.name);
+            let ty = m
+                .naga
+                .and_then(|p| ir_member(module, b.id.binding, p.offset).map(|t| (t, p.offset)));
+            let Some((ty, offset)) = ty else {
+                return Err(format!("the uniform `{key}` has no place in naga's IR"));
+            };
+            let flat = generate::ir_member(rng, module, ty, &mut bytes, offset as usize);
+            if flat_len(&m.ty) != Some(flat.len()) {
+                return Err(format!(
+                    "the uniform `{key}` of type `{}` holds {} values in naga's IR, not the {} \
+                     GLSL lists",
+                    m.ty,
+                    flat.len(),
+                    flat_len(&m.ty).unwrap_or(0)
+                ));
+            }
+            expand(&key, &m.ty, &flat, &mut values);
+        }
         buffers.push(UniformBuffer {
             binding: b.id.binding,
             bytes,
         });
-        values.extend(crate::pack::member_values(b, &sources, None).map_err(said)?);
     }
     Ok((buffers, values))
 }

@@ -173,13 +173,38 @@ pub fn ir_uniform(rng: &mut Rng, module: &naga::Module, ty: naga::Handle<naga::T
         Err(_) => 0,
     };
     let mut bytes = vec![0u8; size];
-    fill(rng, module, ty, &mut bytes, 0, false);
+    fill(rng, module, ty, &mut bytes, 0, false, &mut Vec::new());
     bytes
+}
+
+/// Writes generated values of IR type `ty` at `at` in `bytes`, at the IR's
+/// layout, and returns them flat in the order GLSL lists them (a struct
+/// field by field, an array element by element, a matrix column by
+/// column): what OpenGL is given for the same uniform.
+pub fn ir_member(
+    rng: &mut Rng,
+    module: &naga::Module,
+    ty: naga::Handle<naga::Type>,
+    bytes: &mut [u8],
+    at: usize,
+) -> Vec<f64> {
+    let mut flat = Vec::new();
+    fill(rng, module, ty, bytes, at, false, &mut flat);
+    flat
 }
 
 fn put(bytes: &mut [u8], at: usize, w: [u8; 4]) {
     if let Some(b) = bytes.get_mut(at..at + 4) {
         b.copy_from_slice(&w);
+    }
+}
+
+/// The value of a scalar's bytes, as GL is given it.
+fn decoded(s: naga::Scalar, w: [u8; 4]) -> f64 {
+    match s.kind {
+        naga::ScalarKind::Float => f64::from(f32::from_le_bytes(w)),
+        naga::ScalarKind::Sint => f64::from(i32::from_le_bytes(w)),
+        _ => f64::from(u32::from_le_bytes(w)),
     }
 }
 
@@ -194,6 +219,7 @@ fn ir_scalar(rng: &mut Rng, s: naga::Scalar, component: bool) -> [u8; 4] {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn fill(
     rng: &mut Rng,
     module: &naga::Module,
@@ -201,28 +227,30 @@ fn fill(
     bytes: &mut [u8],
     at: usize,
     component: bool,
+    flat: &mut Vec<f64>,
 ) {
     use naga::TypeInner as T;
+    let mut scalar = |rng: &mut Rng, s: naga::Scalar, at: usize, component: bool| {
+        let w = ir_scalar(rng, s, component);
+        put(bytes, at, w);
+        flat.push(decoded(s, w));
+    };
     match &module.types[ty].inner {
-        T::Scalar(s) => put(bytes, at, ir_scalar(rng, *s, component)),
-        T::Vector { size, scalar } => {
+        T::Scalar(s) => scalar(rng, *s, at, component),
+        T::Vector { size, scalar: s } => {
             for i in 0..*size as usize {
-                put(bytes, at + 4 * i, ir_scalar(rng, *scalar, true));
+                scalar(rng, *s, at + 4 * i, true);
             }
         }
         T::Matrix {
             columns,
             rows,
-            scalar,
+            scalar: s,
         } => {
             let stride = if *rows as usize == 2 { 8 } else { 16 };
             for c in 0..*columns as usize {
                 for r in 0..*rows as usize {
-                    put(
-                        bytes,
-                        at + c * stride + 4 * r,
-                        ir_scalar(rng, *scalar, true),
-                    );
+                    scalar(rng, *s, at + c * stride + 4 * r, true);
                 }
             }
         }
@@ -239,12 +267,21 @@ fn fill(
                     bytes,
                     at + i * *stride as usize,
                     component,
+                    flat,
                 );
             }
         }
         T::Struct { members, .. } => {
             for m in members {
-                fill(rng, module, m.ty, bytes, at + m.offset as usize, false);
+                fill(
+                    rng,
+                    module,
+                    m.ty,
+                    bytes,
+                    at + m.offset as usize,
+                    false,
+                    flat,
+                );
             }
         }
         _ => {}

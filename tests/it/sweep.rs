@@ -319,3 +319,32 @@ fn a_sign_error_in_a_normal_mapping_port_fails_without_a_model() {
     assert_eq!(s.tally.mismatched, 0, "{s:#?}");
     assert!(s.gl.as_ref().expect("GL judged").mismatched > 0, "{s:#?}");
 }
+
+/// Struct uniforms (loose, an array of them, one in a named block), in a
+/// shader written for this project, are given to OpenGL field by field:
+/// OpenGL judges every case and agrees; the struct's bytes moved on the
+/// device's side (the device and the evaluation read them alike) fail
+/// through OpenGL, which reads the fields by name.
+#[test]
+fn struct_uniforms_are_judged_by_opengl_field_by_field() {
+    let file = "tests/fixtures/sweep/struct-lights.frag";
+    let Some(r) = sweep(&[file], &options(1000)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+    let gl = s.gl.as_ref().expect("OpenGL judged the stage");
+    assert_eq!(gl.passed, 1000, "{s:#?}");
+    // Each is its block's last member: moved back a vec4.
+    for member in ["FragmentUniforms.material", "Scene.sun"] {
+        let opts = Options {
+            misplace: Some((member.into(), -16)),
+            ..options(256)
+        };
+        let r = sweep(&[file], &opts).unwrap();
+        let s = only(&r);
+        assert_eq!(s.verdict, Verdict::Fail, "{member}: {s:#?}");
+        assert_eq!(s.tally.mismatched, 0, "{member}: the device agrees: {s:#?}");
+        assert!(s.gl.as_ref().unwrap().mismatched > 0, "{member}: {s:#?}");
+    }
+}
