@@ -167,6 +167,7 @@ fn points(
     point_viewports: Vec<(u32, u32, u32)>,
 ) -> Draw {
     let textures = white_textures([&vertex, &fragment]);
+    let channels = target_channels(&fragment);
     Draw {
         vertex,
         fragment,
@@ -186,6 +187,41 @@ fn points(
             crate::translate::ENTRY_POINT.to_string(),
         ],
         pipeline: None,
+        channels,
+    }
+}
+
+/// The components of a fragment stage's output at location 0: 1 for a
+/// scalar, 2 for a `vec2`, else 4 (the target it is drawn into).
+fn target_channels(fragment: &naga::Module) -> u32 {
+    let Some(result) = fragment
+        .entry_points
+        .iter()
+        .find(|e| e.stage == naga::ShaderStage::Fragment)
+        .and_then(|e| e.function.result.as_ref())
+    else {
+        return 4;
+    };
+    let at_zero = |b: &Option<naga::Binding>| {
+        matches!(b, Some(naga::Binding::Location { location: 0, .. }))
+    };
+    let ty = match &fragment.types[result.ty].inner {
+        naga::TypeInner::Struct { members, .. } => {
+            match members.iter().find(|m| at_zero(&m.binding)) {
+                Some(m) => m.ty,
+                None => return 4,
+            }
+        }
+        _ if at_zero(&result.binding) => result.ty,
+        _ => return 4,
+    };
+    match fragment.types[ty].inner {
+        naga::TypeInner::Scalar(_) => 1,
+        naga::TypeInner::Vector {
+            size: naga::VectorSize::Bi,
+            ..
+        } => 2,
+        _ => 4,
     }
 }
 

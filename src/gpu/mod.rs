@@ -130,6 +130,21 @@ pub struct Draw {
     /// Names the shader pair (e.g. the program) so that its pipeline is
     /// built once per device and reused; `None`: built for this draw only.
     pub pipeline: Option<String>,
+    /// Components of the colour target: 4 (`Rgba32Float`), or 2 or 1 for a
+    /// fragment stage whose output at location 0 is a `vec2` or a `float`
+    /// (WebGPU refuses a target with more components than the output). The
+    /// image is read back as RGBA whatever it is, the channels the target
+    /// lacks at the clear value.
+    pub channels: u32,
+}
+
+/// The colour target's format for `channels` components.
+fn color_format(channels: u32) -> wgpu::TextureFormat {
+    match channels {
+        1 => wgpu::TextureFormat::R32Float,
+        2 => wgpu::TextureFormat::Rg32Float,
+        _ => COLOR_FORMAT,
+    }
 }
 
 /// What a cached pipeline is built from, besides its shaders (named by
@@ -144,6 +159,7 @@ pub struct PipelineKey {
     pub textures: Vec<(u32, u32)>,
     pub topology: wgpu::PrimitiveTopology,
     pub depth_test: bool,
+    pub channels: u32,
 }
 
 impl Draw {
@@ -176,6 +192,7 @@ impl Draw {
             textures: self.texture_bindings(),
             topology: self.topology,
             depth_test: self.depth_test,
+            channels: self.channels,
         })
     }
 }
@@ -497,7 +514,7 @@ impl Gpu {
                     entry_point: Some(&d.entry_points[1]),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
+                        format: color_format(d.channels),
                         blend: None,
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
@@ -652,7 +669,7 @@ impl Gpu {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
+            format: color_format(d.channels),
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -727,7 +744,8 @@ impl Gpu {
                 }
             }
         }
-        let row = (d.width * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let texel = 4 * d.channels.clamp(1, 4);
+        let row = (d.width * texel).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
         let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: u64::from(row) * u64::from(d.height),
@@ -787,8 +805,14 @@ impl Gpu {
         let mut pixels = Vec::with_capacity((d.width * d.height) as usize);
         for y in 0..d.height {
             let start = (y * row) as usize;
-            let line: &[f32] = bytemuck::cast_slice(&view[start..start + (d.width * 16) as usize]);
-            pixels.extend(line.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]));
+            let line: &[f32] =
+                bytemuck::cast_slice(&view[start..start + (d.width * texel) as usize]);
+            let clear = d.clear.map(|c| c as f32);
+            pixels.extend(line.chunks_exact((texel / 4) as usize).map(|c| {
+                let mut p = clear;
+                p[..c.len()].copy_from_slice(c);
+                p
+            }));
         }
         drop(view);
         readback.unmap();

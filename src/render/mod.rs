@@ -357,6 +357,7 @@ pub fn prepare_as(
         depth_test: true,
         entry_points: [ENTRY_POINT.to_string(), ENTRY_POINT.to_string()],
         pipeline: Some(pipeline_name(&program)),
+        channels: 4,
     };
     Ok(PreparedScene {
         scene,

@@ -348,3 +348,23 @@ fn struct_uniforms_are_judged_by_opengl_field_by_field() {
         assert!(s.gl.as_ref().unwrap().mismatched > 0, "{member}: {s:#?}");
     }
 }
+
+/// A fragment stage whose output is a `float` or a `vec2` is drawn into a
+/// target of as many components (WebGPU refuses a wider one) and judged
+/// on both sides.
+#[test]
+fn one_and_two_component_outputs_are_judged() {
+    let files = [
+        "tests/fixtures/sweep/luminance.frag",
+        "tests/fixtures/sweep/flow.frag",
+    ];
+    let Some(r) = sweep(&files, &options(256)) else {
+        return;
+    };
+    assert_eq!(r.shaders.len(), 2, "{r:#?}");
+    for s in &r.shaders {
+        assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+        assert_eq!(s.tally.passed, 256, "{s:#?}");
+        assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
+    }
+}
