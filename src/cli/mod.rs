@@ -512,21 +512,19 @@ fn render(a: &RenderArgs) -> i32 {
             crate::render::pfm_alpha_bytes(&img),
         ));
     }
-    let mut written = Vec::new();
-    for (path, bytes) in &outputs {
-        if let Err(e) = report::write_atomic(path, bytes) {
-            // All outputs or none.
-            for w in &written {
-                let _ = std::fs::remove_file(w);
-            }
-            return fatal(&Diagnostic::error(
-                crate::diag::Code::OutputIo,
-                format!("cannot write: {e}"),
-                Location::file(path.display().to_string()),
-            ));
-        }
-        written.push(path.display().to_string());
+    // All outputs or none: every one is staged before any replaces what
+    // was there, so a failure keeps the user's files as they were.
+    if let Err((path, e)) = report::write_all(&outputs) {
+        return fatal(&Diagnostic::error(
+            crate::diag::Code::OutputIo,
+            format!("cannot write: {e}"),
+            Location::file(path.display().to_string()),
+        ));
     }
+    let written: Vec<String> = outputs
+        .iter()
+        .map(|(p, _)| p.display().to_string())
+        .collect();
     let summary = report::RenderSummary {
         adapter: gpu.adapter.clone(),
         height: img.height,

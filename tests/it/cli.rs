@@ -168,6 +168,24 @@ fn bad_input_exits_2_naming_the_file() {
 fn render_writes_all_its_outputs_or_none() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("ok.png");
+    let fresh = dir.path().join("fresh.png");
+    // A file of the user's where the image would go: a failed command
+    // leaves it as it was.
+    std::fs::write(&png, b"the user's").unwrap();
+    let o = shadercheck(&[
+        "render",
+        "--scene",
+        "scenes/sphere-phong-directional.toml",
+        "--out",
+        fresh.to_str().unwrap(),
+        "--raw",
+        "/dev/null/out.pfm",
+    ]);
+    if std::env::var("CI").as_deref() != Ok("true") && stderr(&o).contains("no Vulkan adapter") {
+        return;
+    }
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!fresh.exists(), "fresh.png was left behind");
     let o = shadercheck(&[
         "render",
         "--scene",
@@ -182,7 +200,7 @@ fn render_writes_all_its_outputs_or_none() {
         return;
     }
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(!png.exists(), "ok.png was left behind");
+    assert_eq!(std::fs::read(&png).unwrap(), b"the user's");
 }
 
 #[test]
