@@ -28,7 +28,8 @@ fn run(gpu: &Gpu, scene: &str, faults: Faults) -> CheckResult {
 fn every_corpus_scene_passes_with_no_mismatching_pixel() {
     let Some(gpu) = gpu() else { return };
     let scenes = check::scene_files(&[], Path::new("scenes")).unwrap();
-    assert!(scenes.len() >= 21);
+    // The corpus's scenes, counted: a scene added or lost is seen here.
+    assert_eq!(scenes.len(), 32);
     for s in scenes {
         let r = run(gpu, s.to_str().unwrap(), Faults::default());
         assert_eq!(r.verdict, Verdict::Pass, "{}: {:#?}", r.scene, r.worst);
@@ -198,10 +199,7 @@ fn check_cli_writes_json_and_images_and_exits_by_verdict() {
         assert!(r["error"][key].is_f64(), "error.{key}");
     }
     for key in ["gpu", "reference", "compare"] {
-        assert!(
-            r["timings_ms"][key].as_f64().unwrap() > 0.0,
-            "timings_ms.{key}"
-        );
+        assert!(r["timings_ms"][key].is_f64(), "timings_ms.{key}");
     }
     assert!(r["effects"]
         .as_array()

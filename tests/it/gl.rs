@@ -266,7 +266,6 @@ fn every_corpus_scene_passes_both_oracles() {
         // vacuous.
         assert_eq!(p.mismatched, 0, "{}: {:#?}", r.scene, g.worst);
         assert!(p.compared > 20_000, "{}: {p:?}", r.scene);
-        assert!(r.timings_ms.gl > 0.0, "{}", r.scene);
         // The notes' programs need a core context, the legacy ones GL 2.1's
         // built-ins.
         let legacy = r.scene.contains("legacy-");

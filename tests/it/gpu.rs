@@ -29,7 +29,7 @@ fn scenes(prefix: &str) -> Vec<std::path::PathBuf> {
 fn every_scene_renders_without_validation_errors() {
     let Some(gpu) = gpu() else { return };
     let all = scenes("");
-    assert!(all.len() >= 21);
+    assert_eq!(all.len(), 32, "the corpus's scenes, counted");
     for path in all {
         let p = render::prepare(&path).unwrap_or_else(|d| panic!("{}: {d:#?}", path.display()));
         let img = render::render(gpu, &p).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

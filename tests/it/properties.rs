@@ -144,8 +144,18 @@ fn first(r: &PointRef) -> &[Bounded] {
     &r.alts[0]
 }
 
+/// 2,000 cases; under `CI=true` a fixed seed (`PROPTEST_RNG_SEED`
+/// overrides it), so a CI failure repeats; elsewhere proptest's own.
+fn run_config() -> ProptestConfig {
+    let mut c = ProptestConfig::with_cases(2000);
+    if std::env::var("CI").as_deref() == Ok("true") && std::env::var("PROPTEST_RNG_SEED").is_err() {
+        c.rng_seed = proptest::test_runner::RngSeed::Fixed(0x5eed_5eed);
+    }
+    c
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(run_config())]
 
     #[test]
     fn lighting_a_point_in_the_domain_is_finite(c in config()) {

@@ -193,8 +193,10 @@ fn render_cli_writes_png_and_pfm() {
         "s.pfm",
     );
     let (png, pfm) = (dir.path().join("s.png"), dir.path().join("s.pfm"));
+    let adapter = &common::gpu().unwrap().adapter.name;
     assert!(
-        String::from_utf8_lossy(&o.stdout).contains("llvmpipe") || std::env::var("CI").is_err()
+        String::from_utf8_lossy(&o.stdout).contains(adapter.as_str()),
+        "render names the adapter it drew on ({adapter})"
     );
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");

@@ -45,7 +45,11 @@ fn the_ideal_sphere_agrees_with_fine_per_pixel_shading() {
     assert!(fine.compared > 10_000, "{fine:?}");
     assert!(coarse.p99 > 0.1 && coarse.peak_error < -0.1, "{coarse:?}");
     assert!(r.points.iter().all(|p| p.gpu_ms.is_some()));
-    assert!(r.points.iter().any(|p| p.pareto));
+    // The fine point's p99 error is below the coarse one's (asserted
+    // above), so no point beats it in both time and error: it must be on
+    // the front, whatever the timings.
+    assert_eq!(r.points[0].spec.group, r.points[1].spec.group);
+    assert!(r.points[0].pareto, "{:?}", r.points[0]);
 }
 
 #[test]
