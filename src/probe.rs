@@ -202,9 +202,8 @@ fn target_channels(fragment: &naga::Module) -> u32 {
     else {
         return 4;
     };
-    let at_zero = |b: &Option<naga::Binding>| {
-        matches!(b, Some(naga::Binding::Location { location: 0, .. }))
-    };
+    let at_zero =
+        |b: &Option<naga::Binding>| matches!(b, Some(naga::Binding::Location { location: 0, .. }));
     let ty = match &fragment.types[result.ty].inner {
         naga::TypeInner::Struct { members, .. } => {
             match members.iter().find(|m| at_zero(&m.binding)) {

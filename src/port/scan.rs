@@ -1621,16 +1621,30 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
         }
         // (A lone `mat2`/`matCx2` is ported as `vec4[C]` columns; see `rewrite`.)
         GlslType::Matrix { rows: 2, .. } if !arrayed => {}
-        GlslType::Matrix { rows: 2, .. } => out.extend(unsupported(
-            range,
-            format!(
-                "member `{}` of type `{}`: std140 pads each 2-row column to 16 bytes, \
-                    which naga rejects and WGSL's `mat{{C}}x2` (8-byte columns) cannot express",
-                m.name, m.ty
-            ),
-            "store it as `vec4` columns (e.g. `vec4 m[2]`) and rebuild the matrix in the \
-                    shader",
-        )),
+        GlslType::Matrix {
+            rows: 2, columns, ..
+        } => {
+            // Every column of every element: `mat2 m[2]` is four columns.
+            let len = match &m.ty {
+                GlslType::Array { len: Some(n), .. } => *n,
+                _ => 1,
+            };
+            let hint = format!(
+                "store it as `vec4` columns (`vec4 {}[{}]`) and rebuild the matrix in the shader",
+                m.name,
+                columns * len
+            );
+            out.extend(unsupported(
+                range,
+                format!(
+                    "member `{}` of type `{}`: std140 pads each 2-row column to 16 bytes, \
+                        which naga rejects and WGSL's `mat{{C}}x2` (8-byte columns) cannot \
+                        express",
+                    m.name, m.ty
+                ),
+                &hint,
+            ))
+        }
         // (`float[N]`, `int[N]`, `uint[N]`, `vec2[N]`... are ported as
         // `vec4[N]`, the same std140 bytes; see `rewrite`.)
         t if arrayed && padded_element(t).is_some() => {}

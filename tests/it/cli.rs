@@ -352,3 +352,38 @@ fn check_and_layout_take_targets_that_are_not_utf8() {
         .unwrap();
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
 }
+
+/// Every command that needs a GPU exits 3 with what to install where
+/// Vulkan has no driver (the loader pointed at none).
+#[test]
+fn every_gpu_command_exits_3_without_a_vulkan_driver() {
+    for args in [
+        &[
+            "check",
+            "scenes/sphere-phong-directional.toml",
+            "--no-images",
+        ][..],
+        &["check", "--probe", "glsl/3.3-phong.frag", "--no-images"],
+        &[
+            "probe",
+            "--cases",
+            "tests/fixtures/probes/phong-fragment.toml",
+        ],
+        &["stability"],
+        &["tradeoff", "--runs", "1"],
+        &["render", "--scene", "scenes/sphere-phong-directional.toml"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(args)
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("mesa-vulkan-drivers"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+}
