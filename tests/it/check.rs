@@ -14,14 +14,41 @@ use shadercheck::port::PortOptions;
 use shadercheck::render::Faults;
 
 fn run(gpu: &Gpu, scene: &str, faults: Faults) -> CheckResult {
+    run_as(gpu, scene, faults, false)
+}
+
+fn run_as(gpu: &Gpu, scene: &str, faults: Faults, images: bool) -> CheckResult {
     let o = Options {
         worst: 20,
-        images: false,
+        images,
         faults,
         program: None,
         oracle: shadercheck::check::Oracle::Reference,
     };
     check::check_scene(gpu, Path::new(scene), &o).unwrap_or_else(|d| panic!("{scene}: {d:#?}"))
+}
+
+/// A covered pixel: its class, GPU RGBA, reference RGBA and bound RGBA.
+type Pixel = (u8, [f64; 4], [f64; 4], [f64; 4]);
+
+/// Every covered pixel of a result, from its per-pixel table.
+fn every_pixel(r: &CheckResult) -> Vec<Pixel> {
+    let t = r
+        .artifacts
+        .as_ref()
+        .and_then(|a| a.comparison.as_ref())
+        .and_then(|c| c.table.as_ref())
+        .expect("a per-pixel table");
+    let s = shadercheck::compare::TABLE_STRIDE;
+    let four = |v: &[f32]| [0, 1, 2, 3].map(|c| f64::from(v[c]));
+    t.class
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let v = &t.values[k * s..(k + 1) * s];
+            (*c, four(&v[0..4]), four(&v[4..8]), four(&v[8..12]))
+        })
+        .collect()
 }
 
 #[test]
@@ -86,17 +113,48 @@ fn a_member_packed_at_a_wrong_offset_fails_at_every_lit_pixel() {
         ..Faults::default()
     };
     let good = run(gpu, scene, Faults::default());
-    let r = run(gpu, scene, faults);
+    assert_eq!(
+        good.verdict,
+        Verdict::Pass,
+        "the control: {:#?}",
+        good.worst
+    );
+    let r = run_as(gpu, scene, faults, true);
     assert_eq!(r.verdict, Verdict::Fail);
-    // The diffuse colour's channels are shifted by one: every lit pixel
-    // (n.l > 0, about half the sphere) is wrong, the dark side (colour 0)
-    // is not.
-    let lit = good.pixels.compared as f64 * 0.4;
-    assert!(r.pixels.mismatched as f64 > lit, "{:?}", r.pixels);
-    assert!(r
-        .worst
-        .iter()
-        .all(|w| w.terms.is_some_and(|t| t.n_dot_l > 0.0)));
+    // The shader computes I Kd with Kd = (0.6, 0.8, 0.6, 1): moved 4 bytes,
+    // it reads (0, 0.6, 0.8, 0.6), so the device draws I (0, 0.6, 0.8, 0.6)
+    // where the reference has I Kd (I is the reference's alpha, the same
+    // interpolated intensity). Over every pixel: where that colour is more
+    // than twice its bound away the pixel must not pass, and where it is
+    // within half its bound (the dark side, I = 0) it must not mismatch.
+    let (pass, mismatch) = (
+        shadercheck::compare::class_code(shadercheck::compare::Class::Pass),
+        shadercheck::compare::class_code(shadercheck::compare::Class::Mismatch),
+    );
+    let (mut must_fail, mut must_hold) = (0, 0);
+    for (class, _, reference, bound) in every_pixel(&r) {
+        if class != pass && class != mismatch {
+            continue;
+        }
+        let i = reference[3];
+        let drawn = [0.0, 0.6 * i, 0.8 * i, 0.6 * i];
+        let ratio = (0..4)
+            .map(|c| (drawn[c] - reference[c]).abs() / bound[c])
+            .fold(0.0, f64::max);
+        if ratio > 2.0 {
+            must_fail += 1;
+            assert_eq!(class, mismatch, "{reference:?} +- {bound:?}: {ratio}");
+        } else if ratio < 0.5 {
+            must_hold += 1;
+            assert_eq!(class, pass, "{reference:?} +- {bound:?}: {ratio}");
+        }
+    }
+    // Both sides of the terminator are there (the light is at (1, 1, 1):
+    // the dark side is a crescent of the visible disc).
+    assert!(
+        must_fail > 10_000 && must_hold > 1_000,
+        "{must_fail} {must_hold}"
+    );
 }
 
 #[test]
