@@ -12,6 +12,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod acceptance;
+pub mod calibrate;
 pub mod cases;
 pub mod check;
 pub mod cli;

@@ -57,6 +57,10 @@ pub enum Command {
     /// Probe every program's hard cases (precision notes) on the GPU and
     /// classify each as stable, unstable or undefined by the specification.
     Stability(StabilityArgs),
+    /// Measure the device's pow, acos, exp2, log2, inversesqrt, normalize
+    /// and length over their hard ranges against the error profile the
+    /// bounds assume for it.
+    Profile(ProfileArgs),
     /// Measure what accuracy costs in time: a sweep of shading frequency,
     /// tessellation, image size and reference kinds against the ideal image.
     Tradeoff(TradeoffArgs),
@@ -84,6 +88,15 @@ pub struct TradeoffArgs {
     /// size`, `teapot`, `reference`, `spot cutoff`).
     #[arg(long)]
     pub group: Vec<String>,
+    /// Adapter to use, by case-insensitive substring of its name.
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ProfileArgs {
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
     /// Adapter to use, by case-insensitive substring of its name.
     #[arg(long)]
     pub adapter: Option<String>,
@@ -339,6 +352,7 @@ pub fn main() -> i32 {
         Command::Probe(a) => probe(&a),
         Command::Check(a) => check(&a),
         Command::Stability(a) => stability(&a),
+        Command::Profile(a) => profile(&a),
         Command::Tradeoff(a) => tradeoff(&a),
     }
 }
@@ -812,6 +826,17 @@ fn stability(a: &StabilityArgs) -> i32 {
         Err(diags) => return report_failure(&diags),
     };
     emit(a.format, &r, report::stability_text, r.ok())
+}
+
+fn profile(a: &ProfileArgs) -> i32 {
+    let gpu = match open_gpu(a.adapter.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    match crate::calibrate::measure(&gpu, None) {
+        Ok(r) => emit(a.format, &r, report::profile_text, r.ok()),
+        Err(diags) => report_failure(&diags),
+    }
 }
 
 fn tradeoff(a: &TradeoffArgs) -> i32 {

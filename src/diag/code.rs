@@ -136,6 +136,7 @@ codes! {
     SceneTexture = "scene::texture", Input;
     StabilityRole = "stability::role", Shader;
     GpuProbe = "gpu::probe", Gpu;
+    ProfileInternal = "profile::internal", Internal;
 }
 
 impl std::fmt::Display for Code {

@@ -661,6 +661,47 @@ pub fn probe_text(r: &crate::cases::ProbeReport) -> String {
 }
 
 /// The stability table: one row per (program, stage, case).
+/// One line per function: how many values, the largest error against
+/// its bound, and where; then the largest absolute and relative errors.
+pub fn profile_text(r: &crate::calibrate::Calibration) -> String {
+    use std::fmt::Write;
+    let over = r.functions.iter().filter(|f| f.worst_ratio > 1.0).count();
+    let head = format!(
+        "function errors on {} ({}) against the {} profile: {}",
+        r.adapter.name,
+        r.adapter.driver,
+        r.profile.name,
+        if over == 0 {
+            "every value within its bound".to_string()
+        } else {
+            format!("{over} function(s) past their bound: the profile is wrong for this device")
+        }
+    );
+    let mut out = wrap(&head, 100).join("\n") + "\n";
+    let _ = writeln!(
+        out,
+        "{:<12} {:>6} {:>10} {:>10} {:>10}  worst at",
+        "function", "values", "err/bound", "max abs", "max rel"
+    );
+    for f in &r.functions {
+        let input: Vec<String> = f.worst_input.iter().map(|x| format!("{x:e}")).collect();
+        let _ = writeln!(
+            out,
+            "{:<12} {:>6} {:>10.3} {:>10.2e} {:>10.2e}  ({}): device {:e}, f64 {:e}, bound {:.2e}",
+            f.function,
+            f.values,
+            f.worst_ratio,
+            f.max_abs,
+            f.max_rel,
+            input.join(", "),
+            f.device,
+            f.exact,
+            f.bound
+        );
+    }
+    out
+}
+
 pub fn stability_text(r: &crate::stability::StabilityReport) -> String {
     use std::fmt::Write;
     let head = format!(

@@ -715,118 +715,70 @@ fn isnan_and_isinf_classify_every_kind_of_float_on_the_gpu() {
 /// near 1 and of tiny and huge values, vectors from 1e-10 to 1e10 long):
 /// each value the device gives lies within the bound the evaluation
 /// derives from the device's `Profile`, and each function is judged on
-/// every point. The largest error over its bound per function is printed:
-/// the measurement a new device's profile starts from.
+/// every point. This is `shadercheck profile`'s measurement, printed as it
+/// prints it: where a new device's profile starts from.
 #[test]
 fn the_device_s_function_errors_stay_within_its_profile() {
-    use shadercheck::interp::{self, FragmentCase, Outcome};
     let Some(gpu) = gpu() else { return };
-    let profile = interp::Profile::for_adapter(&gpu.adapter.name);
-    let shaders = [
-        (
-            "funcs-a.frag",
-            "#version 330 core\nin vec4 a;\nout vec4 r;\nvoid main() { r = vec4(pow(a.x, a.y), acos(a.z), exp2(a.w), 0.0); }\n",
-            ["pow", "acos", "exp2", ""],
-        ),
-        (
-            "funcs-b.frag",
-            "#version 330 core\nin vec4 a;\nout vec4 r;\nvoid main() { r = vec4(log2(a.x), inversesqrt(a.y), 0.0, 0.0); }\n",
-            ["log2", "inversesqrt", "", ""],
-        ),
-        (
-            "funcs-c.frag",
-            "#version 330 core\nin vec3 v;\nout vec4 r;\nvoid main() { r = vec4(normalize(v).xy, length(v), normalize(v).z); }\n",
-            ["normalize", "normalize", "length", "normalize"],
-        ),
-    ];
-    let bases = [
-        1e-3f32, 0.01, 0.1, 0.5, 0.9, 0.999, 1.0, 1.001, 2.0, 10.0, 100.0,
-    ];
-    let exponents = [0.5f32, 1.0, 2.0, 8.0, 20.0, 64.0];
-    let cosines = [-1.0f32, -0.9999, -0.999, -0.5, 0.0, 0.3, 0.999, 0.9999, 1.0];
-    let powers = [-100.0f32, -30.0, -1.5, -0.25, 0.0, 0.7, 3.0, 30.0, 100.0];
-    let logs = [1e-30f32, 1e-10, 0.5, 0.999, 1.0, 1.0001, 2.0, 1e10, 1e30];
-    let roots = [1e-30f32, 1e-6, 0.25, 1.0, 2.0, 1e6, 1e30];
-    let mut ab: Vec<Case> = Vec::new();
-    for (i, x) in bases.iter().enumerate() {
-        for (j, y) in exponents.iter().enumerate() {
-            let k = i * exponents.len() + j;
-            // Within f32's range: 100^20 would overflow, and is no case.
-            if (f64::from(*x).log2() * f64::from(*y)).abs() > 120.0 {
-                continue;
-            }
-            let (z, w) = (cosines[k % cosines.len()], powers[k % powers.len()]);
-            let (l, q) = (logs[k % logs.len()], roots[k % roots.len()]);
-            ab.push(vec![vec![*x, *y, z, w], vec![l, q, 0.0, 0.0]]);
-        }
+    let r = shadercheck::calibrate::measure(gpu, None).unwrap();
+    eprint!("{}", shadercheck::report::profile_text(&r));
+    let names: Vec<&str> = r.functions.iter().map(|f| f.function).collect();
+    assert_eq!(
+        names,
+        [
+            "pow",
+            "acos",
+            "exp2",
+            "log2",
+            "inversesqrt",
+            "normalize",
+            "length"
+        ]
+    );
+    for f in &r.functions {
+        assert!(
+            f.values >= 50,
+            "{} judged on {} values",
+            f.function,
+            f.values
+        );
+        assert!(
+            f.worst_ratio <= 1.0,
+            "{} of {:?}: device {:e}, f64 {:e}, error over the bound {:e}",
+            f.function,
+            f.worst_input,
+            f.device,
+            f.exact,
+            f.bound
+        );
     }
-    let mut rng = Rng(0xdecade);
-    let vectors: Vec<Case> = (0..64)
-        .map(|i| {
-            let scale = 10f64.powi(i % 21 - 10);
-            vec![f32s(rng.unit() * scale)]
-        })
+    assert!(r.ok());
+}
+
+/// The measurement can fail: against a profile that claims lavapipe's
+/// `pow` and `acos` are exact, both are past their bound, and the others,
+/// whose bounds the profile does not set, are not.
+#[test]
+fn a_profile_tighter_than_the_device_is_found_wrong() {
+    let Some(gpu) = gpu() else { return };
+    let exact = shadercheck::interp::Profile {
+        name: "exact",
+        pow_rel_base: 0.0,
+        pow_rel_per_exponent: 0.0,
+        acos_abs: 0.0,
+    };
+    let r = shadercheck::calibrate::measure(gpu, Some(exact)).unwrap();
+    assert!(!r.ok());
+    let over: Vec<&str> = r
+        .functions
+        .iter()
+        .filter(|f| f.worst_ratio > 1.0)
+        .map(|f| f.function)
         .collect();
-    let mut worst: std::collections::BTreeMap<&str, (f64, usize)> = Default::default();
-    for (name, text, labels) in shaders {
-        let src = shadercheck::source::SourceFile::new(name, text);
-        let stage = shadercheck::Stage::Fragment;
-        let p = shadercheck::port::port_standalone(&src, stage, Default::default()).unwrap();
-        let t = shadercheck::translate::translate(&p).unwrap();
-        let cases: Vec<Case> = match name {
-            "funcs-a.frag" => ab.iter().map(|c| vec![c[0].clone()]).collect(),
-            "funcs-b.frag" => ab.iter().map(|c| vec![c[1].clone()]).collect(),
-            _ => vectors.clone(),
-        };
-        let device = probe::probe_fragments(gpu, &t.module, &p.inputs, &[], &cases, None).unwrap();
-        let eval =
-            interp::Stage::new(&t.module, naga::ShaderStage::Fragment, &[], profile).unwrap();
-        for (i, case) in cases.iter().enumerate() {
-            let located: Vec<(u32, Vec<f32>)> = p
-                .inputs
-                .iter()
-                .zip(case)
-                .map(|(v, x)| (v.location, x.clone()))
-                .collect();
-            let (x, y) = probe::fragment_pixel(i, cases.len());
-            let out = eval.fragment(&FragmentCase {
-                inputs: &located,
-                frag_coord: [x as f32 + 0.5, y as f32 + 0.5, 0.5, 1.0],
-            });
-            let Outcome::Values { outputs, .. } = &out else {
-                panic!("{name} case {i} {case:?}: {out:?}");
-            };
-            let d = device[i].expect("every case drawn");
-            for (c, label) in labels.iter().enumerate().filter(|(_, l)| !l.is_empty()) {
-                let b = outputs[0].value[c];
-                let err = (f64::from(d[c]) - b.v).abs();
-                assert!(
-                    err <= b.e,
-                    "{label} of {case:?}: device {} f64 {} error {err:e} over the bound {:e}",
-                    d[c],
-                    b.v,
-                    b.e
-                );
-                let ratio = if b.e > 0.0 { err / b.e } else { 0.0 };
-                let w = worst.entry(label).or_insert((0.0, 0));
-                w.0 = w.0.max(ratio);
-                w.1 += 1;
-            }
-        }
-    }
-    for (label, (ratio, n)) in &worst {
-        eprintln!("{label}: {n} values, the largest error {ratio:.3} of its bound");
-    }
-    for f in [
-        "pow",
-        "acos",
-        "exp2",
-        "log2",
-        "inversesqrt",
-        "normalize",
-        "length",
-    ] {
-        let n = worst.get(f).map_or(0, |w| w.1);
-        assert!(n >= 50, "{f} judged on {n} values");
-    }
+    assert_eq!(
+        over,
+        ["pow", "acos"],
+        "{}",
+        shadercheck::report::profile_text(&r)
+    );
 }
