@@ -507,6 +507,10 @@ mod tests {
             .collect()
     }
 
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
     /// A lane result is the scalar one bit for bit.
     fn agrees(op: &str, lane: Bounded, scalar: Bounded) {
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
@@ -520,54 +524,69 @@ mod tests {
         );
     }
 
-    /// Every operation of lane type `L` against `Bounded`'s, on every
-    /// pair of samples.
+    /// Every operation of lane type `L` against `Bounded`'s, on every pair
+    /// of samples, in every lane: each lane holds a different sample (the
+    /// sequence strided), so a lane that reads its neighbour's operand, or
+    /// a mask bit of the wrong lane, shows.
     fn every_operation_agrees<L: Wide<F: std::fmt::Debug, Mask: std::fmt::Debug>>(
-        holds: impl Fn(&L::Mask) -> bool,
+        holds: impl Fn(&L::Mask, usize) -> bool,
     ) {
         let xs = samples();
+        let n = xs.len();
         let p = Profile::LAVAPIPE;
-        for &a in &xs {
-            for &b in &xs {
-                let (la, lb) = (L::splat(a), L::splat(b));
-                let binary = [
-                    ("add", (la + lb).lane(0), a + b),
-                    ("sub", (la - lb).lane(0), a - b),
-                    ("mul", (la * lb).lane(0), a * b),
-                    ("div", (la / lb).lane(0), a / b),
-                    ("max", la.max(lb).lane(0), a.max(b)),
-                ];
-                for (op, l, s) in binary {
-                    agrees(op, l, s);
-                }
-                let (c, s) = (la.gt(lb), a.gt(b));
-                assert_eq!(
-                    (holds(&c.holds), holds(&c.unsure)),
-                    (s.holds, s.unsure),
-                    "gt {a:?} {b:?}"
-                );
+        let lanes = |f: &dyn Fn(usize) -> Bounded| {
+            let mut l = L::splat(f(0));
+            for i in 1..LANES {
+                l.set_lane(i, f(i));
             }
-            let la = L::splat(a);
-            agrees("sqrt", la.sqrt().lane(0), a.sqrt());
-            agrees("inversesqrt", la.inversesqrt().lane(0), a.inversesqrt());
-            agrees("neg", (-la).lane(0), -a);
-            agrees(
-                "pow",
-                la.pow(L::splat(Bounded::input(32.0)), &p).lane(0),
-                a.pow(Bounded::input(32.0), &p),
-            );
-            agrees(
-                "anywhere",
-                la.anywhere_in(0.0, 1.0).lane(0),
-                a.anywhere_in(0.0, 1.0),
-            );
-            agrees("acos", la.acos(&p).lane(0), a.acos(&p));
+            l
+        };
+        let each = |op: &str, l: L, s: &dyn Fn(usize) -> Bounded| {
+            for i in 0..LANES {
+                let (lane, scalar) = (l.lane(i), s(i));
+                if !same(lane.v, scalar.v) || !same(lane.e, scalar.e) {
+                    agrees(&format!("{op} lane {i}"), lane, scalar);
+                }
+            }
+        };
+        for j in 0..n {
+            let a = |i: usize| xs[(j + 17 * i) % n];
+            let la = lanes(&a);
+            for k in 0..n {
+                let b = |i: usize| xs[(k + 29 * i) % n];
+                let lb = lanes(&b);
+                each("add", la + lb, &|i| a(i) + b(i));
+                each("sub", la - lb, &|i| a(i) - b(i));
+                each("mul", la * lb, &|i| a(i) * b(i));
+                each("div", la / lb, &|i| a(i) / b(i));
+                each("max", la.max(lb), &|i| a(i).max(b(i)));
+                let c = la.gt(lb);
+                for i in 0..LANES {
+                    let s = a(i).gt(b(i));
+                    assert_eq!(
+                        (holds(&c.holds, i), holds(&c.unsure, i)),
+                        (s.holds, s.unsure),
+                        "gt lane {i}: {:?} {:?}",
+                        a(i),
+                        b(i)
+                    );
+                }
+            }
+            each("sqrt", la.sqrt(), &|i| a(i).sqrt());
+            each("inversesqrt", la.inversesqrt(), &|i| a(i).inversesqrt());
+            each("neg", -la, &|i| -a(i));
+            let y = |i: usize| Bounded::input([32.0, 0.5, 1.0, 2.0, 8.0, 64.0, 0.0, 3.0][i % 8]);
+            each("pow", la.pow(lanes(&y), &p), &|i| a(i).pow(y(i), &p));
+            each("anywhere", la.anywhere_in(0.0, 1.0), &|i| {
+                a(i).anywhere_in(0.0, 1.0)
+            });
+            each("acos", la.acos(&p), &|i| a(i).acos(&p));
         }
     }
 
     #[test]
     fn every_operation_is_the_scalar_one_lane_by_lane() {
-        every_operation_agrees::<Lanes>(|m| m.0[0]);
+        every_operation_agrees::<Lanes>(|m, i| m.0[i]);
     }
 
     /// The AVX-512 lanes where this CPU has them (the kernel runs them
@@ -579,6 +598,6 @@ mod tests {
             eprintln!("this CPU has no AVX-512F: its lanes are never run here");
             return;
         }
-        every_operation_agrees::<super::super::avx512::Lanes>(|m| m.0 & 1 != 0);
+        every_operation_agrees::<super::super::avx512::Lanes>(|m, i| m.0 >> i & 1 != 0);
     }
 }

@@ -380,6 +380,9 @@ struct Pending {
 /// pixels covered by a single triangle are lit [`lanes::LANES`] at a time,
 /// from the frame's own vertex vectors.
 struct LanePath {
+    /// The lane type groups are lit in: the widest this CPU has, unless
+    /// forced narrower ([`Reference::with_lane_kind`]).
+    kind: LaneKind,
     frame: Frame<lanes::Lanes>,
     /// The same frame in AVX-512 lanes, where the CPU has them.
     #[cfg(target_arch = "x86_64")]
@@ -389,11 +392,45 @@ struct LanePath {
 impl LanePath {
     fn new(frame: Frame<Bounded>) -> Self {
         LanePath {
+            kind: *LaneKind::available()
+                .last()
+                .expect("portable lanes run anywhere"),
             frame: frame.map(lanes::Lanes::splat),
             #[cfg(target_arch = "x86_64")]
             frame512: std::arch::is_x86_feature_detected!("avx512f")
                 .then(|| frame.map(<avx512::Lanes as lanes::Wide>::splat)),
         }
+    }
+}
+
+/// The lane types a group of pixels can be lit in. Each computes the same
+/// IEEE operations in the same order, so the choice changes the time, not
+/// a bit of the result (what the frame tests assert, for every type the
+/// CPU can run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum LaneKind {
+    /// Lane by lane in plain Rust, built for the baseline CPU.
+    Portable,
+    /// The same code built for AVX2.
+    Avx2,
+    /// One AVX-512F instruction per step over the eight lanes.
+    Avx512,
+}
+
+impl LaneKind {
+    /// The lane types this CPU can run, narrowest first.
+    pub fn available() -> Vec<LaneKind> {
+        let mut kinds = vec![LaneKind::Portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                kinds.push(LaneKind::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                kinds.push(LaneKind::Avx512);
+            }
+        }
+        kinds
     }
 }
 
@@ -776,6 +813,25 @@ impl<N: Num> Reference<N> {
         self.lanes.is_some()
     }
 
+    /// The lane type groups are lit in, where they are.
+    pub fn lane_kind(&self) -> Option<LaneKind> {
+        self.lanes.as_ref().map(|l| l.kind)
+    }
+
+    /// The same reference lighting its lane groups in `kind`, and
+    /// rasterizing for the baseline CPU where `kind` is
+    /// [`LaneKind::Portable`]; `None` where this CPU cannot run `kind`.
+    /// A reference without a lane path is returned as it is.
+    pub fn with_lane_kind(mut self, kind: LaneKind) -> Option<Self> {
+        if !LaneKind::available().contains(&kind) {
+            return None;
+        }
+        if let Some(l) = &mut self.lanes {
+            l.kind = kind;
+        }
+        Some(self)
+    }
+
     /// Evaluates every band (in parallel) and returns the number of covered
     /// pixels: the reference alone, for benchmarks.
     pub fn evaluate(&self) -> usize {
@@ -800,7 +856,9 @@ impl<N: Num> Reference<N> {
     /// Evaluates band `b` into `out` (reusing its buffers).
     pub fn band(&self, b: usize, out: &mut Band) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if self.lane_kind() != Some(LaneKind::Portable)
+            && std::arch::is_x86_feature_detected!("avx2")
+        {
             // SAFETY: the CPU has AVX2.
             return unsafe { band_avx2(self, b, out) };
         }
@@ -961,15 +1019,18 @@ impl<N: Num> Reference<N> {
             };
         }
         #[cfg(target_arch = "x86_64")]
-        {
-            if let Some(frame) = &lp.frame512 {
+        match (lp.kind, &lp.frame512) {
+            (LaneKind::Avx512, Some(frame)) => {
                 // SAFETY: `frame512` is only set where the CPU has AVX-512F.
                 return unsafe { variant!(flush_avx512, frame) };
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            (LaneKind::Avx2 | LaneKind::Avx512, _)
+                if std::arch::is_x86_feature_detected!("avx2") =>
+            {
                 // SAFETY: the CPU has AVX2.
                 return unsafe { variant!(flush_avx2, &lp.frame) };
             }
+            _ => {}
         }
         match (self.effects.specular, self.effects.spot) {
             (true, true) => self.flush_in(&lp.frame, light_lanes::<_, true, true>, group),

@@ -207,8 +207,9 @@ fn the_bound_is_not_vacuous_on_an_ordinary_lit_point() {
     }
 }
 
-/// Every pixel of a frame, lit in lane groups and by the scalar path.
-fn bands_agree(scene: &std::path::Path) -> (usize, usize) {
+/// Every pixel of a frame, lit in lane groups of `kind` and by the scalar
+/// path.
+fn bands_agree(scene: &std::path::Path, kind: shadercheck::reference::LaneKind) -> (usize, usize) {
     use shadercheck::reference::{Band, Reference};
     use shadercheck::render;
     let p = render::prepare(scene).expect("the scene prepares");
@@ -229,6 +230,10 @@ fn bands_agree(scene: &std::path::Path) -> (usize, usize) {
     if !lanes.lanes() {
         return (0, 0);
     }
+    let lanes = lanes
+        .with_lane_kind(kind)
+        .expect("a lane type this CPU has");
+    assert_eq!(lanes.lane_kind(), Some(kind));
     let (mut a, mut b) = (Band::default(), Band::default());
     let (mut lit, mut laned) = (0, 0);
     for band in 0..lanes.bands() {
@@ -264,6 +269,10 @@ fn bands_agree(scene: &std::path::Path) -> (usize, usize) {
     (lit, laned)
 }
 
+/// The scenes whose model is lit per pixel by the notes' equations (Phong
+/// shading, no GL 2.1 state; a texture is left out of these frames).
+const LANE_SCENES: usize = 12;
+
 #[test]
 fn lane_groups_light_every_pixel_as_the_scalar_path_does() {
     let mut scenes: Vec<_> = std::fs::read_dir("scenes")
@@ -272,22 +281,28 @@ fn lane_groups_light_every_pixel_as_the_scalar_path_does() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     scenes.sort();
-    let mut checked = 0;
-    for s in &scenes {
-        let (lit, laned) = bands_agree(s);
-        eprintln!(
-            "{}: {laned} of {lit} covered pixels lit in lanes",
-            s.display()
-        );
-        // Not vacuous: most pixels take the lane path (edges, depth ties and
-        // unsure branches are a minority); a scene off it gives (0, 0).
-        assert!(
-            lit == 0 || laned * 2 > lit,
-            "{}: {laned} of {lit} in lanes",
-            s.display()
-        );
-        checked += usize::from(lit > 0);
+    // Every lane type this CPU can run, each forced in turn (a type it
+    // cannot run cannot be tested here: AVX-512 on a CPU without it).
+    let kinds = shadercheck::reference::LaneKind::available();
+    eprintln!("lane types this CPU runs: {kinds:?}");
+    for kind in kinds {
+        let mut checked = 0;
+        for s in &scenes {
+            let (lit, laned) = bands_agree(s, kind);
+            eprintln!(
+                "{kind:?} {}: {laned} of {lit} covered pixels lit in lanes",
+                s.display()
+            );
+            // Not vacuous: most pixels take the lane path (edges, depth ties
+            // and unsure branches are a minority); a scene off it gives
+            // (0, 0).
+            assert!(
+                lit == 0 || laned * 2 > lit,
+                "{kind:?} {}: {laned} of {lit} in lanes",
+                s.display()
+            );
+            checked += usize::from(lit > 0);
+        }
+        assert_eq!(checked, LANE_SCENES, "{kind:?}: scenes on the lane path");
     }
-    // Every per-pixel scene of the notes' models takes the lane path.
-    assert!(checked >= 10, "{checked} scenes took the lane path");
 }
