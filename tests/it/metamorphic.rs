@@ -68,6 +68,39 @@ fn verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, 
     Some((r.verdict, r.pixels.mismatched))
 }
 
+/// The verdict and the device's value of every covered pixel, in the
+/// per-pixel table's order.
+fn drawn(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, u64, Vec<f32>)> {
+    let gpu = common::gpu()?;
+    let (_dir, scene) = variant(file, edits, scene);
+    let o = Options {
+        worst: 1,
+        images: true,
+        faults: Default::default(),
+        program: None,
+        oracle: shadercheck::check::Oracle::Reference,
+    };
+    let r = check::check_scene(gpu, &scene, &o).unwrap_or_else(|d| panic!("{d:#?}"));
+    let t = r
+        .artifacts
+        .and_then(|a| a.comparison)
+        .and_then(|c| c.table)
+        .expect("a per-pixel table");
+    let s = shadercheck::compare::TABLE_STRIDE;
+    let values = t.values.chunks(s).flat_map(|v| v[0..4].to_vec()).collect();
+    Some((r.verdict, r.pixels.mismatched, values))
+}
+
+/// How many pixels two drawings of one scene differ at (any channel,
+/// any bit).
+fn changed(a: &[f32], b: &[f32]) -> usize {
+    assert_eq!(a.len(), b.len(), "the same pixels are covered");
+    a.chunks(4)
+        .zip(b.chunks(4))
+        .filter(|(x, y)| x.iter().zip(*y).any(|(p, q)| p.to_bits() != q.to_bits()))
+        .count()
+}
+
 const PHONG: &str = "3.3-phong.frag";
 const PHONG_SCENE: &str = "scenes/sphere-phong-directional.toml";
 const GOURAUD: &str = "3.2-blinn-phong-gouraud-fixed.vert";
@@ -141,6 +174,100 @@ fn semantics_preserving_rewrites_pass_check_like_the_original() {
         let Some((v, mismatched)) = verdict(file, &edits, scene) else {
             return;
         };
+        assert_eq!(v, Verdict::Pass, "{name}: {mismatched} mismatched pixels");
+    }
+}
+
+/// Rewrites that are equal in real arithmetic but round differently in
+/// f32: the device draws other values, and each must still pass, since the
+/// bound is of the lighting equations, not of one way to evaluate them.
+/// The drawn image is compared bit for bit with the original's, so a
+/// rewrite the compiler folds back into the original proves nothing and
+/// fails here.
+#[allow(clippy::type_complexity)]
+fn rounding() -> Vec<(
+    &'static str,
+    &'static str,
+    Vec<(&'static str, &'static str)>,
+    &'static str,
+)> {
+    vec![
+        (
+            "inversesqrt for normalize",
+            PHONG,
+            vec![(
+                "vec3 n = normalize(DataIn.normal);",
+                "vec3 n = DataIn.normal * inversesqrt(dot(DataIn.normal, DataIn.normal));",
+            )],
+            PHONG_SCENE,
+        ),
+        // (`v / sqrt(dot(v, v))` is how lavapipe evaluates `normalize`
+        // itself: it draws the original bit for bit. The reciprocal taken
+        // first rounds twice.)
+        (
+            "1 / sqrt for normalize",
+            PHONG,
+            vec![(
+                "vec3 e = normalize(DataIn.eye);",
+                "vec3 e = DataIn.eye * (1.0 / sqrt(dot(DataIn.eye, DataIn.eye)));",
+            )],
+            PHONG_SCENE,
+        ),
+        (
+            "a dot product summed in reverse",
+            PHONG,
+            vec![(
+                "float intensity = max(dot(n,l), 0.0);",
+                "float intensity = max(n.z * l.z + n.y * l.y + n.x * l.x, 0.0);",
+            )],
+            PHONG_SCENE,
+        ),
+        (
+            "distributivity: dot(l + e, n) as dot(l, n) + dot(e, n)",
+            PHONG,
+            vec![(
+                "float intSpec = max(dot(h,n), 0.0);",
+                "float intSpec = max((dot(l, n) + dot(e, n)) / length(l + e), 0.0);",
+            )],
+            PHONG_SCENE,
+        ),
+        // (`exp2(y * log2(x))` is lavapipe's own `pow`: see below.)
+        (
+            "pow as exp(log)",
+            PHONG,
+            vec![(
+                "pow(intSpec,Material.shininess)",
+                "exp(Material.shininess * log(intSpec))",
+            )],
+            PHONG_SCENE,
+        ),
+        // (Not the normal matrix's product: this scene's is the identity,
+        // whose products and sums are exact in any order.)
+        (
+            "a dot product summed in reverse, in the vertex stage",
+            GOURAUD,
+            vec![(
+                "float intSpec = max(dot(h,n), 0.0);",
+                "float intSpec = max(h.z * n.z + h.y * n.y + h.x * n.x, 0.0);",
+            )],
+            GOURAUD_SCENE,
+        ),
+    ]
+}
+
+#[test]
+fn rewrites_that_change_the_rounding_change_the_image_and_still_pass() {
+    let mut originals = std::collections::BTreeMap::new();
+    for (name, file, edits, scene) in rounding() {
+        let Some((v, mismatched, after)) = drawn(file, &edits, scene) else {
+            return;
+        };
+        let before = originals
+            .entry(scene)
+            .or_insert_with(|| drawn(file, &[], scene).unwrap().2);
+        let n = changed(before, &after);
+        eprintln!("{name}: {n} of {} pixels drawn otherwise", after.len() / 4);
+        assert!(n > 0, "{name}: the device drew the original's image");
         assert_eq!(v, Verdict::Pass, "{name}: {mismatched} mismatched pixels");
     }
 }
@@ -248,5 +375,35 @@ fn a_wrong_term_of_the_gl_equation_fails_check() {
         };
         assert_eq!(v, Verdict::Fail, "{name}");
         assert!(mismatched > 100, "{name}: only {mismatched} pixels");
+    }
+}
+
+/// The forms lavapipe evaluates `pow` and `normalize` in (the profile's
+/// account of its errors, docs/precision.md): written out, they draw the
+/// original bit for bit, so that the rewrites above, which do not, are
+/// other roundings and not the same code.
+#[test]
+fn lavapipe_s_own_pow_and_normalize_draw_the_original_bit_for_bit() {
+    let Some(gpu) = common::gpu() else { return };
+    if !gpu.adapter.name.contains("llvmpipe") {
+        eprintln!("{}: not lavapipe, whose forms these are", gpu.adapter.name);
+        return;
+    }
+    let original = drawn(PHONG, &[], PHONG_SCENE).unwrap().2;
+    for (name, from, to) in [
+        (
+            "pow as exp2(y * log2(x))",
+            "pow(intSpec,Material.shininess)",
+            "exp2(Material.shininess * log2(intSpec))",
+        ),
+        (
+            "normalize as v / sqrt(dot(v, v))",
+            "vec3 e = normalize(DataIn.eye);",
+            "vec3 e = DataIn.eye / sqrt(dot(DataIn.eye, DataIn.eye));",
+        ),
+    ] {
+        let (v, _, after) = drawn(PHONG, &[(from, to)], PHONG_SCENE).unwrap();
+        assert_eq!(changed(&original, &after), 0, "{name}");
+        assert_eq!(v, Verdict::Pass, "{name}");
     }
 }
