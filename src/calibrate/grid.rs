@@ -6,11 +6,13 @@
 use crate::probe::Case;
 
 /// One probe shader: its GLSL and, per output channel, the function that
-/// channel measures (`""`: none).
+/// channel measures (`""`: none) and which components of the case's input
+/// are its arguments.
 pub(super) struct Probe {
     pub name: &'static str,
     pub glsl: &'static str,
     pub channels: [&'static str; 4],
+    pub arguments: [&'static [usize]; 4],
     pub cases: Vec<Case>,
 }
 
@@ -22,6 +24,7 @@ pub(super) fn probes() -> Vec<Probe> {
             glsl: "#version 330 core\nin vec4 a;\nout vec4 r;\n\
                    void main() { r = vec4(pow(a.x, a.y), acos(a.z), exp2(a.w), 0.0); }\n",
             channels: ["pow", "acos", "exp2", ""],
+            arguments: [&[0, 1], &[2], &[3], &[]],
             cases: a,
         },
         Probe {
@@ -29,6 +32,7 @@ pub(super) fn probes() -> Vec<Probe> {
             glsl: "#version 330 core\nin vec4 a;\nout vec4 r;\n\
                    void main() { r = vec4(log2(a.x), inversesqrt(a.y), 0.0, 0.0); }\n",
             channels: ["log2", "inversesqrt", "", ""],
+            arguments: [&[0], &[1], &[], &[]],
             cases: b,
         },
         Probe {
@@ -36,6 +40,7 @@ pub(super) fn probes() -> Vec<Probe> {
             glsl: "#version 330 core\nin vec3 v;\nout vec4 r;\n\
                    void main() { r = vec4(normalize(v).xy, length(v), normalize(v).z); }\n",
             channels: ["normalize", "normalize", "length", "normalize"],
+            arguments: [&[0, 1, 2]; 4],
             cases: vector_cases(),
         },
     ]

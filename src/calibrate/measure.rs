@@ -91,7 +91,8 @@ fn measure_probe(
                 continue;
             }
             let b = outputs[0].value[c];
-            let input = case.concat();
+            let all = case.concat();
+            let input: Vec<f32> = p.arguments[c].iter().map(|k| all[*k]).collect();
             judge(worst, function, &input, d[c], b.v, b.e);
         }
     }

@@ -23,8 +23,8 @@ pub struct FunctionError {
     pub values: usize,
     /// The largest `|device - f64| / bound` over them.
     pub worst_ratio: f64,
-    /// Where it was: the case's inputs, the device's value, the f64
-    /// value and the bound.
+    /// Where it was: the function's arguments, the device's value, the
+    /// f64 value and the bound.
     pub worst_input: Vec<f32>,
     pub device: f32,
     pub exact: f64,

@@ -667,17 +667,15 @@ pub fn profile_text(r: &crate::calibrate::Calibration) -> String {
     use std::fmt::Write;
     let over = r.functions.iter().filter(|f| f.worst_ratio > 1.0).count();
     let head = format!(
-        "function errors on {} ({}) against the {} profile: {}",
-        r.adapter.name,
-        r.adapter.driver,
-        r.profile.name,
-        if over == 0 {
-            "every value within its bound".to_string()
-        } else {
-            format!("{over} function(s) past their bound: the profile is wrong for this device")
-        }
+        "function errors on {} ({}) against the {} profile",
+        r.adapter.name, r.adapter.driver, r.profile.name
     );
-    let mut out = wrap(&head, 100).join("\n") + "\n";
+    let verdict = if over == 0 {
+        "every value within its bound".to_string()
+    } else {
+        format!("{over} function(s) past their bound: the profile is wrong for this device")
+    };
+    let mut out = wrap(&head, 100).join("\n") + "\n" + &verdict + "\n";
     let _ = writeln!(
         out,
         "{:<12} {:>6} {:>10} {:>10} {:>10}  worst at",

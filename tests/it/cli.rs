@@ -370,6 +370,7 @@ fn every_gpu_command_exits_3_without_a_vulkan_driver() {
             "tests/fixtures/probes/phong-fragment.toml",
         ],
         &["stability"],
+        &["profile"],
         &["tradeoff", "--runs", "1"],
         &["render", "--scene", "scenes/sphere-phong-directional.toml"],
     ] {
@@ -386,4 +387,48 @@ fn every_gpu_command_exits_3_without_a_vulkan_driver() {
             stderr(&o)
         );
     }
+}
+
+/// `profile` names the adapter and profile, and gives every function's
+/// measurement, as text and as JSON; exit 0 where all are within bounds.
+#[test]
+fn profile_prints_every_function_s_error_for_the_adapter() {
+    let Some(gpu) = common::gpu() else { return };
+    let profile = shadercheck::interp::Profile::for_adapter(&gpu.adapter.name).name;
+    let o = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .arg("profile")
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    assert!(out.contains(&gpu.adapter.name), "{out}");
+    assert!(
+        out.contains(&format!(
+            "the {profile} profile\nevery value within its bound\n"
+        )),
+        "{out}"
+    );
+    for f in [
+        "pow",
+        "acos",
+        "exp2",
+        "log2",
+        "inversesqrt",
+        "normalize",
+        "length",
+    ] {
+        assert!(
+            out.lines().any(|l| l.starts_with(&format!("{f} "))),
+            "{f}: {out}"
+        );
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["profile", "--format", "json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["profile"]["name"], profile);
+    let fs = v["functions"].as_array().unwrap();
+    assert_eq!(fs.len(), 7);
+    assert!(fs.iter().all(|f| f["worst_ratio"].as_f64().unwrap() <= 1.0));
 }

@@ -378,10 +378,10 @@ fn a_wrong_term_of_the_gl_equation_fails_check() {
     }
 }
 
-/// The forms lavapipe evaluates `pow` and `normalize` in (the profile's
-/// account of its errors, docs/precision.md): written out, they draw the
-/// original bit for bit, so that the rewrites above, which do not, are
-/// other roundings and not the same code.
+/// The forms lavapipe evaluates `pow`, `normalize` and `inversesqrt` in
+/// (docs/precision.md): written out, they draw the original bit for bit,
+/// so that the rewrites above, which do not, are other roundings and not
+/// the same code.
 #[test]
 fn lavapipe_s_own_pow_and_normalize_draw_the_original_bit_for_bit() {
     let Some(gpu) = common::gpu() else { return };
@@ -406,4 +406,15 @@ fn lavapipe_s_own_pow_and_normalize_draw_the_original_bit_for_bit() {
         assert_eq!(changed(&original, &after), 0, "{name}");
         assert_eq!(v, Verdict::Pass, "{name}");
     }
+    // And `inversesqrt` is `1 / sqrt`: the two draw alike, and unlike
+    // the original (a multiply by the reciprocal rounds once more than
+    // normalize's division).
+    let of = |to: &str| {
+        let e = [("vec3 e = normalize(DataIn.eye);", to)];
+        drawn(PHONG, &e, PHONG_SCENE).unwrap().2
+    };
+    let rsq = of("vec3 e = DataIn.eye * inversesqrt(dot(DataIn.eye, DataIn.eye));");
+    let rcp = of("vec3 e = DataIn.eye * (1.0 / sqrt(dot(DataIn.eye, DataIn.eye)));");
+    assert_eq!(changed(&rsq, &rcp), 0);
+    assert!(changed(&rsq, &original) > 0);
 }
