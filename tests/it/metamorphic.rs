@@ -418,3 +418,107 @@ fn lavapipe_s_own_pow_and_normalize_draw_the_original_bit_for_bit() {
     assert_eq!(changed(&rsq, &rcp), 0);
     assert!(changed(&rsq, &original) > 0);
 }
+
+const PASSTHROUGH: &str = "3-color-passthrough.frag";
+
+/// The Gouraud program's fragment stage reading the vertex stage's
+/// `Materials` block, declared with `members` in that order, for a floor
+/// that is a no-op where the two declarations agree (the vertex colour is
+/// already at least the ambient colour).
+fn reading_materials(members: &str) -> Vec<(&'static str, String)> {
+    vec![
+        (
+            "in Data {",
+            format!("layout (std140) uniform Materials {{\n{members}}} Material;\n\nin Data {{"),
+        ),
+        (
+            "colorOut = vec4(DataIn.color);",
+            "colorOut = max(DataIn.color, Material.ambient);".to_string(),
+        ),
+    ]
+}
+
+const IN_ORDER: &str =
+    "    vec4 diffuse;\n    vec4 ambient;\n    vec4 specular;\n    float shininess;\n";
+const SWAPPED: &str =
+    "    vec4 ambient;\n    vec4 diffuse;\n    vec4 specular;\n    float shininess;\n";
+
+/// A fault through the port: a copied fragment shader whose block has two
+/// members swapped. `layout` names the block at the fragment shader's
+/// declaration; `check` fails exactly where the swap shows: the fragment
+/// stage floors with the diffuse colour (0.6, 0.8, 0.6, 1) for the
+/// ambient one, so a pixel whose colour lies more than twice its bound
+/// below it in a channel mismatches, and one at least half a bound above
+/// it in every channel passes. The same edit with the members in order
+/// passes both.
+#[test]
+fn a_block_with_members_swapped_in_one_stage_is_named_by_layout_and_fails_check() {
+    for (members, broken) in [(IN_ORDER, false), (SWAPPED, true)] {
+        let edits = reading_materials(members);
+        let edits: Vec<(&str, &str)> = edits.iter().map(|(a, b)| (*a, b.as_str())).collect();
+        let (dir, scene) = variant(PASSTHROUGH, &edits, GOURAUD_SCENE);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(["layout", "blinn-phong-gouraud-fixed"])
+            .current_dir(dir.path().join("glsl"))
+            .output()
+            .unwrap();
+        let out =
+            String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+        let named = out.contains(
+            "error[layout::stage-mismatch]: block `Materials` differs between the stages",
+        ) && out.contains("3-color-passthrough.frag:3:1");
+        assert_eq!(
+            (o.status.code(), named),
+            (Some(i32::from(broken)), broken),
+            "{out}"
+        );
+        let Some(gpu) = common::gpu() else { return };
+        let opts = Options {
+            worst: 1,
+            images: true,
+            faults: Default::default(),
+            program: None,
+            oracle: shadercheck::check::Oracle::Reference,
+        };
+        let r = check::check_scene(gpu, &scene, &opts).unwrap_or_else(|d| panic!("{d:#?}"));
+        if !broken {
+            assert_eq!(r.verdict, Verdict::Pass, "the control: {:?}", r.pixels);
+            continue;
+        }
+        assert_eq!(r.verdict, Verdict::Fail);
+        let t = r
+            .artifacts
+            .and_then(|a| a.comparison)
+            .and_then(|c| c.table)
+            .unwrap();
+        let code = shadercheck::compare::class_code;
+        let (pass, mismatch) = (
+            code(shadercheck::compare::Class::Pass),
+            code(shadercheck::compare::Class::Mismatch),
+        );
+        let kd = [0.6, 0.8, 0.6, 1.0];
+        let (mut must_fail, mut must_hold) = (0, 0);
+        for (k, class) in t.class.iter().enumerate() {
+            // (Edges, ambiguous and unstable pixels are not judged.)
+            if *class != pass && *class != mismatch {
+                continue;
+            }
+            let v = &t.values[k * shadercheck::compare::TABLE_STRIDE..];
+            let (reference, bound) = (&v[4..8], &v[8..12]);
+            let below = (0..4).map(|c| (kd[c] - f64::from(reference[c])) / f64::from(bound[c]));
+            let worst = below.fold(f64::NEG_INFINITY, f64::max);
+            if worst > 2.0 {
+                must_fail += 1;
+                assert_eq!(*class, mismatch, "pixel {k}: {reference:?} +- {bound:?}");
+            } else if worst < -0.5 {
+                must_hold += 1;
+                assert_eq!(*class, pass, "pixel {k}: {reference:?} +- {bound:?}");
+            }
+        }
+        assert!(
+            must_fail > 10_000 && must_hold > 100,
+            "{must_fail} {must_hold}"
+        );
+        eprintln!("{must_fail} pixels must mismatch and do, {must_hold} must pass and do");
+    }
+}
