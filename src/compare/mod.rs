@@ -9,6 +9,8 @@
 
 mod frames;
 mod images;
+#[cfg(test)]
+mod tests;
 
 use std::time::{Duration, Instant};
 
