@@ -436,14 +436,26 @@ window.addEventListener("load", () => {
     show(a.closest("section"), +a.dataset.x, +a.dataset.y)));
   document.getElementById("zoom").addEventListener("change", e => { zoom = +e.target.value;
     sizeImages(); });
-  // `#click=ID,X,Y`: click that pixel of that result's GPU image, as a
-  // person would (used by the browser test).
-  const m = location.hash.match(/^#click=([^,]+),(\d+),(\d+)$/);
-  if (m) {
-    const img = document.querySelector(`section[data-id="${m[1]}"] img[data-kind="gpu"]`);
-    const r = img.getBoundingClientRect(), s = img.clientWidth / img.naturalWidth;
-    img.dispatchEvent(new MouseEvent("click", { bubbles: true,
-      clientX: r.left + (+m[2] + 0.5) * s, clientY: r.top + (+m[3] + 0.5) * s }));
+  // What a person does, named in the address (for the browser test),
+  // joined by `&`: `zoom=N` picks a zoom, `sort=COL` clicks that header of
+  // the summary, `goto=ID,K` the K-th worst-pixel link of a result,
+  // `click=ID,X,Y` that pixel of its GPU image.
+  for (const act of location.hash.slice(1).split("&")) {
+    let m;
+    if ((m = act.match(/^zoom=(\d+)$/))) {
+      const z = document.getElementById("zoom");
+      z.value = m[1];
+      z.dispatchEvent(new Event("change"));
+    } else if ((m = act.match(/^sort=(\d+)$/))) {
+      document.querySelector(`#summary th[data-col="${m[1]}"]`).click();
+    } else if ((m = act.match(/^goto=([^,]+),(\d+)$/))) {
+      document.querySelectorAll(`section[data-id="${m[1]}"] a.goto`)[+m[2]].click();
+    } else if ((m = act.match(/^click=([^,]+),(\d+),(\d+)$/))) {
+      const img = document.querySelector(`section[data-id="${m[1]}"] img[data-kind="gpu"]`);
+      const r = img.getBoundingClientRect(), s = img.clientWidth / img.naturalWidth;
+      img.dispatchEvent(new MouseEvent("click", { bubbles: true,
+        clientX: r.left + (+m[2] + 0.5) * s, clientY: r.top + (+m[3] + 0.5) * s }));
+    }
   }
   document.body.dataset.ready = "1";
 });

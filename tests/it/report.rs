@@ -136,10 +136,12 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
         "{panel}"
     );
     assert!(panel.contains(&want), "{panel}\nwant {want}");
-    assert!(
-        panel.contains("reference (") && panel.contains("bound     ("),
-        "{panel}"
-    );
+    // The reference and bound of that pixel, as the JSON gives them (the
+    // page holds them as f32).
+    for (label, key) in [("reference", "reference"), ("bound    ", "bound")] {
+        let want = format!("{label} {}", four(&w[key]));
+        assert!(panel.contains(&want), "{panel}\nwant {want}");
+    }
     // OpenGL's value of the same pixel, beside the GPU's.
     assert!(panel.contains("gl        ("), "{panel}");
     // The program's uniform layout and stage interface, per result.
@@ -151,4 +153,77 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
     assert_eq!(dom.matches("<caption>stage interface").count(), 2);
     // Relative paths only: the folder can be moved as it is.
     assert!(!dom.contains(dir.path().to_str().unwrap()));
+
+    let url = |actions: &str| format!("file://{}#{actions}", page.display());
+    let id = failing["id"].as_str().unwrap();
+
+    // A worst-pixel link shows that pixel: the second worst, with its
+    // values.
+    let w = &failing["worst"][1];
+    let dom = dump_dom(browser, &url(&format!("goto={id},1")));
+    let panel = pixel_panel(&dom);
+    let at = format!("pixel ({}, {}): mismatch", w["x"], w["y"]);
+    assert!(panel.starts_with(&at), "{panel}\nwant {at}");
+    assert!(
+        panel.contains(&format!("reference {}", four(&w["reference"]))),
+        "{panel}"
+    );
+
+    // The zoom sets every image to its natural size times the zoom (2x
+    // when the page opens).
+    for zoom in [1, 4] {
+        let dom = dump_dom(browser, &url(&format!("zoom={zoom}")));
+        let images = image_widths(&dom);
+        assert_eq!(images.len(), 10);
+        for (natural, shown) in images {
+            assert_eq!(shown, Some(natural * zoom), "zoom {zoom}");
+        }
+    }
+    assert!(image_widths(&dump_dom(browser, &url("")))
+        .iter()
+        .all(|(n, w)| *w == Some(n * 2)));
+
+    // A header click sorts the summary by that column, a second one the
+    // other way: by `mismatched` (column 4) the passing result comes
+    // first, then last.
+    let first = |dom: &str| {
+        let i = dom.find("<tr class=\"result ").unwrap();
+        dom[i + 18..].split('"').next().unwrap().to_string()
+    };
+    assert_eq!(first(&dump_dom(browser, &url("sort=4"))), "pass");
+    assert_eq!(first(&dump_dom(browser, &url("sort=4&sort=4"))), "fail");
+}
+
+/// Four values as the page prints them.
+fn four(v: &serde_json::Value) -> String {
+    let a: Vec<String> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| format!("{:.6}", x.as_f64().unwrap() as f32))
+        .collect();
+    format!("({})", a.join(", "))
+}
+
+fn pixel_panel(dom: &str) -> &str {
+    let panel = dom.split("<pre class=\"pixel\">").nth(1).unwrap();
+    &panel[..panel.find("</pre>").unwrap()]
+}
+
+/// Each image's natural width and the width its style shows it at.
+fn image_widths(dom: &str) -> Vec<(u32, Option<u32>)> {
+    dom.split("<img ")
+        .skip(1)
+        .map(|tag| &tag[..tag.find('>').unwrap()])
+        .filter(|tag| tag.contains("class=\"px\""))
+        .map(|tag| {
+            let natural = tag.split("data-natural=\"").nth(1).unwrap();
+            let natural: u32 = natural[..natural.find('x').unwrap()].parse().unwrap();
+            let shown = tag
+                .split("width: ")
+                .nth(1)
+                .map(|w| w[..w.find("px").unwrap()].parse().unwrap());
+            (natural, shown)
+        })
+        .collect()
 }
