@@ -1,8 +1,10 @@
 //! Size limits checked on the raw text before anything parses it: the
 //! parsers and naga's front end recurse once per nesting level, operator or
 //! `else if`, and overflow the stack (an abort, not an error) at a few
-//! thousand. The limits sit far below that and at naga's own WGSL front end
-//! limits (127 nested braces), whose round trip a deeper shader fails anyway.
+//! thousand. The limits sit far below that, at naga's own WGSL front end
+//! limit (127 nested braces), whose round trip a deeper shader would fail
+//! with a message about WGSL instead of its own line. WGSL nests each
+//! `else if` link in the `else` before it, so links count as levels.
 
 use std::ops::Range;
 
@@ -12,13 +14,15 @@ use crate::source::SourceFile;
 use crate::types::GlslType;
 use crate::Stage;
 
-/// Nested `(`, `[` and `{`.
-pub const MAX_NESTING: usize = 128;
+/// Nested `(`, `[` and `{`, with each `else if` of the chains they hold:
+/// one under WGSL's 127, for the braces WGSL puts around an `if` body that
+/// has none.
+pub const MAX_NESTING: usize = 126;
 /// Binary operators, commas and assignments in one statement (a flat sum of
 /// N terms is a tree N deep).
 pub const MAX_OPERATORS: usize = 512;
-/// `else if` links in one chain.
-pub const MAX_ELSE_IF: usize = 128;
+/// `else if` links in one chain at the top of a function body (one level).
+pub const MAX_ELSE_IF: usize = MAX_NESTING - 1;
 
 fn too_deep(src: &SourceFile, at: usize, what: String) -> Diagnostic {
     Diagnostic::error(Code::PortLimit, what, Location::new(src, at..at + 1))
@@ -28,7 +32,9 @@ fn too_deep(src: &SourceFile, at: usize, what: String) -> Diagnostic {
 /// The first limit the text exceeds, at the token that exceeds it.
 pub fn check(src: &SourceFile) -> Result<(), Diagnostic> {
     let b = src.text.as_bytes();
-    let (mut depth, mut ops, mut chain) = (0usize, 0usize, 0usize);
+    let (mut depth, mut ops) = (0usize, 0usize);
+    // The `else if` links of the chain open in each enclosing block.
+    let mut chains: Vec<usize> = vec![0];
     let mut i = 0;
     let word_at = |i: usize, w: &[u8]| {
         b[i..].starts_with(w)
@@ -61,7 +67,10 @@ pub fn check(src: &SourceFile) -> Result<(), Diagnostic> {
             }
             b'(' | b'[' | b'{' => {
                 depth += 1;
-                if depth > MAX_NESTING {
+                // Braces count with the chains (WGSL's blocks), parentheses
+                // and brackets alone.
+                let blocks = chains.len() - 1 + usize::from(b[i] == b'{');
+                if depth.max(blocks + chains.iter().sum::<usize>()) > MAX_NESTING {
                     return Err(too_deep(
                         src,
                         i,
@@ -70,12 +79,16 @@ pub fn check(src: &SourceFile) -> Result<(), Diagnostic> {
                 }
                 if b[i] == b'{' {
                     ops = 0;
+                    chains.push(0);
                 }
             }
             b')' | b']' | b'}' => {
                 depth = depth.saturating_sub(1);
                 if b[i] == b'}' {
                     ops = 0;
+                    if chains.len() > 1 {
+                        chains.pop();
+                    }
                 }
             }
             b';' => {
@@ -102,19 +115,32 @@ pub fn check(src: &SourceFile) -> Result<(), Diagnostic> {
                 while j < b.len() && b[j].is_ascii_whitespace() {
                     j += 1;
                 }
+                let chain = chains.last_mut().expect("the outermost level stays");
                 if word_at(j, b"if") {
-                    chain += 1;
-                    if chain > MAX_ELSE_IF {
+                    *chain += 1;
+                    let links = *chain;
+                    if chains.len() - 1 + chains.iter().sum::<usize>() > MAX_NESTING {
                         return Err(too_deep(
                             src,
                             i,
-                            format!("more than {MAX_ELSE_IF} `else if` in one chain"),
+                            format!(
+                                "nested more than {MAX_NESTING} levels deep with this chain's \
+                                 {links} `else if` (WGSL nests each in the one before)"
+                            ),
                         ));
                     }
+                    // Past the `if`: it continues the chain.
+                    i = j + 2;
                 } else {
-                    chain = 0;
+                    *chain = 0;
+                    i += 4;
                 }
-                i += 4;
+                continue;
+            }
+            // An `if` that follows no `else` starts a chain of its own.
+            _ if word_at(i, b"if") => {
+                *chains.last_mut().expect("the outermost level stays") = 0;
+                i += 2;
                 continue;
             }
             _ => {}
@@ -248,6 +274,15 @@ mod tests {
         };
         assert!(check(&src(&ifs(MAX_ELSE_IF))).is_ok());
         assert!(check(&src(&ifs(MAX_ELSE_IF + 1))).is_err());
+        // Separate chains do not add up.
+        let many: Vec<String> = (0..300)
+            .map(|k| format!("if (a) b = {k}; else if (c) b = 0;"))
+            .collect();
+        assert!(check(&src(&many.join("\n"))).is_ok());
+        // A chain inside blocks adds their levels: 1 + 60 + 65 is 126.
+        let inside = |n: usize| format!("{}{}{}", "{".repeat(60), ifs(n), "}".repeat(60));
+        assert!(check(&src(&inside(65))).is_ok());
+        assert!(check(&src(&inside(66))).is_err());
         // Comments and preprocessor lines do not count.
         assert!(check(&src(&format!("// {}\nx = 1.0;", "(".repeat(1000)))).is_ok());
     }

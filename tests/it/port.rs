@@ -356,10 +356,12 @@ fn nesting_and_expression_limits_hold_just_under_and_just_over() {
             if let Err(d) = &scanned {
                 assert_eq!(d[0].code, shadercheck::diag::Code::PortLimit);
                 assert!(d[0].location.line >= 4, "{name}: {:?}", d[0].location);
-            } else if let Ok(p) =
-                port::port_standalone(&src, Stage::Fragment, PortOptions::default())
-            {
-                let _ = translate::translate(&p);
+            } else {
+                // At the limit the shader is ported and translated whole.
+                let p = port::port_standalone(&src, Stage::Fragment, PortOptions::default())
+                    .unwrap_or_else(|d| panic!("{name} {n}: {d:?}"));
+                let t = translate::translate(&p).unwrap_or_else(|d| panic!("{name} {n}: {d:?}"));
+                assert!(t.wgsl.contains("fn main"), "{name} {n}");
             }
             // The command exits with a status, never a signal.
             let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadercheck"))
