@@ -18,9 +18,41 @@ use std::time::{Duration, Instant};
 
 use shadercheck::compare;
 use shadercheck::gpu::Gpu;
-use shadercheck::reference::{Profile, Reference};
+use shadercheck::reference::{Band, LaneKind, Profile, Reference};
 use shadercheck::render;
 use shadercheck::scene::effects::Effects;
+
+/// Every band of the frame in each lane type against the scalar path: the
+/// same values and bounds of every allowed value of every pixel.
+fn lanes_agree(build: &dyn Fn() -> Reference) -> Vec<LaneKind> {
+    let scalar = build().scalar_only();
+    let kinds = LaneKind::available();
+    for &kind in &kinds {
+        let lanes = build()
+            .with_lane_kind(kind)
+            .expect("a lane type this CPU has");
+        assert!(lanes.lanes(), "the benchmark's frame takes the lane path");
+        let (mut a, mut b) = (Band::default(), Band::default());
+        for band in 0..lanes.bands() {
+            lanes.band(band, &mut a);
+            scalar.band(band, &mut b);
+            assert_eq!(a.pixels.len(), b.pixels.len());
+            for (pa, pb) in a.pixels.iter().zip(&b.pixels) {
+                let (xa, xb) = (a.alts_of(pa), b.alts_of(pb));
+                let bits = |x: &[f64; 4]| x.map(f64::to_bits);
+                assert!(
+                    pa.covered == pb.covered
+                        && xa.len() == xb.len()
+                        && xa.iter().zip(xb).all(|(x, y)| {
+                            bits(&x.value) == bits(&y.value) && bits(&x.bound) == bits(&y.bound)
+                        }),
+                    "{kind:?}: band {band} differs from the scalar path"
+                );
+            }
+        }
+    }
+    kinds
+}
 
 fn median(mut f: impl FnMut()) -> Duration {
     for _ in 0..3 {
@@ -167,6 +199,10 @@ fn main() {
         }
         return;
     }
+    // What is timed is first shown right, in the optimised build users
+    // run (the test suite's is not): every lane type this CPU has lights
+    // the frame as the scalar path does, bit for bit.
+    let kinds = lanes_agree(&|| build(full.clone()));
     let (gl_t, gl_draw_t, gl_gpu_t, gl_ratio) = gl_side(&gpu, &p);
     let (gpu_t, full_t, ratio) = paired(
         || {
@@ -203,6 +239,7 @@ fn main() {
     );
     println!("device: {} ({})", gpu.adapter.name, gpu.adapter.driver_info);
     println!("threads: {}", rayon::current_num_threads());
+    println!("lane types {kinds:?}: every pixel bit for bit the scalar path's");
     println!("gpu render + readback           {}", ms(gpu_t));
     println!(
         "reference, full model ({})   {}",
