@@ -160,21 +160,50 @@ fn a_member_packed_at_a_wrong_offset_fails_at_every_lit_pixel() {
 #[test]
 fn a_wrong_ambient_form_fails_where_the_forms_differ() {
     let Some(gpu) = gpu() else { return };
-    let r = run(
+    let r = run_as(
         gpu,
         "tests/fixtures/check/floor-declared-additive.toml",
         Faults::default(),
+        true,
     );
     assert_eq!(r.verdict, Verdict::Fail);
-    assert!(r.pixels.mismatched > 1000, "{:?}", r.pixels);
-    // max(I Kd, Ka) and I Kd + Ka agree where I = 0 (the dark side: both
-    // Ka) and differ by up to Ka where the light falls: every listed
-    // mismatch is lit.
-    let bad: Vec<_> = r.worst.iter().filter(|w| w.ratio > 1.0).collect();
-    assert!(!bad.is_empty());
+    // The vertex stage writes max(I Kd, Ka), interpolated; the reference
+    // is the declared I Kd + Ka, interpolated: ref = a + Ka with a the
+    // interpolated I Kd (0 <= I <= 1). Their difference is the
+    // interpolation of min(a_v, Ka) over the triangle's vertices, which
+    // lies between a Ka / max(Kd, Ka) (as min(a_v, Ka) >= a_v Ka /
+    // max(Kd, Ka) for 0 <= a_v <= Kd) and min(a, Ka) (min is concave). So
+    // over every pixel judged: where the lower end is more than twice the
+    // bound the pixel must mismatch, where the upper end is within half of
+    // it (the dark side, a = 0) it must pass.
+    let (kd, ka) = ([0.6, 0.8, 0.6, 1.0], [0.2, 0.266, 0.2, 1.0]);
+    let (pass, mismatch) = (
+        shadercheck::compare::class_code(shadercheck::compare::Class::Pass),
+        shadercheck::compare::class_code(shadercheck::compare::Class::Mismatch),
+    );
+    let (mut must_fail, mut must_hold) = (0, 0);
+    for (class, _, reference, bound) in every_pixel(&r) {
+        if class != pass && class != mismatch {
+            continue;
+        }
+        let over = |f: &dyn Fn(f64, usize) -> f64| {
+            (0..4)
+                .map(|c| f((reference[c] - ka[c]).max(0.0), c) / bound[c])
+                .fold(0.0, f64::max)
+        };
+        let low = over(&|a, c| a * ka[c] / f64::max(kd[c], ka[c]));
+        let high = over(&|a, c| a.min(ka[c]));
+        if low > 2.0 {
+            must_fail += 1;
+            assert_eq!(class, mismatch, "{reference:?} +- {bound:?}");
+        } else if high < 0.5 {
+            must_hold += 1;
+            assert_eq!(class, pass, "{reference:?} +- {bound:?}");
+        }
+    }
     assert!(
-        bad.iter().all(|w| w.terms.is_some_and(|t| t.n_dot_l > 0.0)),
-        "{bad:#?}"
+        must_fail > 10_000 && must_hold > 1_000,
+        "{must_fail} {must_hold}"
     );
 }
 

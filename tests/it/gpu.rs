@@ -114,16 +114,19 @@ fn sphere_centre_pixel_matches_the_lighting_equation() {
         };
         let (want, spec) = directional_colour(&p.program, &terms, n, l, e);
         // Tolerance (precision.md): every f32 operation is correctly rounded
-        // except inversesqrt (2 ULP) and pow (exp2(s*log2 x), log2 within
-        // 2^-21 absolute): the dot products and normalisations on
-        // f32-rounded inputs stay within ~10 ULP (~6e-7 relative) of the
-        // f64 value, pow adds s * 2^-21 * ln 2 relative to the specular term,
-        // and the centre sample sits on a vertex (barycentric weight 1, one
-        // rounding in the perspective divide). Bound per channel:
-        // 1e-5 * (sum of term magnitudes) + 5e-6 * s * specular.
+        // except inversesqrt (2 ULP) and pow. The dot products and
+        // normalisations on f32-rounded inputs stay within 10 ULP of the
+        // f64 value (an ULP at most 2^-23 of it), so each term is off by
+        // at most 10 * 2^-23 of its magnitude; pow(x, s) adds lavapipe's
+        // own relative error (its `Profile`: base + per_exponent * s) and
+        // carries x's relative error times s. The centre sample sits on a
+        // vertex (barycentric weight 1, one rounding in the divide).
+        let ulps = 10.0 * f64::from(f32::EPSILON);
+        let pow = shadercheck::reference::Profile::LAVAPIPE;
+        let pow_rel = pow.pow_rel_base + (pow.pow_rel_per_exponent + ulps) * s;
         for c in 0..4 {
             let terms = want[c].abs() + mat.ambient[c].abs() + mat.specular[c].abs() * spec;
-            let tol = 1e-5 * terms + 5e-6 * s * spec;
+            let tol = ulps * terms + pow_rel * mat.specular[c].abs() * spec;
             let err = (f64::from(got[c]) - want[c]).abs();
             assert!(
                 err <= tol,
