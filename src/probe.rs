@@ -117,18 +117,27 @@ fn streams(
 }
 
 /// A white 1x1 texture for each texture and sampler pair the modules
-/// declare (the port declares each texture just before its sampler): a
-/// probe evaluates the lighting, and a modulating texture that is white
-/// leaves it as it is.
+/// declare (the port declares each texture just before its sampler), of
+/// the texture's shape (a 2D array of one layer, a cube of six white
+/// faces): a probe evaluates the lighting, and a modulating texture that
+/// is white leaves it as it is.
 fn white_textures(modules: [&naga::Module; 2]) -> Vec<crate::gpu::DrawTexture> {
-    let mut images = Vec::new();
+    use crate::gpu::TextureShape;
+    let mut images: Vec<(u32, TextureShape)> = Vec::new();
     let mut samplers = Vec::new();
     for m in modules {
         for (_, g) in m.global_variables.iter() {
             let Some(b) = &g.binding else { continue };
             match m.types[g.ty].inner {
-                naga::TypeInner::Image { .. } if !images.contains(&b.binding) => {
-                    images.push(b.binding)
+                naga::TypeInner::Image { dim, arrayed, .. }
+                    if !images.iter().any(|(i, _)| *i == b.binding) =>
+                {
+                    let shape = match (dim, arrayed) {
+                        (naga::ImageDimension::Cube, _) => TextureShape::Cube,
+                        (_, true) => TextureShape::D2Array,
+                        _ => TextureShape::D2,
+                    };
+                    images.push((b.binding, shape))
                 }
                 naga::TypeInner::Sampler { .. } if !samplers.contains(&b.binding) => {
                     samplers.push(b.binding)
@@ -140,9 +149,10 @@ fn white_textures(modules: [&naga::Module; 2]) -> Vec<crate::gpu::DrawTexture> {
     images
         .into_iter()
         .zip(samplers)
-        .map(|(t, s)| crate::gpu::DrawTexture {
+        .map(|((t, shape), s)| crate::gpu::DrawTexture {
             texture_binding: t,
             sampler_binding: s,
+            shape,
             image: crate::scene::texture::TexImage {
                 sampler: "white".into(),
                 width: 1,

@@ -238,8 +238,57 @@ unsafe fn set_loose(
     }
 }
 
-/// Every active 2D sampler from the texture of its name, a texture unit
-/// each; a sampler without one (or of another type) is unset.
+/// The texture's image as a 2D texture, the one layer of a 2D array, or
+/// each face of a cube (as the device side uploads it).
+unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
+    let (w, h) = (t.width as i32, t.height as i32);
+    let data = || glow::PixelUnpackData::Slice(Some(&t.texels));
+    let format = (glow::RGBA, glow::UNSIGNED_BYTE);
+    match target {
+        glow::TEXTURE_2D_ARRAY => gl.tex_image_3d(
+            target,
+            0,
+            glow::RGBA8 as i32,
+            w,
+            h,
+            1,
+            0,
+            format.0,
+            format.1,
+            data(),
+        ),
+        glow::TEXTURE_CUBE_MAP => {
+            for face in 0..6 {
+                gl.tex_image_2d(
+                    glow::TEXTURE_CUBE_MAP_POSITIVE_X + face,
+                    0,
+                    glow::RGBA8 as i32,
+                    w,
+                    h,
+                    0,
+                    format.0,
+                    format.1,
+                    data(),
+                );
+            }
+        }
+        _ => gl.tex_image_2d(
+            target,
+            0,
+            glow::RGBA8 as i32,
+            w,
+            h,
+            0,
+            format.0,
+            format.1,
+            data(),
+        ),
+    }
+}
+
+/// Every active 2D, 2D array and cube sampler from the texture of its
+/// name, a texture unit each; a sampler without one (or of another type)
+/// is unset.
 pub(super) unsafe fn set_textures(
     gl: &glow::Context,
     program: glow::Program,
@@ -267,7 +316,13 @@ pub(super) unsafe fn set_textures(
                 base(&u.name).to_string()
             };
             let t = textures.iter().find(|t| t.sampler == wanted);
-            let (Some(t), glow::SAMPLER_2D) = (t, u.utype) else {
+            let target = match u.utype {
+                glow::SAMPLER_2D => glow::TEXTURE_2D,
+                glow::SAMPLER_2D_ARRAY => glow::TEXTURE_2D_ARRAY,
+                glow::SAMPLER_CUBE => glow::TEXTURE_CUBE_MAP,
+                _ => 0,
+            };
+            let Some(t) = t.filter(|_| target != 0) else {
                 frame.unset.push(name);
                 continue;
             };
@@ -276,28 +331,23 @@ pub(super) unsafe fn set_textures(
                 .map_err(|e| GlError::Draw(format!("glGenTextures: {e}")))?;
             made.textures.push(texture);
             gl.active_texture(glow::TEXTURE0 + unit);
-            gl.bind_texture(glow::TEXTURE_2D, Some(texture));
+            gl.bind_texture(target, Some(texture));
             gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
-            gl.tex_image_2d(
-                glow::TEXTURE_2D,
-                0,
-                glow::RGBA8 as i32,
-                t.width as i32,
-                t.height as i32,
-                0,
-                glow::RGBA,
-                glow::UNSIGNED_BYTE,
-                glow::PixelUnpackData::Slice(Some(&t.texels)),
-            );
+            upload(gl, target, t);
             let filter = if t.linear {
                 glow::LINEAR
             } else {
                 glow::NEAREST
             } as i32;
-            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MIN_FILTER, filter);
-            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MAG_FILTER, filter);
-            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_S, t.wrap as i32);
-            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_T, t.wrap as i32);
+            gl.tex_parameter_i32(target, glow::TEXTURE_MIN_FILTER, filter);
+            gl.tex_parameter_i32(target, glow::TEXTURE_MAG_FILTER, filter);
+            for wrap in [
+                glow::TEXTURE_WRAP_S,
+                glow::TEXTURE_WRAP_T,
+                glow::TEXTURE_WRAP_R,
+            ] {
+                gl.tex_parameter_i32(target, wrap, t.wrap as i32);
+            }
             gl.uniform_1_i32(
                 gl.get_uniform_location(program, &name).as_ref(),
                 unit as i32,

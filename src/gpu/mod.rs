@@ -104,6 +104,35 @@ pub struct DrawTexture {
     pub texture_binding: u32,
     pub sampler_binding: u32,
     pub image: crate::scene::texture::TexImage,
+    pub shape: TextureShape,
+}
+
+/// How a texture is viewed: the image is every layer (one for an array,
+/// each of a cube's six faces), as an application that uploads one image
+/// to each would.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum TextureShape {
+    #[default]
+    D2,
+    D2Array,
+    Cube,
+}
+
+impl TextureShape {
+    fn layers(self) -> u32 {
+        match self {
+            TextureShape::D2 | TextureShape::D2Array => 1,
+            TextureShape::Cube => 6,
+        }
+    }
+
+    fn view(self) -> wgpu::TextureViewDimension {
+        match self {
+            TextureShape::D2 => wgpu::TextureViewDimension::D2,
+            TextureShape::D2Array => wgpu::TextureViewDimension::D2Array,
+            TextureShape::Cube => wgpu::TextureViewDimension::Cube,
+        }
+    }
 }
 
 /// Everything one draw needs, as plain data.
@@ -156,7 +185,7 @@ pub struct PipelineKey {
     pub inputs: Vec<(u32, wgpu::VertexFormat)>,
     pub bindings: Vec<u32>,
     /// (texture binding, sampler binding) of each texture.
-    pub textures: Vec<(u32, u32)>,
+    pub textures: Vec<(u32, u32, TextureShape)>,
     pub topology: wgpu::PrimitiveTopology,
     pub depth_test: bool,
     pub channels: u32,
@@ -172,10 +201,10 @@ impl Draw {
         b
     }
 
-    pub fn texture_bindings(&self) -> Vec<(u32, u32)> {
+    pub fn texture_bindings(&self) -> Vec<(u32, u32, TextureShape)> {
         self.textures
             .iter()
-            .map(|t| (t.texture_binding, t.sampler_binding))
+            .map(|t| (t.texture_binding, t.sampler_binding, t.shape))
             .collect()
     }
 
@@ -454,12 +483,12 @@ impl Gpu {
                 )
             })
             .collect();
-        for (t, s) in d.texture_bindings() {
+        for (t, s, shape) in d.texture_bindings() {
             entries.push(entry(
                 t,
                 wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
+                    view_dimension: shape.view(),
                     multisampled: false,
                 },
             ));
@@ -529,13 +558,18 @@ impl Gpu {
         }
     }
 
-    /// Uploads a texture (RGBA8 UNORM, one mip level) and makes its sampler.
-    fn texture(&self, img: &crate::scene::texture::TexImage) -> (wgpu::TextureView, wgpu::Sampler) {
+    /// Uploads a texture (RGBA8 UNORM, one mip level, the image in every
+    /// layer) and makes its sampler.
+    fn texture(
+        &self,
+        img: &crate::scene::texture::TexImage,
+        shape: TextureShape,
+    ) -> (wgpu::TextureView, wgpu::Sampler) {
         use crate::scene::texture::{Filter, Wrap};
         let size = wgpu::Extent3d {
             width: img.width,
             height: img.height,
-            depth_or_array_layers: 1,
+            depth_or_array_layers: shape.layers(),
         };
         let texture = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(&img.sampler),
@@ -554,7 +588,7 @@ impl Gpu {
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
-            &img.texels,
+            &img.texels.repeat(shape.layers() as usize),
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
                 bytes_per_row: Some(4 * img.width),
@@ -581,7 +615,11 @@ impl Gpu {
             mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
-        (texture.create_view(&Default::default()), sampler)
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(shape.view()),
+            ..Default::default()
+        });
+        (view, sampler)
     }
 
     fn encode_and_read(&self, d: &Draw) -> Result<Image, GpuError> {
@@ -622,7 +660,7 @@ impl Gpu {
             .textures
             .iter()
             .map(|t| {
-                let (view, sampler) = self.texture(&t.image);
+                let (view, sampler) = self.texture(&t.image, t.shape);
                 (t.texture_binding, view, t.sampler_binding, sampler)
             })
             .collect();

@@ -1,7 +1,9 @@
-//! Images as the probe binds them: a white 1x1 2D texture with a nearest
-//! sampler for every texture the shader declares. Every texel is exactly
-//! 1.0, so a sample, a load or a gather is (1, 1, 1, 1) with no error,
-//! whatever the coordinates; a size query is 1x1 with one level.
+//! Images as the probe binds them: a white 1x1 texture with a nearest
+//! sampler for every texture the shader declares, 2D, a 2D array of one
+//! layer or a cube of six faces. Every texel is exactly 1.0, so a sample,
+//! a load or a gather is (1, 1, 1, 1) with no error, whatever the
+//! coordinates, layer or face; a size query is 1x1 with one level and one
+//! layer.
 
 use naga::{Expression as E, ImageClass, ImageDimension, ImageQuery, Module, TypeInner};
 
@@ -32,7 +34,7 @@ pub(super) fn evaluate(e: &naga::Expression) -> Result<Value, Stop> {
 }
 
 /// Why the probe cannot bind an image of this type, if it cannot: it
-/// binds white 2D sampled textures only.
+/// binds white 2D, 2D array and cube sampled textures only.
 pub(super) fn unsupported(module: &Module) -> Option<String> {
     module
         .global_variables
@@ -40,6 +42,11 @@ pub(super) fn unsupported(module: &Module) -> Option<String> {
         .find_map(|(_, g)| match module.types[g.ty].inner {
             TypeInner::Image {
                 dim: ImageDimension::D2,
+                class: ImageClass::Sampled { .. },
+                ..
+            }
+            | TypeInner::Image {
+                dim: ImageDimension::Cube,
                 arrayed: false,
                 class: ImageClass::Sampled { .. },
             } => None,
@@ -48,12 +55,12 @@ pub(super) fn unsupported(module: &Module) -> Option<String> {
                 arrayed,
                 class,
             } => Some(format!(
-                "the texture `{}` ({dim:?}{}, {class:?}): the probe binds 2D colour textures only",
+                "the texture `{}` ({dim:?}{}, {class:?}): the probe binds 2D, 2D array and cube colour textures only",
                 g.name.as_deref().unwrap_or("?"),
                 if arrayed { " array" } else { "" }
             )),
             TypeInner::Sampler { comparison: true } => Some(format!(
-                "the comparison sampler `{}`: the probe binds 2D colour textures only",
+                "the comparison sampler `{}`: the probe binds 2D, 2D array and cube colour textures only",
                 g.name.as_deref().unwrap_or("?")
             )),
             _ => None,

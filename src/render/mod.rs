@@ -413,6 +413,7 @@ fn bind_textures(
                     texture_binding: t.texture_binding,
                     sampler_binding: t.sampler_binding,
                     image,
+                    shape: Default::default(),
                 }),
                 Err(d) => errors.push(d),
             },

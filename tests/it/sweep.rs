@@ -368,3 +368,19 @@ fn one_and_two_component_outputs_are_judged() {
         assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
     }
 }
+
+/// Cube and 2D-array textures (a skybox's reflection, a layer of an
+/// array) are bound white as their types on both sides: the device and
+/// OpenGL agree with the evaluation on every case, and the colour is the
+/// texture's times the lighting, so a side that bound nothing (black)
+/// would mismatch.
+#[test]
+fn cube_and_array_textures_are_bound_on_both_sides() {
+    let Some(r) = sweep(&["tests/fixtures/sweep/environment.frag"], &options(256)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+    assert_eq!(s.tally.passed, 256, "{s:#?}");
+    assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
+}
