@@ -131,38 +131,54 @@ fn atan2(y: Bounded, x: Bounded, flags: &mut Flags) -> Result<Bounded, Stop> {
     Ok(make(y.v.atan2(x.v), carried, 0.0, 4096.0 * 2.0 * U))
 }
 
+// An operand whose bound reaches past a function's domain may be taken
+// past it by an f32 device, which then gives NaN or infinity: the case is
+// unstable, not judged against the value inside.
+
 fn inversesqrt(x: Bounded) -> Result<Bounded, Stop> {
-    if x.v <= 0.0 {
+    if x.v - x.e <= 0.0 {
         return Err(Stop::Unstable(format!(
-            "`inversesqrt` of {}: not positive",
-            x.v
+            "`inversesqrt` of {} (bound {:e}): not surely positive",
+            x.v, x.e
         )));
     }
     Ok(x.inversesqrt())
 }
 
 fn sqrt(x: Bounded) -> Result<Bounded, Stop> {
-    if x.v + x.e < 0.0 {
-        return Err(Stop::Unstable(format!("`sqrt` of a negative {}", x.v)));
+    if x.v - x.e < 0.0 {
+        return Err(Stop::Unstable(format!(
+            "`sqrt` of {} (bound {:e}): not surely non-negative",
+            x.v, x.e
+        )));
     }
     Ok(x.sqrt())
 }
 
+/// The square root of a sum of squares, which no device makes negative:
+/// its bound below 0 is no open rule.
+fn sqrt_of_squares(x: Bounded) -> Bounded {
+    Bounded::new(x.v.max(0.0), x.e).sqrt()
+}
+
 fn pow(x: Bounded, y: Bounded, p: &Profile) -> Result<Bounded, Stop> {
-    if x.v < 0.0 || (x.v == 0.0 && y.v <= 0.0) {
+    // An exact 0 stays 0 on the device; an inexact one may go negative.
+    let may_be_negative = x.v < 0.0 || (x.e > 0.0 && x.v - x.e < 0.0);
+    if may_be_negative || (x.v - x.e <= 0.0 && y.v - y.e <= 0.0) {
         return Err(Stop::Unstable(format!(
-            "`pow({}, {})`: undefined for a negative base or 0 to a power <= 0",
-            x.v, y.v
+            "`pow({}, {})` (bounds {:e}, {:e}): undefined for a negative base or 0 to a \
+             power <= 0",
+            x.v, y.v, x.e, y.e
         )));
     }
     Ok(x.pow(y, p))
 }
 
 fn acos(x: Bounded, p: &Profile, name: &str) -> Result<Bounded, Stop> {
-    if x.v.abs() > 1.0 {
+    if x.v.abs() + x.e > 1.0 {
         return Err(Stop::Unstable(format!(
-            "`{name}` of {}: outside [-1, 1]",
-            x.v
+            "`{name}` of {} (bound {:e}): not surely inside [-1, 1]",
+            x.v, x.e
         )));
     }
     Ok(x.acos(p))
@@ -201,13 +217,19 @@ pub(super) fn dot(a: &[Bounded], b: &[Bounded]) -> Result<Bounded, Stop> {
 }
 
 fn length(a: &[Bounded]) -> Result<Bounded, Stop> {
-    sqrt(dot(a, a)?)
+    Ok(sqrt_of_squares(dot(a, a)?))
 }
 
 fn normalize(a: &[Bounded]) -> Result<Vec<Bounded>, Stop> {
     let d = dot(a, a)?;
-    if d.v == 0.0 {
+    if d.v == 0.0 && d.e == 0.0 {
         return Err(Stop::Unstable("`normalize` of a zero vector".into()));
+    }
+    if d.v - d.e <= 0.0 {
+        return Err(Stop::Unstable(format!(
+            "`normalize` of a vector whose squared length {} (bound {:e}) may be zero",
+            d.v, d.e
+        )));
     }
     let k = inversesqrt(d)?;
     Ok(a.iter().map(|x| *x * k).collect())

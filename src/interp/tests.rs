@@ -115,6 +115,27 @@ void main() { color = vec4(pow(x, 2.0)); }
         run(pow, &[(0, vec![0.5])], &[]),
         Outcome::Values { .. }
     ));
+    // x * x - y * y is 0 in f64 for x = y, but each product is rounded on
+    // the device, which may make the difference negative: the square root
+    // or power of it may be NaN there, so the case is unstable, not 0.
+    let near_zero = |f: &str| {
+        let src = format!(
+            "#version 450
+layout(location = 0) in vec2 a;
+layout(location = 0) out vec4 color;
+void main() {{ color = vec4({f}(a.x * a.x - a.y * a.y{})); }}
+",
+            if f == "pow" { ", 0.5" } else { "" }
+        );
+        run(&src, &[(0, vec![0.1, 0.1])], &[])
+    };
+    for f in ["sqrt", "pow", "inversesqrt"] {
+        let o = near_zero(f);
+        assert!(
+            matches!(&o, Outcome::Unstable(w) if w.contains(f)),
+            "{f}: {o:?}"
+        );
+    }
 }
 
 #[test]
