@@ -352,9 +352,13 @@ const BUILTIN_STRUCTS: &[&str] = &[
 /// and has no such struct to copy.
 fn builtin_struct_type(src: &SourceFile, error_at: usize) -> Option<Diagnostic> {
     let before = src.text.get(..error_at)?.trim_end();
+    // Past the last character that is not part of a name, whatever its
+    // width in bytes.
     let start = before
-        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-        .map_or(0, |i| i + 1);
+        .char_indices()
+        .rev()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_'))
+        .map_or(0, |(i, c)| i + c.len_utf8());
     let word = &before[start..];
     BUILTIN_STRUCTS.contains(&word).then(|| {
         Diagnostic::error(
@@ -1703,4 +1707,22 @@ pub fn std140_member_errors(src: &SourceFile, m: &Member) -> Vec<Diagnostic> {
         _ => {}
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A name just after a character of several bytes (found by the long
+    /// fuzz run: `U+FFFD` before a syntax error) is read from that
+    /// character's end, not from inside it.
+    #[test]
+    fn a_name_after_a_wide_character_is_read_whole() {
+        for text in ["a \u{a9}b c", "x\u{fffd}gl_FogParameters y"] {
+            let src = SourceFile::new("t.frag", text);
+            let at = text.rfind(' ').unwrap();
+            let d = builtin_struct_type(&src, at);
+            assert_eq!(d.is_some(), text.contains("gl_Fog"), "{text}");
+        }
+    }
 }
