@@ -129,10 +129,13 @@ fn white_textures(modules: [&naga::Module; 2]) -> Vec<crate::gpu::DrawTexture> {
         for (_, g) in m.global_variables.iter() {
             let Some(b) = &g.binding else { continue };
             match m.types[g.ty].inner {
-                naga::TypeInner::Image { dim, arrayed, .. }
-                    if !images.iter().any(|(i, _)| *i == b.binding) =>
-                {
+                naga::TypeInner::Image {
+                    dim,
+                    arrayed,
+                    class,
+                } if !images.iter().any(|(i, _)| *i == b.binding) => {
                     let shape = match (dim, arrayed) {
+                        _ if matches!(class, naga::ImageClass::Depth { .. }) => TextureShape::Depth,
                         (naga::ImageDimension::Cube, _) => TextureShape::Cube,
                         (_, true) => TextureShape::D2Array,
                         _ => TextureShape::D2,

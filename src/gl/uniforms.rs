@@ -286,9 +286,29 @@ unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
     }
 }
 
-/// Every active 2D, 2D array and cube sampler from the texture of its
-/// name, a texture unit each; a sampler without one (or of another type)
-/// is unset.
+/// A shadow sampler's texture: 32-bit float depth, every texel at the
+/// device side's depth (`interp::DEPTH`), whatever the colour texels.
+unsafe fn upload_depth(gl: &glow::Context, t: &Texture) {
+    let depth = crate::interp::DEPTH as f32;
+    let texels: Vec<u8> = (0..t.width * t.height)
+        .flat_map(|_| depth.to_ne_bytes())
+        .collect();
+    gl.tex_image_2d(
+        glow::TEXTURE_2D,
+        0,
+        glow::DEPTH_COMPONENT32F as i32,
+        t.width as i32,
+        t.height as i32,
+        0,
+        glow::DEPTH_COMPONENT,
+        glow::FLOAT,
+        glow::PixelUnpackData::Slice(Some(&texels)),
+    );
+}
+
+/// Every active 2D, 2D array, cube and 2D shadow sampler from the texture
+/// of its name, a texture unit each; a sampler without one (or of another
+/// type) is unset.
 pub(super) unsafe fn set_textures(
     gl: &glow::Context,
     program: glow::Program,
@@ -320,8 +340,10 @@ pub(super) unsafe fn set_textures(
                 glow::SAMPLER_2D => glow::TEXTURE_2D,
                 glow::SAMPLER_2D_ARRAY => glow::TEXTURE_2D_ARRAY,
                 glow::SAMPLER_CUBE => glow::TEXTURE_CUBE_MAP,
+                glow::SAMPLER_2D_SHADOW => glow::TEXTURE_2D,
                 _ => 0,
             };
+            let shadow = u.utype == glow::SAMPLER_2D_SHADOW;
             let Some(t) = t.filter(|_| target != 0) else {
                 frame.unset.push(name);
                 continue;
@@ -333,7 +355,11 @@ pub(super) unsafe fn set_textures(
             gl.active_texture(glow::TEXTURE0 + unit);
             gl.bind_texture(target, Some(texture));
             gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
-            upload(gl, target, t);
+            if shadow {
+                upload_depth(gl, t);
+            } else {
+                upload(gl, target, t);
+            }
             let filter = if t.linear {
                 glow::LINEAR
             } else {
@@ -347,6 +373,11 @@ pub(super) unsafe fn set_textures(
                 glow::TEXTURE_WRAP_R,
             ] {
                 gl.tex_parameter_i32(target, wrap, t.wrap as i32);
+            }
+            if shadow {
+                let mode = glow::COMPARE_REF_TO_TEXTURE as i32;
+                gl.tex_parameter_i32(target, glow::TEXTURE_COMPARE_MODE, mode);
+                gl.tex_parameter_i32(target, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
             }
             gl.uniform_1_i32(
                 gl.get_uniform_location(program, &name).as_ref(),

@@ -116,19 +116,23 @@ pub enum TextureShape {
     D2,
     D2Array,
     Cube,
+    /// A 2D depth texture sampled through a `LessEqual` comparison, every
+    /// texel at the depth [`crate::interp::DEPTH`] (the image's texels
+    /// unused).
+    Depth,
 }
 
 impl TextureShape {
     fn layers(self) -> u32 {
         match self {
-            TextureShape::D2 | TextureShape::D2Array => 1,
+            TextureShape::D2 | TextureShape::D2Array | TextureShape::Depth => 1,
             TextureShape::Cube => 6,
         }
     }
 
     fn view(self) -> wgpu::TextureViewDimension {
         match self {
-            TextureShape::D2 => wgpu::TextureViewDimension::D2,
+            TextureShape::D2 | TextureShape::Depth => wgpu::TextureViewDimension::D2,
             TextureShape::D2Array => wgpu::TextureViewDimension::D2Array,
             TextureShape::Cube => wgpu::TextureViewDimension::Cube,
         }
@@ -484,17 +488,26 @@ impl Gpu {
             })
             .collect();
         for (t, s, shape) in d.texture_bindings() {
+            let depth = shape == TextureShape::Depth;
             entries.push(entry(
                 t,
                 wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    sample_type: if depth {
+                        wgpu::TextureSampleType::Depth
+                    } else {
+                        wgpu::TextureSampleType::Float { filterable: true }
+                    },
                     view_dimension: shape.view(),
                     multisampled: false,
                 },
             ));
             entries.push(entry(
                 s,
-                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                wgpu::BindingType::Sampler(if depth {
+                    wgpu::SamplerBindingType::Comparison
+                } else {
+                    wgpu::SamplerBindingType::Filtering
+                }),
             ));
         }
         let bgl = self
@@ -566,6 +579,9 @@ impl Gpu {
         shape: TextureShape,
     ) -> (wgpu::TextureView, wgpu::Sampler) {
         use crate::scene::texture::{Filter, Wrap};
+        if shape == TextureShape::Depth {
+            return self.depth_texture(img);
+        }
         let size = wgpu::Extent3d {
             width: img.width,
             height: img.height,
@@ -617,6 +633,53 @@ impl Gpu {
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(shape.view()),
+            ..Default::default()
+        });
+        (view, sampler)
+    }
+
+    /// A depth texture of the image's size holding [`crate::interp::DEPTH`]
+    /// (cleared by a render pass: depth formats take no copy), and a
+    /// nearest `LessEqual` comparison sampler.
+    fn depth_texture(
+        &self,
+        img: &crate::scene::texture::TexImage,
+    ) -> (wgpu::TextureView, wgpu::Sampler) {
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&img.sampler),
+            size: wgpu::Extent3d {
+                width: img.width,
+                height: img.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Depth32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("depth texture"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(crate::interp::DEPTH as f32),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.queue.submit([encoder.finish()]);
+        let sampler = self.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some(&img.sampler),
+            compare: Some(wgpu::CompareFunction::LessEqual),
             ..Default::default()
         });
         (view, sampler)

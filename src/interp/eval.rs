@@ -342,6 +342,12 @@ impl<'a> Machine<'a> {
                 }
                 return super::image::evaluate(&fun.expressions[h]);
             }
+            E::ImageSample {
+                depth_ref: Some(r), ..
+            } => {
+                let r = self.expr(*r)?.components()?[0].float()?;
+                return Ok(super::image::compare_depth(r, &mut self.flags));
+            }
             E::ImageSample { .. } | E::ImageQuery { .. } => {
                 return super::image::evaluate(&fun.expressions[h])
             }

@@ -3,7 +3,8 @@
 //! layer or a cube of six faces. Every texel is exactly 1.0, so a sample,
 //! a load or a gather is (1, 1, 1, 1) with no error, whatever the
 //! coordinates, layer or face; a size query is 1x1 with one level and one
-//! layer.
+//! layer. A 2D depth texture holds [`DEPTH`] and is sampled through a
+//! `LessEqual` comparison: 1 where the reference is at most it.
 
 use naga::{Expression as E, ImageClass, ImageDimension, ImageQuery, Module, TypeInner};
 
@@ -11,17 +12,29 @@ use super::value::{Sc, Value};
 use super::Stop;
 use crate::reference::num::Bounded;
 
+/// The depth every texel of the probe's depth textures holds (white).
+pub const DEPTH: f64 = 1.0;
+
+/// A depth comparison, as the probe's samplers make it (`LessEqual`, one
+/// texel: nearest): 1 where the reference is at most the texel's depth,
+/// else 0; a reference within its bound of it may go either way.
+pub(super) fn compare_depth(r: Bounded, flags: &mut super::Flags) -> Value {
+    if r.e > 0.0 && (r.v - DEPTH).abs() <= r.e {
+        flags.ambiguous(format!(
+            "a depth comparison of {} with the texel's {DEPTH} within its bound {:e}",
+            r.v, r.e
+        ));
+    }
+    let passed = f64::from(u8::from(r.v <= DEPTH));
+    Value::Scalar(Sc::F(Bounded::new(passed, 0.0)))
+}
+
 fn white() -> Value {
     Value::Vector(vec![Sc::F(Bounded::new(1.0, 0.0)); 4])
 }
 
 pub(super) fn evaluate(e: &naga::Expression) -> Result<Value, Stop> {
     match e {
-        E::ImageSample {
-            depth_ref: Some(_), ..
-        } => Err(Stop::Unsupported(
-            "a depth-comparison sample (a shadow sampler)".into(),
-        )),
         E::ImageSample { .. } | E::ImageLoad { .. } => Ok(white()),
         E::ImageQuery { query, .. } => Ok(match query {
             ImageQuery::Size { .. } => Value::Vector(vec![Sc::U(1); 2]),
@@ -34,7 +47,8 @@ pub(super) fn evaluate(e: &naga::Expression) -> Result<Value, Stop> {
 }
 
 /// Why the probe cannot bind an image of this type, if it cannot: it
-/// binds white 2D, 2D array and cube sampled textures only.
+/// binds white 2D, 2D array and cube sampled textures, and 2D depth
+/// textures of depth 1, compared `LessEqual`.
 pub(super) fn unsupported(module: &Module) -> Option<String> {
     module
         .global_variables
@@ -49,19 +63,20 @@ pub(super) fn unsupported(module: &Module) -> Option<String> {
                 dim: ImageDimension::Cube,
                 arrayed: false,
                 class: ImageClass::Sampled { .. },
+            }
+            | TypeInner::Image {
+                dim: ImageDimension::D2,
+                arrayed: false,
+                class: ImageClass::Depth { multi: false },
             } => None,
             TypeInner::Image {
                 dim,
                 arrayed,
                 class,
             } => Some(format!(
-                "the texture `{}` ({dim:?}{}, {class:?}): the probe binds 2D, 2D array and cube colour textures only",
+                "the texture `{}` ({dim:?}{}, {class:?}): the probe binds 2D, 2D array and cube colour textures and 2D depth textures only",
                 g.name.as_deref().unwrap_or("?"),
                 if arrayed { " array" } else { "" }
-            )),
-            TypeInner::Sampler { comparison: true } => Some(format!(
-                "the comparison sampler `{}`: the probe binds 2D, 2D array and cube colour textures only",
-                g.name.as_deref().unwrap_or("?")
             )),
             _ => None,
         })

@@ -25,6 +25,7 @@ mod value;
 use naga::{AddressSpace, Binding, BuiltIn, Module, ShaderStage, TypeInner};
 
 pub use crate::reference::num::{Bounded, Profile};
+pub use image::DEPTH;
 use value::{Sc, Value};
 
 /// Iterations one loop may run before the case is `unstable`.

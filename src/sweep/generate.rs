@@ -14,7 +14,9 @@
 //!   scaled by 1/2, z by 1/4 and moved by 1/2, each of its upper 3x3 and
 //!   its translation's x and y perturbed by up to 1/20, its last row
 //!   (0, 0, 0, 1).
-//! - Textures: the probe's white 1x1 texture (`interp`'s image model).
+//! - Textures: the probe's white 1x1 textures (`interp`'s image model):
+//!   2D, a 2D array of one layer, a cube of six faces, and a 2D depth
+//!   texture of depth 1 compared `LessEqual` for a shadow sampler.
 
 use crate::corpus::UniformSource;
 

@@ -384,3 +384,23 @@ fn cube_and_array_textures_are_bound_on_both_sides() {
     assert_eq!(s.tally.passed, 256, "{s:#?}");
     assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
 }
+
+/// A shadow sampler: a 2D depth texture at depth 1, compared `LessEqual`
+/// on both sides. With the reference depth over [-1.5, 2.5] the cases
+/// are shadowed and lit, and each side agrees with the evaluation on
+/// every one (a side without the comparison would read the depth itself,
+/// 1, and light the shadowed cases).
+#[test]
+fn shadow_samplers_compare_on_both_sides() {
+    let Some(r) = sweep(&["tests/fixtures/sweep/shadow.frag"], &options(256)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+    // The comparisons exactly at 1 (within the reference's bound) are
+    // ambiguous; every other case is judged.
+    assert_eq!(s.tally.passed + s.tally.ambiguous, 256, "{s:#?}");
+    assert!(s.tally.passed > 250, "{s:#?}");
+    let gl = s.gl.as_ref().expect("OpenGL judged");
+    assert_eq!(gl.passed, s.tally.passed, "{s:#?}");
+}
