@@ -28,12 +28,12 @@ for stage in fragment vertex; do
 done
 echo "why not checked:"
 sed -n '/^unchecked, never passed:/,/^$/p' "$out" | grep -E '^  ' \
-    | sed -E 's/^ *[^:]*: //; s/`[^`]*`/X/g; s/\(.*//' | cut -c1-90 | sort | uniq -c | sort -rn
+    | sed -E 's/^ *[^:]*: //; s/`[^`]*`/X/g; s/\(.*//' | cut -c1-90 | sort | uniq -c | sort -rn || true
 echo "OpenGL did not judge (of the checked):"
 sed -n '/^OpenGL did not judge/,/^$/p' "$out" | grep -E '^  \[' \
     | sed -E 's/^  \[([0-9]+)\] (.*): .*/\1 \2/; s/`[^`]*`/X/g' \
     | awk '{ n = $1; $1 = ""; c[substr($0, 2, 90)] += n } END { for (k in c) printf "%7d %s\n", c[k], k }' \
-    | sort -rn
+    | sort -rn || true
 grep -E '^FAIL ' "$out" || true
 tail -1 "$out"
 ms=$(((end - start) / 1000000))
