@@ -638,18 +638,21 @@ fn mutated_inputs_never_crash_hang_or_blow_up() {
         ends.into_iter().flatten().min_by_key(|(at, _)| *at)
     });
     if let Some((at, why)) = failure {
-        // The input, generated again, beside the report.
+        // The case run again alone, in a child under the same limits (in
+        // this process a hang would hang the test, a crash lose the
+        // report): it leaves its input files where it failed.
         let work = std::env::temp_dir().join(format!("shadercheck-fuzz-{seed}-{at}"));
         std::fs::create_dir_all(&work).unwrap();
-        let (input, _) = std::panic::catch_unwind(|| run_case(&Inputs::load(), &work, seed, at))
-            .unwrap_or_default();
-        let saved = work.join("input");
-        let _ = std::fs::write(&saved, input);
+        let again = run_batch(seed, at, at + 1, &work);
+        let saved = work.join(format!("case-{at}"));
+        let kept = if saved.exists() {
+            format!("its input files: {}", saved.display())
+        } else {
+            format!("run alone it did not fail again ({again:?}): no input kept")
+        };
         panic!(
-            "case {at} (kind {}) of seed {seed}: {why}\nits input: {} (and the files \
-             beside it)",
-            at % KINDS,
-            saved.display()
+            "case {at} (kind {}) of seed {seed}: {why}\n{kept}",
+            at % KINDS
         );
     }
     let refused = refused.into_inner();
