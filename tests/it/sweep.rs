@@ -404,3 +404,24 @@ fn shadow_samplers_compare_on_both_sides() {
     let gl = s.gl.as_ref().expect("OpenGL judged");
     assert_eq!(gl.passed, s.tally.passed, "{s:#?}");
 }
+
+/// The port's rewrites of `bool` arrays (to `uvec4` elements) and of
+/// `mat2`/`mat3x2` members (to `vec4` columns), read back on the device:
+/// the device agrees with the evaluation of the port, and OpenGL, given
+/// the same values for the original declarations, agrees too.
+#[test]
+fn bool_and_two_row_matrix_rewrites_read_back_as_opengl_reads_the_original() {
+    let files = [
+        "tests/fixtures/port/bool-arrays.frag",
+        "tests/fixtures/port/two-row-matrices.frag",
+    ];
+    let Some(r) = sweep(&files, &options(256)) else {
+        return;
+    };
+    assert_eq!(r.shaders.len(), 2, "{r:#?}");
+    for s in &r.shaders {
+        assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+        assert_eq!(s.tally.passed, 256, "{s:#?}");
+        assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
+    }
+}
