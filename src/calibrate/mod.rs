@@ -1,5 +1,5 @@
 //! `profile`: a device's function errors measured. Each probe shader is
-//! drawn on the GPU over [`grid`]'s hard ranges and evaluated by the
+//! drawn on the GPU over the hard ranges of `grid.rs` and evaluated by the
 //! interpreter with the error bound its [`Profile`] implies; for each
 //! function the largest error and its ratio to that bound are kept. A
 //! ratio above 1 means the profile the bounds assume is wrong for the

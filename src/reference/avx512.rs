@@ -9,10 +9,12 @@
 //! bit for bit (tested against it in `lanes.rs` and on whole frames).
 //!
 //! # Safety
-//! The intrinsics need AVX-512F. The lane path runs them only where
-//! `is_x86_feature_detected!` says the CPU has it (the reference's lane
-//! path keeps a frame in these lanes only then); values are built and read
-//! outside the kernel as plain arrays.
+//! The intrinsics need AVX-512F, and the operations here are safe
+//! functions without `#[target_feature]`: so the module is private to the
+//! crate, where the lane path runs them only where
+//! `is_x86_feature_detected!` says the CPU has it (the reference keeps a
+//! frame in these lanes only then). No caller outside the crate can reach
+//! them. Values are built and read outside the kernel as plain arrays.
 
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};

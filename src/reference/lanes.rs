@@ -19,7 +19,7 @@ use super::shade::Terms;
 /// Pixels per lane group: 8 f64 is one AVX-512 register, two AVX ones.
 pub const LANES: usize = 8;
 
-/// What both lane types ([`Lanes`] here, [`super::avx512::Lanes`]) define
+/// What both lane types ([`Lanes`] here, `avx512::Lanes`) define
 /// alike over their own `F64s`, `Bools` and `within`: the type, the
 /// operations whose bound is the sum of the operands', negation, and the
 /// context that marks lanes for the scalar path.
@@ -333,7 +333,7 @@ impl Div for Lanes {
     }
 }
 
-/// A lane type the lane path runs ([`Lanes`], or [`super::avx512::Lanes`]
+/// A lane type the lane path runs ([`Lanes`], or `avx512::Lanes`
 /// on CPUs that have AVX-512): [`LANES`] bounded numbers, built and read
 /// lane by lane outside the kernel.
 pub trait Wide: Arith<Terms = [Terms; LANES]> {

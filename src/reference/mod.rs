@@ -9,7 +9,7 @@
 //! memory, in parallel.
 
 #[cfg(target_arch = "x86_64")]
-pub mod avx512;
+mod avx512;
 pub mod gl;
 pub mod lanes;
 pub mod num;
