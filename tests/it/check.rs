@@ -28,29 +28,6 @@ fn run_as(gpu: &Gpu, scene: &str, faults: Faults, images: bool) -> CheckResult {
     check::check_scene(gpu, Path::new(scene), &o).unwrap_or_else(|d| panic!("{scene}: {d:#?}"))
 }
 
-/// A covered pixel: its class, GPU RGBA, reference RGBA and bound RGBA.
-type Pixel = (u8, [f64; 4], [f64; 4], [f64; 4]);
-
-/// Every covered pixel of a result, from its per-pixel table.
-fn every_pixel(r: &CheckResult) -> Vec<Pixel> {
-    let t = r
-        .artifacts
-        .as_ref()
-        .and_then(|a| a.comparison.as_ref())
-        .and_then(|c| c.table.as_ref())
-        .expect("a per-pixel table");
-    let s = shadercheck::compare::TABLE_STRIDE;
-    let four = |v: &[f32]| [0, 1, 2, 3].map(|c| f64::from(v[c]));
-    t.class
-        .iter()
-        .enumerate()
-        .map(|(k, c)| {
-            let v = &t.values[k * s..(k + 1) * s];
-            (*c, four(&v[0..4]), four(&v[4..8]), four(&v[8..12]))
-        })
-        .collect()
-}
-
 #[test]
 fn every_corpus_scene_passes_with_no_mismatching_pixel() {
     let Some(gpu) = gpu() else { return };
@@ -127,28 +104,12 @@ fn a_member_packed_at_a_wrong_offset_fails_at_every_lit_pixel() {
     // interpolated intensity). Over every pixel: where that colour is more
     // than twice its bound away the pixel must not pass, and where it is
     // within half its bound (the dark side, I = 0) it must not mismatch.
-    let (pass, mismatch) = (
-        shadercheck::compare::class_code(shadercheck::compare::Class::Pass),
-        shadercheck::compare::class_code(shadercheck::compare::Class::Mismatch),
-    );
-    let (mut must_fail, mut must_hold) = (0, 0);
-    for (class, _, reference, bound) in every_pixel(&r) {
-        if class != pass && class != mismatch {
-            continue;
-        }
+    let (must_fail, must_hold) = common::assert_fault_located(&r, |reference| {
         let i = reference[3];
         let drawn = [0.0, 0.6 * i, 0.8 * i, 0.6 * i];
-        let ratio = (0..4)
-            .map(|c| (drawn[c] - reference[c]).abs() / bound[c])
-            .fold(0.0, f64::max);
-        if ratio > 2.0 {
-            must_fail += 1;
-            assert_eq!(class, mismatch, "{reference:?} +- {bound:?}: {ratio}");
-        } else if ratio < 0.5 {
-            must_hold += 1;
-            assert_eq!(class, pass, "{reference:?} +- {bound:?}: {ratio}");
-        }
-    }
+        let e = [0, 1, 2, 3].map(|c| (drawn[c] - reference[c]).abs());
+        (e, e)
+    });
     // Both sides of the terminator are there (the light is at (1, 1, 1):
     // the dark side is a crescent of the visible disc).
     assert!(
@@ -177,30 +138,13 @@ fn a_wrong_ambient_form_fails_where_the_forms_differ() {
     // bound the pixel must mismatch, where the upper end is within half of
     // it (the dark side, a = 0) it must pass.
     let (kd, ka) = ([0.6, 0.8, 0.6, 1.0], [0.2, 0.266, 0.2, 1.0]);
-    let (pass, mismatch) = (
-        shadercheck::compare::class_code(shadercheck::compare::Class::Pass),
-        shadercheck::compare::class_code(shadercheck::compare::Class::Mismatch),
-    );
-    let (mut must_fail, mut must_hold) = (0, 0);
-    for (class, _, reference, bound) in every_pixel(&r) {
-        if class != pass && class != mismatch {
-            continue;
-        }
-        let over = |f: &dyn Fn(f64, usize) -> f64| {
-            (0..4)
-                .map(|c| f((reference[c] - ka[c]).max(0.0), c) / bound[c])
-                .fold(0.0, f64::max)
-        };
-        let low = over(&|a, c| a * ka[c] / f64::max(kd[c], ka[c]));
-        let high = over(&|a, c| a.min(ka[c]));
-        if low > 2.0 {
-            must_fail += 1;
-            assert_eq!(class, mismatch, "{reference:?} +- {bound:?}");
-        } else if high < 0.5 {
-            must_hold += 1;
-            assert_eq!(class, pass, "{reference:?} +- {bound:?}");
-        }
-    }
+    let (must_fail, must_hold) = common::assert_fault_located(&r, |reference| {
+        let a = [0, 1, 2, 3].map(|c| (reference[c] - ka[c]).max(0.0));
+        (
+            [0, 1, 2, 3].map(|c| a[c] * ka[c] / f64::max(kd[c], ka[c])),
+            [0, 1, 2, 3].map(|c| a[c].min(ka[c])),
+        )
+    });
     assert!(
         must_fail > 10_000 && must_hold > 1_000,
         "{must_fail} {must_hold}"

@@ -152,3 +152,43 @@ pub fn render_to(scene: &str, dir: &Path, png: &str, pfm: &str) -> std::process:
     );
     out
 }
+
+/// Where a fault must show, over every pixel a result judged (passed or
+/// mismatched; edges, ambiguous and unstable pixels are not judged):
+/// `error(against)` gives per channel the least and the most the faulty
+/// frame can differ from the value it was judged against. A pixel whose
+/// least error is more than twice its bound in some channel must
+/// mismatch; one whose most error is within half its bound in every
+/// channel must pass. Returns how many of each there were.
+pub fn assert_fault_located(
+    r: &shadercheck::check::CheckResult,
+    error: impl Fn(&[f64; 4]) -> ([f64; 4], [f64; 4]),
+) -> (usize, usize) {
+    use shadercheck::compare::{class_code, Class, TABLE_STRIDE};
+    let t = r
+        .artifacts
+        .as_ref()
+        .and_then(|a| a.comparison.as_ref())
+        .and_then(|c| c.table.as_ref())
+        .expect("a per-pixel table (images on)");
+    let (pass, mismatch) = (class_code(Class::Pass), class_code(Class::Mismatch));
+    let (mut must_fail, mut must_hold) = (0, 0);
+    for (k, class) in t.class.iter().enumerate() {
+        if *class != pass && *class != mismatch {
+            continue;
+        }
+        let v = &t.values[k * TABLE_STRIDE..(k + 1) * TABLE_STRIDE];
+        let four = |o: usize| [0, 1, 2, 3].map(|c| f64::from(v[o + c]));
+        let (against, bound) = (four(4), four(8));
+        let (least, most) = error(&against);
+        let over = |e: [f64; 4]| (0..4).map(|c| e[c] / bound[c]).fold(f64::MIN, f64::max);
+        if over(least) > 2.0 {
+            must_fail += 1;
+            assert_eq!(*class, mismatch, "pixel {k}: {against:?} +- {bound:?}");
+        } else if over(most) < 0.5 {
+            must_hold += 1;
+            assert_eq!(*class, pass, "pixel {k}: {against:?} +- {bound:?}");
+        }
+    }
+    (must_fail, must_hold)
+}

@@ -223,37 +223,12 @@ fn opengl_alone_fails_a_member_packed_4_bytes_off() {
     // bound apart the pixel mismatches, within half of it (the dark side,
     // I = 0) it passes.
     let r = gl_alone_catches("scenes/sphere-directional-diffuse.toml", faults, 0.4);
-    let t = r
-        .artifacts
-        .as_ref()
-        .and_then(|a| a.comparison.as_ref())
-        .and_then(|c| c.table.as_ref())
-        .expect("a per-pixel table");
-    let code = shadercheck::compare::class_code;
-    let (pass, mismatch) = (
-        code(shadercheck::compare::Class::Pass),
-        code(shadercheck::compare::Class::Mismatch),
-    );
-    let (mut must_fail, mut must_hold) = (0, 0);
-    for (k, class) in t.class.iter().enumerate() {
-        if *class != pass && *class != mismatch {
-            continue;
-        }
-        let v = &t.values[k * shadercheck::compare::TABLE_STRIDE..];
-        let (gl, bound) = (&v[4..8], &v[8..12]);
-        let i = f64::from(gl[3]);
+    let (must_fail, must_hold) = common::assert_fault_located(&r, |gl| {
+        let i = gl[3];
         let port = [0.0, 0.6 * i, 0.8 * i, 0.6 * i];
-        let ratio = (0..4)
-            .map(|c| (port[c] - f64::from(gl[c])).abs() / f64::from(bound[c]))
-            .fold(0.0, f64::max);
-        if ratio > 2.0 {
-            must_fail += 1;
-            assert_eq!(*class, mismatch, "pixel {k}: {gl:?} +- {bound:?}");
-        } else if ratio < 0.5 {
-            must_hold += 1;
-            assert_eq!(*class, pass, "pixel {k}: {gl:?} +- {bound:?}");
-        }
-    }
+        let e = [0, 1, 2, 3].map(|c| (port[c] - gl[c]).abs());
+        (e, e)
+    });
     assert!(
         must_fail > 10_000 && must_hold > 1_000,
         "{must_fail} {must_hold}"

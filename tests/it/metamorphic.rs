@@ -486,35 +486,13 @@ fn a_block_with_members_swapped_in_one_stage_is_named_by_layout_and_fails_check(
             continue;
         }
         assert_eq!(r.verdict, Verdict::Fail);
-        let t = r
-            .artifacts
-            .and_then(|a| a.comparison)
-            .and_then(|c| c.table)
-            .unwrap();
-        let code = shadercheck::compare::class_code;
-        let (pass, mismatch) = (
-            code(shadercheck::compare::Class::Pass),
-            code(shadercheck::compare::Class::Mismatch),
-        );
         let kd = [0.6, 0.8, 0.6, 1.0];
-        let (mut must_fail, mut must_hold) = (0, 0);
-        for (k, class) in t.class.iter().enumerate() {
-            // (Edges, ambiguous and unstable pixels are not judged.)
-            if *class != pass && *class != mismatch {
-                continue;
-            }
-            let v = &t.values[k * shadercheck::compare::TABLE_STRIDE..];
-            let (reference, bound) = (&v[4..8], &v[8..12]);
-            let below = (0..4).map(|c| (kd[c] - f64::from(reference[c])) / f64::from(bound[c]));
-            let worst = below.fold(f64::NEG_INFINITY, f64::max);
-            if worst > 2.0 {
-                must_fail += 1;
-                assert_eq!(*class, mismatch, "pixel {k}: {reference:?} +- {bound:?}");
-            } else if worst < -0.5 {
-                must_hold += 1;
-                assert_eq!(*class, pass, "pixel {k}: {reference:?} +- {bound:?}");
-            }
-        }
+        let (must_fail, must_hold) = common::assert_fault_located(&r, |reference| {
+            // Floored by Kd where it means Ka: raised by Kd - ref where
+            // that is positive (the reference is already at least Ka).
+            let below = [0, 1, 2, 3].map(|c| kd[c] - reference[c]);
+            (below, below.map(|b| b.max(0.0)))
+        });
         assert!(
             must_fail > 10_000 && must_hold > 100,
             "{must_fail} {must_hold}"
