@@ -106,14 +106,16 @@ const PHONG_SCENE: &str = "scenes/sphere-phong-directional.toml";
 const GOURAUD: &str = "3.2-blinn-phong-gouraud-fixed.vert";
 const GOURAUD_SCENE: &str = "scenes/sphere-blinn-phong-gouraud-fixed.toml";
 
-/// The rewrites that keep the meaning: (name, file, edits, scene).
-#[allow(clippy::type_complexity)]
-fn preserving() -> Vec<(
+/// A rewrite: its name, the file, its edits and the scene to check.
+type Rewrite = (
     &'static str,
     &'static str,
     Vec<(&'static str, &'static str)>,
     &'static str,
-)> {
+);
+
+/// The rewrites that keep the meaning.
+fn preserving() -> Vec<Rewrite> {
     vec![
         (
             "operand swaps",
@@ -184,13 +186,7 @@ fn semantics_preserving_rewrites_pass_check_like_the_original() {
 /// The drawn image is compared bit for bit with the original's, so a
 /// rewrite the compiler folds back into the original proves nothing and
 /// fails here.
-#[allow(clippy::type_complexity)]
-fn rounding() -> Vec<(
-    &'static str,
-    &'static str,
-    Vec<(&'static str, &'static str)>,
-    &'static str,
-)> {
+fn rounding() -> Vec<Rewrite> {
     vec![
         (
             "inversesqrt for normalize",

@@ -354,19 +354,13 @@ fn struct_uniforms_are_judged_by_opengl_field_by_field() {
 /// on both sides.
 #[test]
 fn one_and_two_component_outputs_are_judged() {
-    let files = [
-        "tests/fixtures/sweep/luminance.frag",
-        "tests/fixtures/sweep/flow.frag",
-    ];
-    let Some(r) = sweep(&files, &options(256)) else {
-        return;
-    };
-    assert_eq!(r.shaders.len(), 2, "{r:#?}");
-    for s in &r.shaders {
-        assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
-        assert_eq!(s.tally.passed, 256, "{s:#?}");
-        assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
-    }
+    every_case_passes_on_both_sides(
+        &[
+            "tests/fixtures/sweep/luminance.frag",
+            "tests/fixtures/sweep/flow.frag",
+        ],
+        256,
+    );
 }
 
 /// Cube and 2D-array textures (a skybox's reflection, a layer of an
@@ -376,13 +370,7 @@ fn one_and_two_component_outputs_are_judged() {
 /// would mismatch.
 #[test]
 fn cube_and_array_textures_are_bound_on_both_sides() {
-    let Some(r) = sweep(&["tests/fixtures/sweep/environment.frag"], &options(256)) else {
-        return;
-    };
-    let s = only(&r);
-    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
-    assert_eq!(s.tally.passed, 256, "{s:#?}");
-    assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
+    every_case_passes_on_both_sides(&["tests/fixtures/sweep/environment.frag"], 256);
 }
 
 /// A shadow sampler: a 2D depth texture at depth 1, compared `LessEqual`
@@ -411,17 +399,26 @@ fn shadow_samplers_compare_on_both_sides() {
 /// the same values for the original declarations, agrees too.
 #[test]
 fn bool_and_two_row_matrix_rewrites_read_back_as_opengl_reads_the_original() {
-    let files = [
-        "tests/fixtures/port/bool-arrays.frag",
-        "tests/fixtures/port/two-row-matrices.frag",
-    ];
-    let Some(r) = sweep(&files, &options(256)) else {
+    every_case_passes_on_both_sides(
+        &[
+            "tests/fixtures/port/bool-arrays.frag",
+            "tests/fixtures/port/two-row-matrices.frag",
+        ],
+        256,
+    );
+}
+
+/// Each of `files` passes every one of `n` cases on the device and on
+/// OpenGL.
+fn every_case_passes_on_both_sides(files: &[&str], n: usize) {
+    let Some(r) = sweep(files, &options(n)) else {
         return;
     };
-    assert_eq!(r.shaders.len(), 2, "{r:#?}");
+    assert_eq!(r.shaders.len(), files.len(), "{r:#?}");
     for s in &r.shaders {
         assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
-        assert_eq!(s.tally.passed, 256, "{s:#?}");
-        assert_eq!(s.gl.as_ref().expect("OpenGL judged").passed, 256, "{s:#?}");
+        assert_eq!(s.tally.passed, n, "{s:#?}");
+        let gl = s.gl.as_ref().expect("OpenGL judged");
+        assert_eq!(gl.passed, n, "{s:#?}");
     }
 }
