@@ -4,19 +4,25 @@
 //! (the four texels around `u * width - 0.5`, bilinear weights), wrapped by
 //! the address mode.
 //!
-//! The device may differ from the exact f64 evaluation in two ways, both
+//! The device may differ from the exact f64 evaluation in three ways, all
 //! in the bound: the coordinate it samples at carries the interpolation
 //! error (and the coordinate's conversion to `subTexelPrecisionBits` of
-//! fixed point; lavapipe reports 8), and the texel's conversion from UNORM8
-//! is rounded to f32. A nearest sample whose coordinate lies within that
-//! error of a texel border may be either texel: both are alternatives (an
-//! ambiguous pixel). A linear sample is continuous in the coordinate, so
+//! fixed point; lavapipe reports 8), the texel's conversion from UNORM8
+//! is rounded to f32, and lavapipe's linear filter of an 8-bit texture
+//! rounds each of its two lerps to a byte. A nearest sample whose
+//! coordinate lies within that error of a texel border may be either
+//! texel: both are alternatives (an ambiguous pixel). A linear sample is continuous in the coordinate, so
 //! its error is the weights' error times the texel differences.
 
 use crate::scene::texture::{Filter, TexImage, Wrap};
 
 /// Sub-texel bits of the coordinate (lavapipe's `subTexelPrecisionBits`).
 pub const SUBTEXEL_BITS: i32 = 8;
+
+/// How far one lerp of lavapipe's 8-bit filtering (`lp_bld_sample_aos.c`:
+/// `first + round(weight * (second - first) / 256)` in bytes) may put its
+/// result from the exact one: half a step of UNORM8.
+const LERP_ROUNDING: f64 = 0.5 / 255.0;
 
 /// A texture the reference samples, with the mesh's texture coordinates
 /// as the GPU receives them (f32).
@@ -128,11 +134,15 @@ impl RefTexture {
                 + a * b * t11[c]
         });
         let bound = std::array::from_fn(|c| {
+            let (sx, sy) = (spread(c, true), spread(c, false));
+            // lavapipe filters 8-bit textures in bytes: each of the two
+            // lerps' results rounded to a multiple of 1/255 where its
+            // inputs differ.
+            let bytes = LERP_ROUNDING
+                * (f64::from(u8::from(sx > 0.0)) + f64::from(u8::from(sx + sy > 0.0)));
             // The weights' error (the coordinate's), times the change of
             // the texels; the UNORM conversion and the three lerps' rounding.
-            x.1 * spread(c, true)
-                + y.1 * spread(c, false)
-                + 4.0 * crate::reference::num::U * value[c].abs()
+            x.1 * sx + y.1 * sy + bytes + 4.0 * crate::reference::num::U * value[c].abs()
         });
         Texel { value, bound }
     }
