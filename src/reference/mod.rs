@@ -11,6 +11,8 @@
 #[cfg(target_arch = "x86_64")]
 mod avx512;
 pub mod gl;
+#[cfg(test)]
+mod interpolation_tests;
 pub mod lanes;
 pub mod num;
 pub mod raster;
@@ -29,31 +31,122 @@ pub use shade::Ctx;
 pub use shade::{hard, Terms, Uniforms};
 use shade::{Frame, ShadeFn, V3, V4};
 
-/// The barycentrics of a pixel centre in one triangle, and the terms of
-/// the device's plane-evaluation rounding (per vertex, and their sum); per
-/// lane in [`lanes::F64s`].
+/// Half-ULPs of a plane's magnitude at the pixel that the device's
+/// rounding of `a0` (two products, a sum, a difference) and of the
+/// evaluation (two multiply-adds, unfused) may cost: `|dadx x0|` and
+/// `|dady y0|` twice, `|a0|` twice, `|dadx x|` twice, `|dady y|` and the
+/// value once, with the vertex `(x0, y0)` moved to the pixel in the
+/// triangle-relative part.
+const ORIGIN_K: f64 = 5.0;
+
+/// The relative error of the interpolated `1/w` above which a pixel is
+/// flagged [`shade::hard::SLIVER`].
+const SLIVER: f64 = 1e-3;
+
+/// The barycentrics of a pixel centre in one triangle, and what the bound
+/// of the device's interpolation there is made of (see
+/// [`Barycentrics::interpolate`]); per lane in [`lanes::F64s`].
 #[derive(Debug, Clone, Copy)]
 struct Barycentrics<F = f64> {
+    /// Perspective-correct barycentrics.
     b: [F; 3],
-    g: [F; 3],
-    gw: F,
+    /// Each vertex's `1/w` over the interpolated `1/w`: a vertex value's
+    /// premultiplied value, over the interpolated `1/w`, is itself times
+    /// this.
+    o: [F; 3],
+    /// Each vertex's barycentric plane's `a0`, `dx` and `dy`, times its
+    /// `o`.
+    p0: [F; 3],
+    gx: [F; 3],
+    gy: [F; 3],
+    /// `|x|` and `|y|` of the pixel centre.
+    at: [F; 2],
+    /// The sums of `gx` and of `gy`: `1/w`'s gradient over `1/w`.
+    g: [F; 2],
+    /// How far the device's vertices may lie from the reference's, times
+    /// the sum of the pixel's `|l|`: what a value's gradient is multiplied
+    /// by for the error of the device's vertex positions.
+    moved: F,
+    /// The relative error of the device's vertex `1/w`, times the sum of
+    /// `|b|`: what the range of the values is multiplied by for it.
+    w_eps: F,
+    /// What the range of a vertex value's premultiplied values is
+    /// multiplied by in the triangle-relative part of the bound.
+    local: F,
+    /// The relative error of the device's `1/interp(1/w)` and its
+    /// multiplication.
+    w_rel: F,
+    /// The rounding of the premultiplication by `1/w` (and, where the
+    /// device clipped the triangle, of its new vertices), per ULP of the
+    /// vertices' values.
+    vertex_k: F,
 }
 
 impl<F: num::Real> Barycentrics<F> {
+    /// The same barycentrics in another lane type.
+    fn map<G>(self, f: impl Fn(F) -> G) -> Barycentrics<G> {
+        let f = &f;
+        Barycentrics {
+            b: self.b.map(f),
+            o: self.o.map(f),
+            p0: self.p0.map(f),
+            gx: self.gx.map(f),
+            gy: self.gy.map(f),
+            at: self.at.map(f),
+            g: self.g.map(f),
+            moved: f(self.moved),
+            w_eps: f(self.w_eps),
+            local: f(self.local),
+            w_rel: f(self.w_rel),
+            vertex_k: f(self.vertex_k),
+        }
+    }
+
     /// A vertex value (with its bound) interpolated, and the bound of the
     /// device's interpolation of it.
+    ///
+    /// lavapipe (`lp_state_setup.c`, `lp_bld_interp.c`) premultiplies each
+    /// vertex value by its `1/w`, sets up the plane `a0 + dadx x + dady y`
+    /// in f32 with `a0` at the framebuffer origin, evaluates it at the
+    /// pixel with two multiply-adds and multiplies by `1/interp(1/w)`.
+    /// Its error, over the interpolated `1/w`, is bounded by:
+    /// - the premultiplication: one rounding of each vertex's value;
+    /// - the slopes' rounding, which moves the plane about the vertex it
+    ///   is anchored at, so relative to the range of the vertices' values
+    ///   and to the pixel's distance from the triangle ([`Planes::at`]);
+    /// - the rounding of `a0` and of the evaluation, 5 half-ULPs of the
+    ///   plane's own magnitude `|a0| + |dadx x| + |dady y|` at the pixel:
+    ///   what grows with the distance from the origin, with the value's
+    ///   gradient, not with the triangle's size;
+    /// - the same of `1/w`'s plane, and the division (`w_rel`);
+    /// - the device's vertex positions, which lie within `moved` of the
+    ///   reference's: the value's gradient times that;
+    /// - the device's vertex `1/w`, off by `w_eps` relatively: the range
+    ///   of the values times that.
     #[inline(always)]
     fn interpolate(&self, a: [(F, F); 3]) -> (F, F) {
-        let (b, g) = (self.b, self.g);
-        let k = F::splat(raster::PLANE_K * num::U);
+        let (b, o) = (self.b, self.o);
         let v = b[0] * a[0].0 + b[1] * a[1].0 + b[2] * a[2].0;
-        let e = b[0].abs() * a[0].1
-            + b[1].abs() * a[1].1
-            + b[2].abs() * a[2].1
-            + k * (g[0] * a[0].0.abs()
-                + g[1] * a[1].0.abs()
-                + g[2] * a[2].0.abs()
-                + v.abs() * self.gw);
+        let carried = b[0].abs() * a[0].1 + b[1].abs() * a[1].1 + b[2].abs() * a[2].1;
+        let c = [a[0].0 * o[0], a[1].0 * o[1], a[2].0 * o[2]];
+        let range = c[0].max(c[1]).max(c[2]) + (-c[0]).max(-c[1]).max(-c[2]);
+        let values = [a[0].0, a[1].0, a[2].0];
+        let spread =
+            values[0].max(values[1]).max(values[2]) + (-values[0]).max(-values[1]).max(-values[2]);
+        let sum = |t: &[F; 3]| a[0].0 * t[0] + a[1].0 * t[1] + a[2].0 * t[2];
+        let (sx, sy) = (sum(&self.gx), sum(&self.gy));
+        let magnitude = sum(&self.p0).abs() + self.at[0] * sx.abs() + self.at[1] * sy.abs();
+        let gradient = (sx - v * self.g[0]).abs() + (sy - v * self.g[1]).abs();
+        let premultiplied =
+            b[0].abs() * a[0].0.abs() + b[1].abs() * a[1].0.abs() + b[2].abs() * a[2].0.abs();
+        let u = F::splat(num::U);
+        let e = carried
+            + u * (self.vertex_k * premultiplied
+                + range * self.local
+                + F::splat(ORIGIN_K) * magnitude)
+            + self.moved * gradient
+            + self.w_eps * spread
+            + v.abs() * self.w_rel;
         (v, e)
     }
 }
@@ -77,51 +170,125 @@ impl<F: num::Real> Barycentrics<F> {
     }
 }
 
-/// What a triangle's barycentrics are computed from: `1/w` at its vertices
-/// and its barycentric planes `a0 + dx * x + dy * y`; per lane in a lane
-/// group that spans several triangles.
+/// What a triangle's barycentrics are computed from: `1/w` at its vertices,
+/// its barycentric planes `a0 + dx * x + dy * y`, the extent of its
+/// vertices and its set-up's conditioning; per lane in a lane group that
+/// spans several triangles.
 #[derive(Debug, Clone, Copy)]
 struct Planes<F> {
     inv_w: [F; 3],
     a0: [F; 3],
     dx: [F; 3],
     dy: [F; 3],
+    /// The window extent of the vertices: `[x min, x max, y min, y max]`.
+    extent: [F; 4],
+    /// [`Tri::conditioning`].
+    cond: F,
+    /// [`Barycentrics::vertex_k`].
+    vertex_k: F,
+    /// The largest of the vertices' [`WindowVertex::err`] in x and y, and
+    /// in `1/w`.
+    delta: F,
+    eps_w: F,
 }
 
 impl<F: num::Real> Planes<F> {
+    /// Triangle `t`'s, of the window vertices `window`, in every lane.
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    fn of(t: &Tri, window: &[WindowVertex]) -> Self {
+        let c = F::splat;
+        Planes {
+            inv_w: shade::v3(|i| c(f64::from(window[t.v[i] as usize].inv_w))),
+            a0: shade::v3(|i| c(t.lambda[i].a0)),
+            dx: shade::v3(|i| c(t.lambda[i].dx)),
+            dy: shade::v3(|i| c(t.lambda[i].dy)),
+            extent: t.extent.map(c),
+            cond: c(t.conditioning),
+            // Clipping's new vertices: their values and `1/w` interpolated
+            // and premultiplied in f32, 4 roundings more.
+            vertex_k: c(if t.clipped { 5.0 } else { 1.0 }),
+            delta: c(t.v.iter().fold(0.0, |m: f64, &i| {
+                let e = window[i as usize].err;
+                m.max(e[0]).max(e[1])
+            })),
+            eps_w: c(t
+                .v
+                .iter()
+                .fold(0.0, |m: f64, &i| m.max(window[i as usize].err[2]))),
+        }
+    }
+
     /// Perspective-correct barycentrics at the pixel centre `(x, y)`, with
-    /// the terms of the device's plane-evaluation rounding.
+    /// the terms of the bound of the device's interpolation.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn at(&self, x: F, y: F) -> Barycentrics<F> {
         // (Methods, not closures: a closure here is not always inlined
         // into the lane group's build, and is then built without its
         // vector extensions.)
-        let q = [self.q(0, x, y), self.q(1, x, y), self.q(2, x, y)];
-        let rw = F::splat(1.0) / (q[0] + q[1] + q[2]);
-        let g = [
-            self.g(0, x, y, rw),
-            self.g(1, x, y, rw),
-            self.g(2, x, y, rw),
+        let l = [self.l(0, x, y), self.l(1, x, y), self.l(2, x, y)];
+        let q = [
+            l[0] * self.inv_w[0],
+            l[1] * self.inv_w[1],
+            l[2] * self.inv_w[2],
         ];
+        let rw = F::splat(1.0) / (q[0] + q[1] + q[2]);
+        let o = [self.inv_w[0] * rw, self.inv_w[1] * rw, self.inv_w[2] * rw];
+        let by = |p: &[F; 3]| [p[0] * o[0], p[1] * o[1], p[2] * o[2]];
+        let (p0, gx, gy) = (by(&self.a0), by(&self.dx), by(&self.dy));
+        let g = [gx[0] + gx[1] + gx[2], gy[0] + gy[1] + gy[2]];
+        let at = [x.abs(), y.abs()];
+        let local = self.local(l, x, y);
+        let u = F::splat(num::U);
+        let range = o[0].max(o[1]).max(o[2]) + (-o[0]).max(-o[1]).max(-o[2]);
+        let magnitude = (p0[0] + p0[1] + p0[2]).abs() + at[0] * g[0].abs() + at[1] * g[1].abs();
+        let b = [q[0] * rw, q[1] * rw, q[2] * rw];
         Barycentrics {
-            b: [q[0] * rw, q[1] * rw, q[2] * rw],
+            b,
+            o,
+            p0,
+            gx,
+            gy,
+            at,
             g,
-            gw: g[0] + g[1] + g[2],
+            local,
+            w_rel: u * (range * local + F::splat(ORIGIN_K) * magnitude) + F::splat(2.0) * u,
+            vertex_k: self.vertex_k,
+            moved: self.delta * (l[0].abs() + l[1].abs() + l[2].abs()),
+            w_eps: self.eps_w * (b[0].abs() + b[1].abs() + b[2].abs()),
         }
     }
 
-    /// Plane `i` at `(x, y)` over `w`.
+    /// Barycentric plane `i` at `(x, y)`.
     #[cfg_attr(not(debug_assertions), inline(always))]
-    fn q(&self, i: usize, x: F, y: F) -> F {
-        (self.a0[i] + self.dx[i] * x + self.dy[i] * y) * self.inv_w[i]
+    fn l(&self, i: usize, x: F, y: F) -> F {
+        self.a0[i] + self.dx[i] * x + self.dy[i] * y
     }
 
-    /// Rounding of the device's evaluation of plane `i`, per unit of |a_i|
-    /// (triangle inequality over the barycentric planes), over 1/w.
+    /// What the range of the premultiplied vertex values is multiplied by
+    /// for the triangle-relative rounding at `(x, y)`, with `l` the linear
+    /// barycentrics there. The vertex a plane is anchored at is not known,
+    /// so the pixel's distance from it is bounded by the vertices' extent:
+    /// - the differences of the values: 2 per unit of the largest `|l|`;
+    /// - the slopes (5 roundings of each product, 1 of their difference,
+    ///   times the distance from the anchor; 2 vertex differences): 12 per
+    ///   unit of `s`, the largest slope of a barycentric times the
+    ///   distance, summed over x and y;
+    /// - the area's rounding, which scales the slopes: `1 + 3 cond` of
+    ///   each of 2 differences, per unit of the largest `|l|`;
+    /// - the anchor's distance in `a0`'s rounding (the origin term is at
+    ///   the pixel): 6 per unit of `s`.
     #[cfg_attr(not(debug_assertions), inline(always))]
-    fn g(&self, i: usize, x: F, y: F, rw: F) -> F {
-        let magnitude = self.a0[i].abs() + (self.dx[i] * x).abs() + (self.dy[i] * y).abs();
-        self.inv_w[i] * magnitude * rw.abs()
+    fn local(&self, l: [F; 3], x: F, y: F) -> F {
+        let [x_lo, x_hi, y_lo, y_hi] = self.extent;
+        // The half-pixel the device's origin sits off the centre's: 1.
+        let one = F::splat(1.0);
+        let ext_x = (x - x_lo).max(x_hi - x) + one;
+        let ext_y = (y - y_lo).max(y_hi - y) + one;
+        let big = |v: [F; 3]| v[0].abs().max(v[1].abs()).max(v[2].abs());
+        let s = big(self.dx) * ext_x + big(self.dy) * ext_y;
+        let lambda = big(l);
+        let c = |k: f64| F::splat(k);
+        lambda * (c(4.0) + c(6.0) * self.cond) + c(18.0) * s
     }
 
     /// `a` in the lanes of `m`, `b` elsewhere.
@@ -133,6 +300,11 @@ impl<F: num::Real> Planes<F> {
             a0: s(a.a0, b.a0),
             dx: s(a.dx, b.dx),
             dy: s(a.dy, b.dy),
+            extent: std::array::from_fn(|i| F::select(m, a.extent[i], b.extent[i])),
+            cond: F::select(m, a.cond, b.cond),
+            vertex_k: F::select(m, a.vertex_k, b.vertex_k),
+            delta: F::select(m, a.delta, b.delta),
+            eps_w: F::select(m, a.eps_w, b.eps_w),
         }
     }
 }
@@ -663,8 +835,17 @@ impl<N: Num> Reference<N> {
             .par_iter()
             .map(|p| {
                 let p = f32v(*p);
-                let clip = shade::mat4_mul::<f32>(&u.pvm, [p[0], p[1], p[2], 1.0]);
-                raster::window(clip, width, height)
+                let v = [p[0], p[1], p[2], 1.0];
+                let clip = shade::mat4_mul::<f32>(&u.pvm, v);
+                let magnitude = std::array::from_fn(|r| {
+                    (0..4)
+                        .map(|i| (f64::from(u.pvm[i][r]) * f64::from(v[i])).abs())
+                        .sum()
+                });
+                raster::WindowVertex {
+                    err: raster::window_error(clip, magnitude, width, height),
+                    ..raster::window(clip, width, height)
+                }
             })
             .collect();
         let shade = shade::shader::<N>(&effects);
@@ -1095,11 +1276,7 @@ impl<N: Num> Reference<N> {
             (xs[i], ys[i]) = (q.x, q.y);
         }
         let bary = planes.at(lanes::F64s(xs), lanes::F64s(ys));
-        let bary = Barycentrics {
-            b: bary.b.map(|x| L::reals(x.0)),
-            g: bary.g.map(|x| L::reals(x.0)),
-            gw: L::reals(bary.gw.0),
-        };
+        let bary = bary.map(|x| L::reals(x.0));
         // The vertices' vectors (`N` is `Bounded` here: its value and bound
         // are its own).
         let vertex = |k: usize, v: usize, j: usize, c: usize| {
@@ -1127,7 +1304,7 @@ impl<N: Num> Reference<N> {
             let other = L::reals([self.longest[t as usize]; LANES]);
             longest = num::Real::select(L::mask(m), other, longest);
         }
-        let gw = bary.gw;
+        let w_rel = bary.w_rel;
         let LaneOutput {
             colour: c,
             ctx,
@@ -1145,7 +1322,7 @@ impl<N: Num> Reference<N> {
         let mut lit = 0;
         out.alts.reserve(pending.len());
         for (i, q) in pending.iter().enumerate() {
-            let sliver = raster::PLANE_K * num::U * L::real(&gw, i) > 1e-3;
+            let sliver = L::real(&w_rel, i) > SLIVER;
             let first = out.alts.len();
             let p = &mut out.pixels[q.pixel as usize];
             p.first = first as u32;
@@ -1213,19 +1390,13 @@ impl<N: Num> Reference<N> {
     /// What a triangle's barycentrics are computed from, in every lane.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn planes<F: num::Real>(&self, t: &Tri) -> Planes<F> {
-        let c = F::splat;
-        Planes {
-            inv_w: shade::v3(|i| c(f64::from(self.window[t.v[i] as usize].inv_w))),
-            a0: shade::v3(|i| c(t.lambda[i].a0)),
-            dx: shade::v3(|i| c(t.lambda[i].dx)),
-            dy: shade::v3(|i| c(t.lambda[i].dy)),
-        }
+        Planes::of(t, &self.window)
     }
 
     /// The lit values of one triangle at a pixel centre.
     fn lit_at(&self, t: &Tri, bary: &Barycentrics, alts: &mut Vec<Alt>) -> (bool, u16) {
-        let (b, gw) = (bary.b, bary.gw);
-        let sliver = if raster::PLANE_K * num::U * gw > 1e-3 {
+        let b = bary.b;
+        let sliver = if bary.w_rel > SLIVER {
             shade::hard::SLIVER
         } else {
             0

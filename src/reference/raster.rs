@@ -33,6 +33,9 @@ pub struct WindowVertex {
     pub inv_w: f32,
     pub fx: i64,
     pub fy: i64,
+    /// How far the device's window `x` and `y` may lie from these, and
+    /// its `1/w` relatively ([`window_error`]).
+    pub err: [f64; 3],
 }
 
 /// How far beyond the image, in pixels, a vertex may lie for the set-up
@@ -45,6 +48,28 @@ pub const MAX_WINDOW: f32 = (1 << 20) as f32;
 pub fn near_enough(w: &WindowVertex) -> bool {
     let within = |v: f32| v.is_finite() && v.abs() <= MAX_WINDOW + (16 << 10) as f32;
     within(w.x) && within(w.y)
+}
+
+/// How far the device's window position (`x`, `y`) and `1/w` (relative)
+/// may lie from [`window`]'s of `clip`, where the device computed the clip
+/// position from the same f32 inputs in another order or with fused
+/// multiply-adds: `magnitude` is, per clip component, the sum of the
+/// magnitudes of its four products. Each of the two 4-term sums is within
+/// 4 half-ULPs of that sum; each later operation rounds its own result on
+/// both sides: `1/w` and `x/w` (2 each), the viewport's product (2, or
+/// none where fused) and sum (2).
+pub fn window_error(clip: [f32; 4], magnitude: [f64; 4], width: u32, height: u32) -> [f64; 3] {
+    use super::num::U;
+    let c = clip.map(f64::from);
+    let w = c[3].abs();
+    let d = magnitude.map(|m| 8.0 * U * m);
+    let axis = |i: usize, size: u32| {
+        let half = 0.5 * f64::from(size);
+        let ndc = (c[i] / w).abs();
+        let window = (ndc + 1.0) * half;
+        half * ((d[i] + ndc * d[3]) / w + 6.0 * U * ndc) + 2.0 * U * window
+    };
+    [axis(0, width), axis(1, height), d[3] / w + 4.0 * U]
 }
 
 /// The viewport transform of one clip position, as lavapipe computes it.
@@ -63,6 +88,7 @@ pub fn window(clip: [f32; 4], width: u32, height: u32) -> WindowVertex {
         inv_w,
         fx: snap(x),
         fy: snap(y),
+        err: [0.0; 3],
     }
 }
 
@@ -105,6 +131,16 @@ pub struct Tri {
     pub z: Plane,
     /// Interpolated `1/w`.
     pub w: Plane,
+    /// The window extent of the unsnapped vertices:
+    /// `[x min, x max, y min, y max]`.
+    pub extent: [f64; 4],
+    /// How much the rounding of the device's set-up area is magnified:
+    /// `(|e| + |f|) / |e - f|` of its two products, the largest over the
+    /// vertex it may start from.
+    pub conditioning: f64,
+    /// A vertex lies outside the viewport: the device clips the triangle
+    /// at the sides, and interpolates the new vertices' values in f32.
+    pub clipped: bool,
     /// Its vertices were turned to orient it (clockwise on the screen).
     pub flipped: bool,
     /// Drawn after the rest of its bin ([`defer_far_side`]).
@@ -250,6 +286,14 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
     }
     let lambda = barycentric_planes(&p);
     let plane = |vals: [f64; 3]| combine(&lambda, vals);
+    let (wx, wy) = (p.map(|q| f64::from(q.x)), p.map(|q| f64::from(q.y)));
+    let min = |v: [f64; 3]| v[0].min(v[1]).min(v[2]);
+    let max = |v: [f64; 3]| v[0].max(v[1]).max(v[2]);
+    let extent = [min(wx), max(wx), min(wy), max(wy)];
+    let clipped = extent[0] < 0.0
+        || extent[2] < 0.0
+        || extent[1] > f64::from(width)
+        || extent[3] > f64::from(height);
     Some(Tri {
         v,
         a,
@@ -263,6 +307,9 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
         lambda,
         z: plane(p.map(|q| f64::from(q.z))),
         w: plane(p.map(|q| f64::from(q.inv_w))),
+        extent,
+        conditioning: conditioning(wx, wy),
+        clipped,
         x0: x0 as u32,
         x1: x1 as u32,
         y0: y0 as u32,
@@ -294,6 +341,18 @@ pub fn defer_far_side(tris: &mut [Tri], w: &[WindowVertex]) {
     for t in tris.iter_mut() {
         t.deferred = t.flipped == far;
     }
+}
+
+/// [`Tri::conditioning`] of the window positions `x`, `y`.
+fn conditioning(x: [f64; 3], y: [f64; 3]) -> f64 {
+    (0..3)
+        .map(|i| {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let e = (x[i] - x[j]) * (y[k] - y[i]);
+            let f = (x[k] - x[i]) * (y[i] - y[j]);
+            (e.abs() + f.abs()) / (e - f).abs()
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The planes of the three screen-space barycentrics, from the unsnapped
@@ -786,6 +845,7 @@ mod tests {
             inv_w: 1.0,
             fx: ((x - 0.5) * SUBPIXEL).round_ties_even() as i64,
             fy: ((y - 0.5) * SUBPIXEL).round_ties_even() as i64,
+            err: [0.0; 3],
         }
     }
 
