@@ -50,6 +50,11 @@ pub struct ErrorStats {
     pub rmse: f64,
     /// The largest error-to-bound ratio of a compared pixel (<= 1 passes).
     pub max_ratio: f64,
+    /// How tight the bound is: the median, over the verified lit pixels
+    /// (`n . l > 0`) that differ from the reference at all, of bound over
+    /// error (of the channel nearest its bound), to within 5%; none where
+    /// no such pixel is.
+    pub median_bound_over_error: Option<f64>,
 }
 
 /// What a pixel was found to be.
@@ -104,6 +109,9 @@ struct Acc {
     max_ratio: f64,
     /// Absolute errors, 20 bins a decade from 1e-12.
     abs_hist: Vec<u64>,
+    /// Bound over error of the lit pixels, [`TIGHT_BINS_PER_DECADE`] bins a
+    /// decade from 1.
+    tight_hist: Vec<u64>,
     ulps: Vec<u64>,
     worst: Vec<WorstPixel>,
     /// Ratios at or below this cannot enter the worst list.
@@ -114,10 +122,15 @@ struct Acc {
 
 const ABS_BINS: usize = 20 * 13;
 
+const TIGHT_BINS_PER_DECADE: f64 = 50.0;
+/// Bound over error up to 1e16 (an error of one f64 ULP of the bound).
+const TIGHT_BINS: usize = 50 * 16;
+
 impl Acc {
     fn new() -> Self {
         Self {
             abs_hist: vec![0; ABS_BINS + 1],
+            tight_hist: vec![0; TIGHT_BINS + 1],
             ulps: vec![0; ULP_BUCKETS],
             ..Self::default()
         }
@@ -139,6 +152,9 @@ impl Acc {
         self.max_abs = self.max_abs.max(o.max_abs);
         self.max_ratio = self.max_ratio.max(o.max_ratio);
         for (a, b) in self.abs_hist.iter_mut().zip(&o.abs_hist) {
+            *a += b;
+        }
+        for (a, b) in self.tight_hist.iter_mut().zip(&o.tight_hist) {
             *a += b;
         }
         for (a, b) in self.ulps.iter_mut().zip(&o.ulps) {
@@ -172,7 +188,28 @@ impl Acc {
         self.max_abs
     }
 
+    /// The median of [`Acc::tight_hist`], the geometric centre of its bin.
+    fn median_tightness(&self) -> Option<f64> {
+        let total: u64 = self.tight_hist.iter().sum();
+        let mut seen = 0;
+        for (i, n) in self.tight_hist.iter().enumerate() {
+            seen += n;
+            if total > 0 && 2 * seen >= total {
+                return Some(10f64.powf((i as f64 + 0.5) / TIGHT_BINS_PER_DECADE));
+            }
+        }
+        None
+    }
+
+    fn record_tightness(&mut self, a: &Alt, ratio: f64) {
+        if a.terms.n_dot_l > 0.0 && ratio > 0.0 {
+            let bin = ((1.0 / ratio).log10() * TIGHT_BINS_PER_DECADE).floor();
+            self.tight_hist[bin.clamp(0.0, TIGHT_BINS as f64) as usize] += 1;
+        }
+    }
+
     fn record_error(&mut self, g: [f32; 4], a: &Alt, ratio: f64) {
+        self.record_tightness(a, ratio);
         for (&g, &v) in g.iter().zip(&a.value) {
             let d = (f64::from(g) - v).abs();
             self.sum_abs += d;
@@ -385,6 +422,7 @@ impl Acc {
                 p99_abs: self.p99(),
                 rmse: (self.sum_sq / n).sqrt(),
                 max_ratio: self.max_ratio,
+                median_bound_over_error: self.median_tightness(),
             },
             ulp_histogram: self
                 .ulps

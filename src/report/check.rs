@@ -107,8 +107,13 @@ fn row(out: &mut String, res: &CheckResult) {
     // An unchecked result compared nothing: only OpenGL's side, if any.
     let mut parts = Vec::new();
     if res.verdict != Verdict::Unchecked {
+        let tight = res
+            .error
+            .median_bound_over_error
+            .map(|t| format!(", bound/err median {t:.3}"))
+            .unwrap_or_default();
         parts.push(format!(
-            "edge/amb/unst {}/{}/{}, max err {:.2e}{worst}",
+            "edge/amb/unst {}/{}/{}, max err {:.2e}{tight}{worst}",
             p.edge, p.ambiguous, p.unstable, res.error.max_abs
         ));
     }
