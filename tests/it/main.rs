@@ -4,6 +4,7 @@
 #[macro_use]
 mod common;
 
+mod bounds;
 mod check;
 mod cli;
 mod diagnostics;
