@@ -325,10 +325,12 @@ fn judge(
 fn reference(gpu: &Gpu, p: &PreparedScene) -> Result<Reference, Vec<Diagnostic>> {
     let model = p.program.spec.model.as_ref().expect("a model");
     let at_scene = |msg: String| vec![Diagnostic::error(Code::CheckReference, msg, at(&p.path))];
+    let values = crate::scene::overrides::apply(&p.values, &p.program.sources, &p.scene.uniforms)
+        .map_err(|e| at_scene(format!("[uniforms]: {e}")))?;
     let reference = Reference::new(
         model,
-        Effects::derive(model, &p.scene.material),
-        &p.values,
+        Effects::derive(model, &values.material),
+        &values,
         &p.mesh,
         (p.scene.width(), p.scene.height()),
         p.scene.image.background,

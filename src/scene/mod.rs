@@ -8,6 +8,7 @@
 pub mod attributes;
 pub mod effects;
 pub mod mesh;
+pub mod overrides;
 pub mod quantity;
 pub mod texture;
 pub mod values;

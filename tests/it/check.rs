@@ -283,6 +283,39 @@ fn check_cli_writes_json_and_images_and_exits_by_verdict() {
 }
 
 #[test]
+fn a_material_member_overridden_by_the_scene_reaches_both_sides() {
+    let Some(gpu) = gpu() else { return };
+    let scene = "scenes/sphere-directional-diffuse.toml";
+    let over = |entry: &str| {
+        scene_variant(
+            scene,
+            &[("[material]", &format!("[uniforms]\n{entry}\n\n[material]"))],
+        )
+    };
+    let o = Options {
+        worst: 1,
+        images: false,
+        faults: Faults::default(),
+        program: None,
+        oracle: check::Oracle::Both,
+    };
+    // The device draws the scene's diffuse of (0.2, 0.9, 0.2), not the
+    // material's (0.6, 0.8, 0.6): the reference reads the override too.
+    let (_dir, path) = over(r#""Materials.diffuse" = [0.2, 0.9, 0.2, 1.0]"#);
+    let r = check::check_scene(gpu, &path, &o).unwrap();
+    assert_eq!(r.verdict, Verdict::Pass, "{:#?}", r.worst);
+    let lit = r.worst[0].reference.unwrap();
+    assert!(lit[1] > 2.0 * lit[0], "{lit:?}");
+    // A member fed from a light: the reference cannot follow, and says so.
+    let (_dir, path) = over(r#""Lights.dir" = [0.0, 0.0, 1.0, 0.0]"#);
+    let err = check::check_scene(gpu, &path, &o).unwrap_err();
+    assert!(
+        err[0].message.contains("`Lights.dir` is overridden"),
+        "{err:#?}"
+    );
+}
+
+#[test]
 fn a_mesh_across_the_near_plane_is_refused_with_a_message() {
     let Some(gpu) = gpu() else { return };
     let (_dir, scene) = scene_variant(
