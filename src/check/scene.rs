@@ -258,6 +258,15 @@ fn judge(
     gl: Option<Image>,
     result: &mut CheckResult,
 ) -> Result<(), Vec<Diagnostic>> {
+    // The quantities the device was given, against the reference's own
+    // derivation of them: a fault of the host's would be in both sides.
+    if let Err(e) = crate::reference::inputs::verify(&p.scene, &p.values) {
+        result
+            .diagnostics
+            .push(Diagnostic::error(Code::CheckInputs, e, at(&p.path)));
+        result.verdict = Verdict::Fail;
+        return Ok(());
+    }
     let t = Instant::now();
     let reference = reference(gpu, p)?;
     let setup = t.elapsed();

@@ -66,6 +66,7 @@ macro_rules! codes {
 }
 
 codes! {
+    CheckInputs = "check::inputs", Internal;
     CheckReference = "check::reference", Input;
     CheckUnverified = "check::unverified", Check;
     GlAccepts = "gl::accepts", Check;

@@ -11,6 +11,7 @@
 #[cfg(target_arch = "x86_64")]
 mod avx512;
 pub mod gl;
+pub mod inputs;
 #[cfg(test)]
 mod interpolation_tests;
 pub mod lanes;

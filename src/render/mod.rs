@@ -250,6 +250,10 @@ pub struct Faults {
     /// Moves the bytes of one member (`Block.member`) by this many bytes
     /// after packing: a layout fault.
     pub misplace: Option<(String, i64)>,
+    /// The host hands the device the upper 3x3 of `view_model` as the
+    /// normal matrix, not its inverse transpose: a fault of the host's
+    /// quantities, which the reference derives for itself.
+    pub uninverted_normal_matrix: bool,
 }
 
 /// The name a program's pipeline is cached under: its own, and a digest
@@ -313,7 +317,10 @@ pub fn prepare_as(
         )]);
     }
     let program = program::ready_program(&manifest, name, faults.port.clone())?;
-    let values = SceneValues::of(&scene);
+    let mut values = SceneValues::of(&scene);
+    if faults.uninverted_normal_matrix {
+        values.matrices.normal = glam::DMat3::from_mat4(values.matrices.view_model);
+    }
     let in_scene = |d: Vec<Diagnostic>| -> Vec<Diagnostic> {
         d.into_iter()
             .map(|d| d.with_note(format!("while packing scene {}", path.display())))

@@ -283,6 +283,29 @@ fn check_cli_writes_json_and_images_and_exits_by_verdict() {
 }
 
 #[test]
+fn a_normal_matrix_the_host_left_uninverted_fails_the_check() {
+    let Some(gpu) = gpu() else { return };
+    // Non-uniformly scaled: the upper 3x3 of view_model is not the normal
+    // matrix. The reference derives its matrices itself, so the host's
+    // fault is not in both sides.
+    let scene = "scenes/fig-2.1-nonuniform-scale.toml";
+    assert_eq!(run(gpu, scene, Faults::default()).verdict, Verdict::Pass);
+    let faults = Faults {
+        uninverted_normal_matrix: true,
+        ..Faults::default()
+    };
+    let r = run(gpu, scene, faults);
+    assert_eq!(r.verdict, Verdict::Fail);
+    let d = &r
+        .diagnostics
+        .iter()
+        .find(|d| d.is_error())
+        .expect("an error");
+    assert_eq!(d.code, shadercheck::diag::Code::CheckInputs);
+    assert!(d.message.contains("`normal_matrix`"), "{}", d.message);
+}
+
+#[test]
 fn a_material_member_overridden_by_the_scene_reaches_both_sides() {
     let Some(gpu) = gpu() else { return };
     let scene = "scenes/sphere-directional-diffuse.toml";
