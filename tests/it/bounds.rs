@@ -106,7 +106,15 @@ fn a_phong_program_s_bound_is_the_same_anywhere_in_the_frame_and_at_any_tessella
         median_lit_bound(&corner),
         median_lit_bound(&fine),
     );
-    eprintln!("median lit bound: centre {c:.3e}, corner {k:.3e}, 3x finer {f:.3e}");
+    eprintln!(
+        "median lit bound: centre {c:.3e}, corner {k:.3e} ({:.2}x), 3x finer {f:.3e} ({:.2}x); \
+         the device's mean error: centre {:.3e}, corner {:.3e} ({:.2}x)",
+        k / c,
+        f / c,
+        centre.error.mean_abs,
+        corner.error.mean_abs,
+        corner.error.mean_abs / centre.error.mean_abs
+    );
     // lavapipe sets its planes up at the framebuffer origin, so part of
     // its rounding grows with the distance from it (its mean error here
     // grows 1.3x from the centre to the corner): the bound's origin term
