@@ -18,12 +18,13 @@ use super::{Calibration, FunctionError};
 pub fn measure(gpu: &Gpu, profile: Option<Profile>) -> Result<Calibration, Vec<Diagnostic>> {
     let profile = profile.unwrap_or_else(|| Profile::for_adapter(&gpu.adapter.name));
     let mut worst: BTreeMap<&'static str, FunctionError> = BTreeMap::new();
-    for p in probes() {
-        measure_probe(gpu, &p, profile, &mut worst)?;
+    let probes = probes();
+    for p in &probes {
+        measure_probe(gpu, p, profile, &mut worst)?;
     }
     // In the order the probes name them.
     let mut order: Vec<&'static str> = Vec::new();
-    for p in probes() {
+    for p in &probes {
         for c in p.channels.iter().filter(|c| !c.is_empty()) {
             if !order.contains(c) {
                 order.push(c);
