@@ -221,7 +221,12 @@ pub fn verify(scene: &Scene, values: &SceneValues) -> Result<(), String> {
         let t = to_world(scene, &own, l.space);
         let vector = |v: [f64; 3]| {
             let w = t * DVec4::from((DVec3::from(v), 0.0));
-            unit([w.x, w.y, w.z])
+            let w = [w.x, w.y, w.z];
+            if l.normalize {
+                unit(w)
+            } else {
+                w
+            }
         };
         let point = |p: [f64; 3]| (t * DVec4::from((DVec3::from(p), 1.0))).truncate();
         let dir = l.direction.map(vector).unwrap_or([0.0; 3]);

@@ -168,6 +168,15 @@ pub struct Light {
     /// Constant, linear and quadratic attenuation (GL's `(1, 0, 0)`: none).
     #[serde(default = "no_attenuation")]
     pub attenuation: [f64; 3],
+    /// Whether the host hands the shader `direction` normalised (moved to
+    /// world space either way). `false` passes its length as written, so
+    /// that a shader which forgets to normalise it is seen.
+    #[serde(default = "yes")]
+    pub normalize: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn white() -> [f64; 3] {
@@ -299,10 +308,12 @@ impl Matrices {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldLight {
     pub kind: LightKind,
-    /// Towards the light (directional), unit length.
+    /// Towards the light (directional), unit length unless the scene says
+    /// otherwise ([`Light::normalize`]).
     pub direction: DVec3,
     pub position: DVec3,
-    /// The spot's axis, away from the light, unit length.
+    /// The spot's axis, away from the light, unit length unless the scene
+    /// says otherwise.
     pub spot_direction: DVec3,
     /// Radians.
     pub cutoff: f64,
@@ -565,9 +576,12 @@ impl Scene {
             .map(|l| {
                 let to_world = m.to_world(l.space);
                 let vector = |v: [f64; 3]| {
-                    (to_world * DVec4::from((DVec3::from(v), 0.0)))
-                        .truncate()
-                        .normalize()
+                    let w = (to_world * DVec4::from((DVec3::from(v), 0.0))).truncate();
+                    if l.normalize {
+                        w.normalize()
+                    } else {
+                        w
+                    }
                 };
                 let point =
                     |p: [f64; 3]| (to_world * DVec4::from((DVec3::from(p), 1.0))).truncate();

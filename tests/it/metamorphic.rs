@@ -292,6 +292,27 @@ fn a_rewrite_that_changes_the_meaning_fails_check() {
     }
 }
 
+/// The host normalises a light direction unless the scene says
+/// `normalize = false`: only then is a shader that forgets to seen.
+#[test]
+fn a_shader_that_forgets_to_normalise_the_light_fails_where_the_scene_passes_it_as_written() {
+    let forget = [(
+        "vec3 l = normalize(vec3(Matrix.view * Light.dir));",
+        "vec3 l = vec3(Matrix.view * Light.dir);",
+    )];
+    let file = "3-directional-diffuse.vert";
+    let as_written = "tests/fixtures/bounds/directional-unnormalised.toml";
+    let normalised = "scenes/sphere-directional-diffuse.toml";
+    let Some((v, _)) = verdict(file, &[], as_written) else {
+        return;
+    };
+    assert_eq!(v, Verdict::Pass, "the original, the direction as written");
+    assert_eq!(verdict(file, &forget, normalised).unwrap().0, Verdict::Pass);
+    let (v, mismatched) = verdict(file, &forget, as_written).unwrap();
+    assert_eq!(v, Verdict::Fail);
+    assert!(mismatched > 10_000, "{mismatched}");
+}
+
 const TEXTURED: &str = "variants/3.3-phong-textured.frag";
 const NEAREST: &str = "scenes/sphere-phong-textured.toml";
 const LINEAR: &str = "scenes/sphere-phong-textured-linear.toml";
