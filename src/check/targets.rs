@@ -5,29 +5,28 @@ use std::path::{Path, PathBuf};
 use crate::diag::{Diagnostic, Location};
 use crate::scene::Scene;
 
-/// The scene files of the targets: scene files as given, a program name
-/// as every scene of `scenes_dir` that names it; none: every scene.
+/// The scene files of the targets: scene files as given, a folder as
+/// every scene file in it, a program name as every scene of `scenes_dir`
+/// that names it; none: every scene of `scenes_dir`.
 pub fn scene_files(targets: &[PathBuf], scenes_dir: &Path) -> Result<Vec<PathBuf>, Diagnostic> {
-    let all = || -> Result<Vec<PathBuf>, Diagnostic> {
-        let mut v: Vec<PathBuf> = std::fs::read_dir(scenes_dir)
-            .map_err(|e| {
-                Diagnostic::error(
-                    crate::diag::Code::InputIo,
-                    format!("cannot read: {e}"),
-                    Location::file(scenes_dir.display().to_string()),
-                )
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect();
-        v.sort();
-        Ok(v)
-    };
+    let all = || scenes_in(scenes_dir);
     if targets.is_empty() {
         return all();
     }
     let mut out = Vec::new();
     for path in targets {
+        if path.is_dir() {
+            let found = scenes_in(path)?;
+            if found.is_empty() {
+                return Err(Diagnostic::error(
+                    crate::diag::Code::InputMissing,
+                    "no scene file (`.toml`) in this folder",
+                    Location::file(path.display().to_string()),
+                ));
+            }
+            out.extend(found);
+            continue;
+        }
         // A target that is not UTF-8 can only be a file, never a name.
         let t = match path.to_str() {
             Some(t) if !(path.extension().is_some_and(|x| x == "toml") || path.is_file()) => t,
@@ -62,6 +61,23 @@ pub fn scene_files(targets: &[PathBuf], scenes_dir: &Path) -> Result<Vec<PathBuf
         out.extend(found);
     }
     Ok(out)
+}
+
+/// The `.toml` files of a folder, sorted (not its subfolders').
+fn scenes_in(dir: &Path) -> Result<Vec<PathBuf>, Diagnostic> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| {
+            Diagnostic::error(
+                crate::diag::Code::InputIo,
+                format!("cannot read: {e}"),
+                Location::file(dir.display().to_string()),
+            )
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml") && p.is_file())
+        .collect();
+    v.sort();
+    Ok(v)
 }
 
 /// The ids of the results of these scenes, one each and all different:
@@ -112,4 +128,26 @@ pub fn result_ids(scenes: &[PathBuf]) -> Vec<String> {
             id
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_folder_is_every_scene_file_in_it_and_an_empty_one_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["b.toml", "a.toml", "notes.txt"] {
+            std::fs::write(dir.path().join(name), "").unwrap();
+        }
+        std::fs::create_dir(dir.path().join("sub.toml")).unwrap();
+        let got = scene_files(&[dir.path().to_path_buf()], Path::new("unused")).unwrap();
+        let want = ["a.toml", "b.toml"].map(|n| dir.path().join(n));
+        assert_eq!(got, want);
+
+        let empty = dir.path().join("sub.toml");
+        let e = scene_files(std::slice::from_ref(&empty), Path::new("unused")).unwrap_err();
+        assert_eq!(e.code, crate::diag::Code::InputMissing);
+        assert_eq!(e.location.file, empty.display().to_string());
+    }
 }

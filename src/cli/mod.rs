@@ -121,8 +121,8 @@ pub struct StabilityArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// Scene files, or program names (every scene of `scenes/` that names
-    /// the program). Default: every scene of `scenes/`.
+    /// Scene files, folders of them, or program names (every scene of
+    /// `scenes/` that names the program). Default: every scene of `scenes/`.
     pub targets: Vec<PathBuf>,
     /// Where the images (GPU, reference, heatmap, mask) and the HTML
     /// report (`index.html`) are written; with `--probe`, the report.
