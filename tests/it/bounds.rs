@@ -21,7 +21,7 @@ fn checked(scene: &str, edit: Option<(&str, &str)>) -> Option<CheckResult> {
     let gpu = common::gpu()?;
     let dir = tempfile::tempdir().unwrap();
     let glsl = dir.path().join("glsl");
-    copy_dir(Path::new("glsl"), &glsl);
+    common::copy_dir(Path::new("glsl"), &glsl);
     if let Some((from, to)) = edit {
         let path = glsl.join("3.3-phong.frag");
         let text = std::fs::read_to_string(&path).unwrap();
@@ -46,29 +46,11 @@ fn checked(scene: &str, edit: Option<(&str, &str)>) -> Option<CheckResult> {
     Some(check::check_scene(gpu, &path, &o).unwrap_or_else(|d| panic!("{scene}: {d:#?}")))
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), target).unwrap();
-        }
-    }
-}
-
 /// The median bound of the green channel over the passing pixels lit
 /// well above the ambient floor (green 0.266): where the diffuse and
 /// specular terms, and so the interpolated vectors' bounds, show.
 fn median_lit_bound(r: &CheckResult) -> f64 {
-    let t = r
-        .artifacts
-        .as_ref()
-        .and_then(|a| a.comparison.as_ref())
-        .and_then(|c| c.table.as_ref())
-        .expect("a per-pixel table");
+    let t = common::pixel_table(r);
     let pass = class_code(Class::Pass);
     let mut bounds: Vec<f64> = t
         .class

@@ -165,12 +165,7 @@ pub fn assert_fault_located(
     error: impl Fn(&[f64; 4]) -> ([f64; 4], [f64; 4]),
 ) -> (usize, usize) {
     use shadercheck::compare::{class_code, Class, TABLE_STRIDE};
-    let t = r
-        .artifacts
-        .as_ref()
-        .and_then(|a| a.comparison.as_ref())
-        .and_then(|c| c.table.as_ref())
-        .expect("a per-pixel table (images on)");
+    let t = pixel_table(r);
     let (pass, mismatch) = (class_code(Class::Pass), class_code(Class::Mismatch));
     let (mut must_fail, mut must_hold) = (0, 0);
     for (k, class) in t.class.iter().enumerate() {
@@ -191,4 +186,27 @@ pub fn assert_fault_located(
         }
     }
     (must_fail, must_hold)
+}
+
+/// A result's per-pixel table (a check run with images on).
+pub fn pixel_table(r: &shadercheck::check::CheckResult) -> &shadercheck::compare::PixelTable {
+    r.artifacts
+        .as_ref()
+        .and_then(|a| a.comparison.as_ref())
+        .and_then(|c| c.table.as_ref())
+        .expect("a per-pixel table (images on)")
+}
+
+/// A copy of the folder `from` (and its subfolders) at `to`.
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
 }

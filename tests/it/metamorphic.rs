@@ -15,7 +15,7 @@ use shadercheck::check::{self, Options, Verdict};
 fn variant(file: &str, edits: &[(&str, &str)], scene: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let glsl = dir.path().join("glsl");
-    copy_dir(Path::new("glsl"), &glsl);
+    common::copy_dir(Path::new("glsl"), &glsl);
     let path = glsl.join(file);
     let mut text = std::fs::read_to_string(&path).unwrap();
     for (from, to) in edits {
@@ -39,19 +39,6 @@ fn variant(file: &str, edits: &[(&str, &str)], scene: &str) -> (tempfile::TempDi
     let out = dir.path().join("scene.toml");
     std::fs::write(&out, text).unwrap();
     (dir, out)
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), target).unwrap();
-        }
-    }
 }
 
 fn verdict(file: &str, edits: &[(&str, &str)], scene: &str) -> Option<(Verdict, u64)> {
