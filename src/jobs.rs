@@ -408,14 +408,29 @@ pub fn port_program(
     renames: &std::collections::BTreeMap<String, String>,
     opts: PortOptions,
 ) -> PortedProgram {
-    let read_scan =
-        |path: &Path, stage: Stage| -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
-            let src = read(path, &opts)?;
-            let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
-            Ok((src, s))
-        };
-    let vs = read_scan(vertex, Stage::Vertex);
-    let fs = read_scan(fragment, Stage::Fragment);
+    let vs = read(vertex, &opts);
+    let fs = read(fragment, &opts);
+    port_program_sources(name, [(vertex, vs), (fragment, fs)], renames, opts)
+}
+
+/// Ports the two stages of a program from their read (preprocessed)
+/// sources: the plan that links their bindings and locations is made
+/// from both, where both scan.
+pub fn port_program_sources(
+    name: &str,
+    [(vertex, vs), (fragment, fs)]: [(&Path, Result<SourceFile, PortFailure>); 2],
+    renames: &std::collections::BTreeMap<String, String>,
+    opts: PortOptions,
+) -> PortedProgram {
+    let scan = |src: Result<SourceFile, PortFailure>,
+                stage: Stage|
+     -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
+        let src = src?;
+        let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
+        Ok((src, s))
+    };
+    let vs = scan(vs, Stage::Vertex);
+    let fs = scan(fs, Stage::Fragment);
     let plan = match (&vs, &fs) {
         (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames)),
         _ => None,

@@ -192,16 +192,53 @@ impl Program {
         opts: PortOptions,
     ) -> Program {
         let pp = jobs::port_program(name, vertex, fragment, varyings, opts);
+        Program::of_ported(name, pp)
+    }
+
+    fn of_ported(name: &str, pp: jobs::PortedProgram) -> Program {
         Program {
             name: name.to_string(),
             spec: None,
             vertex: ProgramStage::build(&pp.vertex.path, pp.vertex.ported),
             fragment: ProgramStage::build(&pp.fragment.path, pp.fragment.ported),
-            varyings: varyings.clone(),
+            varyings: pp.renames,
             sources: BTreeMap::new(),
             attributes: BTreeMap::new(),
             dir: PathBuf::new(),
         }
+    }
+
+    /// Both stages from sources in memory (their paths name them in
+    /// diagnostics and anchor their `#include`s), preprocessed as files
+    /// are.
+    pub fn of_sources(
+        name: &str,
+        vertex: &SourceFile,
+        fragment: &SourceFile,
+        opts: PortOptions,
+    ) -> Program {
+        let expand = |s: &SourceFile| {
+            crate::preprocess::preprocess(s, &opts.preprocess)
+                .map_err(|d| PortFailure::Shader(s.clone(), d))
+        };
+        let stages = [
+            (vertex.path.as_path(), expand(vertex)),
+            (fragment.path.as_path(), expand(fragment)),
+        ];
+        let none = BTreeMap::new();
+        let pp = jobs::port_program_sources(name, stages, &none, opts);
+        Program::of_ported(name, pp)
+    }
+
+    /// One shader from memory, ported standalone, the other stage absent.
+    pub fn of_source(src: &SourceFile, stage: crate::Stage, opts: PortOptions) -> Program {
+        let ported = crate::preprocess::preprocess(src, &opts.preprocess)
+            .map_err(|d| PortFailure::Shader(src.clone(), d))
+            .and_then(|pre| {
+                crate::port::port_standalone(&pre, stage, opts)
+                    .map_err(|d| PortFailure::Shader(pre, d))
+            });
+        Program::alone(&src.path, stage, ported)
     }
 
     /// One shader alone (for `layout FILE`): ported standalone, the other
@@ -210,6 +247,10 @@ impl Program {
         let ported = jobs::read(path, &opts).and_then(|src| {
             crate::port::port_standalone(&src, stage, opts).map_err(|d| PortFailure::Shader(src, d))
         });
+        Program::alone(path, stage, ported)
+    }
+
+    fn alone(path: &Path, stage: crate::Stage, ported: Result<Ported, PortFailure>) -> Program {
         let built = ProgramStage::build(path, ported);
         let (vertex, fragment) = match stage {
             crate::Stage::Vertex => (built, ProgramStage::absent()),

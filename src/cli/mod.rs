@@ -10,6 +10,7 @@ use crate::jobs::{self, Status};
 use crate::port::PortOptions;
 use crate::report::{self, Targets};
 
+mod progress;
 mod targets;
 
 pub const EXIT_OK: i32 = 0;
@@ -629,7 +630,7 @@ fn check(a: &CheckArgs) -> i32 {
         Ok(c) => c,
         Err(code) => return code,
     };
-    let mut bar = report::progress("check", scenes.len());
+    let mut bar = progress::progress("check", scenes.len());
     let mut results = Vec::new();
     let mut bad = Vec::new();
     let ids = crate::check::result_ids(&scenes);
@@ -876,7 +877,7 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         manifest: a.manifest.clone(),
         runs: a.runs as usize,
     };
-    let mut bar = report::progress("tradeoff", points.len());
+    let mut bar = progress::progress("tradeoff", points.len());
     let r = crate::tradeoff::run(&gpu, &points, &opts, |p| {
         bar.start(&format!("{}: {}", p.group, p.label));
     });

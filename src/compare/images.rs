@@ -14,7 +14,7 @@ pub struct Images {
     pub heatmap: Vec<u8>,
     pub mask: Vec<u8>,
     /// Per-pixel values for the browsable report (`None` above
-    /// [`MAX_TABLE_PIXELS`]).
+    /// `MAX_TABLE_PIXELS`).
     pub table: Option<PixelTable>,
 }
 

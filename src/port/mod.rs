@@ -1,7 +1,7 @@
 //! The porting pass: legacy GLSL (1.10 to 4.20) to the Vulkan-flavoured
 //! GLSL 450 that naga's GLSL front end accepts.
 //!
-//! It works on glsl-lang's syntax tree ([`scan`]) and splices edits into the
+//! It works on glsl-lang's syntax tree ([`mod@scan`]) and splices edits into the
 //! original text ([`edit`]), so every line of the result maps back to the line
 //! the user wrote. What it rewrites, and why (see `naga-glsl.md`):
 //!

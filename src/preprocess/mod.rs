@@ -5,7 +5,7 @@
 //! `__VERSION__`, expanded before the port, because neither glsl-lang's
 //! parser nor naga expands them.
 //!
-//! The expansion keeps every line where it was ([`expand`]), and the
+//! The expansion keeps every line where it was (`expand`), and the
 //! result carries an [`crate::source::Origin`] that maps each byte back
 //! to the file and line the user wrote, so every later diagnostic (the
 //! port's, naga's) is reported there, inside a macro's expansion too.

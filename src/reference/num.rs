@@ -353,7 +353,7 @@ pub(super) fn lavapipe_pow(x: f64, y: f64) -> f64 {
     }
 }
 
-/// What [`pow_core`] needs of a number type beyond [`Real`]: exact steps
+/// What `pow_core` needs of a number type beyond [`Real`]: exact steps
 /// (no rounding), which the AVX-512 lanes have as single instructions.
 pub trait Pow: Real {
     /// The nearest integer, ties to even.

@@ -286,7 +286,7 @@ pub fn unit<N: Arith>(x: V3<N>, g: &Guards, ctx: &mut N::Ctx) -> V3<N> {
     unit_where(x, g, ctx, N::Mask::splat(true))
 }
 
-/// [`unit`] where `on` (the flags of the lanes that take it).
+/// `unit` where `on` (the flags of the lanes that take it).
 #[cfg_attr(not(debug_assertions), inline(always))]
 pub fn unit_where<N: Arith>(x: V3<N>, g: &Guards, ctx: &mut N::Ctx, on: N::Mask) -> V3<N> {
     if g.normalize {

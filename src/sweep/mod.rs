@@ -1,9 +1,9 @@
 //! `check --probe`: any shader checked without a scene or a lighting
-//! model. Each translated stage runs on generated cases ([`generate`]), one
+//! model. Each translated stage runs on generated cases (`generate`), one
 //! point a case with exact inputs, on the device's probe path and, as
-//! written, on OpenGL ([`fragment`], [`vertex`]); each output is judged
+//! written, on OpenGL (`fragment`, `vertex`); each output is judged
 //! against [`crate::interp`]'s evaluation of the port's IR: its f64 value,
-//! within the bound an f32 device may be off by ([`judge`]).
+//! within the bound an f32 device may be off by (`judge`).
 //!
 //! The evaluation reads the port, so:
 //! - the device away from it: naga's back end or the Vulkan driver is off;

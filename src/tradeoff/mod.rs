@@ -2,11 +2,12 @@
 //! frequency, tessellation, image size, the reference's own number types
 //! and effect sets, the spot's cone test), each drawn on the GPU or
 //! evaluated on the CPU, timed, and compared with the ideal image of the
-//! scene ([`ideal`]).
+//! scene (`ideal`).
 
 mod builtin;
 mod ideal;
 mod measure;
+#[cfg(feature = "plot")]
 mod plot;
 mod sweep;
 
@@ -17,6 +18,7 @@ use serde::Serialize;
 
 pub use ideal::Picture;
 pub use measure::{pareto, Errors, Peak, Timing};
+#[cfg(feature = "plot")]
 pub use plot::plot_svg;
 pub use sweep::{
     default_sweep, kebab as sweep_kind, Base, MeshChoice, PointSpec, RefKind, Subject,
