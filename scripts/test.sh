@@ -7,5 +7,6 @@ bash scripts/setup.sh chromium
 # Mesa warns on every device without it; nothing reads it.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-${TMPDIR:-/tmp}}"
 # The `ci` profile (Cargo.toml): release semantics, built in a fraction of
-# a release build's time.
-cargo test --profile ci --locked "$@"
+# a release build's time. The workspace: this crate (its unit, integration
+# and doc tests) and the user's crate of examples/snapshot-tests.
+cargo test --profile ci --locked --workspace "$@"

@@ -13,7 +13,8 @@
 //!
 //! The calls a program or a test makes are at the top: [`translate()`]
 //! and [`translate_program`] for shaders in files or in memory, and, with
-//! the `gpu` feature, `Checker` for scenes.
+//! the `gpu` feature, `Checker` for scenes and [`testing`] for snapshot
+//! tests.
 //!
 //! ```
 //! use shadercheck::{translate, Shader, Stage, TranslateOptions};
@@ -88,6 +89,7 @@ pub mod source;
 pub mod stability;
 #[cfg(feature = "gpu")]
 pub mod sweep;
+pub mod testing;
 #[cfg(feature = "gpu")]
 pub mod tradeoff;
 pub mod translate;

@@ -251,17 +251,21 @@ fn every_command_runs_from_a_folder_outside_the_repository() {
 
 #[test]
 fn the_readme_s_five_minute_example_runs_as_written_from_its_own_folder() {
-    // The README's manifest and scene are the files of examples/own-shaders/.
+    // The README's manifest and scene are the files of examples/snapshot-tests/shaders/.
     let readme = std::fs::read_to_string("README.md").unwrap();
     for name in ["programs.toml", "lambert.toml"] {
-        let file = std::fs::read_to_string(Path::new("examples/own-shaders").join(name)).unwrap();
+        let file = std::fs::read_to_string(Path::new("examples/snapshot-tests/shaders").join(name))
+            .unwrap();
         assert!(
             readme.contains(&format!("```toml\n{file}```")),
             "README's {name} differs"
         );
     }
     let dir = tempfile::tempdir().unwrap();
-    for e in std::fs::read_dir("examples/own-shaders").unwrap().flatten() {
+    for e in std::fs::read_dir("examples/snapshot-tests/shaders")
+        .unwrap()
+        .flatten()
+    {
         std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
     }
     let run = |args: &[&str]| {

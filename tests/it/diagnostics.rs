@@ -4,8 +4,8 @@
 use crate::common;
 
 use common::{snap_name, translate_dir};
-use shadercheck::diag;
 use shadercheck::jobs::Status;
+use shadercheck::testing;
 
 #[test]
 fn malformed_inputs_give_diagnostics_at_their_original_lines() {
@@ -17,10 +17,10 @@ fn malformed_inputs_give_diagnostics_at_their_original_lines() {
             .diagnostics
             .iter()
             .any(|d| d.is_error() && d.location.line > 0));
-        let sources: Vec<_> = o.source.iter().collect();
+        // What a user's own snapshot test records (`shadercheck::testing`).
         snapshot!(
             snap_name("diag", &o.job.file_name()),
-            diag::render(&o.diagnostics, &sources)
+            testing::diagnostics(&o.job.path)
         );
     }
 }
@@ -42,8 +42,7 @@ fn the_3_2_defect_diagnostic_matches_snapshot() {
         .into_iter()
         .find(|o| o.job.file_name() == "3.2-blinn-phong-gouraud.vert")
         .unwrap();
-    let sources: Vec<_> = o.source.iter().collect();
-    snapshot!("diag__corpus_3_2", diag::render(&o.diagnostics, &sources));
+    snapshot!("diag__corpus_3_2", testing::diagnostics(&o.job.path));
     snapshot_json!("diag__corpus_3_2_json", &o.diagnostics);
 }
 

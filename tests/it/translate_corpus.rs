@@ -38,9 +38,14 @@ fn every_shader_translates_except_the_defective_listing() {
 
 #[test]
 fn wgsl_outputs_match_snapshots() {
+    // Each file on its own, as a user's snapshot test translates it
+    // (`shadercheck::testing`): the same WGSL as the corpus translated
+    // together.
     for o in translate_dir("glsl") {
         if let Some(t) = &o.translation {
-            snapshot!(snap_name("wgsl", &o.job.file_name()), t.wgsl.clone());
+            let alone = shadercheck::testing::wgsl(&o.job.path);
+            assert_eq!(alone, t.wgsl, "{}", o.job.file_name());
+            snapshot!(snap_name("wgsl", &o.job.file_name()), alone);
         }
     }
 }

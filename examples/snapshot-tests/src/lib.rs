@@ -1,0 +1,1 @@
+//! Nothing here: a crate needs a target, and its tests are in `tests/`.
