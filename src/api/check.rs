@@ -7,6 +7,10 @@ use crate::gpu::{AdapterSummary, Gpu, GpuError};
 
 use super::Diagnostics;
 
+/// How many of the worst pixels a result lists: enough to see a pattern
+/// in a failure.
+const WORST: usize = 8;
+
 /// A Vulkan device opened once, to check scenes on. Each scene's frame is
 /// judged by the CPU reference of the lighting model its program
 /// declares (the OpenGL oracle runs in the CLI's worker process: `check
@@ -31,7 +35,10 @@ impl Checker {
     /// (a bad file, a program its manifest lacks); a shader or frame that
     /// fails is an `Ok` result whose verdict says so.
     pub fn check(&self, scene: impl AsRef<Path>) -> Result<CheckResult, Diagnostics> {
-        check::check_scene(&self.gpu, scene.as_ref(), &check::Options::default())
-            .map_err(Diagnostics::new)
+        let options = check::Options {
+            worst: WORST,
+            ..Default::default()
+        };
+        check::check_scene(&self.gpu, scene.as_ref(), &options).map_err(Diagnostics::new)
     }
 }

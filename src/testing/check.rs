@@ -65,9 +65,15 @@ pub fn check(scene: impl AsRef<Path>) -> CheckSnapshot {
             .worst
             .iter()
             .map(|w| {
+                let v = |a: Option<[f64; 4]>| a.map_or("-".into(), |a| format!("{a:.7?}"));
                 format!(
-                    "({}, {}): device {:?}, reference {:?}, bound {:?}, error/bound {:.3}",
-                    w.x, w.y, w.gpu, w.reference, w.bound, w.ratio
+                    "({}, {}): device {:.7?}, reference {}, bound {}, error/bound {:.3}",
+                    w.x,
+                    w.y,
+                    w.gpu,
+                    v(w.reference),
+                    v(w.bound),
+                    w.ratio
                 )
             })
             .take(5)
