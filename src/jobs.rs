@@ -8,6 +8,7 @@ use std::sync::Arc;
 use crate::corpus::{Expectation, Manifest};
 use crate::diag::{Diagnostic, Location};
 use crate::port::{self, PortOptions, Ported};
+use crate::program::{read, PortFailure};
 use crate::source::SourceFile;
 use crate::Stage;
 
@@ -136,24 +137,6 @@ fn io_error(path: &Path, e: std::io::Error) -> Diagnostic {
         format!("cannot read: {e}"),
         Location::file(path.display().to_string()),
     )
-}
-
-/// Why a job could not be ported: a bad input, or a shader defect.
-#[derive(Debug)]
-pub enum PortFailure {
-    /// The file could not be read.
-    Io(Diagnostic),
-    /// The shader has errors.
-    Shader(SourceFile, Vec<Diagnostic>),
-}
-
-/// Reads and preprocesses a shader.
-pub fn read(path: &Path, opts: &PortOptions) -> Result<SourceFile, PortFailure> {
-    use crate::preprocess::{self, ReadError};
-    preprocess::read(path, &opts.preprocess).map_err(|e| match e {
-        ReadError::Io(d) => PortFailure::Io(d),
-        ReadError::Shader(src, d) => PortFailure::Shader(src, d),
-    })
 }
 
 /// How the translation of one shader ended.
@@ -384,76 +367,6 @@ fn judge_expectation(out: &mut ShaderOutcome) {
                 loc,
             ));
         }
-    }
-}
-
-/// Both stages of a program, each ported in the program's context.
-pub struct PortedProgram {
-    pub name: String,
-    pub vertex: PortedStage,
-    pub fragment: PortedStage,
-    pub renames: std::collections::BTreeMap<String, String>,
-}
-
-pub struct PortedStage {
-    pub path: PathBuf,
-    pub ported: Result<Ported, PortFailure>,
-}
-
-/// Ports a vertex and a fragment shader as one program.
-pub fn port_program(
-    name: &str,
-    vertex: &Path,
-    fragment: &Path,
-    renames: &std::collections::BTreeMap<String, String>,
-    opts: PortOptions,
-) -> PortedProgram {
-    let vs = read(vertex, &opts);
-    let fs = read(fragment, &opts);
-    port_program_sources(name, [(vertex, vs), (fragment, fs)], renames, opts)
-}
-
-/// Ports the two stages of a program from their read (preprocessed)
-/// sources: the plan that links their bindings and locations is made
-/// from both, where both scan.
-pub fn port_program_sources(
-    name: &str,
-    [(vertex, vs), (fragment, fs)]: [(&Path, Result<SourceFile, PortFailure>); 2],
-    renames: &std::collections::BTreeMap<String, String>,
-    opts: PortOptions,
-) -> PortedProgram {
-    let scan = |src: Result<SourceFile, PortFailure>,
-                stage: Stage|
-     -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
-        let src = src?;
-        let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
-        Ok((src, s))
-    };
-    let vs = scan(vs, Stage::Vertex);
-    let fs = scan(fs, Stage::Fragment);
-    let plan = match (&vs, &fs) {
-        (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames)),
-        _ => None,
-    };
-    let stage = |path: &Path,
-                 scanned: Result<(SourceFile, port::scan::Scanned), PortFailure>,
-                 st: Stage| {
-        let ported = scanned.and_then(|(src, s)| {
-            let plan = plan
-                .clone()
-                .unwrap_or_else(|| port::plan_standalone(&s, st));
-            port::port(&src, st, &s, &plan, opts.clone()).map_err(|d| PortFailure::Shader(src, d))
-        });
-        PortedStage {
-            path: path.to_path_buf(),
-            ported,
-        }
-    };
-    PortedProgram {
-        name: name.to_string(),
-        vertex: stage(vertex, vs, Stage::Vertex),
-        fragment: stage(fragment, fs, Stage::Fragment),
-        renames: renames.clone(),
     }
 }
 

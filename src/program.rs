@@ -8,11 +8,11 @@ use std::path::{Path, PathBuf};
 
 use crate::corpus::{Manifest, ProgramSpec, UniformSource};
 use crate::diag::{Code, Diagnostic, Location, Severity};
-use crate::jobs::{self, PortFailure};
-use crate::port::{PortOptions, Ported};
+use crate::port::{self, PortOptions, Ported};
 use crate::reflect::{self, ShaderReflection};
 use crate::source::SourceFile;
 use crate::translate::{self, Translation};
+use crate::Stage;
 
 /// One stage as far as it got: read, ported, translated, reflected.
 #[derive(Debug)]
@@ -191,11 +191,11 @@ impl Program {
         varyings: &BTreeMap<String, String>,
         opts: PortOptions,
     ) -> Program {
-        let pp = jobs::port_program(name, vertex, fragment, varyings, opts);
+        let pp = port_program(name, vertex, fragment, varyings, opts);
         Program::of_ported(name, pp)
     }
 
-    fn of_ported(name: &str, pp: jobs::PortedProgram) -> Program {
+    fn of_ported(name: &str, pp: PortedProgram) -> Program {
         Program {
             name: name.to_string(),
             spec: None,
@@ -226,7 +226,7 @@ impl Program {
             (fragment.path.as_path(), expand(fragment)),
         ];
         let none = BTreeMap::new();
-        let pp = jobs::port_program_sources(name, stages, &none, opts);
+        let pp = port_program_sources(name, stages, &none, opts);
         Program::of_ported(name, pp)
     }
 
@@ -244,7 +244,7 @@ impl Program {
     /// One shader alone (for `layout FILE`): ported standalone, the other
     /// stage absent.
     pub fn single(path: &Path, stage: crate::Stage, opts: PortOptions) -> Program {
-        let ported = jobs::read(path, &opts).and_then(|src| {
+        let ported = read(path, &opts).and_then(|src| {
             crate::port::port_standalone(&src, stage, opts).map_err(|d| PortFailure::Shader(src, d))
         });
         Program::alone(path, stage, ported)
@@ -357,5 +357,93 @@ impl Program {
             }
         }
         out
+    }
+}
+
+/// Why a job could not be ported: a bad input, or a shader defect.
+#[derive(Debug)]
+pub enum PortFailure {
+    /// The file could not be read.
+    Io(Diagnostic),
+    /// The shader has errors.
+    Shader(SourceFile, Vec<Diagnostic>),
+}
+
+/// Reads and preprocesses a shader.
+pub fn read(path: &Path, opts: &PortOptions) -> Result<SourceFile, PortFailure> {
+    use crate::preprocess::{self, ReadError};
+    preprocess::read(path, &opts.preprocess).map_err(|e| match e {
+        ReadError::Io(d) => PortFailure::Io(d),
+        ReadError::Shader(src, d) => PortFailure::Shader(src, d),
+    })
+}
+
+/// Both stages of a program, each ported in the program's context.
+pub struct PortedProgram {
+    pub name: String,
+    pub vertex: PortedStage,
+    pub fragment: PortedStage,
+    pub renames: std::collections::BTreeMap<String, String>,
+}
+
+pub struct PortedStage {
+    pub path: PathBuf,
+    pub ported: Result<Ported, PortFailure>,
+}
+
+/// Ports a vertex and a fragment shader as one program.
+pub fn port_program(
+    name: &str,
+    vertex: &Path,
+    fragment: &Path,
+    renames: &std::collections::BTreeMap<String, String>,
+    opts: PortOptions,
+) -> PortedProgram {
+    let vs = read(vertex, &opts);
+    let fs = read(fragment, &opts);
+    port_program_sources(name, [(vertex, vs), (fragment, fs)], renames, opts)
+}
+
+/// Ports the two stages of a program from their read (preprocessed)
+/// sources: the plan that links their bindings and locations is made
+/// from both, where both scan.
+pub fn port_program_sources(
+    name: &str,
+    [(vertex, vs), (fragment, fs)]: [(&Path, Result<SourceFile, PortFailure>); 2],
+    renames: &std::collections::BTreeMap<String, String>,
+    opts: PortOptions,
+) -> PortedProgram {
+    let scan = |src: Result<SourceFile, PortFailure>,
+                stage: Stage|
+     -> Result<(SourceFile, port::scan::Scanned), PortFailure> {
+        let src = src?;
+        let s = port::scan(&src, stage).map_err(|d| PortFailure::Shader(src.clone(), d))?;
+        Ok((src, s))
+    };
+    let vs = scan(vs, Stage::Vertex);
+    let fs = scan(fs, Stage::Fragment);
+    let plan = match (&vs, &fs) {
+        (Ok((_, v)), Ok((_, f))) => Some(port::plan_program(v, f, renames)),
+        _ => None,
+    };
+    let stage = |path: &Path,
+                 scanned: Result<(SourceFile, port::scan::Scanned), PortFailure>,
+                 st: Stage| {
+        let ported = scanned.and_then(|(src, s)| {
+            let plan = plan
+                .clone()
+                .unwrap_or_else(|| port::plan_standalone(&s, st));
+            port::port(&src, st, &s, &plan, opts.clone()).map_err(|d| PortFailure::Shader(src, d))
+        });
+        PortedStage {
+            path: path.to_path_buf(),
+            ported,
+        }
+    };
+    PortedProgram {
+        name: name.to_string(),
+        vertex: stage(vertex, vs, Stage::Vertex),
+        fragment: stage(fragment, fs, Stage::Fragment),
+        renames: renames.clone(),
     }
 }
