@@ -8,7 +8,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::diag::Location;
+use serde::Serialize;
 
 /// A shader file as the user wrote it, or as the preprocessor expanded it
 /// (then `origin` says where each byte was written).
@@ -338,6 +338,52 @@ impl SourceMap {
         let start = self.to_original(range.start);
         let end = self.to_original(range.end.saturating_sub(1).max(range.start)) + 1;
         start..end.max(start + usize::from(!range.is_empty()))
+    }
+}
+
+/// A place in an original source file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Location {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    /// Byte range in the file (for rendering the excerpt).
+    #[serde(skip)]
+    pub range: Range<usize>,
+}
+
+impl Location {
+    pub fn new(src: &SourceFile, range: Range<usize>) -> Self {
+        if let Some(o) = &src.origin {
+            return o.locate(range);
+        }
+        let (line, column) = src.line_col(range.start);
+        Self {
+            file: src.name(),
+            line,
+            column,
+            range,
+        }
+    }
+
+    /// A location with no excerpt (a whole file, or a file that could not be read).
+    pub fn file(file: impl Into<String>) -> Self {
+        Self {
+            file: file.into(),
+            line: 0,
+            column: 0,
+            range: 0..0,
+        }
+    }
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.line == 0 {
+            write!(f, "{}", self.file)
+        } else {
+            write!(f, "{}:{}:{}", self.file, self.line, self.column)
+        }
     }
 }
 

@@ -6,8 +6,8 @@ use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label};
 use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term;
 use serde::Serialize;
-use std::ops::Range;
 
+pub use crate::source::Location;
 use crate::source::SourceFile;
 
 mod code;
@@ -19,52 +19,6 @@ pub enum Severity {
     Note,
     Warning,
     Error,
-}
-
-/// A place in an original source file.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct Location {
-    pub file: String,
-    pub line: usize,
-    pub column: usize,
-    /// Byte range in the file (for rendering the excerpt).
-    #[serde(skip)]
-    pub range: Range<usize>,
-}
-
-impl Location {
-    pub fn new(src: &SourceFile, range: Range<usize>) -> Self {
-        if let Some(o) = &src.origin {
-            return o.locate(range);
-        }
-        let (line, column) = src.line_col(range.start);
-        Self {
-            file: src.name(),
-            line,
-            column,
-            range,
-        }
-    }
-
-    /// A location with no excerpt (a whole file, or a file that could not be read).
-    pub fn file(file: impl Into<String>) -> Self {
-        Self {
-            file: file.into(),
-            line: 0,
-            column: 0,
-            range: 0..0,
-        }
-    }
-}
-
-impl std::fmt::Display for Location {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.line == 0 {
-            write!(f, "{}", self.file)
-        } else {
-            write!(f, "{}:{}:{}", self.file, self.line, self.column)
-        }
-    }
 }
 
 /// A secondary place that explains the primary one.
