@@ -54,8 +54,6 @@ pub mod calibrate;
 pub mod cases;
 #[cfg(feature = "gpu")]
 pub mod check;
-#[cfg(feature = "cli")]
-pub mod cli;
 #[cfg(feature = "gpu")]
 pub mod compare;
 pub mod corpus;
@@ -69,6 +67,7 @@ pub mod interface;
 pub mod interp;
 pub mod jobs;
 pub mod layout;
+pub mod model;
 pub mod pack;
 pub mod port;
 pub mod preprocess;

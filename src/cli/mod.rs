@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::diag::{self, Diagnostic, Location};
-use crate::jobs::{self, Status};
-use crate::port::PortOptions;
-use crate::report::{self, Targets};
+use shadercheck::diag::{self, Diagnostic, Location};
+use shadercheck::jobs::{self, Status};
+use shadercheck::port::PortOptions;
+use shadercheck::report::{self, Targets};
 
 mod progress;
 mod targets;
@@ -158,7 +158,7 @@ pub struct CheckArgs {
     #[arg(long)]
     pub probe: bool,
     /// Generated cases per stage (with --probe).
-    #[arg(long, default_value_t = crate::sweep::DEFAULT_CASES, requires = "probe")]
+    #[arg(long, default_value_t = shadercheck::sweep::DEFAULT_CASES, requires = "probe")]
     pub cases: usize,
     /// The seed of the generated cases (with --probe; default: from the
     /// clock, printed so that a run can be repeated).
@@ -185,12 +185,12 @@ impl OracleArg {
     }
 }
 
-impl From<OracleArg> for crate::check::Oracle {
+impl From<OracleArg> for shadercheck::check::Oracle {
     fn from(o: OracleArg) -> Self {
         match o {
-            OracleArg::Reference => crate::check::Oracle::Reference,
-            OracleArg::Gl => crate::check::Oracle::Gl,
-            OracleArg::Both => crate::check::Oracle::Both,
+            OracleArg::Reference => shadercheck::check::Oracle::Reference,
+            OracleArg::Gl => shadercheck::check::Oracle::Gl,
+            OracleArg::Both => shadercheck::check::Oracle::Both,
         }
     }
 }
@@ -271,13 +271,13 @@ pub struct PreprocessArgs {
     pub include: Vec<PathBuf>,
     /// Define a macro before the first line: NAME (as 1) or NAME=VALUE.
     #[arg(short = 'D', long = "define", value_name = "NAME[=VALUE]",
-          value_parser = crate::preprocess::Options::define)]
+          value_parser = shadercheck::preprocess::Options::define)]
     pub defines: Vec<(String, String)>,
 }
 
 impl PreprocessArgs {
-    pub fn options(&self) -> crate::preprocess::Options {
-        crate::preprocess::Options {
+    pub fn options(&self) -> shadercheck::preprocess::Options {
+        shadercheck::preprocess::Options {
             include: self.include.clone(),
             defines: self.defines.clone(),
         }
@@ -336,8 +336,8 @@ pub fn main() -> i32 {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
     // The OpenGL oracle's worker process (see `gl`): not a user command.
-    if std::env::args().nth(1).as_deref() == Some(crate::gl::WORKER_COMMAND) {
-        return crate::gl::worker_main();
+    if std::env::args().nth(1).as_deref() == Some(shadercheck::gl::WORKER_COMMAND) {
+        return shadercheck::gl::worker_main();
     }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -361,13 +361,13 @@ pub fn main() -> i32 {
 /// The manifest a command reads: the one given, else the one beside or
 /// above the first target that is a path, else the current folder's.
 fn manifest_for(given: &Option<PathBuf>, targets: &[&std::path::Path]) -> PathBuf {
-    let default = || PathBuf::from("glsl").join(crate::corpus::MANIFEST_NAME);
+    let default = || PathBuf::from("glsl").join(shadercheck::corpus::MANIFEST_NAME);
     given.clone().unwrap_or_else(|| {
         targets
             .iter()
             .filter(|t| t.exists())
             .chain(std::iter::once(&std::path::Path::new(".")))
-            .find_map(|t| crate::corpus::Manifest::locate(t))
+            .find_map(|t| shadercheck::corpus::Manifest::locate(t))
             .unwrap_or_else(default)
     })
 }
@@ -380,7 +380,7 @@ fn fatal(d: &diag::Diagnostic) -> i32 {
 fn translate(a: &TranslateArgs) -> i32 {
     if let Some(d) = a.out_dir.as_ref().filter(|d| d.exists() && !d.is_dir()) {
         return fatal(&Diagnostic::error(
-            crate::diag::Code::OutputIo,
+            shadercheck::diag::Code::OutputIo,
             "--out-dir names a file, not a folder",
             Location::file(d.display().to_string()),
         ));
@@ -407,7 +407,7 @@ fn translate(a: &TranslateArgs) -> i32 {
             for (path, bytes) in report::outputs(o, dir, targets, &command) {
                 if let Err(e) = report::write_atomic(&path, &bytes) {
                     return fatal(&diag::Diagnostic::error(
-                        crate::diag::Code::OutputIo,
+                        shadercheck::diag::Code::OutputIo,
                         format!("cannot write: {e}"),
                         diag::Location::file(path.display().to_string()),
                     ));
@@ -478,10 +478,10 @@ fn layout(a: &LayoutArgs) -> i32 {
         Ok(p) => p,
         Err(d) => return fatal(&d),
     };
-    let use_glslang = !a.no_glslang && crate::layout::glslang::available();
+    let use_glslang = !a.no_glslang && shadercheck::layout::glslang::available();
     let report = jobs::layout_report(&programs, use_glslang);
     match (a.emit, a.format) {
-        (Some(Emit::Rust), _) => print!("{}", crate::layout::emit::emit_rust(&report)),
+        (Some(Emit::Rust), _) => print!("{}", shadercheck::layout::emit::emit_rust(&report)),
         (None, Format::Text) => print!("{}", report::layout_text(&report)),
         (None, Format::Json) => println!(
             "{}",
@@ -496,7 +496,7 @@ fn layout(a: &LayoutArgs) -> i32 {
 }
 
 fn render(a: &RenderArgs) -> i32 {
-    let prepared = match crate::render::prepare(&a.scene) {
+    let prepared = match shadercheck::render::prepare(&a.scene) {
         Ok(p) => p,
         Err(diags) => return report_failure(&diags),
     };
@@ -504,7 +504,7 @@ fn render(a: &RenderArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    let img = match crate::render::render(&gpu, &prepared) {
+    let img = match shadercheck::render::render(&gpu, &prepared) {
         Ok(i) => i,
         Err(e) => {
             eprintln!("error[gpu]: {}: {e}", a.scene.display());
@@ -518,20 +518,20 @@ fn render(a: &RenderArgs) -> i32 {
         .count();
     let mut outputs: Vec<(std::path::PathBuf, Vec<u8>)> = Vec::new();
     if let Some(p) = &a.out {
-        outputs.push((p.clone(), crate::render::png_bytes(&img)));
+        outputs.push((p.clone(), shadercheck::render::png_bytes(&img)));
     }
     if let Some(p) = &a.raw {
-        outputs.push((p.clone(), crate::render::pfm_bytes(&img)));
+        outputs.push((p.clone(), shadercheck::render::pfm_bytes(&img)));
         outputs.push((
-            crate::render::alpha_path(p),
-            crate::render::pfm_alpha_bytes(&img),
+            shadercheck::render::alpha_path(p),
+            shadercheck::render::pfm_alpha_bytes(&img),
         ));
     }
     // All outputs or none: every one is staged before any replaces what
     // was there, so a failure keeps the user's files as they were.
     if let Err((path, e)) = report::write_all(&outputs) {
         return fatal(&Diagnostic::error(
-            crate::diag::Code::OutputIo,
+            shadercheck::diag::Code::OutputIo,
             format!("cannot write: {e}"),
             Location::file(path.display().to_string()),
         ));
@@ -569,10 +569,10 @@ fn report_failure(diags: &[Diagnostic]) -> i32 {
     }
 }
 
-fn open_gpu(adapter: Option<&str>) -> Result<crate::gpu::Gpu, i32> {
-    crate::gpu::Gpu::new(adapter).map_err(|e| {
+fn open_gpu(adapter: Option<&str>) -> Result<shadercheck::gpu::Gpu, i32> {
+    shadercheck::gpu::Gpu::new(adapter).map_err(|e| {
         eprintln!("error[gpu]: {e}");
-        if matches!(e, crate::gpu::GpuError::UnknownAdapter { .. }) {
+        if matches!(e, shadercheck::gpu::GpuError::UnknownAdapter { .. }) {
             EXIT_USAGE
         } else {
             EXIT_NO_GPU
@@ -586,7 +586,7 @@ fn probe(a: &ProbeArgs) -> i32 {
         Err(code) => return code,
     };
     let manifest = manifest_for(&a.manifest, &[a.cases.as_path()]);
-    let r = match crate::cases::run(&gpu, &a.cases, &manifest) {
+    let r = match shadercheck::cases::run(&gpu, &a.cases, &manifest) {
         Ok(r) => r,
         Err(diags) => return report_failure(&diags),
     };
@@ -606,12 +606,12 @@ fn check(a: &CheckArgs) -> i32 {
     }
     if a.out_dir.is_file() {
         return fatal(&Diagnostic::error(
-            crate::diag::Code::OutputIo,
+            shadercheck::diag::Code::OutputIo,
             "--out-dir names a file, not a folder",
             Location::file(a.out_dir.display().to_string()),
         ));
     }
-    let scenes = match crate::check::scene_files(&a.targets, &a.scenes) {
+    let scenes = match shadercheck::check::scene_files(&a.targets, &a.scenes) {
         Ok(s) => s,
         Err(d) => return fatal(&d),
     };
@@ -619,7 +619,7 @@ fn check(a: &CheckArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    let opts = crate::check::Options {
+    let opts = shadercheck::check::Options {
         worst: a.worst,
         images: !a.no_images,
         faults: Default::default(),
@@ -633,7 +633,7 @@ fn check(a: &CheckArgs) -> i32 {
     let mut bar = progress::progress("check", scenes.len());
     let mut results = Vec::new();
     let mut bad = Vec::new();
-    let ids = crate::check::result_ids(&scenes);
+    let ids = shadercheck::check::result_ids(&scenes);
     for (s, id) in scenes.iter().zip(ids) {
         bar.start(&s.display().to_string());
         match checker.check(s, &opts) {
@@ -648,13 +648,13 @@ fn check(a: &CheckArgs) -> i32 {
         }
     }
     bar.finish();
-    let mut report = crate::check::CheckReport::new(results, &gpu);
+    let mut report = shadercheck::check::CheckReport::new(results, &gpu);
     report.summary.gl_unavailable = checker.gl_unavailable().map(str::to_string);
     if !a.no_images {
         let page = a.out_dir.join("index.html");
         if let Err(e) = report::write_atomic(&page, report::html::index_html(&report).as_bytes()) {
             return fatal(&Diagnostic::error(
-                crate::diag::Code::OutputIo,
+                shadercheck::diag::Code::OutputIo,
                 format!("cannot write: {e}"),
                 Location::file(page.display().to_string()),
             ));
@@ -692,9 +692,9 @@ fn sweep(a: &CheckArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    let opts = crate::sweep::Options {
+    let opts = shadercheck::sweep::Options {
         cases: a.cases,
-        seed: a.seed.unwrap_or_else(crate::sweep::fresh_seed),
+        seed: a.seed.unwrap_or_else(shadercheck::sweep::fresh_seed),
         port: Default::default(),
         misplace: None,
     };
@@ -702,12 +702,12 @@ fn sweep(a: &CheckArgs) -> i32 {
     let mut worker = None;
     let gl = if a.oracle.gl() {
         let exe = std::env::current_exe().unwrap_or_else(|_| "shadercheck".into());
-        match crate::check::open_worker(exe, crate::check::GL_TIME_LIMIT) {
+        match shadercheck::check::open_worker(exe, shadercheck::check::GL_TIME_LIMIT) {
             Ok(w) => Ok(worker.insert(w)),
             Err(why) if a.oracle == OracleArg::Gl => {
                 eprintln!(
                     "error[gl]: the OpenGL oracle cannot run: {why}\n  = help: {}",
-                    crate::gl::NEEDS
+                    shadercheck::gl::NEEDS
                 );
                 return EXIT_NO_GPU;
             }
@@ -721,7 +721,7 @@ fn sweep(a: &CheckArgs) -> i32 {
     } else {
         Err("not asked for (--oracle reference)".to_string())
     };
-    let r = match crate::sweep::run(&gpu, gl, &paths, &opts) {
+    let r = match shadercheck::sweep::run(&gpu, gl, &paths, &opts) {
         Ok(r) => r,
         Err(d) => return fatal(&d),
     };
@@ -731,7 +731,7 @@ fn sweep(a: &CheckArgs) -> i32 {
             .and_then(|()| report::write_atomic(&page, report::sweep_html(&r).as_bytes()));
         if let Err(e) = written {
             return fatal(&Diagnostic::error(
-                crate::diag::Code::OutputIo,
+                shadercheck::diag::Code::OutputIo,
                 format!("cannot write: {e}"),
                 Location::file(page.display().to_string()),
             ));
@@ -761,15 +761,15 @@ fn emit<T: serde::Serialize>(format: Format, r: &T, text: fn(&T) -> String, ok: 
 /// asked for.
 fn acceptance(
     outcomes: &[jobs::ShaderOutcome],
-    opts: &crate::preprocess::Options,
-) -> Result<crate::acceptance::AcceptanceReport, i32> {
+    opts: &shadercheck::preprocess::Options,
+) -> Result<shadercheck::acceptance::AcceptanceReport, i32> {
     let exe = std::env::current_exe().unwrap_or_else(|_| "shadercheck".into());
-    match crate::check::open_worker(exe, crate::check::GL_TIME_LIMIT) {
-        Ok(mut w) => Ok(crate::acceptance::cross_check(&mut w, outcomes, opts)),
+    match shadercheck::check::open_worker(exe, shadercheck::check::GL_TIME_LIMIT) {
+        Ok(mut w) => Ok(shadercheck::acceptance::cross_check(&mut w, outcomes, opts)),
         Err(why) => {
             eprintln!(
                 "error[gl]: the OpenGL oracle cannot run: {why}\n  = help: {}",
-                crate::gl::NEEDS
+                shadercheck::gl::NEEDS
             );
             Err(EXIT_NO_GPU)
         }
@@ -780,10 +780,10 @@ fn acceptance(
 /// it cannot run, one line says why; with OpenGL the only oracle asked
 /// for, that ends the run (exit 3).
 fn checker(
-    gpu: &crate::gpu::Gpu,
-    oracle: crate::check::Oracle,
-) -> Result<crate::check::Checker<'_>, i32> {
-    use crate::check::{Checker, Oracle, GL_TIME_LIMIT};
+    gpu: &shadercheck::gpu::Gpu,
+    oracle: shadercheck::check::Oracle,
+) -> Result<shadercheck::check::Checker<'_>, i32> {
+    use shadercheck::check::{Checker, Oracle, GL_TIME_LIMIT};
     if !oracle.gl() {
         return Ok(Checker::new(gpu));
     }
@@ -793,7 +793,7 @@ fn checker(
         (Some(why), Oracle::Gl) => {
             eprintln!(
                 "error[gl]: the OpenGL oracle cannot run: {why}\n  = help: {}",
-                crate::gl::NEEDS
+                shadercheck::gl::NEEDS
             );
             Err(EXIT_NO_GPU)
         }
@@ -810,11 +810,11 @@ fn checker(
 fn stability(a: &StabilityArgs) -> i32 {
     let paths: Vec<&std::path::Path> = a.targets.iter().map(std::path::Path::new).collect();
     let manifest = manifest_for(&a.manifest, &paths);
-    let m = match crate::corpus::Manifest::load(&manifest) {
+    let m = match shadercheck::corpus::Manifest::load(&manifest) {
         Ok(m) => m,
         Err(d) => return fatal(&d),
     };
-    let names = match crate::stability::select(&m, &a.targets, &manifest) {
+    let names = match shadercheck::stability::select(&m, &a.targets, &manifest) {
         Ok(n) => n,
         Err(d) => return fatal(&d),
     };
@@ -822,7 +822,7 @@ fn stability(a: &StabilityArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    let r = match crate::stability::run(&gpu, &m, &names) {
+    let r = match shadercheck::stability::run(&gpu, &m, &names) {
         Ok(r) => r,
         Err(diags) => return report_failure(&diags),
     };
@@ -834,14 +834,14 @@ fn profile(a: &ProfileArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    match crate::calibrate::measure(&gpu, None) {
+    match shadercheck::calibrate::measure(&gpu, None) {
         Ok(r) => emit(a.format, &r, report::profile_text, r.ok()),
         Err(diags) => report_failure(&diags),
     }
 }
 
 fn tradeoff(a: &TradeoffArgs) -> i32 {
-    let all = crate::tradeoff::default_sweep();
+    let all = shadercheck::tradeoff::default_sweep();
     let points: Vec<_> = all
         .iter()
         .filter(|p| a.group.is_empty() || a.group.iter().any(|g| g == p.group))
@@ -852,7 +852,7 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         groups.dedup();
         return fatal(
             &Diagnostic::error(
-                crate::diag::Code::InputProgram,
+                shadercheck::diag::Code::InputProgram,
                 format!("no point of the sweep is in group {:?}", a.group),
                 Location::file("--group"),
             )
@@ -862,7 +862,7 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
     if let Some(p) = &a.plot {
         if p.extension().and_then(|e| e.to_str()) != Some("svg") {
             return fatal(&Diagnostic::error(
-                crate::diag::Code::OutputIo,
+                shadercheck::diag::Code::OutputIo,
                 "the plot is written as SVG: name a `.svg` file",
                 Location::file(p.display().to_string()),
             ));
@@ -872,13 +872,13 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    let opts = crate::tradeoff::Options {
+    let opts = shadercheck::tradeoff::Options {
         scene: a.scene.clone(),
         manifest: a.manifest.clone(),
         runs: a.runs as usize,
     };
     let mut bar = progress::progress("tradeoff", points.len());
-    let r = crate::tradeoff::run(&gpu, &points, &opts, |p| {
+    let r = shadercheck::tradeoff::run(&gpu, &points, &opts, |p| {
         bar.start(&format!("{}: {}", p.group, p.label));
     });
     bar.finish();
@@ -888,11 +888,11 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
     };
     if let Some(path) = &a.plot {
         let title = format!("what accuracy costs in time, on {}", r.adapter.name);
-        let svg = match crate::tradeoff::plot_svg(&r.points, &title) {
+        let svg = match shadercheck::tradeoff::plot_svg(&r.points, &title) {
             Ok(s) => s,
             Err(e) => {
                 return fatal(&Diagnostic::error(
-                    crate::diag::Code::OutputIo,
+                    shadercheck::diag::Code::OutputIo,
                     format!("cannot draw the plot: {e}"),
                     Location::file(path.display().to_string()),
                 ))
@@ -900,7 +900,7 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         };
         if let Err(e) = report::write_atomic(path, svg.as_bytes()) {
             return fatal(&Diagnostic::error(
-                crate::diag::Code::OutputIo,
+                shadercheck::diag::Code::OutputIo,
                 format!("cannot write: {e}"),
                 Location::file(path.display().to_string()),
             ));

@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use super::LayoutArgs;
-use crate::corpus::Manifest;
-use crate::diag::{Diagnostic, Location};
-use crate::port::PortOptions;
-use crate::program::Program;
+use shadercheck::corpus::Manifest;
+use shadercheck::diag::{Diagnostic, Location};
+use shadercheck::port::PortOptions;
+use shadercheck::program::Program;
 
 /// What `layout` checks: programs of a manifest, or an ad-hoc pair of files
 /// (with no varying mapping: a mismatch is reported, not guessed).
@@ -24,7 +24,7 @@ pub(super) fn layout_targets(
     let (files, names): (Vec<&PathBuf>, Vec<&PathBuf>) = a
         .targets
         .iter()
-        .partition(|t| crate::Stage::from_path(t).is_some());
+        .partition(|t| shadercheck::Stage::from_path(t).is_some());
     let mut programs = Vec::new();
     let mut program_names = Vec::new();
     for path in names {
@@ -38,7 +38,7 @@ pub(super) fn layout_targets(
         } else {
             // Not UTF-8, so no program's name: a folder that is not there.
             return Err(Diagnostic::error(
-                crate::diag::Code::InputMissing,
+                shadercheck::diag::Code::InputMissing,
                 "no such folder, and not a .vert or .frag file",
                 Location::file(path.display().to_string()),
             ));
@@ -48,11 +48,11 @@ pub(super) fn layout_targets(
         let m = load()?;
         for n in &program_names {
             if m.program(n).is_none() {
-                return Err(crate::program::unknown_program(
+                return Err(shadercheck::program::unknown_program(
                     &m,
                     &manifest,
                     n,
-                    crate::diag::Code::InputProgram,
+                    shadercheck::diag::Code::InputProgram,
                     Location::file(manifest.display().to_string()),
                 )
                 .with_note(
@@ -67,23 +67,26 @@ pub(super) fn layout_targets(
         let pick = |st| {
             files
                 .iter()
-                .filter(|f| crate::Stage::from_path(f) == Some(st))
+                .filter(|f| shadercheck::Stage::from_path(f) == Some(st))
                 .collect::<Vec<_>>()
         };
-        let (v, f) = (pick(crate::Stage::Vertex), pick(crate::Stage::Fragment));
+        let (v, f) = (
+            pick(shadercheck::Stage::Vertex),
+            pick(shadercheck::Stage::Fragment),
+        );
         // One shader alone: its blocks, no interface (as glslang reflects it).
         if files.len() == 1 {
             let path = files[0].as_path();
             if !path.is_file() {
-                return Err(crate::jobs::not_readable(path));
+                return Err(shadercheck::jobs::not_readable(path));
             }
-            let stage = crate::Stage::from_path(path).expect("partitioned by stage");
+            let stage = shadercheck::Stage::from_path(path).expect("partitioned by stage");
             programs.push(Program::single(path, stage, opts));
             return Ok(programs);
         }
         if v.len() != 1 || f.len() != 1 {
             return Err(Diagnostic::error(
-                crate::diag::Code::InputPair,
+                shadercheck::diag::Code::InputPair,
                 "give one shader, one vertex (.vert) and one fragment (.frag) shader, or program names",
                 Location::file(
                     files
@@ -97,7 +100,7 @@ pub(super) fn layout_targets(
         for p in [v[0], f[0]] {
             if !p.is_file() {
                 return Err(Diagnostic::error(
-                    crate::diag::Code::InputMissing,
+                    shadercheck::diag::Code::InputMissing,
                     "no such file",
                     Location::file(p.display().to_string()),
                 ));
@@ -118,8 +121,8 @@ pub(super) fn layout_targets(
 /// The programs of a folder without a manifest: its shaders paired by
 /// file name as `translate` pairs them, the others each alone.
 fn unmanaged(dir: &Path, opts: &PortOptions) -> Result<Vec<Program>, Diagnostic> {
-    let jobs = crate::jobs::collect(&[dir.to_path_buf()])?;
-    let pairs = crate::jobs::pairs(&jobs);
+    let jobs = shadercheck::jobs::collect(&[dir.to_path_buf()])?;
+    let pairs = shadercheck::jobs::pairs(&jobs);
     let mut out = Vec::new();
     for (job, pair) in jobs.iter().zip(&pairs) {
         match pair {

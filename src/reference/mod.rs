@@ -22,7 +22,7 @@ pub mod texture;
 
 use glam::DVec3;
 
-use crate::corpus::{LightingModel, Shading};
+use crate::model::{LightingModel, Shading};
 use crate::scene::effects::Effects;
 use crate::scene::values::{SceneValues, Value};
 use crate::scene::Mesh;

@@ -7,7 +7,7 @@
 //! shaders on a state key).
 
 use super::num::{Arith, Cond, Mask, Num, Profile, Real, Record, Track};
-use crate::corpus::{AlphaOut, Ambient, CutoffTest, LightKind, SpecularForm, SpecularGate};
+use crate::model::{AlphaOut, Ambient, CutoffTest, LightKind, SpecularForm, SpecularGate};
 use crate::scene::effects::{Effects, Guards};
 
 pub type V3<N> = [N; 3];
@@ -266,7 +266,7 @@ fn min<N: Arith>(a: N, b: N) -> N {
     -(-a).max(-b)
 }
 
-/// The guarded normalize ([`crate::corpus::Guard::SafeNormalize`]):
+/// The guarded normalize ([`crate::model::Guard::SafeNormalize`]):
 /// scaled by its largest component first, so `dot` neither overflows nor
 /// underflows, and 0 for a zero vector.
 #[cfg_attr(not(debug_assertions), inline(always))]

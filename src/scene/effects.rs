@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::corpus::{
+use crate::model::{
     AlphaOut, Ambient, CutoffTest, Guard, LightKind, LightingModel, SpecularForm, SpecularGate,
     Term,
 };

@@ -9,7 +9,7 @@ pub mod attributes;
 pub mod effects;
 pub mod mesh;
 pub mod overrides;
-pub mod quantity;
+pub use crate::model::quantity;
 pub mod texture;
 pub mod values;
 
@@ -139,7 +139,7 @@ pub enum Space {
 }
 
 /// The kind of a light: one type for a scene's lights and a program's model.
-pub use crate::corpus::LightKind;
+pub use crate::model::LightKind;
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

@@ -6,7 +6,7 @@
 
 use glam::{DMat4, DVec3};
 
-use crate::corpus::{LightKind, LightingModel, Shading, SpecularForm, SpecularGate, Term};
+use crate::model::{LightKind, LightingModel, Shading, SpecularForm, SpecularGate, Term};
 use crate::Stage;
 
 /// One probed point: camera-space vectors as the lighting stage sees them

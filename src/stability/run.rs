@@ -7,9 +7,9 @@ use glam::{DMat4, DVec3, DVec4};
 use serde::Serialize;
 
 use super::catalogue::{catalogue, HardCase, Point, SPOT_AXIS, SPOT_CUTOFF};
-use crate::corpus::{LightKind, Shading};
 use crate::diag::{Code, Diagnostic, Location};
 use crate::gpu::{Gpu, UniformBuffer};
+use crate::model::{LightKind, Shading};
 use crate::port::PortedVar;
 use crate::probe::{self, Case};
 use crate::program::{ReadyProgram, ReadyStage};

@@ -6,7 +6,7 @@
 
 use glam::{DMat3, DVec3, DVec4};
 
-use crate::corpus::{LightKind, LightingModel, Shading};
+use crate::model::{LightKind, LightingModel, Shading};
 use crate::reference::shade::{self, Ctx, Frame, Terms};
 use crate::reference::{Profile, RefError, Reference, Uniforms};
 use crate::scene::effects::Effects;
