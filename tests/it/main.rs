@@ -14,6 +14,7 @@ mod gpu;
 mod layout;
 mod layout_emit;
 mod metamorphic;
+mod modules;
 mod port;
 mod preprocess;
 mod properties;
