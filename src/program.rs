@@ -56,7 +56,8 @@ impl ProgramStage {
                 s.diagnostics.extend(p.warnings.iter().cloned());
                 match translate::translate(&p) {
                     Ok(t) => {
-                        s.reflection = Some(reflect::reflect_translated(&p, &t));
+                        s.reflection =
+                            Some(reflect::reflect_translated(&p, &t.module, &t.wgsl_module));
                         s.translation = Some(t);
                     }
                     Err(d) => {

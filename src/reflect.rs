@@ -178,9 +178,15 @@ pub struct WrittenBinding {
 /// IR's layouts, and the bindings and locations read from the emitted
 /// WGSL itself (naga's WGSL front end on the text written), so that a
 /// check of them checks the output, not the port's plan.
-pub fn reflect_translated(p: &Ported, t: &crate::translate::Translation) -> ShaderReflection {
-    let mut r = reflect(p, Some(&t.module));
-    read_written(&mut r, p, &t.wgsl_module);
+/// `module` is the IR translated, `written` the WGSL emitted as naga's
+/// WGSL front end reads it back.
+pub fn reflect_translated(
+    p: &Ported,
+    module: &naga::Module,
+    written: &naga::Module,
+) -> ShaderReflection {
+    let mut r = reflect(p, Some(module));
+    read_written(&mut r, p, written);
     r
 }
 

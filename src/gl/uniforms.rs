@@ -287,9 +287,9 @@ unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
 }
 
 /// A shadow sampler's texture: 32-bit float depth, every texel at the
-/// device side's depth (`interp::DEPTH`), whatever the colour texels.
+/// device side's depth (`scene::texture::PROBE_DEPTH`), whatever the colour texels.
 unsafe fn upload_depth(gl: &glow::Context, t: &Texture) {
-    let depth = crate::interp::DEPTH as f32;
+    let depth = crate::scene::texture::PROBE_DEPTH as f32;
     let texels: Vec<u8> = (0..t.width * t.height)
         .flat_map(|_| depth.to_ne_bytes())
         .collect();

@@ -12,8 +12,7 @@ use super::value::{Sc, Value};
 use super::Stop;
 use crate::reference::num::Bounded;
 
-/// The depth every texel of the probe's depth textures holds (white).
-pub const DEPTH: f64 = 1.0;
+pub use crate::scene::texture::PROBE_DEPTH as DEPTH;
 
 /// A depth comparison, as the probe's samplers make it (`LessEqual`, one
 /// texel: nearest): 1 where the reference is at most the texel's depth,

@@ -9,6 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::diag::{Code, Diagnostic, Location};
 
+/// The depth every texel of the probe's depth textures holds (white):
+/// what the device, OpenGL and the IR's evaluation all sample.
+pub const PROBE_DEPTH: f64 = 1.0;
+
 /// The largest texture side a scene may ask for.
 pub const MAX_TEXTURE_SIDE: u32 = 4096;
 

@@ -175,7 +175,7 @@ fn stage(
             .map_or("no diagnostic".to_string(), |d| d.message.clone());
         return unchecked(o, format!("did not translate: {first}"));
     };
-    let reflection = crate::reflect::reflect_translated(p, t);
+    let reflection = crate::reflect::reflect_translated(p, &t.module, &t.wgsl_module);
     match o.job.stage {
         Stage::Vertex => vertex::sweep(gpu, worker, o, (&reflection, t), opts, profile),
         Stage::Fragment => fragment::sweep(gpu, worker, o, (&reflection, t), opts, profile),

@@ -787,7 +787,7 @@ fn the_interface_check_reads_the_locations_the_wgsl_declares() {
             *location += 7;
         }
     }
-    let moved = shadercheck::reflect::reflect_translated(&p, &t);
+    let moved = shadercheck::reflect::reflect_translated(&p, &t.module, &t.wgsl_module);
     let l = shadercheck::layout::check_program(
         "lit",
         vs.reflection.as_ref().unwrap(),

@@ -1,15 +1,15 @@
 //! The library's module graph: which top-level module imports which
 //! (`crate::m` anywhere in a module's files, comments left out). It has
 //! no cycles, so the modules read as the data flow, bottom to top; its
-//! depth is printed and may not grow.
+//! depth is printed and is at most ten layers.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// The layers of the graph as measured when its cycles were removed: a
-/// module above everything it imports. The goal is 10 (issue 25); this
-/// only keeps it from growing.
-const MAX_LAYERS: usize = 12;
+/// The most layers the graph may have, a module above everything it
+/// imports: the flow from the shared vocabulary (model, source, types) up
+/// to the report in ten steps.
+const MAX_LAYERS: usize = 10;
 
 fn modules() -> Vec<String> {
     let lib = std::fs::read_to_string("src/lib.rs").unwrap();
@@ -117,7 +117,7 @@ fn layers(g: &BTreeMap<String, BTreeSet<String>>) -> Result<BTreeMap<String, usi
 }
 
 #[test]
-fn the_module_graph_has_no_cycle_and_does_not_deepen() {
+fn the_module_graph_has_no_cycle_and_at_most_ten_layers() {
     let g = graph();
     assert!(g.len() > 20, "modules read from src/lib.rs: {:?}", g.keys());
     assert!(g["check"].contains("render") && g["translate"].contains("port"));
