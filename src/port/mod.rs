@@ -22,7 +22,7 @@
 //!
 //! The data model of a ported shader is in `model.rs`, the link planner
 //! (bindings and locations shared by a program's stages) in `plan.rs`, and
-//! the rewrite passes in `rewrite.rs`.
+//! the rewrite passes in `rewrite/`, one file per kind of rewrite.
 
 mod calls;
 pub mod edit;
