@@ -1,6 +1,7 @@
-//! Checking scenes on a Vulkan device against the CPU reference.
+//! Checking scenes on a Vulkan device against the CPU reference, and
+//! against the original GLSL on OpenGL where asked.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::check::{self, CheckResult};
 use crate::gpu::{AdapterSummary, Gpu, GpuError};
@@ -13,17 +14,31 @@ const WORST: usize = 8;
 
 /// A Vulkan device opened once, to check scenes on. Each scene's frame is
 /// judged by the CPU reference of the lighting model its program
-/// declares (the OpenGL oracle runs in the CLI's worker process: `check
-/// --oracle gl`).
+/// declares, and, with [`Checker::with_gl`], also against the original
+/// GLSL drawn on OpenGL.
 pub struct Checker {
     gpu: Gpu,
+    gl_worker: Option<PathBuf>,
 }
 
 impl Checker {
     /// Opens the adapter whose name contains `adapter` (`None`: the one
     /// `WGPU_ADAPTER_NAME` names, else the first Vulkan adapter).
     pub fn new(adapter: Option<&str>) -> Result<Checker, GpuError> {
-        Gpu::new(adapter).map(|gpu| Checker { gpu })
+        Gpu::new(adapter).map(|gpu| Checker {
+            gpu,
+            gl_worker: None,
+        })
+    }
+
+    /// Draws each scene on OpenGL too. OpenGL runs in a child process, so
+    /// that a driver's crash or hang fails one result, not the caller:
+    /// `shadercheck` is the path of the `shadercheck` binary, whose hidden
+    /// worker command draws. Where this machine has no GL context, a
+    /// result says why and the reference judges alone.
+    pub fn with_gl(mut self, shadercheck: impl Into<PathBuf>) -> Checker {
+        self.gl_worker = Some(shadercheck.into());
+        self
     }
 
     /// The device the frames are drawn on.
@@ -39,6 +54,20 @@ impl Checker {
             worst: WORST,
             ..Default::default()
         };
-        check::check_scene(&self.gpu, scene.as_ref(), &options).map_err(Diagnostics::new)
+        let mut checker = match &self.gl_worker {
+            Some(exe) => check::Checker::with_gl(&self.gpu, exe.clone(), check::GL_TIME_LIMIT),
+            None => check::Checker::new(&self.gpu),
+        };
+        let mut result = checker.check(scene.as_ref(), &options);
+        if let (Ok(r), Some(why)) = (&mut result, checker.gl_unavailable()) {
+            let at = crate::diag::Location::file(scene.as_ref().display().to_string());
+            let note = format!("OpenGL did not run, so the reference judged alone: {why}");
+            r.diagnostics.push(crate::diag::Diagnostic::warning(
+                crate::diag::Code::GlUnavailable,
+                note,
+                at,
+            ));
+        }
+        result.map_err(Diagnostics::new)
     }
 }

@@ -704,3 +704,30 @@ fn a_solid_texture_filtered_linearly_passes() {
     assert_eq!(r.verdict, Verdict::Pass, "{:#?}", r.worst);
     assert!(r.pixels.verified > 20_000, "{:?}", r.pixels);
 }
+
+/// The library's face checks as the CLI does: the reference alone, or
+/// with OpenGL drawing through the `shadercheck` binary's worker.
+#[test]
+fn the_library_s_checker_judges_with_the_reference_and_with_opengl() {
+    if gpu().is_none() {
+        return;
+    }
+    let scene = "examples/snapshot-tests/shaders/lambert.toml";
+    let alone = shadercheck::Checker::new(None).unwrap();
+    let r = alone.check(scene).unwrap();
+    assert_eq!(r.verdict, Verdict::Pass, "{:#?}", r.diagnostics);
+    assert_eq!(r.oracles, [check::Oracle::Reference]);
+    assert!(r.gl.is_none());
+    if !common::require_gl() {
+        return;
+    }
+    let both = alone.with_gl(env!("CARGO_BIN_EXE_shadercheck"));
+    let r = both.check(scene).unwrap();
+    assert_eq!(r.verdict, Verdict::Pass, "{:#?}", r.diagnostics);
+    assert_eq!(r.oracles, [check::Oracle::Reference, check::Oracle::Gl]);
+    assert!(r.gl.as_ref().is_some_and(|g| !g.version.is_empty()));
+    let err = both
+        .check("examples/snapshot-tests/shaders/missing.toml")
+        .unwrap_err();
+    assert!(err.to_string().contains("missing.toml"), "{err}");
+}
