@@ -8,6 +8,7 @@ use crate::source::SourceFile;
 /// renders them with their excerpts, as the CLI prints them.
 #[derive(Debug, Clone)]
 pub struct Diagnostics {
+    /// Errors first where any, each at the file and line it names.
     pub diagnostics: Vec<Diagnostic>,
     sources: Vec<SourceFile>,
 }

@@ -1,6 +1,8 @@
 //! The library's face: what a program or a test calls, over the stages
 //! the CLI wires together.
 
+#![deny(missing_docs)]
+
 #[cfg(feature = "gpu")]
 mod check;
 mod diagnostics;

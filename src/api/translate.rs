@@ -17,7 +17,9 @@ use super::Diagnostics;
 /// names it in diagnostics and anchors its `#include`s.
 #[derive(Debug, Clone)]
 pub struct Shader {
+    /// Which stage the text is.
     pub stage: Stage,
+    /// The text, and the path that names it.
     pub source: SourceFile,
 }
 
@@ -54,6 +56,7 @@ impl Shader {
 /// preprocessor always runs, as a GL driver's would).
 #[derive(Debug, Clone, Default)]
 pub struct TranslateOptions {
+    /// Folders `#include` looks in after the including file's own.
     pub include: Vec<PathBuf>,
     /// `NAME` to value, as `-D NAME=VALUE`.
     pub defines: Vec<(String, String)>,
@@ -73,7 +76,9 @@ impl TranslateOptions {
 pub struct Translated {
     /// The file as named by the [`Shader`].
     pub file: String,
+    /// The stage translated.
     pub stage: Stage,
+    /// The WGSL written, read back by naga's WGSL front end and validated.
     pub wgsl: String,
     /// SPIR-V words (not serialized: binary).
     #[serde(skip)]
@@ -88,7 +93,9 @@ pub struct Translated {
 /// get distinct bindings and their varyings one location each.
 #[derive(Debug, Clone, Serialize)]
 pub struct ProgramTranslation {
+    /// The vertex stage, its bindings and locations linked with the fragment's.
     pub vertex: Translated,
+    /// The fragment stage.
     pub fragment: Translated,
     /// Uniform blocks as GL lays them out against what the WGSL reads, and
     /// the stage interface.

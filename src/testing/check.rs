@@ -17,14 +17,21 @@ use crate::Checker;
 pub struct CheckSnapshot {
     /// The scene's path as given.
     pub scene: String,
+    /// The program drawn: the scene's, from its manifest.
     pub program: String,
+    /// `pass`, `fail`, `expected` or `unchecked`.
     pub verdict: Verdict,
+    /// The oracles that judged the frame, in order.
     pub oracles: Vec<Oracle>,
+    /// The effects of the lighting model the scene calls for.
     pub effects: Vec<String>,
+    /// The frame's width and height.
     pub size: [u32; 2],
+    /// The mesh's triangles.
     pub triangles: usize,
-    /// Pixels compared value by value, and those outside their bound.
+    /// Pixels compared value by value.
     pub compared: u64,
+    /// Of those, the pixels outside their bound (or covered on one side only).
     pub mismatched: u64,
     /// `code: message` of each error, at the file and line it names.
     pub errors: Vec<String>,

@@ -16,6 +16,8 @@
 //! A helper that asserts panics with the diagnostics as the CLI prints
 //! them.
 
+#![deny(missing_docs)]
+
 #[cfg(feature = "gpu")]
 mod check;
 mod translate;

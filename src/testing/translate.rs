@@ -14,10 +14,14 @@ use crate::port::{PortOptions, Rewrite};
 pub struct TranslationSnapshot {
     /// The path as given.
     pub file: String,
+    /// Translated, failed, or failed as the manifest expects.
     pub status: Status,
     #[serde(skip_serializing_if = "Option::is_none")]
+    /// The WGSL, where it translated.
     pub wgsl: Option<String>,
+    /// What the port rewrote, each at the line it came from.
     pub rewrites: Vec<Rewrite>,
+    /// Every error and warning, at the lines of the original source.
     pub diagnostics: Vec<Diagnostic>,
 }
 
