@@ -2,6 +2,13 @@
 //! program's context (both stages agree on bindings and varying
 //! locations), translated and reflected exactly once. `translate`,
 //! `layout`, `render`, `probe` and `check` all consume this one value.
+//!
+//! Two names, for the two states a program is in: a [`Program`] holds
+//! each stage as far as it got ([`ProgramStage`]: maybe unreadable, maybe
+//! with errors), which is what `translate` and `layout` report on; a
+//! [`ReadyProgram`] is one whose both stages translated ([`ReadyStage`]:
+//! ported, translated and reflected, no `Option`), what the GPU path
+//! runs, made by [`Program::into_ready`].
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -147,7 +154,8 @@ pub fn ready_program(
         .into_ready()
 }
 
-/// A program: both stages, and what the manifest says about it.
+/// A program as far as it got: both stages, and what the manifest says
+/// about it.
 #[derive(Debug)]
 pub struct Program {
     pub name: String,
@@ -192,7 +200,7 @@ impl Program {
         varyings: &BTreeMap<String, String>,
         opts: PortOptions,
     ) -> Program {
-        let pp = port_program(name, vertex, fragment, varyings, opts);
+        let pp = port_program(vertex, fragment, varyings, opts);
         Program::of_ported(name, pp)
     }
 
@@ -227,7 +235,7 @@ impl Program {
             (fragment.path.as_path(), expand(fragment)),
         ];
         let none = BTreeMap::new();
-        let pp = port_program_sources(name, stages, &none, opts);
+        let pp = port_program_sources(stages, &none, opts);
         Program::of_ported(name, pp)
     }
 
@@ -380,21 +388,19 @@ pub fn read(path: &Path, opts: &PortOptions) -> Result<SourceFile, PortFailure> 
 }
 
 /// Both stages of a program, each ported in the program's context.
-pub struct PortedProgram {
-    pub name: String,
-    pub vertex: PortedStage,
-    pub fragment: PortedStage,
-    pub renames: std::collections::BTreeMap<String, String>,
+struct PortedProgram {
+    vertex: PortedStage,
+    fragment: PortedStage,
+    renames: std::collections::BTreeMap<String, String>,
 }
 
-pub struct PortedStage {
-    pub path: PathBuf,
-    pub ported: Result<Ported, PortFailure>,
+struct PortedStage {
+    path: PathBuf,
+    ported: Result<Ported, PortFailure>,
 }
 
 /// Ports a vertex and a fragment shader as one program.
-pub fn port_program(
-    name: &str,
+fn port_program(
     vertex: &Path,
     fragment: &Path,
     renames: &std::collections::BTreeMap<String, String>,
@@ -402,14 +408,13 @@ pub fn port_program(
 ) -> PortedProgram {
     let vs = read(vertex, &opts);
     let fs = read(fragment, &opts);
-    port_program_sources(name, [(vertex, vs), (fragment, fs)], renames, opts)
+    port_program_sources([(vertex, vs), (fragment, fs)], renames, opts)
 }
 
 /// Ports the two stages of a program from their read (preprocessed)
 /// sources: the plan that links their bindings and locations is made
 /// from both, where both scan.
-pub fn port_program_sources(
-    name: &str,
+fn port_program_sources(
     [(vertex, vs), (fragment, fs)]: [(&Path, Result<SourceFile, PortFailure>); 2],
     renames: &std::collections::BTreeMap<String, String>,
     opts: PortOptions,
@@ -442,7 +447,6 @@ pub fn port_program_sources(
         }
     };
     PortedProgram {
-        name: name.to_string(),
         vertex: stage(vertex, vs, Stage::Vertex),
         fragment: stage(fragment, fs, Stage::Fragment),
         renames: renames.clone(),
