@@ -87,14 +87,7 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
                 });
             }
         } else if path.is_file() {
-            let stage = Stage::from_path(path).ok_or_else(|| {
-                Diagnostic::error(
-                    crate::diag::Code::InputStage,
-                    "cannot tell the shader stage: use the extension .vert or .frag (also read: \
-                    .vs/.fs, .vsh/.fsh, .vertexshader/.fragmentshader)",
-                    Location::file(path.display().to_string()),
-                )
-            })?;
+            let stage = Stage::from_path(path).ok_or_else(|| unknown_stage(path))?;
             let dir = path
                 .parent()
                 .filter(|d| !d.as_os_str().is_empty())
@@ -111,6 +104,16 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<ShaderJob>, Diagnostic> {
         }
     }
     Ok(jobs)
+}
+
+/// A shader file whose extension names no stage.
+pub fn unknown_stage(path: &Path) -> Diagnostic {
+    Diagnostic::error(
+        crate::diag::Code::InputStage,
+        "cannot tell the shader stage: use the extension .vert or .frag (also read: \
+        .vs/.fs, .vsh/.fsh, .vertexshader/.fragmentshader)",
+        Location::file(path.display().to_string()),
+    )
 }
 
 /// Why a path is neither a file nor a directory: missing, a symlink loop,

@@ -73,6 +73,13 @@ impl SourceFile {
             })
     }
 
+    /// A shader held in memory, its lines ended as [`Self::read_shader`]
+    /// ends a file's (a lone carriage return ends a line).
+    pub fn shader(path: impl Into<PathBuf>, text: impl Into<String>) -> Self {
+        let text = shader_text(text.into().into_bytes()).expect("a String is UTF-8");
+        Self::new(path, text)
+    }
+
     /// Display name used in diagnostics.
     pub fn name(&self) -> String {
         self.path.display().to_string()

@@ -25,12 +25,25 @@ pub struct Shader {
 
 impl Shader {
     /// A shader in memory. `name` need not exist: it is what diagnostics
-    /// call the text, and where relative `#include`s are looked for.
+    /// call the text, and where relative `#include`s are looked for. Its
+    /// lines end as a file's do (a lone carriage return ends one).
     pub fn new(name: impl Into<PathBuf>, stage: Stage, text: impl Into<String>) -> Shader {
         Shader {
             stage,
-            source: SourceFile::new(name, text),
+            source: SourceFile::shader(name, text),
         }
+    }
+
+    /// A text in memory is held to the size of a file that may be read.
+    fn within_limit(&self) -> Result<(), Diagnostics> {
+        let limit = crate::source::MAX_TEXT_BYTES;
+        if self.source.text.len() as u64 <= limit {
+            return Ok(());
+        }
+        let name = self.source.name();
+        let msg = format!("{name}: cannot read: larger than the {limit}-byte limit");
+        let d = Diagnostic::error(Code::InputIo, msg, Location::file(name));
+        Err(Diagnostics::new(vec![d]))
     }
 
     /// Reads a shader file; its stage comes from the extension (`.vert`,
@@ -38,14 +51,8 @@ impl Shader {
     pub fn read(path: impl AsRef<Path>) -> Result<Shader, Diagnostics> {
         let path = path.as_ref();
         let at = Location::file(path.display().to_string());
-        let stage = Stage::from_path(path).ok_or_else(|| {
-            Diagnostics::new(vec![Diagnostic::error(
-                Code::InputStage,
-                "cannot tell the shader stage: use the extension .vert or .frag (also read: \
-                .vs/.fs, .vsh/.fsh, .vertexshader/.fragmentshader)",
-                at.clone(),
-            )])
-        })?;
+        let stage = Stage::from_path(path)
+            .ok_or_else(|| Diagnostics::new(vec![crate::jobs::unknown_stage(path)]))?;
         let source = SourceFile::read_shader(path)
             .map_err(|e| Diagnostics::new(vec![Diagnostic::error(Code::InputIo, e, at)]))?;
         Ok(Shader { stage, source })
@@ -105,6 +112,7 @@ pub struct ProgramTranslation {
 /// Ports and translates one shader on its own. `Err`: why it does not
 /// translate, each diagnostic at the line the user wrote.
 pub fn translate(shader: &Shader, opts: &TranslateOptions) -> Result<Translated, Diagnostics> {
+    shader.within_limit()?;
     let p = Program::of_source(&shader.source, shader.stage, opts.port());
     let stage = p.stage(shader.stage);
     translated(stage, shader).map_err(|d| Diagnostics::with_sources(d, &[&shader.source]))
@@ -117,6 +125,8 @@ pub fn translate_program(
     fragment: &Shader,
     opts: &TranslateOptions,
 ) -> Result<ProgramTranslation, Diagnostics> {
+    vertex.within_limit()?;
+    fragment.within_limit()?;
     let sources = [&vertex.source, &fragment.source];
     for (s, want) in [(vertex, Stage::Vertex), (fragment, Stage::Fragment)] {
         if s.stage != want {
@@ -242,6 +252,24 @@ mod tests {
         let text = err.to_string();
         assert!(text.contains("mem/bad.frag:3"), "{text}");
         assert!(text.contains("y = 1.0"), "the excerpt of the line: {text}");
+    }
+
+    #[test]
+    fn a_text_in_memory_ends_its_lines_and_is_held_to_its_size_as_a_file_is() {
+        let text = "#version 330 core\rout vec4 c;\r\rvoid main() { c = y; }\r";
+        let s = Shader::new("mem/cr.frag", Stage::Fragment, text);
+        let err = translate(&s, &TranslateOptions::default()).unwrap_err();
+        assert!(err.to_string().contains("mem/cr.frag:4"), "{err}");
+        let mut big = String::from("#version 330 core\nvoid main() {}\n");
+        big.push_str(&" ".repeat(crate::source::MAX_TEXT_BYTES as usize));
+        let s = Shader::new("mem/big.frag", Stage::Fragment, big);
+        let err = translate(&s, &TranslateOptions::default()).unwrap_err();
+        assert_eq!(err.category(), Some(crate::diag::Category::Input));
+        assert!(
+            err.to_string()
+                .contains("mem/big.frag: cannot read: larger than"),
+            "{err}"
+        );
     }
 
     #[test]
