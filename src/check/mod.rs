@@ -6,6 +6,7 @@
 //! live in `report`.
 
 mod gl;
+mod program;
 mod scene;
 mod targets;
 

@@ -16,6 +16,7 @@ use crate::scene::effects::Effects;
 use crate::scene::Scene;
 
 use super::gl::{self as glside, Drawn, GlSide};
+use super::program;
 use super::{Artifacts, CheckResult, Options, Oracle, Timings, Verdict};
 
 /// How long one GL draw (compile, link, draw, readback) may take before
@@ -70,10 +71,6 @@ impl<'g> Checker<'g> {
         let mut result = prepared_result(&prepared);
         let has_model = prepared.program.spec.model.is_some();
         let gl_asked = o.oracle.gl() && !matches!(self.gl, Gl::Off);
-        if !has_model && !gl_asked {
-            unchecked(&mut result, &prepared, None);
-            return Ok(result);
-        }
         self.gpu.warm(&prepared.draw);
         let t = Instant::now();
         let port = match render::render(self.gpu, &prepared) {
@@ -97,7 +94,7 @@ impl<'g> Checker<'g> {
             glside::fill_unwritten(g, &port, side.written);
         }
         if !has_model {
-            unchecked(&mut result, &prepared, Some((&port, gl)));
+            judge_program(self.gpu, &prepared, o, port, gl, &mut result);
             return Ok(result);
         }
         judge(self.gpu, &prepared, o, port, gl, &mut result)?;
@@ -209,32 +206,36 @@ fn prepared_result(p: &PreparedScene) -> CheckResult {
     result
 }
 
-/// A program without a lighting model: no reference, so no verdict but
-/// `unchecked` (or a failure, where something errs). Where OpenGL drew
+/// A program whose frame cannot be evaluated: no verdict but `unchecked`
+/// (or a failure, where something errs), saying `why`. Where OpenGL drew
 /// too, how its frame and the port's differ is information.
-fn unchecked(result: &mut CheckResult, p: &PreparedScene, frames: Option<(&Image, Option<Image>)>) {
+fn unchecked(
+    result: &mut CheckResult,
+    p: &PreparedScene,
+    frames: (&Image, Option<Image>),
+    why: &str,
+) {
     let mut note = format!(
-        "program `{}` declares no lighting model, so the CPU reference has nothing to \
-        compare with",
+        "program `{}` declares no lighting model, and its stages cannot be evaluated on \
+        the CPU: {why}",
         p.program.spec.name
     );
-    if let Some((port, gl)) = frames {
-        let mut artifacts = Artifacts {
-            port: Some(port.clone()),
-            ..Artifacts::default()
-        };
-        if let (Some(g), Some(side)) = (gl, result.gl.as_mut()) {
-            let d = compare::difference(port, &g, p.scene.image.background);
-            note.push_str(&format!(
-                "; OpenGL's frame and the port's differ at {} of {} covered pixels, by at \
-                most {:.3e} (information, not a verdict)",
-                d.differing, d.covered, d.max_abs
-            ));
-            side.versus_port = Some(d);
-            artifacts.gl = Some(g);
-        }
-        result.artifacts = Some(artifacts);
+    let (port, gl) = frames;
+    let mut artifacts = Artifacts {
+        port: Some(port.clone()),
+        ..Artifacts::default()
+    };
+    if let (Some(g), Some(side)) = (gl, result.gl.as_mut()) {
+        let d = compare::difference(port, &g, p.scene.image.background);
+        note.push_str(&format!(
+            "; OpenGL's frame and the port's differ at {} of {} covered pixels, by at \
+            most {:.3e} (information, not a verdict)",
+            d.differing, d.covered, d.max_abs
+        ));
+        side.versus_port = Some(d);
+        artifacts.gl = Some(g);
     }
+    result.artifacts = Some(artifacts);
     result.diagnostics.push(Diagnostic::new(
         Severity::Note,
         Code::CheckUnverified,
@@ -246,6 +247,77 @@ fn unchecked(result: &mut CheckResult, p: &PreparedScene, frames: Option<(&Image
     } else {
         Verdict::Unchecked
     };
+}
+
+/// Judges a program without a lighting model by its own stages evaluated
+/// on the CPU ([`program`]): the port's frame, and OpenGL's, each within
+/// the evaluation's bound of it.
+fn judge_program(
+    gpu: &Gpu,
+    p: &PreparedScene,
+    o: &Options,
+    port: Image,
+    gl: Option<Image>,
+    result: &mut CheckResult,
+) {
+    let t = Instant::now();
+    let ev = match program::evaluate(gpu, p) {
+        Ok(ev) => ev,
+        Err(why) => return unchecked(result, p, (&port, gl), &why),
+    };
+    result.triangles = ev.reference.triangles();
+    let gl_drew = gl.is_some();
+    compare_frames(&ev.reference, t.elapsed(), p, o, port, gl, result);
+    let name = &p.program.spec.name;
+    let mut note = format!(
+        "program `{name}` declares no lighting model: its ported stages were evaluated on \
+        the CPU (the vertex stage per vertex, the fragment stage per pixel) as the oracle"
+    );
+    if result.pixels.mismatched > 0 {
+        note.push_str(
+            "; wgpu's frame away from the evaluation points at naga's back end or the \
+            Vulkan driver",
+        );
+    }
+    if let Some(side) = result.gl.as_ref().filter(|_| gl_drew) {
+        if side.pixels.is_some_and(|c| c.mismatched > 0) {
+            note.push_str(
+                "; OpenGL's frame away from the evaluation (of the port) means the port \
+                changed the meaning, or GL's driver is off",
+            );
+        }
+    }
+    result.diagnostics.push(Diagnostic::new(
+        Severity::Note,
+        Code::CheckEvaluated,
+        note,
+        at(&p.path),
+    ));
+    if let Some(why) = ev.fragment.unsupported() {
+        // Those pixels are unstable, not compared; a frame of nothing else
+        // verified nothing because of that, which is said here instead.
+        result
+            .diagnostics
+            .retain(|d| !(d.code == Code::CheckUnverified && d.is_error()));
+        result.diagnostics.push(Diagnostic::new(
+            Severity::Note,
+            Code::CheckEvaluated,
+            format!("some pixels could not be evaluated, so the frame is not checked: {why}"),
+            at(&p.path),
+        ));
+        let mismatched = result.pixels.mismatched > 0
+            || result
+                .gl
+                .as_ref()
+                .and_then(|g| g.pixels)
+                .is_some_and(|c| c.mismatched > 0);
+        let clean = !result.diagnostics.iter().any(Diagnostic::is_error);
+        result.verdict = if mismatched || !clean {
+            Verdict::Fail
+        } else {
+            Verdict::Unchecked
+        };
+    }
 }
 
 /// Judges the port's frame (and OpenGL's) against the reference, or,
@@ -273,6 +345,22 @@ fn judge(
     result.triangles = reference.triangles();
     let model = p.program.spec.model.as_ref().expect("judged with a model");
     result.effects = Effects::derive(model, &p.scene.material).names();
+    compare_frames(&reference, setup, p, o, port, gl, result);
+    Ok(())
+}
+
+/// The port's frame (and OpenGL's) judged against `reference`, set up in
+/// `setup`, or, with OpenGL as the only oracle, the port's frame against
+/// OpenGL's within the reference's bounds; the verdict into `result`.
+fn compare_frames(
+    reference: &Reference,
+    setup: Duration,
+    p: &PreparedScene,
+    o: &Options,
+    port: Image,
+    gl: Option<Image>,
+    result: &mut CheckResult,
+) {
     let mut judged: Vec<(&Image, Against)> = Vec::new();
     if o.oracle.reference() {
         judged.push((&port, Against::Reference));
@@ -289,13 +377,13 @@ fn judge(
     if judged.is_empty() {
         // OpenGL was the only oracle asked for, and it did not draw: the
         // reason is among the diagnostics.
-        return Ok(());
+        return;
     }
     let options = compare::Options {
         worst: o.worst,
         images: o.images,
     };
-    let mut cmps = compare::compare_all(&reference, &judged, options);
+    let mut cmps = compare::compare_all(reference, &judged, options);
     result.timings_ms.reference = ms(setup) + share(&cmps[0], true);
     result.timings_ms.compare = share(&cmps[0], false);
     if let Some(d) = unverified(&cmps[0].pixels, &p.path) {
@@ -327,7 +415,6 @@ fn judge(
     } else {
         Verdict::Fail
     };
-    Ok(())
 }
 
 /// The reference of a prepared scene, textured where its model is.

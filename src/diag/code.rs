@@ -66,6 +66,7 @@ macro_rules! codes {
 }
 
 codes! {
+    CheckEvaluated = "check::evaluated", Check;
     CheckInputs = "check::inputs", Internal;
     CheckReference = "check::reference", Input;
     CheckUnverified = "check::unverified", Check;

@@ -12,6 +12,7 @@ use super::ops;
 use super::value::{self, Ptr, Root, Sc, Value};
 use super::{Flags, Stop, LOOP_CAP, STEP_CAP};
 use crate::reference::num::{Bounded, Profile};
+use crate::reference::texture::RefTexture;
 
 struct Frame<'a> {
     fun: &'a Function,
@@ -31,6 +32,8 @@ enum Flow {
 pub(super) struct Machine<'a> {
     pub module: &'a Module,
     pub profile: Profile,
+    /// A frame's textures by binding; `None`: the probe's white ones.
+    pub textures: Option<&'a [(u32, RefTexture)]>,
     /// Per global: its value (uniforms decoded, private ones initialised).
     pub globals: Vec<Option<Value>>,
     frames: Vec<Frame<'a>>,
@@ -43,6 +46,7 @@ impl<'a> Machine<'a> {
         Machine {
             module,
             profile,
+            textures: None,
             globals,
             frames: Vec::new(),
             steps: 0,
@@ -233,7 +237,7 @@ impl<'a> Machine<'a> {
 
     /// An expression's value: computed by its `Emit`, or now for one that
     /// is never emitted.
-    fn expr(&mut self, h: Handle<naga::Expression>) -> Result<Value, Stop> {
+    pub(super) fn expr(&mut self, h: Handle<naga::Expression>) -> Result<Value, Stop> {
         if let Some(v) = &self.frame().exprs[h.index()] {
             return Ok(v.clone());
         }
@@ -326,6 +330,11 @@ impl<'a> Machine<'a> {
                     "a call's result read before the call".into(),
                 ))
             }
+            E::ImageLoad { .. } if self.textures.is_some() => {
+                return Err(Stop::Unsupported(
+                    "a texel fetch from a scene's texture".into(),
+                ))
+            }
             E::ImageLoad {
                 coordinate, level, ..
             } => {
@@ -347,6 +356,10 @@ impl<'a> Machine<'a> {
             } => {
                 let r = self.expr(*r)?.components()?[0].float()?;
                 return Ok(super::image::compare_depth(r, &mut self.flags));
+            }
+            E::ImageSample { .. } | E::ImageQuery { .. } if self.textures.is_some() => {
+                let e = fun.expressions[h].clone();
+                return self.scene_image(&e, &fun.expressions);
             }
             E::ImageSample { .. } | E::ImageQuery { .. } => {
                 return super::image::evaluate(&fun.expressions[h])

@@ -80,3 +80,91 @@ pub(super) fn unsupported(module: &Module) -> Option<String> {
             _ => None,
         })
 }
+
+impl super::eval::Machine<'_> {
+    /// A sample or a size query of a frame's texture, as the reference
+    /// samples (one level: nearest exactly, with both texels where the
+    /// coordinate's bound reaches a border; linear with the filtering
+    /// bound).
+    pub(super) fn scene_image(
+        &mut self,
+        e: &naga::Expression,
+        arena: &naga::Arena<naga::Expression>,
+    ) -> Result<Value, Stop> {
+        let (E::ImageSample { image, .. } | E::ImageQuery { image, .. }) = e else {
+            return Err(Stop::Unsupported("an image expression".into()));
+        };
+        let tex = texture(
+            self.module,
+            self.textures.unwrap_or_default(),
+            &arena[*image],
+        )?;
+        match e {
+            E::ImageQuery {
+                query: ImageQuery::Size { .. },
+                ..
+            } => Ok(Value::Vector(vec![
+                Sc::U(tex.image.width),
+                Sc::U(tex.image.height),
+            ])),
+            E::ImageQuery { .. } => Ok(Value::Scalar(Sc::U(1))),
+            E::ImageSample {
+                coordinate,
+                gather: None,
+                array_index: None,
+                offset: None,
+                depth_ref: None,
+                ..
+            } => {
+                let at = self.expr(*coordinate)?.components()?;
+                let [u, v] = [0, 1].map(|i| at.get(i).copied().map(Sc::float));
+                let (Some(u), Some(v)) = (u, v) else {
+                    return Err(Stop::Unsupported("a sample without a 2D coordinate".into()));
+                };
+                let (u, v) = (u?, v?);
+                let mut texels = Vec::with_capacity(4);
+                tex.sample((u.v, u.e), (v.v, v.e), &mut texels);
+                if texels.len() > 1 {
+                    self.flags.ambiguous(format!(
+                        "a nearest sample at ({}, {}) within its bound of a texel border",
+                        u.v, v.v
+                    ));
+                }
+                let t = texels
+                    .first()
+                    .ok_or_else(|| Stop::Unstable("a sample with no texel".into()))?;
+                Ok(Value::Vector(
+                    (0..4)
+                        .map(|c| Sc::F(Bounded::new(t.value[c], t.bound[c])))
+                        .collect(),
+                ))
+            }
+            _ => Err(Stop::Unsupported(
+                "a gather, offset, array or comparison sample of a scene's texture".into(),
+            )),
+        }
+    }
+}
+
+/// The frame's texture an image expression names.
+fn texture<'t>(
+    module: &Module,
+    textures: &'t [(u32, crate::reference::texture::RefTexture)],
+    image: &naga::Expression,
+) -> Result<&'t crate::reference::texture::RefTexture, Stop> {
+    let E::GlobalVariable(g) = image else {
+        return Err(Stop::Unsupported("an image that is not a global".into()));
+    };
+    let gv = &module.global_variables[*g];
+    let binding = gv.binding.as_ref().map(|b| (b.group, b.binding));
+    textures
+        .iter()
+        .find(|(b, _)| Some((0, *b)) == binding)
+        .map(|(_, t)| t)
+        .ok_or_else(|| {
+            Stop::Unsupported(format!(
+                "the texture `{}`: the scene binds no image there",
+                gv.name.as_deref().unwrap_or("?")
+            ))
+        })
+}

@@ -20,12 +20,19 @@ mod eval;
 mod image;
 mod math;
 mod ops;
+mod scene;
 mod value;
+
+use std::borrow::Cow;
 
 use naga::{AddressSpace, Binding, BuiltIn, Module, ShaderStage, TypeInner};
 
+use crate::reference::num::Num;
 pub use crate::reference::num::{Bounded, Profile};
+use crate::reference::texture::RefTexture;
+use crate::scene::texture::TexImage;
 pub use image::DEPTH;
+pub use scene::{flat_locations, vertices, SceneFragment};
 use value::{Sc, Value};
 
 /// Iterations one loop may run before the case is `unstable`.
@@ -95,12 +102,17 @@ impl std::fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
-/// A stage with its uniform values: evaluate it case by case.
+/// A stage with its uniform values: evaluate it case by case. It borrows
+/// its module, or owns it (`Stage<'static>`, [`Stage::owned`]) where it
+/// outlives the caller's (a scene's fragment stage, kept by the frame's
+/// reference).
 pub struct Stage<'a> {
-    module: &'a Module,
-    entry: &'a naga::EntryPoint,
+    module: Cow<'a, Module>,
+    entry: usize,
     globals: Vec<Option<Value>>,
     profile: Profile,
+    /// A frame's textures by binding; `None`: the probe's white ones.
+    textures: Option<Vec<(u32, RefTexture)>>,
 }
 
 /// The inputs of one fragment case: values by location (the probe draws
@@ -119,10 +131,19 @@ pub struct VertexCase<'a> {
     pub vertex_index: u32,
 }
 
-/// What an entry point's built-in inputs read.
+/// A stage's inputs at their locations: exact f32 values (a probe's
+/// case), or values with bounds (interpolated in a frame).
+#[derive(Debug, Clone, Copy)]
+enum Inputs<'a> {
+    Exact(&'a [(u32, Vec<f32>)]),
+    Bounded(&'a [(u32, Vec<Bounded>)]),
+}
+
+/// What an entry point's inputs and built-in inputs read.
 struct Case<'a> {
-    inputs: &'a [(u32, Vec<f32>)],
-    frag_coord: [f32; 4],
+    inputs: Inputs<'a>,
+    frag_coord: [Bounded; 4],
+    front_facing: bool,
     vertex_index: u32,
 }
 
@@ -135,32 +156,80 @@ impl<'a> Stage<'a> {
         uniforms: &[(u32, &[u8])],
         profile: Profile,
     ) -> Result<Self, Error> {
+        Self::of(Cow::Borrowed(module), stage, uniforms, profile)
+    }
+
+    fn of(
+        module: Cow<'a, Module>,
+        stage: ShaderStage,
+        uniforms: &[(u32, &[u8])],
+        profile: Profile,
+    ) -> Result<Self, Error> {
         let entry = module
             .entry_points
             .iter()
-            .find(|e| e.stage == stage)
+            .position(|e| e.stage == stage)
             .ok_or(Error::NoEntryPoint(stage))?;
-        if let Some(why) = image::unsupported(module) {
+        if let Some(why) = image::unsupported(&module) {
             return Err(Error::Unsupported(why));
         }
         let globals = module
             .global_variables
             .iter()
-            .map(|(_, g)| global(module, g, uniforms))
+            .map(|(_, g)| global(&module, g, uniforms))
             .collect::<Result<_, _>>()?;
         Ok(Stage {
             module,
             entry,
             globals,
             profile,
+            textures: None,
         })
+    }
+
+    /// The same stage sampling a frame's textures (each at its binding,
+    /// group 0) as the reference samples them, instead of the probe's
+    /// white ones. A texture the stage declares and the frame does not
+    /// bind is not evaluated.
+    pub fn with_textures(mut self, textures: Vec<(u32, TexImage)>) -> Self {
+        self.textures = Some(
+            textures
+                .into_iter()
+                .map(|(b, image)| {
+                    let uv = Vec::new();
+                    (b, RefTexture { image, uv })
+                })
+                .collect(),
+        );
+        self
+    }
+
+    /// The module the stage evaluates.
+    pub fn module(&self) -> &Module {
+        &self.module
+    }
+
+    fn entry(&self) -> &naga::EntryPoint {
+        &self.module.entry_points[self.entry]
     }
 
     /// Evaluates the fragment stage on one case.
     pub fn fragment(&self, case: &FragmentCase) -> Outcome {
         self.run(&Case {
-            inputs: case.inputs,
-            frag_coord: case.frag_coord,
+            inputs: Inputs::Exact(case.inputs),
+            frag_coord: case.frag_coord.map(|x| Bounded::new(f64::from(x), 0.0)),
+            // A point is front-facing.
+            front_facing: true,
+            vertex_index: 0,
+        })
+    }
+
+    /// Evaluates the fragment stage on one fragment of a frame.
+    pub fn frame_fragment(&self, f: &crate::reference::FragmentIn) -> Outcome {
+        self.run(&Case {
+            inputs: Inputs::Bounded(f.inputs),
+            frag_coord: f.frag_coord,
+            front_facing: f.front_facing,
             vertex_index: 0,
         })
     }
@@ -168,30 +237,33 @@ impl<'a> Stage<'a> {
     /// Evaluates the vertex stage on one case.
     pub fn vertex(&self, case: &VertexCase) -> Outcome {
         self.run(&Case {
-            inputs: case.inputs,
-            frag_coord: [0.0; 4],
+            inputs: Inputs::Exact(case.inputs),
+            frag_coord: [Bounded::default(); 4],
+            front_facing: true,
             vertex_index: case.vertex_index,
         })
     }
 
     fn run(&self, case: &Case) -> Outcome {
-        let args = match self
-            .entry
+        let module: &Module = &self.module;
+        let entry = self.entry();
+        let args = match entry
             .function
             .arguments
             .iter()
-            .map(|a| argument(self.module, a.ty, a.binding.as_ref(), case))
+            .map(|a| argument(module, a.ty, a.binding.as_ref(), case))
             .collect::<Result<Vec<_>, _>>()
         {
             Ok(a) => a,
             Err(s) => return stopped(s),
         };
-        let mut m = eval::Machine::new(self.module, self.profile, self.globals.clone());
-        let result = match m.call(&self.entry.function, args) {
+        let mut m = eval::Machine::new(module, self.profile, self.globals.clone());
+        m.textures = self.textures.as_deref();
+        let result = match m.call(&entry.function, args) {
             Ok(r) => r,
             Err(s) => return stopped(s),
         };
-        let (outputs, position) = match outputs(self.module, self.entry, result) {
+        let (outputs, position) = match outputs(module, entry, result) {
             Ok(o) => o,
             Err(s) => return stopped(s),
         };
@@ -200,6 +272,18 @@ impl<'a> Stage<'a> {
             position,
             ambiguous: m.flags.ambiguous,
         }
+    }
+}
+
+impl Stage<'static> {
+    /// [`Stage::new`] owning its module.
+    pub fn owned(
+        module: Module,
+        stage: ShaderStage,
+        uniforms: &[(u32, &[u8])],
+        profile: Profile,
+    ) -> Result<Self, Error> {
+        Self::of(Cow::Owned(module), stage, uniforms, profile)
     }
 }
 
@@ -262,12 +346,24 @@ fn argument(
 ) -> Result<Value, Stop> {
     match binding {
         Some(Binding::Location { location, .. }) => {
-            let (_, x) = case
-                .inputs
-                .iter()
-                .find(|(l, _)| l == location)
-                .ok_or_else(|| Stop::Unsupported(format!("no input at location {location}")))?;
-            typed(module, ty, x)
+            let missing = || Stop::Unsupported(format!("no input at location {location}"));
+            match case.inputs {
+                Inputs::Exact(inputs) => {
+                    let (_, x) = inputs
+                        .iter()
+                        .find(|(l, _)| l == location)
+                        .ok_or_else(missing)?;
+                    let x: Vec<Bounded> = x.iter().map(|v| Num::input(*v)).collect();
+                    typed(module, ty, &x)
+                }
+                Inputs::Bounded(inputs) => {
+                    let (_, x) = inputs
+                        .iter()
+                        .find(|(l, _)| l == location)
+                        .ok_or_else(missing)?;
+                    typed(module, ty, x)
+                }
+            }
         }
         Some(Binding::BuiltIn(b)) => builtin(*b, case),
         None => match &module.types[ty].inner {
@@ -285,9 +381,11 @@ fn argument(
 fn builtin(b: BuiltIn, case: &Case) -> Result<Value, Stop> {
     let f = |x: f32| Sc::F(Bounded::new(f64::from(x), 0.0));
     Ok(match b {
-        BuiltIn::Position { .. } => Value::Vector(case.frag_coord.iter().map(|x| f(*x)).collect()),
-        // A point is front-facing; one pixel wide, sampled at its centre.
-        BuiltIn::FrontFacing => Value::Scalar(Sc::B(true)),
+        BuiltIn::Position { .. } => {
+            Value::Vector(case.frag_coord.iter().map(|x| Sc::F(*x)).collect())
+        }
+        BuiltIn::FrontFacing => Value::Scalar(Sc::B(case.front_facing)),
+        // A point one pixel wide, sampled at its centre.
         BuiltIn::PointCoord => Value::Vector(vec![f(0.5), f(0.5)]),
         BuiltIn::VertexIndex => Value::Scalar(Sc::U(case.vertex_index)),
         BuiltIn::InstanceIndex => Value::Scalar(Sc::U(0)),
@@ -295,21 +393,25 @@ fn builtin(b: BuiltIn, case: &Case) -> Result<Value, Stop> {
     })
 }
 
-/// An input's f32 components as a value of the IR type `ty`.
-fn typed(module: &Module, ty: naga::Handle<naga::Type>, x: &[f32]) -> Result<Value, Stop> {
-    let sc = |s: naga::Scalar, v: f32| -> Result<Sc, Stop> {
+/// An input's components as a value of the IR type `ty` (an integer
+/// input's are exact: flat, never interpolated).
+fn typed(module: &Module, ty: naga::Handle<naga::Type>, x: &[Bounded]) -> Result<Value, Stop> {
+    let sc = |s: naga::Scalar, v: Bounded| -> Result<Sc, Stop> {
         Ok(match s.kind {
-            naga::ScalarKind::Float => Sc::F(crate::reference::num::Num::input(v)),
-            naga::ScalarKind::Sint => Sc::I(v as i32),
-            naga::ScalarKind::Uint => Sc::U(v as u32),
+            naga::ScalarKind::Float => Sc::F(v),
+            naga::ScalarKind::Sint => Sc::I(v.v as i32),
+            naga::ScalarKind::Uint => Sc::U(v.v as u32),
             _ => return Err(Stop::Unsupported(format!("an input of type `{s:?}`"))),
         })
     };
     match module.types[ty].inner {
-        TypeInner::Scalar(s) => Ok(Value::Scalar(sc(s, x[0])?)),
+        TypeInner::Scalar(s) => Ok(Value::Scalar(sc(
+            s,
+            x.first().copied().unwrap_or_default(),
+        )?)),
         TypeInner::Vector { size, scalar } => Ok(Value::Vector(
             (0..size as usize)
-                .map(|i| sc(scalar, x.get(i).copied().unwrap_or(0.0)))
+                .map(|i| sc(scalar, x.get(i).copied().unwrap_or_default()))
                 .collect::<Result<_, _>>()?,
         )),
         ref other => Err(Stop::Unsupported(format!("an input of type `{other:?}`"))),

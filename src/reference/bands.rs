@@ -27,7 +27,7 @@ impl<N: Num> Reference<N> {
         let mut visible = std::mem::take(&mut out.visible);
         let mut pending = std::mem::take(&mut out.pending);
         let lanes = match (&self.lanes, &self.varyings) {
-            (Some(lp), Varyings::Vectors(vv)) => Some((lp, vv.as_slice())),
+            (Some(lp), Varyings::Vectors { vectors, .. }) => Some((lp, vectors.as_slice())),
             _ => None,
         };
         for row in 0..out.rows {
@@ -311,7 +311,7 @@ impl<N: Num> Reference<N> {
     pub(super) fn shade_at(&self, t: &Tri, x: f64, y: f64, alts: &mut Vec<Alt>) -> (bool, u16) {
         let start = alts.len();
         let bary = self.barycentrics(t, x, y);
-        let (unsure, hard) = self.lit_at(t, &bary, alts);
+        let (unsure, hard) = self.lit_at(t, &bary, (x, y), alts);
         let Some(tex) = &self.texture else {
             return (unsure, hard);
         };
@@ -353,7 +353,13 @@ impl<N: Num> Reference<N> {
     }
 
     /// The lit values of one triangle at a pixel centre.
-    pub(super) fn lit_at(&self, t: &Tri, bary: &Barycentrics, alts: &mut Vec<Alt>) -> (bool, u16) {
+    pub(super) fn lit_at(
+        &self,
+        t: &Tri,
+        bary: &Barycentrics,
+        at: (f64, f64),
+        alts: &mut Vec<Alt>,
+    ) -> (bool, u16) {
         let b = bary.b;
         let sliver = if bary.w_rel > SLIVER {
             shade::hard::SLIVER
@@ -361,15 +367,20 @@ impl<N: Num> Reference<N> {
             0
         };
         match &self.varyings {
-            Varyings::Vectors(vv) => {
-                let vs = t.v.map(|v| vv[v as usize]);
+            Varyings::Program(p) => (false, p.lit(t, bary, at, self.clear, alts) | sliver),
+            Varyings::Vectors {
+                vectors,
+                frame,
+                shade,
+            } => {
+                let vs = t.v.map(|v| vectors[v as usize]);
                 let mut ctx = Ctx::default();
                 let longest = longest_normal::<N>(&vs);
                 let unit = phong_vectors::<N>(&self.effects, &vs, longest, bary, &mut ctx);
                 let c = lit_all(
-                    self.shade,
+                    *shade,
                     &self.effects,
-                    &self.frame,
+                    frame,
                     unit,
                     &self.profile,
                     |c, terms| {

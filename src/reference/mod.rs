@@ -18,6 +18,7 @@ mod interpolation;
 mod interpolation_tests;
 pub mod lanes;
 pub mod num;
+mod program;
 pub mod raster;
 pub mod shade;
 pub mod texture;
@@ -30,6 +31,7 @@ use crate::scene::values::{SceneValues, Value};
 use crate::scene::Mesh;
 use interpolation::{Barycentrics, Planes};
 pub use num::{Arith, Bounded, Num, Profile};
+pub use program::{FragmentIn, FragmentShader, ProgramVertex, Shaded};
 use raster::{BandCoverage, Tri, Visible, WindowVertex, BAND};
 pub use shade::Ctx;
 pub use shade::{hard, Terms, Uniforms};
@@ -224,15 +226,23 @@ struct VertexColours<N> {
     hard: u16,
 }
 
-enum Varyings<N> {
+enum Varyings<N: Num> {
     /// Per-vertex colours, interpolated (Gouraud) or the provoking
     /// vertex's (flat).
     Colour {
         vertices: Vec<VertexColours<N>>,
         flat: bool,
     },
-    /// Normal, eye, light per vertex.
-    Vectors(Vec<[V3<N>; 3]>),
+    /// Normal, eye, light per vertex, lit per pixel in `frame` by
+    /// `shade`.
+    Vectors {
+        vectors: Vec<[V3<N>; 3]>,
+        frame: Frame<N>,
+        shade: ShadeFn<N>,
+    },
+    /// A program's own vertex outputs, its fragment stage evaluated per
+    /// pixel (no lighting model).
+    Program(Box<program::ProgramVaryings>),
 }
 
 /// One way the device may compute a pixel.
@@ -360,8 +370,6 @@ pub struct Reference<N: Num = Bounded> {
     pub width: u32,
     pub height: u32,
     pub clear: [f32; 4],
-    frame: Frame<N>,
-    shade: ShadeFn<N>,
     window: Vec<WindowVertex>,
     varyings: Varyings<N>,
     tris: Vec<Tri>,
@@ -600,7 +608,11 @@ impl<N: Num> Reference<N> {
         let lanes = (N::BOUNDED && model.shading == Shading::Phong && effects.gl.is_none())
             .then(|| LanePath::new(Frame::<Bounded>::new(&u, &effects)));
         let varyings = match model.shading {
-            Shading::Phong => Varyings::Vectors(vectors),
+            Shading::Phong => Varyings::Vectors {
+                vectors,
+                frame,
+                shade,
+            },
             Shading::Gouraud | Shading::Flat => Varyings::Colour {
                 flat: model.shading == Shading::Flat,
                 vertices: vectors
@@ -646,6 +658,43 @@ impl<N: Num> Reference<N> {
                     .collect(),
             },
         };
+        let mut r = Self::assemble(
+            effects,
+            profile,
+            window,
+            varyings,
+            &mesh.indices,
+            (width, height),
+            clear,
+        )?;
+        r.lanes = lanes;
+        if r.lanes.is_some() {
+            if let Varyings::Vectors { vectors, .. } = &r.varyings {
+                // (By the vertices' values alone: `N` is `Bounded` wherever
+                // there are lanes, and no copy of them is needed.)
+                r.longest = r
+                    .tris
+                    .par_iter()
+                    .map(|t| longest_normal::<N>(&t.v.map(|v| vectors[v as usize])))
+                    .collect();
+            }
+        }
+        Ok(r)
+    }
+
+    /// The frame of `window`'s vertices, their triangles `indices` set up
+    /// and binned, with no lane path: what any frame's evaluation shares.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        effects: Effects,
+        profile: Profile,
+        window: Vec<WindowVertex>,
+        varyings: Varyings<N>,
+        indices: &[u32],
+        (width, height): (u32, u32),
+        clear: [f64; 4],
+    ) -> Result<Reference<N>, RefError> {
+        use rayon::prelude::*;
         let outside = |v: &u32| {
             let w = &window[*v as usize];
             !(0.0..=1.0).contains(&w.z) || w.inv_w <= 0.0
@@ -657,30 +706,20 @@ impl<N: Num> Reference<N> {
             3 => t.iter().any(|&v| window[v as usize].inv_w <= 0.0),
             _ => true,
         };
-        if let Some(triangle) = mesh.indices.par_chunks_exact(3).position_first(clipped) {
+        if let Some(triangle) = indices.par_chunks_exact(3).position_first(clipped) {
             return Err(RefError::Clipped { triangle });
         }
         let far = |t: &[u32]| t.iter().any(|&v| !raster::near_enough(&window[v as usize]));
-        if let Some(triangle) = mesh.indices.par_chunks_exact(3).position_first(far) {
+        if let Some(triangle) = indices.par_chunks_exact(3).position_first(far) {
             return Err(RefError::Far { triangle });
         }
-        let mut tris: Vec<Tri> = mesh
-            .indices
+        let mut tris: Vec<Tri> = indices
             .par_chunks_exact(3)
             .filter(|t| !t.iter().any(outside))
             .filter_map(|t| raster::setup([t[0], t[1], t[2]], &window, width, height))
             .collect();
         raster::link_edges(&mut tris, &window);
         raster::defer_far_side(&mut tris, &window);
-        let longest = match (&varyings, &lanes) {
-            // (By the vertices' values alone: `N` is `Bounded` wherever
-            // there are lanes, and no copy of them is needed.)
-            (Varyings::Vectors(vv), Some(_)) => tris
-                .par_iter()
-                .map(|t| longest_normal::<N>(&t.v.map(|v| vv[v as usize])))
-                .collect(),
-            _ => Vec::new(),
-        };
         let bands = height.div_ceil(BAND) as usize;
         let mut bins = vec![Vec::new(); bands];
         for (i, t) in tris.iter().enumerate() {
@@ -694,15 +733,13 @@ impl<N: Num> Reference<N> {
             width,
             height,
             clear: clear.map(|c| c as f32),
-            frame,
-            shade,
             window,
             varyings,
             tris,
             bins,
-            longest,
+            longest: Vec::new(),
             texture: None,
-            lanes,
+            lanes: None,
         })
     }
 

@@ -76,6 +76,17 @@ pub mod hard {
     /// A vector whose `dot(x, x)` exceeds f32's range (a light at 1e20, a
     /// normal matrix of a near-singular model): the device gets infinity.
     pub const OVERFLOW: u16 = 256;
+    /// A program's evaluation (no lighting model) met a rule the
+    /// specifications leave open at this pixel or at a vertex of its
+    /// triangle (NaN, a division by zero, `normalize(0)`, a loop past its
+    /// cap).
+    pub const OPEN_RULE: u16 = 512;
+    /// A program's branch or step taken by a margin inside its bound: the
+    /// device may have gone the other way.
+    pub const UNSURE_BRANCH: u16 = 1024;
+    /// A program's fragment stage discards here: what shows behind it is
+    /// not evaluated.
+    pub const DISCARD: u16 = 2048;
 
     pub fn names(flags: u16) -> Vec<&'static str> {
         [
@@ -88,6 +99,9 @@ pub mod hard {
             (SHORT_VECTOR, "short-vector"),
             (SLIVER, "sliver-triangle"),
             (OVERFLOW, "f32-overflow"),
+            (OPEN_RULE, "open-rule"),
+            (UNSURE_BRANCH, "unsure-branch"),
+            (DISCARD, "discard"),
         ]
         .iter()
         .filter(|(f, _)| flags & f != 0)

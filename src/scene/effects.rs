@@ -131,6 +131,27 @@ impl Effects {
         }
     }
 
+    /// No term of any model: a program without one, whose own stages are
+    /// evaluated instead.
+    pub fn none() -> Effects {
+        Effects {
+            light: LightKind::Directional,
+            emissive: false,
+            diffuse: false,
+            ambient: Ambient::None,
+            specular: false,
+            form: SpecularForm::default(),
+            spot: false,
+            gate: Default::default(),
+            cutoff: Default::default(),
+            alpha: Default::default(),
+            fixed_shininess: None,
+            guards: Guards::default(),
+            texture: false,
+            gl: None,
+        }
+    }
+
     /// Only the diffuse term (the benchmark's cheap end).
     pub fn diffuse_only(&self) -> Effects {
         Effects {

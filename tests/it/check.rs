@@ -579,11 +579,12 @@ fn no_scene_name_writes_outside_the_output_folder_or_into_another_s_files() {
 }
 
 #[test]
-fn a_program_without_a_lighting_model_is_unchecked_never_passed() {
+fn a_program_without_a_lighting_model_is_judged_by_its_evaluation() {
     if gpu().is_none() {
         return;
     }
-    // A user's manifest: no section, title or model.
+    // A user's manifest: no section, title or model. The program's own
+    // stages, evaluated on the CPU, judge it (tests/it/evaluated.rs).
     let (code, json, err) = cli(&[
         "check",
         "tests/fixtures/own/lit.toml",
@@ -591,18 +592,39 @@ fn a_program_without_a_lighting_model_is_unchecked_never_passed() {
         "--format",
         "json",
     ]);
-    assert_eq!(code, 1, "{err}");
+    assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["results"][0]["verdict"], "unchecked");
-    assert_eq!(v["summary"]["unchecked"], 1);
-    assert_eq!(v["summary"]["passed"], 0);
-    // OpenGL drew it too: how far apart the two frames are, as
-    // information only.
+    assert_eq!(v["results"][0]["verdict"], "pass");
+    assert_eq!(v["summary"]["passed"], 1);
+    assert!(v["results"][0]["pixels"]["verified"].as_u64().unwrap() > 1000);
     if crate::common::require_gl() {
         let d = &v["results"][0]["gl"]["versus_port"];
         assert!(d["covered"].as_u64().unwrap() > 1000, "{d}");
-        assert!(d["max_abs"].as_f64().unwrap() < 1e-3, "{d}");
+        assert_eq!(v["results"][0]["gl"]["pixels"]["mismatched"], 0);
     }
+}
+
+#[test]
+fn a_program_the_evaluation_cannot_draw_is_unchecked_never_passed() {
+    if gpu().is_none() {
+        return;
+    }
+    // A texel fetch from the scene's texture, which the evaluation does
+    // not do.
+    let (code, json, err) = cli(&[
+        "check",
+        "tests/fixtures/own/fetched.toml",
+        "--no-images",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["results"][0]["verdict"], "unchecked", "{json}");
+    assert_eq!(v["summary"]["unchecked"], 1);
+    let notes = v["results"][0]["diagnostics"].to_string();
+    assert!(notes.contains("a texel fetch"), "{notes}");
+    assert!(!notes.contains("nothing was verified"), "{notes}");
 }
 
 #[test]

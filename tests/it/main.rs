@@ -8,6 +8,7 @@ mod bounds;
 mod check;
 mod cli;
 mod diagnostics;
+mod evaluated;
 mod fuzz;
 mod gl;
 mod gpu;

@@ -63,9 +63,15 @@ pub fn near_enough(w: &WindowVertex) -> bool {
 /// none where fused) and sum (2).
 pub fn window_error(clip: [f32; 4], magnitude: [f64; 4], width: u32, height: u32) -> [f64; 3] {
     use super::num::U;
+    window_error_of(clip, magnitude.map(|m| 8.0 * U * m), width, height)
+}
+
+/// [`window_error`] where the device's clip position may lie within `d`
+/// of `clip`, per component (a position some other evaluation bounded).
+pub fn window_error_of(clip: [f32; 4], d: [f64; 4], width: u32, height: u32) -> [f64; 3] {
+    use super::num::U;
     let c = clip.map(f64::from);
     let w = c[3].abs();
-    let d = magnitude.map(|m| 8.0 * U * m);
     let axis = |i: usize, size: u32| {
         let half = 0.5 * f64::from(size);
         let ndc = (c[i] / w).abs();
