@@ -21,7 +21,8 @@ use crate::reference::Profile;
 use crate::render::Faults;
 
 pub use gl::GlSide;
-pub use scene::{check_scene, open_worker, Checker, GL_TIME_LIMIT};
+pub use program::{evaluate as evaluate_program, Evaluated};
+pub use scene::{check_scene, open_worker, reference as model_reference, Checker, GL_TIME_LIMIT};
 pub use targets::{result_ids, scene_files};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -17,14 +17,14 @@ use crate::scene::texture::TexImage;
 
 /// A program's frame as its evaluation gives it, with the fragment stage
 /// it calls (which keeps what it could not evaluate).
-pub(super) struct Evaluated {
+pub struct Evaluated {
     pub reference: Reference,
     pub fragment: Arc<SceneFragment>,
 }
 
 /// The frame of `p`'s program evaluated; `Err`: why it cannot be (said in
 /// the result, which stays `unchecked`).
-pub(super) fn evaluate(gpu: &Gpu, p: &PreparedScene) -> Result<Evaluated, String> {
+pub fn evaluate(gpu: &Gpu, p: &PreparedScene) -> Result<Evaluated, String> {
     let d = &p.draw;
     if d.topology != wgpu::PrimitiveTopology::TriangleList {
         return Err(format!(

@@ -418,7 +418,7 @@ fn compare_frames(
 }
 
 /// The reference of a prepared scene, textured where its model is.
-fn reference(gpu: &Gpu, p: &PreparedScene) -> Result<Reference, Vec<Diagnostic>> {
+pub fn reference(gpu: &Gpu, p: &PreparedScene) -> Result<Reference, Vec<Diagnostic>> {
     let model = p.program.spec.model.as_ref().expect("a model");
     let at_scene = |msg: String| vec![Diagnostic::error(Code::CheckReference, msg, at(&p.path))];
     let values = crate::scene::overrides::apply(&p.values, &p.program.sources, &p.scene.uniforms)

@@ -45,12 +45,28 @@ fn exact(v: f64) -> Bounded {
     Bounded::new(v, 0.0)
 }
 
+/// `max` is exact on a device, so its value lies in
+/// `[max(a_lo, b_lo), max(a_hi, b_hi)]`: where the operands' intervals
+/// overlap, that interval (so `max(x, 0)` of an `x` whose bound reaches
+/// below 0 is surely non-negative, as it is on the device).
+fn max(a: Bounded, b: Bounded) -> Bounded {
+    let (alo, ahi, blo, bhi) = (a.v - a.e, a.v + a.e, b.v - b.e, b.v + b.e);
+    if alo >= bhi || bhi.is_nan() || alo.is_nan() {
+        return Arith::max(a, b);
+    }
+    if blo >= ahi {
+        return b;
+    }
+    let (lo, hi) = (alo.max(blo), ahi.max(bhi));
+    Bounded::new(0.5 * (lo + hi), 0.5 * (hi - lo))
+}
+
 fn min(a: Bounded, b: Bounded) -> Bounded {
-    -Arith::max(-a, -b)
+    -max(-a, -b)
 }
 
 fn clamp(x: Bounded, lo: Bounded, hi: Bounded) -> Bounded {
-    let c = min(Arith::max(x, lo), hi);
+    let c = min(max(x, lo), hi);
     if lo.e == 0.0 && hi.e == 0.0 && lo.v <= hi.v {
         c.inside(lo.v, hi.v)
     } else {
@@ -270,7 +286,7 @@ pub(super) fn apply(fun: M, args: &[Value], p: &Profile, flags: &mut Flags) -> R
     match fun {
         M::Abs => each(&mut |x| Ok(Bounded::new(x.v.abs(), x.e))),
         M::Min => each2(arg(1)?, &|x, y| Ok(min(x, y))),
-        M::Max => each2(arg(1)?, &|x, y| Ok(Arith::max(x, y))),
+        M::Max => each2(arg(1)?, &|x, y| Ok(max(x, y))),
         M::Clamp => {
             let (lo, hi) = (arg(1)?, arg(2)?);
             Ok(of_floats(

@@ -6,7 +6,8 @@ use std::path::Path;
 
 use shadercheck::check::{self, CheckResult, Checker, Options, Oracle, Verdict, GL_TIME_LIMIT};
 use shadercheck::diag::Code;
-use shadercheck::render::Faults;
+use shadercheck::reference::{Band, RefPixel, Reference};
+use shadercheck::render::{self, Faults};
 
 use crate::common::{self, gpu};
 
@@ -97,4 +98,72 @@ fn opengl_and_the_port_are_both_judged_by_the_evaluation() {
         "{}",
         note.message
     );
+}
+
+/// Per pixel, the two CPU oracles of a scene with a lighting model: the
+/// reference of the model and the evaluation of the ported program. Where
+/// both are sure of one value (no edge, branch, hard case or second
+/// triangle), the two intervals must meet: each holds the device's value.
+struct Agreement {
+    compared: u64,
+    apart: u64,
+    worst: f64,
+}
+
+fn agreement(model: &Reference, program: &Reference) -> Agreement {
+    let mut a = Agreement {
+        compared: 0,
+        apart: 0,
+        worst: 0.0,
+    };
+    let (mut bm, mut bp) = (Band::default(), Band::default());
+    for b in 0..model.bands() {
+        model.band(b, &mut bm);
+        program.band(b, &mut bp);
+        for (pm, pp) in bm.pixels.iter().zip(&bp.pixels) {
+            let sure = |p: &RefPixel| {
+                p.covered && !p.edge && !p.ambiguous && !p.background_ok && p.hard == 0
+            };
+            if !(sure(pm) && sure(pp) && pm.count == 1 && pp.count == 1) {
+                continue;
+            }
+            let (m, q) = (bm.alts_of(pm)[0], bp.alts_of(pp)[0]);
+            let ratio = (0..4)
+                .map(|c| (m.value[c] - q.value[c]).abs() / (m.bound[c] + q.bound[c]))
+                .fold(0.0, f64::max);
+            a.compared += 1;
+            a.worst = a.worst.max(ratio);
+            if ratio > 1.0 {
+                a.apart += 1;
+            }
+        }
+    }
+    a
+}
+
+#[test]
+fn the_evaluation_and_the_reference_agree_on_every_corpus_scene() {
+    let Some(gpu) = gpu() else { return };
+    let mut evaluated = 0;
+    for s in check::scene_files(&[], Path::new("scenes")).unwrap() {
+        let p = render::prepare_as(&s, &Faults::default(), None).unwrap();
+        let model = check::model_reference(gpu, &p).unwrap();
+        let ev = match check::evaluate_program(gpu, &p) {
+            Ok(ev) => ev,
+            Err(why) => panic!("{}: {why}", s.display()),
+        };
+        let a = agreement(&model, &ev.reference);
+        eprintln!(
+            "{}: {} pixels compared, {} apart, largest |model - program| / (sum of bounds) {:.3}",
+            s.display(),
+            a.compared,
+            a.apart,
+            a.worst
+        );
+        assert_eq!(ev.fragment.unsupported(), None, "{}", s.display());
+        assert_eq!(a.apart, 0, "{}", s.display());
+        assert!(a.compared > 500, "{}: {}", s.display(), a.compared);
+        evaluated += 1;
+    }
+    assert_eq!(evaluated, 32);
 }
