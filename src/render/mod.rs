@@ -57,6 +57,44 @@ impl ReadyProgram {
     /// A scene's `uniforms` entries that name no member of either stage's
     /// blocks, each an error at its key in the scene file: a misspelt key
     /// would otherwise leave the member at its default with no word.
+    /// A scene's uniform entries with a GLSL name alone (`"lightPos"`, a
+    /// loose uniform or a member of a block without an instance name)
+    /// given as each block member of that name (`FragmentUniforms.lightPos`,
+    /// in every stage that has it); other entries as they are.
+    pub fn member_names(
+        &self,
+        entries: BTreeMap<String, UniformSource>,
+    ) -> BTreeMap<String, UniformSource> {
+        let blocks = || {
+            self.vertex
+                .reflection
+                .blocks
+                .iter()
+                .chain(&self.fragment.reflection.blocks)
+        };
+        let mut out = BTreeMap::new();
+        for (name, source) in entries {
+            let members: Vec<String> = if name.contains('.') {
+                Vec::new()
+            } else {
+                blocks()
+                    .flat_map(|b| b.members.iter().map(move |m| (b, m)))
+                    .filter(|(_, m)| m.name == name)
+                    .map(|(b, m)| format!("{}.{}", b.id.name, m.name))
+                    .collect()
+            };
+            if members.is_empty() {
+                out.insert(name, source);
+                continue;
+            }
+            for m in members {
+                // (An entry naming the member in full wins.)
+                out.entry(m).or_insert_with(|| source.clone());
+            }
+        }
+        out
+    }
+
     pub fn unknown_uniforms(
         &self,
         overrides: &BTreeMap<String, UniformSource>,
@@ -287,7 +325,7 @@ pub fn prepare_as(
     faults: &Faults,
     program: Option<&str>,
 ) -> Result<PreparedScene, Vec<Diagnostic>> {
-    let scene = Scene::load(path).map_err(|d| vec![d])?;
+    let mut scene = Scene::load(path).map_err(|d| vec![d])?;
     let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
     if let Some(p) = program.filter(|p| manifest.program(p).is_none()) {
         let at = scene_manifest(&scene, path);
@@ -317,6 +355,7 @@ pub fn prepare_as(
         )]);
     }
     let program = program::ready_program(&manifest, name, faults.port.clone())?;
+    scene.uniforms = program.member_names(std::mem::take(&mut scene.uniforms));
     let mut values = SceneValues::of(&scene);
     if faults.uninverted_normal_matrix {
         values.matrices.normal = glam::DMat3::from_mat4(values.matrices.view_model);

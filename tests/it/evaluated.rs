@@ -167,3 +167,41 @@ fn the_evaluation_and_the_reference_agree_on_every_corpus_scene() {
     }
     assert_eq!(evaluated, 32);
 }
+
+#[test]
+fn a_scene_sets_loose_uniforms_by_their_glsl_names() {
+    let p = render::prepare_as(
+        Path::new("tests/fixtures/own/named.toml"),
+        &Faults::default(),
+        None,
+    )
+    .unwrap();
+    let u = &p.scene.uniforms;
+    let albedo = &u["FragmentUniforms.albedo"];
+    assert_eq!(format!("{albedo:?}"), "Vector([0.9, 0.3, 0.2])");
+    assert!(u.contains_key("FragmentUniforms.lightPos"), "{u:?}");
+    assert!(!u.contains_key("albedo"), "{u:?}");
+    let Some(gpu) = gpu() else { return };
+    let mut c = if common::require_gl() {
+        Checker::with_gl(gpu, env!("CARGO_BIN_EXE_shadercheck").into(), GL_TIME_LIMIT)
+    } else {
+        Checker::new(gpu)
+    };
+    let o = options(Faults::default(), Oracle::Both);
+    let named = c
+        .check(Path::new("tests/fixtures/own/named.toml"), &o)
+        .unwrap();
+    assert_eq!(named.verdict, Verdict::Pass, "{:#?}", named.diagnostics);
+    // The values reached the device: the light moved to the other side
+    // and the colour changed, so the frame is another one.
+    let plain = render::prepare(Path::new("tests/fixtures/own/lit.toml")).unwrap();
+    let (a, b) = (
+        render::render(gpu, &p).unwrap(),
+        render::render(gpu, &plain).unwrap(),
+    );
+    let differing = (0..a.height)
+        .flat_map(|y| (0..a.width).map(move |x| (x, y)))
+        .filter(|&(x, y)| a.at(x, y) != b.at(x, y))
+        .count();
+    assert!(differing > 1_000, "{differing}");
+}
