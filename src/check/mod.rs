@@ -48,15 +48,31 @@ pub enum Oracle {
     /// Both, where OpenGL is available (the reference alone where not).
     #[default]
     Both,
+    /// The ported program's own stages evaluated on the CPU: what judges a
+    /// program without a lighting model where the reference is asked for
+    /// (a result's oracle, never a choice of a run).
+    Evaluation,
 }
 
 impl Oracle {
+    /// The CPU oracle judges (the reference, or the evaluation in its
+    /// place).
     pub fn reference(self) -> bool {
         self != Oracle::Gl
     }
 
     pub fn gl(self) -> bool {
-        self != Oracle::Reference
+        !matches!(self, Oracle::Reference | Oracle::Evaluation)
+    }
+
+    /// The CPU oracle of a result in words: the reference, or the
+    /// evaluation where it judged.
+    pub fn cpu_words(oracles: &[Oracle]) -> &'static str {
+        if oracles.contains(&Oracle::Evaluation) {
+            "the evaluation"
+        } else {
+            "the reference"
+        }
     }
 }
 

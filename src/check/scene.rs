@@ -267,7 +267,8 @@ fn judge_program(
     };
     result.triangles = ev.reference.triangles();
     let gl_drew = gl.is_some();
-    compare_frames(&ev.reference, t.elapsed(), p, o, port, gl, result);
+    let cpu = (&ev.reference, Oracle::Evaluation);
+    compare_frames(cpu, t.elapsed(), p, o, port, gl, result);
     let name = &p.program.spec.name;
     let mut note = format!(
         "program `{name}` declares no lighting model: its ported stages were evaluated on \
@@ -345,15 +346,23 @@ fn judge(
     result.triangles = reference.triangles();
     let model = p.program.spec.model.as_ref().expect("judged with a model");
     result.effects = Effects::derive(model, &p.scene.material).names();
-    compare_frames(&reference, setup, p, o, port, gl, result);
+    compare_frames(
+        (&reference, Oracle::Reference),
+        setup,
+        p,
+        o,
+        port,
+        gl,
+        result,
+    );
     Ok(())
 }
 
-/// The port's frame (and OpenGL's) judged against `reference`, set up in
-/// `setup`, or, with OpenGL as the only oracle, the port's frame against
+/// The port's frame (and OpenGL's) judged against `reference` (the CPU
+/// oracle `cpu`), set up in `setup`, or, with OpenGL as the only oracle, the port's frame against
 /// OpenGL's within the reference's bounds; the verdict into `result`.
 fn compare_frames(
-    reference: &Reference,
+    (reference, cpu): (&Reference, Oracle),
     setup: Duration,
     p: &PreparedScene,
     o: &Options,
@@ -364,7 +373,7 @@ fn compare_frames(
     let mut judged: Vec<(&Image, Against)> = Vec::new();
     if o.oracle.reference() {
         judged.push((&port, Against::Reference));
-        result.oracles.push(Oracle::Reference);
+        result.oracles.push(cpu);
         if let Some(g) = &gl {
             judged.push((g, Against::Reference));
         }

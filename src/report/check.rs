@@ -54,13 +54,13 @@ pub fn check_text(r: &CheckReport) -> String {
 
 /// Which oracles judged the run.
 fn oracles_line(r: &CheckReport) -> String {
-    let reference = r
-        .results
-        .iter()
-        .any(|x| x.oracles.contains(&Oracle::Reference));
+    let has = |o: Oracle| r.results.iter().any(|x| x.oracles.contains(&o));
     let mut names = Vec::new();
-    if reference || r.results.is_empty() {
+    if has(Oracle::Reference) || r.results.is_empty() {
         names.push("the CPU reference".to_string());
+    }
+    if has(Oracle::Evaluation) {
+        names.push("the CPU evaluation of the ported program (no model)".to_string());
     }
     if let Some(gl) = &r.summary.gl {
         names.push(format!("OpenGL {gl}"));
@@ -137,8 +137,11 @@ fn gl_details(res: &CheckResult) -> Option<String> {
     if let (Some(p), Some(e)) = (&g.pixels, &g.error) {
         let _ = write!(
             s,
-            "OpenGL vs reference: {} mism of {}, err/bound {:.3}",
-            p.mismatched, p.compared, e.max_ratio
+            "OpenGL vs {}: {} mism of {}, err/bound {:.3}",
+            Oracle::cpu_words(&res.oracles).trim_start_matches("the "),
+            p.mismatched,
+            p.compared,
+            e.max_ratio
         );
     } else if res.oracles == [Oracle::Gl] {
         s.push_str("judged against OpenGL's frame (within the reference's bounds of both)");
@@ -177,7 +180,7 @@ fn failure(out: &mut String, res: &CheckResult) {
     let judge = if res.oracles == [Oracle::Gl] {
         "OpenGL"
     } else {
-        "the reference"
+        Oracle::cpu_words(&res.oracles)
     };
     let head = format!(
         "FAIL {} ({}): against {judge}, {} mismatched ({} coverage) of {} compared; edge {}, \
@@ -196,12 +199,16 @@ fn failure(out: &mut String, res: &CheckResult) {
     let label = if res.oracles == [Oracle::Gl] {
         "gl"
     } else {
-        "reference"
+        Oracle::cpu_words(&res.oracles).trim_start_matches("the ")
     };
     worst_pixels(out, &res.worst, "gpu", label);
     if let Some(g) = res.gl.as_ref() {
         if let Some(gp) = g.pixels.as_ref().filter(|x| x.mismatched > 0) {
-            let line = format!("OpenGL's frame against the reference: {}", counts(gp));
+            let line = format!(
+                "OpenGL's frame against {}: {}",
+                Oracle::cpu_words(&res.oracles),
+                counts(gp)
+            );
             let _ = writeln!(out, "  {}", wrap(&line, 96).join("\n    "));
             worst_pixels(out, &g.worst, "gl", "reference");
         }

@@ -167,7 +167,7 @@ fn result_section(out: &mut String, r: &CheckResult) {
     let judge = if r.oracles == [crate::check::Oracle::Gl] {
         "gl"
     } else {
-        "reference"
+        crate::check::Oracle::cpu_words(&r.oracles).trim_start_matches("the ")
     };
     worst_table(out, &id, "worst pixels", ["gpu", judge], &r.worst);
     if let Some(g) = &r.gl {
@@ -462,8 +462,16 @@ window.addEventListener("load", () => {
 "#;
 
 /// The oracles of a run, in words.
-fn oracles(s: &crate::check::Summary) -> String {
+fn oracles(report: &CheckReport) -> String {
+    let s = &report.summary;
+    let evaluated = report
+        .results
+        .iter()
+        .any(|r| r.oracles.contains(&crate::check::Oracle::Evaluation));
     let mut o = "the CPU reference".to_string();
+    if evaluated {
+        o.push_str(", the CPU evaluation of the ported program (no model)");
+    }
     match (&s.gl, &s.gl_unavailable) {
         (Some(gl), _) => o.push_str(&format!(" and OpenGL {gl}")),
         (None, Some(why)) => o.push_str(&format!(" (OpenGL did not run: {why})")),
@@ -499,7 +507,7 @@ pub fn index_html(report: &CheckReport) -> String {
             "{} ({})",
             a.name, a.driver_info
         ))),
-        esc(&oracles(s))
+        esc(&oracles(report))
     );
     out.push_str("<p class=\"legend\">mask: ");
     for (c, name) in [

@@ -37,7 +37,7 @@ fn a_program_without_a_model_passes_by_its_own_evaluation() {
         let r = check::check_scene(gpu, Path::new(scene), &o).unwrap();
         assert_eq!(r.verdict, Verdict::Pass, "{scene}: {:#?}", r.diagnostics);
         assert!(evaluated(&r), "{scene}: {:#?}", r.diagnostics);
-        assert_eq!(r.oracles, [Oracle::Reference]);
+        assert_eq!(r.oracles, [Oracle::Evaluation]);
         assert_eq!(r.pixels.mismatched, 0);
         // Not vacuous: the sphere's pixels are compared value by value.
         assert!(r.pixels.verified > 1_400, "{scene}: {:?}", r.pixels);
@@ -70,7 +70,7 @@ fn opengl_and_the_port_are_both_judged_by_the_evaluation() {
         .check(scene, &options(Faults::default(), Oracle::Both))
         .unwrap();
     assert_eq!(good.verdict, Verdict::Pass, "{:#?}", good.diagnostics);
-    assert_eq!(good.oracles, [Oracle::Reference, Oracle::Gl]);
+    assert_eq!(good.oracles, [Oracle::Evaluation, Oracle::Gl]);
     let side = good.gl.as_ref().unwrap();
     let gl = side.pixels.unwrap();
     assert_eq!(gl.mismatched, 0, "{gl:?}");
