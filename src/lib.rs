@@ -48,6 +48,8 @@ pub use api::{CheckResult, Checker, Verdict};
 
 #[cfg(feature = "gpu")]
 pub mod acceptance;
+#[cfg(feature = "browser")]
+pub mod browser;
 #[cfg(feature = "gpu")]
 pub mod calibrate;
 #[cfg(feature = "gpu")]

@@ -160,6 +160,13 @@ pub enum OracleArg {
     Both,
 }
 
+/// Another compiler of the WGSL a translate run writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Validate {
+    /// Chromium's WebGPU (Tint), headless.
+    Browser,
+}
+
 /// What else judges a translate run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TranslateOracle {
@@ -292,6 +299,11 @@ pub struct TranslateArgs {
     /// and report where it and shadercheck disagree.
     #[arg(long, value_enum)]
     pub oracle: Option<TranslateOracle>,
+    /// Also compile each WGSL output with a browser's WebGPU (headless
+    /// Chromium: Tint, which checks what naga does not, uniformity first);
+    /// a module it rejects fails.
+    #[arg(long, value_enum)]
+    pub validate: Option<Validate>,
     /// Keep I/O blocks as blocks (shows naga's block-member scoping bug).
     #[arg(long, hide = true)]
     pub no_flatten: bool,

@@ -102,7 +102,14 @@ fn translate(a: &TranslateArgs) -> i32 {
         preprocess: a.preprocess.options(),
         fault: None,
     };
-    let outcomes = jobs::translate_jobs(&jobs, opts);
+    let mut outcomes = jobs::translate_jobs(&jobs, opts);
+    let browser = match a.validate {
+        Some(Validate::Browser) => match browse(&mut outcomes) {
+            Ok(b) => Some(b),
+            Err(code) => return code,
+        },
+        None => None,
+    };
     let targets = Targets {
         wgsl: a.to != To::Spirv,
         spirv: a.to != To::Wgsl,
@@ -135,6 +142,9 @@ fn translate(a: &TranslateArgs) -> i32 {
     match a.format {
         Format::Text => {
             print!("{}", report::translate_text(&outcomes, &written, a.explain));
+            if let Some(b) = &browser {
+                println!("{}", report::browser_line(b, &outcomes));
+            }
             if let Some(r) = &accepted {
                 print!("{}", report::acceptance_text(r));
             }
@@ -149,6 +159,9 @@ fn translate(a: &TranslateArgs) -> i32 {
                 serde_json::json!({ "shaders": shaders, "totals": report::totals(&outcomes) });
             if let Some(r) = &accepted {
                 doc["opengl"] = serde_json::to_value(r).expect("plain data serialises");
+            }
+            if let Some(b) = &browser {
+                doc["browser"] = serde_json::to_value(b).expect("plain data serialises");
             }
             println!(
                 "{}",
@@ -467,6 +480,24 @@ fn emit<T: serde::Serialize>(format: Format, r: &T, text: fn(&T) -> String, ok: 
 /// Every translated shader compiled on OpenGL too. Where OpenGL cannot
 /// run, one line says why and the run ends (exit 3): it was the oracle
 /// asked for.
+/// Every translation compiled by the browser's WebGPU, in one headless
+/// session; where no browser can run, one line says why (exit 3: it was
+/// asked for).
+fn browse(outcomes: &mut [jobs::ShaderOutcome]) -> Result<shadercheck::browser::Adapter, i32> {
+    use shadercheck::browser::{self, Browser, Error};
+    let started = browser::locate()
+        .ok_or(Error::NotFound)
+        .and_then(|exe| Browser::start(&exe, browser::TIME_LIMIT));
+    let judged = started.and_then(|mut b| {
+        browser::validate(&mut b, outcomes)?;
+        Ok(b.adapter().clone())
+    });
+    judged.map_err(|why| {
+        eprintln!("error[browser]: the browser's WebGPU cannot judge: {why}");
+        EXIT_NO_GPU
+    })
+}
+
 fn acceptance(
     outcomes: &[jobs::ShaderOutcome],
     opts: &shadercheck::preprocess::Options,

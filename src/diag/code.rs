@@ -66,6 +66,8 @@ macro_rules! codes {
 }
 
 codes! {
+    BrowserRejects = "browser::rejects", Shader;
+    BrowserWarns = "browser::warns", Shader;
     CheckEvaluated = "check::evaluated", Check;
     CheckInputs = "check::inputs", Internal;
     CheckReference = "check::reference", Input;

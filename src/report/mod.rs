@@ -524,6 +524,28 @@ mod sweep;
 mod sweep_html;
 
 pub use acceptance::acceptance_text;
+
+/// The browser's line of a translate run: which browser and adapter
+/// compiled the WGSL, and how many modules it rejected.
+#[cfg(feature = "browser")]
+pub fn browser_line(b: &crate::browser::Adapter, outcomes: &[ShaderOutcome]) -> String {
+    let rejected = outcomes
+        .iter()
+        .filter(|o| {
+            o.diagnostics
+                .iter()
+                .any(|d| d.code == diag::Code::BrowserRejects)
+        })
+        .count();
+    let compiled = outcomes.iter().filter(|o| o.translation.is_some()).count();
+    format!(
+        "browser: {} (WebGPU adapter {} {}) compiled {compiled} WGSL module{}, rejected {rejected}",
+        b.browser,
+        b.vendor,
+        b.architecture,
+        if compiled == 1 { "" } else { "s" }
+    )
+}
 pub use check::check_text;
 pub use sweep::sweep_text;
 pub use sweep_html::sweep_html;

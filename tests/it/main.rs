@@ -5,6 +5,7 @@
 mod common;
 
 mod bounds;
+mod browser;
 mod check;
 mod cli;
 mod diagnostics;
