@@ -476,3 +476,41 @@ pub fn layout_report(
         corpus: crate::layout::check_corpus(&shaders),
     }
 }
+
+/// Compiles every translated outcome's WGSL with the browser's WebGPU in
+/// one batch: a module Tint rejects fails its outcome, with Tint's
+/// messages as diagnostics; warnings are kept as warnings.
+#[cfg(feature = "browser")]
+pub fn validate_in_browser(
+    browser: &mut crate::browser::Browser,
+    outcomes: &mut [ShaderOutcome],
+) -> Result<(), crate::browser::Error> {
+    let judged: Vec<usize> = outcomes
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.status == Status::Translated && o.translation.is_some())
+        .map(|(i, _)| i)
+        .collect();
+    let modules: Vec<&str> = judged
+        .iter()
+        .filter_map(|&i| outcomes[i].translation.as_ref().map(|t| t.wgsl.as_str()))
+        .collect();
+    let results = browser.compile(&modules)?;
+    let adapter = browser.adapter().clone();
+    for (&i, messages) in judged.iter().zip(results) {
+        let o = &mut outcomes[i];
+        let Some(t) = &o.translation else { continue };
+        let diags = crate::browser::diagnostics(
+            o.ported.as_ref(),
+            &t.wgsl,
+            &o.job.path,
+            &messages,
+            &adapter,
+        );
+        if diags.iter().any(Diagnostic::is_error) {
+            o.status = Status::Failed;
+        }
+        o.diagnostics.extend(diags);
+    }
+    Ok(())
+}

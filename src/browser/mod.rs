@@ -18,7 +18,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-pub use validate::validate;
+pub use validate::diagnostics;
 
 /// How long starting the browser and one compilation batch may take.
 pub const TIME_LIMIT: Duration = Duration::from_secs(60);

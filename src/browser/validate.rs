@@ -1,46 +1,24 @@
-//! Translations judged by the browser's compiler: a module Tint rejects
-//! fails its shader, with Tint's messages as diagnostics at the GLSL
-//! declaration (the function or block) the WGSL line belongs to.
+//! Tint's messages about a translation as diagnostics: at the GLSL
+//! declaration (the function or block) the WGSL line belongs to, with
+//! Tint's own line and excerpt.
+
+use std::path::Path;
 
 use crate::diag::{Code, Diagnostic, Location, Severity};
-use crate::jobs::{ShaderOutcome, Status};
+use crate::port::Ported;
 
-use super::{Adapter, Browser, Error, Kind, Message};
+use super::{Adapter, Kind, Message};
 
-/// Compiles every translated outcome's WGSL in one batch. A module with an
-/// error fails its outcome; warnings are kept as warnings.
-pub fn validate(browser: &mut Browser, outcomes: &mut [ShaderOutcome]) -> Result<(), Error> {
-    let judged: Vec<usize> = outcomes
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| o.status == Status::Translated && o.translation.is_some())
-        .map(|(i, _)| i)
-        .collect();
-    let modules: Vec<&str> = judged
-        .iter()
-        .filter_map(|&i| outcomes[i].translation.as_ref().map(|t| t.wgsl.as_str()))
-        .collect();
-    let results = browser.compile(&modules)?;
-    let adapter = browser.adapter().clone();
-    for (&i, messages) in judged.iter().zip(results) {
-        let o = &mut outcomes[i];
-        let diags = diagnostics(o, &messages, &adapter);
-        if diags.iter().any(Diagnostic::is_error) {
-            o.status = Status::Failed;
-        }
-        o.diagnostics.extend(diags);
-    }
-    Ok(())
-}
-
-/// Tint's messages as diagnostics: each error or warning one, the
-/// information after it (where the non-uniform value comes from) its
-/// notes.
-fn diagnostics(o: &ShaderOutcome, messages: &[Message], adapter: &Adapter) -> Vec<Diagnostic> {
-    let Some(t) = &o.translation else {
-        return Vec::new();
-    };
-    let wgsl = &t.wgsl;
+/// Tint's messages about `wgsl` (the translation of `ported`, read from
+/// `file`) as diagnostics: each error or warning one, the information
+/// after it (where a non-uniform value comes from) its notes.
+pub fn diagnostics(
+    ported: Option<&Ported>,
+    wgsl: &str,
+    file: &Path,
+    messages: &[Message],
+    adapter: &Adapter,
+) -> Vec<Diagnostic> {
     let mut out: Vec<Diagnostic> = Vec::new();
     for m in messages {
         let at = format!(
@@ -60,11 +38,9 @@ fn diagnostics(o: &ShaderOutcome, messages: &[Message], adapter: &Adapter) -> Ve
                 continue;
             }
         };
-        let location = o
-            .ported
-            .as_ref()
+        let location = ported
             .and_then(|p| crate::translate::declaration_of(p, wgsl, offset(wgsl, m.line, m.column)))
-            .unwrap_or_else(|| Location::file(o.job.path.display().to_string()));
+            .unwrap_or_else(|| Location::file(file.display().to_string()));
         let what = if severity == Severity::Error {
             "rejects"
         } else {

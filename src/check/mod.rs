@@ -116,6 +116,10 @@ pub struct CheckResult {
     /// OpenGL's side, where it ran.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gl: Option<GlSide>,
+    /// The browser and WebGPU adapter that compiled the program's WGSL,
+    /// where one did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub browser: Option<String>,
     pub timings_ms: Timings,
     /// Image name (`gpu`, `reference`, `heatmap`, `mask`, `gl`) to path.
     pub images: BTreeMap<String, String>,

@@ -27,6 +27,9 @@ pub const GL_TIME_LIMIT: Duration = Duration::from_secs(60);
 pub struct Checker<'g> {
     gpu: &'g Gpu,
     gl: Gl,
+    /// The browser's WebGPU, compiling each program's WGSL.
+    #[cfg(feature = "browser")]
+    browser: Option<crate::browser::Browser>,
 }
 
 enum Gl {
@@ -38,7 +41,20 @@ enum Gl {
 impl<'g> Checker<'g> {
     /// A checker with the reference oracle only.
     pub fn new(gpu: &'g Gpu) -> Self {
-        Checker { gpu, gl: Gl::Off }
+        Checker {
+            gpu,
+            gl: Gl::Off,
+            #[cfg(feature = "browser")]
+            browser: None,
+        }
+    }
+
+    /// The same checker compiling each program's WGSL with the browser's
+    /// WebGPU too: a module it rejects fails the result.
+    #[cfg(feature = "browser")]
+    pub fn with_browser(mut self, b: crate::browser::Browser) -> Self {
+        self.browser = Some(b);
+        self
     }
 
     /// A checker with OpenGL too, drawn by workers that run `exe` with the
@@ -49,7 +65,10 @@ impl<'g> Checker<'g> {
             Ok(w) => Gl::Ready(w),
             Err(e) => Gl::Unavailable(e.to_string()),
         };
-        Checker { gpu, gl }
+        Checker {
+            gl,
+            ..Checker::new(gpu)
+        }
     }
 
     /// Why the OpenGL oracle cannot run, where it was set up and cannot.
@@ -69,6 +88,8 @@ impl<'g> Checker<'g> {
             Err(diags) => return failed_to_prepare(path, o.program.as_deref(), diags),
         };
         let mut result = prepared_result(&prepared);
+        #[cfg(feature = "browser")]
+        self.compile_in_browser(&prepared, &mut result);
         let has_model = prepared.program.spec.model.is_some();
         let gl_asked = o.oracle.gl() && !matches!(self.gl, Gl::Off);
         self.gpu.warm(&prepared.draw);
@@ -99,6 +120,44 @@ impl<'g> Checker<'g> {
         }
         judge(self.gpu, &prepared, o, port, gl, &mut result)?;
         Ok(result)
+    }
+
+    /// The program's two WGSL modules compiled by the browser: Tint's
+    /// messages into the result. A browser that fails (a hang, a crash)
+    /// is said once in the result and not asked again.
+    #[cfg(feature = "browser")]
+    fn compile_in_browser(&mut self, p: &PreparedScene, result: &mut CheckResult) {
+        let Some(b) = self.browser.as_mut() else {
+            return;
+        };
+        let stages = [&p.program.vertex, &p.program.fragment];
+        let modules = stages.map(|s| s.translation.wgsl.as_str());
+        match b.compile(&modules) {
+            Ok(messages) => {
+                let a = b.adapter().clone();
+                for (s, m) in stages.iter().zip(messages) {
+                    let file = std::path::PathBuf::from(s.ported.source.name());
+                    let d = crate::browser::diagnostics(
+                        Some(&s.ported),
+                        &s.translation.wgsl,
+                        &file,
+                        &m,
+                        &a,
+                    );
+                    result.diagnostics.extend(d);
+                }
+                result.browser = Some(format!("{} ({} {})", a.browser, a.vendor, a.architecture));
+            }
+            Err(e) => {
+                result.diagnostics.push(Diagnostic::new(
+                    Severity::Warning,
+                    Code::BrowserUnavailable,
+                    format!("the browser's WebGPU stopped and no longer judges: {e}"),
+                    at(&p.path),
+                ));
+                self.browser = None;
+            }
+        }
     }
 
     /// OpenGL's frame of the scene, its side and diagnostics recorded in
@@ -477,6 +536,7 @@ impl CheckResult {
             worst: Vec::new(),
             ulp_histogram: Vec::new(),
             gl: None,
+            browser: None,
             timings_ms: Timings::default(),
             images: BTreeMap::new(),
             diagnostics: Vec::new(),

@@ -139,6 +139,11 @@ pub struct CheckArgs {
     /// reference alone where OpenGL cannot run here).
     #[arg(long, value_enum, default_value_t = OracleArg::Both)]
     pub oracle: OracleArg,
+    /// Require the browser's WebGPU (headless Chromium) to compile each
+    /// program's WGSL: without it the run ends (exit 3). Without this, it
+    /// compiles them wherever chromium is found.
+    #[arg(long, value_enum)]
+    pub validate: Option<Validate>,
     /// Check shaders without a scene: the targets are shader files and
     /// folders; each fragment stage runs on generated cases, judged by the
     /// CPU evaluation of its IR.

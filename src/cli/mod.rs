@@ -351,6 +351,11 @@ fn check(a: &CheckArgs) -> i32 {
         Ok(c) => c,
         Err(code) => return code,
     };
+    match check_browser(a.validate.is_some()) {
+        Ok(Some(b)) => checker = checker.with_browser(b),
+        Ok(None) => {}
+        Err(code) => return code,
+    }
     let mut bar = progress::progress("check", scenes.len());
     let mut results = Vec::new();
     let mut bad = Vec::new();
@@ -489,13 +494,43 @@ fn browse(outcomes: &mut [jobs::ShaderOutcome]) -> Result<shadercheck::browser::
         .ok_or(Error::NotFound)
         .and_then(|exe| Browser::start(&exe, browser::TIME_LIMIT));
     let judged = started.and_then(|mut b| {
-        browser::validate(&mut b, outcomes)?;
+        jobs::validate_in_browser(&mut b, outcomes)?;
         Ok(b.adapter().clone())
     });
     judged.map_err(|why| {
         eprintln!("error[browser]: the browser's WebGPU cannot judge: {why}");
         EXIT_NO_GPU
     })
+}
+
+/// The browser of a `check` run: wherever chromium is found, or required
+/// (`--validate browser`: without it the run ends, exit 3). Found and
+/// failing to start when not required, one line says why and the run goes
+/// on without it.
+fn check_browser(required: bool) -> Result<Option<shadercheck::browser::Browser>, i32> {
+    use shadercheck::browser::{self, Browser, Error};
+    let exe = match browser::locate() {
+        Some(exe) => exe,
+        None if !required => return Ok(None),
+        None => {
+            eprintln!(
+                "error[browser]: the browser's WebGPU cannot judge: {}",
+                Error::NotFound
+            );
+            return Err(EXIT_NO_GPU);
+        }
+    };
+    match Browser::start(&exe, browser::TIME_LIMIT) {
+        Ok(b) => Ok(Some(b)),
+        Err(why) if required => {
+            eprintln!("error[browser]: the browser's WebGPU cannot judge: {why}");
+            Err(EXIT_NO_GPU)
+        }
+        Err(why) => {
+            eprintln!("note[browser]: the browser's WebGPU does not judge this run: {why}");
+            Ok(None)
+        }
+    }
 }
 
 fn acceptance(

@@ -67,6 +67,7 @@ macro_rules! codes {
 
 codes! {
     BrowserRejects = "browser::rejects", Shader;
+    BrowserUnavailable = "browser::unavailable", Check;
     BrowserWarns = "browser::warns", Shader;
     CheckEvaluated = "check::evaluated", Check;
     CheckInputs = "check::inputs", Internal;

@@ -69,6 +69,9 @@ fn oracles_line(r: &CheckReport) -> String {
     if let Some(why) = &r.summary.gl_unavailable {
         line.push_str(&format!("; OpenGL did not run: {why}"));
     }
+    if let Some(b) = r.results.iter().find_map(|x| x.browser.as_ref()) {
+        line.push_str(&format!("; WGSL compiled by {b}"));
+    }
     wrap(&line, 100).join("\n  ")
 }
 

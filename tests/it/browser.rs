@@ -71,7 +71,7 @@ fn every_wgsl_the_tool_writes_passes_tint() {
     assert!(translated > 60, "{translated}");
     let mut b = Browser::start(&exe, browser::TIME_LIMIT).unwrap();
     assert_eq!(b.adapter().architecture, "swiftshader", "{:?}", b.adapter());
-    browser::validate(&mut b, &mut outcomes).unwrap();
+    jobs::validate_in_browser(&mut b, &mut outcomes).unwrap();
     let rejected: Vec<String> = outcomes
         .iter()
         .filter(|o| o.diagnostics.iter().any(|d| d.code == Code::BrowserRejects))
@@ -164,4 +164,44 @@ fn a_browser_that_hangs_is_stopped_at_the_time_limit() {
     let r = Browser::start(&hung, Duration::from_secs(1));
     assert!(matches!(r, Err(Error::TimedOut(_))), "{:?}", r.err());
     assert!(t.elapsed() < Duration::from_secs(20));
+}
+
+#[test]
+fn check_fails_a_program_tint_rejects_whatever_its_pixels() {
+    if chromium().is_none() || crate::common::gpu().is_none() {
+        return;
+    }
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "check",
+            "tests/fixtures/browser/nonuniform.toml",
+            "--no-images",
+            "--format",
+            "json",
+        ];
+        args.extend(extra);
+        let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (out.status.code(), v)
+    };
+    for extra in [&[][..], &["--validate", "browser"][..]] {
+        let (code, v) = run(extra);
+        let r = &v["results"][0];
+        assert_eq!(code, Some(1), "{v}");
+        assert_eq!(r["verdict"], "fail");
+        // Every pixel is as the device draws it: the browser alone fails it.
+        assert_eq!(r["pixels"]["mismatched"], 0, "{r}");
+        assert!(
+            r["browser"].as_str().unwrap().contains("swiftshader"),
+            "{r}"
+        );
+        let d = r["diagnostics"].to_string();
+        assert!(
+            d.contains("browser::rejects") && d.contains("uniform control flow"),
+            "{d}"
+        );
+    }
 }
