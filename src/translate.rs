@@ -478,6 +478,24 @@ fn check_round_trip(p: &Ported, wgsl: &str) -> Result<naga::Module, Vec<Diagnost
 /// (`struct NAME`, `fn NAME`) it lies in, found by name in the original
 /// (naga names the GLSL `main` `main_1`).
 pub fn declaration_of(p: &Ported, wgsl: &str, offset: usize) -> Option<Location> {
+    match declaration_in(p, wgsl, offset)? {
+        Declaration::Block(l) => Some(l),
+        Declaration::Struct(r) | Declaration::Function(r) => Some(Location::new(&p.source, r)),
+    }
+}
+
+/// Where a WGSL item's GLSL declaration is.
+pub enum Declaration {
+    /// A uniform block, at its location.
+    Block(Location),
+    /// A struct's `struct NAME`, as a range of the original text.
+    Struct(std::ops::Range<usize>),
+    /// A function's name, as a range of the original text.
+    Function(std::ops::Range<usize>),
+}
+
+/// [`declaration_of`], as where in the original text it is.
+pub fn declaration_in(p: &Ported, wgsl: &str, offset: usize) -> Option<Declaration> {
     let before = wgsl.get(..offset.min(wgsl.len()))?;
     let item = before
         .rmatch_indices('\n')
@@ -499,13 +517,14 @@ pub fn declaration_of(p: &Ported, wgsl: &str, offset: usize) -> Option<Location>
         })?;
     let (is_struct, name) = item;
     let text = &p.source.text;
-    let found = |at: usize, len: usize| Some(Location::new(&p.source, at..at + len));
     if is_struct {
         if let Some(b) = p.blocks.iter().find(|b| b.id.name == name) {
-            return Some(b.location.clone());
+            return Some(Declaration::Block(b.location.clone()));
         }
         let decl = format!("struct {name}");
-        return text.find(&decl).and_then(|i| found(i, decl.len()));
+        return text
+            .find(&decl)
+            .map(|i| Declaration::Struct(i..i + decl.len()));
     }
     // A function definition: its name after a type, before `(`.
     let glsl_name = name.strip_suffix("_1").unwrap_or(&name);
@@ -515,7 +534,7 @@ pub fn declaration_of(p: &Ported, wgsl: &str, offset: usize) -> Option<Location>
         let before = text[..*i].trim_end();
         !text[..*i].ends_with(word) && after.starts_with('(') && before.ends_with(word)
     })?;
-    found(i, glsl_name.len())
+    Some(Declaration::Function(i..i + glsl_name.len()))
 }
 
 /// SPIR-V for Vulkan. naga's default options flip Y

@@ -95,7 +95,7 @@ fn tint_finds_what_naga_does_not() {
 }
 
 #[test]
-fn a_module_tint_rejects_fails_translate_at_its_glsl_function() {
+fn a_module_tint_rejects_fails_translate_at_its_glsl_call() {
     if chromium().is_none() {
         return;
     }
@@ -115,8 +115,8 @@ fn a_module_tint_rejects_fails_translate_at_its_glsl_function() {
         text.contains("'textureSample' must only be called from uniform control flow"),
         "{text}"
     );
-    // At the GLSL function the WGSL lies in, with Tint's own line.
-    assert!(text.contains("nonuniform.frag:11:6"), "{text}");
+    // At the GLSL call the message is about, with Tint's own line.
+    assert!(text.contains("nonuniform.frag:14:18"), "{text}");
     assert!(text.contains("= WGSL "), "{text}");
     assert!(text.contains("rejected 1"), "{text}");
     // Without the browser the same shader is translated.
