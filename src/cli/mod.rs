@@ -37,12 +37,33 @@ pub fn run_with_stack() -> i32 {
 }
 
 /// Runs the command line and returns the process exit code.
+/// A closed standard output (`shadercheck ... | head`) ends the run
+/// quietly with SIGPIPE's status, as a Unix tool's would, instead of
+/// `print!`'s panic. SIGPIPE itself stays ignored, so that writing to a
+/// dead OpenGL worker or browser is an error the run reports, not its end.
+fn quiet_on_closed_stdout() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let p = info.payload();
+        let msg = p
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| p.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info)
+    }));
+}
+
 pub fn main() -> i32 {
     // Mesa warns on every device when this is unset; nothing here uses it.
     // Set before any thread starts.
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
+    quiet_on_closed_stdout();
     // The OpenGL oracle's worker process (see `gl`): not a user command.
     if std::env::args().nth(1).as_deref() == Some(shadercheck::gl::WORKER_COMMAND) {
         return shadercheck::gl::worker_main();

@@ -436,3 +436,20 @@ fn profile_prints_every_function_s_error_for_the_adapter() {
     assert_eq!(fs.len(), 7);
     assert!(fs.iter().all(|f| f["worst_ratio"].as_f64().unwrap() <= 1.0));
 }
+
+#[test]
+fn a_closed_standard_output_ends_the_run_quietly() {
+    // `shadercheck translate ... | head -0`: the reader is gone before the
+    // first line is written.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["translate", "glsl", "glsl/legacy", "--explain"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
