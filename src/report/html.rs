@@ -464,18 +464,23 @@ window.addEventListener("load", () => {
 /// The oracles of a run, in words.
 fn oracles(report: &CheckReport) -> String {
     let s = &report.summary;
-    let evaluated = report
-        .results
-        .iter()
-        .any(|r| r.oracles.contains(&crate::check::Oracle::Evaluation));
-    let mut o = "the CPU reference".to_string();
-    if evaluated {
-        o.push_str(", the CPU evaluation of the ported program (no model)");
+    use crate::check::Oracle;
+    let has = |o: Oracle| report.results.iter().any(|r| r.oracles.contains(&o));
+    let mut names = Vec::new();
+    if has(Oracle::Reference) || !has(Oracle::Evaluation) {
+        names.push("the CPU reference");
     }
+    if has(Oracle::Evaluation) {
+        names.push("the CPU evaluation of the ported program (no model)");
+    }
+    let mut o = names.join(", ");
     match (&s.gl, &s.gl_unavailable) {
         (Some(gl), _) => o.push_str(&format!(" and OpenGL {gl}")),
         (None, Some(why)) => o.push_str(&format!(" (OpenGL did not run: {why})")),
         (None, None) => {}
+    }
+    if let Some(b) = report.results.iter().find_map(|r| r.browser.as_ref()) {
+        o.push_str(&format!("; WGSL compiled by {b}"));
     }
     o
 }
