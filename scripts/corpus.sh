@@ -7,9 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-${TMPDIR:-/tmp}}"
-# The release build: the one the test suite runs too (scripts/test.sh), so
-# the README's two commands build the project once, and at the speeds the
-# README states.
+# The release build: the code users run, at the speeds the README states
+# (the test suite builds its own `ci` profile, scripts/test.sh).
 cargo build --release --locked -q
 bin=target/release/shadercheck
 $bin translate glsl --explain
