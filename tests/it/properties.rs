@@ -200,16 +200,26 @@ proptest! {
         let u = uniforms(&c, spot_axis(&c));
         let r2 = light(&fx, &u, c.n, c.e, l2);
         // Away from branches (n.l or the cone's border within 1e-3) and
-        // the half vector's singularity, the equations are Lipschitz:
-        // |d out| <= (Kd + s Ks) * |d l| / min(1, |l + e|) with some slack.
+        // the half vector's singularity, the equations are Lipschitz in l.
+        // With |d l| / |l| <= d (the step and both inputs' f32 rounding):
+        // - a normalised vector moves by at most 2 d (|a/|a| - b/|b|| <=
+        //   2 |a - b| / |a|), so n.l by 2 d and the diffuse term by 2 Kd d;
+        // - the half vector, normalize(l + e), by 2 (2 d) / |l + e|, and the
+        //   reflection vector, -l + 2 (n.l) n, by 3 (2 d); x^s moves by at
+        //   most s |d x| for x in [0, 1] (the mean value theorem), so the
+        //   specular term by Ks s 6 d / min(1, |l + e|) either way;
+        // - the rest (ambient, emissive, a hard spot cutoff away from its
+        //   border, GL's constant attenuation) does not depend on l.
         let (nu, eu, lu) = (normalized(c.n), normalized(c.e), normalized(c.l));
         let nl: f64 = (0..3).map(|i| nu[i] * lu[i]).sum();
         let le = (0..3).map(|i| (lu[i] + eu[i]).powi(2)).sum::<f64>().sqrt();
         let near_branch = nl.abs() < 1e-3 || (c.spot_off - 0.3).abs() < 1e-3;
         prop_assume!(!flagged(&r) && !flagged(&r2) && !near_branch && le > 0.1);
+        // The step, and each input's rounding to f32 (half an ULP a
+        // component: 2^-24 of |l| in length, twice).
+        let d = delta + 2.0 * 3f64.sqrt() * 2f64.powi(-24);
         for ch in 0..4 {
-            let k = c.kd[ch] + c.shininess * c.ks[ch] + 1.0;
-            let allowed = 10.0 * k * delta / le.min(1.0);
+            let allowed = (2.0 * c.kd[ch] + 6.0 * c.shininess * c.ks[ch] / le.min(1.0)) * d;
             let (a, b) = (first(&r)[ch], first(&r2)[ch]);
             prop_assert!((a.v - b.v).abs() <= allowed + a.e + b.e, "{c:?} ch {ch}: {a:?} -> {b:?}");
         }
