@@ -35,15 +35,32 @@ fn the_ideal_sphere_agrees_with_fine_per_pixel_shading() {
     let points = [
         gpu_point("phong-directional", 128),
         gpu_point("blinn-phong-gouraud-fixed", 16),
+        gpu_point("phong-directional", 64),
     ];
     let r = tradeoff::run(gpu, &points, &opts(), |_| {}).unwrap();
-    let (fine, coarse) = (&r.points[0].error, &r.points[1].error);
-    // 128 segments: the interpolated normals are within ~1e-3 of the
-    // sphere's (p99 1.2e-3 at 512 px in the README's run).
-    assert!(fine.p99 < 3e-3, "{fine:?}");
+    let (fine, coarse, half) = (&r.points[0].error, &r.points[1].error, &r.points[2].error);
+    eprintln!(
+        "p99: 128 segments {:e}, 64 {:e}; Gouraud 16 {:e}",
+        fine.p99, half.p99, coarse.p99
+    );
+    // A per-pixel sphere's error against the ideal is its tessellation's:
+    // the flat triangle lies within R (theta/2)^2 / 2 of the sphere, and the
+    // interpolated normal is the flat point's direction, so both fall with
+    // the square of the angle a triangle spans. Halving it must cut the
+    // error by about 4; by more than 2 at least (a first-order method, or
+    // a floor of the device's own rounding, would not).
+    assert!(fine.p99 * 2.0 < half.p99, "{fine:?} {half:?}");
+    // And the finer sphere differs from the ideal by less than one step of
+    // an 8-bit display anywhere.
     assert!(fine.peak_error.abs() < 1.0 / 255.0, "{fine:?}");
     assert!(fine.compared > 10_000, "{fine:?}");
-    assert!(coarse.p99 > 0.1 && coarse.peak_error < -0.1, "{coarse:?}");
+    // Coarse Gouraud is far from both: its highlight is lost between the
+    // vertices (the ideal's peak is missing, a large negative error), so it
+    // is worse than the coarser per-pixel sphere by far.
+    assert!(
+        coarse.p99 > 10.0 * half.p99 && coarse.peak_error < -0.1,
+        "{coarse:?}"
+    );
     assert!(r.points.iter().all(|p| p.gpu_ms.is_some()));
     // The fine point's p99 error is below the coarse one's (asserted
     // above), so no point beats it in both time and error: it must be on
