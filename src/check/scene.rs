@@ -325,54 +325,45 @@ fn judge_program(
         Err(why) => return unchecked(result, p, (&port, gl), &why),
     };
     result.triangles = ev.reference.triangles();
-    let gl_drew = gl.is_some();
     let cpu = (&ev.reference, Oracle::Evaluation);
     compare_frames(cpu, t.elapsed(), p, o, port, gl, result);
-    let name = &p.program.spec.name;
+    let port_away = result.pixels.mismatched > 0;
+    let gl_away = result
+        .gl
+        .as_ref()
+        .and_then(|g| g.pixels)
+        .is_some_and(|c| c.mismatched > 0);
     let mut note = format!(
-        "program `{name}` declares no lighting model: its ported stages were evaluated on \
-        the CPU (the vertex stage per vertex, the fragment stage per pixel) as the oracle"
+        "program `{}` declares no lighting model: its ported stages were evaluated on \
+        the CPU (the vertex stage per vertex, the fragment stage per pixel) as the oracle",
+        p.program.spec.name
     );
-    if result.pixels.mismatched > 0 {
+    if port_away {
         note.push_str(
             "; wgpu's frame away from the evaluation points at naga's back end or the \
             Vulkan driver",
         );
     }
-    if let Some(side) = result.gl.as_ref().filter(|_| gl_drew) {
-        if side.pixels.is_some_and(|c| c.mismatched > 0) {
-            note.push_str(
-                "; OpenGL's frame away from the evaluation (of the port) means the port \
-                changed the meaning, or GL's driver is off",
-            );
-        }
+    if gl_away {
+        note.push_str(
+            "; OpenGL's frame away from the evaluation (of the port) means the port \
+            changed the meaning, or GL's driver is off",
+        );
     }
-    result.diagnostics.push(Diagnostic::new(
-        Severity::Note,
-        Code::CheckEvaluated,
-        note,
-        at(&p.path),
-    ));
+    let evaluated =
+        |msg: String| Diagnostic::new(Severity::Note, Code::CheckEvaluated, msg, at(&p.path));
+    result.diagnostics.push(evaluated(note));
     if let Some(why) = ev.fragment.unsupported() {
         // Those pixels are unstable, not compared; a frame of nothing else
         // verified nothing because of that, which is said here instead.
         result
             .diagnostics
             .retain(|d| !(d.code == Code::CheckUnverified && d.is_error()));
-        result.diagnostics.push(Diagnostic::new(
-            Severity::Note,
-            Code::CheckEvaluated,
-            format!("some pixels could not be evaluated, so the frame is not checked: {why}"),
-            at(&p.path),
-        ));
-        let mismatched = result.pixels.mismatched > 0
-            || result
-                .gl
-                .as_ref()
-                .and_then(|g| g.pixels)
-                .is_some_and(|c| c.mismatched > 0);
+        result.diagnostics.push(evaluated(format!(
+            "some pixels could not be evaluated, so the frame is not checked: {why}"
+        )));
         let clean = !result.diagnostics.iter().any(Diagnostic::is_error);
-        result.verdict = if mismatched || !clean {
+        result.verdict = if port_away || gl_away || !clean {
             Verdict::Fail
         } else {
             Verdict::Unchecked
