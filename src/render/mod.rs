@@ -136,7 +136,10 @@ impl ReadyProgram {
                 .with_note(if names.is_empty() {
                     "the program has no uniform block".to_string()
                 } else {
-                    format!("keys are `Block.member`, such as {}", names.join(", "))
+                    format!(
+                        "keys are `Block.member` or a uniform's GLSL name, such as {}",
+                        names.join(", ")
+                    )
                 })
             })
             .collect()
