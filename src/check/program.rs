@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use naga::ShaderStage;
 
-use crate::gpu::{Gpu, TextureShape, VertexStream};
+use crate::gpu::{TextureShape, VertexStream};
 use crate::interp::{self, SceneFragment};
 use crate::reference::{Profile, Reference};
 use crate::render::PreparedScene;
@@ -24,7 +24,7 @@ pub struct Evaluated {
 
 /// The frame of `p`'s program evaluated; `Err`: why it cannot be (said in
 /// the result, which stays `unchecked`).
-pub fn evaluate(gpu: &Gpu, p: &PreparedScene) -> Result<Evaluated, String> {
+pub fn evaluate(p: &PreparedScene, profile: Profile) -> Result<Evaluated, String> {
     let d = &p.draw;
     if d.topology != wgpu::PrimitiveTopology::TriangleList {
         return Err(format!(
@@ -38,7 +38,6 @@ pub fn evaluate(gpu: &Gpu, p: &PreparedScene) -> Result<Evaluated, String> {
         .iter()
         .map(|u| (u.binding, u.bytes.as_slice()))
         .collect();
-    let profile = Profile::for_adapter(&gpu.adapter.name);
     let vertex = interp::Stage::new(&d.vertex, ShaderStage::Vertex, &uniforms, profile)
         .map_err(|e| format!("the vertex stage: {e}"))?
         .with_textures(textures.clone());

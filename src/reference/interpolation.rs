@@ -147,8 +147,8 @@ pub(super) struct Planes<F> {
     pub(super) cond: F,
     /// [`Barycentrics::vertex_k`].
     pub(super) vertex_k: F,
-    /// The largest of the vertices' [`WindowVertex::err`] in x and y, and
-    /// in `1/w`.
+    /// The largest of the vertices' [`WindowVertex::err`] in x and y (with
+    /// their snap), and in `1/w`.
     pub(super) delta: F,
     pub(super) eps_w: F,
 }
@@ -169,8 +169,8 @@ impl<F: num::Real> Planes<F> {
             // and premultiplied in f32, 4 roundings more.
             vertex_k: c(if t.clipped { 5.0 } else { 1.0 }),
             delta: c(t.v.iter().fold(0.0, |m: f64, &i| {
-                let e = window[i as usize].err;
-                m.max(e[0]).max(e[1])
+                let v = &window[i as usize];
+                m.max(v.err[0] + v.snap).max(v.err[1] + v.snap)
             })),
             eps_w: c(t
                 .v

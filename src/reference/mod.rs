@@ -590,6 +590,7 @@ impl<N: Num> Reference<N> {
                 });
                 raster::WindowVertex {
                     err: raster::window_error(clip, magnitude, width, height),
+                    snap: profile.window_snap,
                     ..raster::window(clip, width, height)
                 }
             })

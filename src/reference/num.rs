@@ -18,16 +18,22 @@ pub const U: f64 = 1.0 / (1u64 << 24) as f64;
 /// Half the spacing of f32 denormals (2^-150).
 pub(super) const DENORMAL_ULP: f64 = 7.006_492_321_624_085e-46;
 
-/// Measured function errors of a device family (docs/precision.md):
-/// lavapipe computes `pow(x, y)` as `exp2(y * log2(x))` with polynomials,
-/// relative error roughly `8e-7 + 1.3e-7 * y` on (0, 1], and `acos` as
-/// `pi/2 - asin` with a polynomial of up to 1.6e-4 rad absolute error.
+/// What a device family does beyond the specifications' bounds
+/// (docs/precision.md): its measured function errors, and how its
+/// rasterizer snaps. lavapipe computes `pow(x, y)` as `exp2(y * log2(x))`
+/// with polynomials, relative error roughly `8e-7 + 1.3e-7 * y` on (0, 1],
+/// and `acos` as `pi/2 - asin` with a polynomial of up to 1.6e-4 rad
+/// absolute error.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Profile {
     pub name: &'static str,
     pub pow_rel_base: f64,
     pub pow_rel_per_exponent: f64,
     pub acos_abs: f64,
+    /// Pixels the device's snapped window position may lie from the
+    /// reference's (8 sub-pixel bits, planes from the unsnapped
+    /// position): 0 for lavapipe, which does as the reference does.
+    pub window_snap: f64,
 }
 
 impl Profile {
@@ -37,13 +43,30 @@ impl Profile {
         pow_rel_base: 8e-7,
         pow_rel_per_exponent: 1.3e-7,
         acos_abs: 1.6e-4,
+        window_snap: 0.0,
     };
 
-    /// The profile of an adapter by name. Other devices get lavapipe's
-    /// numbers, the loosest measured (NVIDIA's `acos` is ~2.4e-7 rad): a
-    /// tighter profile needs a measurement on that device.
-    pub fn for_adapter(_name: &str) -> Profile {
-        Profile::LAVAPIPE
+    /// SwiftShader (Chromium's WebGPU here). Its set-up snaps window
+    /// positions to 4 sub-pixel bits and computes the interpolation and
+    /// depth planes from the snapped positions (`SetupRoutine.cpp`: `X[i]`
+    /// in sixteenths, `x1 = w1 * (1/16) * X1`), so each vertex may sit half
+    /// a sixteenth of a pixel from where the reference has it.
+    pub const SWIFTSHADER: Profile = Profile {
+        name: "swiftshader",
+        window_snap: 1.0 / 32.0,
+        ..Profile::LAVAPIPE
+    };
+
+    /// The profile of an adapter by name: SwiftShader's, where the name
+    /// says so. Other devices get lavapipe's numbers, the loosest measured
+    /// (NVIDIA's `acos` is ~2.4e-7 rad): a tighter profile needs a
+    /// measurement on that device.
+    pub fn for_adapter(name: &str) -> Profile {
+        if name.to_lowercase().contains("swiftshader") {
+            Profile::SWIFTSHADER
+        } else {
+            Profile::LAVAPIPE
+        }
     }
 }
 

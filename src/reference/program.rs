@@ -182,6 +182,7 @@ impl Reference<Bounded> {
                 let d = v.clip.map(|c| c.e + num::U * c.v.abs());
                 raster::WindowVertex {
                     err: raster::window_error_of(clip, d, width, height),
+                    snap: profile.window_snap,
                     ..raster::window(clip, width, height)
                 }
             })

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use shadercheck::check::{self, CheckResult, Checker, Options, Oracle, Verdict, GL_TIME_LIMIT};
 use shadercheck::diag::Code;
-use shadercheck::reference::{Band, RefPixel, Reference};
+use shadercheck::reference::{Band, Profile, RefPixel, Reference};
 use shadercheck::render::{self, Faults};
 
 use crate::common::{self, gpu};
@@ -147,8 +147,9 @@ fn the_evaluation_and_the_reference_agree_on_every_corpus_scene() {
     let mut evaluated = 0;
     for s in check::scene_files(&[], Path::new("scenes")).unwrap() {
         let p = render::prepare_as(&s, &Faults::default(), None).unwrap();
-        let model = check::model_reference(gpu, &p).unwrap();
-        let ev = match check::evaluate_program(gpu, &p) {
+        let profile = Profile::for_adapter(&gpu.adapter.name);
+        let model = check::model_reference(&p, profile).unwrap();
+        let ev = match check::evaluate_program(&p, profile) {
             Ok(ev) => ev,
             Err(why) => panic!("{}: {why}", s.display()),
         };

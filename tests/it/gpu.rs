@@ -769,6 +769,7 @@ fn a_profile_tighter_than_the_device_is_found_wrong() {
         pow_rel_base: 0.0,
         pow_rel_per_exponent: 0.0,
         acos_abs: 0.0,
+        window_snap: 0.0,
     };
     let r = shadercheck::calibrate::measure(gpu, Some(exact)).unwrap();
     assert!(!r.ok());

@@ -139,7 +139,7 @@ impl BandCoverage {
     /// The first pass over one triangle's pixels.
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn triangle(&mut self, t: &Tri, ti: u32, width: u32, y0: u32, rows: u32) {
-        let thr: [f64; 3] = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+        let thr: [f64; 3] = std::array::from_fn(|k| t.margin * t.len[k]);
         // The tests of integer edge values against the real thresholds,
         // exactly: `E >= -thr` iff `E >= ceil(-thr)`, `|E| < thr` iff
         // `|E| < ceil(thr)`.
@@ -148,7 +148,7 @@ impl BandCoverage {
         // Inside by more than the margin (and strictly inside): what most
         // of a triangle's pixels are, visited without the edge tests.
         let inner = near.map(|n| n.max(1));
-        let z_slope = (t.z.dx.abs() + t.z.dy.abs()) * EDGE_MARGIN / f64::from(SUBPIXEL);
+        let z_slope = (t.z.dx.abs() + t.z.dy.abs()) * t.margin / f64::from(SUBPIXEL);
         let (first, last) = (t.y0.max(y0), t.y1.min(y0 + rows - 1));
         let nearest = t.deferred.then(|| Self::nearest(t, first, last));
         for py in first..=last {
@@ -191,7 +191,20 @@ impl BandCoverage {
         let magnitude = z.a0.abs()
             + (z.dx * xs[0]).abs().max((z.dx * xs[1]).abs())
             + (z.dy * ys[0]).abs().max((z.dy * ys[1]).abs());
-        least - z_err(magnitude) * (1.0 + 1e-9) - 1e-12 * magnitude
+        // The snap's term at its largest over the box: each `|lambda|` is
+        // greatest at a corner (it is linear).
+        let corners = [(0, 0), (0, 1), (1, 0), (1, 1)];
+        let lambda: f64 = t
+            .lambda
+            .iter()
+            .map(|l| {
+                corners
+                    .iter()
+                    .map(|&(i, j)| l.at(xs[i], ys[j]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .sum();
+        least - (z_err(magnitude) + t.z_snap * lambda) * (1.0 + 1e-9) - 1e-12 * magnitude
     }
 
     /// Whether every pixel `lo..=hi` of the band's row `row` lies behind

@@ -39,6 +39,11 @@ pub struct WindowVertex {
     /// How far the device's window `x` and `y` may lie from these, and
     /// its `1/w` relatively ([`window_error`]).
     pub err: [f64; 3],
+    /// How far, in pixels, the position the device rasterizes and
+    /// interpolates from may lie from `x` and `y` beyond `err`: half a
+    /// step of a device that snaps to fewer sub-pixel bits and takes its
+    /// planes from the snapped position ([`super::Profile::window_snap`]).
+    pub snap: f64,
 }
 
 /// How far beyond the image, in pixels, a vertex may lie for the set-up
@@ -98,6 +103,7 @@ pub fn window(clip: [f32; 4], width: u32, height: u32) -> WindowVertex {
         fx: snap(x),
         fy: snap(y),
         err: [0.0; 3],
+        snap: 0.0,
     }
 }
 
@@ -154,6 +160,18 @@ pub struct Tri {
     pub flipped: bool,
     /// Drawn after the rest of its bin ([`defer_far_side`]).
     pub deferred: bool,
+    /// Sub-pixel units around an edge where coverage may differ:
+    /// [`EDGE_MARGIN`] and the vertices' [`WindowVertex::snap`].
+    pub margin: f64,
+    /// The vertices' snap may turn the triangle's orientation on the
+    /// device, or flatten it ([`facing_may_turn`]).
+    pub unsure_facing: bool,
+    /// How far the depth of a plane through vertices each moved by up to
+    /// their snap in x and y may lie from `z`, per unit of
+    /// `sum |lambda|` at the point: to first order the plane moves as if
+    /// the point moved by `-sum lambda_i d_i`, so by `(|dz/dx| + |dz/dy|)
+    /// snap` per unit. 0 without a snap.
+    pub z_snap: f64,
     /// Pixel bounds, inclusive, expanded by the margin.
     pub x0: u32,
     pub x1: u32,
@@ -170,10 +188,16 @@ fn z_err(magnitude: f64) -> f64 {
 
 impl Tri {
     /// The depth at `(x, y)` and its error bound (the device's plane
-    /// evaluation rounds about `PLANE_K` times).
+    /// evaluation rounds about `PLANE_K` times; a plane from snapped
+    /// vertices moves by [`Tri::z_snap`] per unit of `sum |lambda|`).
     #[cfg_attr(not(debug_assertions), inline(always))]
     pub fn depth(&self, x: f64, y: f64) -> (f64, f64) {
-        (self.z.at(x, y), z_err(self.z.magnitude(x, y)))
+        let mut err = z_err(self.z.magnitude(x, y));
+        if self.z_snap > 0.0 {
+            let l = self.lambda.map(|p| p.at(x, y).abs());
+            err += self.z_snap * (l[0] + l[1] + l[2]);
+        }
+        (self.z.at(x, y), err)
     }
 
     /// Edge function values at pixel `(px, py)` (its centre, in fixed point).
@@ -280,7 +304,10 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
         topleft[k] = dy < 0 || (dy == 0 && dx > 0);
         len[k] = ((dx * dx + dy * dy) as f64).sqrt();
     }
-    let m = EDGE_MARGIN / f64::from(SUBPIXEL);
+    // The device's edges lie within its snap of these, besides the margin.
+    let snap = p[0].snap.max(p[1].snap).max(p[2].snap);
+    let margin = EDGE_MARGIN + f64::from(SUBPIXEL) * snap;
+    let m = margin / f64::from(SUBPIXEL);
     let xs = p.map(|q| q.fx as f64 / f64::from(SUBPIXEL));
     let ys = p.map(|q| q.fy as f64 / f64::from(SUBPIXEL));
     let lo = |v: [f64; 3]| (v[0].min(v[1]).min(v[2]) - m).floor().max(0.0);
@@ -295,6 +322,7 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
     }
     let lambda = barycentric_planes(&p);
     let plane = |vals: [f64; 3]| combine(&lambda, vals);
+    let z = plane(p.map(|q| f64::from(q.z)));
     let (wx, wy) = (p.map(|q| f64::from(q.x)), p.map(|q| f64::from(q.y)));
     let min = |v: [f64; 3]| v[0].min(v[1]).min(v[2]);
     let max = |v: [f64; 3]| v[0].max(v[1]).max(v[2]);
@@ -314,16 +342,36 @@ pub fn setup(idx: [u32; 3], w: &[WindowVertex], width: u32, height: u32) -> Opti
         flipped: area < 0,
         deferred: false,
         lambda,
-        z: plane(p.map(|q| f64::from(q.z))),
+        z,
+        z_snap: (z.dx.abs() + z.dy.abs()) * snap,
         w: plane(p.map(|q| f64::from(q.inv_w))),
         extent,
         conditioning: conditioning(wx, wy),
         clipped,
+        margin,
+        unsure_facing: facing_may_turn(area, &len, snap),
         x0: x0 as u32,
         x1: x1 as u32,
         y0: y0 as u32,
         y1: y1 as u32,
     })
+}
+
+/// Whether moving each vertex by up to `snap` pixels in x and y (and the
+/// half sub-pixel unit of this snapping) may turn a triangle of doubled
+/// area `area` (sub-pixel units squared) and edge lengths `len` or flatten
+/// it. With `e1`, `e2` two edges from a vertex and `D1`, `D2` the moves
+/// of their far ends relative to it (each at most `2 sqrt(2) d` long),
+/// the area changes by `e1 x D2 + D1 x e2 + D1 x D2`: at most
+/// `2 sqrt(2) d (|e1| + |e2|) + 8 d^2`, and `|e1| + |e2|` is below the
+/// perimeter. Never, without a snap.
+fn facing_may_turn(area: i64, len: &[f64; 3], snap: f64) -> bool {
+    if snap <= 0.0 {
+        return false;
+    }
+    let d = f64::from(SUBPIXEL) * snap + 0.5;
+    let perimeter = len[0] + len[1] + len[2];
+    (area.abs() as f64) <= 2.0 * std::f64::consts::SQRT_2 * d * perimeter + 8.0 * d * d
 }
 
 /// Marks the triangles of one orientation to be drawn after the rest of
@@ -430,13 +478,18 @@ pub fn link_edges(tris: &mut [Tri], w: &[WindowVertex]) {
     // The side of the edge a triangle's third vertex lies on (all
     // triangles are oriented, so a neighbour across the edge runs it the
     // other way).
+    // A triangle whose orientation the device's snap may turn runs its
+    // edges either way there: none of them is surely shared.
+    let unsure: Vec<bool> = tris.iter().map(|t| t.unsure_facing).collect();
     for (ti, t) in tris.iter_mut().enumerate() {
         t.open = std::array::from_fn(|k| {
             let (a, b) = ends(t, k);
             let lo = a.min(b) as usize;
             let at = &edges[start[lo] as usize..start[lo + 1] as usize];
-            !at.iter()
-                .any(|&(hi, from, tj)| hi == a.max(b) && tj != ti as u32 && from != a)
+            unsure[ti]
+                || !at.iter().any(|&(hi, from, tj)| {
+                    hi == a.max(b) && tj != ti as u32 && from != a && !unsure[tj as usize]
+                })
         });
     }
 }
@@ -454,7 +507,110 @@ mod tests {
             fx: ((x - 0.5) * SUBPIXEL).round_ties_even() as i64,
             fy: ((y - 0.5) * SUBPIXEL).round_ties_even() as i64,
             err: [0.0; 3],
+            snap: 0.0,
         }
+    }
+
+    /// `v` as a device of `bits` sub-pixel bits snaps it.
+    fn snapped(v: &WindowVertex, bits: u32) -> (f64, f64) {
+        let s = f64::from(1u32 << bits);
+        let at = |c: f32| (f64::from(c - 0.5) * s).round() / s + 0.5;
+        (at(v.x), at(v.y))
+    }
+
+    /// Random triangles (slivers among them) snapped as SwiftShader does
+    /// (4 bits): wherever the snapped triangle turns or flattens, the
+    /// reference said its facing was unsure.
+    #[test]
+    fn a_triangle_turns_at_a_coarser_snap_only_where_its_facing_is_unsure() {
+        let mut next = xorshift(0x51f7_5a4d_0000_0001);
+        let (mut turned, mut unsure) = (0, 0);
+        for _ in 0..20_000 {
+            let (cx, cy) = (4.0 + next(24.0), 4.0 + next(24.0));
+            let (dx, dy) = (next(6.0) - 3.0, next(6.0) - 3.0);
+            // Nearly collinear third vertex: a sliver of width up to 0.2 px.
+            let (t, off) = (next(2.0) - 0.5, next(0.4) - 0.2);
+            let (nx, ny) = (-dy, dx);
+            let n = (nx * nx + ny * ny).sqrt().max(1e-3);
+            let mut w = vec![
+                vert(cx, cy),
+                vert(cx + dx, cy + dy),
+                vert(cx + t * dx + off * nx / n, cy + t * dy + off * ny / n),
+            ];
+            for v in &mut w {
+                v.snap = 1.0 / 32.0;
+            }
+            let Some(tri) = setup([0, 1, 2], &w, 40, 40) else {
+                continue;
+            };
+            let s: Vec<(f64, f64)> = tri.v.iter().map(|&i| snapped(&w[i as usize], 4)).collect();
+            let area =
+                (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[1].1 - s[0].1) * (s[2].0 - s[0].0);
+            // The oriented triangle has positive area in the reference's
+            // (y-down) edge convention; the snapped one must agree.
+            let reference = {
+                let p: Vec<&WindowVertex> = tri.v.iter().map(|&i| &w[i as usize]).collect();
+                ((p[1].fx - p[0].fx) * (p[2].fy - p[0].fy)
+                    - (p[1].fy - p[0].fy) * (p[2].fx - p[0].fx))
+                    .signum() as f64
+            };
+            unsure += usize::from(tri.unsure_facing);
+            if area * reference <= 0.0 {
+                turned += 1;
+                assert!(tri.unsure_facing, "{s:?} turned, facing said sure");
+            }
+        }
+        // Not vacuous: slivers do turn, and not every triangle is unsure.
+        assert!(turned > 100, "{turned}");
+        assert!(unsure < 20_000, "{unsure}");
+    }
+
+    /// The depth of a plane through vertices snapped to 4 bits lies within
+    /// [`Tri::depth`]'s bound of the reference's plane, at the pixel
+    /// centres of triangles whose facing is sure.
+    #[test]
+    fn depth_from_coarsely_snapped_vertices_is_within_its_bound() {
+        let mut next = xorshift(0x51f7_5a4d_0000_0002);
+        let mut checked = 0;
+        for _ in 0..5_000 {
+            let mut w: Vec<WindowVertex> = (0..3)
+                .map(|_| {
+                    let mut v = vert(2.0 + next(28.0), 2.0 + next(28.0));
+                    v.z = next(1.0);
+                    v.snap = 1.0 / 32.0;
+                    v
+                })
+                .collect();
+            w.iter_mut().for_each(|v| v.inv_w = 1.0);
+            let Some(t) = setup([0, 1, 2], &w, 32, 32) else {
+                continue;
+            };
+            if t.unsure_facing {
+                continue;
+            }
+            let s: Vec<(f64, f64)> = t.v.iter().map(|&i| snapped(&w[i as usize], 4)).collect();
+            let moved: [WindowVertex; 3] = std::array::from_fn(|k| WindowVertex {
+                x: s[k].0 as f32,
+                y: s[k].1 as f32,
+                ..w[t.v[k] as usize]
+            });
+            let lambda = barycentric_planes(&moved);
+            let z = combine(&lambda, moved.map(|q| f64::from(q.z)));
+            for py in t.y0..=t.y1 {
+                for px in t.x0..=t.x1 {
+                    let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+                    let inside = t.lambda.iter().all(|l| l.at(x, y) >= 0.0);
+                    if !inside {
+                        continue;
+                    }
+                    let (zr, err) = t.depth(x, y);
+                    let d = (z.at(x, y) - zr).abs();
+                    assert!(d <= err, "{d} > {err} at ({x}, {y}) of {s:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
     }
 
     #[test]
@@ -506,7 +662,7 @@ mod tests {
                 let (cx, cy) = (next(20.0), next(20.0));
                 let w = [0, 1, 2].map(|_| vert(cx + next(s), cy + next(s)));
                 let t = setup([0, 1, 2], &w, 64, 64)?;
-                let thr = std::array::from_fn(|k| EDGE_MARGIN * t.len[k]);
+                let thr = std::array::from_fn(|k| t.margin * t.len[k]);
                 Some((t, thr))
             })
             .collect()
