@@ -11,6 +11,8 @@
 //! dies is an [`Error`], never a hang of the caller.
 
 mod pipe;
+#[cfg(feature = "gpu")]
+mod render;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -18,7 +20,14 @@ use std::time::Duration;
 
 use serde::Serialize;
 
+#[cfg(feature = "gpu")]
+pub use render::{describe, Description};
 pub use validate::diagnostics;
+
+/// The script that draws a scene's description on a WebGPU device,
+/// `shadercheckDraw(device, desc)`: the tool's page and `webgpu.html` run
+/// the same one.
+pub const DRAW_JS: &str = include_str!("draw.js");
 
 /// How long starting the browser and one compilation batch may take.
 pub const TIME_LIMIT: Duration = Duration::from_secs(60);
@@ -37,6 +46,10 @@ pub enum Error {
     /// The browser closed its end, or answered what the protocol does not
     /// say.
     Protocol(String),
+    /// WebGPU refused a draw (a validation, memory or internal error).
+    Device(String),
+    /// A draw the browser side does not make.
+    Unsupported(String),
 }
 
 impl std::fmt::Display for Error {
@@ -50,6 +63,8 @@ impl std::fmt::Display for Error {
             Error::NoAdapter(e) => write!(f, "chromium has no WebGPU adapter: {e}"),
             Error::TimedOut(d) => write!(f, "chromium did not answer within {} s", d.as_secs()),
             Error::Protocol(e) => write!(f, "chromium's DevTools pipe: {e}"),
+            Error::Device(e) => write!(f, "the browser's WebGPU refused the draw: {e}"),
+            Error::Unsupported(what) => write!(f, "the browser does not draw {what}"),
         }
     }
 }
@@ -111,6 +126,7 @@ impl Browser {
         if let Some(e) = answer["error"].as_str() {
             return Err(Error::NoAdapter(e.to_string()));
         }
+        session.evaluate(&format!("{DRAW_JS}\ntrue"))?;
         let adapter = Adapter {
             vendor: field("vendor"),
             architecture: field("architecture"),

@@ -5,6 +5,7 @@
 //! verdict of each (program, scene) is plain data; printing and writing
 //! live in `report`.
 
+mod browser;
 mod gl;
 mod program;
 mod scene;
@@ -20,6 +21,7 @@ use crate::gpu::{AdapterSummary, Gpu, Image};
 use crate::reference::Profile;
 use crate::render::Faults;
 
+pub use browser::BrowserSide;
 pub use gl::GlSide;
 pub use program::{evaluate as evaluate_program, Evaluated};
 pub use scene::{check_scene, open_worker, reference as model_reference, Checker, GL_TIME_LIMIT};
@@ -45,9 +47,13 @@ pub enum Oracle {
     Reference,
     /// The original GLSL on OpenGL.
     Gl,
-    /// Both, where OpenGL is available (the reference alone where not).
+    /// Every oracle that can run here: the reference, OpenGL where it is
+    /// available, and the browser's WebGPU where chromium is found.
     #[default]
     Both,
+    /// The translated WGSL drawn on the browser's WebGPU, judged with
+    /// wgpu's frame by the CPU oracle.
+    Browser,
     /// The ported program's own stages evaluated on the CPU: what judges a
     /// program without a lighting model where the reference is asked for
     /// (a result's oracle, never a choice of a run).
@@ -62,7 +68,12 @@ impl Oracle {
     }
 
     pub fn gl(self) -> bool {
-        !matches!(self, Oracle::Reference | Oracle::Evaluation)
+        matches!(self, Oracle::Gl | Oracle::Both)
+    }
+
+    /// The browser's WebGPU draws the scene.
+    pub fn browser(self) -> bool {
+        matches!(self, Oracle::Browser | Oracle::Both)
     }
 
     /// The CPU oracle of a result in words: the reference, or the
@@ -120,6 +131,9 @@ pub struct CheckResult {
     /// where one did.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub browser: Option<String>,
+    /// The browser's frame and its judgement, where it drew.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub browser_frame: Option<BrowserSide>,
     pub timings_ms: Timings,
     /// Image name (`gpu`, `reference`, `heatmap`, `mask`, `gl`) to path.
     pub images: BTreeMap<String, String>,
@@ -141,6 +155,8 @@ pub struct Artifacts {
     pub port: Option<Image>,
     /// OpenGL's frame.
     pub gl: Option<Image>,
+    /// The browser's frame.
+    pub browser: Option<Image>,
 }
 
 #[derive(Debug, Clone, Default, Serialize)]

@@ -15,6 +15,8 @@ use crate::render::{self, PreparedScene};
 use crate::scene::effects::Effects;
 use crate::scene::Scene;
 
+#[cfg(feature = "browser")]
+use super::browser;
 use super::gl::{self as glside, Drawn, GlSide};
 use super::program;
 use super::{Artifacts, CheckResult, Options, Oracle, Timings, Verdict};
@@ -114,12 +116,71 @@ impl<'g> Checker<'g> {
         if let (Some(g), Some(side)) = (gl.as_mut(), &result.gl) {
             glside::fill_unwritten(g, &port, side.written);
         }
-        if !has_model {
+        #[cfg(feature = "browser")]
+        let in_browser = self
+            .draw_in_browser(&prepared, o, &mut result)
+            .map(|drawn| (drawn, port.clone()));
+        if has_model {
+            judge(self.gpu, &prepared, o, port, gl, &mut result)?;
+        } else {
             judge_program(self.gpu, &prepared, o, port, gl, &mut result);
-            return Ok(result);
         }
-        judge(self.gpu, &prepared, o, port, gl, &mut result)?;
+        #[cfg(feature = "browser")]
+        if let Some(((frame, adapter), port)) = in_browser {
+            browser::judge(&prepared, o, frame, &port, &adapter, &mut result);
+            let away = result
+                .browser_frame
+                .as_ref()
+                .is_some_and(|b| b.pixels.mismatched > 0);
+            if away && matches!(result.verdict, Verdict::Pass | Verdict::Unchecked) {
+                result.verdict = Verdict::Fail;
+            }
+        }
         Ok(result)
+    }
+
+    /// The scene drawn on the browser's WebGPU, where the run asks for it
+    /// and the browser compiled the program: the frame, its draw time and
+    /// the adapter's name. A draw WebGPU refuses is an error in `result`;
+    /// a browser that fails is said once and not asked again.
+    #[cfg(feature = "browser")]
+    fn draw_in_browser(
+        &mut self,
+        p: &PreparedScene,
+        o: &Options,
+        result: &mut CheckResult,
+    ) -> Option<((Image, f64), String)> {
+        use crate::browser::Error;
+        let rejected = result
+            .diagnostics
+            .iter()
+            .any(|d| d.code == Code::BrowserRejects);
+        if !o.oracle.browser() || rejected {
+            return None;
+        }
+        let b = self.browser.as_mut()?;
+        let adapter = result.browser.clone().unwrap_or_default();
+        match browser::draw(b, p) {
+            Ok(drawn) => Some((drawn, adapter)),
+            Err(e @ (Error::Device(_) | Error::Unsupported(_))) => {
+                result.diagnostics.push(Diagnostic::error(
+                    Code::BrowserDraw,
+                    format!("the browser did not draw the scene: {e}"),
+                    at(&p.path),
+                ));
+                None
+            }
+            Err(e) => {
+                result.diagnostics.push(Diagnostic::new(
+                    Severity::Warning,
+                    Code::BrowserUnavailable,
+                    format!("the browser's WebGPU stopped and no longer judges: {e}"),
+                    at(&p.path),
+                ));
+                self.browser = None;
+                None
+            }
+        }
     }
 
     /// The program's two WGSL modules compiled by the browser: Tint's
@@ -320,7 +381,7 @@ fn judge_program(
     result: &mut CheckResult,
 ) {
     let t = Instant::now();
-    let ev = match program::evaluate(gpu, p) {
+    let ev = match program::evaluate(p, Profile::for_adapter(&gpu.adapter.name)) {
         Ok(ev) => ev,
         Err(why) => return unchecked(result, p, (&port, gl), &why),
     };
@@ -391,7 +452,7 @@ fn judge(
         return Ok(());
     }
     let t = Instant::now();
-    let reference = reference(gpu, p)?;
+    let reference = reference(p, Profile::for_adapter(&gpu.adapter.name))?;
     let setup = t.elapsed();
     result.triangles = reference.triangles();
     let model = p.program.spec.model.as_ref().expect("judged with a model");
@@ -467,6 +528,7 @@ fn compare_frames(
         comparison: first.images.take(),
         port: None,
         gl,
+        browser: None,
     });
     let clean = !result.diagnostics.iter().any(Diagnostic::is_error);
     result.verdict = if passed && clean {
@@ -476,8 +538,9 @@ fn compare_frames(
     };
 }
 
-/// The reference of a prepared scene, textured where its model is.
-pub fn reference(gpu: &Gpu, p: &PreparedScene) -> Result<Reference, Vec<Diagnostic>> {
+/// The reference of a prepared scene for a device of `profile`, textured
+/// where its model is.
+pub fn reference(p: &PreparedScene, profile: Profile) -> Result<Reference, Vec<Diagnostic>> {
     let model = p.program.spec.model.as_ref().expect("a model");
     let at_scene = |msg: String| vec![Diagnostic::error(Code::CheckReference, msg, at(&p.path))];
     let values = crate::scene::overrides::apply(&p.values, &p.program.sources, &p.scene.uniforms)
@@ -489,7 +552,7 @@ pub fn reference(gpu: &Gpu, p: &PreparedScene) -> Result<Reference, Vec<Diagnost
         &p.mesh,
         (p.scene.width(), p.scene.height()),
         p.scene.image.background,
-        Profile::for_adapter(&gpu.adapter.name),
+        profile,
     )
     .map_err(|e| at_scene(e.to_string()))?;
     let Some(t) = &model.texture else {
@@ -528,6 +591,7 @@ impl CheckResult {
             ulp_histogram: Vec::new(),
             gl: None,
             browser: None,
+            browser_frame: None,
             timings_ms: Timings::default(),
             images: BTreeMap::new(),
             diagnostics: Vec::new(),
@@ -578,11 +642,11 @@ fn unverified(p: &PixelCounts, scene: &Path) -> Option<Diagnostic> {
     })
 }
 
-fn at(path: &Path) -> Location {
+pub(super) fn at(path: &Path) -> Location {
     Location::file(path.display().to_string())
 }
 
-fn ms(d: Duration) -> f64 {
+pub(super) fn ms(d: Duration) -> f64 {
     (d.as_secs_f64() * 1e5).round() / 1e2
 }
 

@@ -135,8 +135,9 @@ pub struct CheckArgs {
     #[arg(long)]
     pub program: Option<String>,
     /// What judges the port's frame: the CPU reference of the declared
-    /// lighting model, the original GLSL drawn on OpenGL, or both (the
-    /// reference alone where OpenGL cannot run here).
+    /// lighting model, the original GLSL drawn on OpenGL, the WGSL drawn in
+    /// the browser's WebGPU (judged by the reference too), or all of them
+    /// (`both`, also `all`: each where it can run here).
     #[arg(long, value_enum, default_value_t = OracleArg::Both)]
     pub oracle: OracleArg,
     /// Require the browser's WebGPU (headless Chromium) to compile each
@@ -162,7 +163,9 @@ pub struct CheckArgs {
 pub enum OracleArg {
     Reference,
     Gl,
+    #[value(alias = "all")]
     Both,
+    Browser,
 }
 
 /// Another compiler of the WGSL a translate run writes.
@@ -190,6 +193,7 @@ impl From<OracleArg> for shadercheck::check::Oracle {
             OracleArg::Reference => shadercheck::check::Oracle::Reference,
             OracleArg::Gl => shadercheck::check::Oracle::Gl,
             OracleArg::Both => shadercheck::check::Oracle::Both,
+            OracleArg::Browser => shadercheck::check::Oracle::Browser,
         }
     }
 }

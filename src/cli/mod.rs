@@ -372,7 +372,8 @@ fn check(a: &CheckArgs) -> i32 {
         Ok(c) => c,
         Err(code) => return code,
     };
-    match check_browser(a.validate.is_some()) {
+    let browser_required = a.validate.is_some() || a.oracle == args::OracleArg::Browser;
+    match check_browser(browser_required) {
         Ok(Some(b)) => checker = checker.with_browser(b),
         Ok(None) => {}
         Err(code) => return code,
@@ -525,7 +526,8 @@ fn browse(outcomes: &mut [jobs::ShaderOutcome]) -> Result<shadercheck::browser::
 }
 
 /// The browser of a `check` run: wherever chromium is found, or required
-/// (`--validate browser`: without it the run ends, exit 3). Found and
+/// (`--validate browser` or `--oracle browser`: without it the run ends,
+/// exit 3). Found and
 /// failing to start when not required, one line says why and the run goes
 /// on without it.
 fn check_browser(required: bool) -> Result<Option<shadercheck::browser::Browser>, i32> {

@@ -66,6 +66,8 @@ macro_rules! codes {
 }
 
 codes! {
+    BrowserDraw = "browser::draw", Gpu;
+    BrowserMismatch = "browser::mismatch", Check;
     BrowserRejects = "browser::rejects", Shader;
     BrowserUnavailable = "browser::unavailable", Check;
     BrowserWarns = "browser::warns", Shader;

@@ -70,7 +70,13 @@ fn oracles_line(r: &CheckReport) -> String {
         line.push_str(&format!("; OpenGL did not run: {why}"));
     }
     if let Some(b) = r.results.iter().find_map(|x| x.browser.as_ref()) {
-        line.push_str(&format!("; WGSL compiled by {b}"));
+        let drew = r.results.iter().any(|x| x.browser_frame.is_some());
+        let what = if drew {
+            "compiled and drawn"
+        } else {
+            "compiled"
+        };
+        line.push_str(&format!("; WGSL {what} by {b}"));
     }
     wrap(&line, 100).join("\n  ")
 }
@@ -124,6 +130,7 @@ fn row(out: &mut String, res: &CheckResult) {
         parts.push(res.effects.join(" "));
     }
     parts.extend(gl_details(res));
+    parts.extend(browser_details(res));
     let details = parts.join("; ");
     for line in wrap(&details, 90).iter().filter(|l| !l.is_empty()) {
         let _ = writeln!(out, "          {line}");
@@ -177,6 +184,23 @@ fn gl_details(res: &CheckResult) -> Option<String> {
     Some(s)
 }
 
+/// What the browser's side adds to a row.
+fn browser_details(res: &CheckResult) -> Option<String> {
+    let b = res.browser_frame.as_ref()?;
+    let d = &b.versus_port;
+    Some(format!(
+        "browser vs {}: {} mism of {}, err/bound {:.3}; browser vs port: max diff {:.2e} \
+         ({} of {} px differ)",
+        Oracle::cpu_words(&res.oracles).trim_start_matches("the "),
+        b.pixels.mismatched,
+        b.pixels.compared,
+        b.error.max_ratio,
+        d.max_abs,
+        d.differing,
+        d.covered
+    ))
+}
+
 /// A failing result in full: its counts, worst pixels and diagnostics.
 fn failure(out: &mut String, res: &CheckResult) {
     let p = &res.pixels;
@@ -215,6 +239,21 @@ fn failure(out: &mut String, res: &CheckResult) {
             let _ = writeln!(out, "  {}", wrap(&line, 96).join("\n    "));
             worst_pixels(out, &g.worst, "gl", "reference");
         }
+    }
+    if let Some(b) = res
+        .browser_frame
+        .as_ref()
+        .filter(|b| b.pixels.mismatched > 0)
+    {
+        let line = format!(
+            "The browser's frame ({}, profile {}) against {}: {}",
+            b.adapter,
+            b.profile,
+            Oracle::cpu_words(&res.oracles),
+            counts(&b.pixels)
+        );
+        let _ = writeln!(out, "  {}", wrap(&line, 96).join("\n    "));
+        worst_pixels(out, &b.worst, "browser", label);
     }
     if !res.diagnostics.is_empty() {
         out.push_str(&render_diagnostics(&res.diagnostics));

@@ -15,23 +15,9 @@ pub(super) fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
 fn base64(bytes: &[u8]) -> String {
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let n = u32::from(c[0]) << 16
-            | u32::from(*c.get(1).unwrap_or(&0)) << 8
-            | u32::from(*c.get(2).unwrap_or(&0));
-        for k in 0..4 {
-            if k <= c.len() {
-                out.push(B64[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
+    use base64::Engine;
+    base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
 /// `pixels.js` of a result: its per-pixel table, as a script (a page opened
@@ -148,7 +134,7 @@ fn result_section(out: &mut String, r: &CheckResult) {
     );
     if !r.images.is_empty() {
         out.push_str("<div class=\"images\">");
-        let shown = ["gpu", "gl", "reference", "heatmap", "mask"];
+        let shown = ["gpu", "gl", "browser", "reference", "heatmap", "mask"];
         for name in shown.iter().filter(|n| r.images.contains_key(**n)) {
             let _ = write!(
                 out,
@@ -173,6 +159,9 @@ fn result_section(out: &mut String, r: &CheckResult) {
     if let Some(g) = &r.gl {
         gl_section(out, &id, g);
     }
+    if let Some(b) = &r.browser_frame {
+        browser_section(out, &id, b, judge);
+    }
     layout_tables(out, r);
     if !r.diagnostics.is_empty() {
         let _ = write!(
@@ -182,6 +171,38 @@ fn result_section(out: &mut String, r: &CheckResult) {
         );
     }
     out.push_str("</section>");
+}
+
+/// The browser's side: its adapter and how its frame compares.
+fn browser_section(out: &mut String, id: &str, b: &crate::check::BrowserSide, judge: &str) {
+    let p = &b.pixels;
+    let d = &b.versus_port;
+    let _ = write!(
+        out,
+        "<h3>The browser's WebGPU</h3><p>{} drew the WGSL in {:.1} ms; against the {judge} \
+         (device profile {}): {} mismatched of {} compared (edge {}, ambiguous {}, unstable \
+         {}); against the port: {} of {} covered pixels differ, by at most {:.3e} (mean \
+         {:.3e}).</p>",
+        esc(&b.adapter),
+        b.ms,
+        esc(&b.profile),
+        p.mismatched,
+        p.compared,
+        p.edge,
+        p.ambiguous,
+        p.unstable,
+        d.differing,
+        d.covered,
+        d.max_abs,
+        d.mean_abs
+    );
+    worst_table(
+        out,
+        id,
+        "the browser's worst pixels",
+        ["browser", judge],
+        &b.worst,
+    );
 }
 
 /// OpenGL's side: its context, how its frame compares, its logs.
@@ -539,15 +560,4 @@ pub fn index_html(report: &CheckReport) -> String {
     }
     let _ = writeln!(out, "<script>{SCRIPT}</script></body></html>");
     out
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn base64_matches_the_standard_alphabet() {
-        assert_eq!(super::base64(b""), "");
-        assert_eq!(super::base64(b"f"), "Zg==");
-        assert_eq!(super::base64(b"fo"), "Zm8=");
-        assert_eq!(super::base64(b"foobar"), "Zm9vYmFy");
-    }
 }

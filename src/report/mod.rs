@@ -110,6 +110,9 @@ pub fn write_check_images(dir: &Path, r: &mut crate::check::CheckResult) -> Resu
     if let Some(gl) = &a.gl {
         files.push(("gl", "gl.png", crate::render::png_bytes(gl)));
     }
+    if let Some(b) = &a.browser {
+        files.push(("browser", "browser.png", crate::render::png_bytes(b)));
+    }
     let staged: Vec<(PathBuf, Vec<u8>)> = files
         .iter()
         .map(|(_, f, b)| (sub.join(f), b.clone()))
