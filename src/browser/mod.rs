@@ -20,14 +20,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-#[cfg(feature = "gpu")]
-pub use render::{describe, Description};
 pub use validate::diagnostics;
-
-/// The script that draws a scene's description on a WebGPU device,
-/// `shadercheckDraw(device, desc)`: the tool's page and `webgpu.html` run
-/// the same one.
-pub const DRAW_JS: &str = include_str!("draw.js");
 
 /// How long starting the browser and one compilation batch may take.
 pub const TIME_LIMIT: Duration = Duration::from_secs(60);
@@ -126,7 +119,8 @@ impl Browser {
         if let Some(e) = answer["error"].as_str() {
             return Err(Error::NoAdapter(e.to_string()));
         }
-        session.evaluate(&format!("{DRAW_JS}\ntrue"))?;
+        #[cfg(feature = "gpu")]
+        session.evaluate(&format!("{}\ntrue", crate::gpu::webgpu::DRAW_JS))?;
         let adapter = Adapter {
             vendor: field("vendor"),
             architecture: field("architecture"),
@@ -138,6 +132,20 @@ impl Browser {
     /// The adapter the browser compiles with.
     pub fn adapter(&self) -> &Adapter {
         &self.adapter
+    }
+
+    /// Opens a page (a file the tool wrote, such as a report's
+    /// `webgpu.html`) in place of the tool's own, to drive it with
+    /// [`Browser::evaluate`]. Compiling and drawing need the tool's page
+    /// back: start another browser for those.
+    pub fn open(&mut self, page: &Path) -> Result<(), Error> {
+        self.session.open(page)
+    }
+
+    /// The value of a JavaScript expression in the open page, its promise
+    /// awaited.
+    pub fn evaluate(&mut self, expression: &str) -> Result<serde_json::Value, Error> {
+        self.session.evaluate(expression)
     }
 
     /// Compiles each WGSL module: Tint's messages for each, in order.

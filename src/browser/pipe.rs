@@ -117,7 +117,7 @@ impl Session {
     }
 
     /// Opens the page and attaches to it.
-    fn open(&mut self, page: &Path) -> Result<(), Error> {
+    pub(super) fn open(&mut self, page: &Path) -> Result<(), Error> {
         let version = self.call("Browser.getVersion", json!({}), None)?;
         self.product = version["product"].as_str().unwrap_or_default().to_string();
         let url = format!("file://{}", page.display());

@@ -157,6 +157,8 @@ pub struct Artifacts {
     pub gl: Option<Image>,
     /// The browser's frame.
     pub browser: Option<Image>,
+    /// The draw as WebGPU takes it, for the report's `webgpu.html`.
+    pub webgpu: Option<crate::gpu::webgpu::Description>,
 }
 
 #[derive(Debug, Clone, Default, Serialize)]

@@ -125,6 +125,13 @@ impl<'g> Checker<'g> {
         } else {
             judge_program(self.gpu, &prepared, o, port, gl, &mut result);
         }
+        if o.images {
+            let p = &prepared.program;
+            let wgsl = [&p.vertex, &p.fragment].map(|s| s.translation.wgsl.as_str());
+            if let Some(a) = result.artifacts.as_mut() {
+                a.webgpu = crate::gpu::webgpu::describe(&prepared.draw, wgsl).ok();
+            }
+        }
         #[cfg(feature = "browser")]
         if let Some(((frame, adapter), port)) = in_browser {
             browser::judge(&prepared, o, frame, &port, &adapter, &mut result);
@@ -529,6 +536,7 @@ fn compare_frames(
         port: None,
         gl,
         browser: None,
+        webgpu: None,
     });
     let clean = !result.diagnostics.iter().any(Diagnostic::is_error);
     result.verdict = if passed && clean {

@@ -399,13 +399,19 @@ fn check(a: &CheckArgs) -> i32 {
     let mut report = shadercheck::check::CheckReport::new(results, &gpu);
     report.summary.gl_unavailable = checker.gl_unavailable().map(str::to_string);
     if !a.no_images {
-        let page = a.out_dir.join("index.html");
-        if let Err(e) = report::write_atomic(&page, report::html::index_html(&report).as_bytes()) {
-            return fatal(&Diagnostic::error(
-                shadercheck::diag::Code::OutputIo,
-                format!("cannot write: {e}"),
-                Location::file(page.display().to_string()),
-            ));
+        let pages = [
+            ("index.html", report::html::index_html(&report)),
+            ("webgpu.html", report::webgpu_html(&report)),
+        ];
+        for (name, text) in pages {
+            let page = a.out_dir.join(name);
+            if let Err(e) = report::write_atomic(&page, text.as_bytes()) {
+                return fatal(&Diagnostic::error(
+                    shadercheck::diag::Code::OutputIo,
+                    format!("cannot write: {e}"),
+                    Location::file(page.display().to_string()),
+                ));
+            }
         }
     }
     match a.format {

@@ -7,6 +7,7 @@
 mod pipeline;
 mod readback;
 mod textures;
+pub mod webgpu;
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;

@@ -501,7 +501,13 @@ fn oracles(report: &CheckReport) -> String {
         (None, None) => {}
     }
     if let Some(b) = report.results.iter().find_map(|r| r.browser.as_ref()) {
-        o.push_str(&format!("; WGSL compiled by {b}"));
+        let drew = report.results.iter().any(|r| r.browser_frame.is_some());
+        let what = if drew {
+            "compiled and drawn"
+        } else {
+            "compiled"
+        };
+        o.push_str(&format!("; WGSL {what} by {b}"));
     }
     o
 }
@@ -523,7 +529,8 @@ pub fn index_html(report: &CheckReport) -> String {
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
          <title>shadercheck check</title><style>{STYLE}</style></head><body>\
          <h1>shadercheck check</h1><p id=\"totals\">{} checked: {} passed, {} failed, {} \
-             expected failure; {} mismatched pixels. Device: {}. Oracles: {}.</p>",
+             expected failure; {} mismatched pixels. Device: {}. Oracles: {}. \
+             <a href=\"webgpu.html\">The scenes drawn by your browser's WebGPU</a>.</p>",
         s.results,
         s.passed,
         s.failed,

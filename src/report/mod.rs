@@ -113,6 +113,9 @@ pub fn write_check_images(dir: &Path, r: &mut crate::check::CheckResult) -> Resu
     if let Some(b) = &a.browser {
         files.push(("browser", "browser.png", crate::render::png_bytes(b)));
     }
+    if let Some(d) = &a.webgpu {
+        files.push(("webgpu", "draw.js", webgpu::draw_js(&r.id, d).into_bytes()));
+    }
     let staged: Vec<(PathBuf, Vec<u8>)> = files
         .iter()
         .map(|(_, f, b)| (sub.join(f), b.clone()))
@@ -525,6 +528,7 @@ mod check;
 pub mod html;
 mod sweep;
 mod sweep_html;
+mod webgpu;
 
 pub use acceptance::acceptance_text;
 
@@ -552,6 +556,7 @@ pub fn browser_line(b: &crate::browser::Adapter, outcomes: &[ShaderOutcome]) -> 
 pub use check::check_text;
 pub use sweep::sweep_text;
 pub use sweep_html::sweep_html;
+pub use webgpu::webgpu_html;
 
 /// What `render` reports, as JSON (fields in alphabetical order, as they
 /// always printed) or as one line of text.

@@ -205,3 +205,171 @@ fn check_fails_a_program_tint_rejects_whatever_its_pixels() {
         );
     }
 }
+
+/// `check --oracle browser` over the corpus and the programs without a
+/// model: every scene drawn in the browser and judged by the CPU oracle of
+/// SwiftShader's profile, and passed.
+#[test]
+fn the_browser_draws_every_corpus_scene_within_the_bound() {
+    use shadercheck::check::{scene_files, Checker, Options, Oracle, Verdict};
+    let (Some(exe), Some(gpu)) = (chromium(), crate::common::gpu()) else {
+        return;
+    };
+    let b = Browser::start(&exe, browser::TIME_LIMIT).unwrap();
+    let mut checker = Checker::new(gpu).with_browser(b);
+    let o = Options {
+        oracle: Oracle::Browser,
+        worst: 3,
+        ..Options::default()
+    };
+    let mut scenes = scene_files(&[], Path::new("scenes")).unwrap();
+    scenes.extend(
+        ["facing", "textured", "named"]
+            .map(|n| PathBuf::from(format!("tests/fixtures/own/{n}.toml"))),
+    );
+    let mut edge = 0;
+    for s in &scenes {
+        let r = checker.check(s, &o).unwrap();
+        let side = r
+            .browser_frame
+            .as_ref()
+            .unwrap_or_else(|| panic!("{}: not drawn: {:?}", s.display(), r.diagnostics));
+        assert_eq!(
+            r.verdict,
+            Verdict::Pass,
+            "{}: {:?}",
+            s.display(),
+            side.worst
+        );
+        assert!(r.oracles.contains(&Oracle::Browser), "{:?}", r.oracles);
+        assert!(
+            side.pixels.compared > 1000,
+            "{}: {:?}",
+            s.display(),
+            side.pixels
+        );
+        assert_eq!(side.pixels.mismatched, 0);
+        assert_eq!(side.profile, "swiftshader");
+        // Its own bound: SwiftShader's frame is not wgpu's bit for bit.
+        assert!(side.versus_port.differing > 0, "{}", s.display());
+        edge += side.pixels.edge;
+    }
+    assert!(edge > 0);
+}
+
+/// The browser's frame is judged, not waved through: the bytes of one
+/// uniform member moved (a layout fault both devices are handed) fail it.
+#[test]
+fn a_fault_in_what_the_browser_is_given_fails_its_frame() {
+    use shadercheck::check::{Checker, Options, Oracle, Verdict};
+    use shadercheck::render::Faults;
+    let (Some(exe), Some(gpu)) = (chromium(), crate::common::gpu()) else {
+        return;
+    };
+    let b = Browser::start(&exe, browser::TIME_LIMIT).unwrap();
+    let mut checker = Checker::new(gpu).with_browser(b);
+    let o = Options {
+        oracle: Oracle::Browser,
+        faults: Faults {
+            misplace: Some(("Materials.diffuse".into(), 4)),
+            ..Faults::default()
+        },
+        ..Options::default()
+    };
+    let r = checker
+        .check(Path::new("scenes/sphere-directional-diffuse.toml"), &o)
+        .unwrap();
+    assert_eq!(r.verdict, Verdict::Fail);
+    let side = r.browser_frame.as_ref().unwrap();
+    assert!(side.pixels.mismatched > 1000, "{:?}", side.pixels);
+    assert!(
+        r.diagnostics
+            .iter()
+            .any(|d| d.code == Code::BrowserMismatch),
+        "{:?}",
+        r.diagnostics
+    );
+}
+
+#[test]
+fn check_oracle_browser_without_a_browser_is_one_line_and_exit_3() {
+    if crate::common::gpu().is_none() {
+        return;
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .env("SHADERCHECK_CHROMIUM", "/nonexistent/chromium")
+        .args([
+            "check",
+            "scenes/sphere-directional-diffuse.toml",
+            "--oracle",
+            "browser",
+            "--no-images",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error[browser]"), "{err}");
+}
+
+/// `check --out-dir` writes `webgpu.html`; opened in a WebGPU browser it
+/// draws each scene itself, and its canvas shows at a lit pixel what the
+/// run's GPU image shows there (to a level of 8 bits: SwiftShader is not
+/// lavapipe), not the background.
+#[test]
+fn webgpu_html_draws_each_scene_in_the_browser_that_opens_it() {
+    let (Some(exe), Some(_)) = (chromium(), crate::common::gpu()) else {
+        return;
+    };
+    let out = tempfile::tempdir().unwrap();
+    let scene = "scenes/sphere-phong-textured.toml";
+    let run = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["check", scene, "--oracle", "reference", "--out-dir"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stdout)
+    );
+    let id = "sphere-phong-textured";
+    assert!(out.path().join(id).join("draw.js").is_file());
+    let mut b = Browser::start(&exe, browser::TIME_LIMIT).unwrap();
+    b.open(&out.path().join("webgpu.html")).unwrap();
+    let t = std::time::Instant::now();
+    while b.evaluate("document.body.dataset.done || ''").unwrap() == "" {
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "the page did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(b.evaluate("document.body.dataset.done").unwrap(), "1");
+    let js = format!("document.getElementById('c-{id}').dataset.drawn");
+    assert_eq!(
+        b.evaluate(&js).unwrap(),
+        "1",
+        "{}",
+        b.evaluate(&format!("document.getElementById('e-{id}').textContent"))
+            .unwrap()
+    );
+    let gpu = image::open(out.path().join(id).join("gpu.png"))
+        .unwrap()
+        .to_rgb8();
+    let (x, y) = (gpu.width() / 2, gpu.height() / 2);
+    let js = format!(
+        "Array.from(document.getElementById('c-{id}').getContext('2d').getImageData({x}, {y}, 1, 1).data)"
+    );
+    let canvas: Vec<u8> = serde_json::from_value(b.evaluate(&js).unwrap()).unwrap();
+    let want = gpu.get_pixel(x, y).0;
+    assert_ne!(want, [0, 0, 0], "the control: the centre is lit");
+    for c in 0..3 {
+        assert!(
+            canvas[c].abs_diff(want[c]) <= 1,
+            "canvas {canvas:?}, gpu.png {want:?}"
+        );
+    }
+}

@@ -111,9 +111,9 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
         .skip(1)
         .map(|s| &s[..s.find('"').unwrap()])
         .collect();
-    // Five a result: the GPU's, OpenGL's, the reference's, the heatmap and
-    // the mask.
-    assert_eq!(sizes.len(), 10, "{sizes:?}");
+    // Six a result: the GPU's, OpenGL's, the browser's (chromium is there:
+    // the report needs it), the reference's, the heatmap and the mask.
+    assert_eq!(sizes.len(), 12, "{sizes:?}");
     assert!(
         sizes
             .iter()
@@ -174,7 +174,7 @@ fn the_report_shows_every_result_failing_first_with_images_and_pixel_values() {
     for zoom in [1, 4] {
         let dom = dump_dom(browser, &url(&format!("zoom={zoom}")));
         let images = image_widths(&dom);
-        assert_eq!(images.len(), 10);
+        assert_eq!(images.len(), 12);
         for (natural, shown) in images {
             assert_eq!(shown, Some(natural * zoom), "zoom {zoom}");
         }
