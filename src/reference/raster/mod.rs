@@ -164,7 +164,7 @@ pub struct Tri {
     /// [`EDGE_MARGIN`] and the vertices' [`WindowVertex::snap`].
     pub margin: f64,
     /// The vertices' snap may turn the triangle's orientation on the
-    /// device, or flatten it ([`facing_may_turn`]).
+    /// device, or flatten it (`facing_may_turn`).
     pub unsure_facing: bool,
     /// How far the depth of a plane through vertices each moved by up to
     /// their snap in x and y may lie from `z`, per unit of
