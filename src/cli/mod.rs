@@ -121,7 +121,7 @@ fn translate(a: &TranslateArgs) -> i32 {
     let opts = PortOptions {
         flatten_io_blocks: !a.no_flatten,
         preprocess: a.preprocess.options(),
-        fault: None,
+        ..PortOptions::default()
     };
     let mut outcomes = jobs::translate_jobs(&jobs, opts);
     let browser = match a.validate {

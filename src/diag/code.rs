@@ -118,6 +118,7 @@ codes! {
     PortInternal = "port::internal", Internal;
     PortLayout = "port::layout", Shader;
     PortLimit = "port::limit", Shader;
+    PortNonUniform = "port::nonuniform", Shader;
     PortRedefinition = "port::redefinition", Shader;
     PortLegacyBuiltin = "port::legacy-builtin", Shader;
     PortPacking = "port::packing", Shader;

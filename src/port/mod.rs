@@ -35,6 +35,7 @@ mod profile;
 mod rewrite;
 pub mod scan;
 mod scope;
+pub mod uniformity;
 
 use crate::diag::Diagnostic;
 use crate::source::SourceFile;

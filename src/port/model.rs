@@ -16,6 +16,10 @@ use crate::Stage;
 #[derive(Debug, Clone)]
 pub struct PortOptions {
     pub flatten_io_blocks: bool,
+    /// Samples in non-uniform control flow made explicit level-0 samples,
+    /// which WGSL allows there ([`crate::port::uniformity`]); off only to
+    /// show what a browser says of the original's.
+    pub explicit_nonuniform_samples: bool,
     /// Include path and predefined macros of the preprocessor, which runs
     /// before the port.
     pub preprocess: crate::preprocess::Options,
@@ -28,6 +32,7 @@ impl Default for PortOptions {
     fn default() -> Self {
         Self {
             flatten_io_blocks: true,
+            explicit_nonuniform_samples: true,
             preprocess: Default::default(),
             fault: None,
         }

@@ -112,11 +112,11 @@ fn a_module_tint_rejects_fails_translate_at_its_glsl_call() {
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("error[browser::rejects]"), "{text}");
     assert!(
-        text.contains("'textureSample' must only be called from uniform control flow"),
+        text.contains("'dpdx' must only be called from uniform control flow"),
         "{text}"
     );
     // At the GLSL call the message is about, with Tint's own line.
-    assert!(text.contains("nonuniform.frag:14:18"), "{text}");
+    assert!(text.contains("nonuniform.frag:14:23"), "{text}");
     assert!(text.contains("= WGSL "), "{text}");
     assert!(text.contains("rejected 1"), "{text}");
     // Without the browser the same shader is translated.
@@ -371,5 +371,116 @@ fn webgpu_html_draws_each_scene_in_the_browser_that_opens_it() {
             canvas[c].abs_diff(want[c]) <= 1,
             "canvas {canvas:?}, gpu.png {want:?}"
         );
+    }
+}
+
+/// The uniformity fixtures, one of each kind of sample in non-uniform
+/// control flow, as the port leaves them (`explicit` off) and as it ports
+/// them: Tint's verdict on each fragment stage.
+fn tint_on_uniformity_fixtures(b: &mut Browser, explicit: bool) -> Vec<(String, Vec<String>)> {
+    let jobs = jobs::collect(&[PathBuf::from("tests/fixtures/uniformity")]).unwrap();
+    let opts = PortOptions {
+        explicit_nonuniform_samples: explicit,
+        ..PortOptions::default()
+    };
+    let mut outcomes = jobs::translate_jobs(&jobs, opts);
+    assert!(outcomes.iter().all(|o| o.status == Status::Translated));
+    jobs::validate_in_browser(b, &mut outcomes).unwrap();
+    outcomes
+        .iter()
+        .filter(|o| o.job.path.extension().is_some_and(|e| e == "frag"))
+        .map(|o| {
+            let name = o
+                .job
+                .path
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            let rejects = o
+                .diagnostics
+                .iter()
+                .filter(|d| d.code == Code::BrowserRejects)
+                .map(|d| d.message.clone())
+                .collect();
+            (name, rejects)
+        })
+        .collect()
+}
+
+/// Tint rejects the original's samples in a branch, a loop and a called
+/// function (a sample after `discard` is allowed: WGSL's `discard` demotes
+/// the invocation and keeps the control flow uniform); the port's
+/// explicit level-0 samples pass, each with the port's warning at its
+/// GLSL call.
+#[test]
+fn the_port_makes_samples_in_non_uniform_control_flow_pass_tint() {
+    let Some(exe) = chromium() else { return };
+    let mut b = Browser::start(&exe, browser::TIME_LIMIT).unwrap();
+    let before = tint_on_uniformity_fixtures(&mut b, false);
+    for (name, rejects) in &before {
+        let want = name != "discard.frag";
+        assert_eq!(!rejects.is_empty(), want, "{name}: {rejects:?}");
+        assert!(
+            rejects.iter().all(
+                |m| m.contains("'textureSample' must only be called from uniform control flow")
+            ),
+            "{name}: {rejects:?}"
+        );
+    }
+    let after = tint_on_uniformity_fixtures(&mut b, true);
+    assert!(after.iter().all(|(_, r)| r.is_empty()), "{after:?}");
+    let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .args(["translate", "tests/fixtures/uniformity", "--explain"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    for at in [
+        "branch.frag:12:18",
+        "loop.frag:14:23",
+        "function.frag:11:12",
+    ] {
+        assert!(text.contains(at), "no warning at {at}: {text}");
+    }
+    assert_eq!(
+        text.matches("warning[port::nonuniform]").count(),
+        3,
+        "{text}"
+    );
+    assert_eq!(
+        text.matches("-> `textureLod(..., 0.0)`").count(),
+        3,
+        "{text}"
+    );
+}
+
+/// Each uniformity fixture's scene passes `check` with every oracle: the
+/// evaluation of the port, OpenGL drawing the original as written, and the
+/// browser drawing the rewritten WGSL.
+#[test]
+fn the_ported_uniformity_fixtures_pass_check_on_every_oracle() {
+    if chromium().is_none() || crate::common::gpu().is_none() || !crate::common::require_gl() {
+        return;
+    }
+    let scenes = ["in-branch", "in-loop", "after-discard", "in-function"]
+        .map(|s| format!("tests/fixtures/uniformity/{s}.toml"));
+    let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
+        .arg("check")
+        .args(&scenes)
+        .args(["--no-images", "--format", "json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{v:#}");
+    for r in v["results"].as_array().unwrap() {
+        assert_eq!(r["verdict"], "pass", "{r:#}");
+        let oracles = r["oracles"].as_array().unwrap();
+        for o in ["evaluation", "gl", "browser"] {
+            assert!(oracles.iter().any(|x| x == o), "{}: {oracles:?}", r["id"]);
+        }
+        assert!(r["pixels"]["compared"].as_u64().unwrap() > 300, "{r:#}");
+        assert_eq!(r["gl"]["pixels"]["mismatched"], 0, "{r:#}");
+        assert_eq!(r["browser_frame"]["pixels"]["mismatched"], 0, "{r:#}");
     }
 }

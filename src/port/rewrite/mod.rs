@@ -3,6 +3,7 @@
 
 mod fixed_state;
 mod io;
+mod nonuniform;
 mod samplers;
 mod uniforms;
 
@@ -133,6 +134,7 @@ pub fn port(
     p.struct_bools();
     p.samplers();
     p.legacy_texture_functions();
+    p.nonuniform_samples();
     p.float_class_tests();
     p.io_vars();
     p.fixed_function();

@@ -380,7 +380,8 @@ impl Porter<'_> {
             if self.s.globals.contains(name.as_str()) {
                 continue; // the shader's own function of that name
             }
-            self.ed.replace(name_range.clone(), *core);
+            let core = self.core_name(core, range);
+            self.ed.replace(name_range.clone(), core);
             if *shadow {
                 self.ed.insert(range.start, "vec4(vec3(", range.start);
                 self.ed.insert(range.end, "), 1.0)", range.start);

@@ -273,6 +273,25 @@ pub struct Scanned {
     pub struct_fields: BTreeMap<String, (Range<usize>, Vec<Member>)>,
     pub errors: Vec<Diagnostic>,
     pub warnings: Vec<Diagnostic>,
+    /// A fragment shader's samples and derivatives in non-uniform control
+    /// flow.
+    pub nonuniform: super::uniformity::NonUniform,
+}
+
+/// The names a fragment shader reads its inputs by: its input variables,
+/// and its input blocks' instances (or, without one, their members).
+fn fragment_inputs(s: &Scanned) -> BTreeSet<String> {
+    let vars = s.io_vars.iter().filter(|v| v.direction == Direction::In);
+    let mut names: BTreeSet<String> = vars.map(|v| v.name.clone()).collect();
+    for b in s.io_blocks.iter().filter(|b| b.direction == Direction::In) {
+        match &b.instance {
+            Some(i) => {
+                names.insert(i.clone());
+            }
+            None => names.extend(b.members.iter().map(|m| m.name.clone())),
+        }
+    }
+    names
 }
 
 /// Parses `src` with glsl-lang and scans it. A syntax error is returned as
@@ -312,6 +331,9 @@ pub fn scan(src: &SourceFile, stage: Stage) -> Result<Scanned, Vec<Diagnostic>> 
     }
     s.out.uses = uses.uses;
     s.out.end = src.text.len();
+    if stage == Stage::Fragment {
+        s.out.nonuniform = super::uniformity::analyse(&tu, &fragment_inputs(&s.out));
+    }
     let redefined = redefinitions(&s.out, src);
     s.out.errors.extend(redefined);
     let over = super::limits::resources(&s.out, stage, src);
