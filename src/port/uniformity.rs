@@ -14,7 +14,7 @@
 //! it, and in every function called under it. Iterated to a fixed point
 //! over the functions (their parameters, results and callers).
 
-use std::collections::{BTreeSet, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::ops::Range;
 
 use glsl_lang::ast;
@@ -25,15 +25,24 @@ use super::scan::span;
 #[derive(Debug, Default, Clone, PartialEq, Eq)]
 pub struct NonUniform {
     /// Implicit-level sampling calls in non-uniform control flow: each
-    /// call's whole range.
-    pub samples: BTreeSet<(usize, usize)>,
+    /// call's whole range, and where its arguments are the same wherever
+    /// in the function it is evaluated (stage inputs, uniforms and
+    /// constants only), the statement it may be hoisted before: the
+    /// innermost one in a `{ }` list that runs in uniform control flow.
+    pub samples: BTreeMap<(usize, usize), Option<Range<usize>>>,
     /// Derivative calls (`dFdx`, `dFdy`, `fwidth`) there.
     pub derivatives: BTreeSet<(usize, usize)>,
 }
 
 impl NonUniform {
     pub fn sample_at(&self, call: &Range<usize>) -> bool {
-        self.samples.contains(&(call.start, call.end))
+        self.samples.contains_key(&(call.start, call.end))
+    }
+
+    /// The statement a sample in non-uniform control flow may be hoisted
+    /// before, where it may be.
+    pub fn hoist(&self, call: &Range<usize>) -> Option<&Range<usize>> {
+        self.samples.get(&(call.start, call.end))?.as_ref()
     }
 }
 
@@ -94,8 +103,13 @@ pub fn analyse(tu: &ast::TranslationUnit, inputs: &BTreeSet<String>) -> NonUnifo
                 .push(f);
         }
     }
+    let mut fixed: HashSet<String> = inputs.iter().cloned().collect();
+    fixed.extend(VARYING_BUILTINS.iter().map(|s| s.to_string()));
+    fixed.extend(shared_globals(tu));
     let mut a = Analysis {
         functions: &functions,
+        fixed,
+        anchor: None,
         nonuniform: inputs.iter().cloned().collect(),
         returns_nonuniform: HashSet::new(),
         called_nonuniform: HashSet::new(),
@@ -125,6 +139,12 @@ pub fn analyse(tu: &ast::TranslationUnit, inputs: &BTreeSet<String>) -> NonUnifo
 
 struct Analysis<'a> {
     functions: &'a HashMap<String, Vec<&'a ast::FunctionDefinition>>,
+    /// Names whose value is the same throughout an invocation: inputs,
+    /// uniforms, constants.
+    fixed: HashSet<String>,
+    /// The innermost statement of a `{ }` list walked in uniform control
+    /// flow.
+    anchor: Option<Range<usize>>,
     /// Names of non-uniform variables and parameters.
     nonuniform: HashSet<String>,
     returns_nonuniform: HashSet<String>,
@@ -149,7 +169,13 @@ impl Analysis<'_> {
 
     fn compound(&mut self, c: &ast::CompoundStatement, flow: bool) {
         for s in &c.statement_list {
-            self.statement(s, flow);
+            if flow || self.after_return {
+                self.statement(s, flow);
+            } else {
+                let outer = self.anchor.replace(span(s));
+                self.statement(s, flow);
+                self.anchor = outer;
+            }
         }
     }
 
@@ -378,7 +404,9 @@ impl Analysis<'_> {
         let at = span(e);
         if IMPLICIT_SAMPLES.contains(&name.as_str()) {
             if flow {
-                self.found.samples.insert((at.start, at.end));
+                let fixed = args.iter().all(|a| self.is_fixed(a));
+                let hoist = self.anchor.clone().filter(|_| fixed);
+                self.found.samples.insert((at.start, at.end), hoist);
             }
             return true;
         }
@@ -437,24 +465,101 @@ fn private_globals(tu: &ast::TranslationUnit) -> Vec<String> {
             continue;
         };
         let head = &list.head;
-        let shared = head.ty.qualifier.as_ref().is_some_and(|q| {
-            q.qualifiers.iter().any(|x| {
-                matches!(
-                    &x.content,
-                    ast::TypeQualifierSpecData::Storage(s) if matches!(
-                        s.content,
-                        ast::StorageQualifierData::Const | ast::StorageQualifierData::Uniform
-                    )
-                )
-            })
-        });
-        if shared {
+        if shared(&head.ty.qualifier) {
             continue;
         }
         out.extend(head.name.iter().map(|n| n.0.to_string()));
         out.extend(list.tail.iter().map(|t| t.ident.ident.0.to_string()));
     }
     out
+}
+
+impl Analysis<'_> {
+    /// Whether `e` has one value throughout an invocation and no effect:
+    /// inputs, uniforms, constants, and built-in functions (samples
+    /// excepted) and operators of those.
+    fn is_fixed(&self, e: &ast::Expr) -> bool {
+        use ast::ExprData as E;
+        match &e.content {
+            E::Variable(v) => self.fixed.contains(v.0.as_str()),
+            E::IntConst(_)
+            | E::UIntConst(_)
+            | E::BoolConst(_)
+            | E::FloatConst(_)
+            | E::DoubleConst(_) => true,
+            E::Unary(op, x) => {
+                !matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec)
+                    && self.is_fixed(x)
+            }
+            E::Binary(_, l, r) => self.is_fixed(l) && self.is_fixed(r),
+            E::Ternary(c, a, b) => self.is_fixed(c) && self.is_fixed(a) && self.is_fixed(b),
+            E::Bracket(b, i) => self.is_fixed(b) && self.is_fixed(i),
+            E::Dot(b, _) => self.is_fixed(b),
+            E::FunCall(id, args) => {
+                let builtin = match &id.content {
+                    ast::FunIdentifierData::TypeSpecifier(_) => true,
+                    ast::FunIdentifierData::Expr(x) => match &x.content {
+                        ast::ExprData::Variable(v) => {
+                            let n = v.0.as_str();
+                            !self.functions.contains_key(n)
+                                && !IMPLICIT_SAMPLES.contains(&n)
+                                && !DERIVATIVES.contains(&n)
+                                && !n.starts_with("texture")
+                        }
+                        _ => false,
+                    },
+                };
+                builtin && args.iter().all(|a| self.is_fixed(a))
+            }
+            E::Assignment(..) | E::PostInc(_) | E::PostDec(_) | E::Comma(..) => false,
+        }
+    }
+}
+
+/// The names of the globals that are constant or uniform: `const` and
+/// `uniform` variables, and uniform blocks (by instance, or by member
+/// where there is none).
+fn shared_globals(tu: &ast::TranslationUnit) -> Vec<String> {
+    let mut out = Vec::new();
+    for d in &tu.0 {
+        let ast::ExternalDeclarationData::Declaration(d) = &d.content else {
+            continue;
+        };
+        match &d.content {
+            ast::DeclarationData::InitDeclaratorList(list) if shared(&list.head.ty.qualifier) => {
+                out.extend(list.head.name.iter().map(|n| n.0.to_string()));
+                out.extend(list.tail.iter().map(|t| t.ident.ident.0.to_string()));
+            }
+            ast::DeclarationData::Block(b) if shared(&Some(b.qualifier.clone())) => {
+                match &b.identifier {
+                    Some(i) => out.push(i.ident.0.to_string()),
+                    None => out.extend(
+                        b.fields
+                            .iter()
+                            .flat_map(|f| f.identifiers.iter().map(|i| i.ident.0.to_string())),
+                    ),
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Whether a global's qualifier makes it one value for every invocation
+/// (`const`, `uniform`).
+fn shared(q: &Option<ast::TypeQualifier>) -> bool {
+    q.as_ref().is_some_and(|q| {
+        q.qualifiers.iter().any(|x| {
+            matches!(
+                &x.content,
+                ast::TypeQualifierSpecData::Storage(s) if matches!(
+                    s.content,
+                    ast::StorageQualifierData::Const | ast::StorageQualifierData::Uniform
+                )
+            )
+        })
+    })
 }
 
 /// The variable an assignment's target writes (`v`, `v.x`, `v[i]`).
@@ -488,5 +593,115 @@ fn parameter(p: &ast::FunctionParameterDeclaration) -> (Option<String>, Option<&
             Some(d.ident.ident.0.as_str()),
         ),
         P::Unnamed(q, _) => (storage(q).map(str::to_string), None),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glsl_lang::parse::DefaultParse;
+
+    use super::*;
+
+    /// The lines of `body`'s samples found in non-uniform control flow,
+    /// and of those that may be hoisted, in a shader with input `v`,
+    /// uniform `u` and sampler `s`.
+    fn found(body: &str) -> (Vec<usize>, Vec<usize>) {
+        let src = format!(
+            "#version 450\nin vec2 v;\nuniform float u;\nuniform sampler2D s;\nout vec4 o;\n{body}"
+        );
+        let tu = ast::TranslationUnit::parse(src.as_str()).unwrap();
+        let inputs = BTreeSet::from(["v".to_string()]);
+        let nu = analyse(&tu, &inputs);
+        let line = |at: usize| src[..at].matches('\n').count() + 1;
+        let all = nu.samples.keys().map(|(a, _)| line(*a)).collect();
+        let hoist = nu
+            .samples
+            .iter()
+            .filter(|(_, h)| h.is_some())
+            .map(|((a, _), _)| line(*a))
+            .collect();
+        (all, hoist)
+    }
+
+    #[test]
+    fn a_branch_on_a_uniform_is_uniform_and_on_an_input_is_not() {
+        let (all, hoist) = found(
+            "void main() {\n\
+             if (u > 0.0) o = texture(s, v);\n\
+             if (v.x > 0.0) o = texture(s, v);\n\
+             }\n",
+        );
+        assert_eq!((all, hoist), (vec![8], vec![8]));
+    }
+
+    #[test]
+    fn a_local_is_non_uniform_where_it_is_assigned_so() {
+        let (all, hoist) = found(
+            "void main() {\n\
+             float a = u;\n\
+             float b = 0.0;\n\
+             b = v.y;\n\
+             if (a > 0.0) o = texture(s, v);\n\
+             if (b > 0.0) o = texture(s, vec2(a));\n\
+             if (b > 0.0) o = texture(s, v * u);\n\
+             }\n",
+        );
+        // `a` is a local: its sample is not hoisted.
+        assert_eq!((all, hoist), (vec![11, 12], vec![12]));
+    }
+
+    #[test]
+    fn loops_returns_and_private_globals_make_the_rest_non_uniform() {
+        let (all, _) = found(
+            "int n = 4;\n\
+             void main() {\n\
+             for (int i = 0; i < n; i++) o += texture(s, v);\n\
+             o += texture(s, v);\n\
+             if (v.x > 0.5) return;\n\
+             o += texture(s, v);\n\
+             }\n",
+        );
+        assert_eq!(all, vec![8, 11]);
+    }
+
+    #[test]
+    fn a_break_under_a_non_uniform_branch_makes_the_loop_non_uniform() {
+        let (all, _) = found(
+            "void main() {\n\
+             for (int i = 0; i < 4; i++) {\n\
+             o += texture(s, v);\n\
+             if (o.x > 1.0) break;\n\
+             }\n\
+             o += texture(s, v);\n\
+             }\n",
+        );
+        assert_eq!(all, vec![8]);
+    }
+
+    #[test]
+    fn short_circuits_conditionals_and_called_functions_count() {
+        let (all, _) = found(
+            "vec4 f(vec2 p) { return texture(s, p); }\n\
+             void main() {\n\
+             bool a = v.x > 0.0 && texture(s, v).x > 0.5;\n\
+             o = u > 0.0 ? texture(s, v) : vec4(0.0);\n\
+             o += v.y > 0.0 ? texture(s, v) : vec4(0.0);\n\
+             if (v.x > 0.0) o += f(v);\n\
+             }\n",
+        );
+        assert_eq!(all, vec![6, 8, 10]);
+    }
+
+    #[test]
+    fn an_out_argument_takes_the_function_s_result() {
+        let (all, _) = found(
+            "void g(out float r) { r = v.x; }\n\
+             void main() {\n\
+             float r;\n\
+             g(r);\n\
+             if (r > 0.0) o = texture(s, v);\n\
+             }\n",
+        );
+        assert_eq!(all, vec![10]);
     }
 }

@@ -448,9 +448,15 @@ fn the_port_makes_samples_in_non_uniform_control_flow_pass_tint() {
         3,
         "{text}"
     );
+    // The branch's sample reads only inputs: hoisted before the `if`, the
+    // sample the original takes. The loop's and the function's read a
+    // loop counter and a parameter: level 0.
+    let hoisted =
+        "branch.frag:12: `texture` hoisted out of non-uniform control flow, before line 11";
+    assert!(text.contains(hoisted), "{text}");
     assert_eq!(
         text.matches("-> `textureLod(..., 0.0)`").count(),
-        3,
+        2,
         "{text}"
     );
 }

@@ -26,26 +26,81 @@ const NO_LOD: &[&str] = &[
     "samplerBuffer",
 ];
 
+/// A call hoisted before its statement, and the type of its result.
+type Hoisted = (Range<usize>, &'static str);
+
+/// How the port ports one sample in non-uniform control flow.
+enum Plan {
+    /// Evaluated before `anchor` (into a variable of type `ty`), where the
+    /// control flow is uniform: its arguments are the same there.
+    Hoist {
+        anchor: Range<usize>,
+        ty: &'static str,
+    },
+    /// Made the explicit-level sample `lod` of level 0.
+    LevelZero { lod: &'static str, offset: bool },
+    /// Left as it is, with a warning saying why.
+    Unported(Option<&'static str>),
+}
+
 impl Porter<'_> {
+    /// How a call is ported, where it is a sample in non-uniform control
+    /// flow that the port makes explicit.
+    fn plan(&self, name: &str, range: &Range<usize>, args: &[Range<usize>]) -> Option<Plan> {
+        let s = self.s;
+        if !(self.opts.explicit_nonuniform_samples && s.nonuniform.sample_at(range))
+            || s.globals.contains(name)
+        {
+            return None;
+        }
+        let lower = name.to_lowercase();
+        let legacy = LEGACY_TEXTURE_FUNCTIONS
+            .iter()
+            .find(|(l, _, _)| *l == lower);
+        let core = legacy.map_or(name, |(_, core, _)| core);
+        let sampler = sampler_type(&self.src.text, s, args.first());
+        let shadow_wrapped = legacy.is_some_and(|(_, _, shadow)| *shadow);
+        if let (Some(anchor), Some(t), false) = (s.nonuniform.hoist(range), sampler, shadow_wrapped)
+        {
+            return Some(Plan::Hoist {
+                anchor: anchor.clone(),
+                ty: result_type(t),
+            });
+        }
+        let no_lod = sampler.and_then(|t| NO_LOD.iter().find(|n| **n == t).copied());
+        Some(match (explicit(core), no_lod) {
+            (Some((lod, offset)), None) if args.len() >= 2 => Plan::LevelZero { lod, offset },
+            _ => Plan::Unported(no_lod),
+        })
+    }
+
     /// The name a legacy texture function's call is ported to: its core
     /// function, or that function's explicit-level form where the call is
-    /// a sample in non-uniform control flow that the port rewrites.
-    pub(super) fn core_name(&self, core: &'static str, call: &Range<usize>) -> &'static str {
-        let rewrite = self.opts.explicit_nonuniform_samples && self.s.nonuniform.sample_at(call);
-        match explicit(core) {
-            Some((lod, _)) if rewrite => lod,
+    /// a sample in non-uniform control flow made level 0.
+    pub(super) fn core_name(
+        &self,
+        core: &'static str,
+        name: &str,
+        range: &Range<usize>,
+        args: &[Range<usize>],
+    ) -> &'static str {
+        match self.plan(name, range, args) {
+            Some(Plan::LevelZero { lod, .. }) => lod,
             _ => core,
         }
     }
 
-    /// Each implicit-level sample in non-uniform control flow becomes the
-    /// same sample at level 0 (`texture(s, p)` to `textureLod(s, p, 0.0)`;
-    /// a bias goes: it moves an implicit level only), with a warning:
-    /// GLSL leaves such a sample's level undefined, so level 0 is one of
-    /// the results the original may give, and what a texture of one
-    /// level gives anyway. Each derivative there is a warning.
+    /// Each implicit-level sample in non-uniform control flow is made one
+    /// WGSL allows, with a warning (GLSL leaves such a sample's level
+    /// undefined): hoisted before the statement that leaves uniform
+    /// control flow where its arguments are the same there (the sample the
+    /// original takes wherever its level is defined), else the same
+    /// sample at level 0 (`texture(s, p)` to `textureLod(s, p, 0.0)`; a
+    /// bias goes, it moves an implicit level only), which is what a texture
+    /// of one level gives. Each derivative there is a warning.
     pub(super) fn nonuniform_samples(&mut self) {
         let s = self.s;
+        let mut hoisted: BTreeMap<(usize, usize), Vec<Hoisted>> = BTreeMap::new();
         for u in &s.uses {
             let Use::Call {
                 name,
@@ -56,34 +111,56 @@ impl Porter<'_> {
             else {
                 continue;
             };
-            if s.globals.contains(name.as_str()) {
-                continue; // the shader's own function of that name
-            }
-            if s.nonuniform.derivatives.contains(&(range.start, range.end)) {
+            if s.nonuniform.derivatives.contains(&(range.start, range.end))
+                && !s.globals.contains(name.as_str())
+            {
                 self.nonuniform_derivative(name, range);
                 continue;
             }
-            if !(s.nonuniform.sample_at(range) && self.opts.explicit_nonuniform_samples) {
-                continue;
-            }
-            let lower = name.to_lowercase();
             let legacy = LEGACY_TEXTURE_FUNCTIONS
                 .iter()
-                .find(|(l, _, _)| *l == lower);
-            let core = legacy.map_or(name.as_str(), |(_, core, _)| core);
-            let no_lod =
-                sampler_type(&self.src.text, s, args.first()).filter(|t| NO_LOD.contains(t));
-            match (explicit(core), no_lod) {
-                (Some((lod, offset)), None) if args.len() >= 2 => {
-                    if legacy.is_none() {
+                .any(|(l, _, _)| *l == name.to_lowercase());
+            match self.plan(name, range, args) {
+                None => {}
+                Some(Plan::Hoist { anchor, ty }) => {
+                    self.said_hoisted(name, range, &anchor);
+                    let calls = hoisted.entry((anchor.start, anchor.end)).or_default();
+                    calls.push((range.clone(), ty));
+                }
+                Some(Plan::LevelZero { lod, offset }) => {
+                    if !legacy {
                         self.ed.replace(name_range.clone(), lod);
                     }
                     self.level_zero(args, offset);
-                    self.nonuniform_warning(name, lod, range);
+                    self.said_level_zero(name, range, lod);
                 }
-                _ => self.unported_sample(name, no_lod, range),
+                Some(Plan::Unported(no_lod)) => self.unported_sample(name, no_lod, range),
             }
         }
+        for ((start, end), calls) in hoisted {
+            self.hoist(start..end, calls);
+        }
+    }
+
+    /// The statement `anchor` with each of `calls` evaluated before it
+    /// into a fresh variable and read from it in its place (the calls lie
+    /// apart: none is an argument of another, whose arguments are fixed).
+    fn hoist(&mut self, anchor: Range<usize>, calls: Vec<Hoisted>) {
+        let mut before = Vec::new();
+        let mut body = Vec::new();
+        let mut at = anchor.start;
+        for (call, ty) in calls {
+            let var = self.fresh("shadercheck_sample");
+            before.push(Piece::Text(format!("{ty} {var} = "), call.start));
+            before.push(Piece::Copy(call.clone()));
+            before.push(Piece::Text("; ".into(), call.start));
+            body.push(Piece::Copy(at..call.start));
+            body.push(Piece::Text(var, call.start));
+            at = call.end;
+        }
+        body.push(Piece::Copy(at..anchor.end));
+        before.extend(body);
+        self.ed.replace_with(anchor, before);
     }
 
     /// `, 0.0` after the coordinate, in the place of a bias.
@@ -97,7 +174,28 @@ impl Porter<'_> {
         self.ed.insert(at, ", 0.0", at);
     }
 
-    fn nonuniform_warning(&mut self, name: &str, lod: &str, range: &Range<usize>) {
+    fn said_hoisted(&mut self, name: &str, range: &Range<usize>, anchor: &Range<usize>) {
+        let line = self.loc(anchor.clone()).line;
+        let how = format!(
+            "hoisted before line {line}: its arguments are the same there, so it is the \
+            sample the original takes wherever its level is defined"
+        );
+        self.nonuniform_warning(name, &how, range);
+        let what = format!("`{name}` hoisted out of non-uniform control flow, before line {line}");
+        self.log(range.start, what);
+    }
+
+    fn said_level_zero(&mut self, name: &str, range: &Range<usize>, lod: &str) {
+        let how = format!(
+            "ported as `{lod}(..., 0.0)`: the original's result wherever the texture has \
+            one level, or its filters ignore the level"
+        );
+        self.nonuniform_warning(name, &how, range);
+        let what = format!("`{name}` -> `{lod}(..., 0.0)` (a sample in non-uniform control flow)");
+        self.log(range.start, what);
+    }
+
+    fn nonuniform_warning(&mut self, name: &str, how: &str, range: &Range<usize>) {
         let d = Diagnostic::warning(
             crate::diag::Code::PortNonUniform,
             format!(
@@ -106,15 +204,8 @@ impl Porter<'_> {
             ),
             self.loc(range.clone()),
         )
-        .with_note(format!(
-            "ported as `{lod}(..., 0.0)`: the original's result wherever the texture has \
-            one level, or its filters ignore the level"
-        ));
+        .with_note(how);
         self.warnings.push(d);
-        self.log(
-            range.start,
-            format!("`{name}` -> `{lod}(..., 0.0)` (a sample in non-uniform control flow)"),
-        );
     }
 
     fn unported_sample(&mut self, name: &str, no_lod: Option<&str>, range: &Range<usize>) {
@@ -149,9 +240,22 @@ impl Porter<'_> {
 }
 
 /// The combined sampler type of a sampling call's first argument, where it
-/// names a declared sampler.
+/// names a declared sampler (a struct's by its dotted name).
 fn sampler_type<'s>(text: &str, s: &'s Scanned, arg: Option<&Range<usize>>) -> Option<&'s str> {
     let name = text.get(arg?.clone())?.trim();
     let d = s.samplers.iter().find(|d| d.name == name)?;
     Some(d.combined.as_str())
+}
+
+/// What a sample of a combined sampler type returns.
+fn result_type(sampler: &str) -> &'static str {
+    if sampler.contains("Shadow") {
+        "float"
+    } else if sampler.starts_with("isampler") {
+        "ivec4"
+    } else if sampler.starts_with("usampler") {
+        "uvec4"
+    } else {
+        "vec4"
+    }
 }

@@ -365,7 +365,7 @@ impl Porter<'_> {
                 name,
                 name_range,
                 range,
-                ..
+                args,
             } = u
             else {
                 continue;
@@ -380,7 +380,7 @@ impl Porter<'_> {
             if self.s.globals.contains(name.as_str()) {
                 continue; // the shader's own function of that name
             }
-            let core = self.core_name(core, range);
+            let core = self.core_name(core, name, range, args);
             self.ed.replace(name_range.clone(), core);
             if *shadow {
                 self.ed.insert(range.start, "vec4(vec3(", range.start);
