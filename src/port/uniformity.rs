@@ -24,12 +24,9 @@ use super::scan::span;
 /// What the analysis finds in one shader.
 #[derive(Debug, Default, Clone, PartialEq, Eq)]
 pub struct NonUniform {
-    /// Implicit-level sampling calls in non-uniform control flow: each
-    /// call's whole range, and where its arguments are the same wherever
-    /// in the function it is evaluated (stage inputs, uniforms and
-    /// constants only), the statement it may be hoisted before: the
-    /// innermost one in a `{ }` list that runs in uniform control flow.
-    pub samples: BTreeMap<(usize, usize), Option<Range<usize>>>,
+    /// Implicit-level sampling calls in non-uniform control flow, by
+    /// each call's whole range.
+    pub samples: BTreeMap<(usize, usize), Site>,
     /// Derivative calls (`dFdx`, `dFdy`, `fwidth`) there.
     pub derivatives: BTreeSet<(usize, usize)>,
 }
@@ -42,8 +39,32 @@ impl NonUniform {
     /// The statement a sample in non-uniform control flow may be hoisted
     /// before, where it may be.
     pub fn hoist(&self, call: &Range<usize>) -> Option<&Range<usize>> {
-        self.samples.get(&(call.start, call.end))?.as_ref()
+        let site = self.samples.get(&(call.start, call.end))?;
+        site.anchor.as_ref().filter(|_| site.fixed)
     }
+
+    /// The statement before which the derivatives of a sample's
+    /// coordinate may be taken, where they may be.
+    pub fn gradient(&self, call: &Range<usize>) -> Option<&Range<usize>> {
+        let site = self.samples.get(&(call.start, call.end))?;
+        site.anchor.as_ref().filter(|_| site.coordinate_before)
+    }
+}
+
+/// Where a sample in non-uniform control flow lies.
+#[derive(Debug, Default, Clone, PartialEq, Eq)]
+pub struct Site {
+    /// The innermost statement of a `{ }` list that runs in uniform
+    /// control flow around it.
+    pub anchor: Option<Range<usize>>,
+    /// Its arguments are the same wherever in the function they are
+    /// evaluated (stage inputs, uniforms and constants only): it may be
+    /// hoisted before the anchor.
+    pub fixed: bool,
+    /// Its coordinate (the second argument) has no effect and reads only
+    /// such names and variables the function declares at its top level
+    /// before the anchor: its derivatives may be taken there.
+    pub coordinate_before: bool,
 }
 
 /// The built-ins whose level comes from implicit derivatives.
@@ -110,6 +131,8 @@ pub fn analyse(tu: &ast::TranslationUnit, inputs: &BTreeSet<String>) -> NonUnifo
         functions: &functions,
         fixed,
         anchor: None,
+        top_level: Vec::new(),
+        depth: 0,
         nonuniform: inputs.iter().cloned().collect(),
         returns_nonuniform: HashSet::new(),
         called_nonuniform: HashSet::new(),
@@ -129,6 +152,7 @@ pub fn analyse(tu: &ast::TranslationUnit, inputs: &BTreeSet<String>) -> NonUnifo
             for f in defs {
                 a.current = name.clone();
                 a.after_return = false;
+                a.top_level = parameters(f);
                 let flow = a.called_nonuniform.contains(name);
                 a.compound(&f.statement, flow);
             }
@@ -145,6 +169,10 @@ struct Analysis<'a> {
     /// The innermost statement of a `{ }` list walked in uniform control
     /// flow.
     anchor: Option<Range<usize>>,
+    /// The walked function's parameters and top-level variables, with
+    /// where each is declared; and how deep in `{ }` the walk is.
+    top_level: Vec<(String, usize)>,
+    depth: usize,
     /// Names of non-uniform variables and parameters.
     nonuniform: HashSet<String>,
     returns_nonuniform: HashSet<String>,
@@ -168,6 +196,12 @@ impl Analysis<'_> {
     }
 
     fn compound(&mut self, c: &ast::CompoundStatement, flow: bool) {
+        self.depth += 1;
+        self.statements(c, flow);
+        self.depth -= 1;
+    }
+
+    fn statements(&mut self, c: &ast::CompoundStatement, flow: bool) {
         for s in &c.statement_list {
             if flow || self.after_return {
                 self.statement(s, flow);
@@ -298,6 +332,12 @@ impl Analysis<'_> {
             return;
         };
         let head = &list.head;
+        if self.depth == 1 {
+            let at = span(d).start;
+            let names = head.name.iter().map(|n| n.0.to_string());
+            let tail = list.tail.iter().map(|t| t.ident.ident.0.to_string());
+            self.top_level.extend(names.chain(tail).map(|n| (n, at)));
+        }
         if let (Some(name), Some(init)) = (&head.name, &head.initializer) {
             if self.initializer(init, flow) || flow {
                 self.mark(&name.0);
@@ -404,9 +444,15 @@ impl Analysis<'_> {
         let at = span(e);
         if IMPLICIT_SAMPLES.contains(&name.as_str()) {
             if flow {
-                let fixed = args.iter().all(|a| self.is_fixed(a));
-                let hoist = self.anchor.clone().filter(|_| fixed);
-                self.found.samples.insert((at.start, at.end), hoist);
+                let site = Site {
+                    anchor: self.anchor.clone(),
+                    fixed: args.iter().all(|a| self.is_fixed(a, None)),
+                    coordinate_before: match (&self.anchor, args.get(1)) {
+                        (Some(a), Some(c)) => self.is_fixed(c, Some(a.start)),
+                        _ => false,
+                    },
+                };
+                self.found.samples.insert((at.start, at.end), site);
             }
             return true;
         }
@@ -477,24 +523,30 @@ fn private_globals(tu: &ast::TranslationUnit) -> Vec<String> {
 impl Analysis<'_> {
     /// Whether `e` has one value throughout an invocation and no effect:
     /// inputs, uniforms, constants, and built-in functions (samples
-    /// excepted) and operators of those.
-    fn is_fixed(&self, e: &ast::Expr) -> bool {
+    /// excepted) and operators of those; with `before`, also the
+    /// function's top-level variables declared before that offset.
+    fn is_fixed(&self, e: &ast::Expr, before: Option<usize>) -> bool {
         use ast::ExprData as E;
+        let fixed = |e: &ast::Expr| self.is_fixed(e, before);
         match &e.content {
-            E::Variable(v) => self.fixed.contains(v.0.as_str()),
+            E::Variable(v) => {
+                let n = v.0.as_str();
+                self.fixed.contains(n)
+                    || before
+                        .is_some_and(|b| self.top_level.iter().any(|(t, at)| t == n && *at < b))
+            }
             E::IntConst(_)
             | E::UIntConst(_)
             | E::BoolConst(_)
             | E::FloatConst(_)
             | E::DoubleConst(_) => true,
             E::Unary(op, x) => {
-                !matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec)
-                    && self.is_fixed(x)
+                !matches!(op.content, ast::UnaryOpData::Inc | ast::UnaryOpData::Dec) && fixed(x)
             }
-            E::Binary(_, l, r) => self.is_fixed(l) && self.is_fixed(r),
-            E::Ternary(c, a, b) => self.is_fixed(c) && self.is_fixed(a) && self.is_fixed(b),
-            E::Bracket(b, i) => self.is_fixed(b) && self.is_fixed(i),
-            E::Dot(b, _) => self.is_fixed(b),
+            E::Binary(_, l, r) => fixed(l) && fixed(r),
+            E::Ternary(c, a, b) => fixed(c) && fixed(a) && fixed(b),
+            E::Bracket(b, i) => fixed(b) && fixed(i),
+            E::Dot(b, _) => fixed(b),
             E::FunCall(id, args) => {
                 let builtin = match &id.content {
                     ast::FunIdentifierData::TypeSpecifier(_) => true,
@@ -509,7 +561,7 @@ impl Analysis<'_> {
                         _ => false,
                     },
                 };
-                builtin && args.iter().all(|a| self.is_fixed(a))
+                builtin && args.iter().all(fixed)
             }
             E::Assignment(..) | E::PostInc(_) | E::PostDec(_) | E::Comma(..) => false,
         }
@@ -560,6 +612,13 @@ fn shared(q: &Option<ast::TypeQualifier>) -> bool {
             )
         })
     })
+}
+
+/// A function's parameter names, each declared where the function starts.
+fn parameters(f: &ast::FunctionDefinition) -> Vec<(String, usize)> {
+    let at = span(f).start;
+    let params = f.prototype.parameters.iter().filter_map(|p| parameter(p).1);
+    params.map(|n| (n.to_string(), at)).collect()
 }
 
 /// The variable an assignment's target writes (`v`, `v.x`, `v[i]`).
@@ -617,7 +676,7 @@ mod tests {
         let hoist = nu
             .samples
             .iter()
-            .filter(|(_, h)| h.is_some())
+            .filter(|(_, h)| h.anchor.is_some() && h.fixed)
             .map(|((a, _), _)| line(*a))
             .collect();
         (all, hoist)
@@ -703,5 +762,24 @@ mod tests {
              }\n",
         );
         assert_eq!(all, vec![10]);
+    }
+
+    #[test]
+    fn a_coordinate_declared_before_the_loop_has_its_derivatives_there() {
+        let src = "#version 450\nin vec2 v;\nuniform sampler2D s;\nout vec4 o;\n\
+            void main() {\n\
+            vec2 p = v;\n\
+            while (o.a < v.x) { o += texture(s, p); p += v; }\n\
+            for (int i = 0; i < int(v.y); i++) { vec2 q = v * float(i); o += texture(s, q); }\n\
+            }\n";
+        let tu = ast::TranslationUnit::parse(src).unwrap();
+        let nu = analyse(&tu, &BTreeSet::from(["v".to_string()]));
+        let calls: Vec<Range<usize>> = nu.samples.keys().map(|(a, b)| *a..*b).collect();
+        assert_eq!(calls.len(), 2);
+        let anchor = nu.gradient(&calls[0]).unwrap();
+        assert!(src[anchor.clone()].starts_with("while"), "{anchor:?}");
+        // `q` is declared inside its loop: there is nothing to take before.
+        assert_eq!(nu.gradient(&calls[1]), None);
+        assert_eq!(nu.hoist(&calls[0]), None);
     }
 }

@@ -408,11 +408,11 @@ fn tint_on_uniformity_fixtures(b: &mut Browser, explicit: bool) -> Vec<(String, 
         .collect()
 }
 
-/// Tint rejects the original's samples in a branch, a loop and a called
-/// function (a sample after `discard` is allowed: WGSL's `discard` demotes
-/// the invocation and keeps the control flow uniform); the port's
-/// explicit level-0 samples pass, each with the port's warning at its
-/// GLSL call.
+/// Tint rejects the original's samples in a branch, two loops and a
+/// called function (a sample after `discard` is allowed: WGSL's `discard`
+/// demotes the invocation and keeps the control flow uniform); the port's
+/// hoisted, explicit-gradient and level-0 samples pass, each with the
+/// port's warning at its GLSL call.
 #[test]
 fn the_port_makes_samples_in_non_uniform_control_flow_pass_tint() {
     let Some(exe) = chromium() else { return };
@@ -440,17 +440,23 @@ fn the_port_makes_samples_in_non_uniform_control_flow_pass_tint() {
         "branch.frag:12:18",
         "loop.frag:14:23",
         "function.frag:11:12",
+        "gradient.frag:15:23",
     ] {
         assert!(text.contains(at), "no warning at {at}: {text}");
     }
     assert_eq!(
         text.matches("warning[port::nonuniform]").count(),
-        3,
+        4,
         "{text}"
     );
+    // The gradient fixture's coordinate is a variable declared before its
+    // loop: its derivatives are taken there, in uniform control flow.
+    let grad = "gradient.frag:15: `texture` -> `textureGrad(..., dFdx(p), dFdy(p))`, the \
+        derivatives taken before line 14";
+    assert!(text.contains(grad), "{text}");
     // The branch's sample reads only inputs: hoisted before the `if`, the
     // sample the original takes. The loop's and the function's read a
-    // loop counter and a parameter: level 0.
+    // counter declared in the loop and a parameter: level 0.
     let hoisted =
         "branch.frag:12: `texture` hoisted out of non-uniform control flow, before line 11";
     assert!(text.contains(hoisted), "{text}");

@@ -26,8 +26,45 @@ const NO_LOD: &[&str] = &[
     "samplerBuffer",
 ];
 
-/// A call hoisted before its statement, and the type of its result.
-type Hoisted = (Range<usize>, &'static str);
+/// What goes before a statement that leaves uniform control flow.
+enum Before {
+    /// A call evaluated there into `var` (of type `ty`), read in its place.
+    Call {
+        call: Range<usize>,
+        ty: &'static str,
+        var: String,
+    },
+    /// The derivatives of a coordinate (`swizzle` of it), taken there.
+    Gradient {
+        coordinate: Range<usize>,
+        ty: &'static str,
+        swizzle: &'static str,
+        names: [String; 2],
+    },
+}
+
+/// The explicit-gradient form of an implicit-level sampling function, and
+/// whether an offset follows the gradients.
+fn gradient_form(core: &str) -> Option<(&'static str, bool)> {
+    Some(match core {
+        "texture" => ("textureGrad", false),
+        "textureOffset" => ("textureGradOffset", true),
+        _ => return None,
+    })
+}
+
+/// The type of a sampler's gradients and the part of the coordinate they
+/// are of, for the sampler types WGSL samples with gradients (not 1D, not
+/// depth comparisons).
+fn gradient_of(sampler: &str) -> Option<(&'static str, &'static str)> {
+    Some(match sampler {
+        "sampler2D" => ("vec2", ""),
+        "sampler2DArray" => ("vec2", ".xy"),
+        "sampler3D" | "samplerCube" => ("vec3", ""),
+        "samplerCubeArray" => ("vec3", ".xyz"),
+        _ => return None,
+    })
+}
 
 /// How the port ports one sample in non-uniform control flow.
 enum Plan {
@@ -36,6 +73,16 @@ enum Plan {
     Hoist {
         anchor: Range<usize>,
         ty: &'static str,
+    },
+    /// Made the explicit-gradient sample `grad`, with the derivatives
+    /// (of type `ty`, of `swizzle` of the coordinate) taken before
+    /// `anchor`.
+    Gradient {
+        anchor: Range<usize>,
+        grad: &'static str,
+        offset: bool,
+        ty: &'static str,
+        swizzle: &'static str,
     },
     /// Made the explicit-level sample `lod` of level 0.
     LevelZero { lod: &'static str, offset: bool },
@@ -67,6 +114,18 @@ impl Porter<'_> {
                 ty: result_type(t),
             });
         }
+        let gradient = s.nonuniform.gradient(range).zip(gradient_form(core));
+        if let (Some((anchor, (grad, offset))), Some((ty, swizzle))) =
+            (gradient, sampler.and_then(gradient_of))
+        {
+            return Some(Plan::Gradient {
+                anchor: anchor.clone(),
+                grad,
+                offset,
+                ty,
+                swizzle,
+            });
+        }
         let no_lod = sampler.and_then(|t| NO_LOD.iter().find(|n| **n == t).copied());
         Some(match (explicit(core), no_lod) {
             (Some((lod, offset)), None) if args.len() >= 2 => Plan::LevelZero { lod, offset },
@@ -86,6 +145,7 @@ impl Porter<'_> {
     ) -> &'static str {
         match self.plan(name, range, args) {
             Some(Plan::LevelZero { lod, .. }) => lod,
+            Some(Plan::Gradient { grad, .. }) => grad,
             _ => core,
         }
     }
@@ -100,7 +160,7 @@ impl Porter<'_> {
     /// of one level gives. Each derivative there is a warning.
     pub(super) fn nonuniform_samples(&mut self) {
         let s = self.s;
-        let mut hoisted: BTreeMap<(usize, usize), Vec<Hoisted>> = BTreeMap::new();
+        let mut before: BTreeMap<(usize, usize), Vec<Before>> = BTreeMap::new();
         for u in &s.uses {
             let Use::Call {
                 name,
@@ -124,8 +184,34 @@ impl Porter<'_> {
                 None => {}
                 Some(Plan::Hoist { anchor, ty }) => {
                     self.said_hoisted(name, range, &anchor);
-                    let calls = hoisted.entry((anchor.start, anchor.end)).or_default();
-                    calls.push((range.clone(), ty));
+                    let var = self.fresh("shadercheck_sample");
+                    let at = before.entry((anchor.start, anchor.end)).or_default();
+                    at.push(Before::Call {
+                        call: range.clone(),
+                        ty,
+                        var,
+                    });
+                }
+                Some(Plan::Gradient {
+                    anchor,
+                    grad,
+                    offset,
+                    ty,
+                    swizzle,
+                }) => {
+                    if !legacy {
+                        self.ed.replace(name_range.clone(), grad);
+                    }
+                    let names = [self.fresh("shadercheck_dx"), self.fresh("shadercheck_dy")];
+                    self.gradient_arguments(range, args, offset, &names);
+                    self.said_gradient(name, range, &anchor, grad);
+                    let at = before.entry((anchor.start, anchor.end)).or_default();
+                    at.push(Before::Gradient {
+                        coordinate: args[1].clone(),
+                        ty,
+                        swizzle,
+                        names,
+                    });
                 }
                 Some(Plan::LevelZero { lod, offset }) => {
                     if !legacy {
@@ -137,30 +223,36 @@ impl Porter<'_> {
                 Some(Plan::Unported(no_lod)) => self.unported_sample(name, no_lod, range),
             }
         }
-        for ((start, end), calls) in hoisted {
-            self.hoist(start..end, calls);
+        for ((start, end), items) in before {
+            self.ed
+                .replace_with(start..end, prefixed(start..end, items));
         }
     }
 
-    /// The statement `anchor` with each of `calls` evaluated before it
-    /// into a fresh variable and read from it in its place (the calls lie
-    /// apart: none is an argument of another, whose arguments are fixed).
-    fn hoist(&mut self, anchor: Range<usize>, calls: Vec<Hoisted>) {
-        let mut before = Vec::new();
-        let mut body = Vec::new();
-        let mut at = anchor.start;
-        for (call, ty) in calls {
-            let var = self.fresh("shadercheck_sample");
-            before.push(Piece::Text(format!("{ty} {var} = "), call.start));
-            before.push(Piece::Copy(call.clone()));
-            before.push(Piece::Text("; ".into(), call.start));
-            body.push(Piece::Copy(at..call.start));
-            body.push(Piece::Text(var, call.start));
-            at = call.end;
+    /// `dx, dy` after the coordinate (a bias goes). The edits start past
+    /// the coordinate's end, so that a copy of it (the derivatives') holds
+    /// neither.
+    fn gradient_arguments(
+        &mut self,
+        call: &Range<usize>,
+        args: &[Range<usize>],
+        offset: bool,
+        [dx, dy]: &[String; 2],
+    ) {
+        let bias = if offset { 3 } else { 2 };
+        if let Some(b) = args.get(bias) {
+            self.ed.replace(args[bias - 1].end..b.end, "");
         }
-        body.push(Piece::Copy(at..anchor.end));
-        before.extend(body);
-        self.ed.replace_with(anchor, before);
+        if offset {
+            let gap = args[1].end..args[2].start;
+            self.ed.replace(gap, format!(", {dx}, {dy}, "));
+        } else if args.len() == 2 {
+            self.ed
+                .replace(call.end - 1..call.end, format!(", {dx}, {dy})"));
+        } else {
+            let gap = args[1].end..args[2].end;
+            self.ed.replace(gap, format!(", {dx}, {dy}"));
+        }
     }
 
     /// `, 0.0` after the coordinate, in the place of a bias.
@@ -182,6 +274,25 @@ impl Porter<'_> {
         );
         self.nonuniform_warning(name, &how, range);
         let what = format!("`{name}` hoisted out of non-uniform control flow, before line {line}");
+        self.log(range.start, what);
+    }
+
+    fn said_gradient(
+        &mut self,
+        name: &str,
+        range: &Range<usize>,
+        anchor: &Range<usize>,
+        grad: &str,
+    ) {
+        let line = self.loc(anchor.clone()).line;
+        let how = format!(
+            "ported as `{grad}` with the coordinate's derivatives taken before line {line}, in \
+            uniform control flow"
+        );
+        self.nonuniform_warning(name, &how, range);
+        let what = format!(
+            "`{name}` -> `{grad}(..., dFdx(p), dFdy(p))`, the derivatives taken before line {line}"
+        );
         self.log(range.start, what);
     }
 
@@ -258,4 +369,45 @@ fn result_type(sampler: &str) -> &'static str {
     } else {
         "vec4"
     }
+}
+
+/// The statement `anchor` with what goes before it: each hoisted call
+/// evaluated into its variable and read from it in its place (the calls
+/// lie apart: none is an argument of another, whose arguments are fixed),
+/// and each coordinate's derivatives.
+fn prefixed(anchor: Range<usize>, items: Vec<Before>) -> Vec<Piece> {
+    let mut pieces = Vec::new();
+    let mut calls = Vec::new();
+    for item in items {
+        match item {
+            Before::Call { call, ty, var } => {
+                pieces.push(Piece::Text(format!("{ty} {var} = "), call.start));
+                pieces.push(Piece::Copy(call.clone()));
+                pieces.push(Piece::Text("; ".into(), call.start));
+                calls.push((call, var));
+            }
+            Before::Gradient {
+                coordinate,
+                ty,
+                swizzle,
+                names,
+            } => {
+                for (f, name) in ["dFdx", "dFdy"].iter().zip(names) {
+                    let at = coordinate.start;
+                    pieces.push(Piece::Text(format!("{ty} {name} = {f}(("), at));
+                    pieces.push(Piece::Copy(coordinate.clone()));
+                    pieces.push(Piece::Text(format!("){swizzle}); "), at));
+                }
+            }
+        }
+    }
+    calls.sort_by_key(|(c, _)| c.start);
+    let mut at = anchor.start;
+    for (call, var) in calls {
+        pieces.push(Piece::Copy(at..call.start));
+        pieces.push(Piece::Text(var, call.start));
+        at = call.end;
+    }
+    pieces.push(Piece::Copy(at..anchor.end));
+    pieces
 }
