@@ -133,6 +133,7 @@ pub fn analyse(tu: &ast::TranslationUnit, inputs: &BTreeSet<String>) -> NonUnifo
         anchor: None,
         top_level: Vec::new(),
         depth: 0,
+        locals: HashMap::new(),
         nonuniform: inputs.iter().cloned().collect(),
         returns_nonuniform: HashSet::new(),
         called_nonuniform: HashSet::new(),
@@ -153,6 +154,7 @@ pub fn analyse(tu: &ast::TranslationUnit, inputs: &BTreeSet<String>) -> NonUnifo
                 a.current = name.clone();
                 a.after_return = false;
                 a.top_level = parameters(f);
+                a.locals = locals(f);
                 let flow = a.called_nonuniform.contains(name);
                 a.compound(&f.statement, flow);
             }
@@ -173,6 +175,9 @@ struct Analysis<'a> {
     /// where each is declared; and how deep in `{ }` the walk is.
     top_level: Vec<(String, usize)>,
     depth: usize,
+    /// How many times the walked function declares each name (its
+    /// parameters and its variables in every scope).
+    locals: HashMap<String, usize>,
     /// Names of non-uniform variables and parameters.
     nonuniform: HashSet<String>,
     returns_nonuniform: HashSet<String>,
@@ -530,10 +535,20 @@ impl Analysis<'_> {
         let fixed = |e: &ast::Expr| self.is_fixed(e, before);
         match &e.content {
             E::Variable(v) => {
+                // A local may shadow a global of its name, and a name
+                // declared twice in the function may be either: by name
+                // alone, only a global no local shares, or the one
+                // top-level declaration before `before`.
                 let n = v.0.as_str();
-                self.fixed.contains(n)
-                    || before
-                        .is_some_and(|b| self.top_level.iter().any(|(t, at)| t == n && *at < b))
+                match self.locals.get(n) {
+                    None => self.fixed.contains(n),
+                    Some(&count) => {
+                        count == 1
+                            && before.is_some_and(|b| {
+                                self.top_level.iter().any(|(t, at)| t == n && *at < b)
+                            })
+                    }
+                }
             }
             E::IntConst(_)
             | E::UIntConst(_)
@@ -612,6 +627,46 @@ fn shared(q: &Option<ast::TypeQualifier>) -> bool {
             )
         })
     })
+}
+
+/// How many times a function declares each name: its parameters and its
+/// variables in every scope (`for` and condition declarations included).
+fn locals(f: &ast::FunctionDefinition) -> HashMap<String, usize> {
+    #[derive(Default)]
+    struct Names(HashMap<String, usize>);
+    impl Names {
+        fn add(&mut self, n: &str) {
+            *self.0.entry(n.to_string()).or_default() += 1;
+        }
+    }
+    impl glsl_lang::visitor::Visitor for Names {
+        fn visit_init_declarator_list(
+            &mut self,
+            l: &ast::InitDeclaratorList,
+        ) -> glsl_lang::visitor::Visit {
+            if let Some(n) = &l.head.name {
+                self.add(&n.0);
+            }
+            for t in &l.tail {
+                self.add(&t.ident.ident.0);
+            }
+            glsl_lang::visitor::Visit::Children
+        }
+
+        fn visit_condition(&mut self, c: &ast::Condition) -> glsl_lang::visitor::Visit {
+            if let ast::ConditionData::Assignment(_, n, _) = &c.content {
+                self.add(&n.0);
+            }
+            glsl_lang::visitor::Visit::Children
+        }
+    }
+    use glsl_lang::visitor::Host;
+    let mut names = Names::default();
+    for (p, _) in parameters(f) {
+        names.add(&p);
+    }
+    f.statement.visit(&mut names);
+    names.0
 }
 
 /// A function's parameter names, each declared where the function starts.
@@ -781,5 +836,19 @@ mod tests {
         // `q` is declared inside its loop: there is nothing to take before.
         assert_eq!(nu.gradient(&calls[1]), None);
         assert_eq!(nu.hoist(&calls[0]), None);
+    }
+
+    #[test]
+    fn a_local_that_shares_a_uniform_s_name_is_not_hoisted() {
+        let (all, hoist) = found(
+            "void main() {\n\
+             if (v.x > 0.0) { float u = v.y; o = texture(s, v * u); }\n\
+             if (v.x > 0.0) o = texture(s, v * u);\n\
+             }\n",
+        );
+        // The first `u` is the local: only the second sample reads the
+        // uniform, and in `main` the name is declared once, but as a local:
+        // neither is hoisted.
+        assert_eq!((all, hoist), (vec![7, 8], vec![]));
     }
 }
