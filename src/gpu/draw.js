@@ -9,6 +9,9 @@ window.shadercheckDraw = async (device, desc) => {
   const bytes = (b64) => Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
   const errors = [];
   for (const f of ["validation", "out-of-memory", "internal"]) device.pushErrorScope(f);
+  const module = (code) => device.createShaderModule({ code });
+  const vs = module(desc.wgsl[0]);
+  const fs = module(desc.wgsl[1]);
   const formats = { 1: "r32float", 2: "rg32float", 4: "rgba32float" };
   const format = formats[desc.channels] || "rgba32float";
   const entries = [];
@@ -41,7 +44,25 @@ window.shadercheckDraw = async (device, desc) => {
     bindings.push({ binding: t.texture_binding, resource: texture.createView({ dimension: view }) });
     bindings.push({ binding: t.sampler_binding, resource: sampler });
   }
-  const { layout, pipeline } = cachedPipeline(device, desc, entries, format);
+  const layout = device.createBindGroupLayout({ entries });
+  const pipeline = device.createRenderPipeline({
+    layout: device.createPipelineLayout({ bindGroupLayouts: [layout] }),
+    vertex: {
+      module: vs,
+      entryPoint: desc.entry_points[0],
+      buffers: desc.streams.map((s) => ({
+        arrayStride: s.stride,
+        attributes: [{ format: s.format, offset: 0, shaderLocation: s.location }],
+      })),
+    },
+    fragment: { module: fs, entryPoint: desc.entry_points[1], targets: [{ format }] },
+    primitive: { topology: desc.topology, cullMode: "none" },
+    depthStencil: {
+      format: "depth32float",
+      depthWriteEnabled: desc.depth_test,
+      depthCompare: desc.depth_test ? "less" : "always",
+    },
+  });
   const size = [desc.width, desc.height];
   const usage = GPUTextureUsage.RENDER_ATTACHMENT;
   const color = device.createTexture({ size, format, usage: usage | GPUTextureUsage.COPY_SRC });
@@ -95,37 +116,6 @@ window.shadercheckDraw = async (device, desc) => {
   readback.unmap();
   return { pixels };
 };
-
-// A program's pipeline is built once per device (scenes of one program
-// share it): keyed by everything it is built from.
-function cachedPipeline(device, desc, entries, format) {
-  const streams = desc.streams.map((s) => [s.location, s.format, s.stride]);
-  const key = JSON.stringify([desc.wgsl, desc.entry_points, streams, entries, desc.topology, desc.depth_test, format]);
-  const cache = (device.shadercheckPipelines ??= new Map());
-  if (cache.has(key)) return cache.get(key);
-  const module = (code) => device.createShaderModule({ code });
-  const layout = device.createBindGroupLayout({ entries });
-  const pipeline = device.createRenderPipeline({
-    layout: device.createPipelineLayout({ bindGroupLayouts: [layout] }),
-    vertex: {
-      module: module(desc.wgsl[0]),
-      entryPoint: desc.entry_points[0],
-      buffers: desc.streams.map((s) => ({
-        arrayStride: s.stride,
-        attributes: [{ format: s.format, offset: 0, shaderLocation: s.location }],
-      })),
-    },
-    fragment: { module: module(desc.wgsl[1]), entryPoint: desc.entry_points[1], targets: [{ format }] },
-    primitive: { topology: desc.topology, cullMode: "none" },
-    depthStencil: {
-      format: "depth32float",
-      depthWriteEnabled: desc.depth_test,
-      depthCompare: desc.depth_test ? "less" : "always",
-    },
-  });
-  cache.set(key, { layout, pipeline });
-  return cache.get(key);
-}
 
 function colorTexture(device, t, bytes) {
   const layers = t.shape === "cube" ? 6 : 1;

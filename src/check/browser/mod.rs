@@ -29,6 +29,6 @@ pub struct BrowserSide {
     /// The browser's frame against wgpu's, pixel by pixel: information.
     pub versus_port: FrameDifference,
     /// The draw and readback in the page, milliseconds (building the
-    /// pipeline included where the page had not drawn the program yet).
+    /// pipeline included: the page keeps none).
     pub ms: f64,
 }
