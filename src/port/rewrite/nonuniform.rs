@@ -1,6 +1,6 @@
 //! Samples in non-uniform control flow ([`crate::port::uniformity`]) made
-//! explicit-level samples of level 0, which WGSL allows anywhere; a
-//! derivative there is said, not rewritten.
+//! ones WGSL allows there: hoisted out of it, given gradients taken before
+//! it, or sampled at level 0; a derivative there is said, not rewritten.
 
 use super::*;
 
