@@ -172,9 +172,12 @@ impl Session {
         }
         let mut bytes = serde_json::to_vec(&msg).expect("JSON serialises");
         bytes.push(0);
-        self.to
-            .write_all(&bytes)
-            .map_err(|e| Error::Protocol(format!("writing {method}: {e}")))?;
+        self.to.write_all(&bytes).map_err(|e| match e.kind() {
+            // A browser that exits at once may be gone before the first
+            // command, or after it: the same failure either way.
+            std::io::ErrorKind::BrokenPipe => Error::Protocol("the browser closed its pipe".into()),
+            _ => Error::Protocol(format!("writing {method}: {e}")),
+        })?;
         let deadline = Instant::now() + self.limit;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
