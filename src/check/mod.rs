@@ -208,6 +208,19 @@ impl CheckReport {
         Self { results, summary }
     }
 
+    /// What the browser did with the run's WGSL, and which browser:
+    /// `compiled by ...`, or `compiled and drawn by ...` where it drew.
+    pub fn browser_words(&self) -> Option<String> {
+        let b = self.results.iter().find_map(|r| r.browser.as_ref())?;
+        let drew = self.results.iter().any(|r| r.browser_frame.is_some());
+        let what = if drew {
+            "compiled and drawn"
+        } else {
+            "compiled"
+        };
+        Some(format!("WGSL {what} by {b}"))
+    }
+
     pub fn ok(&self) -> bool {
         self.summary.failed == 0 && self.summary.unchecked == 0
     }

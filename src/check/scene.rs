@@ -178,13 +178,7 @@ impl<'g> Checker<'g> {
                 None
             }
             Err(e) => {
-                result.diagnostics.push(Diagnostic::new(
-                    Severity::Warning,
-                    Code::BrowserUnavailable,
-                    format!("the browser's WebGPU stopped and no longer judges: {e}"),
-                    at(&p.path),
-                ));
-                self.browser = None;
+                self.browser_stopped(&e, p, result);
                 None
             }
         }
@@ -216,16 +210,26 @@ impl<'g> Checker<'g> {
                 }
                 result.browser = Some(format!("{} ({} {})", a.browser, a.vendor, a.architecture));
             }
-            Err(e) => {
-                result.diagnostics.push(Diagnostic::new(
-                    Severity::Warning,
-                    Code::BrowserUnavailable,
-                    format!("the browser's WebGPU stopped and no longer judges: {e}"),
-                    at(&p.path),
-                ));
-                self.browser = None;
-            }
+            Err(e) => self.browser_stopped(&e, p, result),
         }
+    }
+
+    /// A browser that failed (a hang, a crash) is said once in the result
+    /// it failed on and not asked again.
+    #[cfg(feature = "browser")]
+    fn browser_stopped(
+        &mut self,
+        e: &crate::browser::Error,
+        p: &PreparedScene,
+        result: &mut CheckResult,
+    ) {
+        result.diagnostics.push(Diagnostic::new(
+            Severity::Warning,
+            Code::BrowserUnavailable,
+            format!("the browser's WebGPU stopped and no longer judges: {e}"),
+            at(&p.path),
+        ));
+        self.browser = None;
     }
 
     /// OpenGL's frame of the scene, its side and diagnostics recorded in

@@ -69,14 +69,8 @@ fn oracles_line(r: &CheckReport) -> String {
     if let Some(why) = &r.summary.gl_unavailable {
         line.push_str(&format!("; OpenGL did not run: {why}"));
     }
-    if let Some(b) = r.results.iter().find_map(|x| x.browser.as_ref()) {
-        let drew = r.results.iter().any(|x| x.browser_frame.is_some());
-        let what = if drew {
-            "compiled and drawn"
-        } else {
-            "compiled"
-        };
-        line.push_str(&format!("; WGSL {what} by {b}"));
+    if let Some(b) = r.browser_words() {
+        line.push_str(&format!("; {b}"));
     }
     wrap(&line, 100).join("\n  ")
 }

@@ -500,14 +500,8 @@ fn oracles(report: &CheckReport) -> String {
         (None, Some(why)) => o.push_str(&format!(" (OpenGL did not run: {why})")),
         (None, None) => {}
     }
-    if let Some(b) = report.results.iter().find_map(|r| r.browser.as_ref()) {
-        let drew = report.results.iter().any(|r| r.browser_frame.is_some());
-        let what = if drew {
-            "compiled and drawn"
-        } else {
-            "compiled"
-        };
-        o.push_str(&format!("; WGSL {what} by {b}"));
+    if let Some(b) = report.browser_words() {
+        o.push_str(&format!("; {b}"));
     }
     o
 }
