@@ -36,6 +36,8 @@ pub(super) struct Machine<'a> {
     pub textures: Option<&'a [(u32, RefTexture)]>,
     /// Per global: its value (uniforms decoded, private ones initialised).
     pub globals: Vec<Option<Value>>,
+    /// In a 2x2 quad: the derivatives' results known to this invocation.
+    pub quad: Option<super::quad::Known>,
     frames: Vec<Frame<'a>>,
     steps: u64,
     pub flags: Flags,
@@ -48,6 +50,7 @@ impl<'a> Machine<'a> {
             profile,
             textures: None,
             globals,
+            quad: None,
             frames: Vec::new(),
             steps: 0,
             flags: Flags::default(),
@@ -364,6 +367,23 @@ impl<'a> Machine<'a> {
             E::ImageSample { .. } | E::ImageQuery { .. } => {
                 return super::image::evaluate(&fun.expressions[h])
             }
+            E::Derivative { axis, ctrl, expr } => {
+                let Some(known) = self.quad.as_mut() else {
+                    return Err(Stop::Unstable(super::quad::NO_QUAD.into()));
+                };
+                match known.next() {
+                    Some(v) => v,
+                    None => {
+                        let arg = self.expr(*expr)?;
+                        return Err(Stop::Derivative(Box::new(super::quad::Need {
+                            site: (std::ptr::from_ref(fun) as usize, h.index()),
+                            axis: *axis,
+                            ctrl: *ctrl,
+                            arg,
+                        })));
+                    }
+                }
+            }
             other => {
                 let other = other.clone();
                 return self.operation(&other, &fun.expressions);
@@ -457,11 +477,6 @@ impl<'a> Machine<'a> {
                 convert.is_none(),
                 &mut self.flags,
             )?,
-            E::Derivative { .. } => {
-                return Err(Stop::Unstable(
-                    "a derivative: the probe has no 2x2 quad of distinct inputs".into(),
-                ))
-            }
             other => {
                 return Err(Stop::Unsupported(format!(
                     "the expression `{}`",

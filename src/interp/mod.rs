@@ -20,6 +20,7 @@ mod eval;
 mod image;
 mod math;
 mod ops;
+mod quad;
 mod scene;
 mod value;
 
@@ -47,6 +48,9 @@ enum Stop {
     Unsupported(String),
     Unstable(String),
     Kill,
+    /// A derivative whose result the quad's other invocations decide
+    /// ([`quad`]): where it was met, and its operand here.
+    Derivative(Box<quad::Need>),
 }
 
 /// What an evaluation noticed without stopping.
@@ -245,6 +249,17 @@ impl<'a> Stage<'a> {
     }
 
     fn run(&self, case: &Case) -> Outcome {
+        match self.execute(case, None) {
+            quad::Ran::Done(o) => o,
+            quad::Ran::Need(..) => Outcome::Unstable(quad::NO_QUAD.into()),
+        }
+    }
+
+    /// Runs the entry point on `case`. `derivatives`: in a 2x2 quad, the
+    /// results of the derivatives this invocation has met so far, in the
+    /// order it met them; a further one stops it ([`quad::Ran::Need`]).
+    fn execute(&self, case: &Case, derivatives: Option<Vec<Value>>) -> quad::Ran {
+        use quad::Ran::Done;
         let module: &Module = &self.module;
         let entry = self.entry();
         let args = match entry
@@ -255,23 +270,25 @@ impl<'a> Stage<'a> {
             .collect::<Result<Vec<_>, _>>()
         {
             Ok(a) => a,
-            Err(s) => return stopped(s),
+            Err(s) => return Done(stopped(s)),
         };
         let mut m = eval::Machine::new(module, self.profile, self.globals.clone());
         m.textures = self.textures.as_deref();
+        m.quad = derivatives.map(quad::Known::new);
         let result = match m.call(&entry.function, args) {
             Ok(r) => r,
-            Err(s) => return stopped(s),
+            Err(Stop::Derivative(need)) => return quad::Ran::Need(need, m.flags.ambiguous),
+            Err(s) => return Done(stopped(s)),
         };
         let (outputs, position) = match outputs(module, entry, result) {
             Ok(o) => o,
-            Err(s) => return stopped(s),
+            Err(s) => return Done(stopped(s)),
         };
-        Outcome::Values {
+        Done(Outcome::Values {
             outputs,
             position,
             ambiguous: m.flags.ambiguous,
-        }
+        })
     }
 }
 
@@ -291,6 +308,7 @@ fn stopped(s: Stop) -> Outcome {
     match s {
         Stop::Kill => Outcome::Discarded,
         Stop::Unstable(w) => Outcome::Unstable(w),
+        Stop::Derivative(_) => Outcome::Unstable(quad::NO_QUAD.into()),
         Stop::Unsupported(w) => Outcome::Unsupported(w),
     }
 }
@@ -303,6 +321,7 @@ fn global(
     let err = |s: Stop| match s {
         Stop::Unsupported(w) | Stop::Unstable(w) => Error::Unsupported(w),
         Stop::Kill => Error::Unsupported("a discard in a global".into()),
+        Stop::Derivative(_) => Error::Unsupported("a derivative in a global".into()),
     };
     match g.space {
         AddressSpace::Uniform => {

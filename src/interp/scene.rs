@@ -92,13 +92,18 @@ pub fn flat_locations(module: &Module) -> Vec<u32> {
 /// ([`SceneFragment::unsupported`]): the frame is then not checked.
 pub struct SceneFragment {
     stage: Stage<'static>,
+    /// Whether the stage takes derivatives (each pixel then evaluates its
+    /// 2x2 quad).
+    derivatives: bool,
     unsupported: Mutex<Option<String>>,
 }
 
 impl SceneFragment {
     pub fn new(stage: Stage<'static>) -> Self {
+        let derivatives = takes_derivatives(stage.module());
         SceneFragment {
             stage,
+            derivatives,
             unsupported: Mutex::new(None),
         }
     }
@@ -120,9 +125,34 @@ impl SceneFragment {
     }
 }
 
+/// Whether any function of `module` takes a derivative.
+fn takes_derivatives(module: &Module) -> bool {
+    let takes = |f: &naga::Function| {
+        f.expressions
+            .iter()
+            .any(|(_, e)| matches!(e, naga::Expression::Derivative { .. }))
+    };
+    module.functions.iter().any(|(_, f)| takes(f))
+        || module.entry_points.iter().any(|e| takes(&e.function))
+}
+
 impl FragmentShader for SceneFragment {
     fn shade(&self, f: &FragmentIn) -> Shaded {
-        match self.stage.frame_fragment(f) {
+        self.shaded(self.stage.frame_fragment(f))
+    }
+
+    fn needs_quad(&self) -> bool {
+        self.derivatives
+    }
+
+    fn shade_quad(&self, quad: &[FragmentIn; 4], lane: usize) -> Shaded {
+        self.shaded(self.stage.quad_fragment(quad, lane))
+    }
+}
+
+impl SceneFragment {
+    fn shaded(&self, outcome: Outcome) -> Shaded {
+        match outcome {
             Outcome::Values {
                 outputs, ambiguous, ..
             } => {

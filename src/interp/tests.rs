@@ -280,3 +280,125 @@ void main() { color = vec4(inverse(m) * (m * p), determinant(m)); }
     }
     assert_eq!(v[3], Bounded::new(24.0, v[3].e));
 }
+
+/// The quad at window `(x, y)`..`(x + 1, y + 1)` of an input `uv` that is
+/// `f(x, y)` at each pixel centre (exact).
+fn quad_of(
+    src: &str,
+    f: impl Fn(f64, f64) -> [f64; 2],
+    lane: usize,
+) -> (Outcome, [(u32, Vec<Bounded>); 4]) {
+    let m = module(src);
+    let s = Stage::new(&m, ShaderStage::Fragment, &[], Profile::LAVAPIPE).expect("evaluable");
+    let centres = [(2.5, 4.5), (3.5, 4.5), (2.5, 5.5), (3.5, 5.5)];
+    let inputs = centres.map(|(x, y)| {
+        let [u, v] = f(x, y);
+        (0u32, vec![Bounded::new(u, 0.0), Bounded::new(v, 0.0)])
+    });
+    let slices: Vec<Vec<(u32, Vec<Bounded>)>> = inputs.iter().map(|i| vec![i.clone()]).collect();
+    let quad: [crate::reference::FragmentIn; 4] =
+        std::array::from_fn(|i| crate::reference::FragmentIn {
+            inputs: &slices[i],
+            frag_coord: [
+                Bounded::new(centres[i].0, 0.0),
+                Bounded::new(centres[i].1, 0.0),
+                Bounded::new(0.5, 0.0),
+                Bounded::new(1.0, 0.0),
+            ],
+            front_facing: true,
+        });
+    (s.quad_fragment(&quad, lane), inputs)
+}
+
+const DERIVATIVES: &str = "#version 450
+layout(location = 0) in vec2 uv;
+layout(location = 0) out vec4 color;
+void main() {
+    color = vec4(dFdx(uv.x), dFdy(uv.y), fwidth(uv.x * uv.y), dFdxFine(gl_FragCoord.y));
+}
+";
+
+#[test]
+fn derivatives_are_the_quad_s_differences() {
+    // uv = (3x, -2y): dFdx(u) = 3, dFdy(v) = -2 wherever they are taken.
+    for lane in 0..4 {
+        let (o, _) = quad_of(DERIVATIVES, |x, y| [3.0 * x, -2.0 * y], lane);
+        let v = values(o);
+        assert!(
+            (v[0].v - 3.0).abs() <= v[0].e && v[0].e < 1e-5,
+            "{lane}: {v:?}"
+        );
+        assert!(
+            (v[1].v + 2.0).abs() <= v[1].e && v[1].e < 1e-5,
+            "{lane}: {v:?}"
+        );
+        assert_eq!((v[3].v, v[3].e), (0.0, 0.0), "{lane}: {v:?}");
+    }
+    // u v = -6 x y is not linear: each row's dFdx differs, so a coarse or
+    // unqualified derivative may be either; fwidth's bound holds both
+    // rows' |d/dx| + |d/dy|.
+    let (o, inputs) = quad_of(DERIVATIVES, |x, y| [3.0 * x, -2.0 * y], 0);
+    let w = values(o)[2];
+    let p = |i: usize| inputs[i].1[0].v * inputs[i].1[1].v;
+    for (dx, dy) in [(p(1) - p(0), p(2) - p(0)), (p(3) - p(2), p(3) - p(1))] {
+        let want = dx.abs() + dy.abs();
+        assert!((w.v - want).abs() <= w.e, "{w:?} {want}");
+    }
+    // The rows' |d/dx| are 27 and 33, the columns' |d/dy| 15 and 21: the
+    // hull is 48 +- 6, and no wider than rounding makes it.
+    assert!((w.v - 48.0).abs() < 1e-5 && w.e < 6.0 + 1e-4, "{w:?}");
+}
+
+#[test]
+fn fine_derivatives_take_the_own_row() {
+    let src = "#version 450
+layout(location = 0) in vec2 uv;
+layout(location = 0) out vec4 color;
+void main() { color = vec4(dFdxFine(uv.x * uv.y), dFdyFine(uv.x * uv.y), 0.0, 1.0); }
+";
+    let f = |x: f64, y: f64| [x, y];
+    for lane in 0..4 {
+        let (o, inputs) = quad_of(src, f, lane);
+        let v = values(o);
+        let p = |i: usize| inputs[i].1[0].v * inputs[i].1[1].v;
+        let (row, col) = (lane / 2, lane % 2);
+        let dx = p(2 * row + 1) - p(2 * row);
+        let dy = p(2 + col) - p(col);
+        assert!(
+            (v[0].v - dx).abs() <= v[0].e && v[0].e < 1e-5,
+            "{lane}: {v:?} {dx}"
+        );
+        assert!(
+            (v[1].v - dy).abs() <= v[1].e && v[1].e < 1e-5,
+            "{lane}: {v:?} {dy}"
+        );
+    }
+}
+
+#[test]
+fn a_derivative_not_every_fragment_of_the_quad_reaches_is_unstable() {
+    let src = "#version 450
+layout(location = 0) in vec2 uv;
+layout(location = 0) out vec4 color;
+void main() {
+    color = vec4(0.0);
+    if (uv.x > 3.0) { color = vec4(dFdx(uv.y)); }
+}
+";
+    // The left column's u is 2.5, the right's 3.5: only half the quad
+    // takes the branch.
+    let (o, _) = quad_of(src, |x, y| [x, y], 1);
+    assert!(
+        matches!(&o, Outcome::Unstable(w) if w.contains("non-uniform")),
+        "{o:?}"
+    );
+    // Where every fragment takes it, the derivative is known.
+    let (o, _) = quad_of(src, |x, y| [x + 10.0, y], 1);
+    assert!((values(o)[0].v).abs() < 1e-9);
+    // The probe's points have no quad.
+    let o = run(src, &[(0, vec![12.0, 1.0])], &[]);
+    assert!(
+        matches!(&o, Outcome::Unstable(w) if w.contains("2x2")),
+        "{o:?}"
+    );
+}

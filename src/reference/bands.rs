@@ -367,7 +367,13 @@ impl<N: Num> Reference<N> {
             0
         };
         match &self.varyings {
-            Varyings::Program(p) => (false, p.lit(t, bary, at, self.clear, alts) | sliver),
+            Varyings::Program(p) => {
+                let others = |x, y| self.barycentrics(t, x, y);
+                (
+                    false,
+                    p.lit(t, bary, &others, at, self.clear, alts) | sliver,
+                )
+            }
             Varyings::Vectors {
                 vectors,
                 frame,

@@ -46,11 +46,31 @@ pub enum Shaded {
 /// A fragment stage evaluated per pixel.
 pub trait FragmentShader: Send + Sync {
     fn shade(&self, f: &FragmentIn) -> Shaded;
+
+    /// Whether the stage takes derivatives, so needs its fragment's 2x2
+    /// quad ([`FragmentShader::shade_quad`]).
+    fn needs_quad(&self) -> bool {
+        false
+    }
+
+    /// The fragment `quad[lane]` evaluated with its quad (upper row left
+    /// to right, then the lower), every fragment of one triangle.
+    fn shade_quad(&self, quad: &[FragmentIn; 4], lane: usize) -> Shaded {
+        self.shade(&quad[lane])
+    }
 }
 
 impl<T: FragmentShader> FragmentShader for std::sync::Arc<T> {
     fn shade(&self, f: &FragmentIn) -> Shaded {
         (**self).shade(f)
+    }
+
+    fn needs_quad(&self) -> bool {
+        (**self).needs_quad()
+    }
+
+    fn shade_quad(&self, quad: &[FragmentIn; 4], lane: usize) -> Shaded {
+        (**self).shade_quad(quad, lane)
     }
 }
 
@@ -63,11 +83,14 @@ pub(super) struct ProgramVaryings {
 
 impl ProgramVaryings {
     /// The fragment stage's value at `(x, y)` of triangle `t` into `alts`;
-    /// returns the hard cases met ([`hard`]).
+    /// returns the hard cases met ([`hard`]). `at` gives the triangle's
+    /// barycentrics at another pixel centre (a helper of the pixel's 2x2
+    /// quad, for a stage that takes derivatives).
     pub(super) fn lit(
         &self,
         t: &Tri,
         bary: &Barycentrics,
+        at: &dyn Fn(f64, f64) -> Barycentrics,
         (x, y): (f64, f64),
         clear: [f32; 4],
         alts: &mut Vec<Alt>,
@@ -84,27 +107,35 @@ impl ProgramVaryings {
         if vs.iter().any(|v| v.unstable) {
             return unknown(alts, hard::OPEN_RULE);
         }
-        let Some(inputs) = self.inputs(&vs, bary) else {
-            return unknown(alts, hard::OPEN_RULE);
+        let shaded = if self.fragment.needs_quad() {
+            // Quads sit at even window coordinates; `(x, y)` is a centre.
+            let (px, py) = ((x - 0.5) as i64, (y - 0.5) as i64);
+            let (qx, qy) = ((px & !1) as f64 + 0.5, (py & !1) as f64 + 0.5);
+            let lane = ((py & 1) * 2 + (px & 1)) as usize;
+            let centres = [
+                (qx, qy),
+                (qx + 1.0, qy),
+                (qx, qy + 1.0),
+                (qx + 1.0, qy + 1.0),
+            ];
+            let mut inputs = Vec::with_capacity(4);
+            for (i, &(cx, cy)) in centres.iter().enumerate() {
+                let b = if i == lane { bary.clone() } else { at(cx, cy) };
+                let Some(v) = self.inputs(&vs, &b) else {
+                    return unknown(alts, hard::OPEN_RULE);
+                };
+                inputs.push(v);
+            }
+            let quad: [FragmentIn; 4] =
+                std::array::from_fn(|i| self.fragment_in(t, &inputs[i], centres[i]));
+            self.fragment.shade_quad(&quad, lane)
+        } else {
+            let Some(inputs) = self.inputs(&vs, bary) else {
+                return unknown(alts, hard::OPEN_RULE);
+            };
+            self.fragment.shade(&self.fragment_in(t, &inputs, (x, y)))
         };
-        let plane = |p: &raster::Plane| {
-            Bounded::new(p.at(x, y), raster::PLANE_K * num::U * p.magnitude(x, y))
-        };
-        let (z, ze) = t.depth(x, y);
-        let f = FragmentIn {
-            inputs: &inputs,
-            frag_coord: [
-                Bounded::new(x, 0.0),
-                Bounded::new(y, 0.0),
-                Bounded::new(z, ze),
-                plane(&t.w),
-            ],
-            // Set-up turns a triangle that is counter-clockwise in
-            // normalized device coordinates (front-facing, wgpu's default
-            // and GL's): y runs down the window.
-            front_facing: t.flipped,
-        };
-        match self.fragment.shade(&f) {
+        match shaded {
             Shaded::Colour { value, unsure } => {
                 alts.push(Alt {
                     value: value.map(|b| b.v),
@@ -119,6 +150,32 @@ impl ProgramVaryings {
             }
             Shaded::Discarded => unknown(alts, hard::DISCARD),
             Shaded::Unstable => unknown(alts, hard::OPEN_RULE),
+        }
+    }
+
+    /// A fragment of triangle `t` at the pixel centre `(x, y)`.
+    fn fragment_in<'i>(
+        &self,
+        t: &Tri,
+        inputs: &'i [(u32, Vec<Bounded>)],
+        (x, y): (f64, f64),
+    ) -> FragmentIn<'i> {
+        let plane = |p: &raster::Plane| {
+            Bounded::new(p.at(x, y), raster::PLANE_K * num::U * p.magnitude(x, y))
+        };
+        let (z, ze) = t.depth(x, y);
+        FragmentIn {
+            inputs,
+            frag_coord: [
+                Bounded::new(x, 0.0),
+                Bounded::new(y, 0.0),
+                Bounded::new(z, ze),
+                plane(&t.w),
+            ],
+            // Set-up turns a triangle that is counter-clockwise in
+            // normalized device coordinates (front-facing, wgpu's default
+            // and GL's): y runs down the window.
+            front_facing: t.flipped,
         }
     }
 

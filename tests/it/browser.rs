@@ -475,8 +475,14 @@ fn the_ported_uniformity_fixtures_pass_check_on_every_oracle() {
     if chromium().is_none() || crate::common::gpu().is_none() || !crate::common::require_gl() {
         return;
     }
-    let scenes = ["in-branch", "in-loop", "after-discard", "in-function"]
-        .map(|s| format!("tests/fixtures/uniformity/{s}.toml"));
+    let scenes = [
+        "in-branch",
+        "in-loop",
+        "after-discard",
+        "in-function",
+        "in-gradient",
+    ]
+    .map(|s| format!("tests/fixtures/uniformity/{s}.toml"));
     let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
         .arg("check")
         .args(&scenes)

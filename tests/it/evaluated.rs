@@ -100,6 +100,44 @@ fn opengl_and_the_port_are_both_judged_by_the_evaluation() {
     );
 }
 
+/// `faceted.frag` lights each triangle by its face normal, the cross
+/// product of the position's `dFdy` and `dFdx`: the evaluation takes them
+/// per 2x2 quad (helpers outside the triangle included), and both devices
+/// agree with it. With the port's cross product negated, the normal turns
+/// away from the viewer: the port and its evaluation agree on the black
+/// sphere, OpenGL (the original) does not.
+#[test]
+fn derivatives_are_taken_per_quad_as_both_devices_take_them() {
+    if !common::require_gl() {
+        return;
+    }
+    let Some(gpu) = gpu() else { return };
+    let mut c = Checker::with_gl(gpu, env!("CARGO_BIN_EXE_shadercheck").into(), GL_TIME_LIMIT);
+    let scene = Path::new("tests/fixtures/own/faceted.toml");
+    let good = c
+        .check(scene, &options(Faults::default(), Oracle::Both))
+        .unwrap();
+    assert_eq!(good.verdict, Verdict::Pass, "{:#?}", good.diagnostics);
+    assert_eq!(good.oracles, [Oracle::Evaluation, Oracle::Gl]);
+    assert_eq!(good.pixels.mismatched, 0, "{:?}", good.pixels);
+    assert!(good.pixels.verified > 1_400, "{:?}", good.pixels);
+    let gl = good.gl.as_ref().unwrap().pixels.unwrap();
+    assert_eq!(gl.mismatched, 0, "{gl:?}");
+    assert!(gl.verified > 1_400, "{gl:?}");
+    let faults = Faults {
+        port: shadercheck::port::PortOptions {
+            fault: Some(shadercheck::port::PortFault::NegateCross),
+            ..Default::default()
+        },
+        ..Faults::default()
+    };
+    let bad = c.check(scene, &options(faults, Oracle::Both)).unwrap();
+    assert_eq!(bad.verdict, Verdict::Fail);
+    assert_eq!(bad.pixels.mismatched, 0, "{:?}", bad.pixels);
+    let gl = bad.gl.as_ref().unwrap().pixels.unwrap();
+    assert!(gl.mismatched > 1_000, "{gl:?}");
+}
+
 /// Per pixel, the two CPU oracles of a scene with a lighting model: the
 /// reference of the model and the evaluation of the ported program. Where
 /// both are sure of one value (no edge, branch, hard case or second
