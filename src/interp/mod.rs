@@ -117,6 +117,9 @@ pub struct Stage<'a> {
     profile: Profile,
     /// A frame's textures by binding; `None`: the probe's white ones.
     textures: Option<Vec<(u32, RefTexture)>>,
+    /// Whether the stage takes derivatives: a fragment is then evaluated
+    /// in its 2x2 quad.
+    derivatives: bool,
 }
 
 /// The inputs of one fragment case: values by location (the probe draws
@@ -144,6 +147,7 @@ enum Inputs<'a> {
 }
 
 /// What an entry point's inputs and built-in inputs read.
+#[derive(Clone)]
 struct Case<'a> {
     inputs: Inputs<'a>,
     frag_coord: [Bounded; 4],
@@ -183,6 +187,7 @@ impl<'a> Stage<'a> {
             .map(|(_, g)| global(&module, g, uniforms))
             .collect::<Result<_, _>>()?;
         Ok(Stage {
+            derivatives: quad::takes_derivatives(&module),
             module,
             entry,
             globals,
@@ -213,19 +218,31 @@ impl<'a> Stage<'a> {
         &self.module
     }
 
+    /// Whether the stage takes derivatives (`dFdx`, `dFdy`, `fwidth`).
+    pub fn takes_derivatives(&self) -> bool {
+        self.derivatives
+    }
+
     fn entry(&self) -> &naga::EntryPoint {
         &self.module.entry_points[self.entry]
     }
 
-    /// Evaluates the fragment stage on one case.
+    /// Evaluates the fragment stage on one case: a point one pixel wide
+    /// (its 2x2 quad's helpers beside it where the stage takes
+    /// derivatives).
     pub fn fragment(&self, case: &FragmentCase) -> Outcome {
-        self.run(&Case {
+        let case = Case {
             inputs: Inputs::Exact(case.inputs),
             frag_coord: case.frag_coord.map(|x| Bounded::new(f64::from(x), 0.0)),
             // A point is front-facing.
             front_facing: true,
             vertex_index: 0,
-        })
+        };
+        if self.derivatives {
+            self.point_quad(&case)
+        } else {
+            self.run(&case)
+        }
     }
 
     /// Evaluates the fragment stage on one fragment of a frame.

@@ -25,7 +25,18 @@ use crate::reference::num::Bounded;
 use crate::reference::FragmentIn;
 
 /// Why a derivative is unstable where no quad is evaluated.
-pub(super) const NO_QUAD: &str = "a derivative: the probe has no 2x2 quad of distinct inputs";
+pub(super) const NO_QUAD: &str = "a derivative outside a 2x2 quad";
+
+/// Whether any function of `module` takes a derivative.
+pub(super) fn takes_derivatives(module: &naga::Module) -> bool {
+    let takes = |f: &naga::Function| {
+        f.expressions
+            .iter()
+            .any(|(_, e)| matches!(e, naga::Expression::Derivative { .. }))
+    };
+    module.functions.iter().any(|(_, f)| takes(f))
+        || module.entry_points.iter().any(|e| takes(&e.function))
+}
 
 /// Derivatives one invocation may take before the quad is `unstable`:
 /// each costs a rerun of the four.
@@ -73,12 +84,33 @@ impl Stage<'_> {
     /// `quad[0]` and `quad[1]` the upper row left to right, `quad[2]` and
     /// `quad[3]` the lower, all of one primitive.
     pub fn quad_fragment(&self, quad: &[FragmentIn; 4], lane: usize) -> Outcome {
-        let cases = quad.each_ref().map(|f| Case {
-            inputs: super::Inputs::Bounded(f.inputs),
-            frag_coord: f.frag_coord,
-            front_facing: f.front_facing,
-            vertex_index: 0,
+        self.quad(
+            &quad.each_ref().map(|f| Case {
+                inputs: super::Inputs::Bounded(f.inputs),
+                frag_coord: f.frag_coord,
+                front_facing: f.front_facing,
+                vertex_index: 0,
+            }),
+            lane,
+        )
+    }
+
+    /// The quad of a probe's point, one pixel wide at `case`: the device
+    /// runs its three other fragments as helpers with the same inputs (a
+    /// point's are constant), at their own window positions.
+    pub(super) fn point_quad(&self, case: &Case) -> Outcome {
+        let [x, y] = [0, 1].map(|i| case.frag_coord[i].v.floor() as i64);
+        let lane = ((y & 1) * 2 + (x & 1)) as usize;
+        let cases = std::array::from_fn(|l| {
+            let mut c = case.clone();
+            c.frag_coord[0] = Bounded::new((x & !1) as f64 + 0.5 + (l % 2) as f64, 0.0);
+            c.frag_coord[1] = Bounded::new((y & !1) as f64 + 0.5 + (l / 2) as f64, 0.0);
+            c
         });
+        self.quad(&cases, lane)
+    }
+
+    fn quad(&self, cases: &[Case; 4], lane: usize) -> Outcome {
         let mut known: [Vec<Value>; 4] = Default::default();
         let mut ambiguous = None;
         for _ in 0..=DERIVATIVE_CAP {

@@ -100,7 +100,7 @@ pub struct SceneFragment {
 
 impl SceneFragment {
     pub fn new(stage: Stage<'static>) -> Self {
-        let derivatives = takes_derivatives(stage.module());
+        let derivatives = stage.takes_derivatives();
         SceneFragment {
             stage,
             derivatives,
@@ -123,17 +123,6 @@ impl SceneFragment {
             .get_or_insert(why);
         Shaded::Unstable
     }
-}
-
-/// Whether any function of `module` takes a derivative.
-fn takes_derivatives(module: &Module) -> bool {
-    let takes = |f: &naga::Function| {
-        f.expressions
-            .iter()
-            .any(|(_, e)| matches!(e, naga::Expression::Derivative { .. }))
-    };
-    module.functions.iter().any(|(_, f)| takes(f))
-        || module.entry_points.iter().any(|e| takes(&e.function))
 }
 
 impl FragmentShader for SceneFragment {

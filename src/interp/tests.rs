@@ -395,10 +395,17 @@ void main() {
     // Where every fragment takes it, the derivative is known.
     let (o, _) = quad_of(src, |x, y| [x + 10.0, y], 1);
     assert!((values(o)[0].v).abs() < 1e-9);
-    // The probe's points have no quad.
-    let o = run(src, &[(0, vec![12.0, 1.0])], &[]);
-    assert!(
-        matches!(&o, Outcome::Unstable(w) if w.contains("2x2")),
-        "{o:?}"
+    // A probe's point: its quad's helpers have its inputs, at their own
+    // window positions.
+    let o = run(
+        "#version 450
+layout(location = 0) in vec2 uv;
+layout(location = 0) out vec4 color;
+void main() { color = vec4(dFdx(uv.x), dFdy(uv.y), dFdx(gl_FragCoord.x), dFdy(gl_FragCoord.x)); }
+",
+        &[(0, vec![12.0, 1.0])],
+        &[],
     );
+    let v: Vec<f64> = values(o).iter().map(|b| b.v).collect();
+    assert_eq!(v, [0.0, 0.0, 1.0, 0.0]);
 }

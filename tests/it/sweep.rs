@@ -199,6 +199,31 @@ fn vertex_stages_pass_on_both_sides_with_every_case_drawn() {
     }
 }
 
+/// A probe's point is one pixel wide: the device runs the three other
+/// fragments of its 2x2 quad as helpers with the point's inputs, so a
+/// derivative of an input is 0 and of the window position 1, on both
+/// devices as in the evaluation.
+#[test]
+fn a_point_s_derivatives_are_its_quad_s() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("deriv.frag");
+    std::fs::write(
+        &f,
+        "#version 330 core\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  \
+        c = vec4(dFdx(uv.x) + 0.5, fwidth(uv.y) + 0.25, dFdx(gl_FragCoord.x), \
+        dFdy(gl_FragCoord.y * uv.x));\n}\n",
+    )
+    .unwrap();
+    let Some(r) = sweep(&[f.to_str().unwrap()], &options(256)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+    assert_eq!(s.tally.passed, 256, "{s:#?}");
+    let gl = s.gl.as_ref().expect("GL judged");
+    assert_eq!((gl.passed, gl.mismatched), (256, 0), "{s:#?}");
+}
+
 /// A stage the evaluation cannot judge is named `unchecked` with its
 /// reason, never passed.
 #[test]
@@ -207,19 +232,32 @@ fn what_cannot_be_checked_is_unchecked_with_its_reason() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("deriv.frag");
+    let f = dir.path().join("volume.frag");
     std::fs::write(
         &f,
-        "#version 330 core\nin vec2 uv;\nout vec4 c;\nvoid main() { c = vec4(dFdx(uv), 0.0, 1.0); }\n",
+        "#version 330 core\nin vec3 uvw;\nout vec4 c;\nuniform sampler3D v;\n\
+        void main() { c = texture(v, uvw); }\n",
     )
     .unwrap();
     let r = sweep(&[f.to_str().unwrap()], &options(8)).unwrap();
     let s = only(&r);
     assert_eq!(s.verdict, Verdict::Unchecked, "{s:#?}");
-    assert!(
-        s.reason.as_deref().unwrap().contains("derivative"),
-        "{s:#?}"
-    );
+    assert!(s.reason.as_deref().unwrap().contains("D3"), "{s:#?}");
+    // A derivative only the left column of each 2x2 quad takes is
+    // undefined there: those cases are unstable, the others compared.
+    let f = dir.path().join("deriv.frag");
+    std::fs::write(
+        &f,
+        "#version 330 core\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  c = vec4(0.0);\n  \
+        if (fract(gl_FragCoord.x * 0.5) < 0.5) { c = vec4(dFdx(uv), 0.0, 1.0); }\n}\n",
+    )
+    .unwrap();
+    let r = sweep(&[f.to_str().unwrap()], &options(64)).unwrap();
+    let s = only(&r);
+    assert!(s.tally.unstable > 0 && s.tally.passed > 0, "{s:#?}");
+    assert_eq!(s.tally.mismatched, 0, "{s:#?}");
+    let why = s.tally.first_unstable.as_deref().unwrap();
+    assert!(why.contains("non-uniform"), "{s:#?}");
     let f = dir.path().join("loop.frag");
     std::fs::write(
         &f,
