@@ -136,7 +136,9 @@ fn white_textures(modules: [&naga::Module; 2]) -> Vec<crate::gpu::DrawTexture> {
                 } if !images.iter().any(|(i, _)| *i == b.binding) => {
                     let shape = match (dim, arrayed) {
                         _ if matches!(class, naga::ImageClass::Depth { .. }) => TextureShape::Depth,
-                        (naga::ImageDimension::Cube, _) => TextureShape::Cube,
+                        (naga::ImageDimension::Cube, true) => TextureShape::CubeArray,
+                        (naga::ImageDimension::Cube, false) => TextureShape::Cube,
+                        (naga::ImageDimension::D3, _) => TextureShape::D3,
                         (_, true) => TextureShape::D2Array,
                         _ => TextureShape::D2,
                     };

@@ -245,7 +245,7 @@ unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
     let data = || glow::PixelUnpackData::Slice(Some(&t.texels));
     let format = (glow::RGBA, glow::UNSIGNED_BYTE);
     match target {
-        glow::TEXTURE_2D_ARRAY => gl.tex_image_3d(
+        glow::TEXTURE_2D_ARRAY | glow::TEXTURE_3D => gl.tex_image_3d(
             target,
             0,
             glow::RGBA8 as i32,
@@ -257,6 +257,22 @@ unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
             format.1,
             data(),
         ),
+        // One cube: its six faces are the array's first six layers.
+        glow::TEXTURE_CUBE_MAP_ARRAY => {
+            let texels = t.texels.repeat(6);
+            gl.tex_image_3d(
+                target,
+                0,
+                glow::RGBA8 as i32,
+                w,
+                h,
+                6,
+                0,
+                format.0,
+                format.1,
+                glow::PixelUnpackData::Slice(Some(&texels)),
+            )
+        }
         glow::TEXTURE_CUBE_MAP => {
             for face in 0..6 {
                 gl.tex_image_2d(
@@ -340,6 +356,8 @@ pub(super) unsafe fn set_textures(
                 glow::SAMPLER_2D => glow::TEXTURE_2D,
                 glow::SAMPLER_2D_ARRAY => glow::TEXTURE_2D_ARRAY,
                 glow::SAMPLER_CUBE => glow::TEXTURE_CUBE_MAP,
+                glow::SAMPLER_3D => glow::TEXTURE_3D,
+                glow::SAMPLER_CUBE_MAP_ARRAY => glow::TEXTURE_CUBE_MAP_ARRAY,
                 glow::SAMPLER_2D_SHADOW => glow::TEXTURE_2D,
                 _ => 0,
             };

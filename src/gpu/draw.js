@@ -29,7 +29,9 @@ window.shadercheckDraw = async (device, desc) => {
   }
   for (const t of desc.textures) {
     const depth = t.shape === "depth";
-    const view = { d2: "2d", d2array: "2d-array", cube: "cube", depth: "2d" }[t.shape];
+    const view = {
+      d2: "2d", d2array: "2d-array", cube: "cube", d3: "3d", cubearray: "cube-array", depth: "2d",
+    }[t.shape];
     entries.push({
       binding: t.texture_binding,
       visibility: stages,
@@ -118,9 +120,10 @@ window.shadercheckDraw = async (device, desc) => {
 };
 
 function colorTexture(device, t, bytes) {
-  const layers = t.shape === "cube" ? 6 : 1;
+  const layers = t.shape === "cube" || t.shape === "cubearray" ? 6 : 1;
   const texture = device.createTexture({
     size: [t.width, t.height, layers],
+    dimension: t.shape === "d3" ? "3d" : "2d",
     format: "rgba8unorm",
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
   });

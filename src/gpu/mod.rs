@@ -121,6 +121,10 @@ pub enum TextureShape {
     D2,
     D2Array,
     Cube,
+    /// A 3D texture one texel deep, the image its one slice.
+    D3,
+    /// A cube array of one cube, the image on each of its six faces.
+    CubeArray,
     /// A 2D depth texture sampled through a `LessEqual` comparison, every
     /// texel at the depth [`crate::scene::texture::PROBE_DEPTH`] (the image's texels
     /// unused).
@@ -130,8 +134,8 @@ pub enum TextureShape {
 impl TextureShape {
     fn layers(self) -> u32 {
         match self {
-            TextureShape::D2 | TextureShape::D2Array | TextureShape::Depth => 1,
-            TextureShape::Cube => 6,
+            TextureShape::D2 | TextureShape::D2Array | TextureShape::Depth | TextureShape::D3 => 1,
+            TextureShape::Cube | TextureShape::CubeArray => 6,
         }
     }
 
@@ -140,6 +144,15 @@ impl TextureShape {
             TextureShape::D2 | TextureShape::Depth => wgpu::TextureViewDimension::D2,
             TextureShape::D2Array => wgpu::TextureViewDimension::D2Array,
             TextureShape::Cube => wgpu::TextureViewDimension::Cube,
+            TextureShape::D3 => wgpu::TextureViewDimension::D3,
+            TextureShape::CubeArray => wgpu::TextureViewDimension::CubeArray,
+        }
+    }
+
+    fn dimension(self) -> wgpu::TextureDimension {
+        match self {
+            TextureShape::D3 => wgpu::TextureDimension::D3,
+            _ => wgpu::TextureDimension::D2,
         }
     }
 }

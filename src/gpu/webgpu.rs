@@ -134,6 +134,8 @@ fn texture(t: &super::DrawTexture) -> Texture {
             TextureShape::D2 => "d2",
             TextureShape::D2Array => "d2array",
             TextureShape::Cube => "cube",
+            TextureShape::D3 => "d3",
+            TextureShape::CubeArray => "cubearray",
             TextureShape::Depth => "depth",
         },
         width: i.width,

@@ -352,7 +352,7 @@ impl<'a> Machine<'a> {
                         "a texel fetch outside the probe's 1x1 texture".into(),
                     ));
                 }
-                return super::image::evaluate(&fun.expressions[h]);
+                return super::image::evaluate(self.module, &fun.expressions, h);
             }
             E::ImageSample {
                 depth_ref: Some(r), ..
@@ -365,7 +365,7 @@ impl<'a> Machine<'a> {
                 return self.scene_image(&e, &fun.expressions);
             }
             E::ImageSample { .. } | E::ImageQuery { .. } => {
-                return super::image::evaluate(&fun.expressions[h])
+                return super::image::evaluate(self.module, &fun.expressions, h)
             }
             E::Derivative { axis, ctrl, expr } => {
                 let Some(known) = self.quad.as_mut() else {

@@ -1,6 +1,7 @@
 //! Images as the probe binds them: a white 1x1 texture with a nearest
 //! sampler for every texture the shader declares, 2D, a 2D array of one
-//! layer or a cube of six faces. Every texel is exactly 1.0, so a sample,
+//! layer, 3D of one slice, a cube of six faces or a cube array of one
+//! cube. Every texel is exactly 1.0, so a sample,
 //! a load or a gather is (1, 1, 1, 1) with no error, whatever the
 //! coordinates, layer or face; a size query is 1x1 with one level and one
 //! layer. A 2D depth texture holds [`DEPTH`] and is sampled through a
@@ -32,11 +33,24 @@ fn white() -> Value {
     Value::Vector(vec![Sc::F(Bounded::new(1.0, 0.0)); 4])
 }
 
-pub(super) fn evaluate(e: &naga::Expression) -> Result<Value, Stop> {
-    match e {
+pub(super) fn evaluate(
+    module: &Module,
+    arena: &naga::Arena<naga::Expression>,
+    h: naga::Handle<naga::Expression>,
+) -> Result<Value, Stop> {
+    match &arena[h] {
         E::ImageSample { .. } | E::ImageLoad { .. } => Ok(white()),
-        E::ImageQuery { query, .. } => Ok(match query {
-            ImageQuery::Size { .. } => Value::Vector(vec![Sc::U(1); 2]),
+        E::ImageQuery { query, image } => Ok(match query {
+            ImageQuery::Size { .. } => {
+                let deep = matches!(
+                    &arena[*image],
+                    E::GlobalVariable(g) if matches!(
+                        module.types[module.global_variables[*g].ty].inner,
+                        TypeInner::Image { dim: ImageDimension::D3, .. }
+                    )
+                );
+                Value::Vector(vec![Sc::U(1); if deep { 3 } else { 2 }])
+            }
             ImageQuery::NumLevels | ImageQuery::NumLayers | ImageQuery::NumSamples => {
                 Value::Scalar(Sc::U(1))
             }
@@ -59,9 +73,9 @@ pub(super) fn unsupported(module: &Module) -> Option<String> {
                 ..
             }
             | TypeInner::Image {
-                dim: ImageDimension::Cube,
-                arrayed: false,
+                dim: ImageDimension::Cube | ImageDimension::D3,
                 class: ImageClass::Sampled { .. },
+                ..
             }
             | TypeInner::Image {
                 dim: ImageDimension::D2,
@@ -73,7 +87,7 @@ pub(super) fn unsupported(module: &Module) -> Option<String> {
                 arrayed,
                 class,
             } => Some(format!(
-                "the texture `{}` ({dim:?}{}, {class:?}): the probe binds 2D, 2D array and cube colour textures and 2D depth textures only",
+                "the texture `{}` ({dim:?}{}, {class:?}): the probe binds 2D, 2D array, 3D, cube and cube array colour textures and 2D depth textures only",
                 g.name.as_deref().unwrap_or("?"),
                 if arrayed { " array" } else { "" }
             )),

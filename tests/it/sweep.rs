@@ -232,17 +232,20 @@ fn what_cannot_be_checked_is_unchecked_with_its_reason() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("volume.frag");
+    let f = dir.path().join("line.frag");
     std::fs::write(
         &f,
-        "#version 330 core\nin vec3 uvw;\nout vec4 c;\nuniform sampler3D v;\n\
-        void main() { c = texture(v, uvw); }\n",
+        "#version 330 core\nin float u;\nout vec4 c;\nuniform sampler1D ramp;\n\
+        void main() { c = texture(ramp, u); }\n",
     )
     .unwrap();
     let r = sweep(&[f.to_str().unwrap()], &options(8)).unwrap();
     let s = only(&r);
     assert_eq!(s.verdict, Verdict::Unchecked, "{s:#?}");
-    assert!(s.reason.as_deref().unwrap().contains("D3"), "{s:#?}");
+    assert!(
+        s.reason.as_deref().unwrap().contains("`ramp` (D1"),
+        "{s:#?}"
+    );
     // A derivative only the left column of each 2x2 quad takes is
     // undefined there: those cases are unstable, the others compared.
     let f = dir.path().join("deriv.frag");
@@ -401,14 +404,21 @@ fn one_and_two_component_outputs_are_judged() {
     );
 }
 
-/// Cube and 2D-array textures (a skybox's reflection, a layer of an
-/// array) are bound white as their types on both sides: the device and
+/// Cube, 2D-array, 3D and cube-array textures (a skybox's reflection, a
+/// layer of an array, a volume and its size, a cube of an array) are
+/// bound white as their types on both sides: the device and
 /// OpenGL agree with the evaluation on every case, and the colour is the
 /// texture's times the lighting, so a side that bound nothing (black)
 /// would mismatch.
 #[test]
 fn cube_and_array_textures_are_bound_on_both_sides() {
-    every_case_passes_on_both_sides(&["tests/fixtures/sweep/environment.frag"], 256);
+    every_case_passes_on_both_sides(
+        &[
+            "tests/fixtures/sweep/environment.frag",
+            "tests/fixtures/sweep/volume.frag",
+        ],
+        256,
+    );
 }
 
 /// A shadow sampler: a 2D depth texture at depth 1, compared `LessEqual`
