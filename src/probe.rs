@@ -183,6 +183,7 @@ fn points(
 ) -> Draw {
     let textures = white_textures([&vertex, &fragment]);
     let channels = target_channels(&fragment);
+    let read_depth = depth_only(&fragment);
     Draw {
         vertex,
         fragment,
@@ -197,6 +198,7 @@ fn points(
         clear: [SENTINEL; 4],
         point_viewports,
         depth_test: false,
+        read_depth,
         entry_points: [
             crate::translate::ENTRY_POINT.to_string(),
             crate::translate::ENTRY_POINT.to_string(),
@@ -208,6 +210,27 @@ fn points(
 
 /// The components of a fragment stage's output at location 0: 1 for a
 /// scalar, 2 for a `vec2`, else 4 (the target it is drawn into).
+/// Whether a fragment stage writes no colour at location 0: a depth-only
+/// pass (a shadow map's), whose probe reads the depth it leaves.
+pub fn depth_only(fragment: &naga::Module) -> bool {
+    let Some(entry) = fragment
+        .entry_points
+        .iter()
+        .find(|e| e.stage == naga::ShaderStage::Fragment)
+    else {
+        return false;
+    };
+    let at_zero =
+        |b: &Option<naga::Binding>| matches!(b, Some(naga::Binding::Location { location: 0, .. }));
+    match entry.function.result.as_ref() {
+        None => true,
+        Some(r) => match &fragment.types[r.ty].inner {
+            naga::TypeInner::Struct { members, .. } => !members.iter().any(|m| at_zero(&m.binding)),
+            _ => !at_zero(&r.binding),
+        },
+    }
+}
+
 fn target_channels(fragment: &naga::Module) -> u32 {
     let Some(result) = fragment
         .entry_points
@@ -278,7 +301,8 @@ pub fn fragment_pixel(i: usize, n: usize) -> (u32, u32) {
 }
 
 /// [`probe_fragment`], with `None` for a case that was not drawn (its
-/// fragment discarded).
+/// fragment discarded); for a depth-only stage ([`depth_only`]), the
+/// depth it left in the first component.
 pub fn probe_fragments(
     gpu: &Gpu,
     fragment: &naga::Module,
@@ -333,6 +357,15 @@ pub fn probe_fragments(
         pipeline: pipeline.map(|p| format!("{p} (fragment probe)")),
         ..draw
     })?;
+    if let Some(depth) = &img.depth {
+        // A depth-only stage: its depth in the first component.
+        return Ok((0..cases.len() as u32)
+            .map(|i| {
+                let z = depth[(i / w * w + i % w) as usize];
+                (z != crate::gpu::DEPTH_SENTINEL).then_some([z, 0.0, 0.0, 0.0])
+            })
+            .collect());
+    }
     Ok((0..cases.len() as u32)
         .map(|i| {
             let p = img.at(i % w, i / w);

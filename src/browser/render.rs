@@ -57,6 +57,7 @@ fn image(d: &Draw, bytes: &[u8]) -> Result<Image, Error> {
         })
         .collect();
     Ok(Image {
+        depth: None,
         width: d.width,
         height: d.height,
         pixels,

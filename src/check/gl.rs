@@ -104,6 +104,7 @@ pub(super) fn draw(
     diagnostics.extend(crate::render::gl::frame_diagnostics(&frame, &composed));
     let drew = frame.linked && !frame.pixels.is_empty();
     let image = drew.then(|| Image {
+        depth: None,
         width: frame.width,
         height: frame.height,
         pixels: frame.pixels.clone(),

@@ -198,7 +198,10 @@ unsafe fn draw_with(
     gl.viewport(0, 0, d.width as i32, d.height as i32);
     // A probe's points each own a pixel, and a point at depth 1 (a
     // skybox's `pos.xyww`) is drawn, as on the device's probe.
-    if d.points {
+    if d.read_depth {
+        gl.enable(glow::DEPTH_TEST);
+        gl.depth_func(glow::ALWAYS);
+    } else if d.points {
         gl.disable(glow::DEPTH_TEST);
     } else {
         gl.enable(glow::DEPTH_TEST);
@@ -208,7 +211,11 @@ unsafe fn draw_with(
     let start = Instant::now();
     let c = d.clear.map(|x| x as f32);
     gl.clear_color(c[0], c[1], c[2], c[3]);
-    gl.clear_depth_f32(1.0);
+    gl.clear_depth_f32(if d.read_depth {
+        crate::scene::texture::DEPTH_SENTINEL
+    } else {
+        1.0
+    });
     // The clear writes every channel (the mask applies to clears too).
     gl.color_mask(true, true, true, true);
     gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
@@ -249,6 +256,23 @@ unsafe fn draw_with(
         glow::FLOAT,
         glow::PixelPackData::Slice(Some(&mut raw)),
     );
+    if d.read_depth {
+        let mut raw = vec![0u8; d.width as usize * d.height as usize * 4];
+        gl.read_pixels(
+            0,
+            0,
+            d.width as i32,
+            d.height as i32,
+            glow::DEPTH_COMPONENT,
+            glow::FLOAT,
+            glow::PixelPackData::Slice(Some(&mut raw)),
+        );
+        frame.depth = Some(
+            raw.chunks_exact(4)
+                .map(|z| f32::from_le_bytes(z.try_into().expect("4 bytes")))
+                .collect(),
+        );
+    }
     frame.draw_ms = (start.elapsed().as_secs_f64() * 1e5).round() / 1e2;
     frame.pixels = raw
         .chunks_exact(16)

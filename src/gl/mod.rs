@@ -106,6 +106,12 @@ pub struct GlDraw {
     /// (a vertex probe); empty: one draw over the whole target.
     #[serde(default)]
     pub viewports: Vec<(u32, u32)>,
+    /// Read the depth buffer back ([`GlFrame::depth`]): every fragment
+    /// writes its depth (`GL_ALWAYS`) over
+    /// [`crate::scene::texture::DEPTH_SENTINEL`], the colour masked (a depth-only
+    /// stage's probe).
+    #[serde(default)]
+    pub read_depth: bool,
 }
 
 /// One vertex input's values.
@@ -234,6 +240,9 @@ pub struct GlFrame {
     pub unset: Vec<String>,
     /// Row 0 the top row; empty when nothing was drawn.
     pub pixels: Vec<[f32; 4]>,
+    /// The depth buffer, row 0 the top row, where the draw asked for it.
+    #[serde(default)]
+    pub depth: Option<Vec<f32>>,
     /// How many channels the program's colour output (location 0) has
     /// (`out vec3` writes 3): the others are masked, keeping the clear
     /// colour, since GL leaves them undefined.

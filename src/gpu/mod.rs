@@ -17,6 +17,8 @@ use serde::Serialize;
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+pub use crate::scene::texture::DEPTH_SENTINEL;
+
 /// The adapter a result was produced on, recorded with every result.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct AdapterSummary {
@@ -68,6 +70,9 @@ pub struct Image {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<[f32; 4]>,
+    /// The depth buffer, row by row, where the draw asked for it
+    /// ([`Draw::read_depth`]).
+    pub depth: Option<Vec<f32>>,
     /// The render pass's GPU time from timestamp queries, milliseconds,
     /// where the device has them.
     pub gpu_ms: Option<f64>,
@@ -176,6 +181,10 @@ pub struct Draw {
     /// (the vertex probe). Empty: one draw over the whole target.
     pub point_viewports: Vec<(u32, u32, u32)>,
     pub depth_test: bool,
+    /// Reads the depth buffer back ([`Image::depth`]): every fragment
+    /// writes its depth (compared `Always`) over [`DEPTH_SENTINEL`], and
+    /// none writes the colour target (a depth-only stage's probe).
+    pub read_depth: bool,
     /// Entry points of the two modules.
     pub entry_points: [String; 2],
     /// Names the shader pair (e.g. the program) so that its pipeline is
@@ -210,6 +219,7 @@ pub struct PipelineKey {
     pub textures: Vec<(u32, u32, TextureShape)>,
     pub topology: wgpu::PrimitiveTopology,
     pub depth_test: bool,
+    pub read_depth: bool,
     pub channels: u32,
 }
 
@@ -243,6 +253,7 @@ impl Draw {
             textures: self.texture_bindings(),
             topology: self.topology,
             depth_test: self.depth_test,
+            read_depth: self.read_depth,
             channels: self.channels,
         })
     }

@@ -114,7 +114,7 @@ impl Gpu {
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(d.depth_test),
+                    depth_write_enabled: Some(d.depth_test || d.read_depth),
                     depth_compare: Some(if d.depth_test {
                         wgpu::CompareFunction::Less
                     } else {
@@ -131,7 +131,11 @@ impl Gpu {
                     targets: &[Some(wgpu::ColorTargetState {
                         format: color_format(d.channels),
                         blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
+                        write_mask: if d.read_depth {
+                            wgpu::ColorWrites::empty()
+                        } else {
+                            wgpu::ColorWrites::ALL
+                        },
                     })],
                 }),
                 multiview_mask: None,

@@ -100,7 +100,7 @@ impl Gpu {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
         let color_view = color.create_view(&Default::default());
@@ -129,7 +129,7 @@ impl Gpu {
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &depth_view,
                     depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
+                        load: wgpu::LoadOp::Clear(if d.read_depth { DEPTH_SENTINEL } else { 1.0 }),
                         store: wgpu::StoreOp::Store,
                     }),
                     stencil_ops: None,
@@ -189,6 +189,9 @@ impl Gpu {
             },
             size,
         );
+        let depth_read = d
+            .read_depth
+            .then(|| self.copy_depth(&mut encoder, &depth, d));
         let stamps = queries.as_ref().map(|q| {
             let resolve = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("timestamps"),
@@ -236,6 +239,9 @@ impl Gpu {
         }
         drop(view);
         readback.unmap();
+        let depth = depth_read
+            .map(|(buffer, row)| self.read_depth(&buffer, row, d))
+            .transpose()?;
         let gpu_ms = match &stamps {
             Some(read) => {
                 let v = read
@@ -251,7 +257,66 @@ impl Gpu {
             width: d.width,
             height: d.height,
             pixels,
+            depth,
             gpu_ms,
         })
+    }
+
+    /// Queues the copy of the depth buffer into a buffer to map: the
+    /// buffer and its row pitch.
+    fn copy_depth(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        depth: &wgpu::Texture,
+        d: &Draw,
+    ) -> (wgpu::Buffer, u32) {
+        let row = (d.width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("depth readback"),
+            size: u64::from(row) * u64::from(d.height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: depth,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::DepthOnly,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(d.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: d.width,
+                height: d.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        (buffer, row)
+    }
+
+    /// The depth values of a copy [`Gpu::copy_depth`] queued.
+    fn read_depth(&self, buffer: &wgpu::Buffer, row: u32, d: &Draw) -> Result<Vec<f32>, GpuError> {
+        buffer.map_async(wgpu::MapMode::Read, .., |_| {});
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device(format!("waiting for the GPU: {e}")))?;
+        let view = buffer
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::Device(format!("reading back the depth: {e}")))?;
+        let mut out = Vec::with_capacity((d.width * d.height) as usize);
+        for y in 0..d.height {
+            let start = (y * row) as usize;
+            out.extend_from_slice(bytemuck::cast_slice::<u8, f32>(
+                &view[start..start + (d.width * 4) as usize],
+            ));
+        }
+        Ok(out)
     }
 }

@@ -80,6 +80,8 @@ pub enum Outcome {
         outputs: Vec<Output>,
         /// A vertex stage's clip-space position.
         position: Option<Vec<Bounded>>,
+        /// A fragment stage's `gl_FragDepth`, where it writes one.
+        depth: Option<Bounded>,
         /// A comparison or step inside its bound: the first one met.
         ambiguous: Option<String>,
     },
@@ -297,13 +299,18 @@ impl<'a> Stage<'a> {
             Err(Stop::Derivative(need)) => return quad::Ran::Need(need, m.flags.ambiguous),
             Err(s) => return Done(stopped(s)),
         };
-        let (outputs, position) = match outputs(module, entry, result) {
+        let Written {
+            outputs,
+            position,
+            depth,
+        } = match outputs(module, entry, result) {
             Ok(o) => o,
             Err(s) => return Done(stopped(s)),
         };
         Done(Outcome::Values {
             outputs,
             position,
+            depth,
             ambiguous: m.flags.ambiguous,
         })
     }
@@ -454,25 +461,37 @@ fn typed(module: &Module, ty: naga::Handle<naga::Type>, x: &[Bounded]) -> Result
     }
 }
 
-/// The outputs at locations, and a vertex stage's position.
-#[allow(clippy::type_complexity)]
+/// What an entry point wrote.
+#[derive(Default)]
+struct Written {
+    outputs: Vec<Output>,
+    /// A vertex stage's position.
+    position: Option<Vec<Bounded>>,
+    /// A fragment stage's depth.
+    depth: Option<Bounded>,
+}
+
+/// The outputs at locations, a vertex stage's position and a fragment
+/// stage's depth.
 fn outputs(
     module: &Module,
     entry: &naga::EntryPoint,
     result: Option<Value>,
-) -> Result<(Vec<Output>, Option<Vec<Bounded>>), Stop> {
+) -> Result<Written, Stop> {
     let (Some(r), Some(v)) = (&entry.function.result, result) else {
-        return Ok((Vec::new(), None));
+        return Ok(Written::default());
     };
-    let mut out = Vec::new();
-    let mut position = None;
+    let mut w = Written::default();
     let mut push = |binding: Option<&Binding>, v: &Value| -> Result<(), Stop> {
         match binding {
-            Some(Binding::Location { location, .. }) => out.push(Output {
+            Some(Binding::Location { location, .. }) => w.outputs.push(Output {
                 location: *location,
                 value: floats(v)?,
             }),
-            Some(Binding::BuiltIn(BuiltIn::Position { .. })) => position = Some(floats(v)?),
+            Some(Binding::BuiltIn(BuiltIn::Position { .. })) => w.position = Some(floats(v)?),
+            Some(Binding::BuiltIn(BuiltIn::FragDepth)) => {
+                w.depth = floats(v)?.first().copied();
+            }
             _ => {}
         }
         Ok(())
@@ -485,7 +504,7 @@ fn outputs(
         }
         _ => push(r.binding.as_ref(), &v)?,
     }
-    Ok((out, position))
+    Ok(w)
 }
 
 fn floats(v: &Value) -> Result<Vec<Bounded>, Stop> {

@@ -171,10 +171,12 @@ fn with_ambiguity(o: Outcome, met: Option<String>) -> Outcome {
         Outcome::Values {
             outputs,
             position,
+            depth,
             ambiguous,
         } => Outcome::Values {
             outputs,
             position,
+            depth,
             ambiguous: ambiguous.or(met),
         },
         other => other,

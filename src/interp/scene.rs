@@ -31,6 +31,7 @@ pub fn vertices(
                     outputs,
                     position: Some(p),
                     ambiguous,
+                    ..
                 } if p.len() == 4 => Ok(ProgramVertex {
                     clip: [p[0], p[1], p[2], p[3]],
                     outputs: outputs.into_iter().map(|o| (o.location, o.value)).collect(),

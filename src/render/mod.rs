@@ -404,6 +404,7 @@ pub fn prepare_as(
         clear: scene.image.background,
         point_viewports: Vec::new(),
         depth_test: true,
+        read_depth: false,
         entry_points: [ENTRY_POINT.to_string(), ENTRY_POINT.to_string()],
         pipeline: Some(pipeline_name(&program)),
         channels: 4,

@@ -13,6 +13,11 @@ use crate::diag::{Code, Diagnostic, Location};
 /// what the device, OpenGL and the IR's evaluation all sample.
 pub const PROBE_DEPTH: f64 = 1.0;
 
+/// The depth a draw that reads its depth buffer (a depth-only stage's
+/// probe, on the device and on OpenGL) clears it to: a value no fragment
+/// writes by chance, so a pixel still holding it drew nothing.
+pub const DEPTH_SENTINEL: f32 = 0.987_654_3;
+
 /// The largest texture side a scene may ask for.
 pub const MAX_TEXTURE_SIDE: u32 = 4096;
 

@@ -29,6 +29,8 @@ pub(super) fn sweep(
     let mut rng = Rng::new(mix(opts.seed, &o.job.file_name()));
     let key = format!("sweep|{}|{:x}", o.job.path.display(), mix(0, &t.wgsl));
     let mut tally = Tally::default();
+    // A depth-only pass is judged by the depth it leaves.
+    let depth_only = crate::probe::depth_only(&t.module);
     let mut done = 0;
     while done < opts.cases {
         let n = BATCH.min(opts.cases - done);
@@ -50,14 +52,20 @@ pub(super) fn sweep(
             Ok(d) => d,
             Err(e) => return unchecked(o, format!("the device's probe: {e}")),
         };
-        let on_gl = gl.as_mut().ok().and_then(|g| on_gl(g, reflection, &b));
+        let on_gl = gl
+            .as_mut()
+            .ok()
+            .and_then(|g| on_gl(g, reflection, &b, depth_only));
         for (i, case) in b.cases.iter().enumerate() {
             let pixel = crate::probe::fragment_pixel(i, n);
             let located = batch::located(inputs, case);
-            let outcome = evaluation.fragment(&FragmentCase {
+            let mut outcome = evaluation.fragment(&FragmentCase {
                 inputs: &located,
                 frag_coord: [pixel.0 as f32 + 0.5, pixel.1 as f32 + 0.5, 0.5, 1.0],
             });
+            if depth_only {
+                outcome = depth_as_output(outcome, 0.5);
+            }
             if let interp::Outcome::Unsupported(why) = &outcome {
                 return unchecked(o, format!("cannot evaluate {why}"));
             }
@@ -65,7 +73,11 @@ pub(super) fn sweep(
             if let (Ok(g), Some(frame)) = (gl.as_mut(), &on_gl) {
                 // Channels the original does not write keep the clear.
                 let value = gl::read(frame, pixel);
-                let written = frame.written as usize;
+                let written = if depth_only {
+                    1
+                } else {
+                    frame.written as usize
+                };
                 g.tally
                     .add(done + i, &outcome, value, written, inputs, case);
                 g.tally.other_side(done + i, device[i]);
@@ -78,8 +90,47 @@ pub(super) fn sweep(
     verdict(o, opts.cases, tally, gl_tally, gl_reason)
 }
 
+/// A depth-only stage's outcome as the one component its probe reads:
+/// the depth it writes, or else the point's (`z`), as the device stores
+/// it, clamped to the depth range [0, 1]; one within its bound of an end
+/// of the range is ambiguous (the device's is clamped, or not).
+fn depth_as_output(o: interp::Outcome, z: f64) -> interp::Outcome {
+    match o {
+        interp::Outcome::Values {
+            depth,
+            mut ambiguous,
+            position,
+            ..
+        } => {
+            let d = depth.unwrap_or(interp::Bounded::new(z, 0.0));
+            let near_end = d.v.abs() <= d.e || (d.v - 1.0).abs() <= d.e;
+            if d.e > 0.0 && near_end && ambiguous.is_none() {
+                ambiguous = Some(format!(
+                    "a depth of {} within its bound {:e} of an end of the depth range",
+                    d.v, d.e
+                ));
+            }
+            interp::Outcome::Values {
+                outputs: vec![interp::Output {
+                    location: 0,
+                    value: vec![interp::Bounded::new(d.v.clamp(0.0, 1.0), d.e)],
+                }],
+                position,
+                depth: None,
+                ambiguous,
+            }
+        }
+        other => other,
+    }
+}
+
 /// The batch drawn on GL, one point a case at its pixel.
-fn on_gl(g: &mut GlSide, reflection: &ShaderReflection, b: &Batch) -> Option<crate::gl::GlFrame> {
+fn on_gl(
+    g: &mut GlSide,
+    reflection: &ShaderReflection,
+    b: &Batch,
+    read_depth: bool,
+) -> Option<crate::gl::GlFrame> {
     let values = match &b.values {
         Ok(v) => v.clone(),
         Err(why) => {
@@ -108,5 +159,5 @@ fn on_gl(g: &mut GlSide, reflection: &ShaderReflection, b: &Batch) -> Option<cra
         &g.samplers,
         (w, h),
     );
-    g.draw(&d)
+    g.draw(&crate::gl::GlDraw { read_depth, ..d })
 }

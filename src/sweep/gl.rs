@@ -296,7 +296,13 @@ pub(super) fn vertex_draw(
 
 /// Case `i`'s pixel of a frame, `None` where nothing was drawn there.
 pub(super) fn read(frame: &GlFrame, (x, y): (u32, u32)) -> Option<[f32; 4]> {
-    let p = *frame.pixels.get((y * frame.width + x) as usize)?;
+    let at = (y * frame.width + x) as usize;
+    if let Some(depth) = &frame.depth {
+        // A depth-only stage: its depth in the first component.
+        let z = *depth.get(at)?;
+        return (z != crate::scene::texture::DEPTH_SENTINEL).then_some([z, 0.0, 0.0, 0.0]);
+    }
+    let p = *frame.pixels.get(at)?;
     (!p.iter().all(|c| f64::from(*c) == SENTINEL)).then_some(p)
 }
 

@@ -224,6 +224,26 @@ fn a_point_s_derivatives_are_its_quad_s() {
     assert_eq!((gl.passed, gl.mismatched), (256, 0), "{s:#?}");
 }
 
+/// A depth-only pass (no colour output) is judged by the depth it leaves:
+/// the depth it writes (or the point's), read back from the depth buffer
+/// on both sides; a discarded case leaves the buffer's clear value.
+#[test]
+fn a_depth_only_pass_is_judged_by_its_depth() {
+    let Some(r) = sweep(&["tests/fixtures/sweep/depth.frag"], &options(256)) else {
+        return;
+    };
+    let s = only(&r);
+    assert_eq!(s.verdict, Verdict::Pass, "{s:#?}");
+    assert_eq!(s.tally.mismatched, 0, "{s:#?}");
+    // Some cases discard, the others write a depth between 0.25 and 0.75.
+    assert!(s.tally.discarded > 10, "{s:#?}");
+    assert!(s.tally.passed - s.tally.discarded > 10, "{s:#?}");
+    let worst = s.tally.worst.as_ref().expect("a judged case");
+    assert!((0.25..=0.75).contains(&worst.expected), "{worst:?}");
+    let gl = s.gl.as_ref().expect("OpenGL judged");
+    assert_eq!((gl.passed, gl.mismatched), (s.tally.passed, 0), "{s:#?}");
+}
+
 /// A stage the evaluation cannot judge is named `unchecked` with its
 /// reason, never passed.
 #[test]

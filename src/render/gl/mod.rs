@@ -127,6 +127,7 @@ pub fn gl_draw(
         clear: p.scene.image.background,
         points: false,
         viewports: Vec::new(),
+        read_depth: false,
     };
     Ok(GlRequest {
         draw,
