@@ -86,6 +86,8 @@ pub struct Context {
         unsafe extern "system" fn(u32, u32, u32, i32, *const u32, i32, *mut i32, *mut i32),
     pub version: String,
     pub renderer: String,
+    /// Programs linked by earlier draws ([`super::draw::Programs`]).
+    pub(super) programs: std::cell::RefCell<super::draw::Programs>,
     /// Kept alive with the context (dropping them would unload EGL), and
     /// used to make it current again.
     egl: egl::DynamicInstance<egl::EGL1_5>,
@@ -220,6 +222,7 @@ impl Context {
             program_resource,
             version,
             renderer,
+            programs: Default::default(),
             egl,
             display,
             context,

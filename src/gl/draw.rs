@@ -65,8 +65,9 @@ pub(super) fn draw(ctx: &Context, messages: &Messages, d: &GlDraw) -> Result<GlF
         m.clear();
     }
     // SAFETY: the context is current on this thread, every object used is
-    // made here and deleted before returning, and every slice passed has
-    // the length its call reads.
+    // made here and deleted before returning (a linked program is kept in
+    // the context's `programs`, which deletes it when it lets it go), and
+    // every slice passed has the length its call reads.
     let result = unsafe { draw_current(ctx, d, &mut frame) };
     // SAFETY: as above; glGetError only reads the context's error flag.
     unsafe {
@@ -81,6 +82,75 @@ pub(super) fn draw(ctx: &Context, messages: &Messages, d: &GlDraw) -> Result<GlF
         frame.messages.splice(0..0, m.iter().cloned());
     }
     result.map(|()| frame)
+}
+
+/// Programs that compiled and linked, by their shaders' texts, kept for
+/// the draws after: a probe draws one stage batch after batch, and
+/// llvmpipe compiling the program again for each is most of a draw's
+/// time. Each draw sets every input again (attributes, uniforms,
+/// textures), so a reused program keeps nothing of the draw before but
+/// what GL's link made.
+#[derive(Default)]
+pub(crate) struct Programs {
+    linked: Vec<(u64, Linked)>,
+}
+
+/// Programs kept at most: a run goes stage by stage.
+const KEPT_PROGRAMS: usize = 8;
+
+/// A linked program, its shaders and what compiling them said.
+struct Linked {
+    program: glow::Program,
+    shaders: Vec<glow::Shader>,
+    logs: [String; 3],
+}
+
+impl Programs {
+    fn key(d: &GlDraw) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (&d.vertex, &d.fragment).hash(&mut h);
+        h.finish()
+    }
+
+    /// The program of `d`'s shaders linked before, with its logs in
+    /// `frame`.
+    fn get(&self, d: &GlDraw, frame: &mut GlFrame) -> Option<glow::Program> {
+        let key = Self::key(d);
+        let (_, l) = self.linked.iter().find(|(k, _)| *k == key)?;
+        [frame.vertex_log, frame.fragment_log, frame.link_log] = l.logs.clone();
+        (frame.compiled, frame.linked) = (true, true);
+        Some(l.program)
+    }
+
+    /// Keeps the program `made` linked for `d`, the oldest kept one
+    /// deleted past [`KEPT_PROGRAMS`].
+    unsafe fn keep(&mut self, gl: &glow::Context, d: &GlDraw, frame: &GlFrame, made: &mut Made) {
+        let Some(program) = made.program.take() else {
+            return;
+        };
+        if self.linked.len() >= KEPT_PROGRAMS {
+            let (_, old) = self.linked.remove(0);
+            gl.delete_program(old.program);
+            for s in old.shaders {
+                gl.delete_shader(s);
+            }
+        }
+        let logs = [
+            frame.vertex_log.clone(),
+            frame.fragment_log.clone(),
+            frame.link_log.clone(),
+        ];
+        let shaders = std::mem::take(&mut made.shaders);
+        self.linked.push((
+            Self::key(d),
+            Linked {
+                program,
+                shaders,
+                logs,
+            },
+        ));
+    }
 }
 
 /// What a draw made, to delete.
@@ -130,12 +200,15 @@ unsafe fn draw_current(ctx: &Context, d: &GlDraw, frame: &mut GlFrame) -> Result
     r
 }
 
-unsafe fn draw_with(
+/// Compiles and links `d`'s shaders (their logs in `frame`): the program,
+/// kept for later draws, or `None` where a shader failed or one is
+/// missing.
+unsafe fn link(
     ctx: &Context,
     d: &GlDraw,
     frame: &mut GlFrame,
     made: &mut Made,
-) -> Result<(), GlError> {
+) -> Result<Option<glow::Program>, GlError> {
     let gl = &ctx.gl;
     let fail = |what: &str, e: String| GlError::Draw(format!("{what}: {e}"));
     let program = gl
@@ -162,14 +235,34 @@ unsafe fn draw_with(
     }
     frame.compiled = compiled;
     if !compiled || d.vertex.is_empty() || d.fragment.is_empty() {
-        return Ok(());
+        return Ok(None);
     }
     gl.link_program(program);
     frame.link_log = gl.get_program_info_log(program);
     frame.linked = gl.get_program_link_status(program);
     if !frame.linked {
-        return Ok(());
+        return Ok(None);
     }
+    ctx.programs.borrow_mut().keep(gl, d, frame, made);
+    Ok(Some(program))
+}
+
+unsafe fn draw_with(
+    ctx: &Context,
+    d: &GlDraw,
+    frame: &mut GlFrame,
+    made: &mut Made,
+) -> Result<(), GlError> {
+    let gl = &ctx.gl;
+    let fail = |what: &str, e: String| GlError::Draw(format!("{what}: {e}"));
+    let kept = ctx.programs.borrow().get(d, frame);
+    let program = match kept {
+        Some(p) => p,
+        None => match link(ctx, d, frame, made)? {
+            Some(p) => p,
+            None => return Ok(()),
+        },
+    };
     gl.use_program(Some(program));
     if let (Some(c), Some(f)) = (&ctx.compat, &d.fixed) {
         set_fixed(c, f);
