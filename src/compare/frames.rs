@@ -81,6 +81,7 @@ mod tests {
 
     fn image(pixels: Vec<[f32; 4]>) -> Image {
         Image {
+            depth: None,
             width: 2,
             height: 2,
             pixels,

@@ -251,9 +251,20 @@ fn normalize(a: &[Bounded]) -> Result<Vec<Bounded>, Stop> {
     Ok(a.iter().map(|x| *x * k).collect())
 }
 
+/// A math function's GLSL-like name (`pow`), as messages write it.
+#[derive(Clone, Copy)]
+struct Name(M);
+
+impl std::fmt::Display for Name {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", format!("{:?}", self.0).to_lowercase())
+    }
+}
+
 /// One math function applied to evaluated arguments.
 pub(super) fn apply(fun: M, args: &[Value], p: &Profile, flags: &mut Flags) -> Result<Value, Stop> {
-    let name = format!("{fun:?}").to_lowercase();
+    // Named only in a message: written out only when one is.
+    let name = Name(fun);
     if let Some(v) = integer(fun, args)? {
         return Ok(v);
     }

@@ -2,6 +2,8 @@
 //! device's probe and, fed by a generated vertex stage, on OpenGL; each
 //! judged against the evaluation of the port's IR.
 
+use rayon::prelude::*;
+
 use super::batch::{self, Batch};
 use super::generate::Rng;
 use super::gl_side::{self, GlSide};
@@ -56,16 +58,27 @@ pub(super) fn sweep(
             .as_mut()
             .ok()
             .and_then(|g| on_gl(g, reflection, &b, depth_only));
-        for (i, case) in b.cases.iter().enumerate() {
+        // The evaluation is most of a sweep's time: its cases on every core.
+        let outcomes: Vec<interp::Outcome> = b
+            .cases
+            .par_iter()
+            .enumerate()
+            .map(|(i, case)| {
+                let pixel = crate::probe::fragment_pixel(i, n);
+                let located = batch::located(inputs, case);
+                let outcome = evaluation.fragment(&FragmentCase {
+                    inputs: &located,
+                    frag_coord: [pixel.0 as f32 + 0.5, pixel.1 as f32 + 0.5, 0.5, 1.0],
+                });
+                if depth_only {
+                    depth_as_output(outcome, 0.5)
+                } else {
+                    outcome
+                }
+            })
+            .collect();
+        for (i, (case, outcome)) in b.cases.iter().zip(outcomes).enumerate() {
             let pixel = crate::probe::fragment_pixel(i, n);
-            let located = batch::located(inputs, case);
-            let mut outcome = evaluation.fragment(&FragmentCase {
-                inputs: &located,
-                frag_coord: [pixel.0 as f32 + 0.5, pixel.1 as f32 + 0.5, 0.5, 1.0],
-            });
-            if depth_only {
-                outcome = depth_as_output(outcome, 0.5);
-            }
             if let interp::Outcome::Unsupported(why) = &outcome {
                 return unchecked(o, format!("cannot evaluate {why}"));
             }

@@ -3,6 +3,8 @@
 //! name, a generated fragment stage per output); whether each point was
 //! drawn, and each output read back there, judged against the evaluation.
 
+use rayon::prelude::*;
+
 use super::batch::{self, Batch};
 use super::generate::Rng;
 use super::gl_side::{self, GlSide};
@@ -85,12 +87,20 @@ pub(super) fn sweep(
             Err(e) => return unchecked(o, format!("the device's probe: {e}")),
         };
         let on_gl = gl.as_mut().ok().and_then(|g| on_gl(g, inputs, &b));
-        for (i, case) in b.cases.iter().enumerate() {
-            let located = batch::located(inputs, case);
-            let outcome = evaluation.vertex(&interp::VertexCase {
-                inputs: &located,
-                vertex_index: i as u32,
-            });
+        // The evaluation is most of a sweep's time: its cases on every core.
+        let outcomes: Vec<interp::Outcome> = b
+            .cases
+            .par_iter()
+            .enumerate()
+            .map(|(i, case)| {
+                let located = batch::located(inputs, case);
+                evaluation.vertex(&interp::VertexCase {
+                    inputs: &located,
+                    vertex_index: i as u32,
+                })
+            })
+            .collect();
+        for (i, (case, outcome)) in b.cases.iter().zip(outcomes).enumerate() {
             if let interp::Outcome::Unsupported(why) = &outcome {
                 return unchecked(o, format!("cannot evaluate {why}"));
             }
