@@ -179,7 +179,7 @@ fn main() {
     // `SHADERCHECK_PROFILE=reference` runs the reference alone (for a
     // profiler), nothing is timed; `reference-scalar` its scalar path,
     // `reference-diffuse` the diffuse-only effect set, `setup` its set-up
-    // alone.
+    // alone; `lanes` checks the lane types and times nothing.
     let profile = std::env::var("SHADERCHECK_PROFILE");
     if profile.as_deref() == Ok("setup") {
         for _ in 0..200 {
@@ -201,8 +201,13 @@ fn main() {
     }
     // What is timed is first shown right, in the optimised build users
     // run (the test suite's is not): every lane type this CPU has lights
-    // the frame as the scalar path does, bit for bit.
+    // the frame as the scalar path does, bit for bit. `lanes` stops there
+    // (the main job's check of the release build).
     let kinds = lanes_agree(&|| build(full.clone()));
+    if profile.as_deref() == Ok("lanes") {
+        println!("lane types {kinds:?}: every pixel bit for bit the scalar path's");
+        return;
+    }
     let (gl_t, gl_draw_t, gl_gpu_t, gl_ratio) = gl_side(&gpu, &p);
     let (gpu_t, full_t, ratio) = paired(
         || {
@@ -221,6 +226,20 @@ fn main() {
     let diffuse_t = median(|| {
         std::hint::black_box(build(full.diffuse_only()).evaluate());
     });
+    // The same program's own stages evaluated per pixel by `interp` (the
+    // oracle of a program no model describes): a few runs, it is slow.
+    let evaluated = shadercheck::check::evaluate_program(&p, Profile::LAVAPIPE)
+        .expect("the program evaluates");
+    let mut runs: Vec<Duration> = (0..4)
+        .map(|_| {
+            let s = Instant::now();
+            std::hint::black_box(evaluated.reference.evaluate());
+            s.elapsed()
+        })
+        .collect();
+    runs.remove(0);
+    runs.sort();
+    let interp_t = runs[1];
     let image = render::render(&gpu, &p).unwrap();
     let r = build(full.clone());
     let check_t = median(|| {
@@ -261,6 +280,11 @@ fn main() {
     println!("  OpenGL draw / gpu: {gl_ratio:.2}x (median of the 15 pairs)");
     println!("reference, diffuse only          {}", ms(diffuse_t));
     println!("reference + comparison (check)   {}", ms(check_t));
+    println!(
+        "the program evaluated by interp  {} (median of 3), {:.1}x the reference's full model",
+        ms(interp_t),
+        interp_t.as_secs_f64() / full_t.as_secs_f64()
+    );
     println!(
         "reference / gpu: {ratio:.2}x (median of the 15 pairs; {:.2}x of the medians); \
          diffuse-only / full: {:.2}x",

@@ -69,11 +69,22 @@ fn the_ideal_sphere_agrees_with_fine_per_pixel_shading() {
     assert!(r.points[0].pareto, "{:?}", r.points[0]);
 }
 
+/// The command prints what the library measures: the same points, run
+/// here with the command's defaults, give the same errors (lavapipe draws
+/// the same frame each time; the times are the benchmark's business).
 #[test]
 fn the_command_prints_json_and_writes_the_plot() {
-    if common::gpu().is_none() {
-        return;
-    }
+    let Some(gpu) = common::gpu() else { return };
+    let spot: Vec<PointSpec> = tradeoff::default_sweep()
+        .into_iter()
+        .filter(|p| p.group == "spot cutoff")
+        .collect();
+    let defaults = tradeoff::Options {
+        scene: None,
+        manifest: None,
+        runs: 1,
+    };
+    let library = tradeoff::run(gpu, &spot, &defaults, |_| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let plot = dir.path().join("plot.svg");
     let out = Command::new(env!("CARGO_BIN_EXE_shadercheck"))
@@ -102,10 +113,15 @@ fn the_command_prints_json_and_writes_the_plot() {
     assert_eq!(points.len(), 2);
     assert_eq!(points[0]["program"], "spotlight");
     assert_eq!(points[1]["program"], "spotlight-cosine");
-    for p in points {
-        // A time is reported (its value is the benchmark's business).
+    assert_eq!(library.points.len(), 2);
+    for (p, q) in points.iter().zip(&library.points) {
+        assert_eq!(p["label"], q.spec.label.as_str(), "{p}");
         assert!(p["gpu_ms"]["median"].is_f64(), "{p}");
-        assert!(p["error"]["p99"].as_f64().unwrap() < 0.01, "{p}");
+        let error = &p["error"];
+        assert_eq!(error["p99"].as_f64(), Some(q.error.p99), "{p}");
+        assert_eq!(error["peak_error"].as_f64(), Some(q.error.peak_error), "{p}");
+        // Not vacuous: the spot's edge is drawn and measured.
+        assert!(q.error.p99 > 0.0 && q.error.compared > 10_000, "{q:?}");
     }
     assert!(!v["findings"].as_array().unwrap().is_empty());
     let svg = std::fs::read_to_string(&plot).unwrap();
