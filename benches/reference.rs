@@ -228,8 +228,8 @@ fn main() {
     });
     // The same program's own stages evaluated per pixel by `interp` (the
     // oracle of a program no model describes): a few runs, it is slow.
-    let evaluated = shadercheck::check::evaluate_program(&p, Profile::LAVAPIPE)
-        .expect("the program evaluates");
+    let evaluated =
+        shadercheck::check::evaluate_program(&p, Profile::LAVAPIPE).expect("the program evaluates");
     let mut runs: Vec<Duration> = (0..4)
         .map(|_| {
             let s = Instant::now();

@@ -120,7 +120,7 @@ impl ProgramVaryings {
             ];
             let mut inputs = Vec::with_capacity(4);
             for (i, &(cx, cy)) in centres.iter().enumerate() {
-                let b = if i == lane { bary.clone() } else { at(cx, cy) };
+                let b = if i == lane { *bary } else { at(cx, cy) };
                 let Some(v) = self.inputs(&vs, &b) else {
                     return unknown(alts, hard::OPEN_RULE);
                 };

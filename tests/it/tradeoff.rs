@@ -119,7 +119,11 @@ fn the_command_prints_json_and_writes_the_plot() {
         assert!(p["gpu_ms"]["median"].is_f64(), "{p}");
         let error = &p["error"];
         assert_eq!(error["p99"].as_f64(), Some(q.error.p99), "{p}");
-        assert_eq!(error["peak_error"].as_f64(), Some(q.error.peak_error), "{p}");
+        assert_eq!(
+            error["peak_error"].as_f64(),
+            Some(q.error.peak_error),
+            "{p}"
+        );
         // Not vacuous: the spot's edge is drawn and measured.
         assert!(q.error.p99 > 0.0 && q.error.compared > 10_000, "{q:?}");
     }
