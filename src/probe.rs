@@ -71,49 +71,109 @@ fn streams(
     cases: &[Case],
     location: impl Fn(usize, &PortedVar) -> u32,
 ) -> Result<Vec<VertexStream>, GpuError> {
-    vars.iter()
-        .enumerate()
-        .map(|(k, v)| {
-            let format = crate::render::vertex_format(&v.ty).ok_or_else(|| {
-                GpuError::Device(format!(
-                    "cannot probe input `{}` of type `{}`",
-                    v.name, v.ty
-                ))
-            })?;
-            let n = v.ty.components();
-            let mut data = Vec::with_capacity(cases.len() * n * 4);
-            for (i, c) in cases.iter().enumerate() {
-                let value = c.get(k).ok_or_else(|| {
-                    GpuError::Device(format!("case {i}: no value for `{}`", v.name))
-                })?;
-                if let Some(why) = v.ty.count_mismatch(value.len()) {
-                    return Err(GpuError::Device(format!("case {i}: `{}` {why}", v.name)));
-                }
-                match v.ty {
-                    GlslType::Scalar {
-                        scalar: Scalar::Int,
-                    }
-                    | GlslType::Vector {
-                        scalar: Scalar::Int,
-                        ..
-                    } => data.extend(value.iter().flat_map(|x| (*x as i32).to_le_bytes())),
-                    GlslType::Scalar {
-                        scalar: Scalar::Uint,
-                    }
-                    | GlslType::Vector {
-                        scalar: Scalar::Uint,
-                        ..
-                    } => data.extend(value.iter().flat_map(|x| (*x as u32).to_le_bytes())),
-                    _ => data.extend(value.iter().flat_map(|x| x.to_le_bytes())),
-                }
+    let mut out = Vec::new();
+    for (k, v) in vars.iter().enumerate() {
+        if let GlslType::Matrix {
+            scalar: Scalar::Float,
+            columns,
+            rows,
+        } = v.ty
+        {
+            out.extend(matrix_streams(
+                v,
+                k,
+                cases,
+                location(k, v),
+                (columns, rows),
+            )?);
+            continue;
+        }
+        out.push(stream(v, k, cases, location(k, v))?);
+    }
+    Ok(out)
+}
+
+/// A matrix input's streams, one a column at consecutive locations from
+/// `at` (as the port splits it), each case's value column by column.
+fn matrix_streams(
+    v: &PortedVar,
+    k: usize,
+    cases: &[Case],
+    at: u32,
+    (columns, rows): (u32, u32),
+) -> Result<Vec<VertexStream>, GpuError> {
+    let column = GlslType::Vector {
+        scalar: Scalar::Float,
+        size: rows,
+    };
+    let format = crate::render::vertex_format(&column).ok_or_else(|| {
+        GpuError::Device(format!(
+            "cannot probe input `{}` of type `{}`",
+            v.name, v.ty
+        ))
+    })?;
+    (0..columns)
+        .map(|c| {
+            let mut data = Vec::with_capacity(cases.len() * rows as usize * 4);
+            for (i, case) in cases.iter().enumerate() {
+                let value = case
+                    .get(k)
+                    .filter(|x| x.len() == (columns * rows) as usize)
+                    .ok_or_else(|| {
+                        GpuError::Device(format!("case {i}: no matrix value for `{}`", v.name))
+                    })?;
+                let col = &value[(c * rows) as usize..((c + 1) * rows) as usize];
+                data.extend(col.iter().flat_map(|x| x.to_le_bytes()));
             }
             Ok(VertexStream {
-                location: location(k, v),
+                location: at + c,
                 format,
                 data,
             })
         })
         .collect()
+}
+
+/// A scalar or vector input's stream at `at`.
+fn stream(v: &PortedVar, k: usize, cases: &[Case], at: u32) -> Result<VertexStream, GpuError> {
+    let format = crate::render::vertex_format(&v.ty).ok_or_else(|| {
+        GpuError::Device(format!(
+            "cannot probe input `{}` of type `{}`",
+            v.name, v.ty
+        ))
+    })?;
+    let n = v.ty.components();
+    let mut data = Vec::with_capacity(cases.len() * n * 4);
+    for (i, c) in cases.iter().enumerate() {
+        let value = c
+            .get(k)
+            .ok_or_else(|| GpuError::Device(format!("case {i}: no value for `{}`", v.name)))?;
+        if let Some(why) = v.ty.count_mismatch(value.len()) {
+            return Err(GpuError::Device(format!("case {i}: `{}` {why}", v.name)));
+        }
+        match v.ty {
+            GlslType::Scalar {
+                scalar: Scalar::Int,
+            }
+            | GlslType::Vector {
+                scalar: Scalar::Int,
+                ..
+            } => data.extend(value.iter().flat_map(|x| (*x as i32).to_le_bytes())),
+            GlslType::Scalar {
+                scalar: Scalar::Uint,
+            }
+            | GlslType::Vector {
+                scalar: Scalar::Uint,
+                ..
+            } => data.extend(value.iter().flat_map(|x| (*x as u32).to_le_bytes())),
+            _ => data.extend(value.iter().flat_map(|x| x.to_le_bytes())),
+        }
+    }
+    Ok(VertexStream {
+        location: at,
+        format,
+        data,
+    })
 }
 
 /// A white 1x1 texture for each texture and sampler pair the modules

@@ -92,12 +92,31 @@ pub(super) unsafe fn set_attributes(
         };
         if integer {
             gl.vertex_attrib_pointer_i32(location, 4, glow::INT, 16, 0);
+        } else if let Some(columns) = matrix_columns(a.atype) {
+            // A matrix takes a location a column, each four floats here.
+            for c in 0..columns {
+                let at = location + c;
+                let stride = 16 * columns as i32;
+                gl.vertex_attrib_pointer_f32(at, 4, glow::FLOAT, false, stride, 16 * c as i32);
+                gl.enable_vertex_attrib_array(at);
+            }
+            continue;
         } else {
             gl.vertex_attrib_pointer_f32(location, 4, glow::FLOAT, false, 16, 0);
         }
         gl.enable_vertex_attrib_array(location);
     }
     Ok(())
+}
+
+/// The columns of a matrix attribute type, `None` for another.
+fn matrix_columns(t: u32) -> Option<u32> {
+    Some(match t {
+        glow::FLOAT_MAT2 | glow::FLOAT_MAT2x3 | glow::FLOAT_MAT2x4 => 2,
+        glow::FLOAT_MAT3 | glow::FLOAT_MAT3x2 | glow::FLOAT_MAT3x4 => 3,
+        glow::FLOAT_MAT4 | glow::FLOAT_MAT4x2 | glow::FLOAT_MAT4x3 => 4,
+        _ => return None,
+    })
 }
 
 /// A fixed-function input from the bound buffer (four floats a vertex);

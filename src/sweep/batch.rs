@@ -57,11 +57,19 @@ pub(super) fn batch(
 
 /// A case's inputs by location, as the evaluation takes them.
 pub(super) fn located(inputs: &[PortedVar], case: &[Vec<f32>]) -> Vec<(u32, Vec<f32>)> {
-    inputs
-        .iter()
-        .zip(case)
-        .map(|(v, c)| (v.location, c.clone()))
-        .collect()
+    let mut out = Vec::with_capacity(inputs.len());
+    for (v, c) in inputs.iter().zip(case) {
+        match v.ty {
+            // The port gives a matrix input a location per column.
+            crate::types::GlslType::Matrix { rows, .. } => out.extend(
+                c.chunks(rows as usize)
+                    .enumerate()
+                    .map(|(k, column)| (v.location + k as u32, column.to_vec())),
+            ),
+            _ => out.push((v.location, c.clone())),
+        }
+    }
+    out
 }
 
 /// Every uniform global's bytes, generated at the IR's layout.

@@ -78,6 +78,14 @@ pub fn case(rng: &mut Rng, inputs: &[PortedVar]) -> Vec<Vec<f32>> {
     inputs
         .iter()
         .map(|v| {
+            // A matrix attribute (an instance's transform) is one that keeps
+            // a position on screen, as a uniform `mat4` is.
+            if let GlslType::Matrix { columns, rows, .. } = v.ty {
+                if (columns, rows) == (4, 4) {
+                    return transform(rng).into_iter().map(|x| x as f32).collect();
+                }
+                return (0..columns * rows).map(|_| rng.float(-1.0, 1.0)).collect();
+            }
             let lo = if unit_range(&v.name) { 0.0 } else { -1.0 };
             let mut x: Vec<f32> = (0..v.ty.components())
                 .map(|_| {

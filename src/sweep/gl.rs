@@ -167,10 +167,21 @@ fn per_case(
             name: name(k, v),
             data: cases
                 .iter()
-                .flat_map(|c| {
-                    let mut x = c[k].clone();
-                    x.resize(4, 0.0);
-                    x
+                .flat_map(|c| match v.ty {
+                    // A column a location, each padded to four.
+                    GlslType::Matrix { rows, .. } => c[k]
+                        .chunks(rows as usize)
+                        .flat_map(|col| {
+                            let mut x = col.to_vec();
+                            x.resize(4, 0.0);
+                            x
+                        })
+                        .collect::<Vec<f32>>(),
+                    _ => {
+                        let mut x = c[k].clone();
+                        x.resize(4, 0.0);
+                        x
+                    }
                 })
                 .collect(),
         })

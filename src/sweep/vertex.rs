@@ -27,6 +27,9 @@ fn float(v: &PortedVar) -> bool {
         } | GlslType::Vector {
             scalar: Scalar::Float,
             ..
+        } | GlslType::Matrix {
+            scalar: Scalar::Float,
+            ..
         }
     )
 }

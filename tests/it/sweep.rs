@@ -441,6 +441,15 @@ fn cube_and_array_textures_are_bound_on_both_sides() {
     );
 }
 
+/// Matrix attributes (an instance's `mat4`, a `mat3`) are fed a column a
+/// location on the device (the port's split) and on OpenGL (by name, a
+/// pointer a column): both agree with the evaluation on every case, and
+/// OpenGL given the columns in the other order mismatches every one.
+#[test]
+fn matrix_attributes_are_fed_a_column_a_location_on_both_sides() {
+    every_case_passes_on_both_sides(&["tests/fixtures/sweep/instanced.vert"], 256);
+}
+
 /// A shadow sampler: a 2D depth texture at depth 1, compared `LessEqual`
 /// on both sides. With the reference depth over [-1.5, 2.5] the cases
 /// are shadowed and lit, and each side agrees with the evaluation on
