@@ -219,6 +219,9 @@ impl Gpu {
         // the work completes).
         drop((color_view, depth_view, color, depth));
         readback.map_async(wgpu::MapMode::Read, .., |_| {});
+        if let Some((buffer, _)) = &depth_read {
+            buffer.map_async(wgpu::MapMode::Read, .., |_| {});
+        }
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| GpuError::Device(format!("waiting for the GPU: {e}")))?;
@@ -240,7 +243,7 @@ impl Gpu {
         drop(view);
         readback.unmap();
         let depth = depth_read
-            .map(|(buffer, row)| self.read_depth(&buffer, row, d))
+            .map(|(buffer, row)| read_depth(&buffer, row, d))
             .transpose()?;
         let gpu_ms = match &stamps {
             Some(read) => {
@@ -300,23 +303,20 @@ impl Gpu {
         );
         (buffer, row)
     }
+}
 
-    /// The depth values of a copy [`Gpu::copy_depth`] queued.
-    fn read_depth(&self, buffer: &wgpu::Buffer, row: u32, d: &Draw) -> Result<Vec<f32>, GpuError> {
-        buffer.map_async(wgpu::MapMode::Read, .., |_| {});
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Device(format!("waiting for the GPU: {e}")))?;
-        let view = buffer
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Device(format!("reading back the depth: {e}")))?;
-        let mut out = Vec::with_capacity((d.width * d.height) as usize);
-        for y in 0..d.height {
-            let start = (y * row) as usize;
-            out.extend_from_slice(bytemuck::cast_slice::<u8, f32>(
-                &view[start..start + (d.width * 4) as usize],
-            ));
-        }
-        Ok(out)
+/// The depth values of a copy [`Gpu::copy_depth`] queued, mapped with the
+/// frame's readback.
+fn read_depth(buffer: &wgpu::Buffer, row: u32, d: &Draw) -> Result<Vec<f32>, GpuError> {
+    let view = buffer
+        .get_mapped_range(..)
+        .map_err(|e| GpuError::Device(format!("reading back the depth: {e}")))?;
+    let mut out = Vec::with_capacity((d.width * d.height) as usize);
+    for y in 0..d.height {
+        let start = (y * row) as usize;
+        out.extend_from_slice(bytemuck::cast_slice::<u8, f32>(
+            &view[start..start + (d.width * 4) as usize],
+        ));
     }
+    Ok(out)
 }
