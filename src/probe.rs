@@ -268,49 +268,40 @@ fn points(
     }
 }
 
-/// The components of a fragment stage's output at location 0: 1 for a
-/// scalar, 2 for a `vec2`, else 4 (the target it is drawn into).
-/// Whether a fragment stage writes no colour at location 0: a depth-only
-/// pass (a shadow map's), whose probe reads the depth it leaves.
-pub fn depth_only(fragment: &naga::Module) -> bool {
-    let Some(entry) = fragment
+/// The type of a fragment stage's output at location 0, if it has one.
+fn colour_output(fragment: &naga::Module) -> Option<naga::Handle<naga::Type>> {
+    let result = fragment
         .entry_points
         .iter()
-        .find(|e| e.stage == naga::ShaderStage::Fragment)
-    else {
-        return false;
-    };
+        .find(|e| e.stage == naga::ShaderStage::Fragment)?
+        .function
+        .result
+        .as_ref()?;
     let at_zero =
         |b: &Option<naga::Binding>| matches!(b, Some(naga::Binding::Location { location: 0, .. }));
-    match entry.function.result.as_ref() {
-        None => true,
-        Some(r) => match &fragment.types[r.ty].inner {
-            naga::TypeInner::Struct { members, .. } => !members.iter().any(|m| at_zero(&m.binding)),
-            _ => !at_zero(&r.binding),
-        },
+    match &fragment.types[result.ty].inner {
+        naga::TypeInner::Struct { members, .. } => {
+            members.iter().find(|m| at_zero(&m.binding)).map(|m| m.ty)
+        }
+        _ => at_zero(&result.binding).then_some(result.ty),
     }
 }
 
-fn target_channels(fragment: &naga::Module) -> u32 {
-    let Some(result) = fragment
+/// Whether a fragment stage writes no colour at location 0: a depth-only
+/// pass (a shadow map's), whose probe reads the depth it leaves.
+pub fn depth_only(fragment: &naga::Module) -> bool {
+    fragment
         .entry_points
         .iter()
-        .find(|e| e.stage == naga::ShaderStage::Fragment)
-        .and_then(|e| e.function.result.as_ref())
-    else {
+        .any(|e| e.stage == naga::ShaderStage::Fragment)
+        && colour_output(fragment).is_none()
+}
+
+/// The components of a fragment stage's output at location 0: 1 for a
+/// scalar, 2 for a `vec2`, else 4 (the target it is drawn into).
+fn target_channels(fragment: &naga::Module) -> u32 {
+    let Some(ty) = colour_output(fragment) else {
         return 4;
-    };
-    let at_zero =
-        |b: &Option<naga::Binding>| matches!(b, Some(naga::Binding::Location { location: 0, .. }));
-    let ty = match &fragment.types[result.ty].inner {
-        naga::TypeInner::Struct { members, .. } => {
-            match members.iter().find(|m| at_zero(&m.binding)) {
-                Some(m) => m.ty,
-                None => return 4,
-            }
-        }
-        _ if at_zero(&result.binding) => result.ty,
-        _ => return 4,
     };
     match fragment.types[ty].inner {
         naga::TypeInner::Scalar(_) => 1,
