@@ -58,13 +58,21 @@ fn discarded_fragments_are_unstable_not_compared() {
     assert!(banded.pixels.verified + banded.pixels.unstable >= plain.pixels.verified);
 }
 
+/// A checker with OpenGL beside the evaluation, where both are here.
+fn gl_checker() -> Option<Checker<'static>> {
+    if !common::require_gl() {
+        return None;
+    }
+    Some(Checker::with_gl(
+        gpu()?,
+        env!("CARGO_BIN_EXE_shadercheck").into(),
+        GL_TIME_LIMIT,
+    ))
+}
+
 #[test]
 fn opengl_and_the_port_are_both_judged_by_the_evaluation() {
-    if !common::require_gl() {
-        return;
-    }
-    let Some(gpu) = gpu() else { return };
-    let mut c = Checker::with_gl(gpu, env!("CARGO_BIN_EXE_shadercheck").into(), GL_TIME_LIMIT);
+    let Some(mut c) = gl_checker() else { return };
     let scene = Path::new("tests/fixtures/own/lit.toml");
     let good = c
         .check(scene, &options(Faults::default(), Oracle::Both))
@@ -108,11 +116,7 @@ fn opengl_and_the_port_are_both_judged_by_the_evaluation() {
 /// sphere, OpenGL (the original) does not.
 #[test]
 fn derivatives_are_taken_per_quad_as_both_devices_take_them() {
-    if !common::require_gl() {
-        return;
-    }
-    let Some(gpu) = gpu() else { return };
-    let mut c = Checker::with_gl(gpu, env!("CARGO_BIN_EXE_shadercheck").into(), GL_TIME_LIMIT);
+    let Some(mut c) = gl_checker() else { return };
     let scene = Path::new("tests/fixtures/own/faceted.toml");
     let good = c
         .check(scene, &options(Faults::default(), Oracle::Both))
