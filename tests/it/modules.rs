@@ -147,3 +147,49 @@ fn a_cycle_is_found() {
     assert!(imports("use crate::{diag, port::Ported};", "port"));
     assert!(!imports("use crate::portable::X;", "port"));
 }
+
+/// The most lines a library file may have, its inline test module left
+/// out: past it, a file holds more than one idea.
+const MAX_LINES: usize = 800;
+
+fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// A file's lines before its inline `mod tests { ... }`; 0 for a file of
+/// tests.
+fn code_lines(path: &Path, text: &str) -> usize {
+    let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    if name == "tests" || name.ends_with("_tests") {
+        return 0;
+    }
+    let lines: Vec<&str> = text.lines().collect();
+    lines
+        .windows(2)
+        .position(|w| w[0].trim() == "#[cfg(test)]" && w[1].trim() == "mod tests {")
+        .unwrap_or(lines.len())
+}
+
+#[test]
+fn no_library_file_is_over_800_lines() {
+    let mut files = Vec::new();
+    rust_files(Path::new("src"), &mut files);
+    assert!(files.len() > 100, "{} files under src", files.len());
+    let long: Vec<String> = files
+        .iter()
+        .map(|p| (p, code_lines(p, &std::fs::read_to_string(p).unwrap())))
+        .filter(|(_, n)| *n > MAX_LINES)
+        .map(|(p, n)| format!("{}: {n}", p.display()))
+        .collect();
+    assert!(long.is_empty(), "over {MAX_LINES} lines: {long:?}");
+    let inline = "fn a() {}\n#[cfg(test)]\nmod tests {\n    fn b() {}\n}\n";
+    assert_eq!(code_lines(Path::new("a.rs"), inline), 1);
+    assert_eq!(code_lines(Path::new("x/tests.rs"), inline), 0);
+}
