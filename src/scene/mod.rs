@@ -7,6 +7,7 @@
 
 pub mod attributes;
 pub mod effects;
+pub mod fixed;
 pub mod mesh;
 pub mod overrides;
 pub use crate::model::quantity;
@@ -32,8 +33,14 @@ pub const MAX_SIDE: u32 = 8192;
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// The program's name in `glsl/programs.toml`.
+    /// The program's name in `glsl/programs.toml` (empty for a scene
+    /// drawn by its `fixed_function` state).
+    #[serde(default = "no_program")]
     pub program: Spanned<String>,
+    /// OpenGL 2.1's fixed-function state, drawn with no shader of the
+    /// user's: the program is generated for it (`crate::ff`).
+    #[serde(default)]
+    pub fixed_function: Option<fixed::FixedFunction>,
     pub image: ImageSpec,
     pub camera: Camera,
     #[serde(default)]
@@ -64,6 +71,10 @@ pub struct ImageSpec {
     pub height: Spanned<u32>,
     #[serde(default = "black")]
     pub background: [f64; 4],
+}
+
+fn no_program() -> Spanned<String> {
+    Spanned::new(0..0, String::new())
 }
 
 fn black() -> [f64; 4] {
@@ -363,6 +374,31 @@ impl Scene {
                     format!("{} is outside 1..={}", v.get_ref(), MAX_SIDE),
                 ));
             }
+        }
+        match (self.program.get_ref().is_empty(), &self.fixed_function) {
+            (true, None) => {
+                return Err(Diagnostic::error(
+                    crate::diag::Code::SceneParse,
+                    "a scene names a `program` or gives a `[fixed_function]` table".to_string(),
+                    Location::file(src.name()),
+                ))
+            }
+            (false, Some(_)) => {
+                return Err(at(
+                    self.program.span(),
+                    "program",
+                    "a scene with a `[fixed_function]` table draws no program of a manifest"
+                        .to_string(),
+                ))
+            }
+            (true, Some(f)) => f.check().map_err(|e| {
+                Diagnostic::error(
+                    crate::diag::Code::SceneRange,
+                    format!("fixed_function: {e}"),
+                    table_location(src, "fixed_function", 0),
+                )
+            })?,
+            (false, None) => {}
         }
         let s = &self.material.shininess;
         let valid = s.get_ref().is_finite() && *s.get_ref() >= 0.0;

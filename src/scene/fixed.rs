@@ -1,0 +1,149 @@
+//! A scene's fixed-function state (`[fixed_function]`): what an OpenGL 2.1
+//! application enables with `glEnable`, `glLightModel`, `glShadeModel`,
+//! `glFog` and `glAlphaFunc` and draws with no shader. The lights and the
+//! material are the scene's own `[[light]]` and `[material]`, as GL's
+//! `glLight` and `glMaterial` set them.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedFunction {
+    /// `GL_LIGHTING`: the scene's lights, each `GL_LIGHTi` enabled.
+    #[serde(default = "yes")]
+    pub lighting: bool,
+    /// `GL_LIGHT_MODEL_LOCAL_VIEWER`.
+    #[serde(default)]
+    pub local_viewer: bool,
+    /// `GL_NORMALIZE`.
+    #[serde(default)]
+    pub normalize: bool,
+    /// `glShadeModel`.
+    #[serde(default)]
+    pub shade_model: ShadeModel,
+    /// The current colour (`glColor4f`): what a vertex gets unlit.
+    #[serde(default = "white")]
+    pub color: [f64; 4],
+    /// `GL_FOG`.
+    #[serde(default)]
+    pub fog: Option<Fog>,
+    /// `GL_ALPHA_TEST`.
+    #[serde(default)]
+    pub alpha_test: Option<AlphaTest>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn white() -> [f64; 4] {
+    [1.0; 4]
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShadeModel {
+    #[default]
+    Smooth,
+    /// Each triangle the colour of its provoking vertex.
+    Flat,
+}
+
+/// GL's fog, from the eye-space depth `|z_e|` (GL's fog coordinate source
+/// `GL_FRAGMENT_DEPTH`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fog {
+    pub mode: FogMode,
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default = "one")]
+    pub end: f64,
+    #[serde(default = "one")]
+    pub density: f64,
+    #[serde(default)]
+    pub color: [f64; 4],
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FogMode {
+    Linear,
+    Exp,
+    Exp2,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlphaTest {
+    pub func: AlphaFunc,
+    /// The reference value, clamped to [0, 1] as GL clamps it.
+    #[serde(rename = "ref")]
+    pub reference: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AlphaFunc {
+    Never,
+    Less,
+    Equal,
+    Lequal,
+    Greater,
+    Notequal,
+    Gequal,
+    Always,
+}
+
+impl AlphaFunc {
+    /// The GLSL comparison that keeps a fragment of alpha `a` against `r`
+    /// (`None`: always kept, `Some("false")`: never).
+    pub fn glsl(self) -> Option<&'static str> {
+        Some(match self {
+            AlphaFunc::Never => "false",
+            AlphaFunc::Less => "a < r",
+            AlphaFunc::Equal => "a == r",
+            AlphaFunc::Lequal => "a <= r",
+            AlphaFunc::Greater => "a > r",
+            AlphaFunc::Notequal => "a != r",
+            AlphaFunc::Gequal => "a >= r",
+            AlphaFunc::Always => return None,
+        })
+    }
+
+    /// GL's enum (`GL_NEVER` 0x0200 to `GL_ALWAYS` 0x0207).
+    pub fn gl(self) -> u32 {
+        0x0200 + self as u32
+    }
+}
+
+impl FixedFunction {
+    /// Why the state cannot be drawn, for the scene's validation.
+    pub fn check(&self) -> Result<(), String> {
+        let finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
+        if !finite(&self.color) {
+            return Err("color must be finite".into());
+        }
+        if let Some(f) = &self.fog {
+            if !finite(&[f.start, f.end, f.density]) || !finite(&f.color) {
+                return Err("fog: every value must be finite".into());
+            }
+            if f.mode == FogMode::Linear && f.start == f.end {
+                return Err(format!(
+                    "fog: linear fog needs start != end (both {})",
+                    f.start
+                ));
+            }
+        }
+        if let Some(a) = &self.alpha_test {
+            if !a.reference.is_finite() {
+                return Err("alpha_test.ref must be finite".into());
+            }
+        }
+        Ok(())
+    }
+}
