@@ -60,6 +60,8 @@ pub mod check;
 pub mod compare;
 pub mod corpus;
 pub mod diag;
+pub mod ff;
+pub mod ffgen;
 #[cfg(feature = "gpu")]
 pub mod gl;
 #[cfg(feature = "gpu")]
