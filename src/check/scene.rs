@@ -622,6 +622,11 @@ fn failed_to_prepare(
     diags: Vec<Diagnostic>,
 ) -> Result<CheckResult, Vec<Diagnostic>> {
     let scene = Scene::load(path).map_err(|d| vec![d])?;
+    if scene.fixed_function.is_some() {
+        // A generated program that fails is this tool's fault: no
+        // manifest can expect it.
+        return Err(diags);
+    }
     let manifest = Manifest::load(&render::scene_manifest(&scene, path)).map_err(|d| vec![d])?;
     let spec = manifest
         .program(program.unwrap_or(scene.program.get_ref()))

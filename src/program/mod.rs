@@ -10,6 +10,8 @@
 //! ported, translated and reflected, no `Option`), what the GPU path
 //! runs, made by [`Program::into_ready`].
 
+pub mod fixed;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

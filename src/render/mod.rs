@@ -295,6 +295,9 @@ pub struct Faults {
     /// normal matrix, not its inverse transpose: a fault of the host's
     /// quantities, which the reference derives for itself.
     pub uninverted_normal_matrix: bool,
+    /// The program generated for a fixed-function scene leaves out its
+    /// last light, which GL's own pipeline draws: a generator fault.
+    pub ff_drop_last_light: bool,
 }
 
 /// The name a program's pipeline is cached under: its own, and a digest
@@ -329,9 +332,35 @@ pub fn prepare_as(
     program: Option<&str>,
 ) -> Result<PreparedScene, Vec<Diagnostic>> {
     let mut scene = Scene::load(path).map_err(|d| vec![d])?;
-    let manifest = Manifest::load(&scene_manifest(&scene, path)).map_err(|d| vec![d])?;
+    let program = match &scene.fixed_function {
+        Some(state) => {
+            let mut key = crate::program::fixed::key(state, &scene, path).map_err(|d| vec![d])?;
+            if faults.ff_drop_last_light {
+                if let Some(l) = key.lighting.as_mut() {
+                    l.lights.pop();
+                }
+            }
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let ff = crate::program::fixed::program(state, key, dir, faults.port.clone());
+            let own = crate::program::fixed::uniforms(state);
+            scene.uniforms.extend(own);
+            ff.program.into_ready()?
+        }
+        None => manifest_program(&mut scene, path, faults, program)?,
+    };
+    finish_prepare(scene, path, faults, program)
+}
+
+/// The program a scene names in its manifest (or `program`, a variant).
+fn manifest_program(
+    scene: &mut Scene,
+    path: &Path,
+    faults: &Faults,
+    program: Option<&str>,
+) -> Result<ReadyProgram, Vec<Diagnostic>> {
+    let manifest = Manifest::load(&scene_manifest(scene, path)).map_err(|d| vec![d])?;
     if let Some(p) = program.filter(|p| manifest.program(p).is_none()) {
-        let at = scene_manifest(&scene, path);
+        let at = scene_manifest(scene, path);
         return Err(vec![program::unknown_program(
             &manifest,
             &at,
@@ -351,13 +380,21 @@ pub fn prepare_as(
         })?;
         return Err(vec![program::unknown_program(
             &manifest,
-            &scene_manifest(&scene, path),
+            &scene_manifest(scene, path),
             name,
             crate::diag::Code::SceneProgram,
             Location::new(&src, scene.program.span()),
         )]);
     }
-    let program = program::ready_program(&manifest, name, faults.port.clone())?;
+    program::ready_program(&manifest, name, faults.port.clone())
+}
+
+fn finish_prepare(
+    mut scene: Scene,
+    path: &Path,
+    faults: &Faults,
+    program: ReadyProgram,
+) -> Result<PreparedScene, Vec<Diagnostic>> {
     scene.uniforms = program.member_names(std::mem::take(&mut scene.uniforms));
     let mut values = SceneValues::of(&scene);
     if faults.uninverted_normal_matrix {
