@@ -69,6 +69,13 @@ pub(super) struct Compat {
     pub ColorPointer: unsafe extern "system" fn(i32, u32, i32, *const c_void),
     pub TexCoordPointer: unsafe extern "system" fn(i32, u32, i32, *const c_void),
     pub ClientActiveTexture: unsafe extern "system" fn(u32),
+    pub LightModeli: unsafe extern "system" fn(u32, i32),
+    pub ShadeModel: unsafe extern "system" fn(u32),
+    pub Fogi: unsafe extern "system" fn(u32, i32),
+    pub Fogf: unsafe extern "system" fn(u32, f32),
+    pub Fogfv: unsafe extern "system" fn(u32, *const f32),
+    pub AlphaFunc: unsafe extern "system" fn(u32, f32),
+    pub Color4fv: unsafe extern "system" fn(*const f32),
 }
 
 /// A current GL context, with what it reports of itself.
@@ -264,6 +271,13 @@ fn load_compat(load: &dyn Fn(&str) -> *const c_void) -> Result<Compat, GlError> 
         ColorPointer: f!("glColorPointer"),
         TexCoordPointer: f!("glTexCoordPointer"),
         ClientActiveTexture: f!("glClientActiveTexture"),
+        LightModeli: f!("glLightModeli"),
+        ShadeModel: f!("glShadeModel"),
+        Fogi: f!("glFogi"),
+        Fogf: f!("glFogf"),
+        Fogfv: f!("glFogfv"),
+        AlphaFunc: f!("glAlphaFunc"),
+        Color4fv: f!("glColor4fv"),
     })
 }
 

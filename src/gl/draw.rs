@@ -11,7 +11,7 @@ use std::time::Instant;
 use glow::HasContext;
 
 use super::context::Context;
-use super::inputs::{set_attributes, set_fixed};
+use super::inputs::{set_attributes, set_fixed, set_fixed_arrays, set_fixed_function};
 use super::uniforms::{set_textures, set_uniforms};
 use super::{GlDraw, GlError, GlFrame};
 
@@ -255,15 +255,19 @@ unsafe fn draw_with(
 ) -> Result<(), GlError> {
     let gl = &ctx.gl;
     let fail = |what: &str, e: String| GlError::Draw(format!("{what}: {e}"));
-    let kept = ctx.programs.borrow().get(d, frame);
-    let program = match kept {
-        Some(p) => p,
-        None => match link(ctx, d, frame, made)? {
-            Some(p) => p,
-            None => return Ok(()),
-        },
+    let program = if d.fixed_function.is_some() {
+        None
+    } else {
+        let kept = ctx.programs.borrow().get(d, frame);
+        match kept {
+            Some(p) => Some(p),
+            None => match link(ctx, d, frame, made)? {
+                Some(p) => Some(p),
+                None => return Ok(()),
+            },
+        }
     };
-    gl.use_program(Some(program));
+    gl.use_program(program);
     if let (Some(c), Some(f)) = (&ctx.compat, &d.fixed) {
         set_fixed(c, f);
     }
@@ -275,15 +279,30 @@ unsafe fn draw_with(
     // The target first: making it binds a texture to unit 0, where the
     // program's first sampler then goes.
     target(gl, d.width, d.height, made)?;
-    set_attributes(ctx, program, &d.attributes, frame, made)?;
-    set_uniforms(gl, program, d, frame, made)?;
-    set_textures(gl, program, &d.textures, frame, made)?;
+    match (program, &d.fixed_function, &ctx.compat) {
+        (Some(program), _, _) => {
+            set_attributes(ctx, program, &d.attributes, frame, made)?;
+            set_uniforms(gl, program, d, frame, made)?;
+            set_textures(gl, program, &d.textures, frame, made)?;
+        }
+        (None, Some(f), Some(c)) => {
+            set_fixed_function(ctx, c, f);
+            set_fixed_arrays(ctx, &d.attributes, made)?;
+            frame.compiled = true;
+            frame.linked = true;
+        }
+        (None, _, _) => {
+            return Err(GlError::Draw(
+                "a fixed-function draw needs a compatibility context".into(),
+            ))
+        }
+    }
     let indices = gl.create_buffer().map_err(|e| fail("glGenBuffers", e))?;
     made.buffers.push(indices);
     gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices));
     let bytes: Vec<u8> = d.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
     gl.buffer_data_u8_slice(glow::ELEMENT_ARRAY_BUFFER, &bytes, glow::STATIC_DRAW);
-    frame.written = output_components(ctx, program);
+    frame.written = program.map_or(4, |p| output_components(ctx, p));
     let w = frame.written;
     gl.color_mask(w > 0, w > 1, w > 2, w > 3);
     (ctx.clip_control)(UPPER_LEFT, ZERO_TO_ONE);

@@ -167,3 +167,69 @@ fn is_integer(t: u32) -> bool {
             | glow::UNSIGNED_INT_VEC4
     )
 }
+
+/// GL's enables for a draw with no program: lighting with the first
+/// `lights` lights, the light model, shading, fog, the alpha test and the
+/// current colour, over the state [`set_fixed`] set.
+pub(super) unsafe fn set_fixed_function(ctx: &Context, c: &Compat, f: &super::FixedFunction) {
+    const LIGHTING: u32 = 0x0B50;
+    const LIGHT0: u32 = 0x4000;
+    const NORMALIZE: u32 = 0x0BA1;
+    const LOCAL_VIEWER: u32 = 0x0B51;
+    const FOG: u32 = 0x0B60;
+    const ALPHA_TEST: u32 = 0x0BC0;
+    let gl = &ctx.gl;
+    let set = |cap: u32, on: bool| {
+        if on {
+            gl.enable(cap)
+        } else {
+            gl.disable(cap)
+        }
+    };
+    set(LIGHTING, f.lights > 0);
+    for i in 0..8 {
+        set(LIGHT0 + i, i < f.lights);
+    }
+    (c.LightModeli)(LOCAL_VIEWER, i32::from(f.local_viewer));
+    set(NORMALIZE, f.normalize);
+    (c.ShadeModel)(if f.flat { 0x1D00 } else { 0x1D01 });
+    (c.Color4fv)(f.color.as_ptr());
+    set(FOG, f.fog.is_some());
+    if let Some(fog) = &f.fog {
+        (c.Fogi)(0x0B65, fog.mode as i32);
+        (c.Fogf)(0x0B63, fog.start);
+        (c.Fogf)(0x0B64, fog.end);
+        (c.Fogf)(0x0B62, fog.density);
+        (c.Fogfv)(0x0B66, fog.color.as_ptr());
+    }
+    set(ALPHA_TEST, f.alpha_test.is_some());
+    if let Some((func, reference)) = f.alpha_test {
+        (c.AlphaFunc)(func, reference);
+    }
+}
+
+/// The draw's fixed-function arrays (`gl_Vertex` and its kin), each from
+/// a buffer of its own: there is no program whose inputs to ask.
+pub(super) unsafe fn set_fixed_arrays(
+    ctx: &Context,
+    attributes: &[Attribute],
+    made: &mut Made,
+) -> Result<(), GlError> {
+    let gl = &ctx.gl;
+    for a in attributes {
+        let buffer = gl
+            .create_buffer()
+            .map_err(|e| GlError::Draw(format!("glGenBuffers: {e}")))?;
+        made.buffers.push(buffer);
+        gl.bind_buffer(glow::ARRAY_BUFFER, Some(buffer));
+        let bytes: Vec<u8> = a.data.iter().flat_map(|x| x.to_le_bytes()).collect();
+        gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, &bytes, glow::STATIC_DRAW);
+        if !fixed_array(ctx, &a.name) {
+            return Err(GlError::Draw(format!(
+                "`{}` is no fixed-function array",
+                a.name
+            )));
+        }
+    }
+    Ok(())
+}

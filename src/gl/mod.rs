@@ -94,6 +94,10 @@ pub struct GlDraw {
     pub values: BTreeMap<String, Vec<f64>>,
     /// The fixed-function state, for a compatibility context.
     pub fixed: Option<FixedState>,
+    /// Draw with no program: GL's own fixed-function pipeline, with these
+    /// enables over `fixed` (both shader texts empty).
+    #[serde(default)]
+    pub fixed_function: Option<FixedFunction>,
     pub textures: Vec<Texture>,
     pub width: u32,
     pub height: u32,
@@ -134,6 +138,33 @@ pub struct FixedState {
     pub lights: Vec<GlLight>,
     pub material: GlMaterial,
     pub light_model_ambient: [f32; 4],
+}
+
+/// What an application enables for GL's fixed-function pipeline to draw
+/// with no shader (`glEnable`, `glLightModel`, `glShadeModel`, `glFog`,
+/// `glAlphaFunc`, `glColor`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FixedFunction {
+    /// `GL_LIGHT0` to this one less enabled; 0: `GL_LIGHTING` disabled.
+    pub lights: u32,
+    pub local_viewer: bool,
+    pub normalize: bool,
+    pub flat: bool,
+    /// The current colour.
+    pub color: [f32; 4],
+    pub fog: Option<GlFog>,
+    /// `glAlphaFunc(func, ref)`, `GL_ALPHA_TEST` enabled.
+    pub alpha_test: Option<(u32, f32)>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GlFog {
+    /// `GL_LINEAR`, `GL_EXP` or `GL_EXP2`.
+    pub mode: u32,
+    pub start: f32,
+    pub end: f32,
+    pub density: f32,
+    pub color: [f32; 4],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

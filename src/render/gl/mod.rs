@@ -32,6 +32,9 @@ pub fn gl_draw(
     p: &PreparedScene,
     opts: &crate::preprocess::Options,
 ) -> Result<GlRequest, Vec<Diagnostic>> {
+    if let Some(state) = &p.scene.fixed_function {
+        return Ok(fixed_function_draw(p, state));
+    }
     let ready = &p.program;
     let compose = |path: &std::path::Path| {
         gl::compose(path, opts).map_err(|(file, line, e)| {
@@ -121,6 +124,7 @@ pub fn gl_draw(
         indices: p.mesh.indices.clone(),
         values,
         fixed,
+        fixed_function: None,
         textures,
         width: p.scene.width(),
         height: p.scene.height(),
@@ -134,6 +138,69 @@ pub fn gl_draw(
         composed: [vertex, fragment],
         notes,
     })
+}
+
+/// A fixed-function scene as GL draws it with no shader: its state set by
+/// GL's own calls, the mesh's positions and normals as client arrays.
+fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunction) -> GlRequest {
+    use crate::scene::fixed::FogMode;
+    let attributes = [("gl_Vertex", "position"), ("gl_Normal", "normal")]
+        .into_iter()
+        .filter_map(|(name, attr)| {
+            let v = crate::scene::attributes::values(&p.mesh, attr).ok()?;
+            Some(Attribute {
+                name: name.to_string(),
+                data: v.iter().flatten().map(|x| *x as f32).collect(),
+            })
+        })
+        .collect();
+    let f4 = |v: [f64; 4]| v.map(|x| x as f32);
+    let fixed_function = gl::FixedFunction {
+        lights: if state.lighting {
+            p.scene.lights.len() as u32
+        } else {
+            0
+        },
+        local_viewer: state.local_viewer,
+        normalize: state.normalize,
+        flat: state.shade_model == crate::scene::fixed::ShadeModel::Flat,
+        color: f4(state.color),
+        fog: state.fog.as_ref().map(|f| gl::GlFog {
+            mode: match f.mode {
+                FogMode::Linear => 0x2601,
+                FogMode::Exp => 0x0800,
+                FogMode::Exp2 => 0x0801,
+            },
+            start: f.start as f32,
+            end: f.end as f32,
+            density: f.density as f32,
+            color: f4(f.color),
+        }),
+        alpha_test: state
+            .alpha_test
+            .as_ref()
+            .map(|a| (a.func.gl(), a.reference as f32)),
+    };
+    let draw = GlDraw {
+        profile: Some(GlProfile::Compatibility),
+        attributes,
+        indices: p.mesh.indices.clone(),
+        fixed: Some(fixed_state(p)),
+        fixed_function: Some(fixed_function),
+        width: p.scene.width(),
+        height: p.scene.height(),
+        clear: p.scene.image.background,
+        ..GlDraw::default()
+    };
+    let none = || Composed {
+        text: String::new(),
+        files: Vec::new(),
+    };
+    GlRequest {
+        draw,
+        composed: [none(), none()],
+        notes: Vec::new(),
+    }
 }
 
 /// GL's compile and link logs, debug output, errors and unset inputs of a
