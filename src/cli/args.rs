@@ -49,9 +49,28 @@ pub enum Command {
     /// and length over their hard ranges against the error profile the
     /// bounds assume for it.
     Profile(ProfileArgs),
+    /// Generate the minimal WGSL program of a scene's fixed-function state
+    /// (`[fixed_function]`), with its uniform layout.
+    Ffgen(FfgenArgs),
     /// Measure what accuracy costs in time: a sweep of shading frequency,
     /// tessellation, image size and reference kinds against the ideal image.
     Tradeoff(TradeoffArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct FfgenArgs {
+    /// A scene with a `[fixed_function]` table (its lights and material
+    /// are GL's `glLight` and `glMaterial` state).
+    pub scene: PathBuf,
+    /// Where to write the GLSL, the WGSL and (`--emit rust`) the host structs.
+    #[arg(long, default_value = "out/ffgen")]
+    pub out_dir: PathBuf,
+    /// Also write the uniform blocks' host-side Rust structs.
+    #[arg(long, value_enum)]
+    pub emit: Option<Emit>,
+    /// List each part of the code and the state that enabled it.
+    #[arg(long)]
+    pub explain: bool,
 }
 
 #[derive(Debug, clap::Args)]

@@ -78,6 +78,7 @@ pub fn main() -> i32 {
     match cli.command {
         Command::Translate(a) => translate(&a),
         Command::Layout(a) => layout(&a),
+        Command::Ffgen(a) => ffgen(&a),
         Command::Render(a) => render(&a),
         Command::Probe(a) => probe(&a),
         Command::Check(a) => check(&a),
@@ -231,6 +232,42 @@ fn layout(a: &LayoutArgs) -> i32 {
         ),
     }
     if report.has_errors() {
+        EXIT_FINDINGS
+    } else {
+        EXIT_OK
+    }
+}
+
+fn ffgen(a: &FfgenArgs) -> i32 {
+    if a.out_dir.exists() && !a.out_dir.is_dir() {
+        return fatal(&Diagnostic::error(
+            shadercheck::diag::Code::OutputIo,
+            "--out-dir names a file, not a folder",
+            Location::file(a.out_dir.display().to_string()),
+        ));
+    }
+    let command = report::command_line(&std::env::args().skip(1).collect::<Vec<_>>());
+    let rust = a.emit == Some(Emit::Rust);
+    let r = match shadercheck::ffgen::ffgen(&a.scene, &a.out_dir, rust, &command) {
+        Ok(r) => r,
+        Err(d) => {
+            eprint!("{}", report::render_diagnostics(&d));
+            return if diag::is_bad_input(&d) {
+                EXIT_USAGE
+            } else {
+                EXIT_FINDINGS
+            };
+        }
+    };
+    if let Err((path, e)) = report::write_all(&r.files) {
+        return fatal(&Diagnostic::error(
+            shadercheck::diag::Code::OutputIo,
+            format!("cannot write: {e}"),
+            Location::file(path.display().to_string()),
+        ));
+    }
+    print!("{}", report::ffgen_text(&r, a.explain));
+    if r.layout.has_errors() {
         EXIT_FINDINGS
     } else {
         EXIT_OK

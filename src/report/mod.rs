@@ -620,3 +620,26 @@ pub fn tradeoff_text(r: &crate::tradeoff::TradeoffReport) -> String {
 
 #[cfg(test)]
 mod tests;
+
+/// The text form of `ffgen`: the program, the files written, each part
+/// of the code and the state that enabled it (`explain`), and the
+/// uniform blocks' layout.
+pub fn ffgen_text(r: &crate::ffgen::FfGen, explain: bool) -> String {
+    let mut s = format!("program {} (fixed-function key)\n", r.name);
+    for (path, _) in &r.files {
+        s.push_str(&format!("  wrote {}\n", path.display()));
+    }
+    if explain {
+        s.push_str("parts:\n");
+        for p in &r.parts {
+            s.push_str(&format!(
+                "  {:<8} {}  <- {}\n",
+                p.stage.name(),
+                p.what,
+                p.because
+            ));
+        }
+    }
+    s.push_str(&layout_text(&r.layout));
+    s
+}
