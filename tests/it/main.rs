@@ -10,6 +10,7 @@ mod check;
 mod cli;
 mod diagnostics;
 mod evaluated;
+mod ff;
 mod fuzz;
 mod gl;
 mod gpu;
