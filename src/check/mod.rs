@@ -6,6 +6,7 @@
 //! live in `report`.
 
 mod browser;
+mod fixed;
 mod gl;
 mod program;
 mod scene;

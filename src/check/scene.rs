@@ -497,7 +497,11 @@ fn compare_frames(
         judged.push((&port, Against::Reference));
         result.oracles.push(cpu);
         if let Some(g) = &gl {
-            judged.push((g, Against::Reference));
+            let against = match super::fixed::reordering(p) {
+                Some(by) => Against::Widened(by),
+                None => Against::Reference,
+            };
+            judged.push((g, against));
         }
     } else if let Some(g) = &gl {
         judged.push((&port, Against::Frame(g)));

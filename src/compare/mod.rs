@@ -325,6 +325,10 @@ pub enum Against<'a> {
     /// implementations may be off by its bound); the classes the
     /// reference's.
     Frame(&'a Image),
+    /// The reference, each bound widened by this much per channel: another
+    /// f32 program of the same equations, whose operations may run in
+    /// another order (Mesa's own fixed-function pipeline).
+    Widened([f64; 4]),
 }
 
 /// Compares a GPU image with the reference, every pixel.
@@ -495,6 +499,14 @@ fn compare_band(
         let g = gpu.at(x, y);
         let alts: &[Alt] = match against {
             Against::Reference => band.alts_of(p),
+            Against::Widened(by) => {
+                own.clear();
+                own.extend(band.alts_of(p).iter().map(|a| Alt {
+                    bound: std::array::from_fn(|c| a.bound[c] + by[c]),
+                    ..*a
+                }));
+                &own
+            }
             Against::Frame(f) => {
                 own.clear();
                 frame_alts(band.alts_of(p), f.at(x, y), &mut own);
