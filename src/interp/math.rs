@@ -58,7 +58,7 @@ fn max(a: Bounded, b: Bounded) -> Bounded {
         return b;
     }
     let (lo, hi) = (alo.max(blo), ahi.max(bhi));
-    Bounded::new(0.5 * (lo + hi), 0.5 * (hi - lo))
+    Bounded::spanning(lo, hi)
 }
 
 fn min(a: Bounded, b: Bounded) -> Bounded {

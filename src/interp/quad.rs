@@ -233,7 +233,7 @@ pub(super) fn derivative(
 fn hull(a: Bounded, b: Bounded) -> Bounded {
     let lo = (a.v - a.e).min(b.v - b.e);
     let hi = (a.v + a.e).max(b.v + b.e);
-    Bounded::new(0.5 * (lo + hi), 0.5 * (hi - lo))
+    Bounded::spanning(lo, hi)
 }
 
 /// `|x|`: exact, so the bound is the operand's.

@@ -502,6 +502,15 @@ impl Bounded {
         Self { v, e }
     }
 
+    /// The interval `[lo, hi]`. Its bound is the larger distance from the
+    /// midpoint to an end, as f64 computes it: half of `hi - lo` may fall
+    /// short of `hi - mid`, and `hi` itself (a clamp's end, which a device
+    /// returns exactly) would then lie outside.
+    pub fn spanning(lo: f64, hi: f64) -> Self {
+        let v = 0.5 * (lo + hi);
+        Self::new(v, (hi - v).max(v - lo))
+    }
+
     /// Half an ULP of `v`: the rounding of one correctly rounded operation.
     #[inline(always)]
     fn rounded(v: f64, e: f64) -> Self {
@@ -711,6 +720,16 @@ impl Arith for Bounded {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_spanned_interval_holds_both_ends() {
+        // Half of `hi - lo` is short of `hi - mid` here: `hi`, a clamp's
+        // end, would fall outside by an f64 rounding.
+        let (lo, hi) = (0.991343642441124, 1.0);
+        assert!(0.5 * (hi - lo) < hi - 0.5 * (lo + hi));
+        let b = Bounded::spanning(lo, hi);
+        assert!((hi - b.v).abs() <= b.e && (b.v - lo).abs() <= b.e);
+    }
 
     #[test]
     fn pow_is_the_library_s_to_its_stated_error() {
