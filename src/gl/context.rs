@@ -76,6 +76,9 @@ pub(super) struct Compat {
     pub Fogfv: unsafe extern "system" fn(u32, *const f32),
     pub AlphaFunc: unsafe extern "system" fn(u32, f32),
     pub Color4fv: unsafe extern "system" fn(*const f32),
+    pub ColorMaterial: unsafe extern "system" fn(u32, u32),
+    pub Disable: unsafe extern "system" fn(u32),
+    pub ClampColor: unsafe extern "system" fn(u32, u32),
 }
 
 /// A current GL context, with what it reports of itself.
@@ -278,6 +281,9 @@ fn load_compat(load: &dyn Fn(&str) -> *const c_void) -> Result<Compat, GlError> 
         Fogfv: f!("glFogfv"),
         AlphaFunc: f!("glAlphaFunc"),
         Color4fv: f!("glColor4fv"),
+        ColorMaterial: f!("glColorMaterial"),
+        Disable: f!("glDisable"),
+        ClampColor: f!("glClampColor"),
     })
 }
 

@@ -11,7 +11,7 @@ use std::time::Instant;
 use glow::HasContext;
 
 use super::context::Context;
-use super::inputs::{set_attributes, set_fixed, set_fixed_arrays, set_fixed_function};
+use super::inputs::{reset_fixed, set_attributes, set_fixed, set_fixed_arrays, set_fixed_function};
 use super::uniforms::{set_textures, set_uniforms};
 use super::{GlDraw, GlError, GlFrame};
 
@@ -268,6 +268,9 @@ unsafe fn draw_with(
         }
     };
     gl.use_program(program);
+    if let Some(c) = &ctx.compat {
+        reset_fixed(c);
+    }
     if let (Some(c), Some(f)) = (&ctx.compat, &d.fixed) {
         set_fixed(c, f);
     }

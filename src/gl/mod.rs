@@ -149,6 +149,11 @@ pub struct FixedFunction {
     pub lights: u32,
     pub local_viewer: bool,
     pub normalize: bool,
+    pub rescale_normal: bool,
+    pub two_side: bool,
+    pub separate_specular: bool,
+    /// `glColorMaterial(face, mode)`, `GL_COLOR_MATERIAL` enabled.
+    pub color_material: Option<(u32, u32)>,
     pub flat: bool,
     /// The current colour.
     pub color: [f32; 4],
