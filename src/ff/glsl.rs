@@ -3,7 +3,7 @@
 //! or branch. The port and naga then make its WGSL as for any program.
 
 use crate::model::LightKind;
-use crate::scene::fixed::FogMode;
+use crate::scene::fixed::{ColorMode, FogMode};
 
 use super::key::{Key, LightKey, Lighting};
 
@@ -65,7 +65,9 @@ fn vertex(w: &mut Writer, key: &Key) {
     use crate::Stage::Vertex;
     let interp = if key.flat { "flat " } else { "" };
     let mut s = header(key);
-    s.push_str(&format!("{interp}out vec4 ffColor;\n"));
+    for v in varyings(key) {
+        s.push_str(&format!("{interp}out vec4 {v};\n"));
+    }
     if key.fog.is_some() {
         s.push_str("out float ffFogDepth;\n");
     }
@@ -88,7 +90,7 @@ fn vertex(w: &mut Writer, key: &Key) {
         Some(l) => lighting(w, &mut s, l),
     }
     if key.flat {
-        w.part(Vertex, "`flat` colour", "shade_model = \"flat\"");
+        w.part(Vertex, "`flat` colours", "shade_model = \"flat\"");
     }
     if key.fog.is_some() {
         w.part(Vertex, "eye-space depth |z_e|", "fog");
@@ -96,6 +98,23 @@ fn vertex(w: &mut Writer, key: &Key) {
     }
     s.push_str("}\n");
     w.vertex = s;
+}
+
+/// The colour varyings the key needs: the primary colour, the secondary
+/// (separate specular) and the back face's of each (two-sided).
+fn varyings(key: &Key) -> Vec<&'static str> {
+    let mut v = vec!["ffColor"];
+    let Some(l) = &key.lighting else { return v };
+    if l.separate_specular {
+        v.push("ffSecondary");
+    }
+    if l.two_side {
+        v.push("ffBackColor");
+        if l.separate_specular {
+            v.push("ffBackSecondary");
+        }
+    }
+    v
 }
 
 fn lighting(w: &mut Writer, s: &mut String, l: &Lighting) {
@@ -106,6 +125,14 @@ fn lighting(w: &mut Writer, s: &mut String, l: &Lighting) {
         "lighting = true",
     );
     s.push_str("    vec3 n = gl_NormalMatrix * gl_Normal;\n");
+    if l.rescale_normal {
+        w.part(
+            Vertex,
+            "n scaled by 1 / |row 3 of the inverse model-view|",
+            "rescale_normal = true",
+        );
+        s.push_str("    n *= inversesqrt(dot(gl_NormalMatrix[2], gl_NormalMatrix[2]));\n");
+    }
     if l.normalize {
         w.part(Vertex, "normalize(n)", "normalize = true");
         s.push_str("    n = normalize(n);\n");
@@ -118,18 +145,40 @@ fn lighting(w: &mut Writer, s: &mut String, l: &Lighting) {
             s.push_str("    vec3 v = vec3(0.0, 0.0, 1.0);\n");
         }
     }
-    s.push_str("    vec4 c = gl_FrontLightModelProduct.sceneColor;\n");
     for (i, k) in l.lights.iter().enumerate() {
-        light(w, s, i, k);
+        light_vectors(w, s, i, k);
     }
-    s.push_str("    c.a = gl_FrontMaterial.diffuse.a;\n    ffColor = clamp(c, 0.0, 1.0);\n");
+    if let Some(c) = l.color_material {
+        w.part(
+            Vertex,
+            &format!("the vertex colour as the material's {:?}", c.mode).to_lowercase(),
+            "color_material",
+        );
+    }
+    if l.separate_specular {
+        w.part(
+            Vertex,
+            "the specular terms in a secondary colour",
+            "separate_specular = true",
+        );
+    }
+    side(s, l, false, "n", ["ffColor", "ffSecondary"]);
+    if l.two_side {
+        w.part(
+            Vertex,
+            "the back face's colours, lit with -n",
+            "two_side = true",
+        );
+        side(s, l, true, "-n", ["ffBackColor", "ffBackSecondary"]);
+    }
 }
 
-fn light(w: &mut Writer, s: &mut String, i: usize, k: &LightKey) {
+/// A light's normal-independent parts, shared by both faces: its
+/// direction `l{i}`, its attenuation and spot factor `f{i}`, and the half
+/// vector `h{i}`.
+fn light_vectors(w: &mut Writer, s: &mut String, i: usize, k: &LightKey) {
     use crate::Stage::Vertex;
     let src = format!("gl_LightSource[{i}]");
-    let product = format!("gl_FrontLightProduct[{i}]");
-    s.push_str(&format!("    {{ // light {i}\n"));
     let kind = match k.kind {
         LightKind::Directional => "directional",
         LightKind::Point => "point",
@@ -142,12 +191,10 @@ fn light(w: &mut Writer, s: &mut String, i: usize, k: &LightKey) {
     );
     let mut factors = Vec::new();
     if k.kind == LightKind::Directional {
-        s.push_str(&format!(
-            "        vec3 l = normalize({src}.position.xyz);\n"
-        ));
+        s.push_str(&format!("    vec3 l{i} = normalize({src}.position.xyz);\n"));
     } else {
         s.push_str(&format!(
-            "        vec3 d = {src}.position.xyz - eye.xyz;\n        vec3 l = normalize(d);\n"
+            "    vec3 d{i} = {src}.position.xyz - eye.xyz;\n    vec3 l{i} = normalize(d{i});\n"
         ));
         if k.attenuated {
             w.part(
@@ -156,10 +203,10 @@ fn light(w: &mut Writer, s: &mut String, i: usize, k: &LightKey) {
                 &format!("light[{i}].attenuation != [1, 0, 0]"),
             );
             s.push_str(&format!(
-                "        float dist = length(d);\n        float att = 1.0 / ({src}.constantAttenuation \
-                 + {src}.linearAttenuation * dist + {src}.quadraticAttenuation * dist * dist);\n"
+                "    float dist{i} = length(d{i});\n    float att{i} = 1.0 / ({src}.constantAttenuation \
+                 + {src}.linearAttenuation * dist{i} + {src}.quadraticAttenuation * dist{i} * dist{i});\n"
             ));
-            factors.push("att");
+            factors.push(format!("att{i}"));
         }
     }
     if k.kind == LightKind::Spot {
@@ -169,7 +216,7 @@ fn light(w: &mut Writer, s: &mut String, i: usize, k: &LightKey) {
             &format!("light[{i}].kind = \"spot\""),
         );
         s.push_str(&format!(
-            "        float sd = dot(-l, normalize({src}.spotDirection));\n"
+            "    float sd{i} = dot(-l{i}, normalize({src}.spotDirection));\n"
         ));
         if k.spot_exponent {
             w.part(
@@ -178,46 +225,120 @@ fn light(w: &mut Writer, s: &mut String, i: usize, k: &LightKey) {
                 &format!("light[{i}].exponent != 0"),
             );
             s.push_str(&format!(
-                "        float spot = sd >= {src}.spotCosCutoff ? pow(max(sd, 0.0), {src}.spotExponent) : 0.0;\n"
+                "    float spot{i} = sd{i} >= {src}.spotCosCutoff ? pow(max(sd{i}, 0.0), {src}.spotExponent) : 0.0;\n"
             ));
         } else {
             s.push_str(&format!(
-                "        float spot = sd >= {src}.spotCosCutoff ? 1.0 : 0.0;\n"
+                "    float spot{i} = sd{i} >= {src}.spotCosCutoff ? 1.0 : 0.0;\n"
             ));
         }
-        factors.push("spot");
+        factors.push(format!("spot{i}"));
     }
-    s.push_str("        float nl = dot(n, l);\n");
-    let mut term = format!("max(nl, 0.0) * {product}.diffuse");
+    if !factors.is_empty() {
+        s.push_str(&format!("    float f{i} = {};\n", factors.join(" * ")));
+    }
     if k.ambient {
         w.part(
             Vertex,
             &format!("light {i}: ambient"),
             &format!("light[{i}].ambient is not black"),
         );
-        term = format!("{product}.ambient + {term}");
     }
-    s.push_str(&format!("        vec4 t = {term};\n"));
     if k.specular {
         w.part(
             Vertex,
             &format!("light {i}: specular"),
             &format!("light[{i}].color and material.specular are not black"),
         );
+        s.push_str(&format!("    vec3 h{i} = normalize(l{i} + v);\n"));
+    }
+}
+
+/// One face's colours from normal `normal` into `out` (primary,
+/// secondary): the material's colours from the vertex colour where colour
+/// material applies to this face.
+fn side(s: &mut String, l: &Lighting, back: bool, normal: &str, out: [&str; 2]) {
+    let cm = l.color_material.filter(|c| {
+        if back {
+            c.face.has_back()
+        } else {
+            c.face.has_front()
+        }
+    });
+    let mode = cm.map(|c| c.mode);
+    let from_colour = |m: fn(ColorMode) -> bool| mode.is_some_and(m);
+    let scene = if from_colour(|m| m == ColorMode::Emission) {
+        "gl_Color + gl_FrontMaterial.ambient * gl_LightModel.ambient"
+    } else if from_colour(ColorMode::ambient) {
+        "gl_FrontMaterial.emission + gl_Color * gl_LightModel.ambient"
+    } else {
+        "gl_FrontLightModelProduct.sceneColor"
+    };
+    s.push_str(&format!(
+        "    {{\n        vec3 ns = {normal};\n        vec4 c = {scene};\n"
+    ));
+    if l.separate_specular {
+        s.push_str("        vec4 sc = vec4(0.0);\n");
+    }
+    for (i, k) in l.lights.iter().enumerate() {
+        let product = |term: &str, material_from_colour: bool| {
+            if material_from_colour {
+                format!("gl_LightSource[{i}].{term} * gl_Color")
+            } else {
+                format!("gl_FrontLightProduct[{i}].{term}")
+            }
+        };
+        s.push_str(&format!("        float nl{i} = dot(ns, l{i});\n"));
+        let mut term = format!(
+            "max(nl{i}, 0.0) * {}",
+            product("diffuse", from_colour(ColorMode::diffuse))
+        );
+        if k.ambient {
+            term = format!(
+                "{} + {term}",
+                product("ambient", from_colour(ColorMode::ambient))
+            );
+        }
+        let f = if k.attenuated || k.kind == LightKind::Spot {
+            format!("f{i} * ")
+        } else {
+            String::new()
+        };
+        s.push_str(&format!("        c += {f}({term});\n"));
+        if k.specular {
+            let spec = product("specular", from_colour(|m| m == ColorMode::Specular));
+            let into = if l.separate_specular { "sc" } else { "c" };
+            s.push_str(&format!(
+                "        if (nl{i} > 0.0) {{\n            {into} += {f}pow(max(dot(ns, h{i}), 0.0), \
+                 gl_FrontMaterial.shininess) * {spec};\n        }}\n"
+            ));
+        }
+    }
+    let alpha = if from_colour(ColorMode::diffuse) {
+        "gl_Color.a"
+    } else {
+        "gl_FrontMaterial.diffuse.a"
+    };
+    s.push_str(&format!(
+        "        c.a = {alpha};\n        {} = clamp(c, 0.0, 1.0);\n",
+        out[0]
+    ));
+    if l.separate_specular {
         s.push_str(&format!(
-            "        if (nl > 0.0) {{\n            t += pow(max(dot(n, normalize(l + v)), 0.0), \
-             gl_FrontMaterial.shininess) * {product}.specular;\n        }}\n"
+            "        {} = vec4(clamp(sc.rgb, 0.0, 1.0), 0.0);\n",
+            out[1]
         ));
     }
-    factors.push("t");
-    s.push_str(&format!("        c += {};\n    }}\n", factors.join(" * ")));
+    s.push_str("    }\n");
 }
 
 fn fragment(w: &mut Writer, key: &Key) {
     use crate::Stage::Fragment;
     let interp = if key.flat { "flat " } else { "" };
     let mut s = header(key);
-    s.push_str(&format!("{interp}in vec4 ffColor;\n"));
+    for v in varyings(key) {
+        s.push_str(&format!("{interp}in vec4 {v};\n"));
+    }
     if let Some(mode) = key.fog {
         s.push_str("in float ffFogDepth;\nuniform vec4 ffFogColor;\n");
         s.push_str(match mode {
@@ -230,7 +351,34 @@ fn fragment(w: &mut Writer, key: &Key) {
     if test.is_some() {
         s.push_str("uniform float ffAlphaRef;\n");
     }
-    s.push_str("\nvoid main() {\n    vec4 c = ffColor;\n");
+    let l = key.lighting.as_ref();
+    let two_side = l.is_some_and(|l| l.two_side);
+    let separate = l.is_some_and(|l| l.separate_specular);
+    if two_side {
+        w.part(
+            Fragment,
+            "the back face's colours where gl_FrontFacing is false",
+            "two_side = true",
+        );
+        s.push_str("\nvoid main() {\n    vec4 c = gl_FrontFacing ? ffColor : ffBackColor;\n");
+    } else {
+        s.push_str("\nvoid main() {\n    vec4 c = ffColor;\n");
+    }
+    if separate {
+        w.part(
+            Fragment,
+            "the colour sum: primary + secondary, clamped",
+            "separate_specular = true",
+        );
+        let secondary = if two_side {
+            "(gl_FrontFacing ? ffSecondary : ffBackSecondary)"
+        } else {
+            "ffSecondary"
+        };
+        s.push_str(&format!(
+            "    c.rgb = clamp(c.rgb + {secondary}.rgb, 0.0, 1.0);\n"
+        ));
+    }
     if let (Some(a), Some(test)) = (key.alpha_test, test) {
         w.part(
             Fragment,

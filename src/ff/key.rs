@@ -4,7 +4,9 @@
 use serde::Serialize;
 
 use crate::model::LightKind;
-use crate::scene::fixed::{AlphaFunc, FixedFunction, FogMode, ShadeModel};
+use crate::scene::fixed::{
+    AlphaFunc, ColorMaterial, ColorMode, FixedFunction, FogMode, ShadeModel,
+};
 use crate::scene::Scene;
 
 /// GL 2.1's lights (`GL_MAX_LIGHTS`).
@@ -26,6 +28,10 @@ pub struct Lighting {
     pub lights: Vec<LightKey>,
     pub local_viewer: bool,
     pub normalize: bool,
+    pub rescale_normal: bool,
+    pub two_side: bool,
+    pub separate_specular: bool,
+    pub color_material: Option<ColorMaterial>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -52,7 +58,9 @@ impl Key {
             ));
         }
         let black = |c: &[f64]| c.iter().take(3).all(|x| *x == 0.0);
-        let specular_material = !black(&scene.material.specular);
+        let cm = state.color_material.filter(|_| state.lighting);
+        let specular_material =
+            !black(&scene.material.specular) || cm.is_some_and(|c| c.mode == ColorMode::Specular);
         let lighting = state.lighting.then(|| Lighting {
             lights: scene
                 .lights
@@ -68,6 +76,10 @@ impl Key {
                 .collect(),
             local_viewer: state.local_viewer,
             normalize: state.normalize,
+            rescale_normal: state.rescale_normal,
+            two_side: state.two_side,
+            separate_specular: state.separate_specular,
+            color_material: cm,
         });
         Ok(Key {
             lighting,
@@ -111,8 +123,18 @@ impl Key {
                 if l.local_viewer {
                     parts.push("local".into());
                 }
-                if l.normalize {
-                    parts.push("normalize".into());
+                for (on, tag) in [
+                    (l.normalize, "normalize"),
+                    (l.rescale_normal, "rescale"),
+                    (l.two_side, "two_side"),
+                    (l.separate_specular, "separate_specular"),
+                ] {
+                    if on {
+                        parts.push(tag.into());
+                    }
+                }
+                if let Some(c) = l.color_material {
+                    parts.push(format!("cm_{:?}_{:?}", c.face, c.mode).to_lowercase());
                 }
             }
         }

@@ -50,6 +50,7 @@ const SOURCES: &str = r#"
 [attributes]
 gl_Vertex = "position"
 gl_Normal = "normal"
+gl_Color = "color"
 "#;
 
 #[derive(serde::Deserialize)]
@@ -113,6 +114,10 @@ pub fn program(state: &FixedFunction, key: Key, dir: &Path, opts: PortOptions) -
 fn model(state: &FixedFunction, key: &Key) -> Option<LightingModel> {
     let l = key.lighting.as_ref()?;
     let alone = state.normalize
+        && !l.two_side
+        && !l.separate_specular
+        && !l.rescale_normal
+        && l.color_material.is_none()
         && state.shade_model == ShadeModel::Smooth
         && key.fog.is_none()
         && key.alpha_test.is_none();

@@ -18,6 +18,21 @@ pub struct FixedFunction {
     /// `GL_NORMALIZE`.
     #[serde(default)]
     pub normalize: bool,
+    /// `GL_RESCALE_NORMAL`: normals scaled by the model-view's uniform
+    /// scale.
+    #[serde(default)]
+    pub rescale_normal: bool,
+    /// `GL_LIGHT_MODEL_TWO_SIDE`: a back face lit with its normal negated.
+    #[serde(default)]
+    pub two_side: bool,
+    /// `GL_LIGHT_MODEL_COLOR_CONTROL` = `GL_SEPARATE_SPECULAR_COLOR`: the
+    /// specular term in the secondary colour, added after texturing.
+    #[serde(default)]
+    pub separate_specular: bool,
+    /// `GL_COLOR_MATERIAL`: the mesh's vertex colour (`color`) stands for
+    /// these material colours.
+    #[serde(default)]
+    pub color_material: Option<ColorMaterial>,
     /// `glShadeModel`.
     #[serde(default)]
     pub shade_model: ShadeModel,
@@ -38,6 +53,77 @@ fn yes() -> bool {
 
 fn white() -> [f64; 4] {
     [1.0; 4]
+}
+
+/// `glColorMaterial(face, mode)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColorMaterial {
+    #[serde(default)]
+    pub face: Face,
+    #[serde(default)]
+    pub mode: ColorMode,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Face {
+    Front,
+    Back,
+    #[default]
+    FrontAndBack,
+}
+
+impl Face {
+    pub fn has_front(self) -> bool {
+        self != Face::Back
+    }
+
+    pub fn has_back(self) -> bool {
+        self != Face::Front
+    }
+
+    /// GL's enum.
+    pub fn gl(self) -> u32 {
+        match self {
+            Face::Front => 0x0404,
+            Face::Back => 0x0405,
+            Face::FrontAndBack => 0x0408,
+        }
+    }
+}
+
+/// Which material colours the vertex colour stands for.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColorMode {
+    Emission,
+    Ambient,
+    Diffuse,
+    Specular,
+    #[default]
+    AmbientAndDiffuse,
+}
+
+impl ColorMode {
+    pub fn ambient(self) -> bool {
+        matches!(self, ColorMode::Ambient | ColorMode::AmbientAndDiffuse)
+    }
+
+    pub fn diffuse(self) -> bool {
+        matches!(self, ColorMode::Diffuse | ColorMode::AmbientAndDiffuse)
+    }
+
+    /// GL's enum.
+    pub fn gl(self) -> u32 {
+        match self {
+            ColorMode::Emission => 0x1600,
+            ColorMode::Ambient => 0x1200,
+            ColorMode::Diffuse => 0x1201,
+            ColorMode::Specular => 0x1202,
+            ColorMode::AmbientAndDiffuse => 0x1602,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]

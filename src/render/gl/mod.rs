@@ -144,8 +144,10 @@ pub fn gl_draw(
 /// GL's own calls, the mesh's positions and normals as client arrays.
 fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunction) -> GlRequest {
     use crate::scene::fixed::FogMode;
+    let colour = state.color_material.is_some() && state.lighting;
     let attributes = [("gl_Vertex", "position"), ("gl_Normal", "normal")]
         .into_iter()
+        .chain(colour.then_some(("gl_Color", "color")))
         .filter_map(|(name, attr)| {
             let v = crate::scene::attributes::values(&p.mesh, attr).ok()?;
             Some(Attribute {
@@ -163,6 +165,10 @@ fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunc
         },
         local_viewer: state.local_viewer,
         normalize: state.normalize,
+        rescale_normal: state.rescale_normal,
+        two_side: state.two_side,
+        separate_specular: state.separate_specular,
+        color_material: state.color_material.map(|c| (c.face.gl(), c.mode.gl())),
         flat: state.shade_model == crate::scene::fixed::ShadeModel::Flat,
         color: f4(state.color),
         fog: state.fog.as_ref().map(|f| gl::GlFog {
