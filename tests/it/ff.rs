@@ -47,7 +47,7 @@ fn options(faults: Faults) -> Options {
 fn every_fixed_function_scene_passes_its_evaluation_and_mesa_s_pipeline() {
     let Some(mut c) = checker() else { return };
     let all = scenes();
-    assert!(all.len() >= 11, "{all:?}");
+    assert!(all.len() >= 18, "{all:?}");
     let mut by_reference = 0;
     for scene in &all {
         let r = c.check(scene, &options(Faults::default())).unwrap();
