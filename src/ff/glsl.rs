@@ -3,9 +3,9 @@
 //! or branch. The port and naga then make its WGSL as for any program.
 
 use crate::model::LightKind;
-use crate::scene::fixed::{ColorMode, FogMode};
+use crate::scene::fixed::{ColorMode, FogMode, TexEnv, TexGenMode};
 
-use super::key::{Key, LightKey, Lighting};
+use super::key::{Key, LightKey, Lighting, TexKey};
 
 /// One part of the generated code and the state that asked for it.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -74,8 +74,18 @@ fn vertex(w: &mut Writer, key: &Key) {
     if key.lighting.is_none() {
         s.push_str("uniform vec4 ffCurrentColor;\n");
     }
+    for t in &key.textures {
+        s.push_str(&tex_declarations(t));
+    }
     s.push_str("\nvoid main() {\n    gl_Position = gl_ModelViewProjectionMatrix * gl_Vertex;\n");
+    let eye_texgen = key.textures.iter().any(|t| {
+        matches!(
+            t.texgen,
+            Some(TexGenMode::EyeLinear | TexGenMode::SphereMap)
+        )
+    });
     let needs_eye = key.fog.is_some()
+        || eye_texgen
         || key.lighting.as_ref().is_some_and(|l| {
             l.local_viewer || l.lights.iter().any(|k| k.kind != LightKind::Directional)
         });
@@ -87,7 +97,16 @@ fn vertex(w: &mut Writer, key: &Key) {
             w.part(Vertex, "the current colour", "lighting = false");
             s.push_str("    ffColor = clamp(ffCurrentColor, 0.0, 1.0);\n");
         }
-        Some(l) => lighting(w, &mut s, l),
+        Some(l) => {
+            normal(w, &mut s, key);
+            lighting(w, &mut s, l)
+        }
+    }
+    if key.lighting.is_none() && key.normal.is_some() {
+        normal(w, &mut s, key);
+    }
+    for t in &key.textures {
+        tex_coord(w, &mut s, t);
     }
     if key.flat {
         w.part(Vertex, "`flat` colours", "shade_model = \"flat\"");
@@ -98,6 +117,138 @@ fn vertex(w: &mut Writer, key: &Key) {
     }
     s.push_str("}\n");
     w.vertex = s;
+}
+
+/// The eye-space normal `n`, rescaled and normalised as the state says.
+fn normal(w: &mut Writer, s: &mut String, key: &Key) {
+    use crate::Stage::Vertex;
+    let Some(n) = key.normal else { return };
+    s.push_str("    vec3 n = gl_NormalMatrix * gl_Normal;\n");
+    if n.rescale {
+        w.part(
+            Vertex,
+            "n scaled by 1 / |row 3 of the inverse model-view|",
+            "rescale_normal = true",
+        );
+        s.push_str("    n *= inversesqrt(dot(gl_NormalMatrix[2], gl_NormalMatrix[2]));\n");
+    }
+    if n.normalize {
+        w.part(Vertex, "normalize(n)", "normalize = true");
+        s.push_str("    n = normalize(n);\n");
+    }
+}
+
+/// A texture unit's coordinates: the mesh's, or generated from the
+/// vertex (object or eye planes) or the reflection vector (sphere map),
+/// then the texture matrix.
+fn tex_coord(w: &mut Writer, s: &mut String, t: &TexKey) {
+    use crate::Stage::Vertex;
+    let i = t.unit;
+    let why = format!("texture unit {i}");
+    s.push_str(&format!("    vec4 tc{i} = gl_MultiTexCoord{i};\n"));
+    match t.texgen {
+        None => w.part(Vertex, &format!("unit {i}: the mesh's coordinates"), &why),
+        Some(TexGenMode::ObjectLinear) => {
+            w.part(
+                Vertex,
+                &format!("unit {i}: s, t from object-space planes"),
+                "texgen.mode = \"object_linear\"",
+            );
+            s.push_str(&format!(
+                "    tc{i}.xy = vec2(dot(ffTexPlaneS{i}, gl_Vertex), dot(ffTexPlaneT{i}, gl_Vertex));\n"
+            ));
+        }
+        Some(TexGenMode::EyeLinear) => {
+            w.part(
+                Vertex,
+                &format!("unit {i}: s, t from eye-space planes"),
+                "texgen.mode = \"eye_linear\"",
+            );
+            s.push_str(&format!(
+                "    tc{i}.xy = vec2(dot(ffTexPlaneS{i}, eye), dot(ffTexPlaneT{i}, eye));\n"
+            ));
+        }
+        Some(TexGenMode::SphereMap) => {
+            w.part(
+                Vertex,
+                &format!("unit {i}: s, t from the reflection vector"),
+                "texgen.mode = \"sphere_map\"",
+            );
+            s.push_str(&format!(
+                "    {{\n        vec3 u = normalize(eye.xyz);\n        vec3 r = u - 2.0 * n * dot(n, u);\n        float m = 2.0 * sqrt(r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0));\n        tc{i}.xy = r.xy / m + 0.5;\n    }}\n"
+            ));
+        }
+    }
+    if t.matrix {
+        w.part(
+            Vertex,
+            &format!("unit {i}: the texture matrix"),
+            &format!("texture[{i}].matrix"),
+        );
+        s.push_str(&format!(
+            "    tc{i} = mat4(ffTexMatrix{i}c0, ffTexMatrix{i}c1, ffTexMatrix{i}c2, ffTexMatrix{i}c3) * tc{i};\n"
+        ));
+    }
+    s.push_str(&format!("    ffTexCoord{i} = tc{i};\n"));
+}
+
+/// The vertex stage's declarations of a texture unit.
+fn tex_declarations(t: &TexKey) -> String {
+    let i = t.unit;
+    let mut s = format!("out vec4 ffTexCoord{i};\n");
+    if matches!(
+        t.texgen,
+        Some(TexGenMode::ObjectLinear | TexGenMode::EyeLinear)
+    ) {
+        s.push_str(&format!(
+            "uniform vec4 ffTexPlaneS{i};\nuniform vec4 ffTexPlaneT{i};\n"
+        ));
+    }
+    if t.matrix {
+        for c in 0..4 {
+            s.push_str(&format!("uniform vec4 ffTexMatrix{i}c{c};\n"));
+        }
+    }
+    s
+}
+
+/// The texture environment of a unit on the colour `c`.
+fn tex_env(w: &mut Writer, s: &mut String, t: &TexKey) {
+    use crate::Stage::Fragment;
+    let i = t.unit;
+    let coord = if t.matrix {
+        format!("ffTexCoord{i}.xy / ffTexCoord{i}.w")
+    } else {
+        format!("ffTexCoord{i}.xy")
+    };
+    s.push_str(&format!(
+        "    vec4 t{i} = texture2D(ffTexture{i}, {coord});\n"
+    ));
+    let (what, code) = match t.env {
+        TexEnv::Modulate => ("c * texel", format!("    c *= t{i};\n")),
+        TexEnv::Replace => ("the texel", format!("    c = t{i};\n")),
+        TexEnv::Decal => (
+            "the texel over c by its alpha",
+            format!("    c.rgb = mix(c.rgb, t{i}.rgb, t{i}.a);\n"),
+        ),
+        TexEnv::Blend => (
+            "c towards the environment colour by the texel",
+            format!("    c = vec4(mix(c.rgb, ffTexEnvColor{i}.rgb, t{i}.rgb), c.a * t{i}.a);\n"),
+        ),
+        TexEnv::Add => (
+            "c + texel, clamped",
+            format!("    c = vec4(min(c.rgb + t{i}.rgb, 1.0), c.a * t{i}.a);\n"),
+        ),
+    };
+    w.part(
+        Fragment,
+        &format!("unit {i}: {what}"),
+        &format!(
+            "texture[{i}].env = \"{}\"",
+            format!("{:?}", t.env).to_lowercase()
+        ),
+    );
+    s.push_str(&code);
 }
 
 /// The colour varyings the key needs: the primary colour, the secondary
@@ -124,19 +275,6 @@ fn lighting(w: &mut Writer, s: &mut String, l: &Lighting) {
         "GL 2.1's lighting (emission and scene ambient, then each light)",
         "lighting = true",
     );
-    s.push_str("    vec3 n = gl_NormalMatrix * gl_Normal;\n");
-    if l.rescale_normal {
-        w.part(
-            Vertex,
-            "n scaled by 1 / |row 3 of the inverse model-view|",
-            "rescale_normal = true",
-        );
-        s.push_str("    n *= inversesqrt(dot(gl_NormalMatrix[2], gl_NormalMatrix[2]));\n");
-    }
-    if l.normalize {
-        w.part(Vertex, "normalize(n)", "normalize = true");
-        s.push_str("    n = normalize(n);\n");
-    }
     if l.lights.iter().any(|k| k.specular) {
         if l.local_viewer {
             w.part(Vertex, "v = normalize(-eye)", "local_viewer = true");
@@ -347,6 +485,15 @@ fn fragment(w: &mut Writer, key: &Key) {
             FogMode::Exp | FogMode::Exp2 => "uniform float ffFogDensity;\n",
         });
     }
+    for t in &key.textures {
+        s.push_str(&format!(
+            "in vec4 ffTexCoord{0};\nuniform sampler2D ffTexture{0};\n",
+            t.unit
+        ));
+        if t.env == TexEnv::Blend {
+            s.push_str(&format!("uniform vec4 ffTexEnvColor{};\n", t.unit));
+        }
+    }
     let test = key.alpha_test.and_then(|a| a.glsl());
     if test.is_some() {
         s.push_str("uniform float ffAlphaRef;\n");
@@ -363,6 +510,9 @@ fn fragment(w: &mut Writer, key: &Key) {
         s.push_str("\nvoid main() {\n    vec4 c = gl_FrontFacing ? ffColor : ffBackColor;\n");
     } else {
         s.push_str("\nvoid main() {\n    vec4 c = ffColor;\n");
+    }
+    for t in &key.textures {
+        tex_env(w, &mut s, t);
     }
     if separate {
         w.part(

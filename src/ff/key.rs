@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use crate::model::LightKind;
 use crate::scene::fixed::{
-    AlphaFunc, ColorMaterial, ColorMode, FixedFunction, FogMode, ShadeModel,
+    AlphaFunc, ColorMaterial, ColorMode, FixedFunction, FogMode, ShadeModel, TexEnv, TexGenMode,
 };
 use crate::scene::Scene;
 
@@ -20,6 +20,25 @@ pub struct Key {
     pub fog: Option<FogMode>,
     /// `None` where no fragment can fail the test (disabled, or `always`).
     pub alpha_test: Option<AlphaFunc>,
+    /// The eye-space normal's treatment, where something reads the normal
+    /// (lighting, sphere-map coordinates).
+    pub normal: Option<NormalKey>,
+    /// The enabled texture units, in unit order.
+    pub textures: Vec<TexKey>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub struct NormalKey {
+    pub normalize: bool,
+    pub rescale: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub struct TexKey {
+    pub unit: u32,
+    pub env: TexEnv,
+    pub matrix: bool,
+    pub texgen: Option<TexGenMode>,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
@@ -27,8 +46,6 @@ pub struct Lighting {
     /// Lights 0 to n-1, each enabled.
     pub lights: Vec<LightKey>,
     pub local_viewer: bool,
-    pub normalize: bool,
-    pub rescale_normal: bool,
     pub two_side: bool,
     pub separate_specular: bool,
     pub color_material: Option<ColorMaterial>,
@@ -75,13 +92,31 @@ impl Key {
                 })
                 .collect(),
             local_viewer: state.local_viewer,
-            normalize: state.normalize,
-            rescale_normal: state.rescale_normal,
             two_side: state.two_side,
             separate_specular: state.separate_specular,
             color_material: cm,
         });
+        let mut textures: Vec<TexKey> = state
+            .textures
+            .iter()
+            .map(|t| TexKey {
+                unit: t.unit,
+                env: t.env,
+                matrix: t.matrix.is_some(),
+                texgen: t.texgen.as_ref().map(|g| g.mode),
+            })
+            .collect();
+        textures.sort_by_key(|t| t.unit);
+        let sphere = textures
+            .iter()
+            .any(|t| t.texgen == Some(TexGenMode::SphereMap));
+        let normal = (lighting.is_some() || sphere).then_some(NormalKey {
+            normalize: state.normalize,
+            rescale: state.rescale_normal,
+        });
         Ok(Key {
+            normal,
+            textures,
             lighting,
             flat: state.shade_model == ShadeModel::Flat,
             fog: state.fog.as_ref().map(|f| f.mode),
@@ -124,8 +159,6 @@ impl Key {
                     parts.push("local".into());
                 }
                 for (on, tag) in [
-                    (l.normalize, "normalize"),
-                    (l.rescale_normal, "rescale"),
                     (l.two_side, "two_side"),
                     (l.separate_specular, "separate_specular"),
                 ] {
@@ -137,6 +170,23 @@ impl Key {
                     parts.push(format!("cm_{:?}_{:?}", c.face, c.mode).to_lowercase());
                 }
             }
+        }
+        if let Some(n) = self.normal {
+            for (on, tag) in [(n.normalize, "normalize"), (n.rescale, "rescale")] {
+                if on {
+                    parts.push(tag.into());
+                }
+            }
+        }
+        for t in &self.textures {
+            let mut p = format!("tex{}_{:?}", t.unit, t.env).to_lowercase();
+            if t.matrix {
+                p.push_str("_matrix");
+            }
+            if let Some(g) = t.texgen {
+                p.push_str(&format!("_{g:?}").to_lowercase());
+            }
+            parts.push(p);
         }
         if self.flat {
             parts.push("flat".into());

@@ -10,7 +10,7 @@ use crate::corpus::{ProgramSpec, UniformSource};
 use crate::diag::{Code, Diagnostic, Location};
 use crate::model::{LightingModel, Shading};
 use crate::port::PortOptions;
-use crate::scene::fixed::{AlphaFunc, FixedFunction, FogMode, ShadeModel};
+use crate::scene::fixed::{AlphaFunc, FixedFunction, FogMode, ShadeModel, TexEnv, TexGenMode};
 use crate::scene::Scene;
 use crate::source::SourceFile;
 
@@ -51,6 +51,8 @@ const SOURCES: &str = r#"
 gl_Vertex = "position"
 gl_Normal = "normal"
 gl_Color = "color"
+gl_MultiTexCoord0 = "texcoord"
+gl_MultiTexCoord1 = "texcoord1"
 "#;
 
 #[derive(serde::Deserialize)]
@@ -116,7 +118,8 @@ fn model(state: &FixedFunction, key: &Key) -> Option<LightingModel> {
     let alone = state.normalize
         && !l.two_side
         && !l.separate_specular
-        && !l.rescale_normal
+        && !state.rescale_normal
+        && key.textures.is_empty()
         && l.color_material.is_none()
         && state.shade_model == ShadeModel::Smooth
         && key.fog.is_none()
@@ -161,6 +164,37 @@ pub fn uniforms(state: &FixedFunction) -> BTreeMap<String, UniformSource> {
                 set("ffFogScale", UniformSource::Number(1.0 / (f.end - f.start)));
             }
             FogMode::Exp | FogMode::Exp2 => set("ffFogDensity", UniformSource::Number(f.density)),
+        }
+    }
+    for t in &state.textures {
+        let i = t.unit;
+        if let Some(g) = t
+            .texgen
+            .as_ref()
+            .filter(|g| g.mode != TexGenMode::SphereMap)
+        {
+            set(
+                &format!("ffTexPlaneS{i}"),
+                UniformSource::Vector(g.s.to_vec()),
+            );
+            set(
+                &format!("ffTexPlaneT{i}"),
+                UniformSource::Vector(g.t.to_vec()),
+            );
+        }
+        if let Some(m) = &t.matrix {
+            for c in 0..4 {
+                set(
+                    &format!("ffTexMatrix{i}c{c}"),
+                    UniformSource::Vector(m[4 * c..4 * c + 4].to_vec()),
+                );
+            }
+        }
+        if t.env == TexEnv::Blend {
+            set(
+                &format!("ffTexEnvColor{i}"),
+                UniformSource::Vector(t.color.to_vec()),
+            );
         }
     }
     if let Some(a) = state

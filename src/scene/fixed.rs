@@ -45,6 +45,92 @@ pub struct FixedFunction {
     /// `GL_ALPHA_TEST`.
     #[serde(default)]
     pub alpha_test: Option<AlphaTest>,
+    /// Texture units 0 and 1 (`GL_TEXTURE_2D`), each sampling the scene's
+    /// `[[texture]]` of sampler `ffTexture0` or `ffTexture1`.
+    #[serde(default, rename = "texture")]
+    pub textures: Vec<TextureUnit>,
+}
+
+/// One texture unit's state: its environment, matrix and coordinate
+/// generation.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureUnit {
+    pub unit: u32,
+    #[serde(default)]
+    pub env: TexEnv,
+    /// `GL_TEXTURE_ENV_COLOR` (what `blend` blends towards).
+    #[serde(default)]
+    pub color: [f64; 4],
+    /// The texture matrix, column-major (GL's `glLoadMatrix` order).
+    #[serde(default)]
+    pub matrix: Option<[f64; 16]>,
+    /// `glTexGen` for s and t (r and q are the unit's own).
+    #[serde(default)]
+    pub texgen: Option<TexGen>,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TexEnv {
+    #[default]
+    Modulate,
+    Replace,
+    Decal,
+    Blend,
+    Add,
+}
+
+impl TexEnv {
+    /// GL's enum.
+    pub fn gl(self) -> u32 {
+        match self {
+            TexEnv::Modulate => 0x2100,
+            TexEnv::Replace => 0x1E01,
+            TexEnv::Decal => 0x2101,
+            TexEnv::Blend => 0x0BE2,
+            TexEnv::Add => 0x0104,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TexGen {
+    pub mode: TexGenMode,
+    /// The planes of s and t (`object_linear`: object space; `eye_linear`:
+    /// eye space, as given with the identity model-view current).
+    #[serde(default = "plane_s")]
+    pub s: [f64; 4],
+    #[serde(default = "plane_t")]
+    pub t: [f64; 4],
+}
+
+fn plane_s() -> [f64; 4] {
+    [1.0, 0.0, 0.0, 0.0]
+}
+
+fn plane_t() -> [f64; 4] {
+    [0.0, 1.0, 0.0, 0.0]
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TexGenMode {
+    ObjectLinear,
+    EyeLinear,
+    SphereMap,
+}
+
+impl TexGenMode {
+    /// GL's enum.
+    pub fn gl(self) -> u32 {
+        match self {
+            TexGenMode::ObjectLinear => 0x2401,
+            TexGenMode::EyeLinear => 0x2400,
+            TexGenMode::SphereMap => 0x2402,
+        }
+    }
 }
 
 fn yes() -> bool {
@@ -222,6 +308,29 @@ impl FixedFunction {
                 return Err(format!(
                     "fog: linear fog needs start != end (both {})",
                     f.start
+                ));
+            }
+        }
+        let mut units = Vec::new();
+        for t in &self.textures {
+            if t.unit > 1 {
+                return Err(format!("texture unit {}: units 0 and 1 are drawn", t.unit));
+            }
+            if units.contains(&t.unit) {
+                return Err(format!("texture unit {} is given twice", t.unit));
+            }
+            units.push(t.unit);
+            let planes = t
+                .texgen
+                .as_ref()
+                .map_or(Vec::new(), |g| [g.s, g.t].concat());
+            if !finite(&t.color)
+                || !finite(t.matrix.as_ref().map_or(&[][..], |m| &m[..]))
+                || !finite(&planes)
+            {
+                return Err(format!(
+                    "texture unit {}: every value must be finite",
+                    t.unit
                 ));
             }
         }
