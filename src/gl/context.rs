@@ -79,6 +79,12 @@ pub(super) struct Compat {
     pub ColorMaterial: unsafe extern "system" fn(u32, u32),
     pub Disable: unsafe extern "system" fn(u32),
     pub ClampColor: unsafe extern "system" fn(u32, u32),
+    pub TexEnvi: unsafe extern "system" fn(u32, u32, i32),
+    pub TexEnvfv: unsafe extern "system" fn(u32, u32, *const f32),
+    pub TexGeni: unsafe extern "system" fn(u32, u32, i32),
+    pub TexGenfv: unsafe extern "system" fn(u32, u32, *const f32),
+    pub PushMatrix: unsafe extern "system" fn(),
+    pub PopMatrix: unsafe extern "system" fn(),
 }
 
 /// A current GL context, with what it reports of itself.
@@ -284,6 +290,12 @@ fn load_compat(load: &dyn Fn(&str) -> *const c_void) -> Result<Compat, GlError> 
         ColorMaterial: f!("glColorMaterial"),
         Disable: f!("glDisable"),
         ClampColor: f!("glClampColor"),
+        TexEnvi: f!("glTexEnvi"),
+        TexEnvfv: f!("glTexEnvfv"),
+        TexGeni: f!("glTexGeni"),
+        TexGenfv: f!("glTexGenfv"),
+        PushMatrix: f!("glPushMatrix"),
+        PopMatrix: f!("glPopMatrix"),
     })
 }
 

@@ -11,7 +11,8 @@ use std::time::Instant;
 use glow::HasContext;
 
 use super::context::Context;
-use super::inputs::{reset_fixed, set_attributes, set_fixed, set_fixed_arrays, set_fixed_function};
+use super::fixed::{reset_fixed, set_fixed_arrays, set_fixed_function, set_fixed_textures};
+use super::inputs::{set_attributes, set_fixed};
 use super::uniforms::{set_textures, set_uniforms};
 use super::{GlDraw, GlError, GlFrame};
 
@@ -269,7 +270,7 @@ unsafe fn draw_with(
     };
     gl.use_program(program);
     if let Some(c) = &ctx.compat {
-        reset_fixed(c);
+        reset_fixed(ctx, c);
     }
     if let (Some(c), Some(f)) = (&ctx.compat, &d.fixed) {
         set_fixed(c, f);
@@ -290,6 +291,7 @@ unsafe fn draw_with(
         }
         (None, Some(f), Some(c)) => {
             set_fixed_function(ctx, c, f);
+            set_fixed_textures(ctx, c, &f.textures, &d.textures, made)?;
             set_fixed_arrays(ctx, &d.attributes, made)?;
             frame.compiled = true;
             frame.linked = true;

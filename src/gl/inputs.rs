@@ -8,15 +8,6 @@ use super::context::{Compat, Context};
 use super::draw::Made;
 use super::{Attribute, FixedState, GlError, GlFrame};
 
-/// Undoes what a fixed-function draw leaves set that the next draw would
-/// see: colour material on keeps the material calls from setting what it
-/// tracks (a legacy shader's `gl_FrontMaterial` included), and fragment
-/// colour clamping would clamp a shader's float outputs.
-pub(super) unsafe fn reset_fixed(c: &Compat) {
-    (c.Disable)(0x0B57);
-    (c.ClampColor)(0x891B, 0x891D);
-}
-
 /// GL 2.1's fixed-function state. The lights are set with the identity
 /// model-view current (GL transforms a light's position and spot
 /// direction by the model-view matrix of the moment), then the frame's
@@ -130,7 +121,7 @@ fn matrix_columns(t: u32) -> Option<u32> {
 
 /// A fixed-function input from the bound buffer (four floats a vertex);
 /// false for one the draw does not feed.
-unsafe fn fixed_array(ctx: &Context, name: &str) -> bool {
+pub(super) unsafe fn fixed_array(ctx: &Context, name: &str) -> bool {
     let Some(c) = &ctx.compat else {
         return false;
     };
@@ -175,94 +166,4 @@ fn is_integer(t: u32) -> bool {
             | glow::UNSIGNED_INT_VEC3
             | glow::UNSIGNED_INT_VEC4
     )
-}
-
-/// GL's enables for a draw with no program: lighting with the first
-/// `lights` lights, the light model, shading, fog, the alpha test and the
-/// current colour, over the state [`set_fixed`] set.
-pub(super) unsafe fn set_fixed_function(ctx: &Context, c: &Compat, f: &super::FixedFunction) {
-    const LIGHTING: u32 = 0x0B50;
-    const LIGHT0: u32 = 0x4000;
-    const NORMALIZE: u32 = 0x0BA1;
-    const LOCAL_VIEWER: u32 = 0x0B51;
-    const FOG: u32 = 0x0B60;
-    const ALPHA_TEST: u32 = 0x0BC0;
-    const TWO_SIDE: u32 = 0x0B52;
-    const COLOR_CONTROL: u32 = 0x81F8;
-    const SINGLE_COLOR: i32 = 0x81F9;
-    const SEPARATE_SPECULAR: i32 = 0x81FA;
-    const RESCALE_NORMAL: u32 = 0x803A;
-    const COLOR_MATERIAL: u32 = 0x0B57;
-    const CLAMP_FRAGMENT_COLOR: u32 = 0x891B;
-    let gl = &ctx.gl;
-    let set = |cap: u32, on: bool| {
-        if on {
-            gl.enable(cap)
-        } else {
-            gl.disable(cap)
-        }
-    };
-    set(LIGHTING, f.lights > 0);
-    for i in 0..8 {
-        set(LIGHT0 + i, i < f.lights);
-    }
-    (c.LightModeli)(LOCAL_VIEWER, i32::from(f.local_viewer));
-    (c.LightModeli)(TWO_SIDE, i32::from(f.two_side));
-    (c.LightModeli)(
-        COLOR_CONTROL,
-        if f.separate_specular {
-            SEPARATE_SPECULAR
-        } else {
-            SINGLE_COLOR
-        },
-    );
-    set(NORMALIZE, f.normalize);
-    set(RESCALE_NORMAL, f.rescale_normal);
-    set(COLOR_MATERIAL, f.color_material.is_some());
-    if let Some((face, mode)) = f.color_material {
-        (c.ColorMaterial)(face, mode);
-    }
-    (c.ShadeModel)(if f.flat { 0x1D00 } else { 0x1D01 });
-    (c.Color4fv)(f.color.as_ptr());
-    set(FOG, f.fog.is_some());
-    if let Some(fog) = &f.fog {
-        (c.Fogi)(0x0B65, fog.mode as i32);
-        (c.Fogf)(0x0B63, fog.start);
-        (c.Fogf)(0x0B64, fog.end);
-        (c.Fogf)(0x0B62, fog.density);
-        (c.Fogfv)(0x0B66, fog.color.as_ptr());
-    }
-    // GL 2.1 clamps the fragment's colour (the colour sum, then fog) to
-    // [0, 1]; on a float target GL 3 leaves that to this switch.
-    (c.ClampColor)(CLAMP_FRAGMENT_COLOR, 1);
-    set(ALPHA_TEST, f.alpha_test.is_some());
-    if let Some((func, reference)) = f.alpha_test {
-        (c.AlphaFunc)(func, reference);
-    }
-}
-
-/// The draw's fixed-function arrays (`gl_Vertex` and its kin), each from
-/// a buffer of its own: there is no program whose inputs to ask.
-pub(super) unsafe fn set_fixed_arrays(
-    ctx: &Context,
-    attributes: &[Attribute],
-    made: &mut Made,
-) -> Result<(), GlError> {
-    let gl = &ctx.gl;
-    for a in attributes {
-        let buffer = gl
-            .create_buffer()
-            .map_err(|e| GlError::Draw(format!("glGenBuffers: {e}")))?;
-        made.buffers.push(buffer);
-        gl.bind_buffer(glow::ARRAY_BUFFER, Some(buffer));
-        let bytes: Vec<u8> = a.data.iter().flat_map(|x| x.to_le_bytes()).collect();
-        gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, &bytes, glow::STATIC_DRAW);
-        if !fixed_array(ctx, &a.name) {
-            return Err(GlError::Draw(format!(
-                "`{}` is no fixed-function array",
-                a.name
-            )));
-        }
-    }
-    Ok(())
 }

@@ -20,6 +20,7 @@
 
 mod context;
 mod draw;
+mod fixed;
 mod inputs;
 mod log;
 mod source;
@@ -160,6 +161,33 @@ pub struct FixedFunction {
     pub fog: Option<GlFog>,
     /// `glAlphaFunc(func, ref)`, `GL_ALPHA_TEST` enabled.
     pub alpha_test: Option<(u32, f32)>,
+    /// The enabled texture units, each sampling the draw's texture of
+    /// sampler `ffTexture<unit>`.
+    pub textures: Vec<GlTexUnit>,
+}
+
+/// One texture unit of a fixed-function draw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GlTexUnit {
+    pub unit: u32,
+    /// `GL_TEXTURE_ENV_MODE`.
+    pub env: u32,
+    /// `GL_TEXTURE_ENV_COLOR`.
+    pub color: [f32; 4],
+    /// The texture matrix, column-major.
+    pub matrix: Option<[f32; 16]>,
+    pub texgen: Option<GlTexGen>,
+}
+
+/// `glTexGen` of s and t.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GlTexGen {
+    /// `GL_TEXTURE_GEN_MODE`.
+    pub mode: u32,
+    /// `GL_OBJECT_PLANE` or `GL_EYE_PLANE` (none for a sphere map).
+    pub plane: Option<u32>,
+    pub s: [f32; 4],
+    pub t: [f32; 4],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

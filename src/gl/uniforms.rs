@@ -240,7 +240,7 @@ unsafe fn set_loose(
 
 /// The texture's image as a 2D texture, the one layer of a 2D array, or
 /// each face of a cube (as the device side uploads it).
-unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
+pub(super) unsafe fn upload(gl: &glow::Context, target: u32, t: &Texture) {
     let (w, h) = (t.width as i32, t.height as i32);
     let data = || glow::PixelUnpackData::Slice(Some(&t.texels));
     let format = (glow::RGBA, glow::UNSIGNED_BYTE);

@@ -98,23 +98,7 @@ pub fn gl_draw(
             });
         }
     }
-    let textures = p
-        .draw
-        .textures
-        .iter()
-        .map(|t| gl::Texture {
-            sampler: t.image.sampler.clone(),
-            width: t.image.width,
-            height: t.image.height,
-            texels: t.image.texels.clone(),
-            linear: t.image.filter == Filter::Linear,
-            wrap: match t.image.wrap {
-                Wrap::Repeat => 0x2901,
-                Wrap::ClampToEdge => 0x812F,
-                Wrap::MirrorRepeat => 0x8370,
-            },
-        })
-        .collect();
+    let textures = gl_textures(p);
     let fixed = (profile == GlProfile::Compatibility).then(|| fixed_state(p));
     let draw = GlDraw {
         profile: Some(profile),
@@ -140,6 +124,26 @@ pub fn gl_draw(
     })
 }
 
+/// The scene's textures as GL uploads them.
+fn gl_textures(p: &PreparedScene) -> Vec<gl::Texture> {
+    p.draw
+        .textures
+        .iter()
+        .map(|t| gl::Texture {
+            sampler: t.image.sampler.clone(),
+            width: t.image.width,
+            height: t.image.height,
+            texels: t.image.texels.clone(),
+            linear: t.image.filter == Filter::Linear,
+            wrap: match t.image.wrap {
+                Wrap::Repeat => 0x2901,
+                Wrap::ClampToEdge => 0x812F,
+                Wrap::MirrorRepeat => 0x8370,
+            },
+        })
+        .collect()
+}
+
 /// A fixed-function scene as GL draws it with no shader: its state set by
 /// GL's own calls, the mesh's positions and normals as client arrays.
 fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunction) -> GlRequest {
@@ -148,6 +152,13 @@ fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunc
     let attributes = [("gl_Vertex", "position"), ("gl_Normal", "normal")]
         .into_iter()
         .chain(colour.then_some(("gl_Color", "color")))
+        .chain(state.textures.iter().map(|t| {
+            if t.unit == 0 {
+                ("gl_MultiTexCoord0", "texcoord")
+            } else {
+                ("gl_MultiTexCoord1", "texcoord1")
+            }
+        }))
         .filter_map(|(name, attr)| {
             let v = crate::scene::attributes::values(&p.mesh, attr).ok()?;
             Some(Attribute {
@@ -186,6 +197,7 @@ fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunc
             .alpha_test
             .as_ref()
             .map(|a| (a.func.gl(), a.reference as f32)),
+        textures: state.textures.iter().map(tex_unit).collect(),
     };
     let draw = GlDraw {
         profile: Some(GlProfile::Compatibility),
@@ -193,6 +205,7 @@ fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunc
         indices: p.mesh.indices.clone(),
         fixed: Some(fixed_state(p)),
         fixed_function: Some(fixed_function),
+        textures: gl_textures(p),
         width: p.scene.width(),
         height: p.scene.height(),
         clear: p.scene.image.background,
@@ -206,6 +219,27 @@ fn fixed_function_draw(p: &PreparedScene, state: &crate::scene::fixed::FixedFunc
         draw,
         composed: [none(), none()],
         notes: Vec::new(),
+    }
+}
+
+fn tex_unit(t: &crate::scene::fixed::TextureUnit) -> gl::GlTexUnit {
+    use crate::scene::fixed::TexGenMode;
+    let f4 = |v: &[f64; 4]| v.map(|x| x as f32);
+    gl::GlTexUnit {
+        unit: t.unit,
+        env: t.env.gl(),
+        color: f4(&t.color),
+        matrix: t.matrix.map(|m| m.map(|x| x as f32)),
+        texgen: t.texgen.as_ref().map(|g| gl::GlTexGen {
+            mode: g.mode.gl(),
+            plane: match g.mode {
+                TexGenMode::ObjectLinear => Some(0x2501),
+                TexGenMode::EyeLinear => Some(0x2502),
+                TexGenMode::SphereMap => None,
+            },
+            s: f4(&g.s),
+            t: f4(&g.t),
+        }),
     }
 }
 
