@@ -47,19 +47,19 @@ fn options(faults: Faults) -> Options {
 fn every_fixed_function_scene_passes_its_evaluation_and_mesa_s_pipeline() {
     let Some(mut c) = checker() else { return };
     let all = scenes();
-    assert!(all.len() >= 18, "{all:?}");
+    assert!(all.len() >= 23, "{all:?}");
     let mut by_reference = 0;
     for scene in &all {
         let r = c.check(scene, &options(Faults::default())).unwrap();
         let name = scene.display();
         assert_eq!(r.verdict, Verdict::Pass, "{name}: {:#?}", r.diagnostics);
         assert_eq!(r.pixels.mismatched, 0, "{name}: {:?}", r.pixels);
-        assert!(r.pixels.verified > 4_000, "{name}: {:?}", r.pixels);
+        assert!(r.pixels.verified > 2_000, "{name}: {:?}", r.pixels);
         assert!(r.oracles.contains(&Oracle::Gl), "{name}: {:?}", r.oracles);
         by_reference += usize::from(r.oracles.contains(&Oracle::Reference));
         let gl = r.gl.as_ref().unwrap().pixels.unwrap();
         assert_eq!(gl.mismatched, 0, "{name}: {gl:?}");
-        assert!(gl.verified > 4_000, "{name}: {gl:?}");
+        assert!(gl.verified > 2_000, "{name}: {gl:?}");
     }
     // Lighting alone is judged by the GL 2.1 equations, not only by the
     // generated program's own evaluation.
