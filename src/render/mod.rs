@@ -295,9 +295,18 @@ pub struct Faults {
     /// normal matrix, not its inverse transpose: a fault of the host's
     /// quantities, which the reference derives for itself.
     pub uninverted_normal_matrix: bool,
-    /// The program generated for a fixed-function scene leaves out its
-    /// last light, which GL's own pipeline draws: a generator fault.
-    pub ff_drop_last_light: bool,
+    /// A fault of the program generated for a fixed-function scene, which
+    /// GL's own pipeline, drawn from the scene's state, does not share.
+    pub fixed_function: Option<FfFault>,
+}
+
+/// A fault of a fixed-function scene's generated program.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FfFault {
+    /// The program leaves out the scene's last light.
+    DropLastLight,
+    /// The fog's density (or linear scale) is handed over scaled by this.
+    ScaleFog(f64),
 }
 
 /// The name a program's pipeline is cached under: its own, and a digest
@@ -332,23 +341,40 @@ pub fn prepare_as(
     program: Option<&str>,
 ) -> Result<PreparedScene, Vec<Diagnostic>> {
     let mut scene = Scene::load(path).map_err(|d| vec![d])?;
-    let program = match &scene.fixed_function {
-        Some(state) => {
-            let mut key = crate::program::fixed::key(state, &scene, path).map_err(|d| vec![d])?;
-            if faults.ff_drop_last_light {
-                if let Some(l) = key.lighting.as_mut() {
-                    l.lights.pop();
-                }
-            }
-            let dir = path.parent().unwrap_or(Path::new("."));
-            let ff = crate::program::fixed::program(state, key, dir, faults.port.clone());
-            let own = crate::program::fixed::uniforms(state);
-            scene.uniforms.extend(own);
-            ff.program.into_ready()?
-        }
+    let program = match scene.fixed_function.clone() {
+        Some(state) => fixed_program(&mut scene, &state, path, faults)?,
         None => manifest_program(&mut scene, path, faults, program)?,
     };
     finish_prepare(scene, path, faults, program)
+}
+
+/// The program generated for a fixed-function scene's state, its own
+/// uniforms' values put among the scene's.
+fn fixed_program(
+    scene: &mut Scene,
+    state: &crate::scene::fixed::FixedFunction,
+    path: &Path,
+    faults: &Faults,
+) -> Result<ReadyProgram, Vec<Diagnostic>> {
+    use crate::corpus::UniformSource;
+    let mut key = crate::program::fixed::key(state, scene, path).map_err(|d| vec![d])?;
+    if faults.fixed_function == Some(FfFault::DropLastLight) {
+        if let Some(l) = key.lighting.as_mut() {
+            l.lights.pop();
+        }
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let ff = crate::program::fixed::program(state, key, dir, faults.port.clone());
+    let mut own = crate::program::fixed::uniforms(state);
+    if let Some(FfFault::ScaleFog(by)) = faults.fixed_function {
+        for name in ["ffFogScale", "ffFogDensity"] {
+            if let Some(UniformSource::Number(x)) = own.get_mut(name) {
+                *x *= by;
+            }
+        }
+    }
+    scene.uniforms.extend(own);
+    ff.program.into_ready()
 }
 
 /// The program a scene names in its manifest (or `program`, a variant).

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use shadercheck::check::{Checker, Options, Oracle, Verdict, GL_TIME_LIMIT};
-use shadercheck::render::Faults;
+use shadercheck::render::{Faults, FfFault};
 
 use crate::common::{self, gpu};
 
@@ -71,7 +71,7 @@ fn a_generator_that_leaves_out_a_light_fails_against_mesa() {
     let Some(mut c) = checker() else { return };
     let scene = Path::new("scenes/ff/two-lights.toml");
     let faults = Faults {
-        ff_drop_last_light: true,
+        fixed_function: Some(FfFault::DropLastLight),
         ..Faults::default()
     };
     let r = c.check(scene, &options(faults)).unwrap();
@@ -79,7 +79,34 @@ fn a_generator_that_leaves_out_a_light_fails_against_mesa() {
     // The device runs what the evaluation evaluates: they agree.
     assert_eq!(r.pixels.mismatched, 0, "{:?}", r.pixels);
     let gl = r.gl.as_ref().unwrap().pixels.unwrap();
+    println!(
+        "light dropped: {} of {} pixels off on Mesa",
+        gl.mismatched, gl.compared
+    );
     assert!(gl.mismatched > 500, "{gl:?}");
+}
+
+#[test]
+fn fog_off_by_one_percent_fails_against_mesa_at_every_fog_mode() {
+    let Some(mut c) = checker() else { return };
+    for scene in ["fog-linear", "fog-exp", "fog-exp2"] {
+        let path = PathBuf::from(format!("scenes/ff/{scene}.toml"));
+        let faults = Faults {
+            fixed_function: Some(FfFault::ScaleFog(1.01)),
+            ..Faults::default()
+        };
+        let r = c.check(&path, &options(faults)).unwrap();
+        assert_eq!(r.verdict, Verdict::Fail, "{scene}");
+        // The evaluation reads the bytes the device reads: they agree;
+        // Mesa's fog, from the scene's own state, does not.
+        assert_eq!(r.pixels.mismatched, 0, "{scene}: {:?}", r.pixels);
+        let gl = r.gl.as_ref().unwrap().pixels.unwrap();
+        println!(
+            "{scene}: fog x1.01, {} of {} pixels off on Mesa",
+            gl.mismatched, gl.compared
+        );
+        assert!(gl.mismatched > 500, "{scene}: {gl:?}");
+    }
 }
 
 #[test]
