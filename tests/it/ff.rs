@@ -154,3 +154,37 @@ fn ffgen_writes_the_program_its_layout_and_host_structs() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no `[fixed_function]` table"));
     assert!(!dir.join("none").exists());
 }
+
+/// The generated GLSL and WGSL of a few keys, reviewed as snapshots: a
+/// change of the generator shows here first.
+#[test]
+fn generated_programs_match_their_snapshots() {
+    for scene in [
+        "directional",
+        "two-lights",
+        "alpha-pass",
+        "two-side-combined",
+        "texture-add-texgen",
+    ] {
+        let path = PathBuf::from(format!("scenes/ff/{scene}.toml"));
+        let command = format!("shadercheck ffgen {}", path.display());
+        let r = shadercheck::ffgen::ffgen(&path, Path::new("out/ffgen"), false, &command).unwrap();
+        let mut text = format!("key: {}\n", r.key.name());
+        for p in &r.parts {
+            text.push_str(&format!(
+                "part: {} {} <- {}\n",
+                p.stage.name(),
+                p.what,
+                p.because
+            ));
+        }
+        for (file, bytes) in &r.files {
+            text.push_str(&format!(
+                "\n=== {}\n{}",
+                file.display(),
+                String::from_utf8_lossy(bytes)
+            ));
+        }
+        snapshot!(format!("ffgen__{scene}"), text);
+    }
+}
