@@ -98,6 +98,11 @@ fn vertex(w: &mut Writer, key: &Key) {
             s.push_str("    ffColor = clamp(ffCurrentColor, 0.0, 1.0);\n");
         }
         Some(l) => {
+            w.part(
+                Vertex,
+                "GL 2.1's lighting (emission and scene ambient, then each light)",
+                "lighting = true",
+            );
             normal(w, &mut s, key);
             lighting(w, &mut s, l)
         }
@@ -270,11 +275,6 @@ fn varyings(key: &Key) -> Vec<&'static str> {
 
 fn lighting(w: &mut Writer, s: &mut String, l: &Lighting) {
     use crate::Stage::Vertex;
-    w.part(
-        Vertex,
-        "GL 2.1's lighting (emission and scene ambient, then each light)",
-        "lighting = true",
-    );
     if l.lights.iter().any(|k| k.specular) {
         if l.local_viewer {
             w.part(Vertex, "v = normalize(-eye)", "local_viewer = true");
