@@ -9,6 +9,7 @@
 
 mod glsl;
 mod key;
+pub mod uber;
 
 pub use glsl::{generate, Generated, Part};
 pub use key::{Key, LightKey, Lighting, MAX_LIGHTS};

@@ -85,29 +85,107 @@ pub fn key(state: &FixedFunction, scene: &Scene, path: &Path) -> Result<Key, Dia
 pub fn program(state: &FixedFunction, key: Key, dir: &Path, opts: PortOptions) -> FfProgram {
     let generated = generate(&key);
     let name = format!("ff-{}", key.name());
-    let vertex = SourceFile::new(dir.join(format!("{name}.vert")), generated.vertex.clone());
-    let fragment = SourceFile::new(dir.join(format!("{name}.frag")), generated.fragment.clone());
-    let sources: Sources = toml::from_str(SOURCES).expect("the built-in sources parse");
-    let mut program = Program::of_sources(&name, &vertex, &fragment, opts);
-    program.sources = sources.uniforms;
-    program.attributes = sources.attributes;
-    program.dir = dir.to_path_buf();
-    program.spec = Some(ProgramSpec {
-        name: name.clone(),
-        section: "fixed function".into(),
-        title: format!("OpenGL 2.1's fixed-function pipeline: {}", key.name()),
-        vertex: format!("{name}.vert"),
-        fragment: format!("{name}.frag"),
-        model: model(state, &key),
-        varyings: BTreeMap::new(),
-        expect: None,
-        uniforms: BTreeMap::new(),
-    });
+    let title = format!("OpenGL 2.1's fixed-function pipeline: {}", key.name());
+    let texts = [generated.vertex.as_str(), generated.fragment.as_str()];
+    let program = build(&name, title, texts, dir, opts, model(state, &key));
     FfProgram {
         key,
         generated,
         program,
     }
+}
+
+/// The übershader ([`crate::ff::uber`]) for a state it covers, or why not.
+pub fn ubershader(key: &Key, dir: &Path, opts: PortOptions) -> Result<Program, &'static str> {
+    if let Some(why) = crate::ff::uber::unsupported(key) {
+        return Err(why);
+    }
+    let texts = [crate::ff::uber::VERTEX, crate::ff::uber::FRAGMENT];
+    let title = "every fixed-function feature behind a uniform switch".to_string();
+    Ok(build(UBERSHADER, title, texts, dir, opts, None))
+}
+
+/// The name `check --program` takes for a fixed-function scene's
+/// übershader.
+pub const UBERSHADER: &str = "ubershader";
+
+fn build(
+    name: &str,
+    title: String,
+    [vertex, fragment]: [&str; 2],
+    dir: &Path,
+    opts: PortOptions,
+    model: Option<LightingModel>,
+) -> Program {
+    let vertex = SourceFile::new(dir.join(format!("{name}.vert")), vertex);
+    let fragment = SourceFile::new(dir.join(format!("{name}.frag")), fragment);
+    let sources: Sources = toml::from_str(SOURCES).expect("the built-in sources parse");
+    let mut program = Program::of_sources(name, &vertex, &fragment, opts);
+    program.sources = sources.uniforms;
+    program.attributes = sources.attributes;
+    program.dir = dir.to_path_buf();
+    program.spec = Some(ProgramSpec {
+        name: name.to_string(),
+        section: "fixed function".into(),
+        title,
+        vertex: format!("{name}.vert"),
+        fragment: format!("{name}.frag"),
+        model,
+        varyings: BTreeMap::new(),
+        expect: None,
+        uniforms: BTreeMap::new(),
+    });
+    program
+}
+
+/// The übershader's switches and values for `state` (in `scene`), by
+/// their GLSL names.
+pub fn uber_uniforms(state: &FixedFunction, scene: &Scene) -> BTreeMap<String, UniformSource> {
+    let on = |b: bool| UniformSource::Number(if b { 1.0 } else { 0.0 });
+    let mut out = BTreeMap::from([
+        ("ffLighting".to_string(), on(state.lighting)),
+        (
+            "ffLightCount".to_string(),
+            UniformSource::Number(scene.lights.len() as f64),
+        ),
+        ("ffLocalViewer".to_string(), on(state.local_viewer)),
+        ("ffNormalize".to_string(), on(state.normalize)),
+        (
+            "ffCurrentColor".to_string(),
+            UniformSource::Vector(state.color.to_vec()),
+        ),
+    ]);
+    let fog = state.fog.as_ref();
+    let mode = fog.map_or(0.0, |f| match f.mode {
+        FogMode::Linear => 1.0,
+        FogMode::Exp => 2.0,
+        FogMode::Exp2 => 3.0,
+    });
+    let number = |x: f64| UniformSource::Number(x);
+    out.insert("ffFogMode".into(), number(mode));
+    out.insert("ffFogEnd".into(), number(fog.map_or(1.0, |f| f.end)));
+    out.insert(
+        "ffFogScale".into(),
+        number(fog.map_or(1.0, |f| 1.0 / (f.end - f.start))),
+    );
+    out.insert(
+        "ffFogDensity".into(),
+        number(fog.map_or(1.0, |f| f.density)),
+    );
+    out.insert(
+        "ffFogColor".into(),
+        UniformSource::Vector(fog.map_or(vec![0.0; 4], |f| f.color.to_vec())),
+    );
+    let test = state.alpha_test.as_ref();
+    out.insert(
+        "ffAlphaFunc".into(),
+        number(test.map_or(0.0, |a| f64::from(a.func.gl() - 0x01FF))),
+    );
+    out.insert(
+        "ffAlphaRef".into(),
+        number(test.map_or(0.0, |a| a.reference.clamp(0.0, 1.0))),
+    );
+    out
 }
 
 /// The lighting model the CPU reference evaluates where the state is GL

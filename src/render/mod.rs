@@ -342,7 +342,7 @@ pub fn prepare_as(
 ) -> Result<PreparedScene, Vec<Diagnostic>> {
     let mut scene = Scene::load(path).map_err(|d| vec![d])?;
     let program = match scene.fixed_function.clone() {
-        Some(state) => fixed_program(&mut scene, &state, path, faults)?,
+        Some(state) => fixed_program(&mut scene, &state, path, faults, program)?,
         None => manifest_program(&mut scene, path, faults, program)?,
     };
     finish_prepare(scene, path, faults, program)
@@ -350,22 +350,52 @@ pub fn prepare_as(
 
 /// The program generated for a fixed-function scene's state, its own
 /// uniforms' values put among the scene's.
+/// `program` may name the übershader instead (`check --program
+/// ubershader`).
 fn fixed_program(
     scene: &mut Scene,
     state: &crate::scene::fixed::FixedFunction,
     path: &Path,
     faults: &Faults,
+    program: Option<&str>,
 ) -> Result<ReadyProgram, Vec<Diagnostic>> {
     use crate::corpus::UniformSource;
-    let mut key = crate::program::fixed::key(state, scene, path).map_err(|d| vec![d])?;
+    use crate::program::fixed::{self, UBERSHADER};
+    let mut key = fixed::key(state, scene, path).map_err(|d| vec![d])?;
+    let at = || Location::file(path.display().to_string());
+    match program {
+        None => {}
+        Some(UBERSHADER) => {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let uber = fixed::ubershader(&key, dir, faults.port.clone()).map_err(|why| {
+                vec![Diagnostic::error(
+                    crate::diag::Code::InputProgram,
+                    format!("program: the übershader does not draw {why}"),
+                    at(),
+                )]
+            })?;
+            let own = fixed::uber_uniforms(state, scene);
+            scene.uniforms.extend(own);
+            return uber.into_ready();
+        }
+        Some(other) => {
+            return Err(vec![Diagnostic::error(
+                crate::diag::Code::InputProgram,
+                format!(
+                    "program: a fixed-function scene draws its generated program or                      `{UBERSHADER}`, not `{other}`"
+                ),
+                at(),
+            )])
+        }
+    }
     if faults.fixed_function == Some(FfFault::DropLastLight) {
         if let Some(l) = key.lighting.as_mut() {
             l.lights.pop();
         }
     }
     let dir = path.parent().unwrap_or(Path::new("."));
-    let ff = crate::program::fixed::program(state, key, dir, faults.port.clone());
-    let mut own = crate::program::fixed::uniforms(state);
+    let ff = fixed::program(state, key, dir, faults.port.clone());
+    let mut own = fixed::uniforms(state);
     if let Some(FfFault::ScaleFog(by)) = faults.fixed_function {
         for name in ["ffFogScale", "ffFogDensity"] {
             if let Some(UniformSource::Number(x)) = own.get_mut(name) {
