@@ -92,7 +92,7 @@ pub struct TradeoffArgs {
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub runs: u32,
     /// Only the points of these groups (`shading x tessellation`, `image
-    /// size`, `teapot`, `reference`, `spot cutoff`).
+    /// size`, `teapot`, `reference`, `spot cutoff`, `fixed function`).
     #[arg(long)]
     pub group: Vec<String>,
     /// Adapter to use, by case-insensitive substring of its name.

@@ -680,6 +680,10 @@ fn profile(a: &ProfileArgs) -> i32 {
     }
 }
 
+/// The trade-off group of generated fixed-function programs against the
+/// übershader.
+const FIXED_FUNCTION: &str = "fixed function";
+
 fn tradeoff(a: &TradeoffArgs) -> i32 {
     let all = shadercheck::tradeoff::default_sweep();
     let points: Vec<_> = all
@@ -687,9 +691,11 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         .filter(|p| a.group.is_empty() || a.group.iter().any(|g| g == p.group))
         .cloned()
         .collect();
-    if points.is_empty() {
+    let fixed_function = a.group.is_empty() || a.group.iter().any(|g| g == FIXED_FUNCTION);
+    if points.is_empty() && !fixed_function {
         let mut groups: Vec<&str> = all.iter().map(|p| p.group).collect();
         groups.dedup();
+        groups.push(FIXED_FUNCTION);
         return fatal(
             &Diagnostic::error(
                 shadercheck::diag::Code::InputProgram,
@@ -716,6 +722,7 @@ fn tradeoff(a: &TradeoffArgs) -> i32 {
         scene: a.scene.clone(),
         manifest: a.manifest.clone(),
         runs: a.runs as usize,
+        fixed_function,
     };
     let mut bar = progress::progress("tradeoff", points.len());
     let r = shadercheck::tradeoff::run(&gpu, &points, &opts, |p| {

@@ -5,6 +5,7 @@
 //! scene (`ideal`).
 
 mod builtin;
+mod fixed;
 mod ideal;
 mod measure;
 #[cfg(feature = "plot")]
@@ -16,6 +17,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+pub use fixed::FfPoint;
 pub use ideal::Picture;
 pub use measure::{pareto, Errors, Peak, Timing};
 #[cfg(feature = "plot")]
@@ -41,6 +43,9 @@ pub struct Options {
     pub manifest: Option<PathBuf>,
     /// Timed runs per point (after warm-up runs).
     pub runs: usize,
+    /// Also the fixed-function group: generated programs against the
+    /// übershader.
+    pub fixed_function: bool,
 }
 
 /// One measured point.
@@ -70,6 +75,8 @@ pub struct TradeoffReport {
     /// How GPU time is measured.
     pub timer: &'static str,
     pub points: Vec<PointResult>,
+    /// The fixed-function group ([`FfPoint`]).
+    pub fixed_function: Vec<FfPoint>,
     /// Plain-words answers computed from the points.
     pub findings: Vec<String>,
 }
@@ -389,7 +396,13 @@ pub fn run(
         results.push(runner.point(p)?);
     }
     mark_pareto(&mut results);
-    let findings = findings(&results);
+    let ff = if opts.fixed_function {
+        fixed::run(gpu, runner.dir.path(), opts.runs)?
+    } else {
+        Vec::new()
+    };
+    let mut findings = findings(&results);
+    findings.extend(fixed_findings(&ff));
     Ok(TradeoffReport {
         adapter: gpu.adapter.clone(),
         timer: if gpu.timestamps() {
@@ -398,6 +411,7 @@ pub fn run(
             "wall time of render and readback (median of the timed runs): no timestamp queries"
         },
         points: results,
+        fixed_function: ff,
         findings,
     })
 }
@@ -424,6 +438,28 @@ fn mark_pareto(results: &mut [PointResult]) {
             results[idx[k]].pareto = true;
         }
     }
+}
+
+/// Per state, the generated program's time and size against the
+/// übershader's.
+fn fixed_findings(ff: &[FfPoint]) -> Vec<String> {
+    ff.chunks(2)
+        .filter_map(|pair| {
+            let [generated, uber] = pair else { return None };
+            let total = |p: &FfPoint| p.expressions[0] + p.expressions[1];
+            Some(format!(
+                "fixed function, {}: the generated program {:.2} ms and {} IR expressions, \
+                 the übershader {:.2} ms ({:.2}x) and {} (frames {} apart at most)",
+                generated.scene,
+                generated.gpu_ms.median,
+                total(generated),
+                uber.gpu_ms.median,
+                uber.gpu_ms.median / generated.gpu_ms.median,
+                total(uber),
+                format_args!("{:.1e}", uber.max_diff),
+            ))
+        })
+        .collect()
 }
 
 /// One 8-bit step: what a display shows.

@@ -110,6 +110,36 @@ fn fog_off_by_one_percent_fails_against_mesa_at_every_fog_mode() {
 }
 
 #[test]
+fn the_ubershader_passes_where_it_draws() {
+    let Some(mut c) = checker() else { return };
+    let o = Options {
+        program: Some("ubershader".into()),
+        ..options(Faults::default())
+    };
+    for scene in [
+        "directional",
+        "two-lights",
+        "fog-exp2",
+        "alpha-pass",
+        "point-local",
+        "spot",
+    ] {
+        let path = PathBuf::from(format!("scenes/ff/{scene}.toml"));
+        let r = c.check(&path, &o).unwrap();
+        assert_eq!(r.verdict, Verdict::Pass, "{scene}: {:#?}", r.diagnostics);
+        assert_eq!(r.program, "ubershader");
+        let gl = r.gl.as_ref().unwrap().pixels.unwrap();
+        assert_eq!(gl.mismatched, 0, "{scene}: {gl:?}");
+    }
+    let textured = c.check(Path::new("scenes/ff/texture-modulate.toml"), &o);
+    let err = textured.expect_err("the übershader draws no texture");
+    assert!(
+        format!("{err:?}").contains("does not draw texturing"),
+        "{err:?}"
+    );
+}
+
+#[test]
 fn ffgen_writes_the_program_its_layout_and_host_structs() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().to_path_buf();

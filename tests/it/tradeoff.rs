@@ -11,6 +11,7 @@ fn opts() -> tradeoff::Options {
         scene: None,
         manifest: Some("glsl/programs.toml".into()),
         runs: 1,
+        fixed_function: false,
     }
 }
 
@@ -83,6 +84,7 @@ fn the_command_prints_json_and_writes_the_plot() {
         scene: None,
         manifest: None,
         runs: 1,
+        fixed_function: false,
     };
     let library = tradeoff::run(gpu, &spot, &defaults, |_| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -158,4 +160,38 @@ fn bad_arguments_are_usage_errors() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// The fixed-function group: on each built-in state the generated program
+/// and the übershader draw the same frame (both pass `check` against Mesa:
+/// `ff::the_ubershader_passes_where_it_draws`), and the generated one is
+/// the smaller program. Times are printed, not asserted.
+#[test]
+fn the_fixed_function_group_compares_the_generated_program_with_the_ubershader() {
+    let Some(gpu) = common::gpu() else { return };
+    let o = tradeoff::Options {
+        fixed_function: true,
+        ..opts()
+    };
+    let r = tradeoff::run(gpu, &[], &o, |_| {}).unwrap();
+    assert_eq!(r.fixed_function.len(), 8);
+    for pair in r.fixed_function.chunks(2) {
+        let (generated, uber) = (&pair[0], &pair[1]);
+        assert_eq!(
+            (generated.program.as_str(), uber.program.as_str()),
+            ("generated", "ubershader")
+        );
+        let total = |p: &tradeoff::FfPoint| p.expressions[0] + p.expressions[1];
+        assert!(total(generated) < total(uber), "{generated:?} {uber:?}");
+        // The same frame: both within their bounds of one evaluation, a few
+        // ULPs apart where they round otherwise.
+        assert!(uber.max_diff < 1e-4, "{uber:?}");
+    }
+    for f in r
+        .findings
+        .iter()
+        .filter(|f| f.starts_with("fixed function"))
+    {
+        println!("{f}");
+    }
 }
