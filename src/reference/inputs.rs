@@ -272,6 +272,9 @@ mod tests {
     fn the_corpus_scenes_quantities_agree_with_the_packer_s() {
         for e in std::fs::read_dir("scenes").unwrap() {
             let path = e.unwrap().path();
+            if path.extension().is_none_or(|x| x != "toml") {
+                continue;
+            }
             let scene = Scene::load(&path).unwrap();
             verify(&scene, &SceneValues::of(&scene)).unwrap_or_else(|e| panic!("{path:?}: {e}"));
         }
