@@ -59,23 +59,25 @@ pub fn run(gpu: &Gpu, dir: &Path, runs: usize) -> Result<Vec<FfPoint>, Vec<Diagn
                 Location::file(path.display().to_string()),
             )]
         })?;
-        let mut first: Option<crate::gpu::Image> = None;
-        for program in [None, Some(crate::program::fixed::UBERSHADER)] {
-            let prepared = render::prepare_as(&path, &Faults::default(), program)?;
-            let (gpu_ms, wall_ms, img) = time(gpu, &prepared, runs)?;
-            let max_diff = first.as_ref().map_or(0.0, |f| max_diff(f, &img));
+        let programs = [None, Some(crate::program::fixed::UBERSHADER)];
+        let prepared = programs
+            .iter()
+            .map(|p| render::prepare_as(&path, &Faults::default(), *p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let timed = time_interleaved(gpu, &prepared, runs)?;
+        let generated = &timed[0].2;
+        for ((program, p), (gpu_ms, wall_ms, img)) in programs.iter().zip(&prepared).zip(&timed) {
             out.push(FfPoint {
                 scene: name.to_string(),
                 program: program.unwrap_or("generated").to_string(),
                 expressions: [
-                    expressions(&prepared.program.vertex.translation.module),
-                    expressions(&prepared.program.fragment.translation.module),
+                    expressions(&p.program.vertex.translation.module),
+                    expressions(&p.program.fragment.translation.module),
                 ],
-                gpu_ms,
-                wall_ms,
-                max_diff,
+                gpu_ms: *gpu_ms,
+                wall_ms: *wall_ms,
+                max_diff: max_diff(generated, img),
             });
-            first.get_or_insert(img);
         }
     }
     Ok(out)
@@ -91,31 +93,44 @@ fn denser(text: &str) -> String {
         .replace("rings = 24", "rings = 256")
 }
 
-fn time(
+/// Each program's frame `runs` times, the programs taking turns run by
+/// run, so that the machine's drift over the measurement falls on all
+/// alike: per program its pass time (timestamp queries, else wall), its
+/// wall time and its last frame.
+fn time_interleaved(
     gpu: &Gpu,
-    prepared: &PreparedScene,
+    prepared: &[PreparedScene],
     runs: usize,
-) -> Result<(Timing, Timing, crate::gpu::Image), Vec<Diagnostic>> {
-    let gpu_err = |e: crate::gpu::GpuError| {
-        vec![Diagnostic::error(
-            Code::GpuRender,
-            e.to_string(),
-            Location::file(prepared.path.display().to_string()),
-        )]
+) -> Result<Vec<(Timing, Timing, crate::gpu::Image)>, Vec<Diagnostic>> {
+    let gpu_err = |p: &PreparedScene| {
+        let at = Location::file(p.path.display().to_string());
+        move |e: crate::gpu::GpuError| vec![Diagnostic::error(Code::GpuRender, e.to_string(), at)]
     };
-    gpu.warm(&prepared.draw);
-    render::render(gpu, prepared).map_err(gpu_err)?;
-    let mut stamps = Vec::new();
-    let (wall, img) = measure::time(0, runs, || {
-        let img = render::render(gpu, prepared);
-        if let Ok(i) = &img {
-            stamps.extend(i.gpu_ms);
+    let mut last = Vec::new();
+    for p in prepared {
+        gpu.warm(&p.draw);
+        last.push(render::render(gpu, p).map_err(gpu_err(p))?);
+    }
+    let mut stamps = vec![Vec::new(); prepared.len()];
+    let mut walls = vec![Vec::new(); prepared.len()];
+    for _ in 0..runs.max(1) {
+        for (i, p) in prepared.iter().enumerate() {
+            let (t, img) = measure::time(0, 1, || render::render(gpu, p));
+            let img = img.map_err(gpu_err(p))?;
+            stamps[i].extend(img.gpu_ms);
+            walls[i].push(t.median);
+            last[i] = img;
         }
-        img
-    });
-    let img = img.map_err(gpu_err)?;
-    let pass = (stamps.len() == wall.runs).then(|| Timing::of(stamps));
-    Ok((pass.unwrap_or(wall), wall, img))
+    }
+    Ok(last
+        .into_iter()
+        .zip(stamps.into_iter().zip(walls))
+        .map(|(img, (s, w))| {
+            let wall = Timing::of(w);
+            let pass = (s.len() == wall.runs).then(|| Timing::of(s));
+            (pass.unwrap_or(wall), wall, img)
+        })
+        .collect())
 }
 
 fn expressions(m: &naga::Module) -> usize {
