@@ -336,10 +336,12 @@ pub mod html;
 mod layout;
 mod sweep;
 mod sweep_html;
+mod tradeoff;
 mod webgpu;
 
 pub use acceptance::acceptance_text;
 pub use layout::layout_text;
+pub use tradeoff::tradeoff_text;
 
 /// The browser's line of a translate run: which browser and adapter
 /// compiled the WGSL, and how many modules it rejected.
@@ -558,69 +560,6 @@ pub fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
-/// The trade-off table, then the findings.
-pub fn tradeoff_text(r: &crate::tradeoff::TradeoffReport) -> String {
-    use std::fmt::Write;
-    let mut out = format!(
-        "tradeoff on {} ({}); GPU time: {}\n",
-        r.adapter.name, r.adapter.driver, r.timer
-    );
-    let _ = writeln!(
-        out,
-        "{:<24} {:<28} {:>6} {:>7} {:>17} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}  pareto",
-        "group",
-        "point",
-        "size",
-        "tris",
-        "gpu ms (min-max)",
-        "wall ms",
-        "ref ms",
-        "max err",
-        "mean",
-        "p99",
-        "peak",
-        "shift"
-    );
-    for p in &r.points {
-        let what = match &p.spec.subject {
-            crate::tradeoff::Subject::Gpu { program } => {
-                format!("{program} {}", p.spec.mesh.name())
-            }
-            crate::tradeoff::Subject::Reference { reference } => {
-                format!("reference {}", crate::tradeoff::sweep_kind(*reference))
-            }
-        };
-        let gpu = p.gpu_ms.map_or("-".to_string(), |t| {
-            format!("{:.2} ({:.2}-{:.2})", t.median, t.min, t.max)
-        });
-        let _ = writeln!(
-            out,
-            "{:<24} {:<28} {:>6} {:>7} {:>17} {:>8} {:>9.2} {:>8.5} {:>8.5} {:>8.5} {:>+8.4} {:>6.1}  {}",
-            p.spec.group,
-            what,
-            p.spec.size,
-            p.triangles,
-            gpu,
-            p.wall_ms.map_or("-".to_string(), |t| format!("{:.2}", t.median)),
-            p.reference_ms.median,
-            p.error.max,
-            p.error.mean,
-            p.error.p99,
-            p.error.peak_error,
-            p.error.peak_shift,
-            if p.pareto { "*" } else { "" }
-        );
-    }
-    let _ = writeln!(out, "\nfindings:");
-    for f in &r.findings {
-        let _ = writeln!(out, "- {f}");
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests;
-
 /// The text form of `ffgen`: the program, the files written, each part
 /// of the code and the state that enabled it (`explain`), and the
 /// uniform blocks' layout.
@@ -643,3 +582,6 @@ pub fn ffgen_text(r: &crate::ffgen::FfGen, explain: bool) -> String {
     s.push_str(&layout_text(&r.layout));
     s
 }
+
+#[cfg(test)]
+mod tests;
