@@ -39,6 +39,7 @@ impl Writer {
     }
 }
 
+/// The key's vertex and fragment shaders, and why each part is there.
 pub fn generate(key: &Key) -> Generated {
     let mut w = Writer {
         vertex: String::new(),
