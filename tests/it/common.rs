@@ -210,3 +210,15 @@ pub fn copy_dir(from: &Path, to: &Path) {
         }
     }
 }
+
+/// A checker with OpenGL beside the CPU oracle, where both are here.
+pub fn gl_checker() -> Option<shadercheck::check::Checker<'static>> {
+    if !require_gl() {
+        return None;
+    }
+    Some(shadercheck::check::Checker::with_gl(
+        gpu()?,
+        env!("CARGO_BIN_EXE_shadercheck").into(),
+        shadercheck::check::GL_TIME_LIMIT,
+    ))
+}

@@ -9,7 +9,7 @@ use shadercheck::diag::Code;
 use shadercheck::reference::{Band, Profile, RefPixel, Reference};
 use shadercheck::render::{self, Faults};
 
-use crate::common::{self, gpu};
+use crate::common::{self, gl_checker, gpu};
 
 fn options(faults: Faults, oracle: Oracle) -> Options {
     Options {
@@ -56,18 +56,6 @@ fn discarded_fragments_are_unstable_not_compared() {
     // there (the back of the sphere) is not evaluated.
     assert!(banded.pixels.unstable > 10, "{:?}", banded.pixels);
     assert!(banded.pixels.verified + banded.pixels.unstable >= plain.pixels.verified);
-}
-
-/// A checker with OpenGL beside the evaluation, where both are here.
-fn gl_checker() -> Option<Checker<'static>> {
-    if !common::require_gl() {
-        return None;
-    }
-    Some(Checker::with_gl(
-        gpu()?,
-        env!("CARGO_BIN_EXE_shadercheck").into(),
-        GL_TIME_LIMIT,
-    ))
 }
 
 #[test]

@@ -6,10 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
-use shadercheck::check::{Checker, Options, Oracle, Verdict, GL_TIME_LIMIT};
+use shadercheck::check::{Options, Oracle, Verdict};
 use shadercheck::render::{Faults, FfFault};
 
-use crate::common::{self, gpu};
+use crate::common::gl_checker;
 
 fn scenes() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir("scenes/ff")
@@ -20,17 +20,6 @@ fn scenes() -> Vec<PathBuf> {
         .collect();
     v.sort();
     v
-}
-
-fn checker() -> Option<Checker<'static>> {
-    if !common::require_gl() {
-        return None;
-    }
-    Some(Checker::with_gl(
-        gpu()?,
-        env!("CARGO_BIN_EXE_shadercheck").into(),
-        GL_TIME_LIMIT,
-    ))
 }
 
 fn options(faults: Faults) -> Options {
@@ -45,7 +34,7 @@ fn options(faults: Faults) -> Options {
 
 #[test]
 fn every_fixed_function_scene_passes_its_evaluation_and_mesa_s_pipeline() {
-    let Some(mut c) = checker() else { return };
+    let Some(mut c) = gl_checker() else { return };
     let all = scenes();
     assert!(all.len() >= 23, "{all:?}");
     let mut by_reference = 0;
@@ -68,7 +57,7 @@ fn every_fixed_function_scene_passes_its_evaluation_and_mesa_s_pipeline() {
 
 #[test]
 fn a_generator_that_leaves_out_a_light_fails_against_mesa() {
-    let Some(mut c) = checker() else { return };
+    let Some(mut c) = gl_checker() else { return };
     let scene = Path::new("scenes/ff/two-lights.toml");
     let faults = Faults {
         fixed_function: Some(FfFault::DropLastLight),
@@ -88,7 +77,7 @@ fn a_generator_that_leaves_out_a_light_fails_against_mesa() {
 
 #[test]
 fn fog_off_by_one_percent_fails_against_mesa_at_every_fog_mode() {
-    let Some(mut c) = checker() else { return };
+    let Some(mut c) = gl_checker() else { return };
     for scene in ["fog-linear", "fog-exp", "fog-exp2"] {
         let path = PathBuf::from(format!("scenes/ff/{scene}.toml"));
         let faults = Faults {
@@ -111,7 +100,7 @@ fn fog_off_by_one_percent_fails_against_mesa_at_every_fog_mode() {
 
 #[test]
 fn the_ubershader_passes_where_it_draws() {
-    let Some(mut c) = checker() else { return };
+    let Some(mut c) = gl_checker() else { return };
     let o = Options {
         program: Some("ubershader".into()),
         ..options(Faults::default())
