@@ -294,8 +294,12 @@ impl AlphaFunc {
 }
 
 impl FixedFunction {
-    /// Why the state cannot be drawn, for the scene's validation.
-    pub fn check(&self) -> Result<(), String> {
+    /// Why the state cannot be drawn with the scene's `lights`, for the
+    /// scene's validation.
+    pub fn check(&self, lights: usize) -> Result<(), String> {
+        if self.lighting && lights > 8 {
+            return Err(format!("{lights} lights: GL has 8"));
+        }
         let finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
         if !finite(&self.color) {
             return Err("color must be finite".into());

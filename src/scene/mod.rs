@@ -391,7 +391,7 @@ impl Scene {
                         .to_string(),
                 ))
             }
-            (true, Some(f)) => f.check().map_err(|e| {
+            (true, Some(f)) => f.check(self.lights.len()).map_err(|e| {
                 Diagnostic::error(
                     crate::diag::Code::SceneRange,
                     format!("fixed_function: {e}"),
