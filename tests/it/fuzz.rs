@@ -257,7 +257,12 @@ impl Inputs {
         Inputs {
             manifest: Manifest::load(Path::new("glsl/programs.toml")).unwrap(),
             shaders,
-            scenes: shadercheck::check::scene_files(&[], Path::new("scenes")).unwrap(),
+            // The corpus's scenes and the fixed-function states.
+            scenes: shadercheck::check::scene_files(&["scenes/ff".into()], Path::new("scenes"))
+                .unwrap()
+                .into_iter()
+                .chain(shadercheck::check::scene_files(&[], Path::new("scenes")).unwrap())
+                .collect(),
             tables: [
                 "tests/fixtures/probes/phong-fragment.toml",
                 "tests/fixtures/probes/phong-vertex.toml",
